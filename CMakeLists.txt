@@ -1,0 +1,48 @@
+cmake_minimum_required(VERSION 3.25)
+project(avdet VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# Tests and benchmarks are built only when avdet is the top-level project.
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(AVDET_MASTER_PROJECT ON)
+else()
+  set(AVDET_MASTER_PROJECT OFF)
+endif()
+option(AVDET_BUILD_TESTS "Build the GoogleTest suite" ${AVDET_MASTER_PROJECT})
+option(AVDET_BUILD_BENCHMARKS "Build the Google Benchmark programs" ${AVDET_MASTER_PROJECT})
+option(AVDET_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+
+if(AVDET_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+# Sources live in src/<concern>/; they are included as "avdet/<concern>/x.h".
+set(AVDET_INCLUDE_ROOT ${CMAKE_BINARY_DIR}/include)
+file(MAKE_DIRECTORY ${AVDET_INCLUDE_ROOT})
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/src ${AVDET_INCLUDE_ROOT}/avdet SYMBOLIC)
+
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(pugixml REQUIRED)
+find_package(simdjson REQUIRED)
+find_package(CLI11 REQUIRED)
+find_path(DLIB_INCLUDE_DIR dlib/optimization/max_cost_assignment.h REQUIRED)
+
+add_subdirectory(src)
+
+if(AVDET_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(AVDET_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,51 @@
+// Box and Detection: the value types every other layer speaks.
+//
+// A Box is an axis-aligned rectangle in continuous pixel coordinates,
+// stored as COCO stores it: top-left corner (x, y), width w and height h.
+// Boxes with w == 0 or h == 0 are legal (degenerate, zero area); negative
+// sizes are rejected at the IO boundary and never reach the metrics.
+//
+// A Detection is a Box with a confidence score. Ground truth uses the same
+// type with score 1; its two flags say how evaluators treat it:
+//   ignore: the box neither counts as a positive nor penalises a match
+//           (VOC "difficult", COCO "iscrowd" or out-of-range area);
+//   crowd:  COCO crowd semantics: IoU is intersection over the detection's
+//           area and one crowd box may absorb several detections.
+#pragma once
+
+#include <ostream>
+
+namespace avdet {
+
+struct Box {
+  double x = 0.0;  // left edge
+  double y = 0.0;  // top edge
+  double w = 0.0;  // width, >= 0
+  double h = 0.0;  // height, >= 0
+
+  double Area() const { return w * h; }
+  double CenterX() const { return x + w / 2.0; }
+  double CenterY() const { return y + h / 2.0; }
+  double Right() const { return x + w; }
+  double Bottom() const { return y + h; }
+
+  static Box FromCorners(double x_min, double y_min, double x_max, double y_max) {
+    return Box{x_min, y_min, x_max - x_min, y_max - y_min};
+  }
+
+  friend bool operator==(const Box&, const Box&) = default;
+};
+
+struct Detection {
+  Box box;
+  double score = 1.0;   // ground truth: 1
+  bool ignore = false;  // ground truth only: excluded from positives
+  bool crowd = false;   // ground truth only: COCO crowd region
+
+  friend bool operator==(const Detection&, const Detection&) = default;
+};
+
+std::ostream& operator<<(std::ostream& os, const Box& box);
+std::ostream& operator<<(std::ostream& os, const Detection& detection);
+
+}  // namespace avdet

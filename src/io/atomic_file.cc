@@ -1,0 +1,44 @@
+#include "avdet/io/atomic_file.h"
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+
+namespace avdet {
+
+void WriteFileAtomically(const std::string& path, std::string_view content) {
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  std::string temp = (dir / ("." + target.filename().string() + ".tmp.XXXXXX")).string();
+  const int fd = mkstemp(temp.data());
+  if (fd < 0) throw std::runtime_error(path + ": cannot create a temporary file in " + dir.string());
+  auto fail = [&](const std::string& what) {
+    ::close(fd);
+    std::remove(temp.c_str());
+    throw std::runtime_error(path + ": " + what);
+  };
+  size_t written = 0;
+  while (written < content.size()) {
+    const ssize_t n = ::write(fd, content.data() + written, content.size() - written);
+    if (n < 0) fail("write failed");
+    written += static_cast<size_t>(n);
+  }
+  if (::fchmod(fd, 0644) != 0) fail("cannot set permissions");
+  if (::close(fd) != 0) {
+    std::remove(temp.c_str());
+    throw std::runtime_error(path + ": close failed");
+  }
+  std::error_code ec;
+  fs::rename(temp, target, ec);
+  if (ec) {
+    std::remove(temp.c_str());
+    throw std::runtime_error(path + ": cannot rename the temporary file: " + ec.message());
+  }
+}
+
+}  // namespace avdet

@@ -1,0 +1,15 @@
+// Writing output files so that a reader never sees half of one: the content
+// goes to a temporary file beside the target, which is renamed over the
+// target once complete. On failure the target is untouched and the
+// temporary file removed.
+#pragma once
+
+#include <string>
+#include <string_view>
+
+namespace avdet {
+
+// Throws std::runtime_error naming the path when the file cannot be written.
+void WriteFileAtomically(const std::string& path, std::string_view content);
+
+}  // namespace avdet

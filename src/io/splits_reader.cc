@@ -1,0 +1,43 @@
+#include "avdet/io/splits_reader.h"
+
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+
+#include "avdet/core/error.h"
+
+namespace avdet {
+
+std::vector<Split> ReadSplits(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "", "cannot open splits file");
+  nlohmann::ordered_json doc;
+  try {
+    doc = nlohmann::ordered_json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(path, "byte " + std::to_string(e.byte), std::string("invalid JSON: ") + e.what());
+  }
+  if (!doc.is_object() || !doc.contains("splits") || !doc["splits"].is_object()) {
+    throw InputError(path, "splits", "expected an object {\"splits\": {\"name\": [patterns]}}");
+  }
+  std::vector<Split> splits;
+  for (const auto& [name, patterns] : doc["splits"].items()) {
+    const std::string where = "splits." + name;
+    if (name.empty()) throw InputError(path, "splits", "a split name is empty");
+    if (!patterns.is_array() || patterns.empty()) {
+      throw InputError(path, where, "expected a non-empty array of scene patterns");
+    }
+    Split split{name, {}};
+    for (size_t i = 0; i < patterns.size(); ++i) {
+      if (!patterns[i].is_string()) {
+        throw InputError(path, where + "[" + std::to_string(i) + "]", "expected a string pattern");
+      }
+      split.scene_patterns.push_back(patterns[i].get<std::string>());
+    }
+    splits.push_back(std::move(split));
+  }
+  if (splits.empty()) throw InputError(path, "splits", "no split defined");
+  return splits;
+}
+
+}  // namespace avdet

@@ -1,0 +1,19 @@
+// Splits files: JSON naming subsets of a dataset by scene patterns.
+//
+//   {"splits": {"full": ["*"], "dynamic": ["*handheld*"]}}
+//
+// Each split is an array of shell globs over scene names (split.h); the
+// order of the file is the order of every report. Names must be unique
+// and non-empty, and each split needs at least one pattern.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "avdet/core/split.h"
+
+namespace avdet {
+
+std::vector<Split> ReadSplits(const std::string& path);
+
+}  // namespace avdet

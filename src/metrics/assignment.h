@@ -1,0 +1,27 @@
+// Optimal assignment (linear sum assignment) of rows to columns.
+//
+// MinCostAssignment minimises the summed cost over min(rows, cols) pairs:
+// every row is assigned when rows <= cols, every column when cols <= rows;
+// the rest stay unassigned (-1). Costs must be finite and >= 0.
+//
+// The solver is dlib's max_cost_assignment (Hungarian algorithm, O(n^3)),
+// which takes integer costs: each cost c becomes -llround(c * kScale), a
+// fixed-point resolution of 1 / kScale = 1e-6 cost units (pixels for CD),
+// and the rectangular problem is padded to a square one with zero costs.
+// The assignment is optimal for the rounded costs; its true summed cost is
+// within min(rows, cols) * 1e-6 of the true optimum. Callers report sums
+// and means from the real costs of the pairs, never from the rounded ones.
+#pragma once
+
+#include <vector>
+
+#include "avdet/core/matrix.h"
+
+namespace avdet {
+
+inline constexpr double kAssignmentCostScale = 1e6;
+
+// Returns, for each row, the assigned column or -1.
+std::vector<int> MinCostAssignment(const Matrix& cost);
+
+}  // namespace avdet

@@ -1,0 +1,181 @@
+#include "avdet/metrics/average_precision.h"
+
+#include <algorithm>
+#include <limits>
+
+namespace avdet {
+namespace {
+
+constexpr double kCocoEps = std::numeric_limits<double>::epsilon();  // np.spacing(1)
+
+}  // namespace
+
+std::vector<PooledPrediction> PoolPredictions(std::span<const ImageMatches* const> images,
+                                              Protocol protocol) {
+  size_t total = 0;
+  for (const ImageMatches* m : images) total += m->num_predictions();
+  std::vector<PooledPrediction> pooled;
+  pooled.reserve(total);
+  for (uint32_t i = 0; i < images.size(); ++i) {
+    for (uint32_t p = 0; p < images[i]->num_predictions(); ++p) pooled.push_back({i, p});
+  }
+  auto score = [&](const PooledPrediction& q) { return images[q.image]->scores[q.prediction]; };
+  if (protocol == Protocol::kCoco) {
+    std::stable_sort(pooled.begin(), pooled.end(),
+                     [&](const PooledPrediction& a, const PooledPrediction& b) {
+                       return score(a) > score(b);
+                     });
+  } else {
+    std::sort(pooled.begin(), pooled.end(),
+              [&](const PooledPrediction& a, const PooledPrediction& b) {
+                const double sa = score(a), sb = score(b);
+                if (sa != sb) return sa > sb;
+                return images[a.image]->file_order[a.prediction] <
+                       images[b.image]->file_order[b.prediction];
+              });
+  }
+  return pooled;
+}
+
+double CocoInterpolatedAp(std::span<const double> recall, std::span<const double> precision,
+                          std::vector<double>* interpolated) {
+  std::vector<double> envelope(precision.begin(), precision.end());
+  for (size_t i = envelope.size(); i-- > 1;) {
+    envelope[i - 1] = std::max(envelope[i - 1], envelope[i]);
+  }
+  std::vector<double> q(101, 0.0);
+  size_t pos = 0;
+  for (int k = 0; k <= 100; ++k) {
+    const double r = k == 100 ? 1.0 : k * 0.01;  // np.linspace(0, 1, 101)
+    pos = static_cast<size_t>(std::lower_bound(recall.begin() + pos, recall.end(), r) -
+                              recall.begin());
+    if (pos >= recall.size()) break;  // past the maximum recall: 0
+    q[k] = envelope[pos];
+  }
+  double sum = 0.0;
+  for (double v : q) sum += v;
+  if (interpolated) *interpolated = q;
+  return sum / 101.0;
+}
+
+double VocAllPointAp(std::span<const double> recall, std::span<const double> precision) {
+  // mrec = [0, recall, 1], mpre = [0, precision, 0], as voc_ap(use_07_metric=False).
+  const size_t n = recall.size();
+  std::vector<double> mrec(n + 2), mpre(n + 2);
+  mrec[0] = 0.0;
+  mpre[0] = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    mrec[i + 1] = recall[i];
+    mpre[i + 1] = precision[i];
+  }
+  mrec[n + 1] = 1.0;
+  mpre[n + 1] = 0.0;
+  for (size_t i = mpre.size() - 1; i > 0; --i) mpre[i - 1] = std::max(mpre[i - 1], mpre[i]);
+  double ap = 0.0;
+  for (size_t i = 0; i + 1 < mrec.size(); ++i) {
+    if (mrec[i + 1] != mrec[i]) ap += (mrec[i + 1] - mrec[i]) * mpre[i + 1];
+  }
+  return ap;
+}
+
+double Voc11PointAp(std::span<const double> recall, std::span<const double> precision,
+                    std::vector<double>* interpolated) {
+  std::vector<double> q(11, 0.0);
+  double ap = 0.0;
+  for (int i = 0; i <= 10; ++i) {
+    const double t = i * 0.1;  // np.arange(0., 1.1, 0.1)
+    double p = 0.0;
+    for (size_t k = 0; k < recall.size(); ++k) {
+      if (recall[k] >= t) p = std::max(p, precision[k]);
+    }
+    q[i] = p;
+    ap += p / 11.0;
+  }
+  if (interpolated) *interpolated = q;
+  return ap;
+}
+
+std::vector<ApResult> ComputeAveragePrecision(std::span<const ImageMatches* const> images,
+                                              std::span<const double> thresholds,
+                                              const AveragePrecisionOptions& options) {
+  const std::vector<PooledPrediction> pooled = PoolPredictions(images, options.protocol);
+  int64_t num_positives = 0;
+  for (const ImageMatches* m : images) num_positives += m->num_positives;
+
+  std::vector<ApResult> results;
+  results.reserve(thresholds.size());
+  std::vector<double> recall, precision, score;
+  for (size_t t = 0; t < thresholds.size(); ++t) {
+    ApResult result;
+    result.iou_threshold = thresholds[t];
+    result.num_positives = num_positives;
+    recall.clear();
+    precision.clear();
+    score.clear();
+    int64_t tp = 0, fp = 0;
+    // Best F1 over operating points that a score threshold can select.
+    BestF1 best;
+    bool have_best = false;
+    for (size_t k = 0; k < pooled.size(); ++k) {
+      const ImageMatches& m = *images[pooled[k].image];
+      const MatchOutcome outcome = m.at(t, pooled[k].prediction);
+      const double s = m.scores[pooled[k].prediction];
+      if (outcome == MatchOutcome::kIgnored) {
+        ++result.ignored;
+      } else {
+        outcome == MatchOutcome::kTruePositive ? ++tp : ++fp;
+        if (num_positives > 0) {
+          const double r = static_cast<double>(tp) / static_cast<double>(num_positives);
+          const double p = options.protocol == Protocol::kCoco
+                               ? tp / (static_cast<double>(fp + tp) + kCocoEps)
+                               : static_cast<double>(tp) / static_cast<double>(tp + fp);
+          recall.push_back(r);
+          precision.push_back(p);
+          score.push_back(s);
+        }
+      }
+      const bool end_of_tie =
+          k + 1 == pooled.size() ||
+          images[pooled[k + 1].image]->scores[pooled[k + 1].prediction] != s;
+      if (num_positives > 0 && end_of_tie && tp > 0) {
+        const double r = static_cast<double>(tp) / static_cast<double>(num_positives);
+        const double p = static_cast<double>(tp) / static_cast<double>(tp + fp);
+        const double f1 = 2.0 * p * r / (p + r);
+        if (!have_best || f1 > best.f1) {
+          best = BestF1{f1, s, p, r};
+          have_best = true;
+        }
+      }
+    }
+    result.tp = tp;
+    result.fp = fp;
+    result.fn = num_positives - tp;
+    if (num_positives == 0) {
+      result.undefined_reason = "no ground-truth boxes";
+      results.push_back(std::move(result));
+      continue;
+    }
+    result.max_recall = recall.empty() ? 0.0 : recall.back();
+    if (have_best) result.best_f1 = best;
+    switch (options.protocol) {
+      case Protocol::kCoco:
+        result.ap = CocoInterpolatedAp(recall, precision, &result.interpolated_precision);
+        break;
+      case Protocol::kVoc:
+        result.ap = VocAllPointAp(recall, precision);
+        break;
+      case Protocol::kVoc11:
+        result.ap = Voc11PointAp(recall, precision, &result.interpolated_precision);
+        break;
+    }
+    if (options.keep_curve) {
+      result.curve.recall = recall;
+      result.curve.precision = precision;
+      result.curve.score = score;
+    }
+    results.push_back(std::move(result));
+  }
+  return results;
+}
+
+}  // namespace avdet

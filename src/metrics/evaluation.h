@@ -1,0 +1,65 @@
+// Scoring a prediction set against ground truth: per-image measurements
+// (IoU and centre-distance matrices once per image, then matching), then
+// one combine step per split (AP per IoU threshold, CD).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "avdet/core/dataset.h"
+#include "avdet/core/split.h"
+#include "avdet/metrics/average_precision.h"
+#include "avdet/metrics/center_distance.h"
+#include "avdet/metrics/matching.h"
+#include "avdet/metrics/protocol.h"
+
+namespace avdet {
+
+struct EvaluationOptions {
+  // How AP is matched and integrated (protocol.h).
+  Protocol protocol = Protocol::kCoco;
+  // IoU thresholds of the AP figures; each in (0, 1]. The paper's: 0.1, 0.2, 0.3.
+  std::vector<double> iou_thresholds = {0.1, 0.2, 0.3};
+  // coco only: predictions kept per image, highest scores first (pycocotools'
+  // maxDets); 0 keeps all. voc and voc11 never truncate.
+  int max_dets = 100;
+  // CD's score filter.
+  CenterDistanceOptions center_distance;
+  // Keep per-detection precision/recall curves in the results.
+  bool keep_curves = true;
+
+  // False, with a reason in *error, if a field is out of range.
+  bool IsValid(std::string* error) const;
+};
+
+struct ImageEvaluation {
+  ImageMatches matches;
+  CenterDistanceImage center_distance;
+};
+
+// One record per ground-truth image (parallel to gt.images).
+std::vector<ImageEvaluation> EvaluateImages(const PredictionSet& preds,
+                                            const GroundTruthSet& gt,
+                                            const EvaluationOptions& options);
+
+struct SplitResult {
+  std::string name;
+  std::vector<std::string> scene_patterns;
+  int64_t num_images = 0;
+  int64_t num_gt = 0;            // ground-truth boxes, ignored ones included
+  int64_t num_gt_ignored = 0;    // difficult or crowd
+  int64_t num_predictions = 0;   // before maxDets truncation
+  std::vector<ApResult> ap;      // parallel to options.iou_thresholds
+  CenterDistanceResult center_distance;
+};
+
+struct EvaluationResult {
+  EvaluationOptions options;
+  std::vector<SplitResult> splits;
+};
+
+// Requires: options.IsValid(); preds built against gt.
+EvaluationResult Evaluate(const PredictionSet& preds, const GroundTruthSet& gt,
+                          const std::vector<Split>& splits, const EvaluationOptions& options);
+
+}  // namespace avdet

@@ -1,0 +1,97 @@
+#include "avdet/metrics/matching.h"
+
+#include <algorithm>
+#include <numeric>
+
+namespace avdet {
+namespace {
+
+// pycocotools' area range "all": [0, 1e5 ** 2].
+constexpr double kAreaRangeMax = 1e10;
+
+int CountPositives(std::span<const Detection> gts) {
+  return static_cast<int>(
+      std::count_if(gts.begin(), gts.end(), [](const Detection& g) { return !g.ignore; }));
+}
+
+}  // namespace
+
+void MatchCoco(const Matrix& iou, std::span<const Detection> preds,
+               std::span<const Detection> gts, std::span<const double> thresholds,
+               ImageMatches* out) {
+  const size_t num_preds = iou.rows();
+  const size_t num_gts = gts.size();
+  out->num_positives = CountPositives(gts);
+  out->outcomes.assign(thresholds.size() * num_preds, MatchOutcome::kFalsePositive);
+
+  // Visit ground truths non-ignored first, keeping file order within each group.
+  std::vector<size_t> gt_order(num_gts);
+  std::iota(gt_order.begin(), gt_order.end(), size_t{0});
+  std::stable_sort(gt_order.begin(), gt_order.end(), [&](size_t a, size_t b) {
+    return !gts[a].ignore && gts[b].ignore;
+  });
+
+  std::vector<bool> gt_taken(num_gts);
+  for (size_t t = 0; t < thresholds.size(); ++t) {
+    std::fill(gt_taken.begin(), gt_taken.end(), false);
+    for (size_t d = 0; d < num_preds; ++d) {
+      double best = std::min(thresholds[t], 1.0 - 1e-10);
+      long match = -1;  // position in gt_order
+      for (size_t k = 0; k < num_gts; ++k) {
+        const size_t g = gt_order[k];
+        if (gt_taken[g] && !gts[g].crowd) continue;
+        if (match > -1 && !gts[gt_order[match]].ignore && gts[g].ignore) break;
+        if (iou(d, g) < best) continue;
+        best = iou(d, g);
+        match = static_cast<long>(k);
+      }
+      MatchOutcome& outcome = out->outcomes[t * num_preds + d];
+      if (match > -1) {
+        const size_t g = gt_order[match];
+        gt_taken[g] = true;
+        outcome = gts[g].ignore ? MatchOutcome::kIgnored : MatchOutcome::kTruePositive;
+      } else {
+        const double area = preds[d].box.Area();
+        outcome = (area < 0 || area > kAreaRangeMax) ? MatchOutcome::kIgnored
+                                                     : MatchOutcome::kFalsePositive;
+      }
+    }
+  }
+}
+
+void MatchVoc(const Matrix& iou, std::span<const Detection> gts,
+              std::span<const double> thresholds, ImageMatches* out) {
+  const size_t num_preds = iou.rows();
+  const size_t num_gts = gts.size();
+  out->num_positives = CountPositives(gts);
+  out->outcomes.assign(thresholds.size() * num_preds, MatchOutcome::kFalsePositive);
+
+  // The candidate ground truth does not depend on the threshold.
+  std::vector<long> best_gt(num_preds, -1);
+  std::vector<double> best_iou(num_preds, -1.0);
+  for (size_t d = 0; d < num_preds; ++d) {
+    for (size_t g = 0; g < num_gts; ++g) {
+      if (iou(d, g) > best_iou[d]) {  // strict: the first of equal IoUs wins
+        best_iou[d] = iou(d, g);
+        best_gt[d] = static_cast<long>(g);
+      }
+    }
+  }
+  std::vector<bool> gt_taken(num_gts);
+  for (size_t t = 0; t < thresholds.size(); ++t) {
+    std::fill(gt_taken.begin(), gt_taken.end(), false);
+    for (size_t d = 0; d < num_preds; ++d) {
+      MatchOutcome& outcome = out->outcomes[t * num_preds + d];
+      if (best_gt[d] < 0 || best_iou[d] < thresholds[t]) continue;  // false positive
+      const size_t g = static_cast<size_t>(best_gt[d]);
+      if (gts[g].ignore) {
+        outcome = MatchOutcome::kIgnored;
+      } else if (!gt_taken[g]) {
+        gt_taken[g] = true;
+        outcome = MatchOutcome::kTruePositive;
+      }
+    }
+  }
+}
+
+}  // namespace avdet
