@@ -1,1 +1,38 @@
+include(GoogleTest)
 
+# One test program per source concern; tests mirror src/.
+function(avdet_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE avdet::avdet GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    AVDET_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    AVDET_BINARY="$<TARGET_FILE:avdet_cli>"
+    AVDET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+avdet_add_test(core_test
+  core/box_test.cc
+  core/split_test.cc)
+avdet_add_test(io_test
+  io/coco_reader_test.cc
+  io/voc_reader_test.cc
+  io/splits_reader_test.cc
+  io/atomic_file_test.cc
+  test_util.cc)
+avdet_add_test(metrics_test
+  metrics/iou_test.cc
+  metrics/matching_test.cc
+  metrics/assignment_test.cc
+  metrics/average_precision_test.cc
+  metrics/center_distance_test.cc
+  metrics/conformance_test.cc
+  test_util.cc)
+avdet_add_test(report_test
+  report/score_report_test.cc
+  test_util.cc)
+avdet_add_test(cli_test
+  cli/score_command_test.cc
+  test_util.cc)
+add_dependencies(cli_test avdet_cli)

@@ -8,6 +8,30 @@ namespace {
 
 constexpr double kCocoEps = std::numeric_limits<double>::epsilon();  // np.spacing(1)
 
+// numpy's pairwise summation (np.add.reduce on a contiguous float64 array),
+// so that np.mean as pycocotools calls it is reproduced bit for bit.
+double NumpyPairwiseSum(const double* a, size_t n) {
+  if (n < 8) {
+    double sum = 0.0;
+    for (size_t i = 0; i < n; ++i) sum += a[i];
+    return sum;
+  }
+  if (n <= 128) {
+    double r[8];
+    for (size_t j = 0; j < 8; ++j) r[j] = a[j];
+    size_t i = 8;
+    for (; i < n - (n % 8); i += 8) {
+      for (size_t j = 0; j < 8; ++j) r[j] += a[i + j];
+    }
+    double sum = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]));
+    for (; i < n; ++i) sum += a[i];
+    return sum;
+  }
+  size_t half = n / 2;
+  half -= half % 8;
+  return NumpyPairwiseSum(a, half) + NumpyPairwiseSum(a + half, n - half);
+}
+
 }  // namespace
 
 std::vector<PooledPrediction> PoolPredictions(std::span<const ImageMatches* const> images,
@@ -52,10 +76,8 @@ double CocoInterpolatedAp(std::span<const double> recall, std::span<const double
     if (pos >= recall.size()) break;  // past the maximum recall: 0
     q[k] = envelope[pos];
   }
-  double sum = 0.0;
-  for (double v : q) sum += v;
   if (interpolated) *interpolated = q;
-  return sum / 101.0;
+  return NumpyPairwiseSum(q.data(), q.size()) / 101.0;  // np.mean
 }
 
 double VocAllPointAp(std::span<const double> recall, std::span<const double> precision) {

@@ -1,0 +1,28 @@
+// Helpers shared by the tests: paths of fixtures and scratch files.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+namespace avdet::testing {
+
+// tests/data/<relative>
+std::string DataPath(const std::string& relative);
+
+// A fresh empty directory under the system temp dir, removed on destruction.
+class ScratchDir {
+ public:
+  ScratchDir();
+  ~ScratchDir();
+  const std::filesystem::path& path() const { return path_; }
+  // Writes `content` to path()/name and returns the full path.
+  std::string Write(const std::string& name, const std::string& content) const;
+
+ private:
+  std::filesystem::path path_;
+};
+
+// Runs a shell command; returns its exit status and fills stdout+stderr.
+int RunCommand(const std::string& command, std::string* output);
+
+}  // namespace avdet::testing
