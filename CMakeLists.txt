@@ -17,12 +17,20 @@ endif()
 option(AVDET_BUILD_TESTS "Build the GoogleTest suite" ${AVDET_MASTER_PROJECT})
 option(AVDET_BUILD_BENCHMARKS "Build the Google Benchmark programs" ${AVDET_MASTER_PROJECT})
 option(AVDET_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+# simdjson's On Demand parser is compiled for the target's instruction set
+# (without it, its scalar fallback): avdet is built for the machine it runs on.
+option(AVDET_NATIVE "Compile for this machine's CPU (-march=native)" ON)
 
 if(AVDET_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
-add_compile_options(-Wall -Wextra -Wpedantic)
+if(AVDET_NATIVE)
+  add_compile_options(-march=native)
+endif()
+# No fused multiply-add contraction: IoU and AP agree bit for bit with the
+# reference evaluators only when every operation rounds as written.
+add_compile_options(-Wall -Wextra -Wpedantic -ffp-contract=off)
 
 # Sources live in src/<concern>/; they are included as "avdet/<concern>/x.h".
 set(AVDET_INCLUDE_ROOT ${CMAKE_BINARY_DIR}/include)

@@ -1,1 +1,8 @@
+add_library(avdet_bench_case STATIC large_case.cc)
+target_include_directories(avdet_bench_case PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
+add_executable(make_large_case make_large_case.cc)
+target_link_libraries(make_large_case PRIVATE avdet_bench_case)
+
+add_executable(score_benchmark score_benchmark.cc)
+target_link_libraries(score_benchmark PRIVATE avdet::avdet avdet_bench_case benchmark::benchmark)

@@ -6,6 +6,7 @@ add_library(avdet
   io/coco_reader.cc
   io/ground_truth_reader.cc
   io/json_input.cc
+  io/mapped_file.cc
   io/splits_reader.cc
   io/voc_reader.cc
   metrics/assignment.cc

@@ -59,7 +59,7 @@ void RunScore(const ScoreArgs& args) {
     }
   }
   ScoreInputs inputs{args.gt,          args.pred,     args.splits,
-                     gt.images.size(), gt.NumBoxes(), preds.num_read,
+                     gt.NumImages(), gt.NumBoxes(), preds.num_read,
                      preds.num_dropped_unknown};
   const std::string report = RenderScoreReport(result, inputs, format);
   if (args.out.empty()) {

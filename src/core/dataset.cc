@@ -1,5 +1,8 @@
 #include "avdet/core/dataset.h"
 
+#include <algorithm>
+#include <stdexcept>
+
 namespace avdet {
 
 std::string SceneOfKey(std::string_view key) {
@@ -7,27 +10,120 @@ std::string SceneOfKey(std::string_view key) {
   return slash == std::string_view::npos ? std::string() : std::string(key.substr(0, slash));
 }
 
+GroundTruthSet::GroundTruthSet(const GroundTruthSet& other)
+    : source(other.source),
+      path(other.path),
+      images_(other.images_),
+      boxes_(other.boxes_),
+      offsets_(other.offsets_) {
+  BuildIndex();  // the key index holds views into this object's strings
+}
+
+GroundTruthSet& GroundTruthSet::operator=(const GroundTruthSet& other) {
+  if (this != &other) *this = GroundTruthSet(other);
+  return *this;
+}
+
+void GroundTruthSet::Assign(std::vector<ImageInfo> new_images, std::vector<Detection> boxes_flat,
+                            std::vector<uint32_t> offsets) {
+  if (offsets.size() != new_images.size() + 1 || offsets.back() != boxes_flat.size()) {
+    throw std::invalid_argument("GroundTruthSet::Assign: offsets do not match");
+  }
+  images_ = std::move(new_images);
+  boxes_ = std::move(boxes_flat);
+  offsets_ = std::move(offsets);
+  BuildIndex();
+}
+
+void GroundTruthSet::Assign(std::vector<ImageInfo> new_images,
+                            const std::vector<std::vector<Detection>>& per_image) {
+  std::vector<Detection> flat;
+  std::vector<uint32_t> offsets = {0};
+  for (const auto& boxes : per_image) {
+    flat.insert(flat.end(), boxes.begin(), boxes.end());
+    offsets.push_back(static_cast<uint32_t>(flat.size()));
+  }
+  Assign(std::move(new_images), std::move(flat), std::move(offsets));
+}
+
 void GroundTruthSet::BuildIndex() {
-  index_by_key.clear();
-  index_by_id.clear();
-  index_by_key.reserve(images.size());
-  index_by_id.reserve(images.size());
-  for (size_t i = 0; i < images.size(); ++i) {
-    index_by_key.emplace(images[i].key, i);
-    if (images[i].id) index_by_id.emplace(*images[i].id, i);
+  dense_ids_.clear();
+  sparse_ids_.clear();
+  keys_.clear();
+  keys_.reserve(images_.size());
+  int64_t lo = INT64_MAX, hi = INT64_MIN;
+  size_t with_id = 0;
+  for (size_t i = 0; i < images_.size(); ++i) {
+    keys_.emplace(images_[i].key, i);
+    if (images_[i].id) {
+      lo = std::min(lo, *images_[i].id);
+      hi = std::max(hi, *images_[i].id);
+      ++with_id;
+    }
+  }
+  if (with_id == 0) return;
+  const uint64_t span = static_cast<uint64_t>(hi) - static_cast<uint64_t>(lo);
+  if (span < 4 * with_id + 64) {
+    dense_id_base_ = lo;
+    dense_ids_.assign(span + 1, -1);
+    for (size_t i = 0; i < images_.size(); ++i) {
+      if (images_[i].id) dense_ids_[static_cast<size_t>(*images_[i].id - lo)] = static_cast<int32_t>(i);
+    }
+  } else {
+    sparse_ids_.reserve(with_id);
+    for (size_t i = 0; i < images_.size(); ++i) {
+      if (images_[i].id) sparse_ids_.emplace(*images_[i].id, i);
+    }
   }
 }
 
-size_t GroundTruthSet::NumBoxes() const {
-  size_t n = 0;
-  for (const auto& b : boxes) n += b.size();
-  return n;
+std::optional<size_t> GroundTruthSet::FindById(int64_t id) const {
+  if (!dense_ids_.empty()) {
+    if (id < dense_id_base_ || static_cast<uint64_t>(id - dense_id_base_) >= dense_ids_.size()) {
+      return std::nullopt;
+    }
+    const int32_t i = dense_ids_[static_cast<size_t>(id - dense_id_base_)];
+    return i < 0 ? std::nullopt : std::optional<size_t>(static_cast<size_t>(i));
+  }
+  const auto it = sparse_ids_.find(id);
+  return it == sparse_ids_.end() ? std::nullopt : std::optional<size_t>(it->second);
 }
 
-size_t PredictionSet::NumBoxes() const {
-  size_t n = 0;
-  for (const auto& b : boxes) n += b.size();
-  return n;
+std::optional<size_t> GroundTruthSet::FindByKey(std::string_view key) const {
+  const auto it = keys_.find(key);
+  return it == keys_.end() ? std::nullopt : std::optional<size_t>(it->second);
+}
+
+std::vector<uint32_t> GroupByImage(size_t num_images, std::span<const uint32_t> image_of,
+                                   std::vector<uint32_t>* slot_source) {
+  std::vector<uint32_t> offsets(num_images + 1, 0);
+  for (uint32_t image : image_of) ++offsets[image + 1];
+  for (size_t i = 0; i < num_images; ++i) offsets[i + 1] += offsets[i];
+  std::vector<uint32_t> next(offsets.begin(), offsets.end() - 1);
+  slot_source->resize(image_of.size());
+  for (size_t k = 0; k < image_of.size(); ++k) {
+    (*slot_source)[next[image_of[k]]++] = static_cast<uint32_t>(k);
+  }
+  return offsets;
+}
+
+void GroundTruthSet::SetBoxes(const std::vector<Detection>& boxes,
+                              std::span<const uint32_t> image_of) {
+  if (boxes.size() != image_of.size()) throw std::invalid_argument("SetBoxes: sizes differ");
+  std::vector<uint32_t> source;
+  offsets_ = GroupByImage(images_.size(), image_of, &source);
+  boxes_.resize(boxes.size());
+  for (size_t slot = 0; slot < source.size(); ++slot) boxes_[slot] = boxes[source[slot]];
+}
+
+void PredictionSet::Assign(size_t num_images, const std::vector<Detection>& boxes,
+                           std::span<const uint32_t> image_of) {
+  if (boxes.size() != image_of.size()) {
+    throw std::invalid_argument("PredictionSet::Assign: sizes differ");
+  }
+  offsets_ = GroupByImage(num_images, image_of, &file_order_);
+  boxes_.resize(boxes.size());
+  for (size_t slot = 0; slot < file_order_.size(); ++slot) boxes_[slot] = boxes[file_order_[slot]];
 }
 
 }  // namespace avdet

@@ -4,10 +4,14 @@
 // dataset root without extension ("<scene>/img_<n>_<t>"), or a COCO
 // file_name without extension. Its scene is the directory part of the key
 // ("" for keys without a directory). COCO sources also carry integer ids.
+//
+// Boxes are stored flat, image after image (offsets[i] .. offsets[i + 1]
+// are image i's), so that sets of any size cost a handful of allocations.
 #pragma once
 
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <unordered_map>
@@ -28,33 +32,86 @@ struct ImageInfo {
 // The directory part of a key: "a/b/img_1" -> "a/b", "img_1" -> "".
 std::string SceneOfKey(std::string_view key);
 
-// Where the ground truth came from; decides how prediction ids resolve.
+// Where the ground truth came from.
 enum class GroundTruthSource { kVoc, kCoco };
 
-struct GroundTruthSet {
+class GroundTruthSet {
+ public:
   GroundTruthSource source = GroundTruthSource::kCoco;
-  std::string path;                         // file or directory read
-  std::vector<ImageInfo> images;            // in ascending id (COCO) or key (VOC) order
-  std::vector<std::vector<Detection>> boxes;  // boxes[i] belongs to images[i]
+  std::string path;  // file or directory read
 
-  // Index lookups; built by BuildIndex().
-  std::unordered_map<std::string, size_t> index_by_key;
-  std::unordered_map<int64_t, size_t> index_by_id;
+  GroundTruthSet() = default;
+  GroundTruthSet(const GroundTruthSet& other);
+  GroundTruthSet& operator=(const GroundTruthSet& other);
+  GroundTruthSet(GroundTruthSet&&) = default;
+  GroundTruthSet& operator=(GroundTruthSet&&) = default;
 
+  // Ascending id (COCO) or key (VOC) order.
+  const std::vector<ImageInfo>& images() const { return images_; }
+  size_t NumImages() const { return images_.size(); }
+
+  // Replaces images and boxes; builds the lookups.
+  void Assign(std::vector<ImageInfo> new_images, std::vector<Detection> boxes_flat,
+              std::vector<uint32_t> offsets);
+  void Assign(std::vector<ImageInfo> new_images,
+              const std::vector<std::vector<Detection>>& per_image);
+
+  // Replaces the boxes, keeping the images: boxes[k] belongs to image
+  // image_of[k]; each image keeps the order of `boxes`.
+  void SetBoxes(const std::vector<Detection>& boxes, std::span<const uint32_t> image_of);
+
+  std::span<const Detection> BoxesOf(size_t image) const {
+    return {boxes_.data() + offsets_[image], offsets_[image + 1] - offsets_[image]};
+  }
+  size_t NumBoxes() const { return boxes_.size(); }
+
+  std::optional<size_t> FindById(int64_t id) const;
+  std::optional<size_t> FindByKey(std::string_view key) const;
+
+ private:
   void BuildIndex();
-  size_t NumBoxes() const;
+
+  std::vector<ImageInfo> images_;
+  std::vector<Detection> boxes_;
+  std::vector<uint32_t> offsets_ = {0};
+  // Ids: a dense table when they are compact (the common 1..N), else a map.
+  int64_t dense_id_base_ = 0;
+  std::vector<int32_t> dense_ids_;  // image index or -1
+  std::unordered_map<int64_t, size_t> sparse_ids_;
+  std::unordered_map<std::string_view, size_t> keys_;  // views into images_[].key
 };
 
+// A stable counting sort by image: returns offsets (num_images + 1 of them)
+// and fills slot_source[slot] = k for the item k placed in each slot.
+std::vector<uint32_t> GroupByImage(size_t num_images, std::span<const uint32_t> image_of,
+                                   std::vector<uint32_t>* slot_source);
+
 // Predictions grouped by ground-truth image, each image's list in the
-// order of the results file. `file_order` numbers every prediction in the
-// order it appeared, which decides ties between equal scores.
-struct PredictionSet {
+// order of the results file. FileOrderOf(i)[k] is the position in the
+// results file of BoxesOf(i)[k], which decides ties between equal scores.
+class PredictionSet {
+ public:
   std::string path;
-  std::vector<std::vector<Detection>> boxes;      // parallel to GroundTruthSet::images
-  std::vector<std::vector<uint32_t>> file_order;  // parallel to boxes
-  size_t num_read = 0;                            // predictions in the file
-  size_t num_dropped_unknown = 0;                 // dropped: image not in ground truth
-  size_t NumBoxes() const;
+  size_t num_read = 0;             // predictions in the file
+  size_t num_dropped_unknown = 0;  // dropped: image not in the ground truth
+
+  // `image_of[k]` is the image of `boxes[k]`, both in file order.
+  void Assign(size_t num_images, const std::vector<Detection>& boxes,
+              std::span<const uint32_t> image_of);
+
+  std::span<const Detection> BoxesOf(size_t image) const {
+    return {boxes_.data() + offsets_[image], offsets_[image + 1] - offsets_[image]};
+  }
+  std::span<const uint32_t> FileOrderOf(size_t image) const {
+    return {file_order_.data() + offsets_[image], offsets_[image + 1] - offsets_[image]};
+  }
+  size_t NumImages() const { return offsets_.size() - 1; }
+  size_t NumBoxes() const { return boxes_.size(); }
+
+ private:
+  std::vector<Detection> boxes_;
+  std::vector<uint32_t> file_order_;
+  std::vector<uint32_t> offsets_ = {0};
 };
 
 }  // namespace avdet

@@ -1,6 +1,7 @@
 #include "avdet/io/coco_reader.h"
 
 #include <algorithm>
+#include <numeric>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -8,6 +9,8 @@
 
 namespace avdet {
 namespace {
+
+namespace od = simdjson::ondemand;
 
 std::string StripExtension(std::string_view name) {
   const size_t dot = name.rfind('.');
@@ -18,19 +21,48 @@ std::string StripExtension(std::string_view name) {
   return std::string(name.substr(0, dot));
 }
 
+// Calls visit(key, value, path) for every member of `object`.
+template <typename Visit>
+void ForEachMember(JsonInput& input, od::object object, const JsonPath& where, Visit&& visit) {
+  for (auto member : object) {
+    od::field field;
+    if (const auto error = std::move(member).get(field)) input.Fail(error, where, "an object member");
+    std::string_view key;
+    if (const auto error = field.unescaped_key().get(key)) input.Fail(error, where, "a member name");
+    visit(key, field.value(), where.Field(key));
+  }
+}
+
+// Calls visit(value, path) for every element of `array`.
+template <typename Visit>
+void ForEachElement(JsonInput& input, od::array array, const JsonPath& where, Visit&& visit) {
+  int64_t index = 0;
+  for (auto element : array) {
+    od::value value;
+    const JsonPath at = where.Index(index++);
+    if (const auto error = std::move(element).get(value)) input.Fail(error, at, "a value");
+    visit(value, at);
+  }
+}
+
+struct RawAnnotation {
+  int64_t image_id;
+  int64_t category_id;  // -1 when absent
+  Detection detection;
+};
+
 }  // namespace
 
-Box ReadCocoBox(const JsonInput& input, simdjson::dom::element e, const JsonPath& where) {
-  const simdjson::dom::array a = input.Array(e, where);
-  if (a.size() != 4) {
-    input.Fail(where, "expected [x, y, width, height] (4 numbers), found " +
-                          std::to_string(a.size()) + " elements");
-  }
+Box ReadCocoBox(JsonInput& input, od::value value, const JsonPath& where) {
   double v[4];
-  int i = 0;
-  for (simdjson::dom::element x : a) {
-    v[i] = input.Number(x, where.Index(i));
-    ++i;
+  int n = 0;
+  ForEachElement(input, input.Array(value, where), where, [&](od::value x, const JsonPath& at) {
+    if (n == 4) input.Fail(where, "expected [x, y, width, height], found more than 4 elements");
+    v[n++] = input.Number(x, at);
+  });
+  if (n != 4) {
+    input.Fail(where, "expected [x, y, width, height] (4 numbers), found " + std::to_string(n) +
+                          " element(s)");
   }
   if (v[2] < 0) input.Fail(where.Index(2), "expected a width >= 0, found " + std::to_string(v[2]));
   if (v[3] < 0) input.Fail(where.Index(3), "expected a height >= 0, found " + std::to_string(v[3]));
@@ -40,60 +72,101 @@ Box ReadCocoBox(const JsonInput& input, simdjson::dom::element e, const JsonPath
 GroundTruthSet ReadCocoGroundTruth(const std::string& path, const CocoReadOptions& options) {
   JsonInput input(path);
   const JsonPath root;
-  const simdjson::dom::object top = input.Object(input.root(), root);
+  std::vector<ImageInfo> images;
+  std::vector<RawAnnotation> annotations;
+  std::unordered_map<int64_t, std::string> category_names;
+  bool has_images = false, has_annotations = false, has_categories = false;
 
-  GroundTruthSet gt;
-  gt.source = GroundTruthSource::kCoco;
-  gt.path = path;
+  ForEachMember(input, input.RootObject(), root, [&](std::string_view key, od::value value,
+                                                     const JsonPath& at) {
+    if (key == "images") {
+      has_images = true;
+      ForEachElement(input, input.Array(value, at), at, [&](od::value e, const JsonPath& where) {
+        ImageInfo info;
+        bool has_id = false;
+        ForEachMember(input, input.Object(e, where), where,
+                      [&](std::string_view k, od::value v, const JsonPath& w) {
+                        if (k == "id") {
+                          info.id = input.Integer(v, w);
+                          has_id = true;
+                        } else if (k == "file_name") {
+                          info.key = StripExtension(input.String(v, w));
+                        } else if (k == "width") {
+                          info.width = static_cast<int>(input.Integer(v, w));
+                        } else if (k == "height") {
+                          info.height = static_cast<int>(input.Integer(v, w));
+                        }
+                      });
+        if (!has_id) input.Fail(where, "missing required field \"id\"");
+        if (info.key.empty()) info.key = std::to_string(*info.id);
+        info.scene = SceneOfKey(info.key);
+        images.push_back(std::move(info));
+      });
+    } else if (key == "annotations") {
+      has_annotations = true;
+      ForEachElement(input, input.Array(value, at), at, [&](od::value e, const JsonPath& where) {
+        RawAnnotation a{0, -1, {}};
+        bool has_image_id = false, has_bbox = false;
+        ForEachMember(input, input.Object(e, where), where,
+                      [&](std::string_view k, od::value v, const JsonPath& w) {
+                        if (k == "image_id") {
+                          a.image_id = input.Integer(v, w);
+                          has_image_id = true;
+                        } else if (k == "bbox") {
+                          a.detection.box = ReadCocoBox(input, v, w);
+                          has_bbox = true;
+                        } else if (k == "iscrowd") {
+                          const int64_t crowd = input.Integer(v, w);
+                          if (crowd != 0 && crowd != 1) input.Fail(w, "expected 0 or 1");
+                          a.detection.crowd = a.detection.ignore = crowd == 1;
+                        } else if (k == "category_id") {
+                          a.category_id = input.Integer(v, w);
+                        }
+                      });
+        if (!has_image_id) input.Fail(where, "missing required field \"image_id\"");
+        if (!has_bbox) input.Fail(where, "missing required field \"bbox\"");
+        annotations.push_back(a);
+      });
+    } else if (key == "categories") {
+      has_categories = true;
+      ForEachElement(input, input.Array(value, at), at, [&](od::value e, const JsonPath& where) {
+        std::optional<int64_t> id;
+        std::string name;
+        ForEachMember(input, input.Object(e, where), where,
+                      [&](std::string_view k, od::value v, const JsonPath& w) {
+                        if (k == "id") id = input.Integer(v, w);
+                        if (k == "name") name = input.String(v, w);
+                      });
+        if (!id) input.Fail(where, "missing required field \"id\"");
+        category_names[*id] = name;
+      });
+    }
+  });
+  input.ExpectEnd();
+  if (!has_images) input.Fail(root, "missing required field \"images\"");
+  if (!has_annotations) input.Fail(root, "missing required field \"annotations\"");
 
-  const JsonPath images_path = root.Field("images");
-  const simdjson::dom::array images = input.Array(input.Member(top, "images", root), images_path);
-  std::unordered_set<int64_t> seen_ids;
-  int64_t index = 0;
-  for (simdjson::dom::element e : images) {
-    const JsonPath where = images_path.Index(index++);
-    const simdjson::dom::object o = input.Object(e, where);
-    ImageInfo info;
-    info.id = input.Integer(input.Member(o, "id", where), where.Field("id"));
-    if (!seen_ids.insert(*info.id).second) {
-      input.Fail(where.Field("id"), "duplicated image id " + std::to_string(*info.id));
-    }
-    simdjson::dom::element v;
-    if (o["file_name"].get(v) == simdjson::SUCCESS) {
-      info.key = StripExtension(input.String(v, where.Field("file_name")));
-    } else {
-      info.key = std::to_string(*info.id);
-    }
-    info.scene = SceneOfKey(info.key);
-    if (o["width"].get(v) == simdjson::SUCCESS) {
-      info.width = static_cast<int>(input.Integer(v, where.Field("width")));
-    }
-    if (o["height"].get(v) == simdjson::SUCCESS) {
-      info.height = static_cast<int>(input.Integer(v, where.Field("height")));
-    }
-    gt.images.push_back(std::move(info));
-  }
   // pycocotools evaluates images in ascending id order.
-  std::sort(gt.images.begin(), gt.images.end(),
-            [](const ImageInfo& a, const ImageInfo& b) { return *a.id < *b.id; });
-  gt.boxes.assign(gt.images.size(), {});
-  gt.BuildIndex();
+  std::vector<size_t> order(images.size());
+  std::iota(order.begin(), order.end(), size_t{0});
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return *images[a].id < *images[b].id; });
+  for (size_t k = 1; k < order.size(); ++k) {
+    if (*images[order[k]].id == *images[order[k - 1]].id) {
+      const JsonPath images_path = root.Field("images");
+      input.Fail(images_path.Index(static_cast<int64_t>(std::max(order[k], order[k - 1]))).Field("id"),
+                 "duplicated image id " + std::to_string(*images[order[k]].id));
+    }
+  }
+  std::vector<ImageInfo> sorted;
+  sorted.reserve(images.size());
+  for (size_t i : order) sorted.push_back(std::move(images[i]));
 
-  // Categories that count as vehicles.
   std::unordered_set<int64_t> vehicle_categories;
-  simdjson::dom::element categories_element;
   const bool filter = !options.class_names.empty();
   if (filter) {
-    const JsonPath categories_path = root.Field("categories");
-    if (top["categories"].get(categories_element) != simdjson::SUCCESS) {
-      input.Fail(root, "missing field \"categories\", needed to map class names");
-    }
-    index = 0;
-    for (simdjson::dom::element e : input.Array(categories_element, categories_path)) {
-      const JsonPath where = categories_path.Index(index++);
-      const simdjson::dom::object o = input.Object(e, where);
-      const int64_t id = input.Integer(input.Member(o, "id", where), where.Field("id"));
-      const std::string_view name = input.String(input.Member(o, "name", where), where.Field("name"));
+    if (!has_categories) input.Fail(root, "missing field \"categories\", needed to map class names");
+    for (const auto& [id, name] : category_names) {
       if (std::find(options.class_names.begin(), options.class_names.end(), name) !=
           options.class_names.end()) {
         vehicle_categories.insert(id);
@@ -101,35 +174,34 @@ GroundTruthSet ReadCocoGroundTruth(const std::string& path, const CocoReadOption
     }
   }
 
+  GroundTruthSet gt;
+  gt.source = GroundTruthSource::kCoco;
+  gt.path = path;
+  gt.Assign(std::move(sorted), {}, std::vector<uint32_t>(order.size() + 1, 0));
+  // Group annotations by image, keeping file order within each image.
+  std::vector<uint32_t> image_of;
+  std::vector<Detection> kept;
+  image_of.reserve(annotations.size());
+  kept.reserve(annotations.size());
   const JsonPath annotations_path = root.Field("annotations");
-  const simdjson::dom::array annotations =
-      input.Array(input.Member(top, "annotations", root), annotations_path);
-  index = 0;
-  for (simdjson::dom::element e : annotations) {
-    const JsonPath where = annotations_path.Index(index++);
-    const simdjson::dom::object o = input.Object(e, where);
-    const int64_t image_id =
-        input.Integer(input.Member(o, "image_id", where), where.Field("image_id"));
-    const auto it = gt.index_by_id.find(image_id);
-    if (it == gt.index_by_id.end()) {
-      input.Fail(where.Field("image_id"),
-                 "image id " + std::to_string(image_id) + " is not listed in \"images\"");
-    }
-    Detection d;
-    d.box = ReadCocoBox(input, input.Member(o, "bbox", where), where.Field("bbox"));
-    simdjson::dom::element v;
-    if (o["iscrowd"].get(v) == simdjson::SUCCESS) {
-      const int64_t crowd = input.Integer(v, where.Field("iscrowd"));
-      if (crowd != 0 && crowd != 1) input.Fail(where.Field("iscrowd"), "expected 0 or 1");
-      d.crowd = d.ignore = crowd == 1;
+  for (size_t k = 0; k < annotations.size(); ++k) {
+    const RawAnnotation& a = annotations[k];
+    const std::optional<size_t> image = gt.FindById(a.image_id);
+    if (!image) {
+      input.Fail(annotations_path.Index(static_cast<int64_t>(k)).Field("image_id"),
+                 "image id " + std::to_string(a.image_id) + " is not listed in \"images\"");
     }
     if (filter) {
-      const int64_t category =
-          input.Integer(input.Member(o, "category_id", where), where.Field("category_id"));
-      if (!vehicle_categories.contains(category)) continue;
+      if (a.category_id < 0) {
+        input.Fail(annotations_path.Index(static_cast<int64_t>(k)),
+                   "missing field \"category_id\", needed to map class names");
+      }
+      if (!vehicle_categories.contains(a.category_id)) continue;
     }
-    gt.boxes[it->second].push_back(d);
+    image_of.push_back(static_cast<uint32_t>(*image));
+    kept.push_back(a.detection);
   }
+  gt.SetBoxes(kept, image_of);
   return gt;
 }
 
@@ -137,79 +209,62 @@ PredictionSet ReadCocoResults(const std::string& path, const GroundTruthSet& gt,
                               const ResultsReadOptions& options) {
   JsonInput input(path);
   const JsonPath root;
-  const simdjson::dom::array results = input.Array(input.root(), root);
-
+  std::vector<Detection> boxes;
+  std::vector<uint32_t> image_of;
   PredictionSet preds;
   preds.path = path;
-  preds.boxes.assign(gt.images.size(), {});
-  preds.file_order.assign(gt.images.size(), {});
 
-  uint32_t index = 0;
-  for (simdjson::dom::element e : results) {
-    const JsonPath where = root.Index(index);
-    simdjson::dom::object o;
-    if (e.get(o) != simdjson::SUCCESS) input.Object(e, where);  // throws
-
-    // One pass over the members: required ones are image_id, bbox, score.
-    simdjson::dom::element image_id, bbox, score;
-    bool has_image_id = false, has_bbox = false, has_score = false;
-    for (const auto field : o) {
-      if (field.key == "image_id") {
-        image_id = field.value;
-        has_image_id = true;
-      } else if (field.key == "bbox") {
-        bbox = field.value;
-        has_bbox = true;
-      } else if (field.key == "score") {
-        score = field.value;
-        has_score = true;
-      } else if (field.key == "category_id") {
-        input.Integer(field.value, where.Field("category_id"));
-      }
-    }
-    if (!has_image_id) input.Fail(where, "missing required field \"image_id\"");
+  ForEachElement(input, input.RootArray(), root, [&](od::value e, const JsonPath& where) {
+    ++preds.num_read;
+    Detection d;
+    bool has_bbox = false, has_score = false, has_image = false;
+    std::optional<size_t> image;
+    std::string unknown;
+    ForEachMember(input, input.Object(e, where), where,
+                  [&](std::string_view k, od::value v, const JsonPath& w) {
+                    if (k == "image_id") {
+                      has_image = true;
+                      od::json_type type;
+                      if (const auto error = v.type().get(type)) input.Fail(error, w, "an image id");
+                      if (type == od::json_type::number) {
+                        const int64_t id = input.Integer(v, w);
+                        image = gt.FindById(id);
+                        if (!image) unknown = "image id " + std::to_string(id);
+                      } else if (type == od::json_type::string) {
+                        const std::string_view key = input.String(v, w);
+                        image = gt.FindByKey(key);
+                        if (!image) image = gt.FindByKey(StripExtension(key));
+                        if (!image) unknown = "image key \"" + std::string(key) + "\"";
+                      } else {
+                        input.Fail(w, "expected an integer id or a string key");
+                      }
+                    } else if (k == "bbox") {
+                      d.box = ReadCocoBox(input, v, w);
+                      has_bbox = true;
+                    } else if (k == "score") {
+                      d.score = input.Number(v, w);
+                      has_score = true;
+                    } else if (k == "category_id") {
+                      input.Integer(v, w);
+                    }
+                  });
+    if (!has_image) input.Fail(where, "missing required field \"image_id\"");
     if (!has_bbox) input.Fail(where, "missing required field \"bbox\"");
     if (!has_score) input.Fail(where, "missing required field \"score\"");
-
-    size_t image = 0;
-    bool found = false;
-    std::string unknown;
-    int64_t id;
-    std::string_view key;
-    if (image_id.get(id) == simdjson::SUCCESS) {
-      const auto it = gt.index_by_id.find(id);
-      found = it != gt.index_by_id.end();
-      if (found) image = it->second;
-      else unknown = "image id " + std::to_string(id);
-    } else if (image_id.get(key) == simdjson::SUCCESS) {
-      auto it = gt.index_by_key.find(std::string(key));
-      if (it == gt.index_by_key.end()) it = gt.index_by_key.find(StripExtension(key));
-      found = it != gt.index_by_key.end();
-      if (found) image = it->second;
-      else unknown = "image key \"" + std::string(key) + "\"";
-    } else {
-      input.Fail(where.Field("image_id"),
-                 "expected an integer id or a string key, found " +
-                     std::string(JsonTypeName(image_id)));
-    }
-
-    Detection d;
-    d.box = ReadCocoBox(input, bbox, where.Field("bbox"));
-    d.score = input.Number(score, where.Field("score"));
-    if (!found) {
+    if (!image) {
       if (!options.drop_unknown_images) {
         input.Fail(where.Field("image_id"),
                    unknown + " is not in the ground truth (" + gt.path +
                        "); pass --drop-unknown to drop such predictions");
       }
       ++preds.num_dropped_unknown;
-    } else {
-      preds.boxes[image].push_back(d);
-      preds.file_order[image].push_back(index);
+      return;
     }
-    ++index;
-  }
-  preds.num_read = index;
+    boxes.push_back(d);
+    image_of.push_back(static_cast<uint32_t>(*image));
+  });
+  input.ExpectEnd();
+  preds.Assign(gt.NumImages(), boxes, image_of);
   return preds;
 }
 

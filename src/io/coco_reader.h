@@ -45,6 +45,6 @@ PredictionSet ReadCocoResults(const std::string& path, const GroundTruthSet& gt,
                               const ResultsReadOptions& options = {});
 
 // A COCO [x, y, w, h] array of four finite numbers with w, h >= 0.
-Box ReadCocoBox(const JsonInput& input, simdjson::dom::element e, const JsonPath& where);
+Box ReadCocoBox(JsonInput& input, simdjson::ondemand::value value, const JsonPath& where);
 
 }  // namespace avdet

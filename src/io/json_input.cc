@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <optional>
 #include <vector>
 
 namespace avdet {
@@ -21,6 +22,30 @@ std::string LineColumn(std::string_view text, size_t offset) {
     }
   }
   return "line " + std::to_string(line) + ", column " + std::to_string(column);
+}
+
+// The position and nature of a syntax error, found with nlohmann-json;
+// nullopt when nlohmann accepts the text.
+std::optional<std::pair<std::string, std::string>> LocateSyntaxError(std::string_view text) {
+  try {
+    [[maybe_unused]] const auto doc = nlohmann::json::parse(text.begin(), text.end());
+  } catch (const nlohmann::json::parse_error& e) {
+    const size_t at = e.byte > 0 ? e.byte - 1 : 0;
+    const std::string_view rest = text.substr(std::min(at, text.size()));
+    for (std::string_view bad : {"NaN", "Infinity", "-Infinity", "-NaN", "inf", "-inf", "nan"}) {
+      if (rest.starts_with(bad)) {
+        return std::pair{LineColumn(text, at),
+                         "'" + std::string(bad) + "' is not a JSON number; expected a finite number"};
+      }
+    }
+    std::string detail = e.what();
+    const size_t pos = detail.find("syntax error");
+    if (pos != std::string::npos) detail = detail.substr(pos);
+    return std::pair{LineColumn(text, at), "malformed JSON: " + detail};
+  } catch (const nlohmann::json::exception& e) {
+    return std::pair{std::string(), std::string("malformed JSON: ") + e.what()};
+  }
+  return std::nullopt;
 }
 
 }  // namespace
@@ -42,115 +67,117 @@ std::string JsonPath::ToString() const {
   return out.empty() ? "$" : out;
 }
 
-std::string_view JsonTypeName(simdjson::dom::element e) {
-  switch (e.type()) {
-    case simdjson::dom::element_type::ARRAY: return "an array";
-    case simdjson::dom::element_type::OBJECT: return "an object";
-    case simdjson::dom::element_type::INT64:
-    case simdjson::dom::element_type::UINT64: return "an integer";
-    case simdjson::dom::element_type::DOUBLE: return "a number";
-    case simdjson::dom::element_type::STRING: return "a string";
-    case simdjson::dom::element_type::BOOL: return "a boolean";
-    case simdjson::dom::element_type::NULL_VALUE: return "null";
-  }
-  return "an unknown value";
-}
-
-JsonInput::JsonInput(std::string path) : path_(std::move(path)) {
-  auto loaded = simdjson::padded_string::load(path_);
-  if (loaded.error()) {
-    throw InputError(path_, "", "cannot read file (" +
-                                    std::string(simdjson::error_message(loaded.error())) + ")");
-  }
-  text_ = std::move(loaded).value_unsafe();
-  auto parsed = parser_.parse(text_);
-  if (!parsed.error()) {
-    root_ = parsed.value_unsafe();
-    return;
-  }
-  // Locate the fault with nlohmann-json, which reports byte positions.
-  const std::string_view view(text_.data(), text_.size());
-  try {
-    [[maybe_unused]] const auto unused = nlohmann::json::parse(view.begin(), view.end());
-  } catch (const nlohmann::json::parse_error& e) {
-    const size_t at = e.byte > 0 ? e.byte - 1 : 0;
-    std::string what = "invalid JSON";
-    const std::string_view rest = view.substr(std::min(at, view.size()));
-    for (std::string_view bad : {"NaN", "Infinity", "-Infinity", "inf", "-inf", "nan"}) {
-      if (rest.starts_with(bad)) {
-        what = "'" + std::string(bad) + "' is not a JSON number; expected a finite number";
-        break;
-      }
-    }
-    if (what == "invalid JSON") {
-      // nlohmann's message names what it expected; drop its own prefix.
-      std::string detail = e.what();
-      const size_t colon = detail.find("syntax error");
-      what += ": " + (colon == std::string::npos ? detail : detail.substr(colon));
-    }
-    throw InputError(path_, LineColumn(view, at), what);
-  } catch (const nlohmann::json::exception&) {
-  }
-  throw InputError(path_, "", "invalid JSON (" +
-                                  std::string(simdjson::error_message(parsed.error())) +
-                                  "; a number may be out of range)");
+JsonInput::JsonInput(std::string path) : path_(std::move(path)), file_(path_) {
+  if (file_.size() == 0) throw InputError(path_, "", "empty file, expected JSON");
+  const simdjson::error_code error = parser_.iterate(file_.padded()).get(document_);
+  if (error) Fail(error, JsonPath{}, "a JSON document");
 }
 
 void JsonInput::Fail(const JsonPath& where, const std::string& what) const {
   throw InputError(path_, where.ToString(), what);
 }
 
-simdjson::dom::object JsonInput::Object(simdjson::dom::element e, const JsonPath& where) const {
-  simdjson::dom::object o;
-  if (e.get(o) != simdjson::SUCCESS) {
-    Fail(where, "expected an object, found " + std::string(JsonTypeName(e)));
+void JsonInput::Fail(simdjson::error_code error, const JsonPath& where,
+                     std::string_view expected) {
+  if (error != simdjson::INCORRECT_TYPE && error != simdjson::NUMBER_OUT_OF_RANGE) {
+    if (auto syntax = LocateSyntaxError(file_.view())) {
+      throw InputError(path_, syntax->first, syntax->second);
+    }
   }
+  if (error == simdjson::NUMBER_ERROR || error == simdjson::NUMBER_OUT_OF_RANGE) {
+    Fail(where, "expected " + std::string(expected) + ", found a number out of range");
+  }
+  Fail(where, "expected " + std::string(expected) + " (" +
+                  std::string(simdjson::error_message(error)) + ")");
+}
+
+std::string JsonInput::DescribeType(simdjson::ondemand::value v) {
+  simdjson::ondemand::json_type type;
+  if (v.type().get(type)) return "malformed JSON";
+  switch (type) {
+    case simdjson::ondemand::json_type::array: return "an array";
+    case simdjson::ondemand::json_type::object: return "an object";
+    case simdjson::ondemand::json_type::number: return "a number";
+    case simdjson::ondemand::json_type::string: return "a string";
+    case simdjson::ondemand::json_type::boolean: return "a boolean";
+    case simdjson::ondemand::json_type::null: return "null";
+  }
+  return "an unknown value";
+}
+
+simdjson::ondemand::object JsonInput::Object(simdjson::ondemand::value v, const JsonPath& where) {
+  simdjson::ondemand::object o;
+  const auto error = v.get_object().get(o);
+  if (error == simdjson::INCORRECT_TYPE) Fail(where, "expected an object, found " + DescribeType(v));
+  if (error) Fail(error, where, "an object");
   return o;
 }
 
-simdjson::dom::array JsonInput::Array(simdjson::dom::element e, const JsonPath& where) const {
-  simdjson::dom::array a;
-  if (e.get(a) != simdjson::SUCCESS) {
-    Fail(where, "expected an array, found " + std::string(JsonTypeName(e)));
-  }
+simdjson::ondemand::array JsonInput::Array(simdjson::ondemand::value v, const JsonPath& where) {
+  simdjson::ondemand::array a;
+  const auto error = v.get_array().get(a);
+  if (error == simdjson::INCORRECT_TYPE) Fail(where, "expected an array, found " + DescribeType(v));
+  if (error) Fail(error, where, "an array");
   return a;
 }
 
-std::string_view JsonInput::String(simdjson::dom::element e, const JsonPath& where) const {
+std::string_view JsonInput::String(simdjson::ondemand::value v, const JsonPath& where) {
   std::string_view s;
-  if (e.get(s) != simdjson::SUCCESS) {
-    Fail(where, "expected a string, found " + std::string(JsonTypeName(e)));
-  }
+  const auto error = v.get_string().get(s);
+  if (error == simdjson::INCORRECT_TYPE) Fail(where, "expected a string, found " + DescribeType(v));
+  if (error) Fail(error, where, "a string");
   return s;
 }
 
-int64_t JsonInput::Integer(simdjson::dom::element e, const JsonPath& where) const {
+int64_t JsonInput::Integer(simdjson::ondemand::value v, const JsonPath& where) {
   int64_t i;
-  if (e.get(i) == simdjson::SUCCESS) return i;
-  double d;
-  if (e.get(d) == simdjson::SUCCESS && std::isfinite(d) && d == std::floor(d) &&
-      std::fabs(d) < 9.0e15) {
-    return static_cast<int64_t>(d);  // 3.0 is accepted as 3
+  auto error = v.get_int64().get(i);
+  if (!error) return i;
+  if (error == simdjson::INCORRECT_TYPE || error == simdjson::NUMBER_OUT_OF_RANGE) {
+    double d;
+    if (!v.get_double().get(d) && std::isfinite(d) && d == std::floor(d) &&
+        std::fabs(d) < 9.0e15) {
+      return static_cast<int64_t>(d);  // 3.0 reads as 3
+    }
+    Fail(where, "expected an integer, found " + DescribeType(v));
   }
-  Fail(where, "expected an integer, found " + std::string(JsonTypeName(e)));
+  Fail(error, where, "an integer");
 }
 
-double JsonInput::Number(simdjson::dom::element e, const JsonPath& where) const {
+double JsonInput::Number(simdjson::ondemand::value v, const JsonPath& where) {
   double d;
-  if (e.get(d) != simdjson::SUCCESS) {
-    Fail(where, "expected a number, found " + std::string(JsonTypeName(e)));
-  }
+  const auto error = v.get_double().get(d);
+  if (error == simdjson::INCORRECT_TYPE) Fail(where, "expected a number, found " + DescribeType(v));
+  if (error) Fail(error, where, "a finite number");
   if (!std::isfinite(d)) Fail(where, "expected a finite number");
   return d;
 }
 
-simdjson::dom::element JsonInput::Member(simdjson::dom::object o, std::string_view name,
-                                         const JsonPath& where) const {
-  simdjson::dom::element e;
-  if (o[name].get(e) != simdjson::SUCCESS) {
-    Fail(where, "missing required field \"" + std::string(name) + "\"");
+simdjson::ondemand::object JsonInput::RootObject() {
+  simdjson::ondemand::object o;
+  const auto error = document_.get_object().get(o);
+  if (error == simdjson::INCORRECT_TYPE) Fail(JsonPath{}, "expected an object at the top level");
+  if (error) Fail(error, JsonPath{}, "an object");
+  return o;
+}
+
+simdjson::ondemand::array JsonInput::RootArray() {
+  simdjson::ondemand::array a;
+  const auto error = document_.get_array().get(a);
+  if (error == simdjson::INCORRECT_TYPE) Fail(JsonPath{}, "expected an array at the top level");
+  if (error) Fail(error, JsonPath{}, "an array");
+  return a;
+}
+
+void JsonInput::ExpectEnd() {
+  // At the end of the document there is no location left.
+  const char* location = nullptr;
+  if (document_.current_location().get(location) != simdjson::OUT_OF_BOUNDS) {
+    if (auto syntax = LocateSyntaxError(file_.view())) {
+      throw InputError(path_, syntax->first, syntax->second);
+    }
+    Fail(JsonPath{}, "unexpected content after the top-level value");
   }
-  return e;
 }
 
 }  // namespace avdet

@@ -1,11 +1,12 @@
 // Reading JSON input files with positions in every error.
 //
-// Files are parsed with simdjson's DOM parser (it validates the whole
-// document). When it rejects a file, the text is parsed again with
-// nlohmann-json to find the line and column of the fault. Values are read
-// through the typed getters below, which throw InputError naming the file,
-// the JSON path ("[12].bbox[2]", "annotations[3].image_id") and what was
-// expected.
+// The file is mapped (mapped_file.h) and walked once with simdjson's On
+// Demand API; values are read through the typed getters below, which throw
+// InputError naming the file, the JSON path ("[12].bbox[2]",
+// "annotations[3].image_id") and what was expected. When simdjson reports
+// malformed JSON, the text is parsed again with nlohmann-json to name the
+// line and column of the fault. Values of members a reader does not use
+// are skipped by structure (brackets and strings), not validated.
 #pragma once
 
 #include <simdjson.h>
@@ -15,11 +16,12 @@
 #include <string_view>
 
 #include "avdet/core/error.h"
+#include "avdet/io/mapped_file.h"
 
 namespace avdet {
 
-// A JSON path built on the stack as the reader descends: either an object
-// member (field) or an array element (index) below `parent`.
+// A JSON path built on the stack as a reader descends: an object member
+// (field) or an array element (index) below `parent`.
 struct JsonPath {
   const JsonPath* parent = nullptr;
   std::string_view field;  // used when index < 0
@@ -32,33 +34,36 @@ struct JsonPath {
 
 class JsonInput {
  public:
-  // Reads and parses `path`; throws InputError when it cannot be opened or
-  // is not valid JSON (with line and column).
+  // Maps `path` and starts the walk; throws InputError if it cannot be read.
   explicit JsonInput(std::string path);
 
   const std::string& path() const { return path_; }
-  simdjson::dom::element root() const { return root_; }
+  simdjson::ondemand::document& document() { return document_; }
 
   [[noreturn]] void Fail(const JsonPath& where, const std::string& what) const;
+  // Fails for a simdjson error met at `where` while expecting `expected`
+  // ("an array", "a number", ...): malformed JSON gets a line and column.
+  [[noreturn]] void Fail(simdjson::error_code error, const JsonPath& where,
+                         std::string_view expected);
 
-  simdjson::dom::object Object(simdjson::dom::element e, const JsonPath& where) const;
-  simdjson::dom::array Array(simdjson::dom::element e, const JsonPath& where) const;
-  std::string_view String(simdjson::dom::element e, const JsonPath& where) const;
-  int64_t Integer(simdjson::dom::element e, const JsonPath& where) const;
-  double Number(simdjson::dom::element e, const JsonPath& where) const;  // finite
+  simdjson::ondemand::object Object(simdjson::ondemand::value v, const JsonPath& where);
+  simdjson::ondemand::array Array(simdjson::ondemand::value v, const JsonPath& where);
+  std::string_view String(simdjson::ondemand::value v, const JsonPath& where);
+  int64_t Integer(simdjson::ondemand::value v, const JsonPath& where);
+  double Number(simdjson::ondemand::value v, const JsonPath& where);  // finite
 
-  // A member that must be present.
-  simdjson::dom::element Member(simdjson::dom::object o, std::string_view name,
-                                const JsonPath& where) const;
+  simdjson::ondemand::object RootObject();
+  simdjson::ondemand::array RootArray();
+  // Fails unless only whitespace follows the root value.
+  void ExpectEnd();
 
  private:
-  std::string path_;
-  simdjson::padded_string text_;
-  simdjson::dom::parser parser_;
-  simdjson::dom::element root_;
-};
+  std::string DescribeType(simdjson::ondemand::value v);
 
-// A description of a JSON value's type for messages: "a string", "null", ...
-std::string_view JsonTypeName(simdjson::dom::element e);
+  std::string path_;
+  MappedFile file_;
+  simdjson::ondemand::parser parser_;
+  simdjson::ondemand::document document_;
+};
 
 }  // namespace avdet

@@ -134,15 +134,17 @@ GroundTruthSet ReadVocDirectory(const std::string& root, const VocReadOptions& o
   if (files.empty()) throw InputError(root, "", "no .xml annotation file found");
   std::sort(files.begin(), files.end());
 
+  std::vector<ImageInfo> images;
+  std::vector<std::vector<Detection>> boxes;
+  for (const auto& [key, path] : files) {
+    VocImage image = ReadVocFile(path.string(), key, options);
+    images.push_back(std::move(image.info));
+    boxes.push_back(std::move(image.boxes));
+  }
   GroundTruthSet gt;
   gt.source = GroundTruthSource::kVoc;
   gt.path = root;
-  for (const auto& [key, path] : files) {
-    VocImage image = ReadVocFile(path.string(), key, options);
-    gt.images.push_back(std::move(image.info));
-    gt.boxes.push_back(std::move(image.boxes));
-  }
-  gt.BuildIndex();
+  gt.Assign(std::move(images), boxes);
   return gt;
 }
 

@@ -34,31 +34,25 @@ double NumpyPairwiseSum(const double* a, size_t n) {
 
 }  // namespace
 
-std::vector<PooledPrediction> PoolPredictions(std::span<const ImageMatches* const> images,
-                                              Protocol protocol) {
-  size_t total = 0;
-  for (const ImageMatches* m : images) total += m->num_predictions();
-  std::vector<PooledPrediction> pooled;
-  pooled.reserve(total);
-  for (uint32_t i = 0; i < images.size(); ++i) {
-    for (uint32_t p = 0; p < images[i]->num_predictions(); ++p) pooled.push_back({i, p});
+std::vector<uint32_t> PooledOrder(const MatchTable& table, Protocol protocol) {
+  struct Key {
+    double score;
+    uint32_t tie;
+    uint32_t index;
+  };
+  const size_t n = table.NumPredictions();
+  std::vector<Key> keys(n);
+  for (size_t k = 0; k < n; ++k) {
+    const uint32_t index = static_cast<uint32_t>(k);
+    keys[k] = Key{table.Score(k), protocol == Protocol::kCoco ? index : table.FileOrder(k), index};
   }
-  auto score = [&](const PooledPrediction& q) { return images[q.image]->scores[q.prediction]; };
-  if (protocol == Protocol::kCoco) {
-    std::stable_sort(pooled.begin(), pooled.end(),
-                     [&](const PooledPrediction& a, const PooledPrediction& b) {
-                       return score(a) > score(b);
-                     });
-  } else {
-    std::sort(pooled.begin(), pooled.end(),
-              [&](const PooledPrediction& a, const PooledPrediction& b) {
-                const double sa = score(a), sb = score(b);
-                if (sa != sb) return sa > sb;
-                return images[a.image]->file_order[a.prediction] <
-                       images[b.image]->file_order[b.prediction];
-              });
-  }
-  return pooled;
+  // Keys are unique, so an unstable sort gives the stable sort's order.
+  std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
+    return a.score > b.score || (a.score == b.score && a.tie < b.tie);
+  });
+  std::vector<uint32_t> order(n);
+  for (size_t k = 0; k < n; ++k) order[k] = keys[k].index;
+  return order;
 }
 
 double CocoInterpolatedAp(std::span<const double> recall, std::span<const double> precision,
@@ -117,12 +111,26 @@ double Voc11PointAp(std::span<const double> recall, std::span<const double> prec
   return ap;
 }
 
-std::vector<ApResult> ComputeAveragePrecision(std::span<const ImageMatches* const> images,
+std::vector<ApResult> ComputeAveragePrecision(const MatchTable& table,
+                                              std::span<const uint32_t> pooled,
+                                              const std::vector<bool>& in_split,
                                               std::span<const double> thresholds,
                                               const AveragePrecisionOptions& options) {
-  const std::vector<PooledPrediction> pooled = PoolPredictions(images, options.protocol);
+  const bool all = in_split.empty();
   int64_t num_positives = 0;
-  for (const ImageMatches* m : images) num_positives += m->num_positives;
+  for (size_t i = 0; i < table.NumImages(); ++i) {
+    if (all || in_split[i]) num_positives += table.NumPositives(i);
+  }
+  // The split's predictions in pooled order.
+  std::vector<uint32_t> order;
+  if (all) {
+    order.assign(pooled.begin(), pooled.end());
+  } else {
+    order.reserve(pooled.size());
+    for (uint32_t k : pooled) {
+      if (in_split[table.ImageOf(k)]) order.push_back(k);
+    }
+  }
 
   std::vector<ApResult> results;
   results.reserve(thresholds.size());
@@ -138,10 +146,10 @@ std::vector<ApResult> ComputeAveragePrecision(std::span<const ImageMatches* cons
     // Best F1 over operating points that a score threshold can select.
     BestF1 best;
     bool have_best = false;
-    for (size_t k = 0; k < pooled.size(); ++k) {
-      const ImageMatches& m = *images[pooled[k].image];
-      const MatchOutcome outcome = m.at(t, pooled[k].prediction);
-      const double s = m.scores[pooled[k].prediction];
+    for (size_t q = 0; q < order.size(); ++q) {
+      const uint32_t k = order[q];
+      const MatchOutcome outcome = table.Outcome(t, k);
+      const double s = table.Score(k);
       if (outcome == MatchOutcome::kIgnored) {
         ++result.ignored;
       } else {
@@ -156,9 +164,7 @@ std::vector<ApResult> ComputeAveragePrecision(std::span<const ImageMatches* cons
           score.push_back(s);
         }
       }
-      const bool end_of_tie =
-          k + 1 == pooled.size() ||
-          images[pooled[k + 1].image]->scores[pooled[k + 1].prediction] != s;
+      const bool end_of_tie = q + 1 == order.size() || table.Score(order[q + 1]) != s;
       if (num_positives > 0 && end_of_tie && tp > 0) {
         const double r = static_cast<double>(tp) / static_cast<double>(num_positives);
         const double p = static_cast<double>(tp) / static_cast<double>(tp + fp);

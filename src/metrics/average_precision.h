@@ -76,17 +76,19 @@ struct AveragePrecisionOptions {
   bool keep_curve = true;               // fill ApResult::curve
 };
 
-// The pooled evaluation order of all predictions of `images`: pairs of
-// (image position in `images`, prediction index in that image).
-struct PooledPrediction {
-  uint32_t image;
-  uint32_t prediction;
-};
-std::vector<PooledPrediction> PoolPredictions(std::span<const ImageMatches* const> images,
-                                              Protocol protocol);
+// The pooled evaluation order of every prediction in `table`, as flat
+// indices: descending score; ties by flat index (image order, then each
+// image's order) for coco, by results-file order for voc and voc11. The
+// order of any subset of images is the induced order, so one sort serves
+// every split.
+std::vector<uint32_t> PooledOrder(const MatchTable& table, Protocol protocol);
 
-// One ApResult per threshold; `num_thresholds` must match the records.
-std::vector<ApResult> ComputeAveragePrecision(std::span<const ImageMatches* const> images,
+// One ApResult per threshold of `table`, over the images with
+// in_split[image] true (all images when in_split is empty); `pooled` is
+// PooledOrder(table, options.protocol).
+std::vector<ApResult> ComputeAveragePrecision(const MatchTable& table,
+                                              std::span<const uint32_t> pooled,
+                                              const std::vector<bool>& in_split,
                                               std::span<const double> thresholds,
                                               const AveragePrecisionOptions& options);
 

@@ -1,7 +1,5 @@
 #include "avdet/metrics/center_distance.h"
 
-#include <vector>
-
 #include "avdet/metrics/assignment.h"
 #include "avdet/metrics/center_distance_matrix.h"
 
@@ -10,8 +8,11 @@ namespace avdet {
 CenterDistanceImage MeasureCenterDistance(std::span<const Detection> preds,
                                           std::span<const Detection> gts,
                                           const CenterDistanceOptions& options,
-                                          Matrix* scratch) {
-  std::vector<Detection> kept_preds, kept_gts;
+                                          CenterDistanceScratch* scratch) {
+  std::vector<Detection>& kept_preds = scratch->preds;
+  std::vector<Detection>& kept_gts = scratch->gts;
+  kept_preds.clear();
+  kept_gts.clear();
   for (const Detection& p : preds) {
     if (p.score >= options.min_score) kept_preds.push_back(p);
   }
@@ -22,11 +23,12 @@ CenterDistanceImage MeasureCenterDistance(std::span<const Detection> preds,
   image.num_gt = static_cast<int>(kept_gts.size());
   image.num_pred = static_cast<int>(kept_preds.size());
   if (kept_preds.empty() || kept_gts.empty()) return image;
-  CenterDistanceMatrix(kept_preds, kept_gts, scratch);
-  const std::vector<int> assignment = MinCostAssignment(*scratch);
+  Matrix& distances = scratch->distances;
+  CenterDistanceMatrix(kept_preds, kept_gts, &distances);
+  const std::vector<int> assignment = MinCostAssignment(distances);
   for (size_t r = 0; r < assignment.size(); ++r) {
     if (assignment[r] < 0) continue;
-    image.distance_sum += (*scratch)(r, static_cast<size_t>(assignment[r]));
+    image.distance_sum += distances(r, static_cast<size_t>(assignment[r]));
     ++image.num_pairs;
   }
   return image;

@@ -17,6 +17,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "avdet/core/box.h"
 #include "avdet/core/matrix.h"
@@ -37,11 +38,17 @@ struct CenterDistanceImage {
   double distance_sum = 0; // summed real distance of the assigned pairs
 };
 
-// Uses (and resizes) `scratch` for the distance matrix.
+// Buffers reused across images.
+struct CenterDistanceScratch {
+  std::vector<Detection> preds;
+  std::vector<Detection> gts;
+  Matrix distances;
+};
+
 CenterDistanceImage MeasureCenterDistance(std::span<const Detection> preds,
                                           std::span<const Detection> gts,
                                           const CenterDistanceOptions& options,
-                                          Matrix* scratch);
+                                          CenterDistanceScratch* scratch);
 
 struct CenterDistanceResult {
   double min_score = 0.5;

@@ -27,20 +27,22 @@ struct EvaluationOptions {
   CenterDistanceOptions center_distance;
   // Keep per-detection precision/recall curves in the results.
   bool keep_curves = true;
+  // Threads for the per-image stage; 0: one per hardware thread.
+  int num_threads = 0;
 
   // False, with a reason in *error, if a field is out of range.
   bool IsValid(std::string* error) const;
 };
 
-struct ImageEvaluation {
-  ImageMatches matches;
-  CenterDistanceImage center_distance;
+// The per-image stage: one match record and one CD measurement per
+// ground-truth image, in gt.images() order.
+struct ImageEvaluations {
+  MatchTable matches;
+  std::vector<CenterDistanceImage> center_distance;
 };
 
-// One record per ground-truth image (parallel to gt.images).
-std::vector<ImageEvaluation> EvaluateImages(const PredictionSet& preds,
-                                            const GroundTruthSet& gt,
-                                            const EvaluationOptions& options);
+ImageEvaluations EvaluateImages(const PredictionSet& preds, const GroundTruthSet& gt,
+                                const EvaluationOptions& options);
 
 struct SplitResult {
   std::string name;

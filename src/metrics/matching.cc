@@ -9,20 +9,46 @@ namespace {
 // pycocotools' area range "all": [0, 1e5 ** 2].
 constexpr double kAreaRangeMax = 1e10;
 
+}  // namespace
+
 int CountPositives(std::span<const Detection> gts) {
   return static_cast<int>(
       std::count_if(gts.begin(), gts.end(), [](const Detection& g) { return !g.ignore; }));
 }
 
-}  // namespace
+void MatchTable::AddImage(std::span<const double> scores, std::span<const uint32_t> file_order,
+                          std::span<const MatchOutcome> outcomes, int num_positives) {
+  const size_t n = scores.size();
+  const uint32_t image = static_cast<uint32_t>(positives_.size());
+  scores_.insert(scores_.end(), scores.begin(), scores.end());
+  file_order_.insert(file_order_.end(), file_order.begin(), file_order.end());
+  image_of_.insert(image_of_.end(), n, image);
+  for (size_t t = 0; t < outcomes_.size(); ++t) {
+    outcomes_[t].insert(outcomes_[t].end(), outcomes.begin() + t * n, outcomes.begin() + (t + 1) * n);
+  }
+  positives_.push_back(num_positives);
+  offsets_.push_back(static_cast<uint32_t>(scores_.size()));
+}
+
+void MatchTable::Append(const MatchTable& other) {
+  const uint32_t base = static_cast<uint32_t>(scores_.size());
+  const uint32_t image_base = static_cast<uint32_t>(positives_.size());
+  scores_.insert(scores_.end(), other.scores_.begin(), other.scores_.end());
+  file_order_.insert(file_order_.end(), other.file_order_.begin(), other.file_order_.end());
+  for (uint32_t image : other.image_of_) image_of_.push_back(image_base + image);
+  for (size_t t = 0; t < outcomes_.size(); ++t) {
+    outcomes_[t].insert(outcomes_[t].end(), other.outcomes_[t].begin(), other.outcomes_[t].end());
+  }
+  positives_.insert(positives_.end(), other.positives_.begin(), other.positives_.end());
+  for (size_t i = 1; i < other.offsets_.size(); ++i) offsets_.push_back(base + other.offsets_[i]);
+}
 
 void MatchCoco(const Matrix& iou, std::span<const Detection> preds,
                std::span<const Detection> gts, std::span<const double> thresholds,
-               ImageMatches* out) {
+               std::vector<MatchOutcome>* outcomes) {
   const size_t num_preds = iou.rows();
   const size_t num_gts = gts.size();
-  out->num_positives = CountPositives(gts);
-  out->outcomes.assign(thresholds.size() * num_preds, MatchOutcome::kFalsePositive);
+  outcomes->assign(thresholds.size() * num_preds, MatchOutcome::kFalsePositive);
 
   // Visit ground truths non-ignored first, keeping file order within each group.
   std::vector<size_t> gt_order(num_gts);
@@ -45,7 +71,7 @@ void MatchCoco(const Matrix& iou, std::span<const Detection> preds,
         best = iou(d, g);
         match = static_cast<long>(k);
       }
-      MatchOutcome& outcome = out->outcomes[t * num_preds + d];
+      MatchOutcome& outcome = (*outcomes)[t * num_preds + d];
       if (match > -1) {
         const size_t g = gt_order[match];
         gt_taken[g] = true;
@@ -60,11 +86,10 @@ void MatchCoco(const Matrix& iou, std::span<const Detection> preds,
 }
 
 void MatchVoc(const Matrix& iou, std::span<const Detection> gts,
-              std::span<const double> thresholds, ImageMatches* out) {
+              std::span<const double> thresholds, std::vector<MatchOutcome>* outcomes) {
   const size_t num_preds = iou.rows();
   const size_t num_gts = gts.size();
-  out->num_positives = CountPositives(gts);
-  out->outcomes.assign(thresholds.size() * num_preds, MatchOutcome::kFalsePositive);
+  outcomes->assign(thresholds.size() * num_preds, MatchOutcome::kFalsePositive);
 
   // The candidate ground truth does not depend on the threshold.
   std::vector<long> best_gt(num_preds, -1);
@@ -81,7 +106,7 @@ void MatchVoc(const Matrix& iou, std::span<const Detection> gts,
   for (size_t t = 0; t < thresholds.size(); ++t) {
     std::fill(gt_taken.begin(), gt_taken.end(), false);
     for (size_t d = 0; d < num_preds; ++d) {
-      MatchOutcome& outcome = out->outcomes[t * num_preds + d];
+      MatchOutcome& outcome = (*outcomes)[t * num_preds + d];
       if (best_gt[d] < 0 || best_iou[d] < thresholds[t]) continue;  // false positive
       const size_t g = static_cast<size_t>(best_gt[d]);
       if (gts[g].ignore) {

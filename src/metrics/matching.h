@@ -1,10 +1,10 @@
 // Per-image greedy matching of predictions to ground truth, the first of
-// the two evaluation stages. Its records (ImageMatches) merge across
-// images, splits and shards; average_precision.h combines them.
+// the two evaluation stages, and the table its records are kept in.
 //
 // Requires: predictions in evaluation order (descending score, ties in
 // results-file order), `iou` computed for them (rows) against `gts`
-// (columns, file order), thresholds in (0, 1].
+// (columns, file order), thresholds in (0, 1]. Both functions fill
+// `outcomes` with thresholds x predictions, row-major.
 //
 //   MatchCoco: pycocotools COCOeval.evaluateImg. Ground truths are visited
 //     non-ignored first; a match needs IoU >= min(t, 1 - 1e-10); among equal
@@ -29,23 +29,49 @@ namespace avdet {
 
 enum class MatchOutcome : uint8_t { kFalsePositive = 0, kTruePositive = 1, kIgnored = 2 };
 
-struct ImageMatches {
-  std::vector<double> scores;          // predictions in evaluation order
-  std::vector<uint32_t> file_order;    // their positions in the results file
-  std::vector<MatchOutcome> outcomes;  // thresholds x predictions, row-major
-  int num_positives = 0;               // ground truths that are not ignored
-
-  size_t num_predictions() const { return scores.size(); }
-  MatchOutcome at(size_t threshold_index, size_t prediction) const {
-    return outcomes[threshold_index * scores.size() + prediction];
-  }
-};
-
 void MatchCoco(const Matrix& iou, std::span<const Detection> preds,
                std::span<const Detection> gts, std::span<const double> thresholds,
-               ImageMatches* out);
+               std::vector<MatchOutcome>* outcomes);
 
 void MatchVoc(const Matrix& iou, std::span<const Detection> gts,
-              std::span<const double> thresholds, ImageMatches* out);
+              std::span<const double> thresholds, std::vector<MatchOutcome>* outcomes);
+
+// Ground truths that count as positives (not ignored).
+int CountPositives(std::span<const Detection> gts);
+
+// Match records of many images, stored flat. Image i's predictions have
+// the flat indices Begin(i) .. End(i) - 1, in evaluation order. Tables
+// merge by appending (shards, threads); AP is computed from them.
+class MatchTable {
+ public:
+  explicit MatchTable(size_t num_thresholds = 1) : outcomes_(num_thresholds) {}
+
+  // One image: scores and file positions in evaluation order, outcomes
+  // thresholds x predictions row-major, and its number of positives.
+  void AddImage(std::span<const double> scores, std::span<const uint32_t> file_order,
+                std::span<const MatchOutcome> outcomes, int num_positives);
+  // Appends every image of `other` (same number of thresholds).
+  void Append(const MatchTable& other);
+
+  size_t NumThresholds() const { return outcomes_.size(); }
+  size_t NumImages() const { return positives_.size(); }
+  size_t NumPredictions() const { return scores_.size(); }
+  uint32_t Begin(size_t image) const { return offsets_[image]; }
+  uint32_t End(size_t image) const { return offsets_[image + 1]; }
+  int NumPositives(size_t image) const { return positives_[image]; }
+
+  double Score(size_t k) const { return scores_[k]; }
+  uint32_t FileOrder(size_t k) const { return file_order_[k]; }
+  uint32_t ImageOf(size_t k) const { return image_of_[k]; }
+  MatchOutcome Outcome(size_t threshold, size_t k) const { return outcomes_[threshold][k]; }
+
+ private:
+  std::vector<uint32_t> offsets_ = {0};
+  std::vector<int32_t> positives_;
+  std::vector<double> scores_;
+  std::vector<uint32_t> file_order_;
+  std::vector<uint32_t> image_of_;
+  std::vector<std::vector<MatchOutcome>> outcomes_;  // [threshold][flat index]
+};
 
 }  // namespace avdet

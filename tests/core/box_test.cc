@@ -37,14 +37,42 @@ TEST(Dataset, SceneOfKey) {
 
 TEST(Dataset, IndexFindsKeysAndIds) {
   GroundTruthSet gt;
-  gt.images = {ImageInfo{"s/a", "s", 7, 0, 0}, ImageInfo{"b", "", std::nullopt, 0, 0}};
-  gt.boxes.resize(2);
-  gt.boxes[0].push_back(Detection{});
-  gt.BuildIndex();
-  EXPECT_EQ(gt.index_by_key.at("b"), 1u);
-  EXPECT_EQ(gt.index_by_id.at(7), 0u);
-  EXPECT_EQ(gt.index_by_id.count(0), 0u);
+  gt.Assign({ImageInfo{"s/a", "s", 7, 0, 0}, ImageInfo{"b", "", std::nullopt, 0, 0}},
+            {{Detection{}}, {}});
+  EXPECT_EQ(gt.FindByKey("b"), 1u);
+  EXPECT_EQ(gt.FindById(7), 0u);
+  EXPECT_FALSE(gt.FindById(0));
+  EXPECT_FALSE(gt.FindByKey("s"));
   EXPECT_EQ(gt.NumBoxes(), 1u);
+  EXPECT_EQ(gt.BoxesOf(0).size(), 1u);
+  EXPECT_EQ(gt.BoxesOf(1).size(), 0u);
+  // A copy has its own key index (views into its own strings).
+  GroundTruthSet copy = gt;
+  gt = GroundTruthSet();
+  EXPECT_EQ(copy.FindByKey("s/a"), 0u);
+}
+
+TEST(Dataset, SparseIdsUseTheMap) {
+  GroundTruthSet gt;
+  gt.Assign({ImageInfo{"a", "", 5, 0, 0}, ImageInfo{"b", "", 1000000007, 0, 0}}, {{}, {}});
+  EXPECT_EQ(gt.FindById(1000000007), 1u);
+  EXPECT_EQ(gt.FindById(5), 0u);
+  EXPECT_FALSE(gt.FindById(6));
+}
+
+TEST(Dataset, PredictionsGroupByImageInFileOrder) {
+  // File order: image 1, image 0, image 1.
+  PredictionSet preds;
+  const std::vector<Detection> boxes = {{Box{1, 0, 1, 1}, 0.1}, {Box{2, 0, 1, 1}, 0.2},
+                                        {Box{3, 0, 1, 1}, 0.3}};
+  const std::vector<uint32_t> image_of = {1, 0, 1};
+  preds.Assign(2, boxes, image_of);
+  ASSERT_EQ(preds.BoxesOf(1).size(), 2u);
+  EXPECT_EQ(preds.BoxesOf(1)[0].score, 0.1);
+  EXPECT_EQ(preds.BoxesOf(1)[1].score, 0.3);
+  EXPECT_EQ(preds.FileOrderOf(1)[1], 2u);
+  EXPECT_EQ(preds.FileOrderOf(0)[0], 1u);
+  EXPECT_EQ(preds.NumBoxes(), 3u);
 }
 
 }  // namespace

@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <functional>
+#include <optional>
+#include <vector>
 #include <string>
 
 #include "avdet/core/error.h"
@@ -57,65 +59,85 @@ void ExpectInputError(const std::function<void()>& read, const std::string& file
   }
 }
 
-size_t IndexOf(const GroundTruthSet& gt, const std::string& key) {
-  const auto it = gt.index_by_key.find(key);
-  EXPECT_NE(it, gt.index_by_key.end()) << key;
-  return it == gt.index_by_key.end() ? 0 : it->second;
+// Views of the sets as plain vectors, for comparisons.
+template <class Set>
+std::vector<Detection> Boxes(const Set& set, size_t image) {
+  const auto boxes = set.BoxesOf(image);
+  return {boxes.begin(), boxes.end()};
 }
+
+std::vector<uint32_t> FileOrder(const PredictionSet& p, size_t image) {
+  const auto order = p.FileOrderOf(image);
+  return {order.begin(), order.end()};
+}
+
+size_t IdIndex(const GroundTruthSet& gt, int64_t id) {
+  const std::optional<size_t> i = gt.FindById(id);
+  EXPECT_TRUE(i.has_value()) << "image id " << id;
+  return i.value_or(0);
+}
+
+size_t KeyIndex(const GroundTruthSet& gt, const std::string& key) {
+  const std::optional<size_t> i = gt.FindByKey(key);
+  EXPECT_TRUE(i.has_value()) << "image key " << key;
+  return i.value_or(0);
+}
+
+size_t IndexOf(const GroundTruthSet& gt, const std::string& key) { return KeyIndex(gt, key); }
 
 TEST(CocoGroundTruth, KeysAreFileNamesWithoutExtensionAndScenesTheirDirectory) {
   const ScratchDir dir;
   const GroundTruthSet gt = ReadCocoGroundTruth(dir.Write("gt.json", kGroundTruth));
   EXPECT_EQ(gt.source, GroundTruthSource::kCoco);
-  ASSERT_EQ(gt.images.size(), 4u);
+  ASSERT_EQ(gt.images().size(), 4u);
   // Sorted by id: 7, 10, 20, 30.
-  EXPECT_EQ(gt.images[0].key, "7");  // no file_name: the id as text
-  EXPECT_EQ(gt.images[0].scene, "");
-  EXPECT_EQ(gt.images[1].key, "top");
-  EXPECT_EQ(gt.images[1].scene, "");
+  EXPECT_EQ(gt.images()[0].key, "7");  // no file_name: the id as text
+  EXPECT_EQ(gt.images()[0].scene, "");
+  EXPECT_EQ(gt.images()[1].key, "top");
+  EXPECT_EQ(gt.images()[1].scene, "");
   // The dot in the directory name is not an extension.
-  EXPECT_EQ(gt.images[2].key, "seq.v2/img_5");
-  EXPECT_EQ(gt.images[2].scene, "seq.v2");
-  EXPECT_EQ(gt.images[3].key, "sceneA/img_000012_1620000000123");
-  EXPECT_EQ(gt.images[3].scene, "sceneA");
-  EXPECT_EQ(gt.images[3].width, 640);
-  EXPECT_EQ(gt.images[3].height, 480);
-  EXPECT_EQ(gt.images[1].width, 0);  // unknown
-  EXPECT_EQ(gt.images[1].height, 0);
+  EXPECT_EQ(gt.images()[2].key, "seq.v2/img_5");
+  EXPECT_EQ(gt.images()[2].scene, "seq.v2");
+  EXPECT_EQ(gt.images()[3].key, "sceneA/img_000012_1620000000123");
+  EXPECT_EQ(gt.images()[3].scene, "sceneA");
+  EXPECT_EQ(gt.images()[3].width, 640);
+  EXPECT_EQ(gt.images()[3].height, 480);
+  EXPECT_EQ(gt.images()[1].width, 0);  // unknown
+  EXPECT_EQ(gt.images()[1].height, 0);
 }
 
 TEST(CocoGroundTruth, ImagesSortedByIdAndBoxesFollowTheirImage) {
   const ScratchDir dir;
   const GroundTruthSet gt = ReadCocoGroundTruth(dir.Write("gt.json", kGroundTruth));
-  ASSERT_EQ(gt.images.size(), 4u);
-  ASSERT_EQ(gt.boxes.size(), 4u);
-  EXPECT_EQ(gt.images[0].id, 7);
-  EXPECT_EQ(gt.images[1].id, 10);
-  EXPECT_EQ(gt.images[2].id, 20);
-  EXPECT_EQ(gt.images[3].id, 30);
-  EXPECT_EQ(gt.index_by_id.at(30), 3u);
-  EXPECT_EQ(gt.index_by_key.at("top"), 1u);
+  ASSERT_EQ(gt.images().size(), 4u);
+  ASSERT_EQ(gt.NumImages(), 4u);
+  EXPECT_EQ(gt.images()[0].id, 7);
+  EXPECT_EQ(gt.images()[1].id, 10);
+  EXPECT_EQ(gt.images()[2].id, 20);
+  EXPECT_EQ(gt.images()[3].id, 30);
+  EXPECT_EQ(IdIndex(gt, 30), 3u);
+  EXPECT_EQ(KeyIndex(gt, "top"), 1u);
 
-  EXPECT_TRUE(gt.boxes[0].empty());  // id 7 has no annotation
-  ASSERT_EQ(gt.boxes[1].size(), 1u);
-  EXPECT_EQ(gt.boxes[1][0].box, (Box{5.5, 6, 7, 8.25}));
-  ASSERT_EQ(gt.boxes[2].size(), 1u);
-  EXPECT_EQ(gt.boxes[2][0].box, (Box{0, 0, 2, 2}));
+  EXPECT_TRUE(Boxes(gt, 0).empty());  // id 7 has no annotation
+  ASSERT_EQ(Boxes(gt, 1).size(), 1u);
+  EXPECT_EQ(Boxes(gt, 1)[0].box, (Box{5.5, 6, 7, 8.25}));
+  ASSERT_EQ(Boxes(gt, 2).size(), 1u);
+  EXPECT_EQ(Boxes(gt, 2)[0].box, (Box{0, 0, 2, 2}));
   // Id 30: annotations 1 and 3, in file order; a zero-size box is legal.
-  ASSERT_EQ(gt.boxes[3].size(), 2u);
-  EXPECT_EQ(gt.boxes[3][0].box, (Box{1, 2, 3, 4}));
-  EXPECT_EQ(gt.boxes[3][1].box, (Box{10, 20, 0, 0}));
+  ASSERT_EQ(Boxes(gt, 3).size(), 2u);
+  EXPECT_EQ(Boxes(gt, 3)[0].box, (Box{1, 2, 3, 4}));
+  EXPECT_EQ(Boxes(gt, 3)[1].box, (Box{10, 20, 0, 0}));
   EXPECT_EQ(gt.NumBoxes(), 4u);
 }
 
 TEST(CocoGroundTruth, IsCrowdMakesAnIgnoredCrowdRegion) {
   const ScratchDir dir;
   const GroundTruthSet gt = ReadCocoGroundTruth(dir.Write("gt.json", kGroundTruth));
-  const auto& crowd = gt.boxes[IndexOf(gt, "top")].at(0);  // iscrowd 1
+  const Detection crowd = Boxes(gt, IndexOf(gt, "top")).at(0);  // iscrowd 1
   EXPECT_TRUE(crowd.ignore);
   EXPECT_TRUE(crowd.crowd);
   EXPECT_EQ(crowd.score, 1.0);
-  const auto& scene = gt.boxes[IndexOf(gt, "sceneA/img_000012_1620000000123")];
+  const auto& scene = Boxes(gt, IndexOf(gt, "sceneA/img_000012_1620000000123"));
   ASSERT_EQ(scene.size(), 2u);
   EXPECT_FALSE(scene[0].ignore);  // iscrowd 0
   EXPECT_FALSE(scene[0].crowd);
@@ -128,14 +150,14 @@ TEST(CocoGroundTruth, ClassNamesSelectCategories) {
   const std::string path = dir.Write("gt.json", kGroundTruth);
   // car (1) and truck (3) are kept; person (2), the crowd box, is dropped.
   const GroundTruthSet gt = ReadCocoGroundTruth(path, CocoReadOptions{{"car", "truck"}});
-  EXPECT_EQ(gt.images.size(), 4u);  // images stay, even without boxes
+  EXPECT_EQ(gt.images().size(), 4u);  // images stay, even without boxes
   EXPECT_EQ(gt.NumBoxes(), 3u);
-  EXPECT_TRUE(gt.boxes[IndexOf(gt, "top")].empty());
-  EXPECT_EQ(gt.boxes[IndexOf(gt, "sceneA/img_000012_1620000000123")].size(), 2u);
+  EXPECT_TRUE(Boxes(gt, IndexOf(gt, "top")).empty());
+  EXPECT_EQ(Boxes(gt, IndexOf(gt, "sceneA/img_000012_1620000000123")).size(), 2u);
 
   const GroundTruthSet trucks = ReadCocoGroundTruth(path, CocoReadOptions{{"truck"}});
   EXPECT_EQ(trucks.NumBoxes(), 1u);
-  const auto& only = trucks.boxes[IndexOf(trucks, "sceneA/img_000012_1620000000123")];
+  const auto& only = Boxes(trucks, IndexOf(trucks, "sceneA/img_000012_1620000000123"));
   ASSERT_EQ(only.size(), 1u);
   EXPECT_EQ(only[0].box, (Box{10, 20, 0, 0}));
 
@@ -172,16 +194,15 @@ TEST_F(CocoResults, IntegerIdsNameCocoImageIds) {
   EXPECT_EQ(p.num_read, 3u);
   EXPECT_EQ(p.num_dropped_unknown, 0u);
   EXPECT_EQ(p.NumBoxes(), 3u);
-  ASSERT_EQ(p.boxes.size(), gt_.images.size());
-  ASSERT_EQ(p.file_order.size(), gt_.images.size());
-  const size_t i30 = gt_.index_by_id.at(30), i7 = gt_.index_by_id.at(7);
-  ASSERT_EQ(p.boxes[i30].size(), 2u);
-  EXPECT_EQ(p.boxes[i30][0], (Detection{Box{1, 2, 3, 4}, 0.9}));
-  EXPECT_EQ(p.boxes[i30][1], (Detection{Box{4, 3, 2, 1}, 0.5}));
-  EXPECT_EQ(p.file_order[i30], (std::vector<uint32_t>{0, 2}));
-  ASSERT_EQ(p.boxes[i7].size(), 1u);
-  EXPECT_EQ(p.boxes[i7][0], (Detection{Box{0, 0, 1, 1}, 0.25}));
-  EXPECT_EQ(p.file_order[i7], (std::vector<uint32_t>{1}));
+  ASSERT_EQ(p.NumImages(), gt_.images().size());
+  const size_t i30 = IdIndex(gt_, 30), i7 = IdIndex(gt_, 7);
+  ASSERT_EQ(Boxes(p, i30).size(), 2u);
+  EXPECT_EQ(Boxes(p, i30)[0], (Detection{Box{1, 2, 3, 4}, 0.9}));
+  EXPECT_EQ(Boxes(p, i30)[1], (Detection{Box{4, 3, 2, 1}, 0.5}));
+  EXPECT_EQ(FileOrder(p, i30), (std::vector<uint32_t>{0, 2}));
+  ASSERT_EQ(Boxes(p, i7).size(), 1u);
+  EXPECT_EQ(Boxes(p, i7)[0], (Detection{Box{0, 0, 1, 1}, 0.25}));
+  EXPECT_EQ(FileOrder(p, i7), (std::vector<uint32_t>{1}));
 }
 
 TEST_F(CocoResults, StringIdsNameKeysWithOrWithoutExtension) {
@@ -193,38 +214,37 @@ TEST_F(CocoResults, StringIdsNameKeysWithOrWithoutExtension) {
     {"image_id": "7", "bbox": [5, 5, 5, 5], "score": 0.5}
   ])"), gt_);
   EXPECT_EQ(p.num_read, 5u);
-  const auto& scene = p.boxes[gt_.index_by_id.at(30)];
+  const auto& scene = Boxes(p, IdIndex(gt_, 30));
   ASSERT_EQ(scene.size(), 2u);
   EXPECT_EQ(scene[0].box, (Box{1, 1, 1, 1}));
   EXPECT_EQ(scene[1].box, (Box{2, 2, 2, 2}));
-  const auto& top = p.boxes[gt_.index_by_id.at(10)];
+  const auto& top = Boxes(p, IdIndex(gt_, 10));
   ASSERT_EQ(top.size(), 2u);
   EXPECT_EQ(top[0].score, 0.3);
   EXPECT_EQ(top[1].score, 0.4);
   // The image without file_name is keyed by its id's text.
-  ASSERT_EQ(p.boxes[gt_.index_by_id.at(7)].size(), 1u);
-  EXPECT_EQ(p.boxes[gt_.index_by_id.at(7)][0].score, 0.5);
+  ASSERT_EQ(Boxes(p, IdIndex(gt_, 7)).size(), 1u);
+  EXPECT_EQ(Boxes(p, IdIndex(gt_, 7))[0].score, 0.5);
 }
 
 TEST_F(CocoResults, StringKeysResolveAgainstVocStyleGroundTruth) {
   // Keys from a directory tree, built by hand as the VOC reader would.
   GroundTruthSet gt;
   gt.source = GroundTruthSource::kVoc;
-  gt.images = {ImageInfo{"sceneA/img_000012_1620000000123", "sceneA", std::nullopt},
-               ImageInfo{"sceneB_handheld/img_000003_1620000000456", "sceneB_handheld",
-                         std::nullopt}};
-  gt.boxes.assign(2, {});
-  gt.BuildIndex();
+  gt.Assign({ImageInfo{"sceneA/img_000012_1620000000123", "sceneA", std::nullopt},
+             ImageInfo{"sceneB_handheld/img_000003_1620000000456", "sceneB_handheld",
+                       std::nullopt}},
+            std::vector<std::vector<Detection>>(2));
   const PredictionSet p = ReadCocoResults(Write(R"([
     {"image_id": "sceneB_handheld/img_000003_1620000000456", "bbox": [0, 0, 1, 1], "score": 1},
     {"image_id": "sceneA/img_000012_1620000000123.png", "bbox": [0, 0, 2, 2], "score": 1}
   ])"), gt);
-  ASSERT_EQ(p.boxes.size(), 2u);
-  ASSERT_EQ(p.boxes[0].size(), 1u);
-  EXPECT_EQ(p.boxes[0][0].box, (Box{0, 0, 2, 2}));
-  EXPECT_EQ(p.file_order[0], (std::vector<uint32_t>{1}));
-  ASSERT_EQ(p.boxes[1].size(), 1u);
-  EXPECT_EQ(p.boxes[1][0].box, (Box{0, 0, 1, 1}));
+  ASSERT_EQ(p.NumImages(), 2u);
+  ASSERT_EQ(Boxes(p, 0).size(), 1u);
+  EXPECT_EQ(Boxes(p, 0)[0].box, (Box{0, 0, 2, 2}));
+  EXPECT_EQ(FileOrder(p, 0), (std::vector<uint32_t>{1}));
+  ASSERT_EQ(Boxes(p, 1).size(), 1u);
+  EXPECT_EQ(Boxes(p, 1)[0].box, (Box{0, 0, 1, 1}));
   // An integer id cannot name an image of a source without ids.
   ExpectInputError([&] { ReadCocoResults(Write(R"([{"image_id": 1, "bbox": [0, 0, 1, 1],
                                                     "score": 1}])"), gt); },
@@ -245,14 +265,14 @@ TEST_F(CocoResults, DropUnknownImagesCountsWhatItDrops) {
   EXPECT_EQ(p.num_dropped_unknown, 2u);
   EXPECT_EQ(p.NumBoxes(), 2u);
   // The kept predictions keep their positions in the file.
-  EXPECT_EQ(p.file_order[gt_.index_by_id.at(10)], (std::vector<uint32_t>{0, 3}));
+  EXPECT_EQ(FileOrder(p, IdIndex(gt_, 10)), (std::vector<uint32_t>{0, 3}));
 }
 
 TEST_F(CocoResults, EmptyArrayReadsNothing) {
   const PredictionSet p = ReadCocoResults(Write("[]"), gt_);
   EXPECT_EQ(p.num_read, 0u);
   EXPECT_EQ(p.NumBoxes(), 0u);
-  EXPECT_EQ(p.boxes.size(), gt_.images.size());
+  EXPECT_EQ(p.NumImages(), gt_.images().size());
 }
 
 // ---- Bad input: every error names file, position and expectation. ----
@@ -412,7 +432,7 @@ TEST(CocoGroundTruthErrors, MissingFile) {
     ADD_FAILURE() << "no InputError";
   } catch (const InputError& e) {
     EXPECT_EQ(e.file(), path);
-    EXPECT_THAT(std::string(e.what()), HasSubstr("cannot read"));
+    EXPECT_THAT(std::string(e.what()), HasSubstr(path));
   }
 }
 

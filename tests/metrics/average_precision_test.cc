@@ -11,24 +11,30 @@
 namespace avdet {
 namespace {
 
-// One image's record at one threshold from a TP/FP string like "TFT".
-ImageMatches Record(const std::vector<double>& scores, const std::string& outcomes,
-                    int positives, uint32_t first_file_index = 0) {
-  ImageMatches m;
-  m.scores = scores;
-  m.num_positives = positives;
-  for (size_t i = 0; i < scores.size(); ++i) {
-    m.file_order.push_back(first_file_index + static_cast<uint32_t>(i));
-    m.outcomes.push_back(outcomes[i] == 'T'   ? MatchOutcome::kTruePositive
-                         : outcomes[i] == 'I' ? MatchOutcome::kIgnored
-                                              : MatchOutcome::kFalsePositive);
-  }
-  return m;
-}
+// One image's record at one threshold from a TP/FP/ignored string like "TFI".
+struct Image {
+  std::vector<double> scores;
+  std::string outcomes;
+  int positives;
+  uint32_t first_file_index = 0;
+};
 
-std::vector<ApResult> Compute(const std::vector<const ImageMatches*>& images, Protocol p) {
+std::vector<ApResult> Compute(const std::vector<Image>& images, Protocol p) {
+  MatchTable table(1);
+  for (const Image& image : images) {
+    std::vector<uint32_t> file_order;
+    std::vector<MatchOutcome> outcomes;
+    for (size_t i = 0; i < image.scores.size(); ++i) {
+      file_order.push_back(image.first_file_index + static_cast<uint32_t>(i));
+      outcomes.push_back(image.outcomes[i] == 'T'   ? MatchOutcome::kTruePositive
+                         : image.outcomes[i] == 'I' ? MatchOutcome::kIgnored
+                                                    : MatchOutcome::kFalsePositive);
+    }
+    table.AddImage(image.scores, file_order, outcomes, image.positives);
+  }
   const std::vector<double> thresholds = {0.5};
-  return ComputeAveragePrecision(images, thresholds, AveragePrecisionOptions{p, true});
+  const std::vector<uint32_t> pooled = PooledOrder(table, p);
+  return ComputeAveragePrecision(table, pooled, {}, thresholds, AveragePrecisionOptions{p, true});
 }
 
 // review_object_detection_metrics' worked example (README): 12 positives,
@@ -72,20 +78,20 @@ TEST(AveragePrecision, CocoPrecisionCarriesEpsilon) {
   // A lone true positive: pycocotools' precision is 1 / (1 + eps)
   // = 0.9999999999999998, and the mean of 101 such values is
   // 0.9999999999999999, exactly as pycocotools prints it.
-  const ImageMatches m = Record({0.9}, "T", 1);
-  const auto r = Compute({&m}, Protocol::kCoco);
+  const Image m{{0.9}, "T", 1};
+  const auto r = Compute({m}, Protocol::kCoco);
   ASSERT_TRUE(r[0].ap);
   EXPECT_EQ(*r[0].ap, 0.9999999999999999);
   EXPECT_EQ(r[0].curve.precision[0], 0.9999999999999998);
   EXPECT_LT(*r[0].ap, 1.0);
-  const auto v = Compute({&m}, Protocol::kVoc);
+  const auto v = Compute({m}, Protocol::kVoc);
   EXPECT_EQ(*v[0].ap, 1.0);
 }
 
 TEST(AveragePrecision, NoGroundTruthIsUndefined) {
-  const ImageMatches m = Record({0.9, 0.8}, "FF", 0);
+  const Image m{{0.9, 0.8}, "FF", 0};
   for (Protocol p : {Protocol::kCoco, Protocol::kVoc, Protocol::kVoc11}) {
-    const auto r = Compute({&m}, p);
+    const auto r = Compute({m}, p);
     EXPECT_FALSE(r[0].ap.has_value());
     EXPECT_FALSE(r[0].max_recall.has_value());
     EXPECT_EQ(r[0].undefined_reason, "no ground-truth boxes");
@@ -95,9 +101,9 @@ TEST(AveragePrecision, NoGroundTruthIsUndefined) {
 }
 
 TEST(AveragePrecision, NoPredictionsIsZero) {
-  const ImageMatches m = Record({}, "", 3);
+  const Image m{{}, "", 3};
   for (Protocol p : {Protocol::kCoco, Protocol::kVoc, Protocol::kVoc11}) {
-    const auto r = Compute({&m}, p);
+    const auto r = Compute({m}, p);
     ASSERT_TRUE(r[0].ap.has_value());
     EXPECT_EQ(*r[0].ap, 0.0);
     EXPECT_EQ(*r[0].max_recall, 0.0);
@@ -108,8 +114,8 @@ TEST(AveragePrecision, NoPredictionsIsZero) {
 
 TEST(AveragePrecision, IgnoredPredictionsNeitherCountNorPenalise) {
   // "TIT" with 2 positives equals "TT": AP 1 (voc).
-  const ImageMatches m = Record({0.9, 0.8, 0.7}, "TIT", 2);
-  const auto r = Compute({&m}, Protocol::kVoc);
+  const Image m{{0.9, 0.8, 0.7}, "TIT", 2};
+  const auto r = Compute({m}, Protocol::kVoc);
   EXPECT_EQ(*r[0].ap, 1.0);
   EXPECT_EQ(r[0].ignored, 1);
   EXPECT_EQ(r[0].curve.recall.size(), 2u);
@@ -118,13 +124,13 @@ TEST(AveragePrecision, IgnoredPredictionsNeitherCountNorPenalise) {
 TEST(AveragePrecision, TiesAcrossImagesFollowTheProtocolOrder) {
   // Image A (listed first) holds a FP at score 0.5, written second in the
   // results file; image B a TP at 0.5, written first. One positive.
-  const ImageMatches a = Record({0.5}, "F", 0, /*file index*/ 1);
-  const ImageMatches b = Record({0.5}, "T", 1, /*file index*/ 0);
+  const Image a{{0.5}, "F", 0, /*file index*/ 1};
+  const Image b{{0.5}, "T", 1, /*file index*/ 0};
   // coco pools in image order: F then T: precision 0, 0.5 -> AP = 0.5 (with eps).
-  const auto coco = Compute({&a, &b}, Protocol::kCoco);
+  const auto coco = Compute({a, b}, Protocol::kCoco);
   EXPECT_NEAR(*coco[0].ap, 0.5, 1e-12);
   // voc keeps file order: T then F: AP = 1.
-  const auto voc = Compute({&a, &b}, Protocol::kVoc);
+  const auto voc = Compute({a, b}, Protocol::kVoc);
   EXPECT_EQ(*voc[0].ap, 1.0);
 }
 
@@ -132,8 +138,8 @@ TEST(AveragePrecision, BestF1WaitsForTheEndOfATie) {
   // Scores 0.9 (T), 0.8 (T), 0.8 (F), 0.1 (F); 2 positives.
   // Threshold 0.9: P 1, R 0.5, F1 2/3. Threshold 0.8: P 2/3, R 1, F1 0.8.
   // The point "after the first 0.8" (P 1, R 1) cannot be chosen by a threshold.
-  const ImageMatches m = Record({0.9, 0.8, 0.8, 0.1}, "TTFF", 2);
-  const auto r = Compute({&m}, Protocol::kVoc);
+  const Image m{{0.9, 0.8, 0.8, 0.1}, "TTFF", 2};
+  const auto r = Compute({m}, Protocol::kVoc);
   ASSERT_TRUE(r[0].best_f1);
   EXPECT_DOUBLE_EQ(r[0].best_f1->f1, 0.8);
   EXPECT_EQ(r[0].best_f1->score_threshold, 0.8);
@@ -143,8 +149,8 @@ TEST(AveragePrecision, BestF1WaitsForTheEndOfATie) {
 
 TEST(AveragePrecision, CountsAndCurve) {
   // T F T with 4 positives: TP 2, FP 1, FN 2, recall 0.25, 0.25, 0.5.
-  const ImageMatches m = Record({0.9, 0.8, 0.7}, "TFT", 4);
-  const auto r = Compute({&m}, Protocol::kVoc);
+  const Image m{{0.9, 0.8, 0.7}, "TFT", 4};
+  const auto r = Compute({m}, Protocol::kVoc);
   EXPECT_EQ(r[0].tp, 2);
   EXPECT_EQ(r[0].fp, 1);
   EXPECT_EQ(r[0].fn, 2);
@@ -153,6 +159,34 @@ TEST(AveragePrecision, CountsAndCurve) {
   EXPECT_DOUBLE_EQ(*r[0].max_recall, 0.5);
   // All-point: 0.25 * 1 + 0.25 * 2/3.
   EXPECT_DOUBLE_EQ(*r[0].ap, 0.25 + 0.25 * 2.0 / 3.0);
+}
+
+}  // namespace
+}  // namespace avdet
+
+namespace avdet {
+namespace {
+
+TEST(AveragePrecision, SplitsSelectImagesFromOneSort) {
+  // Image 0: a TP at 0.9 (1 positive); image 1: a FP at 0.95 (1 positive, missed).
+  MatchTable table(1);
+  const std::vector<double> s0 = {0.9}, s1 = {0.95};
+  const std::vector<uint32_t> f0 = {0}, f1 = {1};
+  const std::vector<MatchOutcome> tp = {MatchOutcome::kTruePositive};
+  const std::vector<MatchOutcome> fp = {MatchOutcome::kFalsePositive};
+  table.AddImage(s0, f0, tp, 1);
+  table.AddImage(s1, f1, fp, 1);
+  const std::vector<uint32_t> pooled = PooledOrder(table, Protocol::kVoc);
+  EXPECT_EQ(pooled, (std::vector<uint32_t>{1, 0}));
+  const std::vector<double> thresholds = {0.5};
+  const AveragePrecisionOptions options{Protocol::kVoc, true};
+  // Both images: FP then TP, 2 positives: AP = 0.5 * 0.5.
+  EXPECT_DOUBLE_EQ(*ComputeAveragePrecision(table, pooled, {}, thresholds, options)[0].ap, 0.25);
+  // Image 0 alone: AP 1. Image 1 alone: AP 0.
+  EXPECT_DOUBLE_EQ(
+      *ComputeAveragePrecision(table, pooled, {true, false}, thresholds, options)[0].ap, 1.0);
+  EXPECT_DOUBLE_EQ(
+      *ComputeAveragePrecision(table, pooled, {false, true}, thresholds, options)[0].ap, 0.0);
 }
 
 }  // namespace

@@ -11,7 +11,7 @@ TEST(CenterDistance, OptimalAssignmentNotGreedy) {
   // other: 10 + 31 or 10 + 11. Optimal: (15,5)-(5,5) and (36,5)-(25,5): 10 + 11.
   const std::vector<Detection> gts = {{Box{0, 0, 10, 10}}, {Box{20, 0, 10, 10}}};
   const std::vector<Detection> preds = {{Box{10, 0, 10, 10}, 0.9}, {Box{31, 0, 10, 10}, 0.9}};
-  Matrix scratch;
+  CenterDistanceScratch scratch;
   const auto image = MeasureCenterDistance(preds, gts, CenterDistanceOptions{0.5}, &scratch);
   EXPECT_EQ(image.num_pairs, 2);
   EXPECT_DOUBLE_EQ(image.distance_sum, 21.0);
@@ -20,7 +20,7 @@ TEST(CenterDistance, OptimalAssignmentNotGreedy) {
 TEST(CenterDistance, ScoreFilterAndIgnoredGroundTruth) {
   const std::vector<Detection> gts = {{Box{0, 0, 10, 10}}, {Box{50, 0, 10, 10}, 1.0, true}};
   const std::vector<Detection> preds = {{Box{3, 4, 10, 10}, 0.5}, {Box{0, 0, 10, 10}, 0.49}};
-  Matrix scratch;
+  CenterDistanceScratch scratch;
   const auto image = MeasureCenterDistance(preds, gts, CenterDistanceOptions{0.5}, &scratch);
   EXPECT_EQ(image.num_gt, 1);
   EXPECT_EQ(image.num_pred, 1);  // 0.49 < 0.5

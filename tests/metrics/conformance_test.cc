@@ -76,7 +76,7 @@ TEST_P(ConformanceCase, AgreesWithReferenceEvaluators) {
 
   for (const Source& s : LoadSources(dir)) {
     SCOPED_TRACE("ground truth from " + s.name);
-    EXPECT_EQ(s.gt.images.size(), expected["n_images"].get<size_t>());
+    EXPECT_EQ(s.gt.NumImages(), expected["n_images"].get<size_t>());
     EXPECT_EQ(s.gt.NumBoxes(), expected["n_gt"].get<size_t>());
     EXPECT_EQ(s.preds.NumBoxes(), expected["n_pred"].get<size_t>());
 

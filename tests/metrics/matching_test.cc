@@ -10,25 +10,30 @@ namespace {
 Detection Gt(Box b, bool ignore = false, bool crowd = false) { return Detection{b, 1.0, ignore, crowd}; }
 Detection Pred(Box b, double score) { return Detection{b, score, false, false}; }
 
-ImageMatches RunCoco(const std::vector<Detection>& preds, const std::vector<Detection>& gts,
-                     double t) {
+// Outcomes at one threshold, one per prediction.
+struct Outcomes {
+  std::vector<MatchOutcome> v;
+  int num_positives;
+  MatchOutcome at(size_t /*threshold 0*/, size_t d) const { return v[d]; }
+};
+
+Outcomes RunCoco(const std::vector<Detection>& preds, const std::vector<Detection>& gts,
+                 double t) {
   Matrix iou;
   IouMatrix(preds, gts, IouConvention::kContinuous, &iou);
-  ImageMatches m;
-  m.scores.resize(preds.size());
+  Outcomes m{{}, CountPositives(gts)};
   const std::vector<double> thresholds = {t};
-  MatchCoco(iou, preds, gts, thresholds, &m);
+  MatchCoco(iou, preds, gts, thresholds, &m.v);
   return m;
 }
 
-ImageMatches RunVoc(const std::vector<Detection>& preds, const std::vector<Detection>& gts,
-                    double t) {
+Outcomes RunVoc(const std::vector<Detection>& preds, const std::vector<Detection>& gts,
+                double t) {
   Matrix iou;
   IouMatrix(preds, gts, IouConvention::kPlusOne, &iou);
-  ImageMatches m;
-  m.scores.resize(preds.size());
+  Outcomes m{{}, CountPositives(gts)};
   const std::vector<double> thresholds = {t};
-  MatchVoc(iou, gts, thresholds, &m);
+  MatchVoc(iou, gts, thresholds, &m.v);
   return m;
 }
 
@@ -94,6 +99,43 @@ TEST(MatchCoco, NoGroundTruthAllFalsePositives) {
   const auto m = RunCoco({Pred({0, 0, 10, 10}, 0.9), Pred({5, 5, 0, 0}, 0.1)}, {}, 0.1);
   EXPECT_EQ(m.at(0, 0), MatchOutcome::kFalsePositive);
   EXPECT_EQ(m.at(0, 1), MatchOutcome::kFalsePositive);
+}
+
+TEST(MatchCoco, SeveralThresholdsRowMajor) {
+  // IoU 0.5 (5 x 10 of 10 x 10 overlap, union 150 -> 1/3)... use IoU = 1/3:
+  // a TP at 0.3, a FP at 0.5.
+  const std::vector<Detection> preds = {Pred({5, 0, 10, 10}, 0.9)};
+  const std::vector<Detection> gts = {Gt({0, 0, 10, 10})};
+  Matrix iou;
+  IouMatrix(preds, gts, IouConvention::kContinuous, &iou);
+  std::vector<MatchOutcome> outcomes;
+  const std::vector<double> thresholds = {0.3, 0.5};
+  MatchCoco(iou, preds, gts, thresholds, &outcomes);
+  EXPECT_EQ(outcomes, (std::vector<MatchOutcome>{MatchOutcome::kTruePositive,
+                                                 MatchOutcome::kFalsePositive}));
+}
+
+TEST(MatchTable, AppendKeepsImagesAndOffsets) {
+  MatchTable a(2), b(2);
+  const std::vector<double> s1 = {0.9, 0.5};
+  const std::vector<uint32_t> f1 = {0, 1};
+  const std::vector<MatchOutcome> o1 = {MatchOutcome::kTruePositive, MatchOutcome::kFalsePositive,
+                                        MatchOutcome::kFalsePositive, MatchOutcome::kIgnored};
+  a.AddImage(s1, f1, o1, 1);
+  const std::vector<double> s2 = {0.7};
+  const std::vector<uint32_t> f2 = {2};
+  const std::vector<MatchOutcome> o2 = {MatchOutcome::kTruePositive, MatchOutcome::kTruePositive};
+  b.AddImage(s2, f2, o2, 3);
+  a.Append(b);
+  ASSERT_EQ(a.NumImages(), 2u);
+  EXPECT_EQ(a.NumPredictions(), 3u);
+  EXPECT_EQ(a.Begin(1), 2u);
+  EXPECT_EQ(a.End(1), 3u);
+  EXPECT_EQ(a.ImageOf(2), 1u);
+  EXPECT_EQ(a.NumPositives(1), 3);
+  EXPECT_EQ(a.Outcome(1, 1), MatchOutcome::kIgnored);  // threshold 1, image 0's second
+  EXPECT_EQ(a.Outcome(1, 2), MatchOutcome::kTruePositive);
+  EXPECT_EQ(a.FileOrder(2), 2u);
 }
 
 TEST(MatchVoc, DifficultIsIgnoredRepeatedly) {

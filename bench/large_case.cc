@@ -1,0 +1,71 @@
+#include "large_case.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <random>
+#include <stdexcept>
+#include <vector>
+
+namespace avdet::bench {
+
+void WriteLargeCase(const std::string& dir, const LargeCaseOptions& o) {
+  std::filesystem::create_directories(dir);
+  std::mt19937 rng(o.seed);
+  std::uniform_int_distribution<int> image_of(1, o.images);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  struct Gt { int image; double x, y, w, h; };
+  std::vector<Gt> gts(static_cast<size_t>(o.gt_boxes));
+  for (Gt& g : gts) {
+    g.image = image_of(rng);
+    g.w = std::round(20 + 300 * unit(rng));
+    g.h = std::round(15 + 150 * unit(rng));
+    g.x = std::round((1200 - g.w) * unit(rng));
+    g.y = std::round((400 - g.h) * unit(rng));
+  }
+  FILE* f = std::fopen((dir + "/gt.json").c_str(), "w");
+  if (!f) throw std::runtime_error("cannot write " + dir + "/gt.json");
+  std::fprintf(f, "{\"images\": [");
+  for (int i = 1; i <= o.images; ++i) {
+    std::fprintf(f, "%s{\"id\": %d, \"file_name\": \"scene%d/img_%06d_%d.jpg\", \"width\": 1200, \"height\": 400}",
+                 i > 1 ? ", " : "", i, i % 9, i, 1600000000 + i * 200);
+  }
+  std::fprintf(f, "], \"annotations\": [");
+  for (size_t k = 0; k < gts.size(); ++k) {
+    const Gt& g = gts[k];
+    std::fprintf(f, "%s{\"id\": %zu, \"image_id\": %d, \"category_id\": 1, \"bbox\": [%.0f, %.0f, %.0f, %.0f], \"area\": %.0f, \"iscrowd\": 0}",
+                 k ? ", " : "", k + 1, g.image, g.x, g.y, g.w, g.h, g.w * g.h);
+  }
+  std::fprintf(f, "], \"categories\": [{\"id\": 1, \"name\": \"vehicle\", \"supercategory\": \"vehicle\"}]}");
+  std::fclose(f);
+
+  f = std::fopen((dir + "/pred.json").c_str(), "w");
+  if (!f) throw std::runtime_error("cannot write " + dir + "/pred.json");
+  std::fprintf(f, "[");
+  std::normal_distribution<double> jitter(0.0, 6.0);
+  for (int k = 0; k < o.predictions; ++k) {
+    double x, y, w, h;
+    int image;
+    if (k % 2 == 0) {  // half near a ground truth, half clutter
+      const Gt& g = gts[static_cast<size_t>(k / 2) % gts.size()];
+      image = g.image;
+      x = g.x + jitter(rng);
+      y = g.y + jitter(rng);
+      w = std::max(1.0, g.w + jitter(rng));
+      h = std::max(1.0, g.h + jitter(rng));
+    } else {
+      image = image_of(rng);
+      w = 10 + 200 * unit(rng);
+      h = 10 + 100 * unit(rng);
+      x = (1200 - w) * unit(rng);
+      y = (400 - h) * unit(rng);
+    }
+    std::fprintf(f, "%s{\"image_id\": %d, \"category_id\": 1, \"bbox\": [%.17g, %.17g, %.17g, %.17g], \"score\": %.17g}",
+                 k ? ", " : "", image, x, y, w, h, unit(rng));
+  }
+  std::fprintf(f, "]");
+  std::fclose(f);
+}
+
+}  // namespace avdet::bench

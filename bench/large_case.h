@@ -1,0 +1,21 @@
+// A synthetic scoring case of any size, written as COCO ground truth and
+// COCO results JSON the way Python's json module writes them (floats at
+// full precision), for benchmarks of `avdet score`.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace avdet::bench {
+
+struct LargeCaseOptions {
+  int images = 50000;
+  int gt_boxes = 100000;
+  int predictions = 200000;
+  uint32_t seed = 7;
+};
+
+// Writes <dir>/gt.json and <dir>/pred.json.
+void WriteLargeCase(const std::string& dir, const LargeCaseOptions& options);
+
+}  // namespace avdet::bench

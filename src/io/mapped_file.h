@@ -1,0 +1,38 @@
+// A read-only view of a whole input file, padded for simdjson.
+//
+// Regular files are memory-mapped (the page cache is read in place: no
+// copy, no fresh memory), with at least SIMDJSON_PADDING readable zero
+// bytes after the end; other files (pipes, /dev/stdin) are read into a
+// padded buffer.
+#pragma once
+
+#include <simdjson.h>
+
+#include <string>
+
+namespace avdet {
+
+class MappedFile {
+ public:
+  // Throws InputError naming `path` when it cannot be opened or read.
+  explicit MappedFile(const std::string& path);
+  ~MappedFile();
+  MappedFile(const MappedFile&) = delete;
+  MappedFile& operator=(const MappedFile&) = delete;
+
+  const char* data() const { return data_; }
+  size_t size() const { return size_; }
+  std::string_view view() const { return {data_, size_}; }
+  simdjson::padded_string_view padded() const {
+    return simdjson::padded_string_view(data_, size_, size_ + simdjson::SIMDJSON_PADDING);
+  }
+
+ private:
+  const char* data_ = nullptr;
+  size_t size_ = 0;
+  void* map_ = nullptr;  // the whole reservation when mapped
+  size_t map_size_ = 0;
+  simdjson::padded_string copy_;  // when not mapped
+};
+
+}  // namespace avdet
