@@ -26,6 +26,7 @@ target_link_libraries(avdet PUBLIC nlohmann_json::nlohmann_json simdjson::simdjs
                       PRIVATE pugixml::pugixml)
 
 add_executable(avdet_cli
+  cli/huge_page_new.cc
   cli/main.cc
   cli/score_command.cc
 )

@@ -1,4 +1,6 @@
 // avdet score: AP and CD of a predictions file against ground truth.
+#include <chrono>
+#include <cstdio>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -29,6 +31,25 @@ struct ScoreArgs {
   std::vector<std::string> classes;
   bool drop_unknown = false;
   bool no_curves = false;
+  bool timing = false;
+};
+
+// Prints the wall time of each phase to stderr when enabled.
+class PhaseTimer {
+ public:
+  explicit PhaseTimer(bool enabled) : enabled_(enabled), last_(Clock::now()) {}
+  void Mark(const char* phase) {
+    if (!enabled_) return;
+    const auto now = Clock::now();
+    std::fprintf(stderr, "avdet: %-16s %8.1f ms\n", phase,
+                 std::chrono::duration<double, std::milli>(now - last_).count());
+    last_ = now;
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  bool enabled_;
+  Clock::time_point last_;
 };
 
 void RunScore(const ScoreArgs& args) {
@@ -42,9 +63,12 @@ void RunScore(const ScoreArgs& args) {
   if (!options.IsValid(&error)) throw std::invalid_argument(error);
   const ReportFormat format = *ReportFormatFromName(args.format);
 
+  PhaseTimer timer(args.timing);
   const GroundTruthSet gt = ReadGroundTruth(args.gt, args.classes);
+  timer.Mark("ground truth");
   const PredictionSet preds =
       ReadCocoResults(args.pred, gt, ResultsReadOptions{args.drop_unknown});
+  timer.Mark("predictions");
   if (preds.num_dropped_unknown > 0) {
     std::cerr << "avdet: warning: dropped " << preds.num_dropped_unknown << " of "
               << preds.num_read << " predictions whose image is not in " << args.gt << "\n";
@@ -53,6 +77,7 @@ void RunScore(const ScoreArgs& args) {
       args.splits.empty() ? std::vector<Split>{FullSplit()} : ReadSplits(args.splits);
 
   const EvaluationResult result = Evaluate(preds, gt, splits, options);
+  timer.Mark("evaluation");
   for (const SplitResult& s : result.splits) {
     if (s.num_images == 0) {
       std::cerr << "avdet: warning: split \"" << s.name << "\" matches no image\n";
@@ -67,6 +92,7 @@ void RunScore(const ScoreArgs& args) {
   } else {
     WriteFileAtomically(args.out, report);
   }
+  timer.Mark("report");
 }
 
 }  // namespace
@@ -102,6 +128,7 @@ void AddScoreCommand(CLI::App& app) {
   cmd->add_flag("--drop-unknown", args->drop_unknown,
                 "drop predictions for images not in the ground truth, with a warning");
   cmd->add_flag("--no-curves", args->no_curves, "leave precision/recall curves out of JSON");
+  cmd->add_flag("--timing", args->timing, "print the wall time of each phase to stderr");
   cmd->callback([args] { RunScore(*args); });
 }
 

@@ -27,10 +27,21 @@ void ForEachMember(JsonInput& input, od::object object, const JsonPath& where, V
   for (auto member : object) {
     od::field field;
     if (const auto error = std::move(member).get(field)) input.Fail(error, where, "an object member");
-    std::string_view key;
-    if (const auto error = field.unescaped_key().get(key)) input.Fail(error, where, "a member name");
+    // The raw key, compared as written: readers only look for plain ASCII
+    // names, and keys written with escapes are skipped like unknown ones.
+    const char* raw = field.key().raw();
+    size_t length = 0;
+    while (raw[length] != '"') length += raw[length] == '\\' ? 2 : 1;
+    const std::string_view key(raw, length);
     visit(key, field.value(), where.Field(key));
   }
+}
+
+// The number of elements of `array`, which can then still be iterated.
+size_t CountElements(JsonInput& input, od::array& array, const JsonPath& where) {
+  size_t count = 0;
+  if (const auto error = array.count_elements().get(count)) input.Fail(error, where, "an array");
+  return count;
 }
 
 // Calls visit(value, path) for every element of `array`.
@@ -81,7 +92,9 @@ GroundTruthSet ReadCocoGroundTruth(const std::string& path, const CocoReadOption
                                                      const JsonPath& at) {
     if (key == "images") {
       has_images = true;
-      ForEachElement(input, input.Array(value, at), at, [&](od::value e, const JsonPath& where) {
+      od::array array = input.Array(value, at);
+      images.reserve(CountElements(input, array, at));
+      ForEachElement(input, array, at, [&](od::value e, const JsonPath& where) {
         ImageInfo info;
         bool has_id = false;
         ForEachMember(input, input.Object(e, where), where,
@@ -104,7 +117,9 @@ GroundTruthSet ReadCocoGroundTruth(const std::string& path, const CocoReadOption
       });
     } else if (key == "annotations") {
       has_annotations = true;
-      ForEachElement(input, input.Array(value, at), at, [&](od::value e, const JsonPath& where) {
+      od::array array = input.Array(value, at);
+      annotations.reserve(CountElements(input, array, at));
+      ForEachElement(input, array, at, [&](od::value e, const JsonPath& where) {
         RawAnnotation a{0, -1, {}};
         bool has_image_id = false, has_bbox = false;
         ForEachMember(input, input.Object(e, where), where,
@@ -214,7 +229,11 @@ PredictionSet ReadCocoResults(const std::string& path, const GroundTruthSet& gt,
   PredictionSet preds;
   preds.path = path;
 
-  ForEachElement(input, input.RootArray(), root, [&](od::value e, const JsonPath& where) {
+  od::array array = input.RootArray();
+  const size_t count = CountElements(input, array, root);
+  boxes.reserve(count);
+  image_of.reserve(count);
+  ForEachElement(input, array, root, [&](od::value e, const JsonPath& where) {
     ++preds.num_read;
     Detection d;
     bool has_bbox = false, has_score = false, has_image = false;

@@ -7,6 +7,10 @@
 // malformed JSON, the text is parsed again with nlohmann-json to name the
 // line and column of the fault. Values of members a reader does not use
 // are skipped by structure (brackets and strings), not validated.
+//
+// Each thread keeps one parser for all its inputs, so that reading a second
+// file reuses the buffers of the first; a thread reads one JsonInput at a
+// time.
 #pragma once
 
 #include <simdjson.h>
@@ -62,7 +66,6 @@ class JsonInput {
 
   std::string path_;
   MappedFile file_;
-  simdjson::ondemand::parser parser_;
   simdjson::ondemand::document document_;
 };
 

@@ -138,8 +138,9 @@ std::string Table(const EvaluationResult& result, const ScoreInputs& inputs, boo
     const auto& cd = s.center_distance;
     if (cd.images_gt_only || cd.images_pred_only) {
       notes += " CD left out " + std::to_string(cd.images_gt_only) +
-               " image(s) with ground truth but no prediction and " +
-               std::to_string(cd.images_pred_only) + " with predictions but no ground truth;";
+               " image(s) with ground truth but no prediction at score >= " +
+               FormatThreshold(cd.min_score) + " and " + std::to_string(cd.images_pred_only) +
+               " with such predictions but no ground truth;";
     }
     if (!notes.empty()) {
       notes.pop_back();

@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages avdet builds and tests with.
+set -euo pipefail
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+$SUDO apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends \
+  cmake make g++ \
+  nlohmann-json3-dev libsimdjson-dev libpugixml-dev libdlib-dev libcli11-dev \
+  libgtest-dev libgmock-dev libbenchmark-dev

@@ -1,0 +1,80 @@
+// Global operator new/delete for the avdet program: blocks of 2 MiB and
+// more are mapped directly and marked for transparent huge pages.
+//
+// Why: scoring a large prediction file touches tens of megabytes of fresh
+// memory (the JSON parser's structural index, the flat box arrays), and on
+// virtual machines every first touch of a 4 KiB page is expensive; with
+// 2 MiB pages the same memory costs a few hundred faults instead of tens of
+// thousands. Smaller blocks go to malloc as usual. Only the command-line
+// program replaces the operators; the library never does.
+#include <sys/mman.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+#include <new>
+
+namespace {
+
+constexpr size_t kHugeThreshold = size_t{2} << 20;
+constexpr size_t kHugePage = size_t{2} << 20;
+constexpr uint64_t kMagicMapped = 0x6176646574686d70ULL;  // "avdethmp"
+constexpr uint64_t kMagicMalloc = 0x617664657461636dULL;  // "avdetacm"
+
+// Every block carries a 16-byte header, which keeps the 16-byte alignment
+// of max_align_t and tells delete how the block was obtained.
+struct alignas(16) Header {
+  uint64_t magic;
+  uint64_t mapped_size;  // 0 for malloc'd blocks
+};
+
+void* Allocate(size_t size) noexcept {
+  const size_t total = size + sizeof(Header);
+  if (total < size) return nullptr;  // overflow
+  Header* header;
+  if (total >= kHugeThreshold) {
+    const size_t mapped = (total + kHugePage - 1) / kHugePage * kHugePage;
+    void* p = mmap(nullptr, mapped, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (p == MAP_FAILED) return nullptr;
+    madvise(p, mapped, MADV_HUGEPAGE);
+    header = static_cast<Header*>(p);
+    *header = Header{kMagicMapped, mapped};
+  } else {
+    header = static_cast<Header*>(std::malloc(total));
+    if (header == nullptr) return nullptr;
+    *header = Header{kMagicMalloc, 0};
+  }
+  return header + 1;
+}
+
+void Release(void* p) noexcept {
+  if (p == nullptr) return;
+  Header* header = static_cast<Header*>(p) - 1;
+  if (header->magic == kMagicMapped) {
+    munmap(header, header->mapped_size);
+  } else {
+    std::free(header);
+  }
+}
+
+void* AllocateOrThrow(size_t size) {
+  for (;;) {
+    if (void* p = Allocate(size == 0 ? 1 : size)) return p;
+    std::new_handler handler = std::get_new_handler();
+    if (handler == nullptr) throw std::bad_alloc();
+    handler();
+  }
+}
+
+}  // namespace
+
+void* operator new(size_t size) { return AllocateOrThrow(size); }
+void* operator new[](size_t size) { return AllocateOrThrow(size); }
+void* operator new(size_t size, const std::nothrow_t&) noexcept { return Allocate(size == 0 ? 1 : size); }
+void* operator new[](size_t size, const std::nothrow_t&) noexcept { return Allocate(size == 0 ? 1 : size); }
+void operator delete(void* p) noexcept { Release(p); }
+void operator delete[](void* p) noexcept { Release(p); }
+void operator delete(void* p, size_t) noexcept { Release(p); }
+void operator delete[](void* p, size_t) noexcept { Release(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { Release(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { Release(p); }

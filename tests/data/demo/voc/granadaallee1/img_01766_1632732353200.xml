@@ -1,0 +1,26 @@
+<annotation>
+	<folder>granadaallee1</folder>
+	<filename>img_01766_1632732353200.jpg</filename>
+	<path>/data/test/granadaallee1/img_01766_1632732353200.jpg</path>
+	<source>
+		<database>Unknown</database>
+	</source>
+	<size>
+		<width>1200</width>
+		<height>400</height>
+		<depth>3</depth>
+	</size>
+	<segmented>0</segmented>
+	<object>
+		<name>vehicle</name>
+		<pose>Unspecified</pose>
+		<truncated>0</truncated>
+		<difficult>0</difficult>
+		<bndbox>
+			<xmin>562</xmin>
+			<ymin>255</ymin>
+			<xmax>807</xmax>
+			<ymax>379</ymax>
+		</bndbox>
+	</object>
+</annotation>

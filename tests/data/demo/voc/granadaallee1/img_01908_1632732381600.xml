@@ -1,0 +1,26 @@
+<annotation>
+	<folder>granadaallee1</folder>
+	<filename>img_01908_1632732381600.jpg</filename>
+	<path>/data/test/granadaallee1/img_01908_1632732381600.jpg</path>
+	<source>
+		<database>Unknown</database>
+	</source>
+	<size>
+		<width>1200</width>
+		<height>400</height>
+		<depth>3</depth>
+	</size>
+	<segmented>0</segmented>
+	<object>
+		<name>vehicle</name>
+		<pose>Unspecified</pose>
+		<truncated>0</truncated>
+		<difficult>0</difficult>
+		<bndbox>
+			<xmin>556</xmin>
+			<ymin>308</ymin>
+			<xmax>738</xmax>
+			<ymax>376</ymax>
+		</bndbox>
+	</object>
+</annotation>

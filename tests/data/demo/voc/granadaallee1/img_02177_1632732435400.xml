@@ -1,0 +1,26 @@
+<annotation>
+	<folder>granadaallee1</folder>
+	<filename>img_02177_1632732435400.jpg</filename>
+	<path>/data/test/granadaallee1/img_02177_1632732435400.jpg</path>
+	<source>
+		<database>Unknown</database>
+	</source>
+	<size>
+		<width>1200</width>
+		<height>400</height>
+		<depth>3</depth>
+	</size>
+	<segmented>0</segmented>
+	<object>
+		<name>vehicle</name>
+		<pose>Unspecified</pose>
+		<truncated>0</truncated>
+		<difficult>0</difficult>
+		<bndbox>
+			<xmin>599</xmin>
+			<ymin>165</ymin>
+			<xmax>792</xmax>
+			<ymax>258</ymax>
+		</bndbox>
+	</object>
+</annotation>

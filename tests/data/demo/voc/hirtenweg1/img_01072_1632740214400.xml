@@ -1,0 +1,26 @@
+<annotation>
+	<folder>hirtenweg1</folder>
+	<filename>img_01072_1632740214400.jpg</filename>
+	<path>/data/test/hirtenweg1/img_01072_1632740214400.jpg</path>
+	<source>
+		<database>Unknown</database>
+	</source>
+	<size>
+		<width>1200</width>
+		<height>400</height>
+		<depth>3</depth>
+	</size>
+	<segmented>0</segmented>
+	<object>
+		<name>vehicle</name>
+		<pose>Unspecified</pose>
+		<truncated>0</truncated>
+		<difficult>0</difficult>
+		<bndbox>
+			<xmin>744</xmin>
+			<ymin>158</ymin>
+			<xmax>1038</xmax>
+			<ymax>331</ymax>
+		</bndbox>
+	</object>
+</annotation>

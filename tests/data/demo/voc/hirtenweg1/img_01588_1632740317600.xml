@@ -1,0 +1,26 @@
+<annotation>
+	<folder>hirtenweg1</folder>
+	<filename>img_01588_1632740317600.jpg</filename>
+	<path>/data/test/hirtenweg1/img_01588_1632740317600.jpg</path>
+	<source>
+		<database>Unknown</database>
+	</source>
+	<size>
+		<width>1200</width>
+		<height>400</height>
+		<depth>3</depth>
+	</size>
+	<segmented>0</segmented>
+	<object>
+		<name>vehicle</name>
+		<pose>Unspecified</pose>
+		<truncated>0</truncated>
+		<difficult>0</difficult>
+		<bndbox>
+			<xmin>509</xmin>
+			<ymin>206</ymin>
+			<xmax>727</xmax>
+			<ymax>323</ymax>
+		</bndbox>
+	</object>
+</annotation>

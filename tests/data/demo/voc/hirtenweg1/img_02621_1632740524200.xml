@@ -1,0 +1,14 @@
+<annotation>
+	<folder>hirtenweg1</folder>
+	<filename>img_02621_1632740524200.jpg</filename>
+	<path>/data/test/hirtenweg1/img_02621_1632740524200.jpg</path>
+	<source>
+		<database>Unknown</database>
+	</source>
+	<size>
+		<width>1200</width>
+		<height>400</height>
+		<depth>3</depth>
+	</size>
+	<segmented>0</segmented>
+</annotation>

@@ -1,0 +1,26 @@
+<annotation>
+	<folder>zinkmatttenstr1_handheld</folder>
+	<filename>img_00054_1632750010800.jpg</filename>
+	<path>/data/test/zinkmatttenstr1_handheld/img_00054_1632750010800.jpg</path>
+	<source>
+		<database>Unknown</database>
+	</source>
+	<size>
+		<width>1200</width>
+		<height>400</height>
+		<depth>3</depth>
+	</size>
+	<segmented>0</segmented>
+	<object>
+		<name>vehicle</name>
+		<pose>Unspecified</pose>
+		<truncated>0</truncated>
+		<difficult>0</difficult>
+		<bndbox>
+			<xmin>995</xmin>
+			<ymin>206</ymin>
+			<xmax>1090</xmax>
+			<ymax>244</ymax>
+		</bndbox>
+	</object>
+</annotation>

@@ -1,0 +1,14 @@
+<annotation>
+	<folder>zinkmatttenstr1_handheld</folder>
+	<filename>img_00442_1632750088400.jpg</filename>
+	<path>/data/test/zinkmatttenstr1_handheld/img_00442_1632750088400.jpg</path>
+	<source>
+		<database>Unknown</database>
+	</source>
+	<size>
+		<width>1200</width>
+		<height>400</height>
+		<depth>3</depth>
+	</size>
+	<segmented>0</segmented>
+</annotation>

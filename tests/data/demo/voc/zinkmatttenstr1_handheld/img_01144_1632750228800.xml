@@ -1,0 +1,26 @@
+<annotation>
+	<folder>zinkmatttenstr1_handheld</folder>
+	<filename>img_01144_1632750228800.jpg</filename>
+	<path>/data/test/zinkmatttenstr1_handheld/img_01144_1632750228800.jpg</path>
+	<source>
+		<database>Unknown</database>
+	</source>
+	<size>
+		<width>1200</width>
+		<height>400</height>
+		<depth>3</depth>
+	</size>
+	<segmented>0</segmented>
+	<object>
+		<name>vehicle</name>
+		<pose>Unspecified</pose>
+		<truncated>0</truncated>
+		<difficult>0</difficult>
+		<bndbox>
+			<xmin>815</xmin>
+			<ymin>235</ymin>
+			<xmax>1015</xmax>
+			<ymax>340</ymax>
+		</bndbox>
+	</object>
+</annotation>
