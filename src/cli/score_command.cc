@@ -58,7 +58,7 @@ void RunScore(const ScoreArgs& args) {
   options.iou_thresholds = args.iou;
   options.max_dets = args.max_dets;
   options.center_distance.min_score = args.cd_min_score;
-  options.keep_curves = !args.no_curves;
+  options.keep_curves = !args.no_curves && args.format == "json";  // only JSON shows them
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument(error);
   const ReportFormat format = *ReportFormatFromName(args.format);

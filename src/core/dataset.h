@@ -95,9 +95,10 @@ class PredictionSet {
   size_t num_read = 0;             // predictions in the file
   size_t num_dropped_unknown = 0;  // dropped: image not in the ground truth
 
-  // `image_of[k]` is the image of `boxes[k]`, both in file order.
+  // `image_of[k]` is the image of `boxes[k]`, both in file order, and
+  // `file_position[k]` its position in the results file (k when empty).
   void Assign(size_t num_images, const std::vector<Detection>& boxes,
-              std::span<const uint32_t> image_of);
+              std::span<const uint32_t> image_of, std::span<const uint32_t> file_position = {});
 
   std::span<const Detection> BoxesOf(size_t image) const {
     return {boxes_.data() + offsets_[image], offsets_[image + 1] - offsets_[image]};

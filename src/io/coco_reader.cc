@@ -226,6 +226,7 @@ PredictionSet ReadCocoResults(const std::string& path, const GroundTruthSet& gt,
   const JsonPath root;
   std::vector<Detection> boxes;
   std::vector<uint32_t> image_of;
+  std::vector<uint32_t> file_position;  // filled only once a prediction is dropped
   PredictionSet preds;
   preds.path = path;
 
@@ -276,14 +277,18 @@ PredictionSet ReadCocoResults(const std::string& path, const GroundTruthSet& gt,
                    unknown + " is not in the ground truth (" + gt.path +
                        "); pass --drop-unknown to drop such predictions");
       }
-      ++preds.num_dropped_unknown;
+      if (preds.num_dropped_unknown++ == 0) {
+        file_position.resize(boxes.size());
+        std::iota(file_position.begin(), file_position.end(), 0u);
+      }
       return;
     }
+    if (preds.num_dropped_unknown > 0) file_position.push_back(static_cast<uint32_t>(preds.num_read - 1));
     boxes.push_back(d);
     image_of.push_back(static_cast<uint32_t>(*image));
   });
   input.ExpectEnd();
-  preds.Assign(gt.NumImages(), boxes, image_of);
+  preds.Assign(gt.NumImages(), boxes, image_of, file_position);
   return preds;
 }
 

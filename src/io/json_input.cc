@@ -94,7 +94,8 @@ void JsonInput::Fail(simdjson::error_code error, const JsonPath& where,
 
 std::string JsonInput::DescribeType(simdjson::ondemand::value v) {
   simdjson::ondemand::json_type type;
-  if (v.type().get(type)) return "malformed JSON";
+  // A value without a type is malformed JSON (a NaN literal, say): locate it.
+  if (const auto error = v.type().get(type)) Fail(error, JsonPath{}, "a JSON value");
   switch (type) {
     case simdjson::ondemand::json_type::array: return "an array";
     case simdjson::ondemand::json_type::object: return "an object";

@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <fstream>
 
 #include "avdet/core/error.h"
@@ -12,8 +13,25 @@ std::vector<Split> ReadSplits(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw InputError(path, "", "cannot open splits file");
   nlohmann::ordered_json doc;
+  // JSON objects may repeat a name; a splits file may not (one would be lost).
+  std::vector<std::vector<std::string>> open_objects;
+  const auto reject_duplicates = [&](int, nlohmann::json::parse_event_t event,
+                                     nlohmann::ordered_json& parsed) {
+    using Event = nlohmann::json::parse_event_t;
+    if (event == Event::object_start) open_objects.emplace_back();
+    if (event == Event::object_end) open_objects.pop_back();
+    if (event == Event::key && !open_objects.empty()) {
+      auto& names = open_objects.back();
+      const std::string name = parsed.get<std::string>();
+      if (std::find(names.begin(), names.end(), name) != names.end()) {
+        throw InputError(path, "", "the name \"" + name + "\" appears twice in one object");
+      }
+      names.push_back(name);
+    }
+    return true;
+  };
   try {
-    doc = nlohmann::ordered_json::parse(in);
+    doc = nlohmann::ordered_json::parse(in, reject_duplicates);
   } catch (const nlohmann::json::parse_error& e) {
     throw InputError(path, "byte " + std::to_string(e.byte), std::string("invalid JSON: ") + e.what());
   }

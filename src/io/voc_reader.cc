@@ -77,7 +77,10 @@ VocImage ReadVocFile(const std::string& path, const std::string& key,
   const XmlFile file(path);
   const pugi::xml_node annotation = file.doc().child("annotation");
   if (!annotation) {
-    throw InputError(path, "", "expected a Pascal VOC <annotation> root element");
+    const pugi::xml_node root = file.doc().document_element();
+    if (!root) throw InputError(path, "line 1", "expected a Pascal VOC <annotation> root element");
+    file.Fail(root, std::string("expected a Pascal VOC <annotation> root element, found <") +
+                        root.name() + ">");
   }
   VocImage image;
   image.info.key = key;

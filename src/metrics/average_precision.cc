@@ -122,19 +122,21 @@ std::vector<ApResult> ComputeAveragePrecision(const MatchTable& table,
     if (all || in_split[i]) num_positives += table.NumPositives(i);
   }
   // The split's predictions in pooled order.
-  std::vector<uint32_t> order;
-  if (all) {
-    order.assign(pooled.begin(), pooled.end());
-  } else {
-    order.reserve(pooled.size());
+  std::vector<uint32_t> subset;
+  if (!all) {
+    subset.reserve(pooled.size());
     for (uint32_t k : pooled) {
-      if (in_split[table.ImageOf(k)]) order.push_back(k);
+      if (in_split[table.ImageOf(k)]) subset.push_back(k);
     }
   }
+  const std::span<const uint32_t> order = all ? pooled : std::span<const uint32_t>(subset);
 
   std::vector<ApResult> results;
   results.reserve(thresholds.size());
   std::vector<double> recall, precision, score;
+  recall.reserve(order.size());
+  precision.reserve(order.size());
+  score.reserve(order.size());
   for (size_t t = 0; t < thresholds.size(); ++t) {
     ApResult result;
     result.iou_threshold = thresholds[t];
@@ -201,6 +203,7 @@ std::vector<ApResult> ComputeAveragePrecision(const MatchTable& table,
       result.curve.precision = precision;
       result.curve.score = score;
     }
+    // Only the curve is kept; the working arrays serve the next threshold.
     results.push_back(std::move(result));
   }
   return results;

@@ -11,14 +11,21 @@
 namespace avdet {
 namespace {
 
-// Evaluates images [first, last) into `out`.
+// The number of predictions image i keeps for AP (maxDets under coco).
+uint32_t KeptPredictions(const PredictionSet& preds, const EvaluationOptions& options, size_t i) {
+  const size_t n = preds.BoxesOf(i).size();
+  if (options.protocol == Protocol::kCoco && options.max_dets > 0) {
+    return static_cast<uint32_t>(std::min(n, static_cast<size_t>(options.max_dets)));
+  }
+  return static_cast<uint32_t>(n);
+}
+
+// Evaluates images [first, last) into their slots of `out` (laid out in advance).
 void EvaluateRange(const PredictionSet& preds, const GroundTruthSet& gt,
                    const EvaluationOptions& options, size_t first, size_t last,
                    ImageEvaluations* out) {
   const IouConvention convention = IsVocFamily(options.protocol) ? IouConvention::kPlusOne
                                                                  : IouConvention::kContinuous;
-  out->matches = MatchTable(options.iou_thresholds.size());
-  out->center_distance.resize(last - first);
   Matrix iou;
   CenterDistanceScratch cd_scratch;
   std::vector<uint32_t> order;
@@ -37,10 +44,7 @@ void EvaluateRange(const PredictionSet& preds, const GroundTruthSet& gt,
     std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
       return image_preds[a].score > image_preds[b].score;
     });
-    if (options.protocol == Protocol::kCoco && options.max_dets > 0 &&
-        order.size() > static_cast<size_t>(options.max_dets)) {
-      order.resize(static_cast<size_t>(options.max_dets));
-    }
+    order.resize(KeptPredictions(preds, options, i));
     sorted.clear();
     scores.clear();
     file_order.clear();
@@ -56,8 +60,8 @@ void EvaluateRange(const PredictionSet& preds, const GroundTruthSet& gt,
     } else {
       MatchVoc(iou, image_gts, options.iou_thresholds, &outcomes);
     }
-    out->matches.AddImage(scores, file_order, outcomes, CountPositives(image_gts));
-    out->center_distance[i - first] =
+    out->matches.SetImage(i, scores, file_order, outcomes, CountPositives(image_gts));
+    out->center_distance[i] =
         MeasureCenterDistance(image_preds, image_gts, options.center_distance, &cd_scratch);
   }
 }
@@ -88,21 +92,20 @@ ImageEvaluations EvaluateImages(const PredictionSet& preds, const GroundTruthSet
                                            : std::max(1u, std::thread::hardware_concurrency());
   // Below a few thousand images a thread costs more than it saves.
   threads = std::min(threads, std::max<size_t>(1, n / 4096));
-  std::vector<ImageEvaluations> shards(threads);
+  std::vector<uint32_t> counts(n);
+  for (size_t i = 0; i < n; ++i) counts[i] = KeptPredictions(preds, options, i);
+  ImageEvaluations out;
+  out.matches = MatchTable::Sized(options.iou_thresholds.size(), counts);
+  out.center_distance.resize(n);
+  // Each thread fills its own range of images.
   std::vector<std::thread> workers;
   for (size_t s = 1; s < threads; ++s) {
     workers.emplace_back(EvaluateRange, std::cref(preds), std::cref(gt), std::cref(options),
-                         n * s / threads, n * (s + 1) / threads, &shards[s]);
+                         n * s / threads, n * (s + 1) / threads, &out);
   }
-  EvaluateRange(preds, gt, options, 0, n / threads, &shards[0]);
+  EvaluateRange(preds, gt, options, 0, n / threads, &out);
   for (std::thread& w : workers) w.join();
-  for (size_t s = 1; s < threads; ++s) {
-    shards[0].matches.Append(shards[s].matches);
-    shards[0].center_distance.insert(shards[0].center_distance.end(),
-                                     shards[s].center_distance.begin(),
-                                     shards[s].center_distance.end());
-  }
-  return std::move(shards[0]);
+  return out;
 }
 
 EvaluationResult Evaluate(const PredictionSet& preds, const GroundTruthSet& gt,

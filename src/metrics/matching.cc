@@ -30,6 +30,36 @@ void MatchTable::AddImage(std::span<const double> scores, std::span<const uint32
   offsets_.push_back(static_cast<uint32_t>(scores_.size()));
 }
 
+MatchTable MatchTable::Sized(size_t num_thresholds, std::span<const uint32_t> counts) {
+  MatchTable table(num_thresholds);
+  table.offsets_.resize(counts.size() + 1);
+  for (size_t i = 0; i < counts.size(); ++i) table.offsets_[i + 1] = table.offsets_[i] + counts[i];
+  const size_t total = table.offsets_.back();
+  table.positives_.assign(counts.size(), 0);
+  table.scores_.resize(total);
+  table.file_order_.resize(total);
+  table.image_of_.resize(total);
+  for (size_t i = 0; i < counts.size(); ++i) {
+    std::fill(table.image_of_.begin() + table.offsets_[i], table.image_of_.begin() + table.offsets_[i + 1],
+              static_cast<uint32_t>(i));
+  }
+  for (auto& row : table.outcomes_) row.resize(total);
+  return table;
+}
+
+void MatchTable::SetImage(size_t image, std::span<const double> scores,
+                          std::span<const uint32_t> file_order,
+                          std::span<const MatchOutcome> outcomes, int num_positives) {
+  const size_t begin = offsets_[image];
+  const size_t n = scores.size();
+  std::copy(scores.begin(), scores.end(), scores_.begin() + begin);
+  std::copy(file_order.begin(), file_order.end(), file_order_.begin() + begin);
+  for (size_t t = 0; t < outcomes_.size(); ++t) {
+    std::copy(outcomes.begin() + t * n, outcomes.begin() + (t + 1) * n, outcomes_[t].begin() + begin);
+  }
+  positives_[image] = num_positives;
+}
+
 void MatchTable::Append(const MatchTable& other) {
   const uint32_t base = static_cast<uint32_t>(scores_.size());
   const uint32_t image_base = static_cast<uint32_t>(positives_.size());

@@ -46,6 +46,14 @@ class MatchTable {
  public:
   explicit MatchTable(size_t num_thresholds = 1) : outcomes_(num_thresholds) {}
 
+  // A table laid out in advance for images with the given prediction
+  // counts, filled in any order (from several threads) by SetImage.
+  static MatchTable Sized(size_t num_thresholds, std::span<const uint32_t> counts);
+  // Fills image `image` of a Sized table; scores.size() must be its count.
+  void SetImage(size_t image, std::span<const double> scores,
+                std::span<const uint32_t> file_order, std::span<const MatchOutcome> outcomes,
+                int num_positives);
+
   // One image: scores and file positions in evaluation order, outcomes
   // thresholds x predictions row-major, and its number of positives.
   void AddImage(std::span<const double> scores, std::span<const uint32_t> file_order,

@@ -17,7 +17,8 @@ namespace avdet {
 namespace {
 
 namespace fs = std::filesystem;
-using nlohmann::json;
+// Ordered, so that key order (splits in file order) is kept.
+using json = nlohmann::ordered_json;
 using ::testing::HasSubstr;
 using ::testing::Not;
 using testing::ScratchDir;
