@@ -3,8 +3,13 @@
 // (images, ground-truth boxes = 2 x images, predictions = 4 x images).
 #include <benchmark/benchmark.h>
 
+#include <simdjson.h>
+
 #include <filesystem>
+#include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "avdet/io/coco_reader.h"
 #include "avdet/metrics/evaluation.h"
@@ -51,6 +56,56 @@ void BM_Evaluate(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * preds.NumBoxes());
 }
 
+// The parser choice, measured on the results file: nlohmann-json's DOM,
+// simdjson's DOM, and simdjson On Demand reading every number (what
+// ReadCocoResults does, without building the prediction set).
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void BM_ParseNlohmannDom(benchmark::State& state) {
+  const std::string path = CaseDir(static_cast<int>(state.range(0))) + "/pred.json";
+  const std::string text = Slurp(path);
+  for (auto _ : state) benchmark::DoNotOptimize(nlohmann::json::parse(text));
+  state.SetBytesProcessed(state.iterations() * text.size());
+}
+
+void BM_ParseSimdjsonDom(benchmark::State& state) {
+  const std::string path = CaseDir(static_cast<int>(state.range(0))) + "/pred.json";
+  const simdjson::padded_string text(Slurp(path));
+  simdjson::dom::parser parser;
+  for (auto _ : state) benchmark::DoNotOptimize(parser.parse(text).error());
+  state.SetBytesProcessed(state.iterations() * text.size());
+}
+
+void BM_ParseSimdjsonOnDemand(benchmark::State& state) {
+  const std::string path = CaseDir(static_cast<int>(state.range(0))) + "/pred.json";
+  const simdjson::padded_string text(Slurp(path));
+  simdjson::ondemand::parser parser;
+  for (auto _ : state) {
+    double sum = 0;
+    auto doc = parser.iterate(text);
+    for (auto element : doc.get_array()) {
+      for (auto field : element.get_object()) {
+        auto value = field.value();
+        if (value.type().value() == simdjson::ondemand::json_type::array) {
+          for (auto x : value.get_array()) sum += x.get_double().value();
+        } else if (value.type().value() == simdjson::ondemand::json_type::number) {
+          sum += value.get_double().value();
+        }
+      }
+    }
+    benchmark::DoNotOptimize(sum);
+  }
+  state.SetBytesProcessed(state.iterations() * text.size());
+}
+
+BENCHMARK(BM_ParseNlohmannDom)->Arg(50000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ParseSimdjsonDom)->Arg(50000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ParseSimdjsonOnDemand)->Arg(50000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ReadCocoGroundTruth)->Arg(5000)->Arg(50000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ReadCocoResults)->Arg(5000)->Arg(50000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Evaluate)

@@ -1,4 +1,4 @@
-// Global operator new/delete for the avdet program: blocks of 2 MiB and
+// Global operator new/delete for the avdet program: blocks of 1 MiB and
 // more are mapped directly and marked for transparent huge pages.
 //
 // Why: scoring a large prediction file touches tens of megabytes of fresh
@@ -16,7 +16,7 @@
 
 namespace {
 
-constexpr size_t kHugeThreshold = size_t{2} << 20;
+constexpr size_t kHugeThreshold = size_t{1} << 20;
 constexpr size_t kHugePage = size_t{2} << 20;
 constexpr uint64_t kMagicMapped = 0x6176646574686d70ULL;  // "avdethmp"
 constexpr uint64_t kMagicMalloc = 0x617664657461636dULL;  // "avdetacm"
