@@ -3,7 +3,7 @@ include(GoogleTest)
 # One test program per source concern; tests mirror src/.
 function(avdet_add_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE avdet::avdet GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE avdet::avdet GTest::gmock GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     AVDET_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
