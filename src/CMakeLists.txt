@@ -9,6 +9,7 @@ add_library(avdet
   io/mapped_file.cc
   io/splits_reader.cc
   io/voc_reader.cc
+  io/voc_writer.cc
   metrics/assignment.cc
   metrics/average_precision.cc
   metrics/center_distance.cc
@@ -25,10 +26,33 @@ target_include_directories(avdet SYSTEM PRIVATE ${DLIB_INCLUDE_DIR})
 target_link_libraries(avdet PUBLIC nlohmann_json::nlohmann_json simdjson::simdjson
                       PRIVATE pugixml::pugixml)
 
+# Audio, images and video: OpenCV and libsndfile, kept out of avdet::avdet so
+# that scoring never loads them.
+add_library(avdet_media
+  io/audio_file.cc
+  synth/audio_synth.cc
+  synth/camera.cc
+  synth/dataset_writer.cc
+  synth/render.cc
+  synth/scene.cc
+)
+add_library(avdet::media ALIAS avdet_media)
+target_link_libraries(avdet_media PUBLIC avdet::avdet OpenCV::core OpenCV::imgproc OpenCV::imgcodecs
+                      PRIVATE SndFile::sndfile Threads::Threads)
+
+# The program: built-in commands, and a module with the media commands.
 add_executable(avdet_cli
   cli/huge_page_new.cc
   cli/main.cc
   cli/score_command.cc
 )
 set_target_properties(avdet_cli PROPERTIES OUTPUT_NAME avdet RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
-target_link_libraries(avdet_cli PRIVATE avdet::avdet CLI11::CLI11)
+target_link_libraries(avdet_cli PRIVATE avdet::avdet CLI11::CLI11 Threads::Threads ${CMAKE_DL_LIBS})
+
+add_library(avdet_media_commands MODULE
+  cli/synth_command.cc
+)
+set_target_properties(avdet_media_commands PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}
+                      CXX_VISIBILITY_PRESET hidden)
+target_link_libraries(avdet_media_commands PRIVATE avdet_media CLI11::CLI11)
+add_dependencies(avdet_cli avdet_media_commands)

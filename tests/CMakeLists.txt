@@ -36,3 +36,7 @@ avdet_add_test(cli_test
   cli/score_command_test.cc
   test_util.cc)
 add_dependencies(cli_test avdet_cli)
+avdet_add_test(synth_test
+  synth/synth_test.cc
+  test_util.cc)
+target_link_libraries(synth_test PRIVATE avdet::media)

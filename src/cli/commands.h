@@ -7,6 +7,13 @@
 
 namespace avdet::cli {
 
+// Built into the avdet program.
 void AddScoreCommand(CLI::App& app);
+
+// In the media module (OpenCV, libsndfile), loaded only for its commands.
+void AddSynthCommand(CLI::App& app);
+
+// The media module's commands, by name.
+inline constexpr const char* kMediaCommands[] = {"synth"};
 
 }  // namespace avdet::cli

@@ -1,17 +1,80 @@
 // avdet: evaluate and benchmark moving-vehicle detectors.
+//
+// The commands that need OpenCV or libsndfile live in a module,
+// libavdet_media_commands.so beside the program, loaded only when one of
+// them (or the full help) is asked for, so that `avdet score` starts
+// without loading those libraries.
 #include <CLI/CLI.hpp>
+#include <dlfcn.h>
 
+#include <cstring>
 #include <exception>
+#include <filesystem>
 #include <iostream>
+#include <string>
 
 #include "avdet/cli/commands.h"
+
+namespace {
+
+// The first argument that is not an option, or "".
+std::string FirstCommand(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    if (argv[i][0] != '-') return argv[i];
+  }
+  return "";
+}
+
+bool IsMediaCommand(const std::string& name) {
+  for (const char* command : avdet::cli::kMediaCommands) {
+    if (name == command) return true;
+  }
+  return false;
+}
+
+// Loads the media module and registers its commands; returns false (with a
+// message in *error) when it cannot be loaded.
+bool AddMediaCommands(CLI::App& app, std::string* error) {
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  const std::filesystem::path dir = ec ? std::filesystem::path(".") : exe.parent_path();
+  std::string tried;
+  for (const std::filesystem::path& candidate :
+       {dir / "libavdet_media_commands.so", dir / ".." / "lib" / "avdet" / "libavdet_media_commands.so"}) {
+    void* handle = dlopen(candidate.c_str(), RTLD_NOW | RTLD_LOCAL);
+    if (!handle) {
+      tried += std::string("\n  ") + dlerror();
+      continue;
+    }
+    using AddFn = void (*)(CLI::App*);
+    auto add = reinterpret_cast<AddFn>(dlsym(handle, "avdet_add_media_commands"));
+    if (!add) {
+      *error = candidate.string() + " has no avdet_add_media_commands";
+      return false;
+    }
+    add(&app);
+    return true;
+  }
+  *error = "cannot load the media commands module:" + tried;
+  return false;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"avdet: evaluate and benchmark moving-vehicle detectors"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "avdet 0.1.0");
-  // The closed table of subcommands.
+  // The closed table of subcommands: built in, then the media module's.
   avdet::cli::AddScoreCommand(app);
+  const std::string command = FirstCommand(argc, argv);
+  if (command.empty() || IsMediaCommand(command)) {
+    std::string error;
+    if (!AddMediaCommands(app, &error) && !command.empty()) {
+      std::cerr << "avdet: error: " << error << "\n";
+      return 1;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,70 @@
+// avdet synth: write a synthetic audio-visual vehicles dataset.
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "avdet/cli/commands.h"
+#include "avdet/synth/dataset_writer.h"
+
+namespace avdet::cli {
+namespace {
+
+struct SynthArgs {
+  synth::DatasetOptions options;
+  std::string encoding = "pcm16";
+  bool quiet = false;
+};
+
+void RunSynth(const SynthArgs& args) {
+  synth::DatasetOptions options = args.options;
+  options.encoding = args.encoding == "float" ? SampleEncoding::kFloat32 : SampleEncoding::kPcm16;
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument(error);
+  const auto start = std::chrono::steady_clock::now();
+  auto progress = [&](const std::string& line) {
+    if (args.quiet) return;
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::fprintf(stderr, "avdet synth [%6.1f s] %s\n", s, line.c_str());
+  };
+  const auto scenes = synth::WriteSyntheticDataset(options, progress);
+  std::printf("wrote %s: %zu scenes\n", options.out_dir.c_str(), scenes.size());
+  for (const auto& s : scenes) {
+    std::printf("  %-18s %s  %4d frames (%d with a moving vehicle), %d vehicles, %d test images, %d boxes%s\n",
+                s.name.c_str(), s.dynamic ? "handheld" : "static  ", s.frames, s.frames_with_vehicle,
+                s.vehicles, s.test_images, s.test_boxes,
+                s.clipped_samples ? (", " + std::to_string(s.clipped_samples) + " clipped samples").c_str() : "");
+  }
+}
+
+}  // namespace
+
+void AddSynthCommand(CLI::App& app) {
+  auto args = std::make_shared<SynthArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "synth", "write a synthetic dataset in the Freiburg Audio-Visual Vehicles layout");
+  cmd->add_option("--out", args->options.out_dir, "output directory")->required();
+  cmd->add_option("--scenes", args->options.scenes, "number of scenes")->capture_default_str();
+  cmd->add_option("--minutes", args->options.minutes, "length of each scene in minutes")
+      ->capture_default_str();
+  cmd->add_option("--dynamic", args->options.dynamic_scenes,
+                  "how many of the scenes are handheld (camera and array shake)")
+      ->capture_default_str();
+  cmd->add_option("--seed", args->options.seed, "random seed; same seed, same bytes")
+      ->capture_default_str();
+  cmd->add_option("--test-fraction", args->options.test_fraction,
+                  "share of frames in the annotated test split")
+      ->capture_default_str();
+  cmd->add_option("--encoding", args->encoding, "audio samples: pcm16 or float")
+      ->check(CLI::IsMember({"pcm16", "float"}))
+      ->capture_default_str();
+  cmd->add_option("--threads", args->options.threads, "threads (0: one per core)")
+      ->capture_default_str();
+  cmd->add_flag("--quiet", args->quiet, "no progress lines");
+  cmd->callback([args] { RunSynth(*args); });
+}
+
+}  // namespace avdet::cli
+
+// The entry point avdet's main looks up in this module.
+extern "C" __attribute__((visibility("default"))) void avdet_add_media_commands(CLI::App* app) { avdet::cli::AddSynthCommand(*app); }

@@ -1,0 +1,116 @@
+#include "avdet/io/audio_file.h"
+
+#include <sndfile.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+
+#include "avdet/core/error.h"
+
+namespace avdet {
+
+struct AudioWriter::Impl {
+  std::string path;
+  std::string temp;
+  AudioFormat format;
+  SNDFILE* file = nullptr;
+};
+
+AudioWriter::AudioWriter(std::string path, const AudioFormat& format, int64_t expected_frames)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->path = std::move(path);
+  impl_->format = format;
+  const std::filesystem::path target(impl_->path);
+  impl_->temp = (target.parent_path() / ("." + target.filename().string() + ".tmp." +
+                                         std::to_string(::getpid())))
+                    .string();
+  const int bytes = format.encoding == SampleEncoding::kPcm16 ? 2 : 4;
+  const bool large = expected_frames * format.channels * bytes > (int64_t{4} << 30) - (1 << 20);
+  SF_INFO info{};
+  info.samplerate = format.sample_rate;
+  info.channels = format.channels;
+  info.format = (large ? SF_FORMAT_RF64 : SF_FORMAT_WAV) |
+                (format.encoding == SampleEncoding::kPcm16 ? SF_FORMAT_PCM_16 : SF_FORMAT_FLOAT);
+  impl_->file = sf_open(impl_->temp.c_str(), SFM_WRITE, &info);
+  if (!impl_->file) {
+    throw std::runtime_error(impl_->path + ": cannot write audio: " + sf_strerror(nullptr));
+  }
+  // Float input in [-1, 1] maps to the full 16-bit range, clipped beyond.
+  sf_command(impl_->file, SFC_SET_CLIPPING, nullptr, SF_TRUE);
+}
+
+AudioWriter::~AudioWriter() {
+  if (impl_ && impl_->file) {
+    sf_close(impl_->file);
+    std::remove(impl_->temp.c_str());
+  }
+}
+
+void AudioWriter::Write(const float* interleaved, int64_t frames) {
+  if (impl_->format.encoding == SampleEncoding::kPcm16) {
+    const int64_t n = frames * impl_->format.channels;
+    for (int64_t i = 0; i < n; ++i) clipped_ += std::fabs(interleaved[i]) > 1.0f ? 1 : 0;
+  }
+  if (sf_writef_float(impl_->file, interleaved, frames) != frames) {
+    throw std::runtime_error(impl_->path + ": audio write failed: " + sf_strerror(impl_->file));
+  }
+}
+
+void AudioWriter::Close() {
+  if (!impl_->file) return;
+  const int status = sf_close(impl_->file);
+  impl_->file = nullptr;
+  std::error_code ec;
+  if (status != 0) {
+    std::remove(impl_->temp.c_str());
+    throw std::runtime_error(impl_->path + ": closing the audio file failed");
+  }
+  std::filesystem::rename(impl_->temp, impl_->path, ec);
+  if (ec) {
+    std::remove(impl_->temp.c_str());
+    throw std::runtime_error(impl_->path + ": cannot rename the temporary file: " + ec.message());
+  }
+}
+
+struct AudioReader::Impl {
+  std::string path;
+  SF_INFO info{};
+  SNDFILE* file = nullptr;
+};
+
+AudioReader::AudioReader(std::string path) : impl_(std::make_unique<Impl>()) {
+  impl_->path = std::move(path);
+  impl_->file = sf_open(impl_->path.c_str(), SFM_READ, &impl_->info);
+  if (!impl_->file) {
+    throw InputError(impl_->path, "", std::string("cannot open as audio: ") + sf_strerror(nullptr));
+  }
+  if (impl_->info.channels <= 0) {
+    sf_close(impl_->file);
+    impl_->file = nullptr;
+    throw InputError(impl_->path, "", "the audio file has no channel");
+  }
+}
+
+AudioReader::~AudioReader() {
+  if (impl_ && impl_->file) sf_close(impl_->file);
+}
+
+int AudioReader::sample_rate() const { return impl_->info.samplerate; }
+int AudioReader::channels() const { return impl_->info.channels; }
+int64_t AudioReader::frames() const { return impl_->info.frames; }
+const std::string& AudioReader::path() const { return impl_->path; }
+
+int64_t AudioReader::Read(float* interleaved, int64_t frames) {
+  return sf_readf_float(impl_->file, interleaved, frames);
+}
+
+void AudioReader::Seek(int64_t frame) {
+  if (sf_seek(impl_->file, frame, SEEK_SET) < 0) {
+    throw InputError(impl_->path, "frame " + std::to_string(frame), "cannot seek");
+  }
+}
+
+}  // namespace avdet

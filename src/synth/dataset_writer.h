@@ -1,0 +1,58 @@
+// `avdet synth`: a synthetic dataset in the published Freiburg Audio-Visual
+// Vehicles layout (docs/synthetic-dataset.md):
+//
+//   OUT/train/<scene>.wav                       7-channel audio, 44.1 kHz
+//   OUT/train/<scene>/eval/cam0_rectified/      every frame, img_<n>_<t>.jpg
+//   OUT/train/<scene>/eval/labels.txt           runs of frames with a moving vehicle
+//   OUT/train/<scene>/scene.json                what the generator knew
+//   OUT/test/<scene>/img_<n>_<t>.{jpg,xml}      the annotated test split (VOC)
+//   OUT/test/coco_gt.json                       the same boxes as COCO
+//   OUT/dataset.json                            options, scenes, layout notes
+//   OUT/contact_sheet.png                       a few frames with boxes drawn
+//
+// Same options and seed, same bytes.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "avdet/io/audio_file.h"
+#include "avdet/synth/scene.h"
+
+namespace avdet::synth {
+
+struct DatasetOptions {
+  std::string out_dir;
+  int scenes = 3;              // scenes in all
+  int dynamic_scenes = 1;      // of which handheld (named *_handheld)
+  double minutes = 1.0;        // per scene
+  uint64_t seed = 1;
+  double test_fraction = 0.12; // share of frames in the annotated test split
+  int jpeg_quality = 92;
+  SampleEncoding encoding = SampleEncoding::kPcm16;
+  int threads = 0;             // 0: one per hardware thread
+
+  bool IsValid(std::string* error) const;
+};
+
+struct SceneSummary {
+  std::string name;
+  bool dynamic = false;
+  int frames = 0;
+  int test_images = 0;
+  int test_boxes = 0;
+  int vehicles = 0;
+  int frames_with_vehicle = 0;
+  int64_t clipped_samples = 0;
+};
+
+// Writes the dataset; `progress` (may be empty) receives one line per step.
+std::vector<SceneSummary> WriteSyntheticDataset(const DatasetOptions& options,
+                                                const std::function<void(const std::string&)>& progress = {});
+
+// Scene k's options under `options` (its name, seed, duration, dynamics).
+SceneOptions SceneOptionsFor(const DatasetOptions& options, int k);
+
+}  // namespace avdet::synth

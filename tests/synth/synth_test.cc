@@ -1,0 +1,335 @@
+// The synthetic dataset held to its physics and to its layout.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "avdet/io/audio_file.h"
+#include "avdet/io/coco_reader.h"
+#include "avdet/io/voc_reader.h"
+#include "avdet/metrics/evaluation.h"
+#include "avdet/synth/audio_synth.h"
+#include "avdet/synth/camera.h"
+#include "avdet/synth/dataset_writer.h"
+#include "avdet/synth/render.h"
+#include "avdet/synth/scene.h"
+#include "test_util.h"
+
+namespace avdet::synth {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A static scene with one vehicle in the near lane whose centre crosses
+// x = 0 at `crossing` seconds; nothing else makes a sound.
+Scene OneVehicleScene(double crossing, double duration = 20) {
+  SceneOptions options;
+  options.name = "test";
+  options.duration_s = duration;
+  options.seed = 7;
+  Scene scene = GenerateScene(options);
+  scene.vehicles.clear();
+  scene.offscreen.clear();
+  Vehicle v;
+  v.lane = 0;
+  v.lane_z = scene.near_lane_z;
+  v.speed = 6.0;
+  v.start_x = -scene.x_limit;
+  v.start_time = crossing - scene.x_limit / v.speed;
+  v.noise_seed = 99;
+  scene.vehicles.push_back(v);
+  return scene;
+}
+
+std::vector<float> RenderAudio(const Scene& scene, double t0, double seconds, AudioOptions options) {
+  AudioSynthesizer synth(scene, options);
+  const int64_t first = static_cast<int64_t>(t0 * scene.options.sample_rate);
+  const int64_t n = static_cast<int64_t>(seconds * scene.options.sample_rate);
+  std::vector<float> out(static_cast<size_t>(n) * Scene::kMicrophones);
+  synth.Render(first, n, out.data());
+  return out;
+}
+
+TEST(SynthAudio, TimeDifferenceOfArrivalMatchesGeometry) {
+  const Scene scene = OneVehicleScene(10.0);
+  AudioOptions options;
+  options.ambient = false;
+  options.offscreen = false;
+  const double fs = scene.options.sample_rate;
+  double largest = 0;  // the test must see real delays, not only zeros
+  // Windows with the vehicle left of, right of and in front of the array.
+  for (double t : {7.5, 9.0, 10.0, 11.5, 12.5}) {
+    const std::vector<float> a = RenderAudio(scene, t - 0.15, 0.3, options);
+    const size_t n = a.size() / Scene::kMicrophones;
+    for (const auto& [m1, m2] : {std::pair{0, 3}, {1, 4}, {2, 5}, {0, 6}}) {
+      // The geometry at the window's centre: TDOA = (r2 - r1) / c in samples.
+      const cv::Vec3d source = scene.vehicles[0].Center(t, scene.camera_height) -
+                               cv::Vec3d(0, 0.5 - scene.vehicles[0].height / 2, 0);
+      const double r1 = cv::norm(source - scene.MicrophoneAt(m1, t));
+      const double r2 = cv::norm(source - scene.MicrophoneAt(m2, t));
+      const double expected = (r2 - r1) / kSpeedOfSound * fs;
+      // Cross-correlation over lags of +-20 samples.
+      int best_lag = 0;
+      double best = -1e300;
+      for (int lag = -20; lag <= 20; ++lag) {
+        double sum = 0;
+        for (size_t i = 40; i + 40 < n; ++i) {
+          sum += static_cast<double>(a[i * 7 + static_cast<size_t>(m1)]) *
+                 a[(i + static_cast<size_t>(lag + 40) - 40) * 7 + static_cast<size_t>(m2)];
+        }
+        if (sum > best) {
+          best = sum;
+          best_lag = lag;
+        }
+      }
+      largest = std::max(largest, std::fabs(expected));
+      EXPECT_LE(std::fabs(best_lag - expected), 1.0)
+          << "t=" << t << " mics " << m1 << "," << m2 << " expected " << expected;
+    }
+  }
+  EXPECT_GT(largest, 3.0);
+}
+
+TEST(SynthAudio, LoudnessPeaksWhenTheVehicleIsClosest) {
+  const double crossing = 10.0;
+  const Scene scene = OneVehicleScene(crossing);
+  AudioOptions options;
+  options.offscreen = false;
+  const double fs = scene.options.sample_rate;
+  const std::vector<float> a = RenderAudio(scene, 4.0, 12.0, options);
+  const size_t window = static_cast<size_t>(0.1 * fs);
+  double best_rms = 0, best_t = 0;
+  for (size_t w = 0; (w + 1) * window <= a.size() / 7; ++w) {
+    double sum = 0;
+    for (size_t i = w * window; i < (w + 1) * window; ++i) sum += a[i * 7 + 6] * a[i * 7 + 6];
+    const double rms = std::sqrt(sum / static_cast<double>(window));
+    if (rms > best_rms) {
+      best_rms = rms;
+      best_t = 4.0 + (static_cast<double>(w) + 0.5) * 0.1;
+    }
+  }
+  // Closest approach at the crossing, heard r / c later (25 m: 0.07 s).
+  const double delay = scene.near_lane_z / kSpeedOfSound;
+  EXPECT_NEAR(best_t, crossing + delay, 0.35);
+}
+
+TEST(SynthAudio, DopplerShiftsTheEnginePitch) {
+  // The observed engine period is the emitted one divided by d(te)/dt, the
+  // rate of emission time at the microphone: shorter while the vehicle
+  // approaches, longer once it recedes.
+  const Scene scene = OneVehicleScene(10.0);
+  const Vehicle& v = scene.vehicles[0];
+  const double fs = scene.options.sample_rate;
+  auto emission = [&](double t) {
+    const cv::Vec3d mic = scene.MicrophoneAt(6, t);
+    double te = t;
+    for (int i = 0; i < 5; ++i) {
+      cv::Vec3d c = v.Center(te, scene.camera_height);
+      c[1] = scene.camera_height - 0.5;
+      te = t - cv::norm(c - mic) / kSpeedOfSound;
+    }
+    return te;
+  };
+  AudioOptions options;
+  options.ambient = false;
+  options.offscreen = false;
+  options.tyre_noise = false;  // a clean periodic signal
+  const double period0 = fs / v.engine_hz;  // emitted period in samples
+  std::vector<double> measured;
+  for (double t : {4.0, 6.0, 8.0, 12.0, 14.0, 16.0}) {
+    const std::vector<float> a = RenderAudio(scene, t, 0.6, options);
+    const size_t n = a.size() / 7;
+    // The autocorrelation's peak near the emitted period, refined by a parabola.
+    const int lo = static_cast<int>(0.9 * period0), hi = static_cast<int>(1.1 * period0);
+    std::vector<double> r(static_cast<size_t>(hi + 2), 0.0);
+    for (int lag = lo - 1; lag <= hi + 1; ++lag) {
+      for (size_t i = 0; i + static_cast<size_t>(lag) < n; ++i) {
+        r[static_cast<size_t>(lag)] += static_cast<double>(a[i * 7 + 6]) * a[(i + static_cast<size_t>(lag)) * 7 + 6];
+      }
+      r[static_cast<size_t>(lag)] /= static_cast<double>(n - static_cast<size_t>(lag));  // unbiased
+    }
+    int best = lo;
+    for (int lag = lo; lag <= hi; ++lag) {
+      if (r[static_cast<size_t>(lag)] > r[static_cast<size_t>(best)]) best = lag;
+    }
+    const double y0 = r[static_cast<size_t>(best - 1)], y1 = r[static_cast<size_t>(best)],
+                 y2 = r[static_cast<size_t>(best + 1)];
+    const double peak = best + 0.5 * (y0 - y2) / (y0 - 2 * y1 + y2);
+    const double rate = (emission(t + 0.35) - emission(t + 0.25)) / 0.1;
+    EXPECT_NEAR(peak, period0 / rate, 0.001 * period0) << "t=" << t;
+    measured.push_back(peak);
+  }
+  EXPECT_LT(measured.front(), period0);  // approaching: higher pitch
+  EXPECT_GT(measured.back(), period0);   // receding: lower pitch
+}
+
+TEST(SynthImages, BoxCentreMovesAsTheTrackSays) {
+  const Scene scene = OneVehicleScene(10.0);
+  const Vehicle& v = scene.vehicles[0];
+  const CameraIntrinsics& k = scene.camera;
+  int checked = 0;
+  for (int n = 0; n < scene.NumFrames(); ++n) {
+    const auto objects = MovingVehiclesInFrame(scene, n);
+    if (objects.empty() || objects[0].truncated) continue;
+    const double t = scene.FrameTime(n);
+    // Pinhole: the near face at depth z = lane - width / 2.
+    const double z = v.lane_z - v.width / 2;
+    const double x = v.start_x + v.speed * (t - v.start_time);
+    const double u = k.cx + k.focal * x / z;
+    EXPECT_NEAR(objects[0].box.CenterX(), u, 1e-6) << "frame " << n;
+    const double bottom = k.cy + k.focal * scene.camera_height / z;
+    EXPECT_NEAR(objects[0].box.Bottom(), bottom, 1e-6);
+    ++checked;
+  }
+  EXPECT_GT(checked, 5);
+}
+
+TEST(SynthImages, VehiclePixelsMoveBetweenFramesAndHandheldBackgroundShakes) {
+  SceneOptions options;
+  options.duration_s = 10;
+  options.dynamic = true;
+  options.seed = 3;
+  const Scene handheld = GenerateScene(options);
+  options.dynamic = false;
+  const Scene fixed = GenerateScene(options);
+  auto background_change = [](const Scene& s) {
+    const FrameRenderer r(s);
+    cv::Mat a, b, d;
+    cv::cvtColor(r.Render(10), a, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(r.Render(11), b, cv::COLOR_BGR2GRAY);
+    cv::absdiff(a, b, d);
+    return cv::mean(d(cv::Rect(0, 0, 1200, 120)))[0];  // the sky and buildings
+  };
+  // A fixed rig changes only by sensor noise; a handheld one moves the view.
+  EXPECT_LT(background_change(fixed), 3.0);
+  EXPECT_GT(background_change(handheld), 2 * background_change(fixed));
+  // Rotation stays within 10 degrees, translation within 15 cm.
+  for (int n = 0; n < handheld.NumFrames(); ++n) {
+    const Pose p = handheld.PoseAt(handheld.FrameTime(n));
+    const double angle = std::acos(std::clamp((cv::trace(p.rotation) - 1) / 2, -1.0, 1.0));
+    EXPECT_LE(angle, 10.0 * 3.14159265358979 / 180.0);
+    for (int i = 0; i < 3; ++i) EXPECT_LE(std::fabs(p.position[i]), 0.075);
+  }
+}
+
+std::string ReadAll(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+DatasetOptions Tiny(const std::string& dir) {
+  DatasetOptions o;
+  o.out_dir = dir;
+  o.scenes = 2;
+  o.dynamic_scenes = 1;
+  o.minutes = 0.25;
+  o.seed = 11;
+  o.test_fraction = 0.3;
+  return o;
+}
+
+TEST(SynthDataset, LayoutReadsBackAndAgreesWithItself) {
+  testing::ScratchDir dir;
+  const std::string out = (dir.path() / "ds").string();
+  const auto scenes = WriteSyntheticDataset(Tiny(out));
+  ASSERT_EQ(scenes.size(), 2u);
+  EXPECT_EQ(scenes[1].name, "street02_handheld");
+  for (const auto& s : scenes) {
+    const fs::path train = fs::path(out) / "train";
+    // Audio: 7 channels at 44.1 kHz, 15 s.
+    AudioReader audio((train / (s.name + ".wav")).string());
+    EXPECT_EQ(audio.channels(), 7);
+    EXPECT_EQ(audio.sample_rate(), 44100);
+    EXPECT_EQ(audio.frames(), 15 * 44100);
+    // Every frame, 5 Hz.
+    size_t frames = 0;
+    for (const auto& e : fs::directory_iterator(train / s.name / "eval" / "cam0_rectified")) {
+      frames += e.path().extension() == ".jpg";
+    }
+    EXPECT_EQ(frames, 75u);
+    // labels.txt: ordered, inclusive, 0-based runs.
+    std::istringstream labels(ReadAll(train / s.name / "eval" / "labels.txt"));
+    int a, b, last = -2, covered = 0;
+    while (labels >> a >> b) {
+      EXPECT_LE(a, b);
+      EXPECT_GT(a, last + 1);  // runs neither touch nor overlap
+      last = b;
+      covered += b - a + 1;
+    }
+    EXPECT_EQ(covered, s.frames_with_vehicle);
+    const auto scene_json = nlohmann::json::parse(ReadAll(train / s.name / "scene.json"));
+    EXPECT_EQ(scene_json["dynamic"].get<bool>(), s.dynamic);
+    EXPECT_EQ(scene_json["microphones"]["rest_positions_m"].size(), 7u);
+  }
+  // The VOC test split and the COCO file hold the same boxes: scoring one
+  // against the other gives AP 1 and CD 0.
+  const GroundTruthSet voc = ReadVocDirectory(out + "/test");
+  const GroundTruthSet coco = ReadCocoGroundTruth(out + "/test/coco_gt.json");
+  ASSERT_EQ(voc.NumImages(), coco.NumImages());
+  ASSERT_EQ(voc.NumBoxes(), coco.NumBoxes());
+  ASSERT_GT(voc.NumBoxes(), 0u);
+  std::vector<Detection> boxes;
+  std::vector<uint32_t> image_of;
+  for (size_t i = 0; i < coco.NumImages(); ++i) {
+    const auto at = voc.FindByKey(coco.images()[i].key);
+    ASSERT_TRUE(at) << coco.images()[i].key;
+    for (const Detection& d : coco.BoxesOf(i)) {
+      boxes.push_back(Detection{d.box, 0.9});
+      image_of.push_back(static_cast<uint32_t>(*at));
+    }
+  }
+  PredictionSet preds;
+  preds.Assign(voc.NumImages(), boxes, image_of);
+  const auto result = Evaluate(preds, voc, {FullSplit()}, EvaluationOptions{});
+  EXPECT_NEAR(*result.splits[0].ap[0].ap, 1.0, 1e-12);
+  EXPECT_NEAR(*result.splits[0].center_distance.cd, 0.0, 1e-12);
+}
+
+TEST(SynthDataset, SameSeedSameBytes) {
+  testing::ScratchDir dir;
+  DatasetOptions a = Tiny((dir.path() / "a").string());
+  DatasetOptions b = Tiny((dir.path() / "b").string());
+  a.minutes = b.minutes = 0.1;
+  b.threads = 1;  // thread count must not change the output
+  WriteSyntheticDataset(a);
+  WriteSyntheticDataset(b);
+  size_t files = 0;
+  for (const auto& e : fs::recursive_directory_iterator(a.out_dir)) {
+    if (!e.is_regular_file()) continue;
+    const fs::path rel = fs::relative(e.path(), a.out_dir);
+    ASSERT_TRUE(fs::exists(fs::path(b.out_dir) / rel)) << rel;
+    EXPECT_TRUE(ReadAll(e.path()) == ReadAll(fs::path(b.out_dir) / rel)) << rel << " differs";
+    ++files;
+  }
+  EXPECT_GT(files, 20u);
+  // A different seed gives a different dataset.
+  DatasetOptions c = Tiny((dir.path() / "c").string());
+  c.minutes = 0.1;
+  c.seed = 12;
+  WriteSyntheticDataset(c);
+  EXPECT_NE(ReadAll(fs::path(a.out_dir) / "train/street01.wav"),
+            ReadAll(fs::path(c.out_dir) / "train/street01.wav"));
+}
+
+TEST(SynthDataset, RejectsBadOptions) {
+  DatasetOptions o;
+  std::string error;
+  EXPECT_FALSE(o.IsValid(&error));  // no output directory
+  o.out_dir = "/tmp/x";
+  o.dynamic_scenes = 5;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("--dynamic"), std::string::npos);
+  o.dynamic_scenes = 1;
+  o.minutes = 0;
+  EXPECT_FALSE(o.IsValid(&error));
+}
+
+}  // namespace
+}  // namespace avdet::synth
