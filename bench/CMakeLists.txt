@@ -6,3 +6,6 @@ target_link_libraries(make_large_case PRIVATE avdet_bench_case)
 
 add_executable(score_benchmark score_benchmark.cc)
 target_link_libraries(score_benchmark PRIVATE avdet::avdet avdet_bench_case benchmark::benchmark)
+
+add_executable(synth_benchmark synth_benchmark.cc)
+target_link_libraries(synth_benchmark PRIVATE avdet::media benchmark::benchmark)

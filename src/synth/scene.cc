@@ -147,7 +147,7 @@ Scene GenerateScene(const SceneOptions& options) {
     v.start_time = t - scene.x_limit / v.speed;  // centre at x = 0 at time t
     scene.vehicles.push_back(v);
     t += rng.Exponential(options.vehicle_rate);
-    if (rng.Chance(0.15)) t += rng.Uniform(15, 30);  // a long stretch without traffic
+    if (rng.Chance(0.25)) t += rng.Uniform(15, 30);  // a long stretch without traffic
   }
   if (scene.vehicles.empty()) {  // a short recording still gets one pass
     Vehicle v;

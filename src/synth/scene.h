@@ -101,7 +101,7 @@ struct SceneOptions {
   uint64_t seed = 1;
   double frame_rate = 5.0;      // Hz
   int sample_rate = 44100;      // Hz
-  double vehicle_rate = 1.0 / 8.0;   // mean arrivals per second, both lanes together
+  double vehicle_rate = 1.0 / 16.0;  // mean arrivals per second, both lanes together
   double test_fraction = 0.12;  // share of frames in the annotated test split
 };
 

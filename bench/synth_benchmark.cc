@@ -1,0 +1,60 @@
+// Synthetic dataset benchmarks: one frame, one second of 7-channel audio,
+// and the whole default demo dataset (3 scenes of 1 minute, one handheld).
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <vector>
+
+#include "avdet/synth/audio_synth.h"
+#include "avdet/synth/dataset_writer.h"
+#include "avdet/synth/render.h"
+#include "avdet/synth/scene.h"
+
+namespace avdet::synth {
+namespace {
+
+Scene BenchScene(bool dynamic, double duration_s = 60) {
+  SceneOptions options;
+  options.duration_s = duration_s;
+  options.dynamic = dynamic;
+  options.seed = 5;
+  return GenerateScene(options);
+}
+
+void BM_RenderFrame(benchmark::State& state) {
+  const Scene scene = BenchScene(state.range(0) != 0);
+  const FrameRenderer renderer(scene);
+  int frame = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(renderer.Render(frame++ % scene.NumFrames()));
+}
+BENCHMARK(BM_RenderFrame)->Arg(0)->Arg(1)->ArgName("handheld")->Unit(benchmark::kMillisecond);
+
+void BM_RenderAudioSecond(benchmark::State& state) {
+  const Scene scene = BenchScene(false, 3600);  // longer than any run of this loop
+  AudioSynthesizer synth(scene);
+  std::vector<float> out(44100 * 7);
+  int64_t first = 0;
+  for (auto _ : state) {
+    synth.Render(first, 44100, out.data());
+    first = (first + 44100) % scene.NumSamples();
+    if (first == 0) state.SkipWithError("the benchmark scene is too short");
+  }
+  state.SetItemsProcessed(state.iterations() * 44100);
+}
+BENCHMARK(BM_RenderAudioSecond)->Unit(benchmark::kMillisecond);
+
+void BM_WriteDemoDataset(benchmark::State& state) {
+  const std::string dir = (std::filesystem::temp_directory_path() / "avdet_bench_synth").string();
+  for (auto _ : state) {
+    DatasetOptions options;  // the defaults: the main job's demo dataset
+    options.out_dir = dir;
+    WriteSyntheticDataset(options);
+  }
+  std::filesystem::remove_all(dir);
+}
+BENCHMARK(BM_WriteDemoDataset)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+
+}  // namespace
+}  // namespace avdet::synth
+
+BENCHMARK_MAIN();
