@@ -58,6 +58,7 @@ endforeach()
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 add_library(SndFile::sndfile ALIAS PkgConfig::SNDFILE)
+pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
 
 add_subdirectory(src)
 

@@ -5,6 +5,8 @@ add_library(avdet
   io/atomic_file.cc
   io/coco_reader.cc
   io/ground_truth_reader.cc
+  io/image_sequence.cc
+  io/labels_reader.cc
   io/json_input.cc
   io/mapped_file.cc
   io/splits_reader.cc
@@ -29,7 +31,12 @@ target_link_libraries(avdet PUBLIC nlohmann_json::nlohmann_json simdjson::simdjs
 # Audio, images and video: OpenCV and libsndfile, kept out of avdet::avdet so
 # that scoring never loads them.
 add_library(avdet_media
+  audio/heuristic.cc
+  audio/noise.cc
+  audio/snr_sweep.cc
+  audio/volume.cc
   io/audio_file.cc
+  report/plot.cc
   synth/audio_synth.cc
   synth/camera.cc
   synth/dataset_writer.cc
@@ -38,7 +45,7 @@ add_library(avdet_media
 )
 add_library(avdet::media ALIAS avdet_media)
 target_link_libraries(avdet_media PUBLIC avdet::avdet OpenCV::core OpenCV::imgproc OpenCV::imgcodecs
-                      PRIVATE SndFile::sndfile Threads::Threads)
+                      PRIVATE SndFile::sndfile PkgConfig::PLPLOT Threads::Threads)
 
 # The program: built-in commands, and a module with the media commands.
 add_executable(avdet_cli
@@ -50,6 +57,7 @@ set_target_properties(avdet_cli PROPERTIES OUTPUT_NAME avdet RUNTIME_OUTPUT_DIRE
 target_link_libraries(avdet_cli PRIVATE avdet::avdet CLI11::CLI11 Threads::Threads ${CMAKE_DL_LIBS})
 
 add_library(avdet_media_commands MODULE
+  cli/audio_commands.cc
   cli/synth_command.cc
 )
 set_target_properties(avdet_media_commands PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}

@@ -40,3 +40,7 @@ avdet_add_test(synth_test
   synth/synth_test.cc
   test_util.cc)
 target_link_libraries(synth_test PRIVATE avdet::media)
+avdet_add_test(audio_test
+  audio/audio_test.cc
+  test_util.cc)
+target_link_libraries(audio_test PRIVATE avdet::media)

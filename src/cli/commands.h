@@ -12,8 +12,9 @@ void AddScoreCommand(CLI::App& app);
 
 // In the media module (OpenCV, libsndfile), loaded only for its commands.
 void AddSynthCommand(CLI::App& app);
+void AddAudioCommands(CLI::App& app);  // heuristic, noise, snr-sweep
 
 // The media module's commands, by name.
-inline constexpr const char* kMediaCommands[] = {"synth"};
+inline constexpr const char* kMediaCommands[] = {"synth", "heuristic", "noise", "snr-sweep"};
 
 }  // namespace avdet::cli

@@ -67,4 +67,7 @@ void AddSynthCommand(CLI::App& app) {
 }  // namespace avdet::cli
 
 // The entry point avdet's main looks up in this module.
-extern "C" __attribute__((visibility("default"))) void avdet_add_media_commands(CLI::App* app) { avdet::cli::AddSynthCommand(*app); }
+extern "C" __attribute__((visibility("default"))) void avdet_add_media_commands(CLI::App* app) {
+  avdet::cli::AddSynthCommand(*app);
+  avdet::cli::AddAudioCommands(*app);
+}

@@ -34,6 +34,11 @@ AudioWriter::AudioWriter(std::string path, const AudioFormat& format, int64_t ex
   info.channels = format.channels;
   info.format = (large ? SF_FORMAT_RF64 : SF_FORMAT_WAV) |
                 (format.encoding == SampleEncoding::kPcm16 ? SF_FORMAT_PCM_16 : SF_FORMAT_FLOAT);
+  if (format.sndfile_format != 0) {
+    info.format = format.sndfile_format;
+    const int container = info.format & SF_FORMAT_TYPEMASK;
+    if (container == SF_FORMAT_WAV && large) info.format = (info.format & ~SF_FORMAT_TYPEMASK) | SF_FORMAT_RF64;
+  }
   impl_->file = sf_open(impl_->temp.c_str(), SFM_WRITE, &info);
   if (!impl_->file) {
     throw std::runtime_error(impl_->path + ": cannot write audio: " + sf_strerror(nullptr));
@@ -50,7 +55,11 @@ AudioWriter::~AudioWriter() {
 }
 
 void AudioWriter::Write(const float* interleaved, int64_t frames) {
-  if (impl_->format.encoding == SampleEncoding::kPcm16) {
+  const int subtype = impl_->format.sndfile_format & SF_FORMAT_SUBMASK;
+  const bool integer = impl_->format.sndfile_format == 0
+                           ? impl_->format.encoding == SampleEncoding::kPcm16
+                           : !(subtype == SF_FORMAT_FLOAT || subtype == SF_FORMAT_DOUBLE);
+  if (integer) {
     const int64_t n = frames * impl_->format.channels;
     for (int64_t i = 0; i < n; ++i) clipped_ += std::fabs(interleaved[i]) > 1.0f ? 1 : 0;
   }
@@ -101,6 +110,11 @@ AudioReader::~AudioReader() {
 int AudioReader::sample_rate() const { return impl_->info.samplerate; }
 int AudioReader::channels() const { return impl_->info.channels; }
 int64_t AudioReader::frames() const { return impl_->info.frames; }
+int AudioReader::sndfile_format() const { return impl_->info.format; }
+bool AudioReader::is_integer_format() const {
+  const int subtype = impl_->info.format & SF_FORMAT_SUBMASK;
+  return !(subtype == SF_FORMAT_FLOAT || subtype == SF_FORMAT_DOUBLE);
+}
 const std::string& AudioReader::path() const { return impl_->path; }
 
 int64_t AudioReader::Read(float* interleaved, int64_t frames) {

@@ -15,6 +15,10 @@ struct AudioFormat {
   int sample_rate = 44100;
   int channels = 1;
   SampleEncoding encoding = SampleEncoding::kPcm16;
+  // A libsndfile format code (container | subtype) that overrides the two
+  // above, to write a file in the format another one was read in; 0: WAV
+  // (RF64 past 4 GB) with `encoding`.
+  int sndfile_format = 0;
 };
 
 // Writes a WAV file (RF64 when it would pass 4 GB) atomically: the data
@@ -49,6 +53,8 @@ class AudioReader {
   int sample_rate() const;
   int channels() const;
   int64_t frames() const;
+  int sndfile_format() const;          // container | subtype, as libsndfile names it
+  bool is_integer_format() const;      // PCM samples that can clip
   const std::string& path() const;
   // Reads up to `frames` frames into `interleaved`; returns frames read.
   int64_t Read(float* interleaved, int64_t frames);

@@ -1,5 +1,7 @@
 #include "avdet/synth/audio_synth.h"
 
+#include "avdet/audio/gaussian.h"
+
 #include <algorithm>
 #include <cmath>
 #include <complex>
@@ -13,33 +15,7 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr int kGeometryStep = 32;
 constexpr size_t kRing = 1 << 17;  // 2.97 s of source signal at 44.1 kHz
 
-// Gaussian noise from a 64-bit engine, the same on every platform.
-class Noise {
- public:
-  explicit Noise(uint64_t seed) : engine_(seed) {}
-  double Gaussian() {
-    if (has_spare_) {
-      has_spare_ = false;
-      return spare_;
-    }
-    double u, v, s;
-    do {
-      u = 2.0 * Unit() - 1.0;
-      v = 2.0 * Unit() - 1.0;
-      s = u * u + v * v;
-    } while (s >= 1.0 || s == 0.0);
-    const double m = std::sqrt(-2.0 * std::log(s) / s);
-    spare_ = v * m;
-    has_spare_ = true;
-    return u * m;
-  }
-
- private:
-  double Unit() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
-  std::mt19937_64 engine_;
-  double spare_ = 0;
-  bool has_spare_ = false;
-};
+using Noise = avdet::Gaussian;
 
 // A one-pole low-pass filter.
 struct OnePole {
@@ -118,7 +94,12 @@ AudioSynthesizer::AudioSynthesizer(const Scene& scene, const AudioOptions& optio
       const double loud = v.loudness;
       const double tyre = options.tyre_noise ? 0.35 * std::min(2.0, v.speed / 4.0) : 0.0;
       const double f0 = v.engine_hz;
-      src->generate = [state, loud, tyre, f0, rate](int64_t j) {
+      // Fade in and out over the first and last 10 s of the track, so the
+      // sound neither starts nor stops abruptly at the track's ends.
+      const double t_in = v.start_time, t_out = v.EndTime(scene.x_limit);
+      src->generate = [state, loud, tyre, f0, rate, t_in, t_out](int64_t j) {
+        const double t = static_cast<double>(j) / rate;
+        const double fade = std::clamp(std::min(t - t_in, t_out - t) / 10.0, 0.0, 1.0);
         State& st = *state;
         if (!st.started || (++st.count & 1023) == 0) {  // exact phases now and then
           for (int k = 0; k < 8; ++k) {
@@ -133,9 +114,9 @@ AudioSynthesizer::AudioSynthesizer(const Scene& scene, const AudioOptions& optio
           engine += st.amplitude[k] * st.phasor[k].imag();
           st.phasor[k] *= st.step[k];
         }
-        const double n = st.noise.Gaussian();
+        const double n = st.noise.Next();
         const double band = st.low(n) - st.high(n);
-        return loud * (0.6 * engine + tyre * band);
+        return fade * loud * (0.6 * engine + tyre * band);
       };
       sources_.push_back(std::move(src));
     }
@@ -159,7 +140,7 @@ AudioSynthesizer::AudioSynthesizer(const Scene& scene, const AudioOptions& optio
         const double t = static_cast<double>(j) / rate;
         const double envelope = std::clamp(std::min(t - t0, t1 - t) / 0.3, 0.0, 1.0);
         const double buzz = std::sin(2 * kPi * tone * t) + 0.5 * std::sin(4 * kPi * tone * t);
-        return loud * envelope * (0.5 * buzz + 0.8 * state->low(state->noise.Gaussian()));
+        return loud * envelope * (0.5 * buzz + 0.8 * state->low(state->noise.Next()));
       };
       sources_.push_back(std::move(src));
     }
@@ -219,9 +200,9 @@ void AudioSynthesizer::Render(int64_t first, int64_t count, float* out) {
   }
   if (ambient_) {
     for (int64_t i = 0; i < count; ++i) {
-      const double common = ambient_->rumble2(ambient_->rumble(ambient_->common.Gaussian()));
+      const double common = ambient_->rumble2(ambient_->rumble(ambient_->common.Next()));
       for (int m = 0; m < M; ++m) {
-        const double own = ambient_->hiss[static_cast<size_t>(m)](ambient_->noise[static_cast<size_t>(m)].Gaussian());
+        const double own = ambient_->hiss[static_cast<size_t>(m)](ambient_->noise[static_cast<size_t>(m)].Next());
         mix[static_cast<size_t>(i * M + m)] += 0.0012 * own + 0.02 * common;
       }
     }

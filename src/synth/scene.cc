@@ -202,7 +202,7 @@ Scene GenerateScene(const SceneOptions& options) {
       s.position = {rng.Uniform(-6, 6), 0.5, rng.Uniform(-12, -5)};
       s.start_time = rng.Uniform(0, std::max(1.0, duration - 8));
       s.duration = rng.Uniform(3, 8);
-      s.loudness = rng.Uniform(0.4, 0.9);
+      s.loudness = rng.Uniform(0.15, 0.35);
       s.tone_hz = rng.Uniform(120, 400);
       s.noise_seed = rng.Next();
       scene.offscreen.push_back(s);

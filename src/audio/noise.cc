@@ -1,0 +1,90 @@
+#include "avdet/audio/noise.h"
+
+#include <cmath>
+#include <filesystem>
+
+#include "avdet/audio/gaussian.h"
+#include "avdet/audio/volume.h"
+#include "avdet/core/error.h"
+#include "avdet/io/audio_file.h"
+
+namespace avdet {
+
+NoiseReport AddNoiseToFile(const std::string& in, const std::string& out, const NoiseOptions& options) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(out, ec) && fs::equivalent(in, out, ec)) {
+    throw InputError(out, "", "is the input file; avdet noise never overwrites its input");
+  }
+  if (!std::isfinite(options.snr_db)) throw InputError(in, "", "the SNR must be a finite number of dB");
+  AudioReader reader(in);
+  NoiseReport report;
+  report.frames = reader.frames();
+  report.signal_power = ChannelPower(reader);
+  const int channels = reader.channels();
+  const double scale = std::pow(10.0, -options.snr_db / 10.0);
+  for (double p : report.signal_power) report.noise_sigma.push_back(std::sqrt(p * scale));
+
+  AudioFormat format;
+  format.sample_rate = reader.sample_rate();
+  format.channels = channels;
+  format.sndfile_format = reader.sndfile_format();
+  AudioWriter writer(out, format, reader.frames());
+  Gaussian gauss(options.seed);
+  const int64_t window = options.window_s > 0
+                             ? std::max<int64_t>(1, std::llround(options.window_s * reader.sample_rate()))
+                             : int64_t{1} << 16;
+  std::vector<float> block(static_cast<size_t>(window) * static_cast<size_t>(channels));
+  std::vector<double> sigma = report.noise_sigma;
+  reader.Seek(0);
+  for (;;) {
+    const int64_t n = reader.Read(block.data(), window);
+    if (n <= 0) break;
+    if (options.window_s > 0) {  // this window's own power
+      for (int c = 0; c < channels; ++c) {
+        double p = 0;
+        for (int64_t i = 0; i < n; ++i) {
+          const double v = block[static_cast<size_t>(i * channels + c)];
+          p += v * v;
+        }
+        sigma[static_cast<size_t>(c)] = std::sqrt(p / static_cast<double>(n) * scale);
+      }
+    }
+    for (int64_t i = 0; i < n; ++i) {
+      for (int c = 0; c < channels; ++c) {
+        block[static_cast<size_t>(i * channels + c)] +=
+            static_cast<float>(sigma[static_cast<size_t>(c)] * gauss.Next());
+      }
+    }
+    writer.Write(block.data(), n);
+  }
+  writer.Close();
+  report.clipped_samples = writer.clipped_samples();
+  return report;
+}
+
+std::vector<double> MeasureSnr(const std::string& clean, const std::string& noisy) {
+  AudioReader a(clean), b(noisy);
+  if (a.channels() != b.channels() || a.frames() != b.frames()) {
+    throw InputError(noisy, "", "has another shape than " + clean);
+  }
+  const int channels = a.channels();
+  std::vector<double> signal(static_cast<size_t>(channels), 0.0), diff(static_cast<size_t>(channels), 0.0);
+  std::vector<float> x(static_cast<size_t>(65536 * channels)), y(x.size());
+  for (;;) {
+    const int64_t n = a.Read(x.data(), 65536);
+    if (n <= 0 || b.Read(y.data(), n) != n) break;
+    for (int64_t i = 0; i < n * channels; ++i) {
+      const double s = x[static_cast<size_t>(i)], d = y[static_cast<size_t>(i)] - s;
+      signal[static_cast<size_t>(i % channels)] += s * s;
+      diff[static_cast<size_t>(i % channels)] += d * d;
+    }
+  }
+  std::vector<double> snr;
+  for (int c = 0; c < channels; ++c) {
+    snr.push_back(10.0 * std::log10(signal[static_cast<size_t>(c)] / diff[static_cast<size_t>(c)]));
+  }
+  return snr;
+}
+
+}  // namespace avdet

@@ -1,0 +1,65 @@
+#include "avdet/audio/snr_sweep.h"
+
+#include <cmath>
+
+namespace avdet {
+namespace {
+
+void Summarise(SweepPoint* p) {
+  auto stats = [&](auto get, std::optional<double>* mean, std::optional<double>* sd) {
+    std::vector<double> v;
+    for (const HeuristicPrecision& h : p->per_seed) {
+      if (const std::optional<double> x = get(h)) v.push_back(*x);
+    }
+    if (v.empty()) return;
+    double m = 0;
+    for (double x : v) m += x;
+    m /= static_cast<double>(v.size());
+    *mean = m;
+    if (sd) {
+      double s = 0;
+      for (double x : v) s += (x - m) * (x - m);
+      *sd = v.size() > 1 ? std::sqrt(s / static_cast<double>(v.size() - 1)) : 0.0;
+    }
+  };
+  stats([](const HeuristicPrecision& h) { return h.overall; }, &p->mean, &p->stddev);
+  stats([](const HeuristicPrecision& h) { return h.positive; }, &p->positive_mean, nullptr);
+  stats([](const HeuristicPrecision& h) { return h.negative; }, &p->negative_mean, nullptr);
+}
+
+}  // namespace
+
+std::vector<SweepPoint> RunSnrSweep(const std::vector<RecordingInput>& recordings,
+                                    const FrameTimeOptions& times, const VolumeOptions& volume,
+                                    const HeuristicOptions& heuristic, const SweepOptions& sweep) {
+  // Signal power per recording and channel, once.
+  std::vector<std::vector<double>> power;
+  for (const RecordingInput& r : recordings) {
+    AudioReader reader(r.audio_path);
+    power.push_back(ChannelPower(reader));
+  }
+  std::vector<SweepPoint> points;
+  for (const std::optional<double>& snr : sweep.snr_db) {
+    SweepPoint point;
+    point.snr_db = snr;
+    const int seeds = snr ? sweep.seeds : 1;  // without noise every seed is the same
+    for (int s = 0; s < seeds; ++s) {
+      std::vector<HeuristicPrecision> parts;
+      for (size_t k = 0; k < recordings.size(); ++k) {
+        NoiseSpec noise;
+        if (snr) {
+          for (double p : power[k]) noise.sigma.push_back(std::sqrt(p * std::pow(10.0, -*snr / 10.0)));
+          noise.seed = sweep.seed * 1000003ULL + static_cast<uint64_t>(s) * 7919ULL + k;
+        }
+        const RecordingHeuristic r = RunHeuristic(recordings[k], times, volume, heuristic, snr ? &noise : nullptr);
+        if (r.precision) parts.push_back(*r.precision);
+      }
+      point.per_seed.push_back(Combine(parts));
+    }
+    Summarise(&point);
+    points.push_back(std::move(point));
+  }
+  return points;
+}
+
+}  // namespace avdet

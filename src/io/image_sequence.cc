@@ -1,0 +1,126 @@
+#include "avdet/io/image_sequence.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+
+#include "avdet/core/error.h"
+
+namespace avdet {
+namespace {
+
+bool ParseDigits(std::string_view s, int64_t* out) {
+  if (s.empty() || s.size() > 19) return false;
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), *out);
+  return ec == std::errc() && end == s.data() + s.size() && s.front() != '-' && s.front() != '+';
+}
+
+}  // namespace
+
+std::optional<FrameName> ParseFrameName(std::string_view stem) {
+  if (!stem.starts_with("img_")) return std::nullopt;
+  stem.remove_prefix(4);
+  FrameName name;
+  const size_t underscore = stem.find('_');
+  if (!ParseDigits(stem.substr(0, underscore), &name.number)) return std::nullopt;
+  if (underscore != std::string_view::npos) {
+    int64_t ts;
+    if (!ParseDigits(stem.substr(underscore + 1), &ts)) return std::nullopt;
+    name.timestamp = ts;
+  }
+  return name;
+}
+
+std::vector<Frame> ListFrames(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw InputError(dir, "", "expected a directory of images");
+  std::vector<Frame> frames;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    std::string ext = entry.path().extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    if (!entry.is_regular_file() || (ext != ".jpg" && ext != ".jpeg" && ext != ".png")) continue;
+    const std::string stem = entry.path().stem().string();
+    const auto name = ParseFrameName(stem);
+    if (!name) continue;
+    frames.push_back(Frame{entry.path().string(), stem, *name});
+  }
+  if (ec) throw InputError(dir, "", "cannot list directory: " + ec.message());
+  if (frames.empty()) throw InputError(dir, "", "no image named img_<number>_<timestamp> found");
+  std::sort(frames.begin(), frames.end(),
+            [](const Frame& a, const Frame& b) { return a.name.number < b.name.number; });
+  for (size_t i = 1; i < frames.size(); ++i) {
+    if (frames[i].name.number == frames[i - 1].name.number) {
+      throw InputError(dir, frames[i].stem, "two images share the number " +
+                                                std::to_string(frames[i].name.number) + " (" +
+                                                frames[i - 1].stem + ")");
+    }
+  }
+  return frames;
+}
+
+std::optional<TimestampUnit> TimestampUnitFromName(std::string_view name) {
+  for (TimestampUnit u : {TimestampUnit::kAuto, TimestampUnit::kSeconds, TimestampUnit::kMilliseconds,
+                          TimestampUnit::kMicroseconds, TimestampUnit::kNanoseconds}) {
+    if (TimestampUnitName(u) == name) return u;
+  }
+  return std::nullopt;
+}
+
+std::string_view TimestampUnitName(TimestampUnit unit) {
+  switch (unit) {
+    case TimestampUnit::kAuto: return "auto";
+    case TimestampUnit::kSeconds: return "s";
+    case TimestampUnit::kMilliseconds: return "ms";
+    case TimestampUnit::kMicroseconds: return "us";
+    case TimestampUnit::kNanoseconds: return "ns";
+  }
+  return "auto";
+}
+
+TimestampUnit DetectTimestampUnit(int64_t timestamp) {
+  const int digits = timestamp <= 0 ? 1 : static_cast<int>(std::floor(std::log10(static_cast<double>(timestamp)))) + 1;
+  if (digits <= 11) return TimestampUnit::kSeconds;
+  if (digits <= 14) return TimestampUnit::kMilliseconds;
+  if (digits <= 17) return TimestampUnit::kMicroseconds;
+  return TimestampUnit::kNanoseconds;
+}
+
+double SecondsPerTick(TimestampUnit unit) {
+  switch (unit) {
+    case TimestampUnit::kMilliseconds: return 1e-3;
+    case TimestampUnit::kMicroseconds: return 1e-6;
+    case TimestampUnit::kNanoseconds: return 1e-9;
+    default: return 1.0;
+  }
+}
+
+std::vector<double> FrameTimes(const std::vector<Frame>& frames, const FrameTimeOptions& options,
+                               const std::string& where, TimestampUnit* unit_used) {
+  std::vector<double> times;
+  times.reserve(frames.size());
+  if (options.frame_rate > 0) {
+    for (const Frame& f : frames) {
+      times.push_back(static_cast<double>(f.name.number) / options.frame_rate + options.offset_s);
+    }
+    return times;
+  }
+  if (frames.empty()) return times;
+  for (const Frame& f : frames) {
+    if (!f.name.timestamp) {
+      throw InputError(where, f.stem, "the image name has no timestamp; give a frame rate instead");
+    }
+  }
+  const int64_t first = *frames.front().name.timestamp;
+  const TimestampUnit unit =
+      options.unit == TimestampUnit::kAuto ? DetectTimestampUnit(first) : options.unit;
+  if (unit_used) *unit_used = unit;
+  const double tick = SecondsPerTick(unit);
+  for (const Frame& f : frames) {
+    times.push_back(static_cast<double>(*f.name.timestamp - first) * tick + options.offset_s);
+  }
+  return times;
+}
+
+}  // namespace avdet
