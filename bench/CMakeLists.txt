@@ -9,3 +9,6 @@ target_link_libraries(score_benchmark PRIVATE avdet::avdet avdet_bench_case benc
 
 add_executable(synth_benchmark synth_benchmark.cc)
 target_link_libraries(synth_benchmark PRIVATE avdet::media benchmark::benchmark)
+
+add_executable(audio_benchmark audio_benchmark.cc)
+target_link_libraries(audio_benchmark PRIVATE avdet::media benchmark::benchmark)

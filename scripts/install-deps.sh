@@ -8,4 +8,5 @@ DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recomme
   cmake make g++ pkgconf \
   nlohmann-json3-dev libsimdjson-dev libpugixml-dev libdlib-dev libcli11-dev \
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libsndfile1-dev \
+  libplplot-dev plplot-driver-cairo \
   libgtest-dev libgmock-dev libbenchmark-dev

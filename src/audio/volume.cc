@@ -10,14 +10,86 @@
 namespace avdet {
 
 std::string_view VolumeMeasureName(VolumeMeasure measure) {
-  return measure == VolumeMeasure::kRms ? "rms" : "mean-abs";
+  switch (measure) {
+    case VolumeMeasure::kRms: return "rms";
+    case VolumeMeasure::kMeanAbsolute: return "mean-abs";
+    case VolumeMeasure::kPeak: return "peak";
+  }
+  return "rms";
 }
 
 std::optional<VolumeMeasure> VolumeMeasureFromName(std::string_view name) {
-  if (name == "rms") return VolumeMeasure::kRms;
-  if (name == "mean-abs") return VolumeMeasure::kMeanAbsolute;
+  for (VolumeMeasure m : {VolumeMeasure::kRms, VolumeMeasure::kMeanAbsolute, VolumeMeasure::kPeak}) {
+    if (VolumeMeasureName(m) == name) return m;
+  }
   return std::nullopt;
 }
+
+namespace {
+
+// Adds the run of `frames` interleaved frames to acc[u] (the measure's sum,
+// or its maximum for kPeak) for every used channel u, and raises *peak to
+// the run's largest |sample| over the used channels; acc may be null.
+// When every channel is used, the frames are walked as one flat array in
+// chunks of 8 frames, so the loop vectorises.
+void AccumulateRun(const float* x, int64_t frames, int channels, const std::vector<int>& used,
+                   bool all_channels, VolumeMeasure measure, double* acc, double* peak,
+                   std::vector<double>& lane_sum, std::vector<double>& lane_max) {
+  if (all_channels) {
+    const size_t width = static_cast<size_t>(channels) * 8;
+    lane_sum.assign(width, 0.0);
+    lane_max.assign(width, 0.0);
+    const size_t n = static_cast<size_t>(frames) * static_cast<size_t>(channels);
+    size_t k = 0;
+    double* ls = lane_sum.data();
+    double* lm = lane_max.data();
+    if (measure == VolumeMeasure::kRms) {
+      for (; k + width <= n; k += width) {
+        for (size_t j = 0; j < width; ++j) {
+          const double v = x[k + j];
+          ls[j] += v * v;
+          lm[j] = std::max(lm[j], std::fabs(v));
+        }
+      }
+    } else {
+      for (; k + width <= n; k += width) {
+        for (size_t j = 0; j < width; ++j) {
+          const double a = std::fabs(static_cast<double>(x[k + j]));
+          ls[j] += a;
+          lm[j] = std::max(lm[j], a);
+        }
+      }
+    }
+    for (size_t j = 0; k + j < n; ++j) {  // the last frames (fewer than 8)
+      const double v = x[k + j];
+      ls[j] += measure == VolumeMeasure::kRms ? v * v : std::fabs(v);
+      lm[j] = std::max(lm[j], std::fabs(v));
+    }
+    for (size_t j = 0; j < width; ++j) {
+      const size_t c = j % static_cast<size_t>(channels);
+      *peak = std::max(*peak, lm[j]);
+      if (!acc) continue;
+      if (measure == VolumeMeasure::kPeak) acc[c] = std::max(acc[c], lm[j]);
+      else acc[c] += ls[j];
+    }
+    return;
+  }
+  const size_t count = used.size();
+  for (int64_t k = 0; k < frames; ++k) {
+    const float* f = x + k * channels;
+    for (size_t u = 0; u < count; ++u) {
+      const double v = f[used[u]];
+      const double a = std::fabs(v);
+      *peak = std::max(*peak, a);
+      if (!acc) continue;
+      if (measure == VolumeMeasure::kRms) acc[u] += v * v;
+      else if (measure == VolumeMeasure::kMeanAbsolute) acc[u] += a;
+      else acc[u] = std::max(acc[u], a);
+    }
+  }
+}
+
+}  // namespace
 
 VolumeResult WindowVolumes(AudioReader& reader, const std::vector<double>& centres_s,
                            const VolumeOptions& options, const NoiseSpec* noise,
@@ -72,7 +144,12 @@ VolumeResult WindowVolumes(AudioReader& reader, const std::vector<double>& centr
 
   std::vector<float> block(static_cast<size_t>(options.block_frames) * static_cast<size_t>(channels));
   std::unique_ptr<Gaussian> gauss = noise ? std::make_unique<Gaussian>(noise->seed) : nullptr;
-  const bool rms = options.measure == VolumeMeasure::kRms;
+  const VolumeMeasure measure = options.measure;
+  bool all_channels = static_cast<int>(result.channels.size()) == channels;
+  for (size_t u = 0; all_channels && u < result.channels.size(); ++u) {
+    all_channels = result.channels[u] == static_cast<int>(u);
+  }
+  std::vector<double> lane_sum, lane_max;
   double peak = 0;
   size_t seg = 0;  // the segment of the next sample: [bounds[seg], bounds[seg + 1])
   reader.Seek(0);
@@ -100,15 +177,8 @@ VolumeResult WindowVolumes(AudioReader& reader, const std::vector<double>& centr
         acc = &segment[seg * used];
         stop = std::min<int64_t>(n, bounds[seg + 1] - pos);
       }
-      for (int64_t k = i; k < stop; ++k) {
-        const float* x = &block[static_cast<size_t>(k * channels)];
-        for (size_t u = 0; u < used; ++u) {
-          const double v = x[result.channels[u]];
-          const double a = std::fabs(v);
-          peak = std::max(peak, a);
-          if (acc) acc[u] += rms ? v * v : a;
-        }
-      }
+      AccumulateRun(&block[static_cast<size_t>(i * channels)], stop - i, channels, result.channels,
+                    all_channels, measure, acc, &peak, lane_sum, lane_max);
       i = stop;
     }
     pos += n;
@@ -121,11 +191,18 @@ VolumeResult WindowVolumes(AudioReader& reader, const std::vector<double>& centr
     const size_t s1 = static_cast<size_t>(std::lower_bound(bounds.begin(), bounds.end(), end[w]) - bounds.begin());
     std::fill(sum.begin(), sum.end(), 0.0);
     for (size_t s = s0; s < s1; ++s) {
-      for (size_t u = 0; u < used; ++u) sum[u] += segment[s * used + u];
+      for (size_t u = 0; u < used; ++u) {
+        const double x = segment[s * used + u];
+        sum[u] = measure == VolumeMeasure::kPeak ? std::max(sum[u], x) : sum[u] + x;
+      }
     }
     const double count = static_cast<double>(end[w] - start[w]);
     double v = 0;
-    for (size_t u = 0; u < used; ++u) v += rms ? std::sqrt(sum[u] / count) : sum[u] / count;
+    for (size_t u = 0; u < used; ++u) {
+      v += measure == VolumeMeasure::kRms ? std::sqrt(sum[u] / count)
+           : measure == VolumeMeasure::kMeanAbsolute ? sum[u] / count
+                                                     : sum[u];
+    }
     result.volume[w] = v / static_cast<double>(used);
   }
   return result;

@@ -2,9 +2,9 @@
 // however long it is.
 //
 // For each window [centre - w/2, centre + w/2) (clipped to the recording),
-// each chosen channel's volume is its RMS (default) or its mean absolute
-// amplitude over the window, and the window's volume V is the mean over the
-// channels. V0 is the recording's maximum magnitude: the largest |sample|
+// each chosen channel's volume is its RMS (default), its mean absolute
+// amplitude or its peak |sample| over the window, and the window's volume V
+// is the mean over the channels. V0 is the recording's maximum magnitude: the largest |sample|
 // over the chosen channels and the whole recording. Samples are floats in
 // [-1, 1] as libsndfile scales them.
 //
@@ -22,7 +22,7 @@
 
 namespace avdet {
 
-enum class VolumeMeasure { kRms, kMeanAbsolute };
+enum class VolumeMeasure { kRms, kMeanAbsolute, kPeak };
 std::string_view VolumeMeasureName(VolumeMeasure measure);
 std::optional<VolumeMeasure> VolumeMeasureFromName(std::string_view name);
 

@@ -59,8 +59,8 @@ void AddAudioInputOptions(CLI::App* cmd, AudioInputArgs* a) {
   cmd->add_option("--labels", a->labels, "its labels.txt (runs of images with a moving vehicle)");
   cmd->add_option("--labels-base", a->labels_base, "index of the first image in labels.txt (0 or 1)")->capture_default_str();
   cmd->add_option("--window", a->window_s, "audio window per image, seconds, centred on the image time")->capture_default_str();
-  cmd->add_option("--measure", a->measure, "volume measure: rms or mean-abs")
-      ->check(CLI::IsMember({"rms", "mean-abs"}))
+  cmd->add_option("--measure", a->measure, "volume measure per channel: rms, mean-abs or peak")
+      ->check(CLI::IsMember({"rms", "mean-abs", "peak"}))
       ->capture_default_str();
   cmd->add_option("--channels", a->channels, "0-based channels to average (default: all)")->delimiter(',');
   cmd->add_option("--timestamp-unit", a->timestamp_unit, "unit of the name's timestamp: auto, s, ms, us, ns")
@@ -123,7 +123,7 @@ void RunHeuristicCommand(const HeuristicArgs& args) {
   fs::create_directories(args.out);
   Json recordings = Json::array();
   std::vector<HeuristicPrecision> parts;
-  std::printf("%-22s %7s %9s %9s %9s %9s\n", "recording", "images", "V0", "positive", "negative", "overall");
+  std::string table;  // printed once every recording is done
   for (const RecordingInput& input : in.recordings) {
     const RecordingHeuristic r = RunHeuristic(input, in.times, in.volume, in.heuristic);
     std::ostringstream csv;
@@ -168,10 +168,12 @@ void RunHeuristicCommand(const HeuristicArgs& args) {
                 {"precision", r.precision ? PrecisionJson(*r.precision) : Json(nullptr)}, {"per_image", images}};
     recordings.push_back(rec);
     if (r.precision) parts.push_back(*r.precision);
-    std::printf("%-22s %7zu %9.4f %9s %9s %9s\n", r.name.c_str(), r.ratio.size(), r.volumes.max_magnitude,
-                r.precision ? Percent(r.precision->positive).c_str() : "-",
-                r.precision ? Percent(r.precision->negative).c_str() : "-",
-                r.precision ? Percent(r.precision->overall).c_str() : "-");
+    char row[256];
+    std::snprintf(row, sizeof(row), "%-22s %7zu %9.4f %9s %9s %9s\n", r.name.c_str(), r.ratio.size(),
+                  r.volumes.max_magnitude, r.precision ? Percent(r.precision->positive).c_str() : "-",
+                  r.precision ? Percent(r.precision->negative).c_str() : "-",
+                  r.precision ? Percent(r.precision->overall).c_str() : "-");
+    table += row;
   }
   Json summary = {{"options", {{"window_s", in.volume.window_s}, {"measure", VolumeMeasureName(in.volume.measure)},
                                {"positive_fraction", in.heuristic.positive_fraction},
@@ -180,6 +182,8 @@ void RunHeuristicCommand(const HeuristicArgs& args) {
                   {"overall", parts.empty() ? Json(nullptr) : PrecisionJson(Combine(parts))},
                   {"recordings", recordings}};
   WriteFileAtomically((fs::path(args.out) / "heuristic.json").string(), summary.dump(1) + "\n");
+  std::printf("%-22s %7s %9s %9s %9s %9s\n%s", "recording", "images", "V0", "positive", "negative", "overall",
+              table.c_str());
   if (!parts.empty()) {
     const HeuristicPrecision all = Combine(parts);
     std::printf("%-22s %7s %9s %9s %9s %9s\n", "all", "", "", Percent(all.positive).c_str(),

@@ -51,8 +51,8 @@ void Draw(const PlotSpec& spec, const char* device, const std::string& path) {
       }
     }
     if (spec.legend && !spec.series.empty()) {
-      // One line of text per series in its colour, top left inside the axes.
-      double y = spec.y_max - 0.07 * (spec.y_max - spec.y_min);
+      // One line of text per series in its colour, bottom left inside the axes.
+      double y = spec.y_min + (0.06 + 0.08 * static_cast<double>(spec.series.size() - 1)) * (spec.y_max - spec.y_min);
       int i = 2;
       for (const PlotSeries& s : spec.series) {
         plcol0(i++);

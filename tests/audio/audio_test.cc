@@ -58,6 +58,9 @@ TEST(Volume, SineRmsIsExact) {
   options.measure = VolumeMeasure::kMeanAbsolute;
   options.channels = {0};
   EXPECT_NEAR(WindowVolumes(reader, {1.5}, options).volume[0], 2 * 0.5 / kPi, 1e-6);
+  options.measure = VolumeMeasure::kPeak;
+  EXPECT_NEAR(WindowVolumes(reader, {1.5}, options).volume[0], 0.5, 1e-4);  // float sine peak
+  options.measure = VolumeMeasure::kMeanAbsolute;
   // A small block size reads the same windows the same way.
   options.block_frames = 1000;
   EXPECT_NEAR(WindowVolumes(reader, {1.5}, options).volume[0], 2 * 0.5 / kPi, 1e-6);

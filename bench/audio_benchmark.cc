@@ -1,0 +1,71 @@
+// The volume heuristic's cost against libsndfile's own reading cost, on a
+// 70-minute 7-channel 44.1 kHz 16-bit recording written once by the
+// benchmark (2.6 GB in the system temp dir; kept between runs).
+//
+//   BM_ReadOnly        sf_readf_float over the whole file, nothing else
+//   BM_WindowVolumes   the heuristic's pass: 1 s windows at 5 Hz (21,000
+//                      images), RMS per channel, the recording's maximum
+// The ratio of the two is the heuristic's overhead over reading.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <filesystem>
+#include <random>
+#include <vector>
+
+#include "avdet/audio/volume.h"
+#include "avdet/io/audio_file.h"
+
+namespace avdet {
+namespace {
+
+const std::string& LongRecording() {
+  static const std::string path = [] {
+    const std::string p = (std::filesystem::temp_directory_path() / "avdet_bench_70min_7ch.wav").string();
+    const int64_t frames = int64_t{70} * 60 * 44100;
+    std::error_code ec;
+    if (std::filesystem::exists(p, ec)) {
+      AudioReader r(p);
+      if (r.frames() == frames && r.channels() == 7) return p;
+    }
+    AudioWriter w(p, AudioFormat{44100, 7, SampleEncoding::kPcm16}, frames);
+    std::mt19937 rng(1);
+    std::vector<float> block(44100 * 7);
+    for (int64_t done = 0; done < frames; done += 44100) {
+      const double level = 0.05 + 0.3 * std::fabs(std::sin(static_cast<double>(done) / 44100.0 / 20.0));
+      for (float& x : block) x = static_cast<float>(level * (static_cast<double>(rng()) / rng.max() - 0.5));
+      w.Write(block.data(), 44100);
+    }
+    w.Close();
+    return p;
+  }();
+  return path;
+}
+
+void BM_ReadOnly(benchmark::State& state) {
+  const std::string& path = LongRecording();
+  std::vector<float> block((1 << 16) * 7);
+  for (auto _ : state) {
+    AudioReader reader(path);
+    int64_t total = 0;
+    for (int64_t n; (n = reader.Read(block.data(), 1 << 16)) > 0;) total += n;
+    benchmark::DoNotOptimize(total);
+  }
+}
+BENCHMARK(BM_ReadOnly)->Unit(benchmark::kSecond)->Iterations(3)->UseRealTime();
+
+void BM_WindowVolumes(benchmark::State& state) {
+  const std::string& path = LongRecording();
+  std::vector<double> centres;
+  for (int i = 0; i < 70 * 60 * 5; ++i) centres.push_back(i / 5.0);
+  for (auto _ : state) {
+    AudioReader reader(path);
+    benchmark::DoNotOptimize(WindowVolumes(reader, centres, VolumeOptions{}).max_magnitude);
+  }
+}
+BENCHMARK(BM_WindowVolumes)->Unit(benchmark::kSecond)->Iterations(3)->UseRealTime();
+
+}  // namespace
+}  // namespace avdet
+
+BENCHMARK_MAIN();
