@@ -10,6 +10,7 @@
 #include "avdet/audio/snr_sweep.h"
 #include "avdet/audio/volume.h"
 #include "avdet/core/error.h"
+#include <nlohmann/json.hpp>
 #include "avdet/io/audio_file.h"
 #include "avdet/io/image_sequence.h"
 #include "avdet/io/labels_reader.h"
@@ -223,6 +224,28 @@ TEST(SnrSweep, HeuristicDegradesWithNoiseOnTheSyntheticDataset) {
   synth::WriteSyntheticDataset(d);
   const std::vector<RecordingInput> recordings = FindRecordings(d.out_dir + "/train");
   ASSERT_EQ(recordings.size(), 2u);
+  // The loud sources outside the camera's view are what the heuristic gets
+  // wrong: (nearly) every false Positive is heard while one of them sounds.
+  int false_positives = 0, during_offscreen = 0;
+  for (const RecordingInput& r : recordings) {
+    const RecordingHeuristic h = RunHeuristic(r, FrameTimeOptions{}, VolumeOptions{}, HeuristicOptions{});
+    const std::vector<bool> truth = ReadLabels(r.labels_path, h.ratio.size());
+    std::ifstream in(fs::path(d.out_dir) / "train" / r.name / "scene.json");
+    const nlohmann::json scene = nlohmann::json::parse(in);
+    for (size_t i = 0; i < h.ratio.size(); ++i) {
+      if (h.classification.labels[i] != HeuristicLabel::kPositive || truth[i]) continue;
+      ++false_positives;
+      for (const auto& s : scene["offscreen_sources"]) {
+        const double t0 = s["start_time_s"].get<double>(), t1 = t0 + s["duration_s"].get<double>();
+        if (h.times_s[i] >= t0 - 0.5 && h.times_s[i] <= t1 + 0.5) {
+          ++during_offscreen;
+          break;
+        }
+      }
+    }
+  }
+  EXPECT_GT(false_positives, 0);
+  EXPECT_GE(during_offscreen, 0.8 * false_positives) << during_offscreen << " of " << false_positives;
   SweepOptions sweep;
   sweep.snr_db = {0.0, -20.0, std::nullopt};
   sweep.seeds = 2;
