@@ -48,7 +48,7 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)  # the media module links the static lib
 # OpenCV: Debian's per-module packages ship no CMake config, so find each
 # module's library and make an OpenCV::<module> target.
 find_path(OpenCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
-foreach(module core imgproc imgcodecs)
+foreach(module core imgproc imgcodecs video videoio dnn calib3d optflow)
   find_library(OpenCV_${module}_LIBRARY NAMES opencv_${module} REQUIRED)
   add_library(OpenCV::${module} UNKNOWN IMPORTED)
   set_target_properties(OpenCV::${module} PROPERTIES

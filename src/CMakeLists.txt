@@ -35,6 +35,13 @@ add_library(avdet_media
   audio/noise.cc
   audio/snr_sweep.cc
   audio/volume.cc
+  baselines/baseline.cc
+  baselines/components.cc
+  baselines/detector.cc
+  baselines/flow.cc
+  baselines/frame_source.cc
+  baselines/framediff.cc
+  baselines/heatmap.cc
   io/audio_file.cc
   report/plot.cc
   synth/audio_synth.cc
@@ -45,6 +52,7 @@ add_library(avdet_media
 )
 add_library(avdet::media ALIAS avdet_media)
 target_link_libraries(avdet_media PUBLIC avdet::avdet OpenCV::core OpenCV::imgproc OpenCV::imgcodecs
+                      OpenCV::video OpenCV::videoio OpenCV::dnn OpenCV::calib3d OpenCV::optflow
                       PRIVATE SndFile::sndfile PkgConfig::PLPLOT Threads::Threads)
 
 # The program: built-in commands, and a module with the media commands.
@@ -58,6 +66,7 @@ target_link_libraries(avdet_cli PRIVATE avdet::avdet CLI11::CLI11 Threads::Threa
 
 add_library(avdet_media_commands MODULE
   cli/audio_commands.cc
+  cli/baseline_command.cc
   cli/synth_command.cc
 )
 set_target_properties(avdet_media_commands PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}

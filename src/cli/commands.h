@@ -12,9 +12,10 @@ void AddScoreCommand(CLI::App& app);
 
 // In the media module (OpenCV, libsndfile), loaded only for its commands.
 void AddSynthCommand(CLI::App& app);
-void AddAudioCommands(CLI::App& app);  // heuristic, noise, snr-sweep
+void AddAudioCommands(CLI::App& app);     // heuristic, noise, snr-sweep
+void AddBaselineCommands(CLI::App& app);  // baseline, tune
 
 // The media module's commands, by name.
-inline constexpr const char* kMediaCommands[] = {"synth", "heuristic", "noise", "snr-sweep"};
+inline constexpr const char* kMediaCommands[] = {"synth", "heuristic", "noise", "snr-sweep", "baseline", "tune"};
 
 }  // namespace avdet::cli

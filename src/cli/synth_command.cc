@@ -70,4 +70,5 @@ void AddSynthCommand(CLI::App& app) {
 extern "C" __attribute__((visibility("default"))) void avdet_add_media_commands(CLI::App* app) {
   avdet::cli::AddSynthCommand(*app);
   avdet::cli::AddAudioCommands(*app);
+  avdet::cli::AddBaselineCommands(*app);
 }

@@ -61,9 +61,18 @@ void DrawVehicleSide(cv::Mat& img, const Scene& s, const Pose& pose, double cx, 
     FillFace(img, s, pose, c0 + 0.15, m - 0.08, ground - height + 0.12, body_top - 0.05, z - 0.01, glass);
     FillFace(img, s, pose, m + 0.08, c1 - 0.15, ground - height + 0.12, body_top - 0.05, z - 0.01, glass);
   }
-  // Wheels.
+  // Body detail that moves with the vehicle: a light reflection band, door
+  // seams and sills, as a real vehicle's side has.
+  FillFace(img, s, pose, x0 + 0.05 * length, x1 - 0.05 * length, body_top + 0.12, body_top + 0.22, z - 0.005,
+           body * 1.35 + cv::Scalar(25, 25, 25));
+  for (double f : {0.3, 0.5, 0.7}) {
+    FillFace(img, s, pose, x0 + f * length - 0.03, x0 + f * length + 0.03, body_top, ground - 0.3, z - 0.006, body * 0.5);
+  }
+  FillFace(img, s, pose, x0 + 0.02 * length, x1 - 0.02 * length, ground - 0.36, ground - 0.3, z - 0.006, body * 0.55);
+  // Wheels with hubcaps.
   for (double f : {0.18, 0.82}) {
     FillDisc(img, s, pose, cv::Vec3d(x0 + f * length, ground - 0.33, z - 0.02), 0.33, dark);
+    FillDisc(img, s, pose, cv::Vec3d(x0 + f * length, ground - 0.33, z - 0.03), 0.14, cv::Scalar(170, 170, 170));
   }
   if (lights) {
     const double xf = front > 0 ? x1 - 0.1 : x0 + 0.1;

@@ -178,8 +178,8 @@ Scene GenerateScene(const SceneOptions& options) {
     tree.x = rng.Uniform(-1.0, 1.0) * tree.z;
     tree.radius = rng.Uniform(1.5, 3.0);
     tree.trunk_height = rng.Uniform(1.5, 3.0);
-    tree.sway_amplitude = rng.Uniform(0.08, 0.25);
-    tree.sway_frequency = rng.Uniform(0.3, 0.9);
+    tree.sway_amplitude = rng.Uniform(0.03, 0.12);
+    tree.sway_frequency = rng.Uniform(0.2, 0.6);
     tree.sway_phase = rng.Uniform(0, 2 * kPi);
     tree.color = cv::Vec3b(static_cast<uchar>(rng.Int(20, 60)), static_cast<uchar>(rng.Int(90, 150)),
                            static_cast<uchar>(rng.Int(20, 60)));

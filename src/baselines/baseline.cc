@@ -1,0 +1,212 @@
+#include "avdet/baselines/baseline.h"
+
+#include <nlohmann/json.hpp>
+#include <opencv2/videoio.hpp>
+
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <chrono>
+#include <mutex>
+#include <thread>
+
+#include "avdet/core/error.h"
+
+namespace avdet::baselines {
+
+namespace {
+constexpr BaselineKind kAll[] = {BaselineKind::kFrameDiff, BaselineKind::kFlow, BaselineKind::kDetector,
+                                 BaselineKind::kDetectorFlow, BaselineKind::kHeatmap};
+}
+
+std::string_view BaselineName(BaselineKind kind) {
+  switch (kind) {
+    case BaselineKind::kFrameDiff: return "framediff";
+    case BaselineKind::kFlow: return "flow";
+    case BaselineKind::kDetector: return "detector";
+    case BaselineKind::kDetectorFlow: return "detector+flow";
+    case BaselineKind::kHeatmap: return "heatmap";
+  }
+  return "framediff";
+}
+
+std::optional<BaselineKind> BaselineFromName(std::string_view name) {
+  for (BaselineKind k : kAll) {
+    if (BaselineName(k) == name) return k;
+  }
+  return std::nullopt;
+}
+
+std::vector<std::string_view> BaselineNames() {
+  std::vector<std::string_view> names;
+  for (BaselineKind k : kAll) names.push_back(BaselineName(k));
+  return names;
+}
+
+bool BaselineOptions::Set(const std::string& name, double value) {
+  switch (kind) {
+    case BaselineKind::kFrameDiff: return framediff.Set(name, value);
+    case BaselineKind::kFlow: return flow.Set(name, value);
+    case BaselineKind::kDetector: return detector.Set(name, value);
+    case BaselineKind::kDetectorFlow:
+      if (name == "min_flow") return (min_flow = value, true);
+      return detector.Set(name, value) || flow.Set(name, value);
+    case BaselineKind::kHeatmap: return heatmap.Set(name, value);
+  }
+  return false;
+}
+
+bool BaselineOptions::IsValid(std::string* error) const {
+  if (threads < 1) return (*error = "threads must be >= 1", false);
+  switch (kind) {
+    case BaselineKind::kFrameDiff: return framediff.IsValid(error);
+    case BaselineKind::kFlow: return flow.IsValid(error);
+    case BaselineKind::kDetector: return detector.IsValid(error);
+    case BaselineKind::kDetectorFlow: return detector.IsValid(error) && flow.IsValid(error);
+    case BaselineKind::kHeatmap: return heatmap.IsValid(error);
+  }
+  return true;
+}
+
+namespace {
+
+// Decodes frames, reusing the last one when the next pair starts with it.
+class FrameCache {
+ public:
+  explicit FrameCache(const std::string& video) : video_(video) {}
+  cv::Mat Get(const std::string& ref) {
+    if (ref == last_ref_) return last_;
+    cv::Mat img;
+    if (video_.empty()) {
+      img = ReadFrame(ref);
+    } else {
+      const long long number = std::stoll(ref.substr(1));
+      if (!capture_.isOpened() || number < next_number_) {
+        capture_.open(video_);
+        if (!capture_.isOpened()) throw InputError(video_, "", "cannot open the video");
+        next_number_ = 0;
+      }
+      while (next_number_ <= number) {
+        if (!capture_.read(img)) throw InputError(video_, "frame " + std::to_string(number), "cannot decode the frame");
+        ++next_number_;
+      }
+    }
+    last_ref_ = ref;
+    last_ = img;
+    return img;
+  }
+
+ private:
+  std::string video_;
+  cv::VideoCapture capture_;
+  long long next_number_ = 0;
+  std::string last_ref_;
+  cv::Mat last_;
+};
+
+std::vector<Detection> RunPair(const BaselineOptions& o, const FramePair& pair, const cv::Mat& previous,
+                               const cv::Mat& current, Detector* detector) {
+  switch (o.kind) {
+    case BaselineKind::kFrameDiff: return FrameDiffBoxes(previous, current, o.framediff);
+    case BaselineKind::kFlow: {
+      const cv::Mat flow = o.flow.backend == FlowBackend::kFloFiles
+                               ? ReadFlo((std::filesystem::path(o.flow.flo_dir) / (pair.key + ".flo")).string())
+                               : ComputeFlow(previous, current, o.flow);
+      if (flow.size() != current.size()) {
+        throw InputError(pair.key + ".flo", "", "flow of " + std::to_string(flow.cols) + " x " + std::to_string(flow.rows) +
+                                                    " for a frame of " + std::to_string(current.cols) + " x " + std::to_string(current.rows));
+      }
+      return FlowBoxes(FlowMagnitude(flow, o.flow), o.flow);
+    }
+    case BaselineKind::kDetector: return detector->Detect(current, pair.key);
+    case BaselineKind::kDetectorFlow: {
+      const cv::Mat flow = o.flow.backend == FlowBackend::kFloFiles
+                               ? ReadFlo((std::filesystem::path(o.flow.flo_dir) / (pair.key + ".flo")).string())
+                               : ComputeFlow(previous, current, o.flow);
+      const cv::Mat magnitude = FlowMagnitude(flow, o.flow);
+      std::vector<Detection> kept;
+      for (const Detection& d : detector->Detect(current, pair.key)) {
+        const cv::Rect r = cv::Rect(static_cast<int>(std::floor(d.box.x)), static_cast<int>(std::floor(d.box.y)),
+                                    std::max(1, static_cast<int>(std::ceil(d.box.w))),
+                                    std::max(1, static_cast<int>(std::ceil(d.box.h)))) &
+                           cv::Rect(0, 0, magnitude.cols, magnitude.rows);
+        if (r.area() == 0) continue;
+        if (cv::mean(magnitude(r))[0] >= o.min_flow) kept.push_back(d);
+      }
+      return kept;
+    }
+    case BaselineKind::kHeatmap:
+      return HeatmapBoxes(ReadHeatmap(FindHeatmap(o.heatmap.dir, pair.key)), current.size(), o.heatmap);
+  }
+  return {};
+}
+
+}  // namespace
+
+BaselineRun RunBaseline(const FramePlan& plan, const BaselineOptions& options,
+                        const std::function<void(size_t, size_t)>& progress) {
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument(error);
+  const auto start = std::chrono::steady_clock::now();
+  const size_t n = plan.pairs.size();
+  BaselineRun run;
+  run.keys.resize(n);
+  run.boxes.resize(n);
+  const bool needs_previous = options.kind != BaselineKind::kDetector && options.kind != BaselineKind::kHeatmap;
+  const size_t threads = plan.video.empty() ? std::min<size_t>(static_cast<size_t>(options.threads), std::max<size_t>(1, n)) : 1;
+  std::atomic<size_t> done{0};
+  std::mutex failure_mutex, progress_mutex;
+  std::exception_ptr failure;
+  auto work = [&](size_t first, size_t last) {
+    try {
+      FrameCache cache(plan.video);
+      std::unique_ptr<Detector> detector;
+      if (options.kind == BaselineKind::kDetector || options.kind == BaselineKind::kDetectorFlow) {
+        detector = std::make_unique<Detector>(options.detector);
+      }
+      for (size_t i = first; i < last; ++i) {
+        const FramePair& pair = plan.pairs[i];
+        cv::Mat previous;
+        if (needs_previous) previous = cache.Get(pair.previous_ref);
+        const cv::Mat current = cache.Get(pair.current_ref);
+        if (needs_previous && previous.size() != current.size()) {
+          throw InputError(pair.current_ref, "", "is " + std::to_string(current.cols) + " x " + std::to_string(current.rows) +
+                                                     " but the frame before it (" + pair.previous_ref + ") is " +
+                                                     std::to_string(previous.cols) + " x " + std::to_string(previous.rows));
+        }
+        run.keys[i] = pair.key;
+        run.boxes[i] = RunPair(options, pair, previous, current, detector.get());
+        const size_t d = ++done;
+        if (progress && (d % 8 == 0 || d == n)) {
+          std::lock_guard<std::mutex> lock(progress_mutex);
+          progress(d, n);
+        }
+        std::lock_guard<std::mutex> lock(failure_mutex);
+        if (failure) return;
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(failure_mutex);
+      if (!failure) failure = std::current_exception();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (size_t t = 1; t < threads; ++t) pool.emplace_back(work, n * t / threads, n * (t + 1) / threads);
+  work(0, n / threads);
+  for (std::thread& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
+  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return run;
+}
+
+std::string ResultsJson(const BaselineRun& run) {
+  nlohmann::json out = nlohmann::json::array();
+  for (size_t i = 0; i < run.keys.size(); ++i) {
+    for (const Detection& d : run.boxes[i]) {
+      out.push_back({{"image_id", run.keys[i]}, {"category_id", 1},
+                     {"bbox", {d.box.x, d.box.y, d.box.w, d.box.h}}, {"score", d.score}});
+    }
+  }
+  return out.dump() + "\n";
+}
+
+}  // namespace avdet::baselines

@@ -1,0 +1,57 @@
+// The paper's baselines by name, run over a frame plan (frame_source.h):
+// framediff, flow, detector, detector+flow, heatmap. Each writes COCO
+// results JSON with string image keys, which `avdet score` reads.
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "avdet/baselines/detector.h"
+#include "avdet/baselines/flow.h"
+#include "avdet/baselines/frame_source.h"
+#include "avdet/baselines/framediff.h"
+#include "avdet/baselines/heatmap.h"
+
+namespace avdet::baselines {
+
+enum class BaselineKind { kFrameDiff, kFlow, kDetector, kDetectorFlow, kHeatmap };
+std::string_view BaselineName(BaselineKind kind);
+std::optional<BaselineKind> BaselineFromName(std::string_view name);
+std::vector<std::string_view> BaselineNames();
+
+struct BaselineOptions {
+  BaselineKind kind = BaselineKind::kFrameDiff;
+  FrameDiffOptions framediff;
+  FlowOptions flow;
+  DetectorOptions detector;
+  HeatmapOptions heatmap;
+  // detector+flow: keep a detector box when the mean flow magnitude inside
+  // it is at least this many pixels (drops parked vehicles).
+  double min_flow = 1.0;
+  int threads = 1;
+
+  // Sets a parameter by name on the baseline's own options (for --set and
+  // `avdet tune`); false when the baseline has no such parameter.
+  bool Set(const std::string& name, double value);
+  bool IsValid(std::string* error) const;
+};
+
+struct BaselineRun {
+  std::vector<std::string> keys;
+  std::vector<std::vector<Detection>> boxes;  // parallel to keys
+  double seconds = 0;
+};
+
+// Runs the baseline over every pair; `progress(done, total)` is called from
+// time to time (may be empty). Throws InputError for bad frames (missing,
+// unreadable, of another size than the frame before) and bad side inputs.
+BaselineRun RunBaseline(const FramePlan& plan, const BaselineOptions& options,
+                        const std::function<void(size_t, size_t)>& progress = {});
+
+// COCO results JSON: [{"image_id": key, "category_id": 1, "bbox", "score"}].
+std::string ResultsJson(const BaselineRun& run);
+
+}  // namespace avdet::baselines

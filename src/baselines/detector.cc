@@ -1,0 +1,184 @@
+#include "avdet/baselines/detector.h"
+
+#include <nlohmann/json.hpp>
+#include <opencv2/dnn.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <fstream>
+
+#include "avdet/core/error.h"
+
+namespace avdet::baselines {
+
+bool IsVehicleClass(int index) { return index == 2 || index == 3 || index == 5 || index == 7; }
+
+bool DetectorOptions::Set(const std::string& name, double value) {
+  if (name == "confidence") confidence = value;
+  else if (name == "nms_iou") nms_iou = value;
+  else return false;
+  return true;
+}
+
+bool DetectorOptions::IsValid(std::string* error) const {
+  if (model.empty() == detections.empty()) return (*error = "the detector needs either --model FILE.onnx or --detections FILE.json", false);
+  if (input_size < 8) return (*error = "detector input size must be >= 8", false);
+  if (!(confidence >= 0 && confidence <= 1) || !(nms_iou > 0 && nms_iou <= 1)) return (*error = "confidence in [0, 1] and nms_iou in (0, 1] expected", false);
+  return true;
+}
+
+std::vector<Detection> DecodeYolo(const cv::Mat& output, double scale, double pad_x, double pad_y,
+                                  const DetectorOptions& options, const std::string& model_name) {
+  // Rows of (cx, cy, w, h, [objectness], classes...), one per candidate.
+  cv::Mat rows;
+  bool has_objectness = false;
+  const int dims = output.dims;
+  auto shape = [&] {
+    std::string s = "(";
+    for (int i = 0; i < dims; ++i) s += (i ? ", " : "") + std::to_string(output.size[i]);
+    return s + ")";
+  };
+  if (dims == 3 && output.size[0] == 1 && output.size[2] == 85) {
+    rows = cv::Mat(output.size[1], 85, CV_32F, const_cast<uchar*>(output.data));
+    has_objectness = true;
+  } else if (dims == 3 && output.size[0] == 1 && output.size[1] == 84 && output.size[2] != 84) {
+    cv::Mat m(84, output.size[2], CV_32F, const_cast<uchar*>(output.data));
+    cv::transpose(m, rows);
+  } else if (dims == 3 && output.size[0] == 1 && output.size[2] == 84) {
+    rows = cv::Mat(output.size[1], 84, CV_32F, const_cast<uchar*>(output.data));
+  } else {
+    throw InputError(model_name, "", "output shape " + shape() +
+                                         " is not a YOLO export the decoder knows ((1, N, 85), (1, 84, N) or (1, N, 84))");
+  }
+  const int first_class = has_objectness ? 5 : 4;
+  std::vector<cv::Rect2d> boxes;
+  std::vector<float> scores;
+  std::vector<int> classes;
+  for (int r = 0; r < rows.rows; ++r) {
+    const float* p = rows.ptr<float>(r);
+    int best = -1;
+    float best_score = 0;
+    for (int c = 0; c < 80; ++c) {
+      if (p[first_class + c] > best_score) {
+        best_score = p[first_class + c];
+        best = c;
+      }
+    }
+    const double score = has_objectness ? p[4] * best_score : best_score;
+    if (best < 0 || score < options.confidence) continue;
+    if (!options.all_categories && !IsVehicleClass(best)) continue;
+    const double w = p[2] / scale, h = p[3] / scale;
+    const double x = (p[0] - pad_x) / scale - w / 2, y = (p[1] - pad_y) / scale - h / 2;
+    boxes.emplace_back(x, y, w, h);
+    scores.push_back(static_cast<float>(score));
+    classes.push_back(best);
+  }
+  // Non-maximum suppression within each class.
+  std::vector<int> keep;
+  for (int c = 0; c < 80; ++c) {
+    std::vector<cv::Rect2d> class_boxes;
+    std::vector<float> class_scores;
+    std::vector<int> index;
+    for (size_t i = 0; i < boxes.size(); ++i) {
+      if (classes[i] != c) continue;
+      class_boxes.push_back(boxes[i]);
+      class_scores.push_back(scores[i]);
+      index.push_back(static_cast<int>(i));
+    }
+    if (class_boxes.empty()) continue;
+    std::vector<int> kept;
+    cv::dnn::NMSBoxes(class_boxes, class_scores, static_cast<float>(options.confidence),
+                      static_cast<float>(options.nms_iou), kept);
+    for (int k : kept) keep.push_back(index[static_cast<size_t>(k)]);
+  }
+  std::sort(keep.begin(), keep.end(), [&](int a, int b) { return scores[static_cast<size_t>(a)] > scores[static_cast<size_t>(b)]; });
+  std::vector<Detection> out;
+  for (int i : keep) {
+    Detection d;
+    d.box = Box{boxes[static_cast<size_t>(i)].x, boxes[static_cast<size_t>(i)].y,
+                std::max(0.0, boxes[static_cast<size_t>(i)].width), std::max(0.0, boxes[static_cast<size_t>(i)].height)};
+    d.score = scores[static_cast<size_t>(i)];
+    out.push_back(d);
+  }
+  return out;
+}
+
+struct Detector::Impl {
+  DetectorOptions options;
+  cv::dnn::Net net;
+  std::map<std::string, std::vector<Detection>> exported;
+};
+
+Detector::Detector(const DetectorOptions& options) : impl_(std::make_unique<Impl>()) {
+  impl_->options = options;
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument(error);
+  if (!options.model.empty()) {
+    try {
+      impl_->net = cv::dnn::readNetFromONNX(options.model);
+    } catch (const cv::Exception& e) {
+      throw InputError(options.model, "", std::string("cannot load the ONNX model: ") + e.what());
+    }
+    if (impl_->net.empty()) throw InputError(options.model, "", "cannot load the ONNX model");
+    return;
+  }
+  std::ifstream in(options.detections);
+  if (!in) throw InputError(options.detections, "", "cannot open the detections file");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(options.detections, "byte " + std::to_string(e.byte), std::string("malformed JSON: ") + e.what());
+  }
+  if (!j.is_array()) throw InputError(options.detections, "$", "expected an array of COCO results");
+  for (size_t i = 0; i < j.size(); ++i) {
+    const auto& r = j[i];
+    const std::string at = "[" + std::to_string(i) + "]";
+    if (!r.is_object() || !r.contains("image_id") || !r.contains("bbox") || !r.contains("score")) {
+      throw InputError(options.detections, at, "expected {\"image_id\", \"bbox\", \"score\"}");
+    }
+    const auto& id = r["image_id"];
+    const std::string key = id.is_string() ? id.get<std::string>() : id.is_number_integer() ? std::to_string(id.get<long long>()) : "";
+    if (key.empty()) throw InputError(options.detections, at + ".image_id", "expected a frame key (string) or number");
+    const auto& b = r["bbox"];
+    if (!b.is_array() || b.size() != 4 || !b[0].is_number() || !b[1].is_number() || !b[2].is_number() ||
+        !b[3].is_number() || !r["score"].is_number()) {
+      throw InputError(options.detections, at, "expected bbox [x, y, w, h] and a numeric score");
+    }
+    if (b[2].get<double>() < 0 || b[3].get<double>() < 0) throw InputError(options.detections, at + ".bbox", "negative size");
+    if (!options.all_categories && r.contains("category_id")) {
+      const int c = r["category_id"].get<int>();
+      if (c != 3 && c != 4 && c != 6 && c != 8) continue;  // COCO ids of car, motorcycle, bus, truck
+    }
+    impl_->exported[key].push_back(Detection{Box{b[0].get<double>(), b[1].get<double>(), b[2].get<double>(), b[3].get<double>()},
+                                             r["score"].get<double>()});
+  }
+}
+
+Detector::~Detector() = default;
+
+std::vector<Detection> Detector::Detect(const cv::Mat& image, const std::string& key) {
+  if (impl_->options.model.empty()) {
+    const auto it = impl_->exported.find(key);
+    return it == impl_->exported.end() ? std::vector<Detection>{} : it->second;
+  }
+  const int s = impl_->options.input_size;
+  const double scale = std::min(static_cast<double>(s) / image.cols, static_cast<double>(s) / image.rows);
+  const int w = std::max(1, static_cast<int>(std::round(image.cols * scale)));
+  const int h = std::max(1, static_cast<int>(std::round(image.rows * scale)));
+  cv::Mat resized, letterbox(s, s, CV_8UC3, cv::Scalar(114, 114, 114));
+  cv::resize(image, resized, cv::Size(w, h));
+  const int pad_x = (s - w) / 2, pad_y = (s - h) / 2;
+  resized.copyTo(letterbox(cv::Rect(pad_x, pad_y, w, h)));
+  const cv::Mat blob = cv::dnn::blobFromImage(letterbox, 1.0 / 255.0, cv::Size(s, s), cv::Scalar(), true, false);
+  impl_->net.setInput(blob);
+  cv::Mat output;
+  try {
+    output = impl_->net.forward();
+  } catch (const cv::Exception& e) {
+    throw InputError(impl_->options.model, "", std::string("the model failed to run: ") + e.what());
+  }
+  return DecodeYolo(output, scale, pad_x, pad_y, impl_->options, impl_->options.model);
+}
+
+}  // namespace avdet::baselines

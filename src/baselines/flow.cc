@@ -1,0 +1,165 @@
+#include "avdet/baselines/flow.h"
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/optflow.hpp>
+#include <opencv2/video/tracking.hpp>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "avdet/baselines/components.h"
+#include "avdet/core/error.h"
+#include "avdet/io/atomic_file.h"
+
+namespace avdet::baselines {
+
+std::string_view FlowBackendName(FlowBackend backend) {
+  switch (backend) {
+    case FlowBackend::kDisUltrafast: return "dis-ultrafast";
+    case FlowBackend::kDisFast: return "dis-fast";
+    case FlowBackend::kDisMedium: return "dis-medium";
+    case FlowBackend::kFarneback: return "farneback";
+    case FlowBackend::kTvl1: return "tvl1";
+    case FlowBackend::kFloFiles: return "flo";
+  }
+  return "dis-medium";
+}
+
+std::optional<FlowBackend> FlowBackendFromName(std::string_view name) {
+  for (FlowBackend b : {FlowBackend::kDisUltrafast, FlowBackend::kDisFast, FlowBackend::kDisMedium,
+                        FlowBackend::kFarneback, FlowBackend::kTvl1, FlowBackend::kFloFiles}) {
+    if (FlowBackendName(b) == name) return b;
+  }
+  return std::nullopt;
+}
+
+bool FlowOptions::Set(const std::string& name, double value) {
+  if (name == "magnitude") magnitude = value;
+  else if (name == "close") close = static_cast<int>(value);
+  else if (name == "min_area") min_area = static_cast<int>(value);
+  else if (name == "ransac_threshold") ransac_threshold = value;
+  else return false;
+  return true;
+}
+
+bool FlowOptions::IsValid(std::string* error) const {
+  if (!(magnitude >= 0)) return (*error = "flow magnitude threshold must be >= 0", false);
+  if (close < 0 || min_area < 1) return (*error = "flow close must be >= 0 and min_area >= 1", false);
+  if (backend == FlowBackend::kFloFiles && flo_dir.empty()) return (*error = "the flo backend needs a directory of .flo files", false);
+  if (!(ransac_threshold > 0)) return (*error = "ransac_threshold must be > 0", false);
+  return true;
+}
+
+cv::Mat ComputeFlow(const cv::Mat& previous, const cv::Mat& current, const FlowOptions& options) {
+  cv::Mat a, b, flow;
+  cv::cvtColor(previous, a, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(current, b, cv::COLOR_BGR2GRAY);
+  switch (options.backend) {
+    case FlowBackend::kDisUltrafast:
+    case FlowBackend::kDisFast:
+    case FlowBackend::kDisMedium: {
+      const int preset = options.backend == FlowBackend::kDisUltrafast ? cv::DISOpticalFlow::PRESET_ULTRAFAST
+                         : options.backend == FlowBackend::kDisFast    ? cv::DISOpticalFlow::PRESET_FAST
+                                                                       : cv::DISOpticalFlow::PRESET_MEDIUM;
+      thread_local cv::Ptr<cv::DISOpticalFlow> dis[3];
+      cv::Ptr<cv::DISOpticalFlow>& d = dis[preset];
+      if (!d) d = cv::DISOpticalFlow::create(preset);
+      d->calc(a, b, flow);
+      break;
+    }
+    case FlowBackend::kFarneback:
+      cv::calcOpticalFlowFarneback(a, b, flow, 0.5, 4, 21, 3, 7, 1.5, 0);
+      break;
+    case FlowBackend::kTvl1: {
+      thread_local cv::Ptr<cv::optflow::DualTVL1OpticalFlow> tvl1;
+      if (!tvl1) tvl1 = cv::optflow::DualTVL1OpticalFlow::create();
+      tvl1->calc(a, b, flow);
+      break;
+    }
+    case FlowBackend::kFloFiles:
+      throw std::logic_error("flo files are read by key, not computed");
+  }
+  return flow;
+}
+
+cv::Mat ReadFlo(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "", "cannot open the .flo file");
+  float magic = 0;
+  int32_t w = 0, h = 0;
+  in.read(reinterpret_cast<char*>(&magic), 4);
+  in.read(reinterpret_cast<char*>(&w), 4);
+  in.read(reinterpret_cast<char*>(&h), 4);
+  if (!in || magic != 202021.25f) throw InputError(path, "byte 0", "not a Middlebury .flo file (magic 202021.25 expected)");
+  if (w <= 0 || h <= 0 || w > 100000 || h > 100000) {
+    throw InputError(path, "byte 4", "implausible size " + std::to_string(w) + " x " + std::to_string(h));
+  }
+  cv::Mat flow(h, w, CV_32FC2);
+  in.read(reinterpret_cast<char*>(flow.data), static_cast<std::streamsize>(flow.total() * 8));
+  if (in.gcount() != static_cast<std::streamsize>(flow.total() * 8)) {
+    throw InputError(path, "byte 12", "truncated: expected " + std::to_string(flow.total() * 8) + " bytes of flow");
+  }
+  return flow;
+}
+
+void WriteFlo(const std::string& path, const cv::Mat& flow) {
+  CV_Assert(flow.type() == CV_32FC2 && flow.isContinuous());
+  std::string bytes(12 + flow.total() * 8, '\0');
+  const float magic = 202021.25f;
+  const int32_t w = flow.cols, h = flow.rows;
+  std::memcpy(bytes.data(), &magic, 4);
+  std::memcpy(bytes.data() + 4, &w, 4);
+  std::memcpy(bytes.data() + 8, &h, 4);
+  std::memcpy(bytes.data() + 12, flow.data, flow.total() * 8);
+  WriteFileAtomically(path, bytes);
+}
+
+cv::Mat RemoveCameraMotion(const cv::Mat& flow, double ransac_threshold) {
+  std::vector<cv::Point2f> from, to;
+  const int step = 16;
+  for (int y = step / 2; y < flow.rows; y += step) {
+    for (int x = step / 2; x < flow.cols; x += step) {
+      const cv::Vec2f f = flow.at<cv::Vec2f>(y, x);
+      from.emplace_back(static_cast<float>(x), static_cast<float>(y));
+      to.emplace_back(x + f[0], y + f[1]);
+    }
+  }
+  if (from.size() < 8) return flow.clone();
+  const cv::Mat h = cv::findHomography(from, to, cv::RANSAC, ransac_threshold, cv::noArray(), 2000, 0.995);
+  if (h.empty()) return flow.clone();
+  cv::Mat residual(flow.size(), CV_32FC2);
+  const cv::Matx33d m(h);
+  for (int y = 0; y < flow.rows; ++y) {
+    const cv::Vec2f* f = flow.ptr<cv::Vec2f>(y);
+    cv::Vec2f* r = residual.ptr<cv::Vec2f>(y);
+    for (int x = 0; x < flow.cols; ++x) {
+      const cv::Vec3d p = m * cv::Vec3d(x, y, 1);
+      const double px = p[0] / p[2] - x, py = p[1] / p[2] - y;
+      r[x] = cv::Vec2f(static_cast<float>(f[x][0] - px), static_cast<float>(f[x][1] - py));
+    }
+  }
+  return residual;
+}
+
+cv::Mat FlowMagnitude(const cv::Mat& flow, const FlowOptions& options) {
+  const cv::Mat f = options.compensate_camera ? RemoveCameraMotion(flow, options.ransac_threshold) : flow;
+  cv::Mat parts[2], magnitude;
+  cv::split(f, parts);
+  cv::magnitude(parts[0], parts[1], magnitude);
+  return magnitude;
+}
+
+std::vector<Detection> FlowBoxes(const cv::Mat& magnitude, const FlowOptions& options) {
+  cv::Mat mask;
+  cv::threshold(magnitude, mask, options.magnitude, 255, cv::THRESH_BINARY);
+  mask.convertTo(mask, CV_8U);
+  if (options.close > 0) {
+    cv::morphologyEx(mask, mask, cv::MORPH_CLOSE,
+                     cv::getStructuringElement(cv::MORPH_RECT, cv::Size(options.close, options.close)));
+  }
+  return ComponentsToBoxes(mask, magnitude, options.min_area);
+}
+
+}  // namespace avdet::baselines

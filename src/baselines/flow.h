@@ -1,0 +1,59 @@
+// The optical-flow baseline (Sec. V-A): dense flow between consecutive
+// frames, a threshold on its magnitude, connected components, one box per
+// component above a minimum area, scored by the component's mean flow
+// magnitude in pixels.
+//
+// Backends: OpenCV's DIS (presets ultrafast, fast, medium), Farneback, TV-L1
+// (opencv-contrib's optflow), and precomputed flow from Middlebury .flo files
+// (what RAFT and most learned models write), looked up by the frame's key.
+//
+// Beyond the paper: with compensate_camera, a homography is fitted to the
+// flow by RANSAC (on a grid of samples) and the flow it explains, the camera
+// motion, is subtracted before thresholding; the residual is what moves
+// against the background.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "avdet/core/box.h"
+
+namespace avdet::baselines {
+
+enum class FlowBackend { kDisUltrafast, kDisFast, kDisMedium, kFarneback, kTvl1, kFloFiles };
+std::string_view FlowBackendName(FlowBackend backend);
+std::optional<FlowBackend> FlowBackendFromName(std::string_view name);
+
+struct FlowOptions {
+  FlowBackend backend = FlowBackend::kDisMedium;  // chosen by AP on the synthetic dataset
+  std::string flo_dir;           // kFloFiles: <flo_dir>/<key>.flo (keys may hold '/')
+  double magnitude = 2.0;        // pixels per frame
+  int close = 9;                 // closing kernel (pixels)
+  int min_area = 150;            // pixels
+  bool compensate_camera = false;
+  double ransac_threshold = 1.0; // pixels, for the camera-motion homography
+  bool Set(const std::string& name, double value);
+  bool IsValid(std::string* error) const;
+};
+
+// Dense flow from `previous` to `current` (CV_32FC2), with the backend.
+cv::Mat ComputeFlow(const cv::Mat& previous, const cv::Mat& current, const FlowOptions& options);
+
+// Reads a Middlebury .flo file; throws InputError naming it when corrupt.
+cv::Mat ReadFlo(const std::string& path);
+// Writes one (for tests and for users converting other flow formats).
+void WriteFlo(const std::string& path, const cv::Mat& flow);
+
+// The flow minus the camera motion a RANSAC homography explains.
+cv::Mat RemoveCameraMotion(const cv::Mat& flow, double ransac_threshold);
+
+// Per-pixel flow magnitude (CV_32F) after the options' compensation.
+cv::Mat FlowMagnitude(const cv::Mat& flow, const FlowOptions& options);
+
+std::vector<Detection> FlowBoxes(const cv::Mat& magnitude, const FlowOptions& options);
+
+}  // namespace avdet::baselines

@@ -1,0 +1,141 @@
+#include "avdet/baselines/frame_source.h"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+#include <map>
+
+#include "avdet/core/error.h"
+#include "avdet/io/image_sequence.h"
+
+namespace avdet::baselines {
+namespace fs = std::filesystem;
+namespace {
+
+bool IsImage(const fs::path& p) {
+  std::string ext = p.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext == ".jpg" || ext == ".jpeg" || ext == ".png" || ext == ".bmp" || ext == ".tif" || ext == ".tiff";
+}
+
+// The last run of digits in a name, if any.
+std::optional<long long> LastNumber(const std::string& name) {
+  size_t end = name.size();
+  while (end > 0 && !std::isdigit(static_cast<unsigned char>(name[end - 1]))) --end;
+  if (end == 0) return std::nullopt;
+  size_t begin = end;
+  while (begin > 0 && std::isdigit(static_cast<unsigned char>(name[begin - 1]))) --begin;
+  if (end - begin > 18) return std::nullopt;
+  return std::stoll(name.substr(begin, end - begin));
+}
+
+}  // namespace
+
+cv::Mat ReadFrame(const std::string& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) throw InputError(path, "", "frame missing");
+  cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
+  if (img.empty()) throw InputError(path, "", "cannot decode the image");
+  return img;
+}
+
+FramePlan PlanDirectory(const std::string& dir, const std::set<std::string>& only) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw InputError(dir, "", "expected a directory of frames");
+  struct Entry {
+    std::optional<long long> number;
+    std::string stem, path;
+  };
+  std::vector<Entry> entries;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    if (!e.is_regular_file() || !IsImage(e.path())) continue;
+    const std::string stem = e.path().stem().string();
+    entries.push_back({LastNumber(stem), stem, e.path().string()});
+  }
+  if (entries.size() < 2) throw InputError(dir, "", "needs at least two frames");
+  std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
+    if (a.number.has_value() != b.number.has_value()) return a.number.has_value();
+    if (a.number && *a.number != *b.number) return *a.number < *b.number;
+    return a.stem < b.stem;
+  });
+  FramePlan plan;
+  for (size_t i = 1; i < entries.size(); ++i) {
+    if (!only.empty() && !only.count(entries[i].stem)) continue;
+    plan.pairs.push_back({entries[i].stem, entries[i - 1].path, entries[i].path, ""});
+  }
+  return plan;
+}
+
+FramePlan PlanVideo(const std::string& path, const std::set<std::string>& only) {
+  cv::VideoCapture capture(path);
+  if (!capture.isOpened()) throw InputError(path, "", "cannot open the video");
+  long long count = static_cast<long long>(capture.get(cv::CAP_PROP_FRAME_COUNT));
+  if (count <= 0) {  // some containers do not say: count by reading
+    count = 0;
+    cv::Mat frame;
+    while (capture.read(frame)) ++count;
+  }
+  if (count < 2) throw InputError(path, "", "needs at least two frames");
+  FramePlan plan;
+  plan.video = path;
+  for (long long i = 1; i < count; ++i) {
+    const std::string key = std::to_string(i);
+    if (!only.empty() && !only.count(key)) continue;
+    plan.pairs.push_back({key, "#" + std::to_string(i - 1), "#" + key, ""});
+  }
+  return plan;
+}
+
+FramePlan PlanDataset(const std::string& dataset_dir, const std::set<std::string>& only) {
+  const fs::path test = fs::path(dataset_dir) / "test";
+  const fs::path train = fs::path(dataset_dir) / "train";
+  std::error_code ec;
+  if (!fs::is_directory(test, ec)) throw InputError(dataset_dir, "", "expected test/<scene>/ (the published layout)");
+  FramePlan plan;
+  std::vector<fs::path> scenes;
+  for (const auto& e : fs::directory_iterator(test, ec)) {
+    if (e.is_directory()) scenes.push_back(e.path());
+  }
+  std::sort(scenes.begin(), scenes.end());
+  for (const fs::path& scene_dir : scenes) {
+    const std::string scene = scene_dir.filename().string();
+    const fs::path sequence = train / scene / "eval" / "cam0_rectified";
+    std::map<long long, std::pair<std::optional<int64_t>, std::string>> frames;  // number -> timestamp, path
+    if (fs::is_directory(sequence, ec)) {
+      for (const Frame& f : ListFrames(sequence.string())) {
+        frames[f.name.number] = {f.name.timestamp, f.path};
+      }
+    }
+    std::vector<std::pair<long long, fs::path>> tests;
+    for (const auto& e : fs::directory_iterator(scene_dir, ec)) {
+      if (!e.is_regular_file() || !IsImage(e.path())) continue;
+      const auto name = ParseFrameName(e.path().stem().string());
+      if (!name) continue;
+      tests.push_back({name->number, e.path()});
+    }
+    std::sort(tests.begin(), tests.end());
+    for (const auto& [number, path] : tests) {
+      const std::string key = scene + "/" + path.stem().string();
+      if (!only.empty() && !only.count(key)) continue;
+      const auto it = frames.lower_bound(number);
+      if (it == frames.begin()) {
+        throw InputError(path.string(), "", "no earlier frame in " + sequence.string() +
+                                                " to pair it with (the frame before it is needed)");
+      }
+      const auto prev = std::prev(it);
+      const auto name = ParseFrameName(path.stem().string());
+      if (name && name->timestamp && prev->second.first && *prev->second.first > *name->timestamp) {
+        throw InputError(prev->second.second, "", "its timestamp is later than the test image's " + path.string());
+      }
+      // The test image itself is the current frame: its pixels are the ones annotated.
+      plan.pairs.push_back({key, prev->second.second, path.string(), scene});
+    }
+  }
+  if (plan.pairs.empty()) throw InputError(dataset_dir, "", "no test image found under test/<scene>/");
+  return plan;
+}
+
+}  // namespace avdet::baselines

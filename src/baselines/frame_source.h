@@ -1,0 +1,49 @@
+// Frames in for the baselines: the pairs (previous frame, frame) whose
+// moving vehicles a baseline boxes, and the key each output carries.
+//
+// Sources:
+//   - a plain image directory: the images (.jpg, .jpeg, .png, .bmp, .tif)
+//     in the order of the number in their names (the last run of digits;
+//     names without digits sort after, by name); each image's key is its
+//     file stem; every image but the first is paired with the one before;
+//   - a video file through OpenCV's VideoCapture: keys are frame numbers
+//     from 0; every frame but the first is paired with the one before;
+//   - a dataset in the published layout: each test image
+//     test/<scene>/img_<n>_<t>.jpg is paired with its predecessor in the full
+//     sequence train/<scene>/eval/cam0_rectified: the frame of the largest
+//     number below n (normally n - 1). Keys are "<scene>/img_<n>_<t>", the
+//     key the VOC test annotations have.
+// `only` restricts the output to the given keys.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace avdet::baselines {
+
+struct FramePair {
+  std::string key;           // the output key of the second frame
+  std::string previous_ref;  // path, or "#<frame number>" in a video
+  std::string current_ref;
+  std::string scene;         // "" outside the dataset layout
+};
+
+struct FramePlan {
+  std::vector<FramePair> pairs;
+  std::string video;  // non-empty: refs are frame numbers of this video
+};
+
+FramePlan PlanDirectory(const std::string& dir, const std::set<std::string>& only = {});
+FramePlan PlanVideo(const std::string& path, const std::set<std::string>& only = {});
+FramePlan PlanDataset(const std::string& dataset_dir, const std::set<std::string>& only = {});
+
+// Reads an image as 8-bit BGR; throws InputError naming the file when it is
+// missing or unreadable.
+cv::Mat ReadFrame(const std::string& path);
+
+}  // namespace avdet::baselines

@@ -1,0 +1,33 @@
+// The frame-differencing baseline (Sec. V-A): grayscale, absolute
+// difference of consecutive frames, a threshold, morphological closing and
+// opening, connected components, one box per component above a minimum
+// area. Score (`mass`, default): the component's summed absolute
+// difference in thousands of fully changed pixels (sum / 255 / 1000), so
+// large moving regions rank above small flickers; or (`mass = 0`) its mean
+// absolute difference divided by 255, in [0, 1].
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <string>
+#include <vector>
+
+#include "avdet/core/box.h"
+
+namespace avdet::baselines {
+
+struct FrameDiffOptions {
+  double threshold = 25;  // grey levels (0-255) of absolute difference; tuned on the synthetic static scenes
+  int blur = 5;           // Gaussian blur kernel before differencing (odd; 0: none), against sensor noise
+  int close = 25;         // closing kernel (pixels), joins a vehicle's parts
+  int open = 3;           // opening kernel (pixels), drops specks
+  int min_area = 150;     // pixels
+  bool mass = true;       // score by summed (true) or mean (false) difference
+  bool Set(const std::string& name, double value);  // for `avdet tune`; false: unknown name
+  bool IsValid(std::string* error) const;
+};
+
+std::vector<Detection> FrameDiffBoxes(const cv::Mat& previous, const cv::Mat& current,
+                                      const FrameDiffOptions& options);
+
+}  // namespace avdet::baselines

@@ -1,0 +1,117 @@
+#include "avdet/baselines/heatmap.h"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include "avdet/baselines/components.h"
+#include "avdet/core/error.h"
+
+namespace avdet::baselines {
+
+bool HeatmapOptions::Set(const std::string& name, double value) {
+  if (name == "threshold") threshold = value;
+  else if (name == "min_area") min_area = static_cast<int>(value);
+  else return false;
+  return true;
+}
+
+bool HeatmapOptions::IsValid(std::string* error) const {
+  if (dir.empty()) return (*error = "the heatmap baseline needs --heatmaps DIR", false);
+  if (min_area < 1) return (*error = "min_area must be >= 1", false);
+  return true;
+}
+
+cv::Mat ReadNpy(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "", "cannot open the .npy file");
+  char magic[8];
+  in.read(magic, 8);
+  if (!in || std::memcmp(magic, "\x93NUMPY", 6) != 0) throw InputError(path, "byte 0", "not a NumPy .npy file");
+  const int major = static_cast<unsigned char>(magic[6]);
+  uint32_t header_len = 0;
+  if (major == 1) {
+    uint16_t n = 0;
+    in.read(reinterpret_cast<char*>(&n), 2);
+    header_len = n;
+  } else if (major == 2 || major == 3) {
+    in.read(reinterpret_cast<char*>(&header_len), 4);
+  } else {
+    throw InputError(path, "byte 6", "unsupported .npy version " + std::to_string(major));
+  }
+  std::string header(header_len, '\0');
+  in.read(header.data(), header_len);
+  if (!in) throw InputError(path, "header", "truncated header");
+  std::smatch m;
+  if (!std::regex_search(header, m, std::regex("'descr'\\s*:\\s*'([<>|=]?)([a-z])(\\d+)'"))) {
+    throw InputError(path, "header", "no 'descr' in the header");
+  }
+  const std::string order = m[1], kind = m[2];
+  const int size = std::stoi(m[3]);
+  if (order == ">") throw InputError(path, "header", "big-endian arrays are not supported");
+  if (std::regex_search(header, std::regex("'fortran_order'\\s*:\\s*True"))) {
+    throw InputError(path, "header", "Fortran-order arrays are not supported; save with C order");
+  }
+  if (!std::regex_search(header, m, std::regex("'shape'\\s*:\\s*\\(\\s*(\\d+)\\s*,\\s*(\\d+)\\s*,?\\s*\\)"))) {
+    throw InputError(path, "header", "expected a 2-D array (shape (H, W))");
+  }
+  const int rows = std::stoi(m[1]), cols = std::stoi(m[2]);
+  int type;
+  double scale = 1.0;
+  if (kind == "f" && size == 4) type = CV_32F;
+  else if (kind == "f" && size == 8) type = CV_64F;
+  else if (kind == "u" && size == 1) type = CV_8U, scale = 1.0 / 255;
+  else if (kind == "u" && size == 2) type = CV_16U, scale = 1.0 / 65535;
+  else throw InputError(path, "header", "unsupported dtype " + kind + std::to_string(size) + " (float32/64, uint8/16 expected)");
+  if (rows <= 0 || cols <= 0) throw InputError(path, "header", "empty array");
+  cv::Mat raw(rows, cols, type);
+  in.read(reinterpret_cast<char*>(raw.data), static_cast<std::streamsize>(raw.total() * raw.elemSize()));
+  if (in.gcount() != static_cast<std::streamsize>(raw.total() * raw.elemSize())) {
+    throw InputError(path, "data", "truncated: expected " + std::to_string(raw.total() * raw.elemSize()) + " bytes");
+  }
+  cv::Mat out;
+  raw.convertTo(out, CV_32F, scale);
+  return out;
+}
+
+cv::Mat ReadHeatmap(const std::string& path) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if (ext == ".npy") return ReadNpy(path);
+  const cv::Mat raw = cv::imread(path, cv::IMREAD_UNCHANGED | cv::IMREAD_ANYDEPTH);
+  if (raw.empty()) throw InputError(path, "", "cannot read the heatmap image");
+  if (raw.channels() != 1) throw InputError(path, "", "expected a single-channel heatmap, found " + std::to_string(raw.channels()) + " channels");
+  cv::Mat out;
+  switch (raw.depth()) {
+    case CV_8U: raw.convertTo(out, CV_32F, 1.0 / 255); break;
+    case CV_16U: raw.convertTo(out, CV_32F, 1.0 / 65535); break;
+    case CV_32F:
+    case CV_64F: raw.convertTo(out, CV_32F); break;
+    default: throw InputError(path, "", "unsupported heatmap sample type");
+  }
+  if (cv::checkRange(out) == false) throw InputError(path, "", "the heatmap holds NaN or infinite values");
+  return out;
+}
+
+std::string FindHeatmap(const std::string& dir, const std::string& key) {
+  for (const char* ext : {".npy", ".png", ".tiff", ".tif"}) {
+    const std::filesystem::path p = std::filesystem::path(dir) / (key + ext);
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(p, ec)) return p.string();
+  }
+  throw InputError((std::filesystem::path(dir) / key).string(), "", "no heatmap (.npy, .png, .tiff) for this frame");
+}
+
+std::vector<Detection> HeatmapBoxes(const cv::Mat& heatmap, cv::Size image_size, const HeatmapOptions& options) {
+  cv::Mat scaled;
+  if (heatmap.size() == image_size) scaled = heatmap;
+  else cv::resize(heatmap, scaled, image_size, 0, 0, cv::INTER_LINEAR);
+  cv::Mat mask;
+  cv::compare(scaled, options.threshold, mask, cv::CMP_GE);
+  return ComponentsToBoxes(mask, scaled, options.min_area, ComponentScore::kMax);
+}
+
+}  // namespace avdet::baselines

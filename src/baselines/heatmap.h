@@ -1,0 +1,38 @@
+// AV-Det's post-processing (Sec. III-C): a heatmap per image, scaled to the
+// image's size, clipped at a threshold (0.5), connected regions to boxes,
+// each scored by its region's maximum.
+//
+// Heatmaps: 8-bit PNG (values / 255), 16-bit PNG (values / 65535), float
+// TIFF (as stored), or NumPy .npy (2-D, float32/float64/uint8/uint16,
+// C order; integers scaled like the PNGs), at any resolution. The file of
+// frame <key> is <dir>/<key>.{npy,png,tiff,tif}.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <string>
+#include <vector>
+
+#include "avdet/core/box.h"
+
+namespace avdet::baselines {
+
+struct HeatmapOptions {
+  std::string dir;
+  double threshold = 0.5;
+  int min_area = 1;  // pixels at image resolution; the paper filters nothing
+  bool Set(const std::string& name, double value);
+  bool IsValid(std::string* error) const;
+};
+
+// A heatmap as CV_32F; throws InputError naming the file when it is
+// unreadable, not 2-D, or of an unsupported type.
+cv::Mat ReadHeatmap(const std::string& path);
+cv::Mat ReadNpy(const std::string& path);
+
+// The heatmap file for `key` in `dir`, or throws InputError.
+std::string FindHeatmap(const std::string& dir, const std::string& key);
+
+std::vector<Detection> HeatmapBoxes(const cv::Mat& heatmap, cv::Size image_size, const HeatmapOptions& options);
+
+}  // namespace avdet::baselines
