@@ -9,4 +9,5 @@ DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recomme
   nlohmann-json3-dev libsimdjson-dev libpugixml-dev libdlib-dev libcli11-dev \
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libsndfile1-dev \
   libplplot-dev plplot-driver-cairo \
+  libopencv-video-dev libopencv-videoio-dev libopencv-dnn-dev libopencv-calib3d-dev libopencv-contrib-dev \
   libgtest-dev libgmock-dev libbenchmark-dev

@@ -45,3 +45,7 @@ avdet_add_test(audio_test
   audio/audio_test.cc
   test_util.cc)
 target_link_libraries(audio_test PRIVATE avdet::media)
+avdet_add_test(baselines_test
+  baselines/baseline_test.cc
+  test_util.cc)
+target_link_libraries(baselines_test PRIVATE avdet::media)

@@ -1,0 +1,346 @@
+// The baselines on images of known motion, their inputs, and the YOLO
+// decoder with a small ONNX model the test writes itself.
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cstring>
+#include <iostream>
+#include <filesystem>
+#include <fstream>
+
+#include "avdet/baselines/baseline.h"
+#include "avdet/baselines/detector.h"
+#include "avdet/baselines/flow.h"
+#include "avdet/baselines/frame_source.h"
+#include "avdet/baselines/framediff.h"
+#include "avdet/baselines/heatmap.h"
+#include "avdet/core/error.h"
+#include "test_util.h"
+
+namespace avdet::baselines {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A textured background with a textured 100 x 40 block at x.
+cv::Mat Scene(int block_x, int shift_background = 0) {
+  cv::Mat img(200, 400, CV_8UC3);
+  cv::RNG rng(1);
+  cv::Mat noise(200, 480, CV_8UC3);
+  rng.fill(noise, cv::RNG::UNIFORM, 60, 120);
+  cv::GaussianBlur(noise, noise, cv::Size(5, 5), 1.5);
+  noise(cv::Rect(40 - shift_background, 0, 400, 200)).copyTo(img);
+  // The block: vertical stripes of 8 px, bright and dark, so its inside
+  // changes as it moves (as a vehicle's side with its details does).
+  cv::Mat block(40, 100, CV_8UC3);
+  for (int x = 0; x < 100; ++x) block.col(x).setTo((x / 8) % 2 ? cv::Scalar(250, 250, 250) : cv::Scalar(140, 140, 140));
+  block.copyTo(img(cv::Rect(block_x, 80, 100, 40)));
+  return img;
+}
+
+TEST(FrameDiff, BoxesTheMovingBlockByTheUnionOfItsPositions) {
+  const std::vector<Detection> boxes = FrameDiffBoxes(Scene(100), Scene(120), FrameDiffOptions{});
+  ASSERT_EQ(boxes.size(), 1u);
+  // The block spans x 100..200 then 120..220: the difference covers 100..220.
+  EXPECT_NEAR(boxes[0].box.x, 100, 4);
+  EXPECT_NEAR(boxes[0].box.Right(), 220, 4);
+  EXPECT_NEAR(boxes[0].box.y, 80, 4);
+  EXPECT_NEAR(boxes[0].box.Bottom(), 120, 4);
+  EXPECT_GT(boxes[0].score, 0);
+  // No motion, no box.
+  EXPECT_TRUE(FrameDiffBoxes(Scene(100), Scene(100), FrameDiffOptions{}).empty());
+}
+
+TEST(Flow, DisTracksTheBlockAndCameraMotionIsRemoved) {
+  FlowOptions options;
+  const cv::Mat flow = ComputeFlow(Scene(100), Scene(115), options);
+  // Inside the block the flow is about (15, 0).
+  const cv::Vec2f inside = flow.at<cv::Vec2f>(100, 170);
+  EXPECT_NEAR(inside[0], 15, 2);
+  EXPECT_NEAR(inside[1], 0, 2);
+  const auto boxes = FlowBoxes(FlowMagnitude(flow, options), options);
+  ASSERT_GE(boxes.size(), 1u);
+  EXPECT_NEAR(boxes[0].box.CenterY(), 100, 10);
+  // A camera panning by 6 px moves everything; the residual leaves the block.
+  const cv::Mat panned = ComputeFlow(Scene(100, 0), Scene(121, 6), options);
+  options.compensate_camera = true;
+  const cv::Mat residual = FlowMagnitude(panned, options);
+  EXPECT_LT(residual.at<float>(30, 350), 1.0);   // background: compensated
+  EXPECT_GT(residual.at<float>(100, 170), 8.0);  // the block: 15 px against the background
+}
+
+TEST(Flow, FloFilesRoundTripAndCorruptOnesFail) {
+  testing::ScratchDir dir;
+  cv::Mat flow(3, 4, CV_32FC2, cv::Scalar(1.5f, -2.0f));
+  const std::string path = (dir.path() / "a.flo").string();
+  WriteFlo(path, flow);
+  const cv::Mat back = ReadFlo(path);
+  EXPECT_EQ(cv::norm(back, flow, cv::NORM_INF), 0.0);
+  EXPECT_THROW(ReadFlo(dir.Write("bad.flo", "not a flow file at all")), InputError);
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  try {
+    ReadFlo(dir.Write("short.flo", bytes.substr(0, bytes.size() - 8)));
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos);
+  }
+}
+
+// A .npy file of float32 values.
+std::string WriteNpy(const testing::ScratchDir& dir, const std::string& name, const cv::Mat& m) {
+  std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (" + std::to_string(m.rows) + ", " +
+                       std::to_string(m.cols) + "), }";
+  while ((10 + header.size() + 1) % 64) header += ' ';
+  header += '\n';
+  std::string bytes = std::string("\x93NUMPY\x01\x00", 8);
+  const uint16_t len = static_cast<uint16_t>(header.size());
+  bytes.append(reinterpret_cast<const char*>(&len), 2);
+  bytes += header;
+  bytes.append(reinterpret_cast<const char*>(m.data), m.total() * 4);
+  return dir.Write(name, bytes);
+}
+
+TEST(Heatmap, RegionsToBoxesScaledToTheImage) {
+  testing::ScratchDir dir;
+  // A 10 x 20 heatmap with two blobs; the image is 10 times larger.
+  cv::Mat h(10, 20, CV_32F, cv::Scalar(0.1f));
+  h(cv::Rect(2, 2, 4, 3)).setTo(0.8f);
+  h.at<float>(3, 3) = 0.95f;
+  h(cv::Rect(12, 5, 5, 4)).setTo(0.6f);
+  const cv::Mat read = ReadHeatmap(WriteNpy(dir, "h.npy", h));
+  EXPECT_EQ(cv::norm(read, h, cv::NORM_INF), 0.0);
+  HeatmapOptions options;
+  options.dir = dir.path().string();
+  auto boxes = HeatmapBoxes(read, cv::Size(200, 100), options);
+  ASSERT_EQ(boxes.size(), 2u);
+  std::sort(boxes.begin(), boxes.end(), [](const Detection& a, const Detection& b) { return a.box.x < b.box.x; });
+  EXPECT_NEAR(boxes[0].box.x, 20, 6);
+  EXPECT_NEAR(boxes[0].box.w, 40, 10);
+  EXPECT_NEAR(boxes[0].score, 0.95, 0.05);  // the region's maximum
+  EXPECT_NEAR(boxes[1].score, 0.6, 1e-6);
+  // 8- and 16-bit PNGs scale to [0, 1].
+  cv::Mat h8;
+  h.convertTo(h8, CV_8U, 255);
+  cv::imwrite((dir.path() / "h8.png").string(), h8);
+  EXPECT_NEAR(ReadHeatmap((dir.path() / "h8.png").string()).at<float>(3, 3), 0.95, 0.01);
+  cv::Mat h16;
+  h.convertTo(h16, CV_16U, 65535);
+  cv::imwrite((dir.path() / "h16.png").string(), h16);
+  EXPECT_NEAR(ReadHeatmap((dir.path() / "h16.png").string()).at<float>(3, 3), 0.95, 1e-4);
+  EXPECT_EQ(FindHeatmap(dir.path().string(), "h"), (dir.path() / "h.npy").string());
+  EXPECT_THROW(FindHeatmap(dir.path().string(), "missing"), InputError);
+  EXPECT_THROW(ReadHeatmap(dir.Write("bad.npy", "\x93NUMPY garbage")), InputError);
+}
+
+// ---- YOLO decoding and a tiny ONNX model ---------------------------------
+
+// Protocol buffers wire format, enough for an ONNX ModelProto.
+std::string Varint(uint64_t v) {
+  std::string s;
+  do {
+    uint8_t b = v & 0x7f;
+    v >>= 7;
+    if (v) b |= 0x80;
+    s.push_back(static_cast<char>(b));
+  } while (v);
+  return s;
+}
+std::string Field(int number, const std::string& bytes) { return Varint(static_cast<uint64_t>(number) << 3 | 2) + Varint(bytes.size()) + bytes; }
+std::string FieldInt(int number, uint64_t v) { return Varint(static_cast<uint64_t>(number) << 3) + Varint(v); }
+
+std::string Tensor(const std::string& name, const std::vector<int64_t>& dims, int type, const std::string& raw) {
+  std::string t;
+  for (int64_t d : dims) t += FieldInt(1, static_cast<uint64_t>(d));
+  t += FieldInt(2, static_cast<uint64_t>(type)) + Field(8, name) + Field(9, raw);
+  return t;
+}
+std::string ValueInfo(const std::string& name, const std::vector<int64_t>& dims) {
+  std::string shape;
+  for (int64_t d : dims) shape += Field(1, FieldInt(1, static_cast<uint64_t>(d)));
+  return Field(1, name) + Field(2, Field(1, FieldInt(1, 1) + Field(2, shape)));
+}
+std::string Node(const std::vector<std::string>& in, const std::string& out, const std::string& op,
+                 const std::string& attributes = "") {
+  std::string n;
+  for (const auto& i : in) n += Field(1, i);
+  return n + Field(2, out) + Field(3, out + "_node") + Field(4, op) + attributes;
+}
+// An INTS attribute.
+std::string Ints(const std::string& name, const std::vector<int64_t>& v) {
+  std::string a = Field(1, name);
+  for (int64_t x : v) a += FieldInt(8, static_cast<uint64_t>(x));
+  return Field(5, a + FieldInt(20, 7));
+}
+
+// A model of input (1, 3, 8, 8) whose output (1, rows, cols) is `values`,
+// whatever the image: a Conv with zero weights and the values as bias,
+// reshaped.
+std::string ConstantYoloModel(const std::vector<float>& values, int rows, int cols) {
+  const int k = rows * cols;
+  const std::string weights(static_cast<size_t>(k) * 3 * 8 * 8 * 4, '\0');
+  const std::string bias(reinterpret_cast<const char*>(values.data()), values.size() * 4);
+  const int64_t shape[3] = {1, rows, cols};
+  const std::string shape_raw(reinterpret_cast<const char*>(shape), sizeof(shape));
+  const std::string graph =
+      Field(1, Node({"images", "W", "B"}, "conv", "Conv", Ints("kernel_shape", {8, 8}))) +
+      Field(1, Node({"conv", "S"}, "output", "Reshape")) +
+          Field(2, "tiny") + Field(5, Tensor("W", {k, 3, 8, 8}, 1, weights)) + Field(5, Tensor("B", {k}, 1, bias)) +
+          Field(5, Tensor("S", {3}, 7, shape_raw)) + Field(11, ValueInfo("images", {1, 3, 8, 8})) +
+          Field(12, ValueInfo("output", {1, rows, cols}));
+  return FieldInt(1, 7) + Field(8, Field(1, "") + FieldInt(2, 11)) + Field(7, graph);
+}
+
+// One YOLOv5 row: a car (class 2) at (cx, cy, w, h) in input pixels.
+std::vector<float> V5Row(float cx, float cy, float w, float h, float objectness, int cls, float score) {
+  std::vector<float> r(85, 0.0f);
+  r[0] = cx, r[1] = cy, r[2] = w, r[3] = h, r[4] = objectness;
+  r[static_cast<size_t>(5 + cls)] = score;
+  return r;
+}
+
+TEST(Detector, DecodesTheThreeYoloLayouts) {
+  DetectorOptions options;
+  options.model = "m.onnx";
+  // v5: a car, a person (class 0, dropped), a weak car (dropped), a duplicate car (suppressed).
+  std::vector<float> v5;
+  for (const auto& r : {V5Row(100, 50, 40, 20, 0.9f, 2, 0.9f), V5Row(300, 50, 40, 20, 0.9f, 0, 0.9f),
+                        V5Row(200, 50, 40, 20, 0.2f, 2, 0.5f), V5Row(102, 51, 40, 20, 0.8f, 2, 0.8f)}) {
+    v5.insert(v5.end(), r.begin(), r.end());
+  }
+  const int sizes[3] = {1, 4, 85};
+  cv::Mat out(3, sizes, CV_32F, v5.data());
+  // Letterbox: scale 0.5, 10 px of padding on top.
+  const auto boxes = DecodeYolo(out, 0.5, 0, 10, options, "m.onnx");
+  ASSERT_EQ(boxes.size(), 1u);
+  EXPECT_NEAR(boxes[0].score, 0.81, 1e-6);
+  EXPECT_NEAR(boxes[0].box.x, (100 - 20) / 0.5, 1e-9);
+  EXPECT_NEAR(boxes[0].box.y, (50 - 10) / 0.5 - 20, 1e-9);
+  EXPECT_NEAR(boxes[0].box.w, 80, 1e-9);
+  // v8, transposed (1, 84, N): one bus (class 5).
+  std::vector<float> v8(84 * 3, 0.0f);
+  auto set = [&](int attr, int n, float v) { v8[static_cast<size_t>(attr * 3 + n)] = v; };
+  set(0, 1, 64), set(1, 1, 32), set(2, 1, 16), set(3, 1, 8), set(4 + 5, 1, 0.7f);
+  const int s8[3] = {1, 84, 3};
+  const auto b8 = DecodeYolo(cv::Mat(3, s8, CV_32F, v8.data()), 1.0, 0, 0, options, "m.onnx");
+  ASSERT_EQ(b8.size(), 1u);
+  EXPECT_NEAR(b8[0].box.x, 56, 1e-9);
+  EXPECT_NEAR(b8[0].score, 0.7, 1e-6);
+  // An unknown layout is an error naming the model.
+  const int bad[3] = {1, 7, 9};
+  std::vector<float> junk(63, 0.0f);
+  try {
+    DecodeYolo(cv::Mat(3, bad, CV_32F, junk.data()), 1.0, 0, 0, options, "m.onnx");
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("m.onnx"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("(1, 7, 9)"), std::string::npos);
+  }
+}
+
+TEST(Detector, RunsATinyOnnxModelThroughOpenCvDnn) {
+  testing::ScratchDir dir;
+  // Two candidates: a truck (class 7) at (4, 4, 4, 2) in the 8 x 8 input, and a person.
+  std::vector<float> values;
+  for (const auto& r : {V5Row(4, 4, 4, 2, 0.9f, 7, 1.0f), V5Row(2, 2, 2, 2, 0.9f, 0, 1.0f)}) {
+    values.insert(values.end(), r.begin(), r.end());
+  }
+  const std::string model = dir.Write("tiny.onnx", ConstantYoloModel(values, 2, 85));
+  DetectorOptions options;
+  options.model = model;
+  options.input_size = 8;
+  Detector detector(options);
+  // An 80 x 40 image: scale 0.1, padded by 2 rows top and bottom in the 8 x 8 input.
+  const cv::Mat image(40, 80, CV_8UC3, cv::Scalar(0, 0, 0));
+  const auto boxes = detector.Detect(image, "k");
+  ASSERT_EQ(boxes.size(), 1u);
+  EXPECT_NEAR(boxes[0].score, 0.9, 1e-5);
+  EXPECT_NEAR(boxes[0].box.x, (4 - 2) / 0.1, 1e-3);
+  EXPECT_NEAR(boxes[0].box.y, (4 - 2) / 0.1 - 10, 1e-3);
+  EXPECT_NEAR(boxes[0].box.w, 40, 1e-3);
+  EXPECT_NEAR(boxes[0].box.h, 20, 1e-3);
+  // A model with an output the decoder does not know fails with its name.
+  const std::string odd = dir.Write("odd.onnx", ConstantYoloModel(std::vector<float>(2 * 9, 0.5f), 2, 9));
+  DetectorOptions o2 = options;
+  o2.model = odd;
+  Detector d2(o2);
+  EXPECT_THROW(d2.Detect(image, "k"), InputError);
+}
+
+// ---- frame plans, detector+flow ------------------------------------------
+
+TEST(FramePlan, DatasetPairsTestImagesWithTheirPredecessors) {
+  testing::ScratchDir dir;
+  const fs::path seq = dir.path() / "train" / "s1" / "eval" / "cam0_rectified";
+  const fs::path test = dir.path() / "test" / "s1";
+  fs::create_directories(seq);
+  fs::create_directories(test);
+  for (int n : {0, 1, 2, 4, 5}) {
+    cv::imwrite((seq / ("img_0000" + std::to_string(n) + "_" + std::to_string(1000 + 200 * n) + ".jpg")).string(), Scene(100 + n));
+  }
+  cv::imwrite((test / "img_00005_2000.jpg").string(), Scene(105));
+  cv::imwrite((test / "img_00002_1400.jpg").string(), Scene(102));
+  const FramePlan plan = PlanDataset(dir.path().string());
+  ASSERT_EQ(plan.pairs.size(), 2u);
+  EXPECT_EQ(plan.pairs[0].key, "s1/img_00002_1400");
+  EXPECT_NE(plan.pairs[0].previous_ref.find("img_00001_1200"), std::string::npos);
+  EXPECT_NE(plan.pairs[1].previous_ref.find("img_00004_1800"), std::string::npos);  // 3 is missing: the largest below
+  EXPECT_EQ(PlanDataset(dir.path().string(), {"s1/img_00005_2000"}).pairs.size(), 1u);
+  // A test image with no earlier frame is an error.
+  cv::imwrite((test / "img_00000_1000.jpg").string(), Scene(100));
+  EXPECT_THROW(PlanDataset(dir.path().string()), InputError);
+}
+
+TEST(FramePlan, DirectoryOrderAndBadFrames) {
+  testing::ScratchDir dir;
+  cv::imwrite((dir.path() / "frame_10.png").string(), Scene(110));
+  cv::imwrite((dir.path() / "frame_9.png").string(), Scene(109));
+  cv::imwrite((dir.path() / "frame_11.png").string(), Scene(111));
+  const FramePlan plan = PlanDirectory(dir.path().string());
+  ASSERT_EQ(plan.pairs.size(), 2u);
+  EXPECT_EQ(plan.pairs[0].key, "frame_10");  // by number: 9, 10, 11
+  EXPECT_NE(plan.pairs[0].previous_ref.find("frame_9"), std::string::npos);
+  BaselineOptions options;
+  EXPECT_EQ(RunBaseline(plan, options).keys.size(), 2u);
+  // A frame of another size, then an unreadable one.
+  cv::imwrite((dir.path() / "frame_12.png").string(), cv::Mat(50, 50, CV_8UC3, cv::Scalar(1, 2, 3)));
+  EXPECT_THROW(RunBaseline(PlanDirectory(dir.path().string()), options), InputError);
+  fs::remove(dir.path() / "frame_12.png");
+  dir.Write("frame_13.png", "not a png");
+  try {
+    RunBaseline(PlanDirectory(dir.path().string()), options);
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("frame_13.png"), std::string::npos);
+  }
+}
+
+TEST(DetectorFlow, DropsBoxesOnStaticVehicles) {
+  testing::ScratchDir dir;
+  cv::imwrite((dir.path() / "f_1.png").string(), Scene(100));
+  cv::imwrite((dir.path() / "f_2.png").string(), Scene(115));
+  // Exported detections: the moving block, and a "parked" box on the static background.
+  const std::string json = dir.Write("det.json",
+      R"([{"image_id": "f_2", "category_id": 3, "bbox": [115, 80, 100, 40], "score": 0.9},
+          {"image_id": "f_2", "category_id": 3, "bbox": [280, 140, 80, 40], "score": 0.8},
+          {"image_id": "f_2", "category_id": 1, "bbox": [10, 10, 20, 40], "score": 0.9}])");
+  BaselineOptions options;
+  options.kind = BaselineKind::kDetector;
+  options.detector.detections = json;
+  const FramePlan plan = PlanDirectory(dir.path().string());
+  const BaselineRun all = RunBaseline(plan, options);
+  ASSERT_EQ(all.boxes[0].size(), 2u);  // the person (category 1) is not a vehicle
+  options.kind = BaselineKind::kDetectorFlow;
+  const BaselineRun moving = RunBaseline(plan, options);
+  ASSERT_EQ(moving.boxes[0].size(), 1u);
+  EXPECT_EQ(moving.boxes[0][0].box.x, 115);
+  EXPECT_NE(ResultsJson(moving).find("\"image_id\":\"f_2\""), std::string::npos);
+}
+
+}  // namespace
+}  // namespace avdet::baselines
