@@ -12,3 +12,6 @@ target_link_libraries(synth_benchmark PRIVATE avdet::media benchmark::benchmark)
 
 add_executable(audio_benchmark audio_benchmark.cc)
 target_link_libraries(audio_benchmark PRIVATE avdet::media benchmark::benchmark)
+
+add_executable(baselines_benchmark baselines_benchmark.cc)
+target_link_libraries(baselines_benchmark PRIVATE avdet::media benchmark::benchmark)

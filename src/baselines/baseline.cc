@@ -104,10 +104,27 @@ class FrameCache {
   cv::Mat last_;
 };
 
+// The frame differencing inputs of the last frame, reused as the next
+// pair's previous frame.
+struct Prepared {
+  std::string ref;
+  cv::Mat image;
+  cv::Mat Get(const std::string& r, const cv::Mat& frame, const FrameDiffOptions& o) {
+    if (r != ref) {
+      image = FrameDiffPrepare(frame, o);
+      ref = r;
+    }
+    return image;
+  }
+};
+
 std::vector<Detection> RunPair(const BaselineOptions& o, const FramePair& pair, const cv::Mat& previous,
-                               const cv::Mat& current, Detector* detector) {
+                               const cv::Mat& current, Detector* detector, Prepared* prepared) {
   switch (o.kind) {
-    case BaselineKind::kFrameDiff: return FrameDiffBoxes(previous, current, o.framediff);
+    case BaselineKind::kFrameDiff: {
+      const cv::Mat a = prepared->Get(pair.previous_ref, previous, o.framediff);
+      return FrameDiffBoxesPrepared(a, prepared->Get(pair.current_ref, current, o.framediff), o.framediff);
+    }
     case BaselineKind::kFlow: {
       const cv::Mat flow = o.flow.backend == FlowBackend::kFloFiles
                                ? ReadFlo((std::filesystem::path(o.flow.flo_dir) / (pair.key + ".flo")).string())
@@ -160,6 +177,7 @@ BaselineRun RunBaseline(const FramePlan& plan, const BaselineOptions& options,
   auto work = [&](size_t first, size_t last) {
     try {
       FrameCache cache(plan.video);
+      Prepared prepared;
       std::unique_ptr<Detector> detector;
       if (options.kind == BaselineKind::kDetector || options.kind == BaselineKind::kDetectorFlow) {
         detector = std::make_unique<Detector>(options.detector);
@@ -175,7 +193,7 @@ BaselineRun RunBaseline(const FramePlan& plan, const BaselineOptions& options,
                                                      std::to_string(previous.cols) + " x " + std::to_string(previous.rows));
         }
         run.keys[i] = pair.key;
-        run.boxes[i] = RunPair(options, pair, previous, current, detector.get());
+        run.boxes[i] = RunPair(options, pair, previous, current, detector.get(), &prepared);
         const size_t d = ++done;
         if (progress && (d % 8 == 0 || d == n)) {
           std::lock_guard<std::mutex> lock(progress_mutex);

@@ -2,34 +2,57 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
+
 namespace avdet::baselines {
+namespace {
+
+// Sum and maximum of `strength` over each kept component, visiting only the
+// component's bounding box (the labels image is mostly background).
+template <typename T>
+void Accumulate(const cv::Mat& labels, const cv::Mat& strength, const cv::Mat& stats, int label,
+                double* sum, double* best) {
+  const int x0 = stats.at<int>(label, cv::CC_STAT_LEFT), y0 = stats.at<int>(label, cv::CC_STAT_TOP);
+  const int w = stats.at<int>(label, cv::CC_STAT_WIDTH), h = stats.at<int>(label, cv::CC_STAT_HEIGHT);
+  double s = 0, m = 0;
+  for (int y = y0; y < y0 + h; ++y) {
+    const int* l = labels.ptr<int>(y);
+    const T* v = strength.ptr<T>(y);
+    for (int x = x0; x < x0 + w; ++x) {
+      if (l[x] != label) continue;
+      const double value = static_cast<double>(v[x]);
+      s += value;
+      m = std::max(m, value);
+    }
+  }
+  *sum = s;
+  *best = m;
+}
+
+}  // namespace
 
 std::vector<Detection> ComponentsToBoxes(const cv::Mat& mask, const cv::Mat& strength, int min_area,
                                          ComponentScore score, double scale) {
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
-  std::vector<double> sum(static_cast<size_t>(n), 0.0), best(static_cast<size_t>(n), 0.0);
-  cv::Mat values;
-  strength.convertTo(values, CV_32F);
-  for (int y = 0; y < labels.rows; ++y) {
-    const int* l = labels.ptr<int>(y);
-    const float* v = values.ptr<float>(y);
-    for (int x = 0; x < labels.cols; ++x) {
-      if (l[x] == 0) continue;
-      sum[static_cast<size_t>(l[x])] += v[x];
-      best[static_cast<size_t>(l[x])] = std::max(best[static_cast<size_t>(l[x])], static_cast<double>(v[x]));
-    }
-  }
   std::vector<Detection> out;
   for (int i = 1; i < n; ++i) {
     const int area = stats.at<int>(i, cv::CC_STAT_AREA);
     if (area < min_area) continue;
+    double sum = 0, best = 0;
+    switch (strength.depth()) {
+      case CV_8U: Accumulate<uchar>(labels, strength, stats, i, &sum, &best); break;
+      case CV_32F: Accumulate<float>(labels, strength, stats, i, &sum, &best); break;
+      default: {
+        cv::Mat f;
+        strength.convertTo(f, CV_32F);
+        Accumulate<float>(labels, f, stats, i, &sum, &best);
+      }
+    }
     Detection d;
     d.box = Box{stats.at<int>(i, cv::CC_STAT_LEFT) * scale, stats.at<int>(i, cv::CC_STAT_TOP) * scale,
                 stats.at<int>(i, cv::CC_STAT_WIDTH) * scale, stats.at<int>(i, cv::CC_STAT_HEIGHT) * scale};
-    d.score = score == ComponentScore::kMean  ? sum[static_cast<size_t>(i)] / area
-              : score == ComponentScore::kSum ? sum[static_cast<size_t>(i)]
-                                              : best[static_cast<size_t>(i)];
+    d.score = score == ComponentScore::kMean ? sum / area : score == ComponentScore::kSum ? sum : best;
     out.push_back(d);
   }
   return out;

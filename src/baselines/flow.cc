@@ -5,6 +5,7 @@
 #include <opencv2/optflow.hpp>
 #include <opencv2/video/tracking.hpp>
 
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -40,6 +41,8 @@ bool FlowOptions::Set(const std::string& name, double value) {
   else if (name == "close") close = static_cast<int>(value);
   else if (name == "min_area") min_area = static_cast<int>(value);
   else if (name == "ransac_threshold") ransac_threshold = value;
+  else if (name == "box_scale") box_scale = value;
+  else if (name == "mass") mass = value != 0;
   else return false;
   return true;
 }
@@ -49,6 +52,7 @@ bool FlowOptions::IsValid(std::string* error) const {
   if (close < 0 || min_area < 1) return (*error = "flow close must be >= 0 and min_area >= 1", false);
   if (backend == FlowBackend::kFloFiles && flo_dir.empty()) return (*error = "the flo backend needs a directory of .flo files", false);
   if (!(ransac_threshold > 0)) return (*error = "ransac_threshold must be > 0", false);
+  if (!(box_scale > 0 && box_scale <= 1)) return (*error = "box_scale must lie in (0, 1]", false);
   return true;
 }
 
@@ -129,6 +133,10 @@ cv::Mat RemoveCameraMotion(const cv::Mat& flow, double ransac_threshold) {
   if (from.size() < 8) return flow.clone();
   const cv::Mat h = cv::findHomography(from, to, cv::RANSAC, ransac_threshold, cv::noArray(), 2000, 0.995);
   if (h.empty()) return flow.clone();
+  // Where the camera motion carries a pixel out of the next frame (or it
+  // lies on the border), the flow has no valid correspondence: the residual
+  // is set to zero there rather than counted as motion.
+  constexpr double kMargin = 8;
   cv::Mat residual(flow.size(), CV_32FC2);
   const cv::Matx33d m(h);
   for (int y = 0; y < flow.rows; ++y) {
@@ -136,8 +144,11 @@ cv::Mat RemoveCameraMotion(const cv::Mat& flow, double ransac_threshold) {
     cv::Vec2f* r = residual.ptr<cv::Vec2f>(y);
     for (int x = 0; x < flow.cols; ++x) {
       const cv::Vec3d p = m * cv::Vec3d(x, y, 1);
-      const double px = p[0] / p[2] - x, py = p[1] / p[2] - y;
-      r[x] = cv::Vec2f(static_cast<float>(f[x][0] - px), static_cast<float>(f[x][1] - py));
+      const double qx = p[0] / p[2], qy = p[1] / p[2];
+      const bool valid = qx >= kMargin && qx < flow.cols - kMargin && qy >= kMargin && qy < flow.rows - kMargin &&
+                         x >= kMargin && x < flow.cols - kMargin && y >= kMargin && y < flow.rows - kMargin;
+      r[x] = valid ? cv::Vec2f(static_cast<float>(f[x][0] - (qx - x)), static_cast<float>(f[x][1] - (qy - y)))
+                   : cv::Vec2f(0, 0);
     }
   }
   return residual;
@@ -152,14 +163,23 @@ cv::Mat FlowMagnitude(const cv::Mat& flow, const FlowOptions& options) {
 }
 
 std::vector<Detection> FlowBoxes(const cv::Mat& magnitude, const FlowOptions& options) {
+  const double s = options.box_scale;
+  cv::Mat small = magnitude;
+  if (s < 1) cv::resize(magnitude, small, cv::Size(), s, s, cv::INTER_AREA);
   cv::Mat mask;
-  cv::threshold(magnitude, mask, options.magnitude, 255, cv::THRESH_BINARY);
+  cv::threshold(small, mask, options.magnitude, 255, cv::THRESH_BINARY);
   mask.convertTo(mask, CV_8U);
-  if (options.close > 0) {
-    cv::morphologyEx(mask, mask, cv::MORPH_CLOSE,
-                     cv::getStructuringElement(cv::MORPH_RECT, cv::Size(options.close, options.close)));
+  const int close = options.close > 0 ? std::max(1, static_cast<int>(std::lround(options.close * s))) | 1 : 0;
+  if (close > 1) {
+    cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(close, close)));
   }
-  return ComponentsToBoxes(mask, magnitude, options.min_area);
+  const int min_area = std::max(1, static_cast<int>(std::lround(options.min_area * s * s)));
+  std::vector<Detection> boxes =
+      ComponentsToBoxes(mask, small, min_area, options.mass ? ComponentScore::kSum : ComponentScore::kMean, 1.0 / s);
+  if (options.mass) {
+    for (Detection& d : boxes) d.score /= 1000.0 * s * s;  // full-resolution pixels
+  }
+  return boxes;
 }
 
 }  // namespace avdet::baselines

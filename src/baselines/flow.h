@@ -11,6 +11,11 @@
 // flow by RANSAC (on a grid of samples) and the flow it explains, the camera
 // motion, is subtracted before thresholding; the residual is what moves
 // against the background.
+//
+// Score (`mass`, default): the component's summed flow magnitude in
+// thousands of pixel-pixels (sum / 1000, at full resolution), so large
+// coherent movers rank above small flow errors; or (`mass = 0`) its mean
+// flow magnitude in pixels.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -34,6 +39,10 @@ struct FlowOptions {
   double magnitude = 2.0;        // pixels per frame
   int close = 9;                 // closing kernel (pixels)
   int min_area = 150;            // pixels
+  // The magnitude is resized by this factor (INTER_AREA) before it is
+  // thresholded and labelled; boxes fall on a grid of 1 / box_scale pixels.
+  double box_scale = 0.5;
+  bool mass = true;              // score by summed (true) or mean (false) magnitude
   bool compensate_camera = false;
   double ransac_threshold = 1.0; // pixels, for the camera-motion homography
   bool Set(const std::string& name, double value);

@@ -23,11 +23,23 @@ struct FrameDiffOptions {
   int open = 3;           // opening kernel (pixels), drops specks
   int min_area = 150;     // pixels
   bool mass = true;       // score by summed (true) or mean (false) difference
+  // Work on the frames resized by this factor (INTER_AREA); kernels and the
+  // minimum area scale with it and boxes are scaled back, so their corners
+  // fall on a grid of 1 / scale pixels. The default, 0.25, scores the same
+  // AP on the synthetic static scenes as full resolution (0.9835 at IoU 0.1,
+  // 0.2 and 0.3) at four times the speed (results/baselines/).
+  double scale = 0.25;
   bool Set(const std::string& name, double value);  // for `avdet tune`; false: unknown name
   bool IsValid(std::string* error) const;
 };
 
 std::vector<Detection> FrameDiffBoxes(const cv::Mat& previous, const cv::Mat& current,
                                       const FrameDiffOptions& options);
+
+// The same in two steps, so that a sequence prepares each frame once:
+// grayscale, resized by `scale`, blurred.
+cv::Mat FrameDiffPrepare(const cv::Mat& frame, const FrameDiffOptions& options);
+std::vector<Detection> FrameDiffBoxesPrepared(const cv::Mat& previous, const cv::Mat& current,
+                                              const FrameDiffOptions& options);
 
 }  // namespace avdet::baselines

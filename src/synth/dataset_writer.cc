@@ -53,6 +53,7 @@ struct SceneOutput {
   SceneSummary summary;
   Json coco_images = Json::array();
   Json coco_annotations = Json::array();  // image ids local to the scene, fixed up later
+  Json detections = Json::array();        // every visible vehicle, moving or parked
 };
 
 SceneOutput WriteScene(const DatasetOptions& options, const Scene& scene,
@@ -85,6 +86,7 @@ SceneOutput WriteScene(const DatasetOptions& options, const Scene& scene,
 
   // Frames, the test split and labels.
   std::mt19937_64 pick(scene.options.seed ^ 0x5DEECE66DULL);
+  std::mt19937_64 scores(scene.options.seed ^ 0x2545F4914F6CDD1DULL);
   const FrameRenderer renderer(scene);
   std::vector<bool> has_vehicle(static_cast<size_t>(scene.NumFrames()));
   for (int n = 0; n < scene.NumFrames(); ++n) {
@@ -121,6 +123,16 @@ SceneOutput WriteScene(const DatasetOptions& options, const Scene& scene,
       ++out.summary.test_boxes;
     }
     WriteVocFile((test_dir / (stem + ".xml")).string(), voc);
+    // What an ideal pre-trained detector reports: every vehicle in view,
+    // moving or parked, with scores that do not tell them apart.
+    std::vector<Box> seen;
+    for (const FrameObject& o : objects) seen.push_back(o.box);
+    for (const Box& b : ParkedVehiclesInFrame(scene, n)) seen.push_back(b);
+    for (const Box& b : seen) {
+      const double score = 0.6 + 0.35 * static_cast<double>(scores() >> 11) * 0x1.0p-53;
+      out.detections.push_back({{"image_id", name + "/" + stem}, {"category_id", 3},
+                                {"bbox", {b.x, b.y, b.w, b.h}}, {"score", score}});
+    }
     ++out.summary.test_images;
   }
   WriteFileAtomically((train / name / "eval" / "labels.txt").string(), LabelsText(has_vehicle));
@@ -201,6 +213,12 @@ std::vector<SceneSummary> WriteSyntheticDataset(const DatasetOptions& options,
   if (failure) std::rethrow_exception(failure);
 
   // COCO ground truth of the test split: ids numbered across scenes.
+  Json all_detections = Json::array();
+  for (const SceneOutput& o : outputs) {
+    for (const Json& d : o.detections) all_detections.push_back(d);
+  }
+  WriteFileAtomically((fs::path(options.out_dir) / "test" / "vehicle_detections.json").string(),
+                      all_detections.dump() + "\n");
   Json images = Json::array(), annotations = Json::array();
   int64_t base = 1, annotation_id = 1;
   for (SceneOutput& o : outputs) {
@@ -244,6 +262,7 @@ std::vector<SceneSummary> WriteSyntheticDataset(const DatasetOptions& options,
                   {"labels", "train/<scene>/eval/labels.txt: 'start end' per run, 0-based, inclusive"},
                   {"timestamp", "milliseconds; frame n at origin + 200 n"},
                   {"test", "test/<scene>/img_<number>_<timestamp>.{jpg,xml} (Pascal VOC); test/coco_gt.json"},
+                  {"detections", "test/vehicle_detections.json: an ideal detector's output, every vehicle in view (moving or parked), COCO results"},
                   {"truth", "train/<scene>/scene.json"}}},
       {"scenes", summary}};
   WriteFileAtomically((fs::path(options.out_dir) / "dataset.json").string(), dataset.dump(1) + "\n");

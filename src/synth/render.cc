@@ -99,6 +99,18 @@ std::vector<FrameObject> MovingVehiclesInFrame(const Scene& scene, int frame) {
   return out;
 }
 
+std::vector<Box> ParkedVehiclesInFrame(const Scene& scene, int frame) {
+  const Pose pose = scene.PoseAt(scene.FrameTime(frame));
+  std::vector<Box> out;
+  for (const ParkedVehicle& p : scene.parked) {
+    double visible = 0;
+    const auto box = ProjectFace(scene.camera, pose, p.x - p.length / 2, p.x + p.length / 2,
+                                 scene.camera_height - p.height, scene.camera_height, p.z - p.width / 2, &visible);
+    if (box && visible >= kMinVisibleFraction && box->w >= 8 && box->h >= 6) out.push_back(*box);
+  }
+  return out;
+}
+
 FrameRenderer::FrameRenderer(const Scene& scene) : scene_(scene) {
   const CameraIntrinsics& k = scene.camera;
   const int w = k.width + 2 * margin_, h = k.height + 2 * margin_;

@@ -26,6 +26,10 @@ inline constexpr double kMinVisibleFraction = 0.3;
 // The moving vehicles of `frame` that count as ground truth, far to near.
 std::vector<FrameObject> MovingVehiclesInFrame(const Scene& scene, int frame);
 
+// The boxes of the parked vehicles in view in `frame` (no ground truth:
+// they do not move), for the ideal detector's output the dataset ships.
+std::vector<Box> ParkedVehiclesInFrame(const Scene& scene, int frame);
+
 class FrameRenderer {
  public:
   explicit FrameRenderer(const Scene& scene);
