@@ -121,9 +121,9 @@ FramePlan PlanDataset(const std::string& dataset_dir, const std::set<std::string
       const std::string key = scene + "/" + path.stem().string();
       if (!only.empty() && !only.count(key)) continue;
       const auto it = frames.lower_bound(number);
-      if (it == frames.begin()) {
-        throw InputError(path.string(), "", "no earlier frame in " + sequence.string() +
-                                                " to pair it with (the frame before it is needed)");
+      if (it == frames.begin()) {  // the recording's first frame: nothing to compare with
+        plan.skipped.push_back(key);
+        continue;
       }
       const auto prev = std::prev(it);
       const auto name = ParseFrameName(path.stem().string());
@@ -134,7 +134,7 @@ FramePlan PlanDataset(const std::string& dataset_dir, const std::set<std::string
       plan.pairs.push_back({key, prev->second.second, path.string(), scene});
     }
   }
-  if (plan.pairs.empty()) throw InputError(dataset_dir, "", "no test image found under test/<scene>/");
+  if (plan.pairs.empty() && plan.skipped.empty()) throw InputError(dataset_dir, "", "no test image found under test/<scene>/");
   return plan;
 }
 

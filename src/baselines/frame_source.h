@@ -12,7 +12,9 @@
 //     test/<scene>/img_<n>_<t>.jpg is paired with its predecessor in the full
 //     sequence train/<scene>/eval/cam0_rectified: the frame of the largest
 //     number below n (normally n - 1). Keys are "<scene>/img_<n>_<t>", the
-//     key the VOC test annotations have.
+//     key the VOC test annotations have. A test image without an earlier
+//     frame (the first of its recording) gets no boxes and is listed in
+//     `skipped`.
 // `only` restricts the output to the given keys.
 #pragma once
 
@@ -35,7 +37,8 @@ struct FramePair {
 
 struct FramePlan {
   std::vector<FramePair> pairs;
-  std::string video;  // non-empty: refs are frame numbers of this video
+  std::string video;                 // non-empty: refs are frame numbers of this video
+  std::vector<std::string> skipped;  // test images without an earlier frame: no boxes
 };
 
 FramePlan PlanDirectory(const std::string& dir, const std::set<std::string>& only = {});

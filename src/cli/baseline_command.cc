@@ -106,6 +106,10 @@ std::function<void(size_t, size_t)> Progress(const std::string& name, bool quiet
 void RunBaselineCommand(const BaselineArgs& a) {
   const BaselineOptions options = Options(a);
   const FramePlan plan = Plan(a);
+  if (!plan.skipped.empty()) {
+    std::fprintf(stderr, "avdet: warning: %zu test image(s) have no earlier frame and get no boxes (first: %s)\n",
+                 plan.skipped.size(), plan.skipped.front().c_str());
+  }
   const BaselineRun run = RunBaseline(plan, options, Progress(a.name, a.quiet));
   WriteFileAtomically(a.out, ResultsJson(run));
   size_t boxes = 0;

@@ -4,6 +4,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 
 #include <cstring>
 #include <iostream>
@@ -133,6 +134,9 @@ TEST(Heatmap, RegionsToBoxesScaledToTheImage) {
   h.convertTo(h16, CV_16U, 65535);
   cv::imwrite((dir.path() / "h16.png").string(), h16);
   EXPECT_NEAR(ReadHeatmap((dir.path() / "h16.png").string()).at<float>(3, 3), 0.95, 1e-4);
+  // A float TIFF holds the values as they are.
+  cv::imwrite((dir.path() / "hf.tiff").string(), h);
+  EXPECT_EQ(cv::norm(ReadHeatmap((dir.path() / "hf.tiff").string()), h, cv::NORM_INF), 0.0);
   EXPECT_EQ(FindHeatmap(dir.path().string(), "h"), (dir.path() / "h.npy").string());
   EXPECT_THROW(FindHeatmap(dir.path().string(), "missing"), InputError);
   EXPECT_THROW(ReadHeatmap(dir.Write("bad.npy", "\x93NUMPY garbage")), InputError);
@@ -291,9 +295,11 @@ TEST(FramePlan, DatasetPairsTestImagesWithTheirPredecessors) {
   EXPECT_NE(plan.pairs[0].previous_ref.find("img_00001_1200"), std::string::npos);
   EXPECT_NE(plan.pairs[1].previous_ref.find("img_00004_1800"), std::string::npos);  // 3 is missing: the largest below
   EXPECT_EQ(PlanDataset(dir.path().string(), {"s1/img_00005_2000"}).pairs.size(), 1u);
-  // A test image with no earlier frame is an error.
+  // A test image with no earlier frame gets no boxes, and is reported.
   cv::imwrite((test / "img_00000_1000.jpg").string(), Scene(100));
-  EXPECT_THROW(PlanDataset(dir.path().string()), InputError);
+  const FramePlan with_first = PlanDataset(dir.path().string());
+  EXPECT_EQ(with_first.pairs.size(), 2u);
+  EXPECT_EQ(with_first.skipped, (std::vector<std::string>{"s1/img_00000_1000"}));
 }
 
 TEST(FramePlan, DirectoryOrderAndBadFrames) {
@@ -318,6 +324,25 @@ TEST(FramePlan, DirectoryOrderAndBadFrames) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("frame_13.png"), std::string::npos);
   }
+}
+
+TEST(FramePlan, VideoFramesAreKeyedByNumber) {
+  testing::ScratchDir dir;
+  const std::string path = (dir.path() / "clip.avi").string();
+  {
+    cv::VideoWriter writer(path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 5, cv::Size(400, 200));
+    ASSERT_TRUE(writer.isOpened());
+    for (int k = 0; k < 4; ++k) writer.write(Scene(100 + 20 * k));
+  }
+  const FramePlan plan = PlanVideo(path);
+  ASSERT_EQ(plan.pairs.size(), 3u);
+  EXPECT_EQ(plan.pairs[0].key, "1");
+  EXPECT_EQ(PlanVideo(path, {"3"}).pairs.size(), 1u);
+  const BaselineRun run = RunBaseline(plan, BaselineOptions{});
+  ASSERT_EQ(run.keys.size(), 3u);
+  EXPECT_EQ(run.keys[2], "3");
+  EXPECT_EQ(run.boxes[0].size(), 1u);  // the block, moved by 20 px
+  EXPECT_THROW(PlanVideo((dir.path() / "missing.avi").string()), InputError);
 }
 
 TEST(DetectorFlow, DropsBoxesOnStaticVehicles) {
