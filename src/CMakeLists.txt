@@ -14,12 +14,14 @@ add_library(avdet
   io/voc_writer.cc
   metrics/assignment.cc
   metrics/average_precision.cc
+  metrics/bootstrap.cc
   metrics/center_distance.cc
   metrics/center_distance_matrix.cc
   metrics/evaluation.cc
   metrics/iou.cc
   metrics/matching.cc
   metrics/protocol.cc
+  report/paper_tables.cc
   report/score_report.cc
 )
 add_library(avdet::avdet ALIAS avdet)
@@ -67,6 +69,7 @@ target_link_libraries(avdet_cli PRIVATE avdet::avdet CLI11::CLI11 Threads::Threa
 add_library(avdet_media_commands MODULE
   cli/audio_commands.cc
   cli/baseline_command.cc
+  cli/tables_command.cc
   cli/synth_command.cc
 )
 set_target_properties(avdet_media_commands PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}

@@ -14,8 +14,10 @@ void AddScoreCommand(CLI::App& app);
 void AddSynthCommand(CLI::App& app);
 void AddAudioCommands(CLI::App& app);     // heuristic, noise, snr-sweep
 void AddBaselineCommands(CLI::App& app);  // baseline, tune
+void AddTablesCommands(CLI::App& app);    // tables, reproduce
 
 // The media module's commands, by name.
-inline constexpr const char* kMediaCommands[] = {"synth", "heuristic", "noise", "snr-sweep", "baseline", "tune"};
+inline constexpr const char* kMediaCommands[] = {"synth", "heuristic", "noise", "snr-sweep",
+                                                 "baseline", "tune", "tables", "reproduce"};
 
 }  // namespace avdet::cli

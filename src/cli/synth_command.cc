@@ -71,4 +71,5 @@ extern "C" __attribute__((visibility("default"))) void avdet_add_media_commands(
   avdet::cli::AddSynthCommand(*app);
   avdet::cli::AddAudioCommands(*app);
   avdet::cli::AddBaselineCommands(*app);
+  avdet::cli::AddTablesCommands(*app);
 }

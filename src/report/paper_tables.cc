@@ -1,0 +1,409 @@
+#include "avdet/report/paper_tables.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "avdet/core/error.h"
+#include "avdet/io/coco_reader.h"
+#include "avdet/io/ground_truth_reader.h"
+#include "avdet/io/splits_reader.h"
+#include "avdet/report/score_report.h"
+
+namespace avdet {
+namespace fs = std::filesystem;
+using Json = nlohmann::ordered_json;
+
+namespace {
+
+std::string Resolve(const std::string& manifest, const std::string& p) {
+  if (p.empty() || fs::path(p).is_absolute()) return p;
+  return (fs::path(manifest).parent_path() / p).string();
+}
+
+bool LowerIsBetter(const std::string& metric) { return metric == "CD"; }
+
+// The IoU threshold of "AP@t".
+std::optional<double> ApThreshold(const std::string& metric) {
+  if (metric.rfind("AP@", 0) != 0) return std::nullopt;
+  try {
+    return std::stod(metric.substr(3));
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+}  // namespace
+
+Manifest ReadManifest(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "", "cannot open the manifest");
+  Json j;
+  try {
+    j = Json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(path, "byte " + std::to_string(e.byte), std::string("malformed JSON: ") + e.what());
+  }
+  auto fail = [&](const std::string& where, const std::string& what) { throw InputError(path, where, what); };
+  if (!j.is_object()) fail("$", "expected an object");
+  Manifest m;
+  m.path = path;
+  if (!j.contains("ground_truth") || !j["ground_truth"].is_string()) fail("ground_truth", "expected a path");
+  m.ground_truth = Resolve(path, j["ground_truth"].get<std::string>());
+  if (j.contains("splits")) {
+    if (!j["splits"].is_string()) fail("splits", "expected a path");
+    m.splits_file = Resolve(path, j["splits"].get<std::string>());
+  }
+  if (j.contains("table")) {
+    if (!j["table"].is_string() || (j["table"] != "teacher" && j["table"] != "student")) fail("table", "expected \"teacher\" or \"student\"");
+    m.table = j["table"].get<std::string>();
+  }
+  if (j.contains("columns")) {
+    const Json& c = j["columns"];
+    for (const char* key : {"splits", "metrics"}) {
+      if (!c.contains(key)) continue;
+      if (!c[key].is_array()) fail(std::string("columns.") + key, "expected an array of names");
+      for (const auto& v : c[key]) {
+        if (!v.is_string()) fail(std::string("columns.") + key, "expected names");
+        (std::string(key) == "splits" ? m.splits : m.metrics).push_back(v.get<std::string>());
+      }
+    }
+  }
+  if (!j.contains("rows") || !j["rows"].is_array()) fail("rows", "expected an array of rows");
+  for (size_t i = 0; i < j["rows"].size(); ++i) {
+    const Json& r = j["rows"][i];
+    const std::string at = "rows[" + std::to_string(i) + "]";
+    if (!r.is_object() || !r.contains("name") || !r["name"].is_string()) fail(at, "expected {\"name\": ...}");
+    ManifestRow row;
+    row.name = r["name"].get<std::string>();
+    if (r.contains("group")) {
+      const std::string g = r.value("group", "");
+      static const std::set<std::string> groups = {"baseline", "oracle", "self-supervised", "student"};
+      if (!groups.count(g)) fail(at + ".group", "expected baseline, oracle, self-supervised or student");
+      row.group = g;
+    }
+    if (r.contains("published")) row.published = r.value("published", "");
+    if (r.contains("predictions")) {
+      const Json& p = r["predictions"];
+      if (p.is_string()) {
+        row.predictions["*"] = Resolve(path, p.get<std::string>());
+      } else if (p.is_object()) {
+        for (const auto& [split, file] : p.items()) {
+          if (!file.is_string()) fail(at + ".predictions." + split, "expected a path");
+          row.predictions[split] = Resolve(path, file.get<std::string>());
+        }
+      } else {
+        fail(at + ".predictions", "expected a path or {split: path}");
+      }
+    }
+    if (r.contains("heatmaps")) row.heatmaps = Resolve(path, r.value("heatmaps", ""));
+    m.rows.push_back(row);
+  }
+  return m;
+}
+
+PaperTable BuildPaperTable(const Manifest& manifest, const TableOptions& options) {
+  std::string error;
+  if (!options.bootstrap.IsValid(&error)) throw std::invalid_argument(error);
+  PaperTable table;
+  table.table = manifest.table;
+  table.bootstrap = options.bootstrap;
+  const GroundTruthSet gt = ReadGroundTruth(manifest.ground_truth);
+  std::vector<Split> splits = manifest.splits_file.empty() ? std::vector<Split>{FullSplit()} : ReadSplits(manifest.splits_file);
+  table.splits = manifest.splits;
+  if (table.splits.empty()) {
+    for (const Split& s : splits) table.splits.push_back(s.name);
+  }
+  table.metrics = manifest.metrics;
+  if (table.metrics.empty()) {
+    table.metrics = manifest.table == "student" ? std::vector<std::string>{"AP@0.1", "AP@0.2", "CD"}
+                                                : std::vector<std::string>{"AP@0.1", "AP@0.2", "AP@0.3", "CD"};
+  }
+  EvaluationOptions eval = options.evaluation;
+  eval.iou_thresholds.clear();
+  for (const std::string& m : table.metrics) {
+    if (m == "CD") continue;
+    const auto t = ApThreshold(m);
+    if (!t) throw std::invalid_argument("unknown metric " + m + " (AP@<t> or CD)");
+    eval.iou_thresholds.push_back(*t);
+  }
+  if (eval.iou_thresholds.empty()) eval.iou_thresholds = {0.1};
+  if (!eval.IsValid(&error)) throw std::invalid_argument(error);
+  table.evaluation = eval;
+
+  // Published figures.
+  Json published;
+  if (!options.published_results.empty()) {
+    std::ifstream in(options.published_results);
+    if (!in) throw InputError(options.published_results, "", "cannot open the published results");
+    published = Json::parse(in);
+  }
+  auto published_value = [&](const std::string& row, const std::string& split, const std::string& metric) -> std::optional<double> {
+    if (published.is_null() || row.empty()) return std::nullopt;
+    const Json& rows = published[table.table == "student" ? "table_student" : "table_teacher"]["rows"];
+    for (const Json& r : rows) {
+      if (r.value("approach", "") != row) continue;
+      const Json& cell = table.table == "student" ? r : (r.contains(split) ? r[split] : Json());
+      if (cell.is_object() && cell.contains(metric) && cell[metric].is_number()) return cell[metric].get<double>();
+    }
+    return std::nullopt;
+  };
+
+  // The split's images and resamples, shared by every row.
+  struct SplitData {
+    Split split;
+    std::vector<uint32_t> images;
+    std::vector<std::vector<uint16_t>> resamples;  // over `images`
+  };
+  std::vector<SplitData> split_data;
+  for (const std::string& name : table.splits) {
+    const auto it = std::find_if(splits.begin(), splits.end(), [&](const Split& s) { return s.name == name; });
+    if (it == splits.end()) throw std::invalid_argument("the splits file has no split " + name);
+    SplitData d{*it, {}, {}};
+    for (size_t i = 0; i < gt.NumImages(); ++i) {
+      if (it->Contains(gt.images()[i])) d.images.push_back(static_cast<uint32_t>(i));
+    }
+    BootstrapOptions b = options.bootstrap;
+    b.seed = options.bootstrap.seed * 1000003ULL + split_data.size();
+    if (!d.images.empty()) d.resamples = DrawResamples(d.images.size(), b);
+    split_data.push_back(std::move(d));
+  }
+
+  // samples[row][split/metric] per resample, for the paired comparisons.
+  std::vector<std::map<std::string, std::vector<double>>> samples(manifest.rows.size());
+  for (size_t r = 0; r < manifest.rows.size(); ++r) {
+    const ManifestRow& mrow = manifest.rows[r];
+    PaperTable::Row row{mrow.name, mrow.group, mrow.published, false, {}, {}};
+    for (const SplitData& d : split_data) {
+      const std::string& split = d.split.name;
+      auto file = mrow.predictions.find(split);
+      if (file == mrow.predictions.end()) file = mrow.predictions.find("*");
+      for (const std::string& metric : table.metrics) {
+        row.cells[split + "/" + metric].published = published_value(mrow.published, split, metric);
+      }
+      if (file == mrow.predictions.end()) continue;
+      row.provided = true;
+      const PredictionSet preds = ReadCocoResults(file->second, gt, ResultsReadOptions{true});
+      const EvaluationResult result = Evaluate(preds, gt, {d.split}, eval);
+      row.evaluation[split] = result;
+      const ImageEvaluations per_image = EvaluateImages(preds, gt, eval);
+      const std::vector<uint32_t> pooled = PooledOrder(per_image.matches, eval.protocol);
+      // Point values, then the resamples.
+      size_t t = 0;
+      for (const std::string& metric : table.metrics) {
+        Cell& cell = row.cells[split + "/" + metric];
+        cell.value = metric == "CD" ? result.splits[0].center_distance.cd : result.splits[0].ap[t].ap;
+        std::vector<double>& values = samples[r][split + "/" + metric];
+        std::vector<uint16_t> weight_of(gt.NumImages(), 0);
+        for (const auto& resample : d.resamples) {
+          for (size_t k = 0; k < d.images.size(); ++k) weight_of[d.images[k]] = resample[k];
+          const std::optional<double> v =
+              metric == "CD" ? WeightedCenterDistance(per_image.center_distance, weight_of)
+                             : WeightedAveragePrecision(per_image.matches, pooled, weight_of, t, eval.protocol);
+          values.push_back(v.value_or(std::nan("")));
+        }
+        cell.interval = PercentileInterval(values, options.bootstrap.confidence);
+        if (metric != "CD") ++t;
+      }
+    }
+    table.rows.push_back(std::move(row));
+  }
+  // Paired comparisons on the shared resamples.
+  for (const auto& [a, b] : options.pairs) {
+    auto index = [&](const std::string& name) {
+      for (size_t r = 0; r < manifest.rows.size(); ++r) {
+        if (manifest.rows[r].name == name) return r;
+      }
+      throw std::invalid_argument("no row named " + name + " to compare");
+    };
+    const size_t ia = index(a), ib = index(b);
+    for (const std::string& split : table.splits) {
+      for (const std::string& metric : table.metrics) {
+        const std::string key = split + "/" + metric;
+        const auto& va = samples[ia][key];
+        const auto& vb = samples[ib][key];
+        if (va.empty() || va.size() != vb.size()) continue;
+        double wins = 0, n = 0;
+        for (size_t k = 0; k < va.size(); ++k) {
+          if (!std::isfinite(va[k]) || !std::isfinite(vb[k])) continue;
+          n += 1;
+          if (va[k] == vb[k]) wins += 0.5;
+          else if (LowerIsBetter(metric) ? va[k] < vb[k] : va[k] > vb[k]) wins += 1;
+        }
+        if (n > 0) table.comparisons.push_back({a, b, split, metric, wins / n});
+      }
+    }
+  }
+  return table;
+}
+
+namespace {
+
+std::string Number(double v, const std::string& metric) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), metric == "CD" ? "%.2f" : "%.4f", v);
+  return buf;
+}
+
+// The best value per column, overall and among self-supervised rows.
+struct Best {
+  std::map<std::string, double> all, self_supervised;
+};
+Best FindBest(const PaperTable& t) {
+  Best best;
+  for (const auto& row : t.rows) {
+    for (const auto& [key, cell] : row.cells) {
+      if (!cell.value) continue;
+      const bool lower = LowerIsBetter(key.substr(key.find('/') + 1));
+      auto update = [&](std::map<std::string, double>& m) {
+        const auto it = m.find(key);
+        if (it == m.end() || (lower ? *cell.value < it->second : *cell.value > it->second)) m[key] = *cell.value;
+      };
+      update(best.all);
+      if (row.group == "self-supervised") update(best.self_supervised);
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+std::string RenderPaperTableMarkdown(const PaperTable& t) {
+  const Best best = FindBest(t);
+  std::ostringstream out;
+  out << "| Approach |";
+  for (const auto& s : t.splits) {
+    for (const auto& m : t.metrics) out << " " << s << " " << m << (LowerIsBetter(m) ? " ↓" : " ↑") << " |";
+  }
+  out << "\n|---|";
+  for (size_t k = 0; k < t.splits.size() * t.metrics.size(); ++k) out << "---|";
+  out << "\n";
+  for (const auto& row : t.rows) {
+    out << "| " << row.name << " |";
+    for (const auto& s : t.splits) {
+      for (const auto& m : t.metrics) {
+        const Cell& c = row.cells.at(s + "/" + m);
+        std::string text = !row.provided ? "not provided" : c.value ? Number(*c.value, m) : "n/a";
+        if (c.value && best.all.count(s + "/" + m) && *c.value == best.all.at(s + "/" + m)) text = "**" + text + "**";
+        else if (c.value && row.group == "self-supervised" && *c.value == best.self_supervised.at(s + "/" + m)) text = "*" + text + "*";
+        if (c.interval) text += " [" + Number(c.interval->low, m) + ", " + Number(c.interval->high, m) + "]";
+        if (c.published) {
+          text += " (paper " + Number(*c.published, m);
+          if (c.value) text += ", Δ " + std::string(*c.value >= *c.published ? "+" : "") + Number(*c.value - *c.published, m);
+          text += ")";
+        }
+        out << " " << text << " |";
+      }
+    }
+    out << "\n";
+  }
+  out << "\n" << static_cast<int>(std::lround(t.bootstrap.confidence * 100)) << "% bootstrap intervals over images, "
+      << t.bootstrap.resamples << " resamples per split (seed " << t.bootstrap.seed << "); protocol "
+      << ProtocolName(t.evaluation.protocol) << "; CD over predictions with score >= "
+      << FormatThreshold(t.evaluation.center_distance.min_score) << ". Bold: best; italics: best self-supervised.\n";
+  if (!t.comparisons.empty()) {
+    out << "\n| A | B | split | metric | P(A better than B) |\n|---|---|---|---|---|\n";
+    for (const auto& c : t.comparisons) {
+      out << "| " << c.a << " | " << c.b << " | " << c.split << " | " << c.metric << " | " << Number(c.a_better, "AP") << " |\n";
+    }
+  }
+  return out.str();
+}
+
+std::string RenderPaperTableLatex(const PaperTable& t) {
+  const Best best = FindBest(t);
+  auto escape = [](std::string s) {
+    std::string out;
+    for (char c : s) {
+      if (c == '&' || c == '%' || c == '_' || c == '#' || c == '$') out += '\\';
+      out += c;
+    }
+    return out;
+  };
+  std::ostringstream out;
+  out << "% Requires \\usepackage{booktabs}\n\\begin{tabular}{l";
+  for (size_t k = 0; k < t.splits.size() * t.metrics.size(); ++k) out << "c";
+  out << "}\n\\toprule\n";
+  out << "Approach";
+  for (const auto& s : t.splits) out << " & \\multicolumn{" << t.metrics.size() << "}{c}{" << escape(s) << "}";
+  out << " \\\\\n";
+  for (const auto& s : t.splits) {
+    (void)s;
+    for (const auto& m : t.metrics) out << " & " << escape(m) << (LowerIsBetter(m) ? " $\\downarrow$" : " $\\uparrow$");
+  }
+  out << " \\\\\n\\midrule\n";
+  std::string group;
+  for (const auto& row : t.rows) {
+    if (!group.empty() && row.group != group) out << "\\midrule\n";
+    group = row.group;
+    out << escape(row.name);
+    for (const auto& s : t.splits) {
+      for (const auto& m : t.metrics) {
+        const Cell& c = row.cells.at(s + "/" + m);
+        std::string v = !row.provided ? "--" : c.value ? "$" + Number(*c.value, m) + "$" : "n/a";
+        if (c.value && *c.value == best.all.at(s + "/" + m)) v = "$\\mathbf{" + Number(*c.value, m) + "}$";
+        else if (c.value && row.group == "self-supervised" && *c.value == best.self_supervised.at(s + "/" + m)) v = "$\\mathit{" + Number(*c.value, m) + "}$";
+        if (c.interval) v += "\\,{\\scriptsize[" + Number(c.interval->low, m) + ", " + Number(c.interval->high, m) + "]}";
+        out << " & " << v;
+      }
+    }
+    out << " \\\\\n";
+  }
+  out << "\\bottomrule\n\\end{tabular}\n";
+  return out.str();
+}
+
+std::string RenderPaperTableCsv(const PaperTable& t) {
+  std::ostringstream out;
+  out << "approach,group,split,metric,value,ci_low,ci_high,published\n";
+  for (const auto& row : t.rows) {
+    for (const auto& s : t.splits) {
+      for (const auto& m : t.metrics) {
+        const Cell& c = row.cells.at(s + "/" + m);
+        out << '"' << row.name << "\"," << row.group << "," << s << "," << m << ","
+            << (c.value ? Number(*c.value, "AP@") : "") << "," << (c.interval ? Number(c.interval->low, "AP@") : "") << ","
+            << (c.interval ? Number(c.interval->high, "AP@") : "") << "," << (c.published ? Number(*c.published, "AP@") : "") << "\n";
+      }
+    }
+  }
+  return out.str();
+}
+
+Json PaperTableJson(const PaperTable& t) {
+  auto opt = [](const std::optional<double>& v) { return v ? Json(*v) : Json(nullptr); };
+  Json j;
+  j["table"] = t.table;
+  j["protocol"] = ProtocolName(t.evaluation.protocol);
+  j["bootstrap"] = {{"resamples", t.bootstrap.resamples}, {"seed", t.bootstrap.seed}, {"confidence", t.bootstrap.confidence}};
+  j["columns"] = {{"splits", t.splits}, {"metrics", t.metrics}};
+  Json rows = Json::array();
+  for (const auto& row : t.rows) {
+    Json r = {{"name", row.name}, {"group", row.group}, {"published_row", row.published}, {"provided", row.provided}};
+    Json cells = Json::object();
+    for (const auto& s : t.splits) {
+      Json split = Json::object();
+      for (const auto& m : t.metrics) {
+        const Cell& c = row.cells.at(s + "/" + m);
+        split[m] = {{"value", opt(c.value)},
+                    {"ci", c.interval ? Json::array({c.interval->low, c.interval->high}) : Json(nullptr)},
+                    {"published", opt(c.published)}};
+      }
+      cells[s] = split;
+    }
+    r["splits"] = cells;
+    rows.push_back(r);
+  }
+  j["rows"] = rows;
+  Json comparisons = Json::array();
+  for (const auto& c : t.comparisons) {
+    comparisons.push_back({{"a", c.a}, {"b", c.b}, {"split", c.split}, {"metric", c.metric}, {"p_a_better", c.a_better}});
+  }
+  j["comparisons"] = comparisons;
+  return j;
+}
+
+}  // namespace avdet
