@@ -15,3 +15,6 @@ target_link_libraries(audio_benchmark PRIVATE avdet::media benchmark::benchmark)
 
 add_executable(baselines_benchmark baselines_benchmark.cc)
 target_link_libraries(baselines_benchmark PRIVATE avdet::media benchmark::benchmark)
+
+add_executable(tables_benchmark tables_benchmark.cc)
+target_link_libraries(tables_benchmark PRIVATE avdet::avdet benchmark::benchmark)

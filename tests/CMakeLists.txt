@@ -30,6 +30,7 @@ avdet_add_test(metrics_test
   metrics/conformance_test.cc
   test_util.cc)
 avdet_add_test(report_test
+  report/paper_tables_test.cc
   report/score_report_test.cc
   test_util.cc)
 avdet_add_test(cli_test

@@ -157,12 +157,13 @@ void RunReproduce(const ReproduceArgs& a) {
   const baselines::FramePlan plan = baselines::PlanDataset(d.out_dir);
   const std::string detections = d.out_dir + "/test/vehicle_detections.json";
   struct Run {
-    std::string name, published, file;
+    std::string name, label, published, file;
     baselines::BaselineOptions options;
   };
   std::vector<Run> runs;
-  auto add = [&](const std::string& name, const std::string& published, baselines::BaselineKind kind, bool camera) {
-    Run r{name, published, (out / "predictions" / (name + ".json")).string(), {}};
+  auto add = [&](const std::string& name, const std::string& label, const std::string& published,
+                 baselines::BaselineKind kind, bool camera) {
+    Run r{name, label, published, (out / "predictions" / (name + ".json")).string(), {}};
     r.options.kind = kind;
     r.options.threads = threads;
     r.options.flow.compensate_camera = camera;
@@ -170,11 +171,11 @@ void RunReproduce(const ReproduceArgs& a) {
     runs.push_back(r);
   };
   using K = baselines::BaselineKind;
-  add("framediff", "Frame Differencing", K::kFrameDiff, false);
-  add("flow", "Optical Flow", K::kFlow, false);
-  add("flow+camera-motion", "", K::kFlow, true);
-  add("detector", "Pre-trained Detector", K::kDetector, false);
-  add("detector+flow", "Pre-trained Detector + Flow", K::kDetectorFlow, false);
+  add("framediff", "Frame Differencing", "Frame Differencing", K::kFrameDiff, false);
+  add("flow", "Optical Flow", "Optical Flow", K::kFlow, false);
+  add("flow+camera-motion", "Optical Flow + camera motion", "", K::kFlow, true);
+  add("detector", "Pre-trained Detector", "Pre-trained Detector", K::kDetector, false);
+  add("detector+flow", "Pre-trained Detector + Flow", "Pre-trained Detector + Flow", K::kDetectorFlow, false);
   fs::create_directories(out / "predictions");
   for (const Run& r : runs) {
     step("baseline " + r.name);
@@ -188,7 +189,7 @@ void RunReproduce(const ReproduceArgs& a) {
   manifest.path = (out / "manifest.json").string();
   manifest.ground_truth = d.out_dir + "/test";
   manifest.splits_file = splits;
-  for (const Run& r : runs) manifest.rows.push_back({r.name, "baseline", r.published, {{"*", r.file}}, ""});
+  for (const Run& r : runs) manifest.rows.push_back({r.label, "baseline", r.published, {{"*", r.file}}, ""});
   static const char* kAvDet[] = {"AV-Det 6-channel Oracle", "AV-Det 1-channel", "AV-Det 2-channel", "AV-Det 4-channel",
                                  "AV-Det 6-channel"};
   for (const char* name : kAvDet) {
@@ -204,7 +205,7 @@ void RunReproduce(const ReproduceArgs& a) {
   t.compare_published = fs::exists(t.published);
   t.resamples = a.resamples;
   t.seed = a.seed;
-  t.pairs = {"detector+flow,detector", "flow+camera-motion,flow"};
+  t.pairs = {"Pre-trained Detector + Flow,Pre-trained Detector", "Optical Flow + camera motion,Optical Flow"};
   const PaperTable table = MakeTable(manifest, t);
   // 4. The heuristic and the SNR sweep, through their commands.
   auto run_command = [&](std::vector<std::string> argv) {
@@ -237,7 +238,7 @@ void RunReproduce(const ReproduceArgs& a) {
         << "volume plots in `heuristic/` (Fig. 3).\n\n## Fig. 4: the SNR sweep\n\n"
         << "![SNR curve](snr/snr_curve.png)\n\n[CSV](snr/snr_sweep.csv), [JSON](snr/snr_sweep.json), "
         << "[pgfplots](snr/snr_curve.tex).\n\n## Predictions\n\n";
-  for (const Run& r : runs) index << "- `predictions/" << r.name << ".json`\n";
+  for (const Run& r : runs) index << "- " << r.label << ": `predictions/" << r.name << ".json`\n";
   WriteFileAtomically((out / "index.md").string(), index.str());
   step("done: " + (out / "index.md").string());
   std::cout << "\n" << RenderPaperTableMarkdown(table);

@@ -1,0 +1,159 @@
+// Bootstrap intervals and the paper's tables on small manifests.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <regex>
+
+#include "avdet/core/error.h"
+
+#include "avdet/metrics/average_precision.h"
+#include "avdet/metrics/bootstrap.h"
+#include "avdet/report/paper_tables.h"
+#include "test_util.h"
+
+namespace avdet {
+namespace {
+
+using nlohmann::json;
+
+// A COCO ground truth of `n` identical images (each one box at 100,100 40x20).
+std::string IdenticalImages(const testing::ScratchDir& dir, int n) {
+  json images = json::array(), annotations = json::array();
+  for (int i = 1; i <= n; ++i) {
+    images.push_back({{"id", i}, {"file_name", "scene/img_" + std::to_string(i) + ".jpg"}, {"width", 1200}, {"height", 400}});
+    annotations.push_back({{"id", i}, {"image_id", i}, {"category_id", 1}, {"bbox", {100, 100, 40, 20}}, {"iscrowd", 0}});
+  }
+  return dir.Write("gt.json", json{{"images", images}, {"annotations", annotations},
+                                   {"categories", json::array({{{"id", 1}, {"name", "vehicle"}}})}}.dump());
+}
+
+// The same predictions on every image: a hit (IoU 0.6) and a miss.
+std::string SamePredictions(const testing::ScratchDir& dir, const std::string& name, int n, double dx) {
+  json p = json::array();
+  for (int i = 1; i <= n; ++i) {
+    p.push_back({{"image_id", i}, {"category_id", 1}, {"bbox", {100 + dx, 100, 40, 20}}, {"score", 0.9}});
+    p.push_back({{"image_id", i}, {"category_id", 1}, {"bbox", {600, 300, 40, 20}}, {"score", 0.8}});
+  }
+  return dir.Write(name, p.dump());
+}
+
+TEST(Bootstrap, UnitWeightsGiveThePlainAp) {
+  MatchTable table(1);
+  const std::vector<double> s0 = {0.9, 0.5}, s1 = {0.7};
+  const std::vector<uint32_t> f0 = {0, 1}, f1 = {2};
+  const std::vector<MatchOutcome> o0 = {MatchOutcome::kTruePositive, MatchOutcome::kFalsePositive};
+  const std::vector<MatchOutcome> o1 = {MatchOutcome::kTruePositive};
+  table.AddImage(s0, f0, o0, 1);
+  table.AddImage(s1, f1, o1, 2);
+  const auto pooled = PooledOrder(table, Protocol::kCoco);
+  const std::vector<double> thresholds = {0.5};
+  const double plain = *ComputeAveragePrecision(table, pooled, {}, thresholds, AveragePrecisionOptions{})[0].ap;
+  const std::vector<uint16_t> ones = {1, 1}, twos = {2, 2};
+  EXPECT_EQ(*WeightedAveragePrecision(table, pooled, ones, 0, Protocol::kCoco), plain);
+  // Doubling every image leaves precision and recall where they were.
+  EXPECT_NEAR(*WeightedAveragePrecision(table, pooled, twos, 0, Protocol::kCoco), plain, 1e-12);
+  const std::vector<uint16_t> none = {0, 0};
+  EXPECT_FALSE(WeightedAveragePrecision(table, pooled, none, 0, Protocol::kCoco));
+  // Image 0 alone (weight 3): TP then FP, one positive each time: AP 1 (up to eps).
+  const std::vector<uint16_t> first = {3, 0};
+  EXPECT_NEAR(*WeightedAveragePrecision(table, pooled, first, 0, Protocol::kVoc), 1.0, 1e-12);
+}
+
+TEST(Bootstrap, PercentileInterval) {
+  std::vector<double> v;
+  for (int i = 0; i <= 100; ++i) v.push_back(i);
+  v.push_back(std::nan(""));
+  const auto ci = PercentileInterval(v, 0.9);
+  ASSERT_TRUE(ci);
+  EXPECT_DOUBLE_EQ(ci->low, 5.0);
+  EXPECT_DOUBLE_EQ(ci->high, 95.0);
+  EXPECT_FALSE(PercentileInterval({std::nan("")}, 0.95));
+}
+
+TEST(PaperTables, IdenticalImagesGiveAZeroWidthIntervalAndFormatsAgree) {
+  testing::ScratchDir dir;
+  const int n = 12;
+  IdenticalImages(dir, n);
+  SamePredictions(dir, "good.json", n, 5);   // IoU (35*20)/(45*20) = 0.78: a hit
+  SamePredictions(dir, "poor.json", n, 30);  // IoU 10/70 = 0.14: a hit only at 0.1
+  dir.Write("manifest.json", R"({"ground_truth": "gt.json", "table": "teacher",
+      "rows": [{"name": "Frame Differencing", "group": "baseline", "published": "Frame Differencing", "predictions": "poor.json"},
+               {"name": "AV-Det 6-channel", "group": "self-supervised", "published": "AV-Det 6-channel", "predictions": "good.json"},
+               {"name": "AV-Det 1-channel", "group": "self-supervised"}]})");
+  const Manifest manifest = ReadManifest((dir.path() / "manifest.json").string());
+  TableOptions options;
+  options.bootstrap.resamples = 200;
+  options.published_results = std::string(AVDET_SOURCE_DIR) + "/results/paper/published-results.json";
+  options.pairs = {{"AV-Det 6-channel", "Frame Differencing"}};
+  const PaperTable table = BuildPaperTable(manifest, options);
+  ASSERT_EQ(table.rows.size(), 3u);
+  const Cell& good = table.rows[1].cells.at("full/AP@0.3");
+  ASSERT_TRUE(good.value && good.interval);
+  // Every image is the same: every resample gives the same AP.
+  EXPECT_EQ(good.interval->low, good.interval->high);
+  EXPECT_EQ(good.interval->low, *good.value);
+  // Pooled over the images, every hit (0.9) ranks above every miss (0.8):
+  // full recall at precision 1, AP 1 (up to pycocotools' epsilon).
+  EXPECT_NEAR(*good.value, 1.0, 1e-9);
+  EXPECT_NEAR(*table.rows[0].cells.at("full/AP@0.1").value, 1.0, 1e-9);
+  EXPECT_EQ(*table.rows[0].cells.at("full/AP@0.3").value, 0.0);
+  EXPECT_EQ(*good.published, 0.5575);  // Table I, AV-Det 6-channel, Full, AP@0.3
+  EXPECT_FALSE(table.rows[2].provided);
+  // The paired bootstrap: the good row wins at 0.3 every time, ties at 0.1.
+  bool checked = false;
+  for (const auto& c : table.comparisons) {
+    if (c.metric == "AP@0.3") {
+      EXPECT_EQ(c.a_better, 1.0);
+      checked = true;
+    }
+    if (c.metric == "AP@0.1") EXPECT_EQ(c.a_better, 0.5);
+  }
+  EXPECT_TRUE(checked);
+  // The Markdown shows the numbers the JSON holds.
+  const std::string md = RenderPaperTableMarkdown(table);
+  const json j = PaperTableJson(table);
+  for (const auto& row : j["rows"]) {
+    if (!row["provided"].get<bool>()) {
+      EXPECT_NE(md.find(row["name"].get<std::string>() + " | not provided"), std::string::npos);
+      continue;
+    }
+    for (const auto& [metric, cell] : row["splits"]["full"].items()) {
+      char text[32];
+      std::snprintf(text, sizeof(text), metric == "CD" ? "%.2f" : "%.4f", cell["value"].get<double>());
+      EXPECT_NE(md.find(text), std::string::npos) << metric << " " << text;
+    }
+  }
+  // LaTeX: a booktabs tabular with one row per manifest row, the best bold,
+  // balanced braces.
+  const std::string tex = RenderPaperTableLatex(table);
+  EXPECT_NE(tex.find("\\begin{tabular}{lcccc}"), std::string::npos);
+  EXPECT_NE(tex.find("\\toprule"), std::string::npos);
+  EXPECT_NE(tex.find("\\bottomrule"), std::string::npos);
+  EXPECT_NE(tex.find("\\mathbf{"), std::string::npos);
+  EXPECT_EQ(std::count(tex.begin(), tex.end(), '{'), std::count(tex.begin(), tex.end(), '}'));
+  const std::regex row_end("\\\\\\\\\\n");
+  const auto lines = std::distance(std::sregex_iterator(tex.begin(), tex.end(), row_end), std::sregex_iterator());
+  EXPECT_EQ(lines, 2 + 3);  // two header rows, three body rows
+  const std::string csv = RenderPaperTableCsv(table);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 3 * 4);
+}
+
+TEST(PaperTables, ManifestErrorsNameTheField) {
+  testing::ScratchDir dir;
+  for (const auto& [text, where] : {std::pair{R"({"rows": []})", "ground_truth"},
+                                    {R"({"ground_truth": "x", "rows": [{"name": "a", "group": "teacher"}]})", "rows[0].group"},
+                                    {R"({"ground_truth": "x", "rows": [{"name": "a", "predictions": 3}]})", "rows[0].predictions"},
+                                    {R"({"ground_truth": "x", "table": "big", "rows": []})", "table"}}) {
+    try {
+      ReadManifest(dir.Write("m.json", text));
+      ADD_FAILURE() << text;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(where), std::string::npos) << e.what();
+    }
+  }
+}
+
+}  // namespace
+}  // namespace avdet
