@@ -1,4 +1,10 @@
+# The published figures, compiled in so that the tables need no data file.
+file(READ ${PROJECT_SOURCE_DIR}/results/paper/published-results.json AVDET_PUBLISHED_RESULTS)
+configure_file(report/published_results.cc.in ${CMAKE_BINARY_DIR}/generated/published_results.cc @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/results/paper/published-results.json)
+
 add_library(avdet
+  ${CMAKE_BINARY_DIR}/generated/published_results.cc
   core/box.cc
   core/dataset.cc
   core/split.cc

@@ -28,7 +28,7 @@ namespace fs = std::filesystem;
 
 struct TablesArgs {
   std::string manifest, out;
-  std::string published = "results/paper/published-results.json";
+  std::string published;  // empty: the figures compiled into avdet
   bool compare_published = false;
   int resamples = 1000;
   uint64_t seed = 1;
@@ -104,7 +104,8 @@ PaperTable MakeTable(Manifest manifest, const TablesArgs& a) {
   options.bootstrap.seed = a.seed;
   options.evaluation.protocol = *ProtocolFromName(a.protocol);
   options.evaluation.center_distance.min_score = a.cd_min_score;
-  if (a.compare_published) options.published_results = a.published;
+  options.compare_published = a.compare_published;
+  options.published_results = a.published;
   for (const std::string& p : a.pairs) {
     const size_t comma = p.find(',');
     if (comma == std::string::npos) throw std::invalid_argument("--compare expects A,B, got " + p);
@@ -202,7 +203,7 @@ void RunReproduce(const ReproduceArgs& a) {
   }
   TablesArgs t;
   t.out = (out / "table1").string();
-  t.compare_published = fs::exists(t.published);
+  t.compare_published = true;
   t.resamples = a.resamples;
   t.seed = a.seed;
   t.pairs = {"Pre-trained Detector + Flow,Pre-trained Detector", "Optical Flow + camera motion,Optical Flow"};
@@ -260,7 +261,7 @@ void AddTablesCommands(CLI::App& app) {
     cmd->add_option("--manifest", a->manifest, "experiment manifest (JSON, docs/tables.md)")->required();
     cmd->add_option("--out", a->out, "output directory")->required();
     cmd->add_flag("--compare-published", a->compare_published, "show the published figure and the difference in each cell");
-    cmd->add_option("--published", a->published, "the published figures")->capture_default_str();
+    cmd->add_option("--published", a->published, "a published-results.json (default: the paper's, built in)");
     cmd->add_option("--resamples", a->resamples, "bootstrap resamples per split")->capture_default_str();
     cmd->add_option("--seed", a->seed, "bootstrap seed")->capture_default_str();
     cmd->add_option("--compare", a->pairs, "A,B: how often row A beats row B over the same resamples");

@@ -12,6 +12,7 @@
 #include "avdet/io/coco_reader.h"
 #include "avdet/io/ground_truth_reader.h"
 #include "avdet/io/splits_reader.h"
+#include "avdet/report/published_results.h"
 #include "avdet/report/score_report.h"
 
 namespace avdet {
@@ -137,10 +138,14 @@ PaperTable BuildPaperTable(const Manifest& manifest, const TableOptions& options
 
   // Published figures.
   Json published;
-  if (!options.published_results.empty()) {
-    std::ifstream in(options.published_results);
-    if (!in) throw InputError(options.published_results, "", "cannot open the published results");
-    published = Json::parse(in);
+  if (options.compare_published) {
+    if (options.published_results.empty()) {
+      published = Json::parse(PublishedResultsJson());
+    } else {
+      std::ifstream in(options.published_results);
+      if (!in) throw InputError(options.published_results, "", "cannot open the published results");
+      published = Json::parse(in);
+    }
   }
   auto published_value = [&](const std::string& row, const std::string& split, const std::string& metric) -> std::optional<double> {
     if (published.is_null() || row.empty()) return std::nullopt;

@@ -78,7 +78,8 @@ struct PaperTable {
 struct TableOptions {
   BootstrapOptions bootstrap;
   EvaluationOptions evaluation;          // its thresholds are taken from the metrics
-  std::string published_results;         // published-results.json; empty: no comparison
+  bool compare_published = false;        // look up each row's published figures
+  std::string published_results;         // a published-results.json; empty: the compiled-in one
   std::vector<std::pair<std::string, std::string>> pairs;  // rows to compare
 };
 

@@ -85,7 +85,7 @@ TEST(PaperTables, IdenticalImagesGiveAZeroWidthIntervalAndFormatsAgree) {
   const Manifest manifest = ReadManifest((dir.path() / "manifest.json").string());
   TableOptions options;
   options.bootstrap.resamples = 200;
-  options.published_results = std::string(AVDET_SOURCE_DIR) + "/results/paper/published-results.json";
+  options.compare_published = true;  // the compiled-in figures
   options.pairs = {{"AV-Det 6-channel", "Frame Differencing"}};
   const PaperTable table = BuildPaperTable(manifest, options);
   ASSERT_EQ(table.rows.size(), 3u);
