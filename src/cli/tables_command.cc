@@ -2,6 +2,7 @@
 // bootstrap intervals, beside the published figures, and PR curves.
 // avdet reproduce: the main job: synthetic dataset, baselines, tables,
 // heuristic, SNR sweep, into one folder with an index.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -36,6 +37,7 @@ struct TablesArgs {
   std::string protocol = "coco";
   double cd_min_score = 0.5;
   bool curves = true;
+  std::vector<std::string> curve_rows;  // empty: every provided row
 };
 
 // Heatmap rows become predictions files in `out`, at the ground truth's image sizes.
@@ -64,7 +66,7 @@ void ConvertHeatmaps(Manifest* manifest, const std::string& out) {
   }
 }
 
-void WriteCurves(const PaperTable& table, const std::string& out) {
+void WriteCurves(const PaperTable& table, const std::string& out, const std::vector<std::string>& only) {
   for (const std::string& split : table.splits) {
     for (size_t t = 0; t < table.evaluation.iou_thresholds.size(); ++t) {
       const double iou = table.evaluation.iou_thresholds[t];
@@ -77,6 +79,7 @@ void WriteCurves(const PaperTable& table, const std::string& out) {
       const int colors[6][3] = {{220, 0, 0}, {0, 0, 220}, {0, 150, 0}, {200, 120, 0}, {120, 0, 160}, {0, 150, 150}};
       int k = 0;
       for (const auto& row : table.rows) {
+        if (!only.empty() && std::find(only.begin(), only.end(), row.name) == only.end()) continue;
         const auto it = row.evaluation.find(split);
         if (it == row.evaluation.end()) continue;
         const ApResult& ap = it->second.splits[0].ap[t];
@@ -117,7 +120,7 @@ PaperTable MakeTable(Manifest manifest, const TablesArgs& a) {
   WriteFileAtomically((out / "table.tex").string(), RenderPaperTableLatex(table));
   WriteFileAtomically((out / "table.csv").string(), RenderPaperTableCsv(table));
   WriteFileAtomically((out / "table.json").string(), PaperTableJson(table).dump(1) + "\n");
-  if (a.curves) WriteCurves(table, a.out);
+  if (a.curves) WriteCurves(table, a.out, a.curve_rows);
   return table;
 }
 
@@ -267,6 +270,7 @@ void AddTablesCommands(CLI::App& app) {
     cmd->add_option("--compare", a->pairs, "A,B: how often row A beats row B over the same resamples");
     cmd->add_option("--protocol", a->protocol, "coco, voc or voc11")->check(CLI::IsMember({"coco", "voc", "voc11"}))->capture_default_str();
     cmd->add_option("--cd-min-score", a->cd_min_score, "CD uses predictions with score >= this")->capture_default_str();
+    cmd->add_option("--curve-rows", a->curve_rows, "rows drawn in the PR curves, comma separated (default: all)")->delimiter(',');
     cmd->callback([a] { RunTables(*a); });
   }
   {
