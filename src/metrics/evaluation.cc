@@ -110,9 +110,14 @@ ImageEvaluations EvaluateImages(const PredictionSet& preds, const GroundTruthSet
 
 EvaluationResult Evaluate(const PredictionSet& preds, const GroundTruthSet& gt,
                           const std::vector<Split>& splits, const EvaluationOptions& options) {
+  return CombineSplits(EvaluateImages(preds, gt, options), preds, gt, splits, options);
+}
+
+EvaluationResult CombineSplits(const ImageEvaluations& images, const PredictionSet& preds,
+                               const GroundTruthSet& gt, const std::vector<Split>& splits,
+                               const EvaluationOptions& options) {
   EvaluationResult result;
   result.options = options;
-  const ImageEvaluations images = EvaluateImages(preds, gt, options);
   const std::vector<uint32_t> pooled = PooledOrder(images.matches, options.protocol);
   AveragePrecisionOptions ap_options;
   ap_options.protocol = options.protocol;

@@ -64,4 +64,10 @@ struct EvaluationResult {
 EvaluationResult Evaluate(const PredictionSet& preds, const GroundTruthSet& gt,
                           const std::vector<Split>& splits, const EvaluationOptions& options);
 
+// The combine step alone, from per-image measurements EvaluateImages made
+// with the same options (so several callers can share them).
+EvaluationResult CombineSplits(const ImageEvaluations& images, const PredictionSet& preds,
+                               const GroundTruthSet& gt, const std::vector<Split>& splits,
+                               const EvaluationOptions& options);
+
 }  // namespace avdet

@@ -180,6 +180,13 @@ PaperTable BuildPaperTable(const Manifest& manifest, const TableOptions& options
 
   // samples[row][split/metric] per resample, for the paired comparisons.
   std::vector<std::map<std::string, std::vector<double>>> samples(manifest.rows.size());
+  // Each predictions file is read and matched once, whatever the splits.
+  struct Measured {
+    PredictionSet preds;
+    ImageEvaluations images;
+    std::vector<uint32_t> pooled;
+  };
+  std::map<std::string, Measured> measured;
   for (size_t r = 0; r < manifest.rows.size(); ++r) {
     const ManifestRow& mrow = manifest.rows[r];
     PaperTable::Row row{mrow.name, mrow.group, mrow.published, false, {}, {}};
@@ -192,11 +199,18 @@ PaperTable BuildPaperTable(const Manifest& manifest, const TableOptions& options
       }
       if (file == mrow.predictions.end()) continue;
       row.provided = true;
-      const PredictionSet preds = ReadCocoResults(file->second, gt, ResultsReadOptions{true});
-      const EvaluationResult result = Evaluate(preds, gt, {d.split}, eval);
+      auto it = measured.find(file->second);
+      if (it == measured.end()) {
+        Measured m;
+        m.preds = ReadCocoResults(file->second, gt, ResultsReadOptions{true});
+        m.images = EvaluateImages(m.preds, gt, eval);
+        m.pooled = PooledOrder(m.images.matches, eval.protocol);
+        it = measured.emplace(file->second, std::move(m)).first;
+      }
+      const ImageEvaluations& per_image = it->second.images;
+      const std::vector<uint32_t>& pooled = it->second.pooled;
+      const EvaluationResult result = CombineSplits(per_image, it->second.preds, gt, {d.split}, eval);
       row.evaluation[split] = result;
-      const ImageEvaluations per_image = EvaluateImages(preds, gt, eval);
-      const std::vector<uint32_t> pooled = PooledOrder(per_image.matches, eval.protocol);
       // Point values, then the resamples.
       size_t t = 0;
       for (const std::string& metric : table.metrics) {
