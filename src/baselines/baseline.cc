@@ -118,6 +118,19 @@ struct Prepared {
   }
 };
 
+// The pair's flow: computed, or read from <flo_dir>/<key>.flo, which must
+// match the frame's size.
+cv::Mat PairFlow(const BaselineOptions& o, const FramePair& pair, const cv::Mat& previous, const cv::Mat& current) {
+  if (o.flow.backend != FlowBackend::kFloFiles) return ComputeFlow(previous, current, o.flow);
+  const std::string path = (std::filesystem::path(o.flow.flo_dir) / (pair.key + ".flo")).string();
+  const cv::Mat flow = ReadFlo(path);
+  if (flow.size() != current.size()) {
+    throw InputError(path, "", "flow of " + std::to_string(flow.cols) + " x " + std::to_string(flow.rows) +
+                                   " for a frame of " + std::to_string(current.cols) + " x " + std::to_string(current.rows));
+  }
+  return flow;
+}
+
 std::vector<Detection> RunPair(const BaselineOptions& o, const FramePair& pair, const cv::Mat& previous,
                                const cv::Mat& current, Detector* detector, Prepared* prepared) {
   switch (o.kind) {
@@ -125,22 +138,11 @@ std::vector<Detection> RunPair(const BaselineOptions& o, const FramePair& pair, 
       const cv::Mat a = prepared->Get(pair.previous_ref, previous, o.framediff);
       return FrameDiffBoxesPrepared(a, prepared->Get(pair.current_ref, current, o.framediff), o.framediff);
     }
-    case BaselineKind::kFlow: {
-      const cv::Mat flow = o.flow.backend == FlowBackend::kFloFiles
-                               ? ReadFlo((std::filesystem::path(o.flow.flo_dir) / (pair.key + ".flo")).string())
-                               : ComputeFlow(previous, current, o.flow);
-      if (flow.size() != current.size()) {
-        throw InputError(pair.key + ".flo", "", "flow of " + std::to_string(flow.cols) + " x " + std::to_string(flow.rows) +
-                                                    " for a frame of " + std::to_string(current.cols) + " x " + std::to_string(current.rows));
-      }
-      return FlowBoxes(FlowMagnitude(flow, o.flow), o.flow);
-    }
+    case BaselineKind::kFlow:
+      return FlowBoxes(FlowMagnitude(PairFlow(o, pair, previous, current), o.flow), o.flow);
     case BaselineKind::kDetector: return detector->Detect(current, pair.key);
     case BaselineKind::kDetectorFlow: {
-      const cv::Mat flow = o.flow.backend == FlowBackend::kFloFiles
-                               ? ReadFlo((std::filesystem::path(o.flow.flo_dir) / (pair.key + ".flo")).string())
-                               : ComputeFlow(previous, current, o.flow);
-      const cv::Mat magnitude = FlowMagnitude(flow, o.flow);
+      const cv::Mat magnitude = FlowMagnitude(PairFlow(o, pair, previous, current), o.flow);
       std::vector<Detection> kept;
       for (const Detection& d : detector->Detect(current, pair.key)) {
         const cv::Rect r = cv::Rect(static_cast<int>(std::floor(d.box.x)), static_cast<int>(std::floor(d.box.y)),

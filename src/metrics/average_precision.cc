@@ -55,6 +55,10 @@ std::vector<uint32_t> PooledOrder(const MatchTable& table, Protocol protocol) {
   return order;
 }
 
+double ProtocolPrecision(double tp, double fp, Protocol protocol) {
+  return protocol == Protocol::kCoco ? tp / ((fp + tp) + kCocoEps) : tp / (tp + fp);
+}
+
 double CocoInterpolatedAp(std::span<const double> recall, std::span<const double> precision,
                           std::vector<double>* interpolated) {
   std::vector<double> envelope(precision.begin(), precision.end());
@@ -158,9 +162,7 @@ std::vector<ApResult> ComputeAveragePrecision(const MatchTable& table,
         outcome == MatchOutcome::kTruePositive ? ++tp : ++fp;
         if (num_positives > 0) {
           const double r = static_cast<double>(tp) / static_cast<double>(num_positives);
-          const double p = options.protocol == Protocol::kCoco
-                               ? tp / (static_cast<double>(fp + tp) + kCocoEps)
-                               : static_cast<double>(tp) / static_cast<double>(tp + fp);
+          const double p = ProtocolPrecision(static_cast<double>(tp), static_cast<double>(fp), options.protocol);
           recall.push_back(r);
           precision.push_back(p);
           score.push_back(s);

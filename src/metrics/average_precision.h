@@ -92,6 +92,10 @@ std::vector<ApResult> ComputeAveragePrecision(const MatchTable& table,
                                               std::span<const double> thresholds,
                                               const AveragePrecisionOptions& options);
 
+// Precision after `tp` true and `fp` false positives, as the protocol
+// computes it: coco tp / (tp + fp + 2.220446049250313e-16), voc tp / (tp + fp).
+double ProtocolPrecision(double tp, double fp, Protocol protocol);
+
 // The integration steps alone, exposed for tests against published tables.
 double CocoInterpolatedAp(std::span<const double> recall, std::span<const double> precision,
                           std::vector<double>* interpolated = nullptr);

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <random>
 #include <string>
 
@@ -35,7 +34,6 @@ std::optional<double> WeightedAveragePrecision(const MatchTable& table, std::spa
   recall.reserve(pooled.size());
   precision.reserve(pooled.size());
   double tp = 0, fp = 0;
-  constexpr double kEps = std::numeric_limits<double>::epsilon();
   for (uint32_t k : pooled) {
     const uint16_t w = weight_of[table.ImageOf(k)];
     if (w == 0) continue;
@@ -43,7 +41,7 @@ std::optional<double> WeightedAveragePrecision(const MatchTable& table, std::spa
     if (o == MatchOutcome::kIgnored) continue;
     (o == MatchOutcome::kTruePositive ? tp : fp) += w;
     recall.push_back(tp / positives);
-    precision.push_back(protocol == Protocol::kCoco ? tp / ((fp + tp) + kEps) : tp / (tp + fp));
+    precision.push_back(ProtocolPrecision(tp, fp, protocol));
   }
   switch (protocol) {
     case Protocol::kCoco: return CocoInterpolatedAp(recall, precision);
