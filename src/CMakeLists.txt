@@ -12,7 +12,9 @@ add_library(avdet
   io/coco_reader.cc
   io/ground_truth_reader.cc
   io/image_sequence.cc
+  io/input_file.cc
   io/labels_reader.cc
+  io/json_document.cc
   io/json_input.cc
   io/mapped_file.cc
   io/splits_reader.cc
@@ -65,10 +67,14 @@ target_link_libraries(avdet_media PUBLIC avdet::avdet OpenCV::core OpenCV::imgpr
 
 # The program: built-in commands, and a module with the media commands.
 add_executable(avdet_cli
-  cli/huge_page_new.cc
   cli/main.cc
   cli/score_command.cc
 )
+# Large blocks on transparent huge pages; left out under the sanitizers,
+# whose own operator new must see every allocation.
+if(NOT AVDET_SANITIZE AND NOT AVDET_FUZZ)
+  target_sources(avdet_cli PRIVATE cli/huge_page_new.cc)
+endif()
 set_target_properties(avdet_cli PROPERTIES OUTPUT_NAME avdet RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 target_link_libraries(avdet_cli PRIVATE avdet::avdet CLI11::CLI11 Threads::Threads ${CMAKE_DL_LIBS})
 

@@ -35,6 +35,7 @@ avdet_add_test(report_test
   test_util.cc)
 avdet_add_test(cli_test
   cli/audio_commands_test.cc
+  cli/bad_input_test.cc
   cli/score_command_test.cc
   test_util.cc)
 add_dependencies(cli_test avdet_cli)

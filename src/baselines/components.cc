@@ -58,4 +58,9 @@ std::vector<Detection> ComponentsToBoxes(const cv::Mat& mask, const cv::Mat& str
   return out;
 }
 
+cv::Size ScaledSize(cv::Size size, double s) {
+  return {std::max(1, static_cast<int>(std::lround(size.width * s))),
+          std::max(1, static_cast<int>(std::lround(size.height * s)))};
+}
+
 }  // namespace avdet::baselines

@@ -17,4 +17,8 @@ enum class ComponentScore { kMean, kSum, kMax };
 std::vector<Detection> ComponentsToBoxes(const cv::Mat& mask, const cv::Mat& strength, int min_area,
                                          ComponentScore score = ComponentScore::kMean, double scale = 1.0);
 
+// `size` scaled by `s`, at least one pixel each way (a frame of a few pixels
+// at a small working scale still has one).
+cv::Size ScaledSize(cv::Size size, double s);
+
 }  // namespace avdet::baselines

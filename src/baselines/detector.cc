@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "avdet/core/error.h"
+#include "avdet/io/json_document.h"
 
 namespace avdet::baselines {
 
@@ -122,14 +123,7 @@ Detector::Detector(const DetectorOptions& options) : impl_(std::make_unique<Impl
     if (impl_->net.empty()) throw InputError(options.model, "", "cannot load the ONNX model");
     return;
   }
-  std::ifstream in(options.detections);
-  if (!in) throw InputError(options.detections, "", "cannot open the detections file");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(options.detections, "byte " + std::to_string(e.byte), std::string("malformed JSON: ") + e.what());
-  }
+  const nlohmann::ordered_json j = ReadJsonDocument(options.detections, "exported detections");
   if (!j.is_array()) throw InputError(options.detections, "$", "expected an array of COCO results");
   for (size_t i = 0; i < j.size(); ++i) {
     const auto& r = j[i];
@@ -147,7 +141,8 @@ Detector::Detector(const DetectorOptions& options) : impl_(std::make_unique<Impl
     }
     if (b[2].get<double>() < 0 || b[3].get<double>() < 0) throw InputError(options.detections, at + ".bbox", "negative size");
     if (!options.all_categories && r.contains("category_id")) {
-      const int c = r["category_id"].get<int>();
+      if (!r["category_id"].is_number_integer()) throw InputError(options.detections, at + ".category_id", "expected an integer");
+      const auto c = r["category_id"].get<long long>();
       if (c != 3 && c != 4 && c != 6 && c != 8) continue;  // COCO ids of car, motorcycle, bus, truck
     }
     impl_->exported[key].push_back(Detection{Box{b[0].get<double>(), b[1].get<double>(), b[2].get<double>(), b[3].get<double>()},

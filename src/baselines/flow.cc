@@ -13,6 +13,7 @@
 #include "avdet/baselines/components.h"
 #include "avdet/core/error.h"
 #include "avdet/io/atomic_file.h"
+#include "avdet/io/input_file.h"
 
 namespace avdet::baselines {
 
@@ -89,8 +90,8 @@ cv::Mat ComputeFlow(const cv::Mat& previous, const cv::Mat& current, const FlowO
 }
 
 cv::Mat ReadFlo(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "", "cannot open the .flo file");
+  std::ifstream in = OpenInputFile(path, "a Middlebury .flo file", /*binary=*/true);
+  const long long file_size = InputFileSize(path);
   float magic = 0;
   int32_t w = 0, h = 0;
   in.read(reinterpret_cast<char*>(&magic), 4);
@@ -99,6 +100,12 @@ cv::Mat ReadFlo(const std::string& path) {
   if (!in || magic != 202021.25f) throw InputError(path, "byte 0", "not a Middlebury .flo file (magic 202021.25 expected)");
   if (w <= 0 || h <= 0 || w > 100000 || h > 100000) {
     throw InputError(path, "byte 4", "implausible size " + std::to_string(w) + " x " + std::to_string(h));
+  }
+  const long long data_bytes = static_cast<long long>(w) * h * 8;
+  if (file_size >= 0 && 12 + data_bytes > file_size) {
+    throw InputError(path, "byte 12", "truncated: " + std::to_string(w) + " x " + std::to_string(h) + " flow needs " +
+                                          std::to_string(data_bytes) + " bytes after the header, the file has " +
+                                          std::to_string(file_size - 12));
   }
   cv::Mat flow(h, w, CV_32FC2);
   in.read(reinterpret_cast<char*>(flow.data), static_cast<std::streamsize>(flow.total() * 8));
@@ -165,7 +172,7 @@ cv::Mat FlowMagnitude(const cv::Mat& flow, const FlowOptions& options) {
 std::vector<Detection> FlowBoxes(const cv::Mat& magnitude, const FlowOptions& options) {
   const double s = options.box_scale;
   cv::Mat small = magnitude;
-  if (s < 1) cv::resize(magnitude, small, cv::Size(), s, s, cv::INTER_AREA);
+  if (s < 1) cv::resize(magnitude, small, ScaledSize(magnitude.size(), s), 0, 0, cv::INTER_AREA);
   cv::Mat mask;
   cv::threshold(small, mask, options.magnitude, 255, cv::THRESH_BINARY);
   mask.convertTo(mask, CV_8U);

@@ -41,7 +41,7 @@ cv::Mat Gray(const cv::Mat& bgr, int blur, double scale) {
   cv::Mat gray;
   if (bgr.channels() == 3) cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
   else gray = bgr;
-  if (scale < 1) cv::resize(gray, gray, cv::Size(), scale, scale, cv::INTER_AREA);
+  if (scale < 1) cv::resize(gray, gray, ScaledSize(gray.size(), scale), 0, 0, cv::INTER_AREA);
   if (blur > 0) cv::GaussianBlur(gray, gray, cv::Size(blur, blur), 0);
   return gray;
 }

@@ -10,6 +10,7 @@
 
 #include "avdet/baselines/components.h"
 #include "avdet/core/error.h"
+#include "avdet/io/input_file.h"
 
 namespace avdet::baselines {
 
@@ -27,8 +28,8 @@ bool HeatmapOptions::IsValid(std::string* error) const {
 }
 
 cv::Mat ReadNpy(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "", "cannot open the .npy file");
+  std::ifstream in = OpenInputFile(path, "a NumPy .npy heatmap", /*binary=*/true);
+  const long long file_size = InputFileSize(path);
   char magic[8];
   in.read(magic, 8);
   if (!in || std::memcmp(magic, "\x93NUMPY", 6) != 0) throw InputError(path, "byte 0", "not a NumPy .npy file");
@@ -43,23 +44,42 @@ cv::Mat ReadNpy(const std::string& path) {
   } else {
     throw InputError(path, "byte 6", "unsupported .npy version " + std::to_string(major));
   }
+  if (!in) throw InputError(path, "byte 8", "truncated header length");
+  const long long header_start = major == 1 ? 10 : 12;
+  if (file_size >= 0 && header_start + static_cast<long long>(header_len) > file_size) {
+    throw InputError(path, "byte 8", "the header length " + std::to_string(header_len) + " passes the end of the file (" +
+                                         std::to_string(file_size) + " bytes)");
+  }
+  // NumPy itself refuses headers past 10000 bytes (max_header_size).
+  if (header_len > 10000) {
+    throw InputError(path, "byte 8", "header of " + std::to_string(header_len) + " bytes; NumPy writes at most 10000");
+  }
   std::string header(header_len, '\0');
   in.read(header.data(), header_len);
   if (!in) throw InputError(path, "header", "truncated header");
   std::smatch m;
-  if (!std::regex_search(header, m, std::regex("'descr'\\s*:\\s*'([<>|=]?)([a-z])(\\d+)'"))) {
+  static const std::regex kDescr("'descr'\\s*:\\s*'([<>|=]?)([a-z])(\\d+)'");
+  static const std::regex kFortran("'fortran_order'\\s*:\\s*True");
+  static const std::regex kShape("'shape'\\s*:\\s*\\(\\s*(\\d+)\\s*,\\s*(\\d+)\\s*,?\\s*\\)");
+  if (!std::regex_search(header, m, kDescr)) {
     throw InputError(path, "header", "no 'descr' in the header");
   }
   const std::string order = m[1], kind = m[2];
-  const int size = std::stoi(m[3]);
+  const std::string size_text = m[3];
+  const int size = size_text.size() > 2 ? 0 : std::stoi(size_text);  // 0: unsupported
   if (order == ">") throw InputError(path, "header", "big-endian arrays are not supported");
-  if (std::regex_search(header, std::regex("'fortran_order'\\s*:\\s*True"))) {
+  if (std::regex_search(header, kFortran)) {
     throw InputError(path, "header", "Fortran-order arrays are not supported; save with C order");
   }
-  if (!std::regex_search(header, m, std::regex("'shape'\\s*:\\s*\\(\\s*(\\d+)\\s*,\\s*(\\d+)\\s*,?\\s*\\)"))) {
+  if (!std::regex_search(header, m, kShape)) {
     throw InputError(path, "header", "expected a 2-D array (shape (H, W))");
   }
-  const int rows = std::stoi(m[1]), cols = std::stoi(m[2]);
+  // Dimensions beyond 9 digits are refused before they can overflow.
+  const std::string rows_text = m[1], cols_text = m[2];
+  if (rows_text.size() > 9 || cols_text.size() > 9) {
+    throw InputError(path, "header", "implausible shape (" + rows_text + ", " + cols_text + ")");
+  }
+  const int rows = std::stoi(rows_text), cols = std::stoi(cols_text);
   int type;
   double scale = 1.0;
   if (kind == "f" && size == 4) type = CV_32F;
@@ -68,6 +88,12 @@ cv::Mat ReadNpy(const std::string& path) {
   else if (kind == "u" && size == 2) type = CV_16U, scale = 1.0 / 65535;
   else throw InputError(path, "header", "unsupported dtype " + kind + std::to_string(size) + " (float32/64, uint8/16 expected)");
   if (rows <= 0 || cols <= 0) throw InputError(path, "header", "empty array");
+  const long long data_bytes = static_cast<long long>(rows) * cols * size;
+  if (file_size >= 0 && header_start + static_cast<long long>(header_len) + data_bytes > file_size) {
+    throw InputError(path, "data", "truncated: the shape (" + rows_text + ", " + cols_text + ") needs " +
+                                       std::to_string(data_bytes) + " bytes of data, the file has " +
+                                       std::to_string(file_size - header_start - static_cast<long long>(header_len)));
+  }
   cv::Mat raw(rows, cols, type);
   in.read(reinterpret_cast<char*>(raw.data), static_cast<std::streamsize>(raw.total() * raw.elemSize()));
   if (in.gcount() != static_cast<std::streamsize>(raw.total() * raw.elemSize())) {
@@ -75,6 +101,7 @@ cv::Mat ReadNpy(const std::string& path) {
   }
   cv::Mat out;
   raw.convertTo(out, CV_32F, scale);
+  if (!cv::checkRange(out)) throw InputError(path, "data", "the heatmap holds NaN or infinite values");
   return out;
 }
 

@@ -4,6 +4,11 @@
 // libavdet_media_commands.so beside the program, loaded only when one of
 // them (or the full help) is asked for, so that `avdet score` starts
 // without loading those libraries.
+//
+// Exit status: 0 on success; 1 when a run fails (malformed or missing input,
+// an option value out of range, an output that cannot be written), with one
+// message naming the file, the position and what was expected; 2 when the
+// command line itself cannot be parsed (an unknown option, a missing one).
 #include <CLI/CLI.hpp>
 #include <dlfcn.h>
 
@@ -78,7 +83,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return app.exit(e) == 0 ? 0 : 2;  // --help and --version exit 0
   } catch (const std::exception& e) {
     std::cerr << "avdet: error: " << e.what() << "\n";
     return 1;

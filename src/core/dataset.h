@@ -21,6 +21,9 @@
 
 namespace avdet {
 
+// The largest image width or height the readers accept, in pixels.
+inline constexpr int kMaxImageSide = 1000000;
+
 struct ImageInfo {
   std::string key;                // "<scene>/img_<n>_<t>" or file stem
   std::string scene;              // directory part of key, "" if none

@@ -7,6 +7,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace avdet {
 
@@ -33,5 +34,23 @@ class InputError : public std::runtime_error {
   std::string file_;
   std::string where_;
 };
+
+// `text` with bytes outside printable ASCII written as \xNN, so that a
+// message quoting a binary file stays one readable line.
+inline std::string PrintableText(std::string_view text) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string out;
+  for (const char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u >= 0x20 && u < 0x7f) {
+      out += c;
+    } else {
+      out += "\\x";
+      out += kHex[u >> 4];
+      out += kHex[u & 15];
+    }
+  }
+  return out;
+}
 
 }  // namespace avdet

@@ -3,7 +3,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -14,13 +16,20 @@ void WriteFileAtomically(const std::string& path, std::string_view content) {
   namespace fs = std::filesystem;
   const fs::path target(path);
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (target.filename().empty() || fs::is_directory(target, ec)) {
+    throw std::runtime_error(path + ": is a directory; expected the path of a file to write");
+  }
   std::string temp = (dir / ("." + target.filename().string() + ".tmp.XXXXXX")).string();
   const int fd = mkstemp(temp.data());
-  if (fd < 0) throw std::runtime_error(path + ": cannot create a temporary file in " + dir.string());
+  if (fd < 0) {
+    throw std::runtime_error(path + ": cannot write here (" + std::strerror(errno) + " in " + dir.string() + ")");
+  }
   auto fail = [&](const std::string& what) {
+    const std::string reason = std::strerror(errno);
     ::close(fd);
     std::remove(temp.c_str());
-    throw std::runtime_error(path + ": " + what);
+    throw std::runtime_error(path + ": " + what + ": " + reason);
   };
   size_t written = 0;
   while (written < content.size()) {
@@ -30,10 +39,10 @@ void WriteFileAtomically(const std::string& path, std::string_view content) {
   }
   if (::fchmod(fd, 0644) != 0) fail("cannot set permissions");
   if (::close(fd) != 0) {
+    const std::string reason = std::strerror(errno);
     std::remove(temp.c_str());
-    throw std::runtime_error(path + ": close failed");
+    throw std::runtime_error(path + ": close failed: " + reason);
   }
-  std::error_code ec;
   fs::rename(temp, target, ec);
   if (ec) {
     std::remove(temp.c_str());

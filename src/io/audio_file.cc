@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "avdet/core/error.h"
+#include "avdet/io/input_file.h"
 
 namespace avdet {
 
@@ -92,6 +93,7 @@ struct AudioReader::Impl {
 
 AudioReader::AudioReader(std::string path) : impl_(std::make_unique<Impl>()) {
   impl_->path = std::move(path);
+  OpenInputFile(impl_->path, "an audio file", /*binary=*/true);  // names a missing file or a directory
   impl_->file = sf_open(impl_->path.c_str(), SFM_READ, &impl_->info);
   if (!impl_->file) {
     throw InputError(impl_->path, "", std::string("cannot open as audio: ") + sf_strerror(nullptr));

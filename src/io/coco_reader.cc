@@ -12,6 +12,16 @@ namespace {
 
 namespace od = simdjson::ondemand;
 
+// An image's width or height: whole pixels, 0 (unknown) to kMaxImageSide.
+int ImageDimension(JsonInput& input, od::value v, const JsonPath& where) {
+  const int64_t value = input.Integer(v, where);
+  if (value < 0 || value > kMaxImageSide) {
+    input.Fail(where, "expected a size in pixels from 0 to " + std::to_string(kMaxImageSide) + ", found " +
+                          std::to_string(value));
+  }
+  return static_cast<int>(value);
+}
+
 std::string StripExtension(std::string_view name) {
   const size_t dot = name.rfind('.');
   const size_t slash = name.rfind('/');
@@ -105,9 +115,9 @@ GroundTruthSet ReadCocoGroundTruth(const std::string& path, const CocoReadOption
                         } else if (k == "file_name") {
                           info.key = StripExtension(input.String(v, w));
                         } else if (k == "width") {
-                          info.width = static_cast<int>(input.Integer(v, w));
+                          info.width = ImageDimension(input, v, w);
                         } else if (k == "height") {
-                          info.height = static_cast<int>(input.Integer(v, w));
+                          info.height = ImageDimension(input, v, w);
                         }
                       });
         if (!has_id) input.Fail(where, "missing required field \"id\"");

@@ -1,54 +1,12 @@
 #include "avdet/io/json_input.h"
 
-#include <nlohmann/json.hpp>
-
 #include <cmath>
 #include <optional>
 #include <vector>
 
+#include "avdet/io/json_document.h"
+
 namespace avdet {
-namespace {
-
-// Line and column (1-based) of byte `offset` in `text`.
-std::string LineColumn(std::string_view text, size_t offset) {
-  offset = std::min(offset, text.size());
-  size_t line = 1, column = 1;
-  for (size_t i = 0; i < offset; ++i) {
-    if (text[i] == '\n') {
-      ++line;
-      column = 1;
-    } else {
-      ++column;
-    }
-  }
-  return "line " + std::to_string(line) + ", column " + std::to_string(column);
-}
-
-// The position and nature of a syntax error, found with nlohmann-json;
-// nullopt when nlohmann accepts the text.
-std::optional<std::pair<std::string, std::string>> LocateSyntaxError(std::string_view text) {
-  try {
-    [[maybe_unused]] const auto doc = nlohmann::json::parse(text.begin(), text.end());
-  } catch (const nlohmann::json::parse_error& e) {
-    const size_t at = e.byte > 0 ? e.byte - 1 : 0;
-    const std::string_view rest = text.substr(std::min(at, text.size()));
-    for (std::string_view bad : {"NaN", "Infinity", "-Infinity", "-NaN", "inf", "-inf", "nan"}) {
-      if (rest.starts_with(bad)) {
-        return std::pair{LineColumn(text, at),
-                         "'" + std::string(bad) + "' is not a JSON number; expected a finite number"};
-      }
-    }
-    std::string detail = e.what();
-    const size_t pos = detail.find("syntax error");
-    if (pos != std::string::npos) detail = detail.substr(pos);
-    return std::pair{LineColumn(text, at), "malformed JSON: " + detail};
-  } catch (const nlohmann::json::exception& e) {
-    return std::pair{std::string(), std::string("malformed JSON: ") + e.what()};
-  }
-  return std::nullopt;
-}
-
-}  // namespace
 
 std::string JsonPath::ToString() const {
   std::vector<const JsonPath*> chain;
@@ -81,7 +39,9 @@ void JsonInput::Fail(const JsonPath& where, const std::string& what) const {
 void JsonInput::Fail(simdjson::error_code error, const JsonPath& where,
                      std::string_view expected) {
   if (error != simdjson::INCORRECT_TYPE && error != simdjson::NUMBER_OUT_OF_RANGE) {
-    if (auto syntax = LocateSyntaxError(file_.view())) {
+    auto syntax = LocateJsonSyntaxError(file_.view());
+    // A number out of range is named by its JSON path below.
+    if (syntax && !(error == simdjson::NUMBER_ERROR && syntax->second.find("out of range") != std::string::npos)) {
       throw InputError(path_, syntax->first, syntax->second);
     }
   }
@@ -141,7 +101,15 @@ int64_t JsonInput::Integer(simdjson::ondemand::value v, const JsonPath& where) {
         std::fabs(d) < 9.0e15) {
       return static_cast<int64_t>(d);  // 3.0 reads as 3
     }
-    Fail(where, "expected an integer, found " + DescribeType(v));
+    const std::string type = DescribeType(v);
+    if (type == "a number") {
+      std::string_view token = v.raw_json_token();
+      while (!token.empty() && (token.back() == ' ' || token.back() == '\n' || token.back() == '\r' || token.back() == '\t')) {
+        token.remove_suffix(1);
+      }
+      Fail(where, "expected an integer of at most 15 digits, found " + std::string(token.substr(0, 40)));
+    }
+    Fail(where, "expected an integer, found " + type);
   }
   Fail(error, where, "an integer");
 }
@@ -175,7 +143,7 @@ void JsonInput::ExpectEnd() {
   // At the end of the document there is no location left.
   const char* location = nullptr;
   if (document_.current_location().get(location) != simdjson::OUT_OF_BOUNDS) {
-    if (auto syntax = LocateSyntaxError(file_.view())) {
+    if (auto syntax = LocateJsonSyntaxError(file_.view())) {
       throw InputError(path_, syntax->first, syntax->second);
     }
     Fail(JsonPath{}, "unexpected content after the top-level value");

@@ -4,12 +4,12 @@
 #include <sstream>
 
 #include "avdet/core/error.h"
+#include "avdet/io/input_file.h"
 
 namespace avdet {
 
 std::vector<bool> ReadLabels(const std::string& path, size_t num_images, int base) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "", "cannot open labels file");
+  std::ifstream in = OpenInputFile(path, "a labels file");
   std::vector<bool> has_vehicle(num_images, false);
   std::string line;
   int number = 0;

@@ -1,18 +1,13 @@
 #include "avdet/io/splits_reader.h"
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
-#include <fstream>
 
 #include "avdet/core/error.h"
+#include "avdet/io/json_document.h"
 
 namespace avdet {
 
 std::vector<Split> ReadSplits(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "", "cannot open splits file");
-  nlohmann::ordered_json doc;
   // JSON objects may repeat a name; a splits file may not (one would be lost).
   std::vector<std::vector<std::string>> open_objects;
   const auto reject_duplicates = [&](int, nlohmann::json::parse_event_t event,
@@ -30,11 +25,7 @@ std::vector<Split> ReadSplits(const std::string& path) {
     }
     return true;
   };
-  try {
-    doc = nlohmann::ordered_json::parse(in, reject_duplicates);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(path, "byte " + std::to_string(e.byte), std::string("invalid JSON: ") + e.what());
-  }
+  const nlohmann::ordered_json doc = ReadJsonDocument(path, "a splits file", reject_duplicates);
   if (!doc.is_object() || !doc.contains("splits") || !doc["splits"].is_object()) {
     throw InputError(path, "splits", "expected an object {\"splits\": {\"name\": [patterns]}}");
   }

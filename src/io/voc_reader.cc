@@ -46,7 +46,7 @@ class XmlFile {
 
   pugi::xml_node Child(const pugi::xml_node& parent, const char* name) const {
     const pugi::xml_node child = parent.child(name);
-    if (!child) Fail(parent, std::string("<") + parent.name() + "> has no <" + name + ">");
+    if (!child) Fail(parent, "<" + PrintableText(parent.name()) + "> has no <" + name + ">");
     return child;
   }
 
@@ -59,9 +59,19 @@ class XmlFile {
     const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
     if (ec != std::errc() || end != text.data() + text.size() || !std::isfinite(value)) {
       Fail(node, std::string("<") + node.name() + "> must hold a finite number, found \"" +
-                     text + "\"");
+                     PrintableText(text.substr(0, 60)) + "\"");
     }
     return value;
+  }
+
+  // An image dimension: whole pixels, 0 (unknown) to kMaxImageSide.
+  int Dimension(const pugi::xml_node& node) const {
+    const double value = Number(node);
+    if (value < 0 || value > kMaxImageSide || value != std::floor(value)) {
+      Fail(node, std::string("<") + node.name() + "> must be a whole number of pixels from 0 to " +
+                     std::to_string(kMaxImageSide) + ", found " + PrintableText(node.child_value()));
+    }
+    return static_cast<int>(value);
   }
 
  private:
@@ -79,15 +89,15 @@ VocImage ReadVocFile(const std::string& path, const std::string& key,
   if (!annotation) {
     const pugi::xml_node root = file.doc().document_element();
     if (!root) throw InputError(path, "line 1", "expected a Pascal VOC <annotation> root element");
-    file.Fail(root, std::string("expected a Pascal VOC <annotation> root element, found <") +
-                        root.name() + ">");
+    file.Fail(root, "expected a Pascal VOC <annotation> root element, found <" +
+                        PrintableText(std::string_view(root.name()).substr(0, 60)) + ">");
   }
   VocImage image;
   image.info.key = key;
   image.info.scene = SceneOfKey(key);
   if (const pugi::xml_node size = annotation.child("size")) {
-    image.info.width = static_cast<int>(file.Number(file.Child(size, "width")));
-    image.info.height = static_cast<int>(file.Number(file.Child(size, "height")));
+    image.info.width = file.Dimension(file.Child(size, "width"));
+    image.info.height = file.Dimension(file.Child(size, "height"));
   }
   for (const pugi::xml_node object : annotation.children("object")) {
     const std::string name = file.Child(object, "name").child_value();

@@ -11,6 +11,7 @@
 #include "avdet/core/error.h"
 #include "avdet/io/coco_reader.h"
 #include "avdet/io/ground_truth_reader.h"
+#include "avdet/io/json_document.h"
 #include "avdet/io/splits_reader.h"
 #include "avdet/report/published_results.h"
 #include "avdet/report/score_report.h"
@@ -41,30 +42,21 @@ std::optional<double> ApThreshold(const std::string& metric) {
 }  // namespace
 
 Manifest ReadManifest(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "", "cannot open the manifest");
-  Json j;
-  try {
-    j = Json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(path, "byte " + std::to_string(e.byte), std::string("malformed JSON: ") + e.what());
-  }
+  const Json j = ReadJsonDocument(path, "an experiment manifest");
   auto fail = [&](const std::string& where, const std::string& what) { throw InputError(path, where, what); };
   if (!j.is_object()) fail("$", "expected an object");
   Manifest m;
   m.path = path;
   if (!j.contains("ground_truth") || !j["ground_truth"].is_string()) fail("ground_truth", "expected a path");
   m.ground_truth = Resolve(path, j["ground_truth"].get<std::string>());
-  if (j.contains("splits")) {
-    if (!j["splits"].is_string()) fail("splits", "expected a path");
-    m.splits_file = Resolve(path, j["splits"].get<std::string>());
-  }
+  m.splits_file = Resolve(path, StringMember(j, "splits", path, ""));
   if (j.contains("table")) {
     if (!j["table"].is_string() || (j["table"] != "teacher" && j["table"] != "student")) fail("table", "expected \"teacher\" or \"student\"");
     m.table = j["table"].get<std::string>();
   }
   if (j.contains("columns")) {
     const Json& c = j["columns"];
+    if (!c.is_object()) fail("columns", "expected {\"splits\": [...], \"metrics\": [...]}");
     for (const char* key : {"splits", "metrics"}) {
       if (!c.contains(key)) continue;
       if (!c[key].is_array()) fail(std::string("columns.") + key, "expected an array of names");
@@ -82,12 +74,12 @@ Manifest ReadManifest(const std::string& path) {
     ManifestRow row;
     row.name = r["name"].get<std::string>();
     if (r.contains("group")) {
-      const std::string g = r.value("group", "");
+      const std::string g = StringMember(r, "group", path, at);
       static const std::set<std::string> groups = {"baseline", "oracle", "self-supervised", "student"};
       if (!groups.count(g)) fail(at + ".group", "expected baseline, oracle, self-supervised or student");
       row.group = g;
     }
-    if (r.contains("published")) row.published = r.value("published", "");
+    row.published = StringMember(r, "published", path, at);
     if (r.contains("predictions")) {
       const Json& p = r["predictions"];
       if (p.is_string()) {
@@ -101,10 +93,35 @@ Manifest ReadManifest(const std::string& path) {
         fail(at + ".predictions", "expected a path or {split: path}");
       }
     }
-    if (r.contains("heatmaps")) row.heatmaps = Resolve(path, r.value("heatmaps", ""));
+    row.heatmaps = Resolve(path, StringMember(r, "heatmaps", path, at));
     m.rows.push_back(row);
   }
   return m;
+}
+
+Json ParsePublishedResults(const Json& doc, const std::string& path) {
+  if (!doc.is_object()) throw InputError(path, "$", "expected an object with table_teacher and table_student");
+  Json out = doc;
+  for (const char* table : {"table_teacher", "table_student"}) {
+    if (!out.contains(table)) out[table] = Json::object();
+    const Json& t = out[table];
+    if (!t.is_object()) throw InputError(path, table, "expected an object {\"rows\": [...]}");
+    if (!t.contains("rows")) out[table]["rows"] = Json::array();
+    const Json& rows = out[table]["rows"];
+    if (!rows.is_array()) throw InputError(path, std::string(table) + ".rows", "expected an array of rows");
+    for (size_t i = 0; i < rows.size(); ++i) {
+      const std::string at = std::string(table) + ".rows[" + std::to_string(i) + "]";
+      if (!rows[i].is_object()) throw InputError(path, at, "expected an object");
+      if (!rows[i].contains("approach") || !rows[i]["approach"].is_string()) {
+        throw InputError(path, at + ".approach", "expected the approach's name (a string)");
+      }
+    }
+  }
+  return out;
+}
+
+Json ReadPublishedResults(const std::string& path) {
+  return ParsePublishedResults(ReadJsonDocument(path, "published results"), path);
 }
 
 PaperTable BuildPaperTable(const Manifest& manifest, const TableOptions& options) {
@@ -140,18 +157,16 @@ PaperTable BuildPaperTable(const Manifest& manifest, const TableOptions& options
   Json published;
   if (options.compare_published) {
     if (options.published_results.empty()) {
-      published = Json::parse(PublishedResultsJson());
+      published = ParsePublishedResults(Json::parse(PublishedResultsJson()), "the built-in published results");
     } else {
-      std::ifstream in(options.published_results);
-      if (!in) throw InputError(options.published_results, "", "cannot open the published results");
-      published = Json::parse(in);
+      published = ReadPublishedResults(options.published_results);
     }
   }
   auto published_value = [&](const std::string& row, const std::string& split, const std::string& metric) -> std::optional<double> {
     if (published.is_null() || row.empty()) return std::nullopt;
     const Json& rows = published[table.table == "student" ? "table_student" : "table_teacher"]["rows"];
     for (const Json& r : rows) {
-      if (r.value("approach", "") != row) continue;
+      if (r["approach"] != row) continue;
       const Json& cell = table.table == "student" ? r : (r.contains(split) ? r[split] : Json());
       if (cell.is_object() && cell.contains(metric) && cell[metric].is_number()) return cell[metric].get<double>();
     }
@@ -275,12 +290,14 @@ struct Best {
 Best FindBest(const PaperTable& t) {
   Best best;
   for (const auto& row : t.rows) {
-    for (const auto& [key, cell] : row.cells) {
-      if (!cell.value) continue;
+    for (const auto& entry : row.cells) {
+      const std::string& key = entry.first;
+      const double* value = entry.second.value ? &*entry.second.value : nullptr;
+      if (!value) continue;
       const bool lower = LowerIsBetter(key.substr(key.find('/') + 1));
       auto update = [&](std::map<std::string, double>& m) {
         const auto it = m.find(key);
-        if (it == m.end() || (lower ? *cell.value < it->second : *cell.value > it->second)) m[key] = *cell.value;
+        if (it == m.end() || (lower ? *value < it->second : *value > it->second)) m[key] = *value;
       };
       update(best.all);
       if (row.group == "self-supervised") update(best.self_supervised);

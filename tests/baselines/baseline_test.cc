@@ -93,6 +93,19 @@ TEST(Flow, FloFilesRoundTripAndCorruptOnesFail) {
   }
 }
 
+TEST(Flow, FieldsOfAFewPixelsStillGiveBoxes) {
+  // A field one pixel high at the default working scale (0.5) once made the
+  // scaled magnitude empty (found by flo_fuzzer).
+  FlowOptions options;
+  options.min_area = 1;
+  for (const cv::Size size : {cv::Size(4, 1), cv::Size(1, 1), cv::Size(1, 7)}) {
+    const cv::Mat flow(size, CV_32FC2, cv::Scalar(9.0f, 0.0f));
+    const auto boxes = FlowBoxes(FlowMagnitude(flow, options), options);
+    ASSERT_EQ(boxes.size(), 1u) << size;
+    EXPECT_GT(boxes[0].box.w, 0) << size;
+  }
+}
+
 // A .npy file of float32 values.
 std::string WriteNpy(const testing::ScratchDir& dir, const std::string& name, const cv::Mat& m) {
   std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (" + std::to_string(m.rows) + ", " +

@@ -129,7 +129,8 @@ TEST(SplitsReader, MalformedJsonAndMissingFile) {
     ADD_FAILURE() << "no InputError";
   } catch (const InputError& e) {
     EXPECT_EQ(e.file(), bad);
-    EXPECT_THAT(std::string(e.what()), HasSubstr("invalid JSON"));
+    EXPECT_EQ(e.where(), "line 1, column 27");
+    EXPECT_THAT(std::string(e.what()), HasSubstr("malformed JSON"));
   }
   const std::string missing = (dir.path() / "absent.json").string();
   try {

@@ -1,0 +1,28 @@
+# libFuzzer targets, one per parser (scripts/fuzz.sh builds and runs them).
+# Configured only with AVDET_FUZZ=ON and clang, which also compiles the
+# library with -fsanitize=fuzzer-no-link,address,undefined.
+add_library(avdet_fuzz_input STATIC fuzz_input.cc)
+target_link_libraries(avdet_fuzz_input PUBLIC avdet::avdet)
+
+set(AVDET_FUZZERS)
+function(avdet_add_fuzzer name)
+  add_executable(${name}_fuzzer ${name}_fuzzer.cc)
+  target_link_libraries(${name}_fuzzer PRIVATE avdet_fuzz_input ${ARGN})
+  target_link_options(${name}_fuzzer PRIVATE -fsanitize=fuzzer)
+  set_target_properties(${name}_fuzzer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
+  set(AVDET_FUZZERS ${AVDET_FUZZERS} ${name}_fuzzer PARENT_SCOPE)
+endfunction()
+
+avdet_add_fuzzer(voc_xml)
+avdet_add_fuzzer(coco_gt)
+avdet_add_fuzzer(coco_results)
+avdet_add_fuzzer(splits)
+avdet_add_fuzzer(manifest)
+avdet_add_fuzzer(published)
+avdet_add_fuzzer(labels)
+avdet_add_fuzzer(frame_name)
+avdet_add_fuzzer(flo avdet::media)
+avdet_add_fuzzer(npy avdet::media)
+avdet_add_fuzzer(audio avdet::media)
+
+add_custom_target(avdet_fuzzers DEPENDS ${AVDET_FUZZERS})

@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets (clang, with ASan and UBSan) in build-fuzz/
+# and runs each for SECONDS (default 60), two at a time, on a corpus seeded
+# from tests/data/. Usage: scripts/fuzz.sh [SECONDS] [TARGET ...]
+#   TARGET: voc_xml coco_gt coco_results splits manifest published labels
+#           frame_name flo npy audio (default: all)
+# The corpora grow in build-fuzz/corpus/<target>/ from run to run. A crash,
+# a sanitizer report, a leak, a timeout (10 s per input) or memory beyond
+# 2 GB is saved as build-fuzz/findings/<target>-<kind>-<hash> and the
+# script exits 1; make each one a case of tests/data/bad/ once fixed.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seconds=${1:-60}
+shift || true
+all=(voc_xml coco_gt coco_results splits manifest published labels frame_name flo npy audio)
+targets=("$@")
+[ ${#targets[@]} -gt 0 ] || targets=("${all[@]}")
+build=build-fuzz
+
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" \
+  -DAVDET_FUZZ=ON -DAVDET_BUILD_TESTS=OFF -DAVDET_BUILD_BENCHMARKS=OFF > /dev/null
+cmake --build "$build" --target avdet_fuzzers -j"$(nproc)" > "$build/build.log" 2>&1 ||
+  { tail -n 40 "$build/build.log"; exit 1; }
+
+# Seeds: the files in tests/data/ each parser reads.
+seeds() {
+  case $1 in
+    voc_xml) find tests/data -name '*.xml' | head -n 200 ;;
+    coco_gt) find tests/data -name 'gt_coco.json' -o -name 'gt*.json' | grep -v /bad/ ;;
+    coco_results) find tests/data -name 'pred*.json' | grep -v /bad/ ;;
+    splits) echo tests/data/samples/splits.json; echo results/splits/freiburg.json ;;
+    manifest) echo tests/data/samples/manifest.json ;;
+    published) echo tests/data/samples/published-results.json ;;
+    labels) echo tests/data/samples/labels.txt ;;
+    frame_name) ;;  # written below
+    flo) echo tests/data/samples/flow.flo ;;
+    npy) find tests/data/samples -name '*.npy' ;;
+    audio) echo tests/data/samples/audio.wav ;;
+  esac
+}
+
+run_one() {
+  local t=$1 corpus=$build/corpus/$1
+  mkdir -p "$corpus" "$build/findings" "$build/logs"
+  seeds "$t" | while read -r f; do [ -f "$f" ] && cp "$f" "$corpus/seed-$(echo "$f" | md5sum | cut -c1-12)"; done
+  [ "$t" = frame_name ] && printf 'img_12_1634567890123' > "$corpus/seed-name"
+  local rc=0
+  ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1 UBSAN_OPTIONS=print_stacktrace=1 \
+    "$build/fuzz/${t}_fuzzer" "$corpus" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+    -malloc_limit_mb=2048 -artifact_prefix="$build/findings/$t-" -print_final_stats=1 \
+    > "$build/logs/$t.log" 2>&1 || rc=$?
+  local runs
+  runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$build/logs/$t.log" | grep -o '[0-9]*$' || echo "?")
+  if [ $rc -eq 0 ]; then
+    printf '  %-13s ok      %8s inputs, corpus %s files\n' "$t" "$runs" "$(ls "$corpus" | wc -l)"
+  else
+    printf '  %-13s FAILED  (exit %s); log: %s\n' "$t" "$rc" "$build/logs/$t.log"
+    grep -E 'ERROR|SUMMARY|runtime error|terminate|what\(\)' "$build/logs/$t.log" | head -n 8 | sed 's/^/      /'
+    return 1
+  fi
+}
+
+echo "fuzzing ${#targets[@]} parsers for ${seconds} s each ($(nproc) at a time):"
+export -f run_one seeds
+export build seconds
+printf '%s\n' "${targets[@]}" | xargs -P "$(nproc)" -I{} bash -c 'run_one {}' || {
+  echo "fuzz: findings in $build/findings/:"; ls "$build/findings" | sed 's/^/  /'; exit 1; }
+echo "fuzz: no findings"

@@ -1,0 +1,21 @@
+<annotation>
+	<folder>scene_a</folder>
+	<filename>img_1_100.png</filename>
+	<size>
+		<width>640</width>
+		<height>480</height>
+		<depth>3</depth>
+	</size>
+	<object>
+		<name>car</name>
+		<pose>Unspecified</pose>
+		<truncated>0</truncated>
+		<difficult>0</difficult>
+		<bndbox>
+			<xmin>20</xmin>
+			<ymin>30</ymin>
+			<xmax>120</xmax>
+			<ymax>90</ymax>
+		</bndbx>
+	</object>
+</annotation>
