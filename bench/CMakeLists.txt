@@ -18,3 +18,16 @@ target_link_libraries(baselines_benchmark PRIVATE avdet::media benchmark::benchm
 
 add_executable(tables_benchmark tables_benchmark.cc)
 target_link_libraries(tables_benchmark PRIVATE avdet::avdet benchmark::benchmark)
+
+add_executable(metrics_benchmark metrics_benchmark.cc)
+target_link_libraries(metrics_benchmark PRIVATE avdet::avdet avdet_bench_case benchmark::benchmark)
+
+# The whole program, spawned: built after it.
+add_executable(process_benchmark process_benchmark.cc)
+target_link_libraries(process_benchmark PRIVATE avdet_bench_case benchmark::benchmark)
+target_compile_definitions(process_benchmark PRIVATE AVDET_BINARY="$<TARGET_FILE:avdet_cli>")
+add_dependencies(process_benchmark avdet_cli)
+
+# Compares a benchmark pass with the committed figures (scripts/bench.sh).
+add_executable(compare_benchmarks compare_benchmarks.cc)
+target_link_libraries(compare_benchmarks PRIVATE nlohmann_json::nlohmann_json CLI11::CLI11)

@@ -1,15 +1,18 @@
 // The volume heuristic's cost against libsndfile's own reading cost, on a
-// 70-minute 7-channel 44.1 kHz 16-bit recording written once by the
-// benchmark (2.6 GB in the system temp dir; kept between runs).
+// 7-channel 44.1 kHz 16-bit recording of 2 or 70 minutes written once by the
+// benchmark (the 70-minute one is 2.6 GB, in the system temp dir, kept
+// between runs).
 //
 //   BM_ReadOnly        sf_readf_float over the whole file, nothing else
 //   BM_WindowVolumes   the heuristic's pass: 1 s windows at 5 Hz (21,000
-//                      images), RMS per channel, the recording's maximum
+//                      images in 70 minutes), RMS per channel, the
+//                      recording's maximum
 // The ratio of the two is the heuristic's overhead over reading.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <random>
 #include <vector>
 
@@ -19,10 +22,13 @@
 namespace avdet {
 namespace {
 
-const std::string& LongRecording() {
-  static const std::string path = [] {
-    const std::string p = (std::filesystem::temp_directory_path() / "avdet_bench_70min_7ch.wav").string();
-    const int64_t frames = int64_t{70} * 60 * 44100;
+std::string Recording(int minutes) {
+  static std::map<int, std::string> paths;
+  if (auto it = paths.find(minutes); it != paths.end()) return it->second;
+  const std::string path = [minutes] {
+    const std::string p = (std::filesystem::temp_directory_path() /
+                           ("avdet_bench_" + std::to_string(minutes) + "min_7ch.wav")).string();
+    const int64_t frames = int64_t{minutes} * 60 * 44100;
     std::error_code ec;
     if (std::filesystem::exists(p, ec)) {
       AudioReader r(p);
@@ -39,11 +45,12 @@ const std::string& LongRecording() {
     w.Close();
     return p;
   }();
+  paths[minutes] = path;
   return path;
 }
 
 void BM_ReadOnly(benchmark::State& state) {
-  const std::string& path = LongRecording();
+  const std::string path = Recording(static_cast<int>(state.range(0)));
   std::vector<float> block((1 << 16) * 7);
   for (auto _ : state) {
     AudioReader reader(path);
@@ -52,18 +59,19 @@ void BM_ReadOnly(benchmark::State& state) {
     benchmark::DoNotOptimize(total);
   }
 }
-BENCHMARK(BM_ReadOnly)->Unit(benchmark::kSecond)->Iterations(3)->UseRealTime();
+BENCHMARK(BM_ReadOnly)->Arg(2)->Arg(70)->ArgName("minutes")->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 
 void BM_WindowVolumes(benchmark::State& state) {
-  const std::string& path = LongRecording();
+  const int minutes = static_cast<int>(state.range(0));
+  const std::string path = Recording(minutes);
   std::vector<double> centres;
-  for (int i = 0; i < 70 * 60 * 5; ++i) centres.push_back(i / 5.0);
+  for (int i = 0; i < minutes * 60 * 5; ++i) centres.push_back(i / 5.0);
   for (auto _ : state) {
     AudioReader reader(path);
     benchmark::DoNotOptimize(WindowVolumes(reader, centres, VolumeOptions{}).max_magnitude);
   }
 }
-BENCHMARK(BM_WindowVolumes)->Unit(benchmark::kSecond)->Iterations(3)->UseRealTime();
+BENCHMARK(BM_WindowVolumes)->Arg(2)->Arg(70)->ArgName("minutes")->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 
 }  // namespace
 }  // namespace avdet

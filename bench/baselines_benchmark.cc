@@ -1,16 +1,22 @@
 // Baseline benchmarks at 1200 x 400 on one core: the steps of framediff,
-// framediff and flow per frame pair, JPEG decoding, and a whole framediff
-// run over a JPEG sequence against decoding the same JPEGs.
+// framediff and flow per frame pair, JPEG decoding, a whole framediff run
+// over a JPEG sequence against decoding the same JPEGs, every baseline run
+// over 20 frames, YOLO decoding, heatmaps to boxes, and OpenCV's own
+// background subtractors (MOG2, KNN) beside framediff on the same frames.
 #include <benchmark/benchmark.h>
 
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/video/background_segm.hpp>
 
 #include <filesystem>
+#include <fstream>
+#include <random>
 
 #include "avdet/baselines/baseline.h"
 #include "avdet/baselines/components.h"
+#include "avdet/baselines/heatmap.h"
 #include "avdet/synth/render.h"
 #include "avdet/synth/scene.h"
 
@@ -105,6 +111,123 @@ void BM_FrameDiffRun(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(plan.pairs.size() + 1));
 }
 BENCHMARK(BM_FrameDiffRun)->Arg(100)->Arg(25)->ArgName("scale_percent")->Unit(benchmark::kMillisecond);
+
+// The first 20 frames of the sequence (the directory holds 100).
+FramePlan FirstFrames(int n) {
+  FramePlan plan = PlanDirectory(Data().dir);
+  plan.pairs.resize(static_cast<size_t>(n - 1));
+  return plan;
+}
+
+// Exported detections for the detector baselines: a box on every frame's
+// moving vehicles and a parked one, as a detector would report them.
+const std::string& ExportedDetections() {
+  static const std::string path = [] {
+    const FramePlan plan = PlanDirectory(Data().dir);
+    std::mt19937 rng(2);
+    std::uniform_real_distribution<double> u(0, 1);
+    std::string json = "[";
+    for (const FramePair& p : plan.pairs) {
+      for (int k = 0; k < 4; ++k) {
+        if (json.size() > 1) json += ",";
+        json += "{\"image_id\": \"" + p.key + "\", \"category_id\": 3, \"bbox\": [" + std::to_string(u(rng) * 1000) +
+                ", " + std::to_string(150 + u(rng) * 100) + ", 120, 60], \"score\": " + std::to_string(u(rng)) + "}";
+      }
+    }
+    json += "]";
+    const std::string file = (std::filesystem::temp_directory_path() / "avdet_bench_detections.json").string();
+    std::ofstream(file) << json;
+    return file;
+  }();
+  return path;
+}
+
+// Each baseline over 20 JPEG frames (19 pairs), decoding included.
+void BM_BaselineRun(benchmark::State& state) {
+  const FramePlan plan = FirstFrames(20);
+  BaselineOptions o;
+  o.kind = static_cast<BaselineKind>(state.range(0));
+  o.detector.detections = ExportedDetections();
+  for (auto _ : state) benchmark::DoNotOptimize(RunBaseline(plan, o));
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(plan.pairs.size()));
+  state.SetLabel(std::string(BaselineName(o.kind)));
+}
+BENCHMARK(BM_BaselineRun)
+    ->Arg(static_cast<int>(BaselineKind::kFrameDiff))
+    ->Arg(static_cast<int>(BaselineKind::kFlow))
+    ->Arg(static_cast<int>(BaselineKind::kDetector))
+    ->Arg(static_cast<int>(BaselineKind::kDetectorFlow))
+    ->ArgName("baseline")
+    ->Unit(benchmark::kMillisecond);
+
+// Moving regions over the same 20 decoded frames at full resolution:
+// framediff on each pair (its working scale set to 1), against OpenCV's
+// background subtractors fed frame by frame, their masks boxed by the same
+// connected components (method 0: framediff, 1: MOG2, 2: KNN). The peers of
+// framediff (bench/peers.json).
+void BM_ForegroundSequence(benchmark::State& state) {
+  const FramePlan plan = FirstFrames(20);
+  std::vector<cv::Mat> frames = {ReadFrame(plan.pairs[0].previous_ref)};
+  for (const FramePair& p : plan.pairs) frames.push_back(ReadFrame(p.current_ref));
+  const int method = static_cast<int>(state.range(0));
+  FrameDiffOptions o;
+  o.scale = 1.0;
+  for (auto _ : state) {
+    size_t boxes = 0;
+    if (method == 0) {
+      for (size_t i = 1; i < frames.size(); ++i) boxes += FrameDiffBoxes(frames[i - 1], frames[i], o).size();
+    } else {
+      cv::Ptr<cv::BackgroundSubtractor> subtractor =
+          method == 1 ? cv::Ptr<cv::BackgroundSubtractor>(cv::createBackgroundSubtractorMOG2(500, 16, false))
+                      : cv::Ptr<cv::BackgroundSubtractor>(cv::createBackgroundSubtractorKNN(500, 400, false));
+      cv::Mat mask;
+      for (const cv::Mat& frame : frames) {
+        subtractor->apply(frame, mask);
+        boxes += ComponentsToBoxes(mask, mask, o.min_area).size();
+      }
+    }
+    benchmark::DoNotOptimize(boxes);
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(frames.size()));
+  state.SetLabel(method == 0 ? "framediff" : method == 1 ? "opencv MOG2" : "opencv KNN");
+}
+BENCHMARK(BM_ForegroundSequence)->DenseRange(0, 2)->ArgName("method")->Unit(benchmark::kMillisecond);
+
+// A YOLOv5 output at 640 x 640 (25,200 candidates x 85), 40 of them cars
+// above the thresholds: the detector's decoding and non-maximum suppression
+// (the network itself is the user's model).
+void BM_DecodeYoloV5(benchmark::State& state) {
+  const int rows = 25200, cols = 85;
+  std::vector<float> values(static_cast<size_t>(rows) * cols, 0.0f);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(0, 1);
+  for (int r = 0; r < rows; ++r) {
+    float* row = &values[static_cast<size_t>(r) * cols];
+    row[0] = u(rng) * 640, row[1] = u(rng) * 640, row[2] = 20 + u(rng) * 100, row[3] = 20 + u(rng) * 60;
+    row[4] = r % 630 == 0 ? 0.9f : u(rng) * 0.05f;
+    row[5 + 2] = r % 630 == 0 ? 0.9f : u(rng) * 0.1f;
+  }
+  const int sizes[3] = {1, rows, cols};
+  const cv::Mat output(3, sizes, CV_32F, values.data());
+  DetectorOptions o;
+  o.model = "bench.onnx";
+  for (auto _ : state) benchmark::DoNotOptimize(DecodeYolo(output, 0.5, 0, 220, o, o.model));
+}
+BENCHMARK(BM_DecodeYoloV5)->Unit(benchmark::kMillisecond);
+
+// AV-Det's post-processing: a 300 x 100 heatmap with three blobs, scaled to
+// 1200 x 400, thresholded at 0.5 and boxed.
+void BM_HeatmapBoxes(benchmark::State& state) {
+  cv::Mat heatmap(100, 300, CV_32F, cv::Scalar(0));
+  for (const cv::Point c : {cv::Point(40, 50), cv::Point(150, 60), cv::Point(260, 40)}) {
+    cv::circle(heatmap, c, 15, cv::Scalar(0.9), cv::FILLED);
+  }
+  cv::GaussianBlur(heatmap, heatmap, cv::Size(15, 15), 0);
+  HeatmapOptions o;
+  o.dir = ".";
+  for (auto _ : state) benchmark::DoNotOptimize(HeatmapBoxes(heatmap, cv::Size(1200, 400), o));
+}
+BENCHMARK(BM_HeatmapBoxes)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace avdet::baselines

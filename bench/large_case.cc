@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <map>
 #include <random>
 #include <stdexcept>
 #include <vector>
@@ -66,6 +68,22 @@ void WriteLargeCase(const std::string& dir, const LargeCaseOptions& o) {
   }
   std::fprintf(f, "]");
   std::fclose(f);
+}
+
+const std::string& CachedLargeCase(int images) {
+  static std::map<int, std::string> dirs;
+  auto it = dirs.find(images);
+  if (it == dirs.end()) {
+    namespace fs = std::filesystem;
+    const fs::path dir = fs::temp_directory_path() / ("avdet_bench_case_" + std::to_string(images));
+    // The marker is written last: a case cut short is written again.
+    if (!fs::exists(dir / "complete")) {
+      WriteLargeCase(dir.string(), LargeCaseOptions{images, 2 * images, 4 * images, 7});
+      std::ofstream(dir / "complete") << "seed 7\n";
+    }
+    it = dirs.emplace(images, dir.string()).first;
+  }
+  return it->second;
 }
 
 }  // namespace avdet::bench

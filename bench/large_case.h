@@ -18,4 +18,9 @@ struct LargeCaseOptions {
 // Writes <dir>/gt.json and <dir>/pred.json.
 void WriteLargeCase(const std::string& dir, const LargeCaseOptions& options);
 
+// The directory of the case of `images` images (2 ground-truth boxes and 4
+// predictions per image, seed 7) in the system temp dir, written on first
+// use in this process unless a complete one is there.
+const std::string& CachedLargeCase(int images);
+
 }  // namespace avdet::bench

@@ -18,18 +18,7 @@
 namespace avdet::bench {
 namespace {
 
-// Cases are written once per size into the system temp dir.
-const std::string& CaseDir(int images) {
-  static std::map<int, std::string> dirs;
-  auto it = dirs.find(images);
-  if (it == dirs.end()) {
-    const std::string dir = (std::filesystem::temp_directory_path() /
-                             ("avdet_bench_case_" + std::to_string(images))).string();
-    WriteLargeCase(dir, LargeCaseOptions{images, 2 * images, 4 * images, 7});
-    it = dirs.emplace(images, dir).first;
-  }
-  return it->second;
-}
+const std::string& CaseDir(int images) { return CachedLargeCase(images); }
 
 void BM_ReadCocoGroundTruth(benchmark::State& state) {
   const std::string path = CaseDir(static_cast<int>(state.range(0))) + "/gt.json";

@@ -54,6 +54,22 @@ void BM_WriteDemoDataset(benchmark::State& state) {
 }
 BENCHMARK(BM_WriteDemoDataset)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
+// One static scene of 10 seconds (150 frames, one WAV), on one thread.
+void BM_WriteSmallDataset(benchmark::State& state) {
+  const std::string dir = (std::filesystem::temp_directory_path() / "avdet_bench_synth_small").string();
+  for (auto _ : state) {
+    DatasetOptions options;
+    options.out_dir = dir;
+    options.scenes = 1;
+    options.dynamic_scenes = 0;
+    options.minutes = 10.0 / 60;
+    options.threads = 1;
+    WriteSyntheticDataset(options);
+  }
+  std::filesystem::remove_all(dir);
+}
+BENCHMARK(BM_WriteSmallDataset)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 }  // namespace
 }  // namespace avdet::synth
 

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages avdet builds and tests with.
+# Installs the Debian 12 packages avdet builds and tests with (clang and its
+# runtime for the libFuzzer targets of scripts/fuzz.sh).
 set -euo pipefail
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
@@ -10,4 +11,5 @@ DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recomme
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libsndfile1-dev \
   libplplot-dev plplot-driver-cairo \
   libopencv-video-dev libopencv-videoio-dev libopencv-dnn-dev libopencv-calib3d-dev libopencv-contrib-dev \
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev libgmock-dev libbenchmark-dev \
+  clang libclang-rt-14-dev

@@ -1,7 +1,35 @@
 #!/usr/bin/env bash
 # Builds (if needed) and runs the whole test suite through CTest.
+#   scripts/test.sh              the Release build (build/)
+#   scripts/test.sh --sanitize   the same suite built with AddressSanitizer and
+#                                UndefinedBehaviorSanitizer (build-asan/); any
+#                                report, from a test or from an avdet it runs,
+#                                fails the run
 set -euo pipefail
 cd "$(dirname "$0")/.."
+if [ "${1:-}" = "--sanitize" ]; then
+  build=build-asan
+  cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
+    -DAVDET_SANITIZE=ON -DAVDET_BUILD_BENCHMARKS=OFF > /dev/null
+  cmake --build "$build" -j"$(nproc)"
+  reports=$PWD/$build/sanitizer-reports
+  rm -rf "$reports"
+  mkdir -p "$reports"
+  # Reports go to files as well, so that one from an avdet a test runs (whose
+  # output the test may not read) still fails the run.
+  export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:exitcode=86:log_path=$reports/asan:log_exe_name=1"
+  export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:exitcode=86:log_path=$reports/ubsan:log_exe_name=1"
+  export LSAN_OPTIONS="exitcode=86:suppressions=$PWD/tests/lsan.supp:print_suppressions=0"
+  status=0
+  ctest --test-dir "$build" --output-on-failure -j"$(nproc)" || status=$?
+  if [ -n "$(ls -A "$reports")" ]; then
+    echo "sanitizers: $(ls "$reports" | wc -l) report(s):"
+    for f in "$reports"/*; do echo "--- $f"; head -n 60 "$f"; done
+    exit 1
+  fi
+  [ $status -eq 0 ] && echo "sanitizers: no report"
+  exit $status
+fi
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release > /dev/null
 cmake --build build -j"$(nproc)"
 ctest --test-dir build --output-on-failure -j"$(nproc)"

@@ -9,6 +9,7 @@
 #include <map>
 
 #include "avdet/core/error.h"
+#include "avdet/io/input_file.h"
 #include "avdet/io/image_sequence.h"
 
 namespace avdet::baselines {
@@ -70,6 +71,9 @@ FramePlan PlanDirectory(const std::string& dir, const std::set<std::string>& onl
 }
 
 FramePlan PlanVideo(const std::string& path, const std::set<std::string>& only) {
+  // A missing path would otherwise be tried by every capture backend,
+  // cameras included, before OpenCV gives up.
+  OpenInputFile(path, "a video file", /*binary=*/true);
   cv::VideoCapture capture(path);
   if (!capture.isOpened()) throw InputError(path, "", "cannot open the video");
   long long count = static_cast<long long>(capture.get(cv::CAP_PROP_FRAME_COUNT));

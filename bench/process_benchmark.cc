@@ -1,0 +1,64 @@
+// The whole `avdet score` process (start-up, reading both files, scoring at
+// IoU 0.1, 0.2, 0.3 under coco, the report), spawned as users run it, on
+// the large case of 5,000 or 50,000 images (2 ground-truth boxes and 4
+// predictions per image). Wall time per run; the counter max_rss_MB is the
+// child's peak memory (the largest over the runs). The files are read once
+// before timing: the figures are for inputs already in the page cache.
+// pycocotools' time on the 50,000-image case is the peer (bench/peers.json).
+#include <benchmark/benchmark.h>
+#include <spawn.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include "large_case.h"
+
+extern char** environ;
+
+namespace avdet::bench {
+namespace {
+
+void Warm(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::vector<char> buffer(1 << 20);
+  while (in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()))) {
+  }
+}
+
+void BM_ScoreProcess(benchmark::State& state) {
+  const std::string dir = CachedLargeCase(static_cast<int>(state.range(0)));
+  const std::string gt = dir + "/gt.json", pred = dir + "/pred.json";
+  Warm(gt);
+  Warm(pred);
+  std::vector<std::string> args = {AVDET_BINARY, "score", "--gt", gt, "--pred", pred, "--out", "/dev/null"};
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  double max_rss_mb = 0;
+  for (auto _ : state) {
+    pid_t pid = 0;
+    if (posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0) {
+      state.SkipWithError("cannot start avdet");
+      break;
+    }
+    int status = 0;
+    rusage usage{};
+    wait4(pid, &status, 0, &usage);
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+      state.SkipWithError("avdet score failed");
+      break;
+    }
+    max_rss_mb = std::max(max_rss_mb, usage.ru_maxrss / 1024.0);
+  }
+  state.counters["max_rss_MB"] = max_rss_mb;
+}
+BENCHMARK(BM_ScoreProcess)->Arg(5000)->Arg(50000)->ArgName("images")->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+}  // namespace avdet::bench
+
+BENCHMARK_MAIN();

@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# Runs every benchmark program (bench/) and writes Google Benchmark JSON,
+# then compares the pass with the committed figures in results/bench/.
+#
+#   scripts/bench.sh          the full pass: every size, 3 repetitions each;
+#                             writes results/bench/<program>.json (commit them)
+#   scripts/bench.sh --quick  the short pass of CI: small sizes, 3 repetitions
+#                             of at least 0.05 s; writes build/bench-quick/
+#
+# A figure more than BENCH_THRESHOLD (default 1.5) times slower than the
+# committed one is marked and listed at the end; timing never fails the run.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+mode=full
+[ "${1:-}" = "--quick" ] && mode=quick
+threshold=${BENCH_THRESHOLD:-1.5}
+build=build
+
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release > /dev/null
+cmake --build "$build" -j"$(nproc)" > /dev/null
+
+programs=(score metrics process tables synth audio baselines)
+# The quick pass leaves out the largest sizes (negative filters).
+declare -A quick_filter=(
+  [score]='-50000|BM_Parse'
+  [metrics]='-50000|/128'
+  [process]='.'
+  [tables]='.'
+  [synth]='-BM_WriteDemoDataset'
+  [audio]='-minutes:70'
+  [baselines]='-scale_percent:100|BM_FrameDiffRun|BM_DecodeJpegSequence|BM_FrameDiffSteps'
+)
+if [ "$mode" = quick ]; then
+  out=$build/bench-quick
+  flags=(--benchmark_repetitions=3 --benchmark_min_time=0.05 --benchmark_report_aggregates_only=true)
+else
+  out=$build/bench-full
+  flags=(--benchmark_repetitions=3 --benchmark_report_aggregates_only=true)
+fi
+rm -rf "$out"
+mkdir -p "$out"
+start=$(date +%s)
+for p in "${programs[@]}"; do
+  filter=.
+  [ "$mode" = quick ] && filter=${quick_filter[$p]}
+  echo "== ${p}_benchmark (filter $filter)"
+  "$build/bench/${p}_benchmark" "${flags[@]}" --benchmark_filter="$filter" \
+    --benchmark_out="$out/${p}_benchmark.json.tmp" --benchmark_out_format=json > "$out/${p}_benchmark.txt"
+  mv "$out/${p}_benchmark.json.tmp" "$out/${p}_benchmark.json"
+done
+echo "benchmarks: $mode pass in $(( $(date +%s) - start )) s"
+echo
+"$build/bench/compare_benchmarks" --committed results/bench --current "$out" --threshold "$threshold" \
+  --peers bench/peers.json --out "$out/comparison.json"
+if [ "$mode" = full ]; then
+  cp "$out"/*_benchmark.json results/bench/
+  echo "wrote results/bench/*_benchmark.json"
+fi
