@@ -2,6 +2,8 @@
 // and the whole default demo dataset (3 scenes of 1 minute, one handheld).
 #include <benchmark/benchmark.h>
 
+#include <opencv2/core/utility.hpp>
+
 #include <filesystem>
 #include <vector>
 
@@ -21,13 +23,16 @@ Scene BenchScene(bool dynamic, double duration_s = 60) {
   return GenerateScene(options);
 }
 
+// 30 frames spread over the scene, in turn, so that the figure does not
+// depend on how many iterations the run takes.
 void BM_RenderFrame(benchmark::State& state) {
+  cv::setNumThreads(1);
   const Scene scene = BenchScene(state.range(0) != 0);
   const FrameRenderer renderer(scene);
-  int frame = 0;
-  for (auto _ : state) benchmark::DoNotOptimize(renderer.Render(frame++ % scene.NumFrames()));
+  int k = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(renderer.Render((k++ % 30) * (scene.NumFrames() / 30)));
 }
-BENCHMARK(BM_RenderFrame)->Arg(0)->Arg(1)->ArgName("handheld")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RenderFrame)->Arg(0)->Arg(1)->ArgName("handheld")->Iterations(30)->Unit(benchmark::kMillisecond);
 
 void BM_RenderAudioSecond(benchmark::State& state) {
   const Scene scene = BenchScene(false, 3600);  // longer than any run of this loop
@@ -41,7 +46,7 @@ void BM_RenderAudioSecond(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * 44100);
 }
-BENCHMARK(BM_RenderAudioSecond)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RenderAudioSecond)->Iterations(30)->Unit(benchmark::kMillisecond);
 
 void BM_WriteDemoDataset(benchmark::State& state) {
   const std::string dir = (std::filesystem::temp_directory_path() / "avdet_bench_synth").string();

@@ -6,13 +6,18 @@
 #                             writes results/bench/<program>.json (commit them)
 #   scripts/bench.sh --quick  the short pass of CI: small sizes, 3 repetitions
 #                             of at least 0.05 s; writes build/bench-quick/
+#   scripts/bench.sh [--quick] PROGRAM ...   only these (score metrics process
+#                             tables synth audio baselines)
 #
 # A figure more than BENCH_THRESHOLD (default 1.5) times slower than the
 # committed one is marked and listed at the end; timing never fails the run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode=full
-[ "${1:-}" = "--quick" ] && mode=quick
+if [ "${1:-}" = "--quick" ]; then
+  mode=quick
+  shift
+fi
 threshold=${BENCH_THRESHOLD:-1.5}
 build=build
 
@@ -20,6 +25,7 @@ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release > /dev/null
 cmake --build "$build" -j"$(nproc)" > /dev/null
 
 programs=(score metrics process tables synth audio baselines)
+[ $# -gt 0 ] && programs=("$@")
 # The quick pass leaves out the largest sizes (negative filters).
 declare -A quick_filter=(
   [score]='-50000|BM_Parse'
