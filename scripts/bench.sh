@@ -29,7 +29,7 @@ programs=(score metrics process tables synth audio baselines)
 # The quick pass leaves out the largest sizes (negative filters).
 declare -A quick_filter=(
   [score]='-50000|BM_Parse'
-  [metrics]='-50000|/128'
+  [metrics]='-50000'
   [process]='.'
   [tables]='.'
   [synth]='-BM_WriteDemoDataset'

@@ -3,7 +3,7 @@
 # and runs each for SECONDS (default 60), two at a time, on a corpus seeded
 # from tests/data/. Usage: scripts/fuzz.sh [SECONDS] [TARGET ...]
 #   TARGET: voc_xml coco_gt coco_results splits manifest published labels
-#           frame_name flo npy audio (default: all)
+#           frame_name flo npy audio detections (default: all)
 # The corpora grow in build-fuzz/corpus/<target>/ from run to run. A crash,
 # a sanitizer report, a leak, a timeout (10 s per input) or memory beyond
 # 2 GB is saved as build-fuzz/findings/<target>-<kind>-<hash> and the
@@ -12,7 +12,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
 shift || true
-all=(voc_xml coco_gt coco_results splits manifest published labels frame_name flo npy audio)
+all=(voc_xml coco_gt coco_results splits manifest published labels frame_name flo npy audio detections)
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=("${all[@]}")
 build=build-fuzz
@@ -37,6 +37,7 @@ seeds() {
     flo) echo tests/data/samples/flow.flo ;;
     npy) find tests/data/samples -name '*.npy' ;;
     audio) echo tests/data/samples/audio.wav ;;
+    detections) echo tests/data/samples/detections.json ;;
   esac
 }
 
