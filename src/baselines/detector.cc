@@ -5,8 +5,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 
+#include "avdet/core/dataset.h"
 #include "avdet/core/error.h"
 #include "avdet/io/json_document.h"
 
@@ -140,6 +142,11 @@ Detector::Detector(const DetectorOptions& options) : impl_(std::make_unique<Impl
       throw InputError(options.detections, at, "expected bbox [x, y, w, h] and a numeric score");
     }
     if (b[2].get<double>() < 0 || b[3].get<double>() < 0) throw InputError(options.detections, at + ".bbox", "negative size");
+    for (int k = 0; k < 4; ++k) {
+      if (std::fabs(b[k].get<double>()) > kMaxCoordinate) {
+        throw InputError(options.detections, at + ".bbox[" + std::to_string(k) + "]", "expected a coordinate within +-1e9 pixels");
+      }
+    }
     if (!options.all_categories && r.contains("category_id")) {
       if (!r["category_id"].is_number_integer()) throw InputError(options.detections, at + ".category_id", "expected an integer");
       const auto c = r["category_id"].get<long long>();

@@ -23,6 +23,9 @@ namespace avdet {
 
 // The largest image width or height the readers accept, in pixels.
 inline constexpr int kMaxImageSide = 1000000;
+// The largest box coordinate or size the readers accept, in pixels: far past
+// any image, and small enough that areas and distances stay exact enough.
+inline constexpr double kMaxCoordinate = 1e9;
 
 struct ImageInfo {
   std::string key;                // "<scene>/img_<n>_<t>" or file stem

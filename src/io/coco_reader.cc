@@ -1,6 +1,8 @@
 #include "avdet/io/coco_reader.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <numeric>
 #include <unordered_map>
 #include <unordered_set>
@@ -87,6 +89,13 @@ Box ReadCocoBox(JsonInput& input, od::value value, const JsonPath& where) {
   }
   if (v[2] < 0) input.Fail(where.Index(2), "expected a width >= 0, found " + std::to_string(v[2]));
   if (v[3] < 0) input.Fail(where.Index(3), "expected a height >= 0, found " + std::to_string(v[3]));
+  for (int i = 0; i < 4; ++i) {
+    if (std::fabs(v[i]) > kMaxCoordinate) {
+      char found[32];
+      std::snprintf(found, sizeof found, "%g", v[i]);
+      input.Fail(where.Index(i), std::string("expected a coordinate within +-1e9 pixels, found ") + found);
+    }
+  }
   return Box{v[0], v[1], v[2], v[3]};
 }
 

@@ -9,7 +9,9 @@
 // extension (its id as text when file_name is absent). iscrowd boxes are
 // ignored crowd regions. Annotations whose category name is not in
 // `class_names` are dropped (an empty list keeps every annotation).
-// Boxes need finite numbers and w, h >= 0. Images come out sorted by id.
+// Boxes need finite numbers within +-1e9 pixels (kMaxCoordinate) and
+// w, h >= 0; image width and height are whole pixels from 0 to 1,000,000.
+// Images come out sorted by id.
 //
 // Results (ReadCocoResults): an array of
 //   {image_id: int | str, bbox: [x, y, w, h], score: number, category_id?: int}

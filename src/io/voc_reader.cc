@@ -117,6 +117,13 @@ VocImage ReadVocFile(const std::string& path, const std::string& key,
     const double y_min = file.Number(file.Child(bndbox, "ymin"));
     const double x_max = file.Number(file.Child(bndbox, "xmax"));
     const double y_max = file.Number(file.Child(bndbox, "ymax"));
+    for (const char* corner : {"xmin", "ymin", "xmax", "ymax"}) {
+      const pugi::xml_node node = bndbox.child(corner);
+      if (std::fabs(file.Number(node)) > kMaxCoordinate) {
+        file.Fail(node, std::string("<") + corner + "> must lie within +-1e9 pixels, found " +
+                            PrintableText(std::string_view(node.child_value()).substr(0, 40)));
+      }
+    }
     if (x_max < x_min) {
       file.Fail(bndbox, "<xmax> (" + std::to_string(x_max) + ") is less than <xmin> (" +
                             std::to_string(x_min) + ")");

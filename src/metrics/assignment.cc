@@ -22,16 +22,25 @@ std::vector<int> MinCostAssignment(const Matrix& cost) {
     return row_to_col;
   }
   const long n = std::max(rows, cols);
-  dlib::matrix<long long> profit(n, n);
-  profit = 0;
+  double largest = 0;
   for (long r = 0; r < rows; ++r) {
     for (long c = 0; c < cols; ++c) {
       const double value = cost(r, c);
       if (!std::isfinite(value) || value < 0) {
         throw std::invalid_argument("MinCostAssignment: costs must be finite and >= 0");
       }
-      profit(r, c) = -std::llround(value * kAssignmentCostScale);
+      largest = std::max(largest, value);
     }
+  }
+  // Every partial sum of the solver stays below 2^60.
+  constexpr double kLimit = 1152921504606846976.0;  // 2^60
+  const double scale = largest * kAssignmentCostScale * static_cast<double>(n) < kLimit
+                           ? kAssignmentCostScale
+                           : kLimit / static_cast<double>(n) / largest;
+  dlib::matrix<long long> profit(n, n);
+  profit = 0;
+  for (long r = 0; r < rows; ++r) {
+    for (long c = 0; c < cols; ++c) profit(r, c) = -std::llround(cost(r, c) * scale);
   }
   const std::vector<long> assignment = dlib::max_cost_assignment(profit);
   for (long r = 0; r < rows; ++r) {

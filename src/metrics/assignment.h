@@ -11,6 +11,9 @@
 // The assignment is optimal for the rounded costs; its true summed cost is
 // within min(rows, cols) * 1e-6 of the true optimum. Callers report sums
 // and means from the real costs of the pairs, never from the rounded ones.
+// So that the solver's integer sums cannot overflow, the resolution is made
+// coarser when n * (largest cost) * kScale would pass 2^60 (n = the square
+// size): costs beyond about 1e9 for n = 1000, far past any image.
 #pragma once
 
 #include <vector>

@@ -65,6 +65,22 @@ TEST(MinCostAssignment, RejectsNegativeCosts) {
   EXPECT_THROW(MinCostAssignment(cost), std::invalid_argument);
 }
 
+TEST(MinCostAssignment, HugeCostsCoarsenTheResolutionInsteadOfOverflowing) {
+  // The hand example scaled by 1e120 (found by coco_gt_fuzzer at 2.4e113):
+  // fixed-point costs at 1e-6 would overflow 64 bits.
+  for (const double scale : {1.0, 1e9, 1e15, 1e120, 1e300}) {
+    Matrix cost(2, 2);
+    cost(0, 0) = 1 * scale;
+    cost(0, 1) = 2 * scale;
+    cost(1, 0) = 3 * scale;
+    cost(1, 1) = 10 * scale;
+    EXPECT_EQ(MinCostAssignment(cost), (std::vector<int>{1, 0})) << scale;
+  }
+  Matrix wide(3, 3, 0.0);
+  wide(0, 0) = std::numeric_limits<double>::max();
+  EXPECT_EQ(MinCostAssignment(wide)[0], 1);
+}
+
 TEST(MinCostAssignment, MatchesBruteForceUpToSevenBySeven) {
   std::mt19937 rng(12345);
   std::uniform_real_distribution<double> uniform(0.0, 1300.0);
