@@ -65,6 +65,13 @@ run_one() {
 echo "fuzzing ${#targets[@]} parsers for ${seconds} s each ($(nproc) at a time):"
 export -f run_one seeds
 export build seconds
-printf '%s\n' "${targets[@]}" | xargs -P "$(nproc)" -I{} bash -c 'run_one {}' || {
-  echo "fuzz: findings in $build/findings/:"; ls "$build/findings" | sed 's/^/  /'; exit 1; }
+status=0
+printf '%s\n' "${targets[@]}" | xargs -P "$(nproc)" -I{} bash -c 'run_one {}' || status=$?
+# A target that stopped on a finding leaves its input directory behind.
+rm -rf /dev/shm/avdet_fuzz_* 2> /dev/null || true
+if [ $status -ne 0 ]; then
+  echo "fuzz: findings in $build/findings/:"
+  ls "$build/findings" | sed 's/^/  /'
+  exit 1
+fi
 echo "fuzz: no findings"
