@@ -24,8 +24,19 @@ build=build
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release > /dev/null
 cmake --build "$build" -j"$(nproc)" > /dev/null
 
-programs=(score metrics process tables synth audio baselines)
-[ $# -gt 0 ] && programs=("$@")
+all=(score metrics process tables synth audio baselines)
+programs=("${all[@]}")
+if [ $# -gt 0 ]; then
+  programs=()
+  for p in "$@"; do
+    p=${p%_benchmark}
+    if [[ " ${all[*]} " != *" $p "* ]]; then
+      echo "scripts/bench.sh: unknown benchmark program '$p'; expected one of: ${all[*]}" >&2
+      exit 2
+    fi
+    programs+=("$p")
+  done
+fi
 # The quick pass leaves out the largest sizes (negative filters).
 declare -A quick_filter=(
   [score]='-50000|BM_Parse'

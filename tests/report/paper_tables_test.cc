@@ -108,7 +108,9 @@ TEST(PaperTables, IdenticalImagesGiveAZeroWidthIntervalAndFormatsAgree) {
       EXPECT_EQ(c.a_better, 1.0);
       checked = true;
     }
-    if (c.metric == "AP@0.1") EXPECT_EQ(c.a_better, 0.5);
+    if (c.metric == "AP@0.1") {
+      EXPECT_EQ(c.a_better, 0.5);
+    }
   }
   EXPECT_TRUE(checked);
   // The Markdown shows the numbers the JSON holds.
