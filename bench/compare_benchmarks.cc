@@ -1,17 +1,25 @@
 // Compares a pass of the benchmarks with the committed figures and prints
-// one table: each benchmark's median real time then and now, and the ratio;
-// ratios beyond --threshold are marked, counted and repeated at the end, so
-// that a slowdown cannot be missed. Timing never fails the run (machines
+// one table: each benchmark's median real time then and now, the ratio, and
+// the ratio against the pass's own (its median ratio, when above 1: a loaded
+// machine slows every figure alike). Figures beyond --threshold against the
+// pass are marked, counted and repeated at the end, and so is a pass slower
+// than the threshold as a whole, so that a slowdown cannot be missed. Timing never fails the run (machines
 // are shared and noisy): the exit status is 1 only for unreadable input.
 // Then the peers (bench/peers.json): figures measured on the same input by
 // another tool, as ratios.
 //
+// --current may be given more than once (a pass, then a recheck of what it
+// found slower): a figure measured in several passes counts at its fastest,
+// since noise on a shared machine only ever adds time.
+//
 //   compare_benchmarks --committed results/bench --current build/bench-quick
-//                      [--threshold 1.5] [--peers bench/peers.json] [--out F]
+//                      [--current DIR ...] [--threshold 1.5]
+//                      [--peers bench/peers.json] [--out F] [--slower-list F]
 #include <CLI/CLI.hpp>
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -92,44 +100,83 @@ std::string Fixed(double value, int digits) {
 
 int main(int argc, char** argv) {
   CLI::App app{"compare a benchmark pass with the committed figures"};
-  std::string committed_dir, current_dir, peers_file, out_file;
+  std::string committed_dir, peers_file, out_file, slower_file;
+  std::vector<std::string> current_dirs;
   double threshold = 1.5;
   app.add_option("--committed", committed_dir, "directory of the committed Google Benchmark JSON")->required();
-  app.add_option("--current", current_dir, "directory of this pass's Google Benchmark JSON")->required();
+  app.add_option("--current", current_dirs,
+                 "directory of this pass's Google Benchmark JSON; more than one: each figure at its fastest")
+      ->required();
   app.add_option("--threshold", threshold, "a ratio now/committed above this is reported as a slowdown")
       ->check(CLI::Range(1.0, 100.0));
   app.add_option("--peers", peers_file, "peer figures (bench/peers.json)");
   app.add_option("--out", out_file, "also write the comparison as JSON");
+  app.add_option("--slower-list", slower_file, "also write the names of the slower figures, one per line");
   CLI11_PARSE(app, argc, argv);
 
   try {
     std::vector<std::string> order;
-    const auto now = ReadFigures(current_dir, &order);
+    std::map<std::string, double> now;
+    std::map<std::string, int> passes;  // how many passes measured each figure
+    std::string current_text;
+    for (const std::string& dir : current_dirs) {
+      const auto figures = ReadFigures(dir, now.empty() ? &order : nullptr);
+      if (figures.empty()) throw std::runtime_error(dir + ": no Google Benchmark JSON");
+      for (const auto& [name, seconds] : figures) {
+        const auto [it, inserted] = now.emplace(name, seconds);
+        if (!inserted) it->second = std::min(it->second, seconds);
+        if (inserted && &dir != &current_dirs.front()) order.push_back(name);
+        ++passes[name];
+      }
+      current_text += (current_text.empty() ? "" : " + ") + dir;
+    }
     const auto then = ReadFigures(committed_dir, nullptr);
-    if (now.empty()) throw std::runtime_error(current_dir + ": no Google Benchmark JSON");
     Json report = {{"threshold", threshold}, {"benchmarks", Json::array()}, {"peers", Json::array()}};
-    std::printf("Benchmarks: this pass (%s) against the committed figures (%s), median real time\n",
-                current_dir.c_str(), committed_dir.c_str());
-    std::printf("%-72s %12s %12s %8s\n", "benchmark", "committed", "now", "ratio");
+    std::printf("Benchmarks: this pass (%s) against the committed figures (%s), median real time%s\n",
+                current_text.c_str(), committed_dir.c_str(),
+                current_dirs.size() > 1 ? "; a figure marked * was rechecked and counts at its fastest" : "");
+    // The pass's own speed: the median ratio over the figures it shares with
+    // the committed ones. A loaded machine slows every figure about alike; a
+    // regression slows some. Each figure is judged against the pass (its
+    // ratio over the pass's, when the pass is the slower), and the pass as a
+    // whole against the threshold too, so that neither kind of slowdown goes
+    // unreported.
+    std::vector<double> ratios;
+    for (const std::string& name : order) {
+      if (const auto it = then.find(name); it != then.end()) ratios.push_back(now.at(name) / it->second);
+    }
+    double pass_ratio = 1;
+    if (ratios.size() >= 8) {
+      std::sort(ratios.begin(), ratios.end());
+      const size_t m = ratios.size() / 2;
+      pass_ratio = ratios.size() % 2 ? ratios[m] : (ratios[m - 1] + ratios[m]) / 2;
+    }
+    const double machine = std::max(1.0, pass_ratio);
+    std::printf("%-72s %12s %12s %8s %8s\n", "benchmark", "committed", "now", "ratio", "vs pass");
     std::vector<std::string> slower;
     int compared = 0;
     for (const std::string& name : order) {
       const double t = now.at(name);
       const auto it = then.find(name);
-      Json entry = {{"name", name}, {"now_s", t}};
+      Json entry = {{"name", name}, {"now_s", t}, {"passes", passes.at(name)}};
+      const std::string shown = passes.at(name) > 1 ? "* " + name : name;
       if (it == then.end()) {
-        std::printf("%-72s %12s %12s %8s\n", name.c_str(), "-", Human(t).c_str(), "new");
+        std::printf("%-72s %12s %12s %8s\n", shown.c_str(), "-", Human(t).c_str(), "new");
       } else {
         const double ratio = t / it->second;
+        const double relative = ratio / machine;
         ++compared;
-        const char* mark = ratio > threshold ? "  <<< SLOWER" : ratio < 1 / threshold ? "  (faster)" : "";
-        std::printf("%-72s %12s %12s %7.2fx%s\n", name.c_str(), Human(it->second).c_str(), Human(t).c_str(), ratio, mark);
-        if (ratio > threshold) slower.push_back(name);
+        const char* mark = relative > threshold ? "  <<< SLOWER" : ratio < 1 / threshold ? "  (faster)" : "";
+        std::printf("%-72s %12s %12s %7.2fx %7.2fx%s\n", shown.c_str(), Human(it->second).c_str(), Human(t).c_str(),
+                    ratio, relative, mark);
+        if (relative > threshold) slower.push_back(name);
         entry["committed_s"] = it->second;
         entry["ratio"] = ratio;
+        entry["ratio_vs_pass"] = relative;
       }
       report["benchmarks"].push_back(entry);
     }
+    report["pass_ratio"] = pass_ratio;
 
     if (!peers_file.empty()) {
       std::ifstream in(peers_file);
@@ -166,15 +213,37 @@ int main(int argc, char** argv) {
     }
 
     std::printf("\n%d figures compared with the committed ones; threshold %.2fx.\n", compared, threshold);
-    if (!slower.empty()) {
-      std::printf("\n!!! %zu figure(s) slower than committed by more than %.2fx:\n", slower.size(), threshold);
-      for (const std::string& s : slower) std::printf("!!!   %s (%.2fx)\n", s.c_str(), now.at(s) / then.at(s));
-      std::printf("!!! Shared machines are noisy: rerun scripts/bench.sh --quick to confirm before acting.\n");
+    if (ratios.size() >= 8) {
+      std::printf("The pass as a whole (median ratio) ran at %.2fx the committed times%s.\n", pass_ratio,
+                  pass_ratio > 1 ? "; \"vs pass\" divides each ratio by it" : "");
     } else {
+      std::printf("Too few figures (%d) to measure the pass as a whole; \"vs pass\" is the plain ratio.\n", compared);
+    }
+    const bool pass_slower = pass_ratio > threshold;
+    if (pass_slower) {
+      std::printf("\n!!! The whole pass ran %.2fx slower than committed: a loaded machine, or a slowdown of\n"
+                  "!!! everything (build type, compiler flags, a shared code path). Rerun on a quiet machine.\n",
+                  pass_ratio);
+    }
+    if (!slower.empty()) {
+      std::printf("\n!!! %zu figure(s) slower than committed by more than %.2fx%s:\n", slower.size(), threshold,
+                  machine > 1 ? ", beyond the pass's own slowness" : "");
+      for (const std::string& s : slower) {
+        std::printf("!!!   %s (%.2fx; %.2fx vs pass)\n", s.c_str(), now.at(s) / then.at(s),
+                    now.at(s) / then.at(s) / machine);
+      }
+      std::printf("!!! Shared machines are noisy: %s\n",
+                  current_dirs.size() > 1 ? "these stayed slow when rechecked; confirm on a quiet machine before acting."
+                                          : "rerun scripts/bench.sh --quick to confirm before acting.");
+    } else if (!pass_slower) {
       std::printf("No figure is slower than committed by more than %.2fx.\n", threshold);
     }
     report["slower"] = slower;
     if (!out_file.empty()) std::ofstream(out_file) << report.dump(1) << "\n";
+    if (!slower_file.empty()) {
+      std::ofstream list(slower_file);
+      for (const std::string& s : slower) list << s << "\n";
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "compare_benchmarks: error: %s\n", e.what());
     return 1;

@@ -67,8 +67,34 @@ for p in "${programs[@]}"; do
 done
 echo "benchmarks: $mode pass in $(( $(date +%s) - start )) s"
 echo
-"$build/bench/compare_benchmarks" --committed results/bench --current "$out" --threshold "$threshold" \
-  --peers bench/peers.json --out "$out/comparison.json"
+compare() {
+  "$build/bench/compare_benchmarks" --committed results/bench --threshold "$threshold" \
+    --peers bench/peers.json --out "$out/comparison.json" --slower-list "$out/slower.txt" "$@"
+}
+if [ "$mode" = quick ]; then
+  # A figure beyond the threshold is measured once more before it is
+  # reported; it then counts at the faster of its two passes, so that
+  # a moment of noise is not reported as a slowdown.
+  compare --current "$out" > "$out/first-comparison.txt"
+  if [ -s "$out/slower.txt" ]; then
+    echo "rechecking $(wc -l < "$out/slower.txt") figure(s) beyond ${threshold}x"
+    mkdir -p "$out/recheck"
+    for p in "${programs[@]}"; do
+      # The names as an anchored regular expression, special characters escaped.
+      names=$(grep "^${p}_benchmark/" "$out/slower.txt" | sed "s|^${p}_benchmark/||" |
+        sed 's/[][\.*^$+?(){}|]/\\&/g' | paste -sd'|' || true)
+      [ -n "$names" ] || continue
+      "$build/bench/${p}_benchmark" "${flags[@]}" --benchmark_filter="^(${names})\$" \
+        --benchmark_out="$out/recheck/${p}_benchmark.json" --benchmark_out_format=json > "$out/recheck/${p}_benchmark.txt"
+    done
+    echo
+    compare --current "$out" --current "$out/recheck"
+  else
+    cat "$out/first-comparison.txt"
+  fi
+else
+  compare --current "$out"
+fi
 if [ "$mode" = full ]; then
   cp "$out"/*_benchmark.json results/bench/
   echo "wrote results/bench/*_benchmark.json"
