@@ -55,13 +55,19 @@ Comparison Compare(const testing::ScratchDir& dir, const std::string& currents) 
   return c;
 }
 
+// One pass, `now`, against the committed figures.
+Comparison CompareNow(const testing::ScratchDir& dir, const std::map<std::string, double>& committed,
+                      const std::map<std::string, double>& now) {
+  WritePass(dir, "committed", committed);
+  WritePass(dir, "now", now);
+  return Compare(dir, " --current " + (dir.path() / "now").string());
+}
+
 TEST(CompareBenchmarks, OneSlowFigureIsMarkedAndListed) {
   testing::ScratchDir dir;
-  WritePass(dir, "committed", Figures(10, 1.0));
   auto now = Figures(10, 1.05);
   now["BM_Figure/n:3"] = 3.0;
-  WritePass(dir, "now", now);
-  const Comparison c = Compare(dir, " --current " + (dir.path() / "now").string());
+  const Comparison c = CompareNow(dir, Figures(10, 1.0), now);
   EXPECT_EQ(c.status, 0) << c.output;  // timing never fails the run
   EXPECT_THAT(c.output, HasSubstr("demo_benchmark/BM_Figure/n:3"));
   EXPECT_THAT(c.output, HasSubstr("<<< SLOWER"));
@@ -74,11 +80,9 @@ TEST(CompareBenchmarks, OneSlowFigureIsMarkedAndListed) {
 
 TEST(CompareBenchmarks, ALoadedMachineIsReportedAsAWholeNotPerFigure) {
   testing::ScratchDir dir;
-  WritePass(dir, "committed", Figures(10, 1.0));
   auto now = Figures(10, 1.8);
   now["BM_Figure/n:7"] = 1.7;
-  WritePass(dir, "now", now);
-  const Comparison c = Compare(dir, " --current " + (dir.path() / "now").string());
+  const Comparison c = CompareNow(dir, Figures(10, 1.0), now);
   EXPECT_EQ(c.status, 0) << c.output;
   EXPECT_THAT(c.output, HasSubstr("!!! The whole pass ran 1.80x slower than committed"));
   EXPECT_THAT(c.output, Not(HasSubstr("<<< SLOWER")));
@@ -88,11 +92,9 @@ TEST(CompareBenchmarks, ALoadedMachineIsReportedAsAWholeNotPerFigure) {
 
 TEST(CompareBenchmarks, AFigureSlowBeyondTheLoadedPassIsStillMarked) {
   testing::ScratchDir dir;
-  WritePass(dir, "committed", Figures(10, 1.0));
   auto now = Figures(10, 1.8);
   now["BM_Figure/n:0"] = 4.0;  // 2.2x the pass's own 1.8x
-  WritePass(dir, "now", now);
-  const Comparison c = Compare(dir, " --current " + (dir.path() / "now").string());
+  const Comparison c = CompareNow(dir, Figures(10, 1.0), now);
   ASSERT_EQ(c.report["slower"].size(), 1u) << c.output;
   EXPECT_EQ(c.report["slower"][0], "demo_benchmark/BM_Figure/n:0");
   EXPECT_THAT(c.output, HasSubstr("The whole pass ran"));
@@ -120,9 +122,7 @@ TEST(CompareBenchmarks, ARecheckedFigureCountsAtItsFastest) {
 
 TEST(CompareBenchmarks, TooFewFiguresAreJudgedByThePlainRatio) {
   testing::ScratchDir dir;
-  WritePass(dir, "committed", Figures(3, 1.0));
-  WritePass(dir, "now", Figures(3, 2.0));
-  const Comparison c = Compare(dir, " --current " + (dir.path() / "now").string());
+  const Comparison c = CompareNow(dir, Figures(3, 1.0), Figures(3, 2.0));
   EXPECT_EQ(c.report["slower"].size(), 3u) << c.output;
   EXPECT_THAT(c.output, HasSubstr("Too few figures"));
 }
