@@ -31,15 +31,3 @@ add_dependencies(process_benchmark avdet_cli)
 # Compares a benchmark pass with the committed figures (scripts/bench.sh).
 add_executable(compare_benchmarks compare_benchmarks.cc)
 target_link_libraries(compare_benchmarks PRIVATE nlohmann_json::nlohmann_json CLI11::CLI11)
-
-# The comparison's own test (tests/bench/), with the suite.
-if(AVDET_BUILD_TESTS)
-  add_executable(bench_test ${PROJECT_SOURCE_DIR}/tests/bench/compare_benchmarks_test.cc
-                            ${PROJECT_SOURCE_DIR}/tests/test_util.cc)
-  target_link_libraries(bench_test PRIVATE nlohmann_json::nlohmann_json GTest::gmock GTest::gtest GTest::gtest_main)
-  target_include_directories(bench_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-  target_compile_definitions(bench_test PRIVATE COMPARE_BENCHMARKS="$<TARGET_FILE:compare_benchmarks>"
-                             AVDET_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
-  add_dependencies(bench_test compare_benchmarks)
-  gtest_discover_tests(bench_test DISCOVERY_TIMEOUT 60)
-endif()

@@ -3,8 +3,9 @@
 // the ratio against the pass's own (its median ratio, when above 1: a loaded
 // machine slows every figure alike). Figures beyond --threshold against the
 // pass are marked, counted and repeated at the end, and so is a pass slower
-// than the threshold as a whole, so that a slowdown cannot be missed. Timing never fails the run (machines
-// are shared and noisy): the exit status is 1 only for unreadable input.
+// than the threshold as a whole, so that a slowdown cannot be missed. Timing
+// never fails the run (machines are shared and noisy): the exit status is 1
+// only for unreadable input.
 // Then the peers (bench/peers.json): figures measured on the same input by
 // another tool, as ratios.
 //
@@ -120,12 +121,13 @@ int main(int argc, char** argv) {
     std::map<std::string, int> passes;  // how many passes measured each figure
     std::string current_text;
     for (const std::string& dir : current_dirs) {
-      const auto figures = ReadFigures(dir, now.empty() ? &order : nullptr);
+      std::vector<std::string> file_order;
+      const auto figures = ReadFigures(dir, &file_order);
       if (figures.empty()) throw std::runtime_error(dir + ": no Google Benchmark JSON");
-      for (const auto& [name, seconds] : figures) {
-        const auto [it, inserted] = now.emplace(name, seconds);
-        if (!inserted) it->second = std::min(it->second, seconds);
-        if (inserted && &dir != &current_dirs.front()) order.push_back(name);
+      for (const std::string& name : file_order) {
+        const auto [it, inserted] = now.emplace(name, figures.at(name));
+        if (inserted) order.push_back(name);
+        else it->second = std::min(it->second, figures.at(name));
         ++passes[name];
       }
       current_text += (current_text.empty() ? "" : " + ") + dir;
@@ -141,12 +143,16 @@ int main(int argc, char** argv) {
     // ratio over the pass's, when the pass is the slower), and the pass as a
     // whole against the threshold too, so that neither kind of slowdown goes
     // unreported.
-    std::vector<double> ratios;
+    std::map<std::string, double> ratio_of;  // now / committed, for the figures in both
     for (const std::string& name : order) {
-      if (const auto it = then.find(name); it != then.end()) ratios.push_back(now.at(name) / it->second);
+      if (const auto it = then.find(name); it != then.end()) ratio_of[name] = now.at(name) / it->second;
     }
+    constexpr size_t kMinFiguresForPassRatio = 8;
+    const bool has_pass_ratio = ratio_of.size() >= kMinFiguresForPassRatio;
     double pass_ratio = 1;
-    if (ratios.size() >= 8) {
+    if (has_pass_ratio) {
+      std::vector<double> ratios;
+      for (const auto& [name, ratio] : ratio_of) ratios.push_back(ratio);
       std::sort(ratios.begin(), ratios.end());
       const size_t m = ratios.size() / 2;
       pass_ratio = ratios.size() % 2 ? ratios[m] : (ratios[m - 1] + ratios[m]) / 2;
@@ -154,7 +160,6 @@ int main(int argc, char** argv) {
     const double machine = std::max(1.0, pass_ratio);
     std::printf("%-72s %12s %12s %8s %8s\n", "benchmark", "committed", "now", "ratio", "vs pass");
     std::vector<std::string> slower;
-    int compared = 0;
     for (const std::string& name : order) {
       const double t = now.at(name);
       const auto it = then.find(name);
@@ -163,9 +168,8 @@ int main(int argc, char** argv) {
       if (it == then.end()) {
         std::printf("%-72s %12s %12s %8s\n", shown.c_str(), "-", Human(t).c_str(), "new");
       } else {
-        const double ratio = t / it->second;
+        const double ratio = ratio_of.at(name);
         const double relative = ratio / machine;
-        ++compared;
         const char* mark = relative > threshold ? "  <<< SLOWER" : ratio < 1 / threshold ? "  (faster)" : "";
         std::printf("%-72s %12s %12s %7.2fx %7.2fx%s\n", shown.c_str(), Human(it->second).c_str(), Human(t).c_str(),
                     ratio, relative, mark);
@@ -212,12 +216,13 @@ int main(int argc, char** argv) {
       }
     }
 
-    std::printf("\n%d figures compared with the committed ones; threshold %.2fx.\n", compared, threshold);
-    if (ratios.size() >= 8) {
+    std::printf("\n%zu figures compared with the committed ones; threshold %.2fx.\n", ratio_of.size(), threshold);
+    if (has_pass_ratio) {
       std::printf("The pass as a whole (median ratio) ran at %.2fx the committed times%s.\n", pass_ratio,
                   pass_ratio > 1 ? "; \"vs pass\" divides each ratio by it" : "");
     } else {
-      std::printf("Too few figures (%d) to measure the pass as a whole; \"vs pass\" is the plain ratio.\n", compared);
+      std::printf("Too few figures (%zu) to measure the pass as a whole; \"vs pass\" is the plain ratio.\n",
+                  ratio_of.size());
     }
     const bool pass_slower = pass_ratio > threshold;
     if (pass_slower) {
@@ -229,8 +234,7 @@ int main(int argc, char** argv) {
       std::printf("\n!!! %zu figure(s) slower than committed by more than %.2fx%s:\n", slower.size(), threshold,
                   machine > 1 ? ", beyond the pass's own slowness" : "");
       for (const std::string& s : slower) {
-        std::printf("!!!   %s (%.2fx; %.2fx vs pass)\n", s.c_str(), now.at(s) / then.at(s),
-                    now.at(s) / then.at(s) / machine);
+        std::printf("!!!   %s (%.2fx; %.2fx vs pass)\n", s.c_str(), ratio_of.at(s), ratio_of.at(s) / machine);
       }
       std::printf("!!! Shared machines are noisy: %s\n",
                   current_dirs.size() > 1 ? "these stayed slow when rechecked; confirm on a quiet machine before acting."

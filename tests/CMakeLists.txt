@@ -51,3 +51,11 @@ avdet_add_test(baselines_test
   baselines/baseline_test.cc
   test_util.cc)
 target_link_libraries(baselines_test PRIVATE avdet::media)
+# bench/compare_benchmarks, the comparison scripts/bench.sh prints.
+if(AVDET_BUILD_BENCHMARKS)
+  avdet_add_test(bench_test
+    bench/compare_benchmarks_test.cc
+    test_util.cc)
+  target_compile_definitions(bench_test PRIVATE COMPARE_BENCHMARKS="$<TARGET_FILE:compare_benchmarks>")
+  add_dependencies(bench_test compare_benchmarks)
+endif()

@@ -130,13 +130,9 @@ TEST(CompareBenchmarks, TooFewFiguresAreJudgedByThePlainRatio) {
 TEST(CompareBenchmarks, AMissingPassIsAnError) {
   testing::ScratchDir dir;
   WritePass(dir, "committed", Figures(3, 1.0));
-  std::string output;
-  const int status = testing::RunCommand(std::string(COMPARE_BENCHMARKS) + " --committed " +
-                                             (dir.path() / "committed").string() + " --current " +
-                                             (dir.path() / "absent").string(),
-                                         &output);
-  EXPECT_NE(status, 0);
-  EXPECT_THAT(output, HasSubstr("no Google Benchmark JSON"));
+  const Comparison c = Compare(dir, " --current " + (dir.path() / "absent").string());
+  EXPECT_NE(c.status, 0);
+  EXPECT_THAT(c.output, HasSubstr("no Google Benchmark JSON"));
 }
 
 }  // namespace
