@@ -52,6 +52,9 @@ find_package(simdjson REQUIRED)
 find_package(CLI11 REQUIRED)
 find_path(DLIB_INCLUDE_DIR dlib/optimization/max_cost_assignment.h REQUIRED)
 find_package(Threads REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(JPEG REQUIRED)
+find_package(PNG REQUIRED)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)  # the media module links the static libraries
 
 # OpenCV: Debian's per-module packages ship no CMake config, so find each
@@ -68,6 +71,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 add_library(SndFile::sndfile ALIAS PkgConfig::SNDFILE)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
+pkg_check_modules(EXIF REQUIRED IMPORTED_TARGET libexif)
 
 add_subdirectory(src)
 

@@ -4,5 +4,5 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string path = avdet::fuzz::WriteInput(data, size, "img_1_1000.xml");
-  return avdet::fuzz::Accept([&] { avdet::ReadVocFile(path, "scene/img_1_1000", {}); });
+  return avdet::fuzz::Accept([&] { avdet::ReadVocFile(path, "scene/img_1_1000"); });
 }

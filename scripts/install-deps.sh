@@ -12,4 +12,5 @@ DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recomme
   libplplot-dev plplot-driver-cairo \
   libopencv-video-dev libopencv-videoio-dev libopencv-dnn-dev libopencv-calib3d-dev libopencv-contrib-dev \
   libgtest-dev libgmock-dev libbenchmark-dev \
+  libyaml-cpp-dev libjpeg62-turbo-dev libpng-dev libexif-dev \
   clang libclang-rt-14-dev

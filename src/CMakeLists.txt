@@ -9,9 +9,12 @@ add_library(avdet
   core/dataset.cc
   core/split.cc
   io/atomic_file.cc
+  io/categories.cc
   io/coco_reader.cc
   io/ground_truth_reader.cc
+  io/image_keys.cc
   io/image_sequence.cc
+  io/image_size.cc
   io/input_file.cc
   io/labels_reader.cc
   io/json_document.cc
@@ -20,15 +23,19 @@ add_library(avdet
   io/splits_reader.cc
   io/voc_reader.cc
   io/voc_writer.cc
+  io/yolo_predictions.cc
+  io/yolo_reader.cc
   metrics/assignment.cc
   metrics/average_precision.cc
   metrics/bootstrap.cc
   metrics/center_distance.cc
   metrics/center_distance_matrix.cc
+  metrics/coco_summary.cc
   metrics/evaluation.cc
   metrics/iou.cc
   metrics/matching.cc
   metrics/protocol.cc
+  pipelines/score.cc
   report/paper_tables.cc
   report/score_report.cc
 )
@@ -36,7 +43,7 @@ add_library(avdet::avdet ALIAS avdet)
 target_include_directories(avdet PUBLIC ${AVDET_INCLUDE_ROOT})
 target_include_directories(avdet SYSTEM PRIVATE ${DLIB_INCLUDE_DIR})
 target_link_libraries(avdet PUBLIC nlohmann_json::nlohmann_json simdjson::simdjson
-                      PRIVATE pugixml::pugixml)
+                      PRIVATE pugixml::pugixml yaml-cpp JPEG::JPEG PNG::PNG PkgConfig::EXIF)
 
 # Audio, images and video: OpenCV and libsndfile, kept out of avdet::avdet so
 # that scoring never loads them.

@@ -20,6 +20,7 @@ avdet_add_test(io_test
   io/voc_reader_test.cc
   io/splits_reader_test.cc
   io/atomic_file_test.cc
+  io/yolo_reader_test.cc
   test_util.cc)
 avdet_add_test(metrics_test
   metrics/iou_test.cc

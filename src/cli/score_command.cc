@@ -1,5 +1,6 @@
 // avdet score: AP and CD of a predictions file against ground truth.
 #include <chrono>
+#include <filesystem>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -7,30 +8,22 @@
 #include <vector>
 
 #include "avdet/cli/commands.h"
-#include "avdet/core/split.h"
 #include "avdet/io/atomic_file.h"
-#include "avdet/io/coco_reader.h"
-#include "avdet/io/ground_truth_reader.h"
-#include "avdet/io/splits_reader.h"
-#include "avdet/metrics/evaluation.h"
+#include "avdet/pipelines/score.h"
 #include "avdet/report/score_report.h"
 
 namespace avdet::cli {
 namespace {
 
 struct ScoreArgs {
-  std::string gt;
-  std::string pred;
-  std::vector<double> iou = {0.1, 0.2, 0.3};
+  ScoreOptions options;
+  std::string iou = "0.1,0.2,0.3";
   std::string protocol = "coco";
-  std::string splits;
   std::string format = "table";
   std::string out;
-  int max_dets = 100;
-  double cd_min_score = 0.5;
-  std::vector<std::string> classes;
-  bool drop_unknown = false;
+  std::string per_image;
   bool no_curves = false;
+  bool full_curves = false;
   bool timing = false;
 };
 
@@ -52,45 +45,40 @@ class PhaseTimer {
   Clock::time_point last_;
 };
 
-void RunScore(const ScoreArgs& args) {
-  EvaluationOptions options;
-  options.protocol = *ProtocolFromName(args.protocol);  // validated by CLI11
-  options.iou_thresholds = args.iou;
-  options.max_dets = args.max_dets;
-  options.center_distance.min_score = args.cd_min_score;
-  options.keep_curves = !args.no_curves && args.format == "json";  // only JSON shows them
+void RunScoreCommand(ScoreArgs& args) {
+  ScoreOptions& options = args.options;
+  options.evaluation.protocol = *ProtocolFromName(args.protocol);  // validated by CLI11
+  options.evaluation.iou_thresholds = ParseIouThresholds(args.iou);
+  const ReportFormat format = *ReportFormatFromName(args.format);
+  // Only JSON shows curves.
+  options.evaluation.keep_curves = !args.no_curves && format == ReportFormat::kJson;
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument(error);
-  const ReportFormat format = *ReportFormatFromName(args.format);
 
   PhaseTimer timer(args.timing);
-  const GroundTruthSet gt = ReadGroundTruth(args.gt, args.classes);
-  timer.Mark("ground truth");
-  const PredictionSet preds =
-      ReadCocoResults(args.pred, gt, ResultsReadOptions{args.drop_unknown});
-  timer.Mark("predictions");
-  if (preds.num_dropped_unknown > 0) {
-    std::cerr << "avdet: warning: dropped " << preds.num_dropped_unknown << " of "
-              << preds.num_read << " predictions whose image is not in " << args.gt << "\n";
-  }
-  const std::vector<Split> splits =
-      args.splits.empty() ? std::vector<Split>{FullSplit()} : ReadSplits(args.splits);
-
-  const EvaluationResult result = Evaluate(preds, gt, splits, options);
-  timer.Mark("evaluation");
-  for (const SplitResult& s : result.splits) {
+  const ScoreResult run = RunScore(options);
+  timer.Mark("read, evaluate");
+  for (const std::string& note : run.notes) std::cerr << "avdet: note: " << note << "\n";
+  for (const std::string& warning : run.warnings) std::cerr << "avdet: warning: " << warning << "\n";
+  for (const SplitResult& s : run.result.splits) {
     if (s.num_images == 0) {
       std::cerr << "avdet: warning: split \"" << s.name << "\" matches no image\n";
     }
   }
-  ScoreInputs inputs{args.gt,          args.pred,     args.splits,
-                     gt.NumImages(), gt.NumBoxes(), preds.num_read,
-                     preds.num_dropped_unknown};
-  const std::string report = RenderScoreReport(result, inputs, format);
+  ScoreReportOptions report;
+  report.curves = !args.no_curves;
+  report.full_curves = args.full_curves;
+  const std::string text = RenderScore(run, InputsOf(run, options), format, report);
+  std::string per_image;
+  if (!args.per_image.empty()) {
+    const bool json = std::filesystem::path(args.per_image).extension() == ".json";
+    per_image = RenderPerImage(run, json);
+  }
+  if (!args.per_image.empty()) WriteFileAtomically(args.per_image, per_image);
   if (args.out.empty()) {
-    std::cout << report;
+    std::cout << text;
   } else {
-    WriteFileAtomically(args.out, report);
+    WriteFileAtomically(args.out, text);
   }
   timer.Mark("report");
 }
@@ -99,37 +87,65 @@ void RunScore(const ScoreArgs& args) {
 
 void AddScoreCommand(CLI::App& app) {
   auto args = std::make_shared<ScoreArgs>();
+  ScoreOptions& o = args->options;
   CLI::App* cmd = app.add_subcommand(
-      "score", "AP at IoU thresholds and the centre-distance metric CD, per split");
-  cmd->add_option("--gt", args->gt,
-                  "ground truth: a directory of Pascal VOC XML files or a COCO JSON file")
+      "score", "AP at IoU thresholds and the centre-distance metric CD, per split and per class");
+  cmd->add_option("--gt", o.gt_path,
+                  "ground truth: a COCO JSON file, a directory of Pascal VOC XML files, or a YOLO labels "
+                  "directory (<stem>.txt: class cx cy w h, normalised)")
       ->required();
-  cmd->add_option("--pred", args->pred, "predictions as COCO results JSON")->required();
-  cmd->add_option("--iou", args->iou, "IoU thresholds, comma separated")
-      ->delimiter(',')
+  cmd->add_option("--pred", o.pred_path,
+                  "predictions: COCO results JSON, or a directory of YOLO prediction files "
+                  "(class cx cy w h conf)")
+      ->required();
+  cmd->add_option("--yolo-names", o.gt_read.yolo_names,
+                  "YOLO class names: an Ultralytics data.yaml (names: list or map) or a classes.txt");
+  cmd->add_option("--images", o.gt_read.images_dir,
+                  "YOLO: the images directory (default: the labels path with its last \"labels\" "
+                  "component replaced by \"images\")");
+  cmd->add_option("--iou", args->iou,
+                  "IoU thresholds: numbers and start:stop:step ranges, comma separated "
+                  "(0.5:0.95:0.05 is COCO's ten, as np.linspace)")
       ->capture_default_str();
   cmd->add_option("--protocol", args->protocol, "AP protocol: coco, voc or voc11")
       ->check(CLI::IsMember({"coco", "voc", "voc11"}))
       ->capture_default_str();
-  cmd->add_option("--splits", args->splits, "splits file (JSON); default: one split \"full\"");
+  cmd->add_option("--classes", o.classes,
+                  "class names to score, comma separated, on both sides (compared exactly); pooled "
+                  "into one class and matched class-agnostically unless --per-class")
+      ->delimiter(',');
+  cmd->add_flag("--per-class", o.per_class,
+                "score each selected class on its own (every class without --classes), as "
+                "pycocotools per category, and their mean");
+  cmd->add_option("--pred-categories", o.pred_categories,
+                  "names of the predictions' category_id: gt (the ground truth's COCO categories; "
+                  "default for COCO ground truth), coco (COCO ids 1..90; default otherwise), coco80 "
+                  "(0..79), or a JSON file with a COCO categories list");
+  cmd->add_flag("--coco-summary", o.coco_summary,
+                "also the twelve figures of COCOeval.summarize() (AP, AP50, AP75, APs/m/l, AR1/10/100, "
+                "ARs/m/l)");
+  cmd->add_option("--splits", o.splits_path, "splits file (JSON); default: one split \"full\"");
   cmd->add_option("--format", args->format, "output format: table, json, csv or markdown")
       ->check(CLI::IsMember({"table", "json", "csv", "markdown"}))
       ->capture_default_str();
   cmd->add_option("--out", args->out, "write the report here (atomically) instead of stdout");
-  cmd->add_option("--max-dets", args->max_dets,
-                  "coco: predictions kept per image, by score; 0 keeps all")
+  cmd->add_option("--per-image", args->per_image,
+                  "write per-image counts, TP/FP at each threshold and CD here (CSV, or JSON for a "
+                  ".json name)");
+  cmd->add_option("--max-dets", o.evaluation.max_dets,
+                  "coco: predictions kept per image (per image and class with --per-class), by score; "
+                  "0 keeps all")
       ->capture_default_str();
-  cmd->add_option("--cd-min-score", args->cd_min_score,
+  cmd->add_option("--cd-min-score", o.evaluation.center_distance.min_score,
                   "CD uses predictions with score >= this")
       ->capture_default_str();
-  cmd->add_option("--classes", args->classes,
-                  "ground-truth class names that are vehicles, comma separated (default: all)")
-      ->delimiter(',');
-  cmd->add_flag("--drop-unknown", args->drop_unknown,
+  cmd->add_flag("--drop-unknown", o.drop_unknown,
                 "drop predictions for images not in the ground truth, with a warning");
   cmd->add_flag("--no-curves", args->no_curves, "leave precision/recall curves out of JSON");
+  cmd->add_flag("--full-curves", args->full_curves,
+                "JSON: every point of every precision/recall curve (default: the protocol's points)");
   cmd->add_flag("--timing", args->timing, "print the wall time of each phase to stderr");
-  cmd->callback([args] { RunScore(*args); });
+  cmd->callback([args] { RunScoreCommand(*args); });
 }
 
 }  // namespace avdet::cli

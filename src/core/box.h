@@ -5,17 +5,22 @@
 // Boxes with w == 0 or h == 0 are legal (degenerate, zero area); negative
 // sizes are rejected at the IO boundary and never reach the metrics.
 //
-// A Detection is a Box with a confidence score. Ground truth uses the same
-// type with score 1; its two flags say how evaluators treat it:
+// A Detection is a Box with a confidence score and a class label. Ground
+// truth uses the same type with score 1; its two flags say how evaluators
+// treat it:
 //   ignore: the box neither counts as a positive nor penalises a match
 //           (VOC "difficult", COCO "iscrowd" or out-of-range area);
 //   crowd:  COCO crowd semantics: IoU is intersection over the detection's
 //           area and one crowd box may absorb several detections.
 #pragma once
 
+#include <cstdint>
 #include <ostream>
 
 namespace avdet {
+
+// A Detection's label when it has no class (a source without classes).
+inline constexpr int32_t kNoLabel = -1;
 
 struct Box {
   double x = 0.0;  // left edge
@@ -41,6 +46,14 @@ struct Detection {
   double score = 1.0;   // ground truth: 1
   bool ignore = false;  // ground truth only: excluded from positives
   bool crowd = false;   // ground truth only: COCO crowd region
+  // The class: an index into the owning set's class_names, kNoLabel if none.
+  int32_t label = kNoLabel;
+  // Ground truth only: the COCO "area" member, which pycocotools compares
+  // with its area ranges; < 0 when the source has none (box.Area() is used).
+  double area = -1.0;
+
+  // The area COCO's area ranges see.
+  double RangeArea() const { return area >= 0.0 ? area : box.Area(); }
 
   friend bool operator==(const Detection&, const Detection&) = default;
 };

@@ -13,6 +13,9 @@ std::string SceneOfKey(std::string_view key) {
 GroundTruthSet::GroundTruthSet(const GroundTruthSet& other)
     : source(other.source),
       path(other.path),
+      class_names(other.class_names),
+      coco_categories(other.coco_categories),
+      notes(other.notes),
       images_(other.images_),
       boxes_(other.boxes_),
       offsets_(other.offsets_) {
@@ -51,16 +54,19 @@ void GroundTruthSet::BuildIndex() {
   sparse_ids_.clear();
   keys_.clear();
   keys_.reserve(images_.size());
+  first_duplicate_key_.reset();
   int64_t lo = INT64_MAX, hi = INT64_MIN;
   size_t with_id = 0;
   for (size_t i = 0; i < images_.size(); ++i) {
-    keys_.emplace(images_[i].key, i);
+    const auto [it, inserted] = keys_.emplace(images_[i].key, i);
+    if (!inserted && !first_duplicate_key_) first_duplicate_key_ = std::pair(it->second, i);
     if (images_[i].id) {
       lo = std::min(lo, *images_[i].id);
       hi = std::max(hi, *images_[i].id);
       ++with_id;
     }
   }
+  has_ids_ = with_id > 0;
   if (with_id == 0) return;
   const uint64_t span = static_cast<uint64_t>(hi) - static_cast<uint64_t>(lo);
   if (span < 4 * with_id + 64) {

@@ -15,6 +15,7 @@
 #include <string>
 #include <string_view>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "avdet/core/box.h"
@@ -39,12 +40,20 @@ struct ImageInfo {
 std::string SceneOfKey(std::string_view key);
 
 // Where the ground truth came from.
-enum class GroundTruthSource { kVoc, kCoco };
+enum class GroundTruthSource { kVoc, kCoco, kYolo };
 
 class GroundTruthSet {
  public:
   GroundTruthSource source = GroundTruthSource::kCoco;
   std::string path;  // file or directory read
+  // Class names by label (Detection::label indexes them): COCO categories,
+  // VOC <name>s, YOLO names. A COCO category without boxes is listed too.
+  std::vector<std::string> class_names;
+  // COCO only: the "categories" list as read (id, name), in file order.
+  std::vector<std::pair<int64_t, std::string>> coco_categories;
+  // Facts about the input that change how it compares with other tools,
+  // one line each, for the user (e.g. an annotation id of 0).
+  std::vector<std::string> notes;
 
   GroundTruthSet() = default;
   GroundTruthSet(const GroundTruthSet& other);
@@ -72,7 +81,13 @@ class GroundTruthSet {
   size_t NumBoxes() const { return boxes_.size(); }
 
   std::optional<size_t> FindById(int64_t id) const;
+  // The first image with this key (keys repeat only in COCO files that
+  // repeat a file_name; see FirstDuplicateKey).
   std::optional<size_t> FindByKey(std::string_view key) const;
+  // Two images sharing a key (the first such pair in image order), if any.
+  std::optional<std::pair<size_t, size_t>> FirstDuplicateKey() const { return first_duplicate_key_; }
+  // True when at least one image has a COCO id.
+  bool HasIds() const { return has_ids_; }
 
  private:
   void BuildIndex();
@@ -85,6 +100,8 @@ class GroundTruthSet {
   std::vector<int32_t> dense_ids_;  // image index or -1
   std::unordered_map<int64_t, size_t> sparse_ids_;
   std::unordered_map<std::string_view, size_t> keys_;  // views into images_[].key
+  std::optional<std::pair<size_t, size_t>> first_duplicate_key_;
+  bool has_ids_ = false;
 };
 
 // A stable counting sort by image: returns offsets (num_images + 1 of them)
@@ -100,6 +117,11 @@ class PredictionSet {
   std::string path;
   size_t num_read = 0;             // predictions in the file
   size_t num_dropped_unknown = 0;  // dropped: image not in the ground truth
+  // Class names by label (Detection::label indexes them), from the
+  // category ids through the chosen names source; empty without classes.
+  std::vector<std::string> class_names;
+  // Distinct category ids (or YOLO class indices) among the predictions.
+  size_t num_category_ids = 0;
 
   // `image_of[k]` is the image of `boxes[k]`, both in file order, and
   // `file_position[k]` its position in the results file (k when empty).

@@ -5,9 +5,9 @@
 #include <cstdio>
 #include <numeric>
 #include <unordered_map>
-#include <unordered_set>
 
 #include "avdet/core/error.h"
+#include "avdet/io/image_keys.h"
 
 namespace avdet {
 namespace {
@@ -70,7 +70,8 @@ void ForEachElement(JsonInput& input, od::array array, const JsonPath& where, Vi
 
 struct RawAnnotation {
   int64_t image_id;
-  int64_t category_id;  // -1 when absent
+  int64_t category_id;  // meaningful when has_category
+  bool has_category;
   Detection detection;
 };
 
@@ -99,13 +100,14 @@ Box ReadCocoBox(JsonInput& input, od::value value, const JsonPath& where) {
   return Box{v[0], v[1], v[2], v[3]};
 }
 
-GroundTruthSet ReadCocoGroundTruth(const std::string& path, const CocoReadOptions& options) {
+GroundTruthSet ReadCocoGroundTruth(const std::string& path) {
   JsonInput input(path);
   const JsonPath root;
   std::vector<ImageInfo> images;
   std::vector<RawAnnotation> annotations;
-  std::unordered_map<int64_t, std::string> category_names;
+  std::vector<std::pair<int64_t, std::string>> categories;
   bool has_images = false, has_annotations = false, has_categories = false;
+  int64_t zero_id_annotations = 0;
 
   ForEachMember(input, input.RootObject(), root, [&](std::string_view key, od::value value,
                                                      const JsonPath& at) {
@@ -139,7 +141,7 @@ GroundTruthSet ReadCocoGroundTruth(const std::string& path, const CocoReadOption
       od::array array = input.Array(value, at);
       annotations.reserve(CountElements(input, array, at));
       ForEachElement(input, array, at, [&](od::value e, const JsonPath& where) {
-        RawAnnotation a{0, -1, {}};
+        RawAnnotation a{0, 0, false, {}};
         bool has_image_id = false, has_bbox = false;
         ForEachMember(input, input.Object(e, where), where,
                       [&](std::string_view k, od::value v, const JsonPath& w) {
@@ -155,6 +157,13 @@ GroundTruthSet ReadCocoGroundTruth(const std::string& path, const CocoReadOption
                           a.detection.crowd = a.detection.ignore = crowd == 1;
                         } else if (k == "category_id") {
                           a.category_id = input.Integer(v, w);
+                          a.has_category = true;
+                        } else if (k == "area") {
+                          const double area = input.Number(v, w);
+                          if (area < 0) input.Fail(w, "expected an area >= 0");
+                          a.detection.area = area;
+                        } else if (k == "id") {
+                          if (input.Integer(v, w) == 0) ++zero_id_annotations;
                         }
                       });
         if (!has_image_id) input.Fail(where, "missing required field \"image_id\"");
@@ -166,13 +175,21 @@ GroundTruthSet ReadCocoGroundTruth(const std::string& path, const CocoReadOption
       ForEachElement(input, input.Array(value, at), at, [&](od::value e, const JsonPath& where) {
         std::optional<int64_t> id;
         std::string name;
+        bool has_name = false;
         ForEachMember(input, input.Object(e, where), where,
                       [&](std::string_view k, od::value v, const JsonPath& w) {
                         if (k == "id") id = input.Integer(v, w);
-                        if (k == "name") name = input.String(v, w);
+                        if (k == "name") {
+                          name = input.String(v, w);
+                          has_name = true;
+                        }
                       });
         if (!id) input.Fail(where, "missing required field \"id\"");
-        category_names[*id] = name;
+        if (!has_name) input.Fail(where, "missing required field \"name\"");
+        for (const auto& [other, other_name] : categories) {
+          if (other == *id) input.Fail(where.Field("id"), "duplicated category id " + std::to_string(*id));
+        }
+        categories.emplace_back(*id, std::move(name));
       });
     }
   });
@@ -196,21 +213,27 @@ GroundTruthSet ReadCocoGroundTruth(const std::string& path, const CocoReadOption
   sorted.reserve(images.size());
   for (size_t i : order) sorted.push_back(std::move(images[i]));
 
-  std::unordered_set<int64_t> vehicle_categories;
-  const bool filter = !options.class_names.empty();
-  if (filter) {
-    if (!has_categories) input.Fail(root, "missing field \"categories\", needed to map class names");
-    for (const auto& [id, name] : category_names) {
-      if (std::find(options.class_names.begin(), options.class_names.end(), name) !=
-          options.class_names.end()) {
-        vehicle_categories.insert(id);
-      }
-    }
-  }
-
   GroundTruthSet gt;
   gt.source = GroundTruthSource::kCoco;
   gt.path = path;
+  gt.coco_categories = categories;
+  // Labels: one per distinct category name, in "categories" order (two ids
+  // with one name are one class); without categories, the ids as text.
+  std::unordered_map<int64_t, int32_t> label_of;
+  auto label_for_name = [&](const std::string& name) {
+    for (size_t l = 0; l < gt.class_names.size(); ++l) {
+      if (gt.class_names[l] == name) return static_cast<int32_t>(l);
+    }
+    gt.class_names.push_back(name);
+    return static_cast<int32_t>(gt.class_names.size() - 1);
+  };
+  for (const auto& [id, name] : categories) label_of[id] = label_for_name(name);
+  if (zero_id_annotations > 0) {
+    gt.notes.push_back(path + ": " + std::to_string(zero_id_annotations) +
+                       " annotation(s) have id 0, which pycocotools never matches (it records matches "
+                       "by id and tests > 0); avdet matches them like any other, so its figures differ "
+                       "from pycocotools' on this file");
+  }
   gt.Assign(std::move(sorted), {}, std::vector<uint32_t>(order.size() + 1, 0));
   // Group annotations by image, keeping file order within each image.
   std::vector<uint32_t> image_of;
@@ -219,18 +242,27 @@ GroundTruthSet ReadCocoGroundTruth(const std::string& path, const CocoReadOption
   kept.reserve(annotations.size());
   const JsonPath annotations_path = root.Field("annotations");
   for (size_t k = 0; k < annotations.size(); ++k) {
-    const RawAnnotation& a = annotations[k];
+    RawAnnotation& a = annotations[k];
     const std::optional<size_t> image = gt.FindById(a.image_id);
     if (!image) {
       input.Fail(annotations_path.Index(static_cast<int64_t>(k)).Field("image_id"),
                  "image id " + std::to_string(a.image_id) + " is not listed in \"images\"");
     }
-    if (filter) {
-      if (a.category_id < 0) {
-        input.Fail(annotations_path.Index(static_cast<int64_t>(k)),
-                   "missing field \"category_id\", needed to map class names");
+    if (a.has_category) {
+      const auto it = label_of.find(a.category_id);
+      if (it != label_of.end()) {
+        a.detection.label = it->second;
+      } else if (has_categories) {
+        std::string ids;
+        for (size_t c = 0; c < categories.size() && c < 20; ++c) {
+          ids += (c ? ", " : "") + std::to_string(categories[c].first);
+        }
+        input.Fail(annotations_path.Index(static_cast<int64_t>(k)).Field("category_id"),
+                   "category id " + std::to_string(a.category_id) +
+                       " is not listed in \"categories\" (ids: " + ids + ")");
+      } else {
+        a.detection.label = label_of[a.category_id] = label_for_name(std::to_string(a.category_id));
       }
-      if (!vehicle_categories.contains(a.category_id)) continue;
     }
     image_of.push_back(static_cast<uint32_t>(*image));
     kept.push_back(a.detection);
@@ -243,11 +275,15 @@ PredictionSet ReadCocoResults(const std::string& path, const GroundTruthSet& gt,
                               const ResultsReadOptions& options) {
   JsonInput input(path);
   const JsonPath root;
+  const ImageKeyResolver resolver(gt);
   std::vector<Detection> boxes;
   std::vector<uint32_t> image_of;
   std::vector<uint32_t> file_position;  // filled only once a prediction is dropped
   PredictionSet preds;
   preds.path = path;
+  // Labels by category id, made as ids are met; names in preds.class_names.
+  std::unordered_map<int64_t, int32_t> label_of;
+  std::unordered_map<std::string, int32_t> label_of_name;
 
   od::array array = input.RootArray();
   const size_t count = CountElements(input, array, root);
@@ -258,7 +294,9 @@ PredictionSet ReadCocoResults(const std::string& path, const GroundTruthSet& gt,
     Detection d;
     bool has_bbox = false, has_score = false, has_image = false;
     std::optional<size_t> image;
+    std::optional<int64_t> category;
     std::string unknown;
+    std::string file_name;
     ForEachMember(input, input.Object(e, where), where,
                   [&](std::string_view k, od::value v, const JsonPath& w) {
                     if (k == "image_id") {
@@ -267,13 +305,12 @@ PredictionSet ReadCocoResults(const std::string& path, const GroundTruthSet& gt,
                       if (const auto error = v.type().get(type)) input.Fail(error, w, "an image id");
                       if (type == od::json_type::number) {
                         const int64_t id = input.Integer(v, w);
-                        image = gt.FindById(id);
+                        image = resolver.ById(id, path, w.ToString());
                         if (!image) unknown = "image id " + std::to_string(id);
                       } else if (type == od::json_type::string) {
                         const std::string_view key = input.String(v, w);
-                        image = gt.FindByKey(key);
-                        if (!image) image = gt.FindByKey(StripExtension(key));
-                        if (!image) unknown = "image key \"" + std::string(key) + "\"";
+                        image = resolver.ByKey(key, path, w.ToString());
+                        if (!image) unknown = "image key \"" + PrintableText(key) + "\"";
                       } else {
                         input.Fail(w, "expected an integer id or a string key");
                       }
@@ -284,17 +321,52 @@ PredictionSet ReadCocoResults(const std::string& path, const GroundTruthSet& gt,
                       d.score = input.Number(v, w);
                       has_score = true;
                     } else if (k == "category_id") {
-                      input.Integer(v, w);
+                      category = input.Integer(v, w);
+                    } else if (k == "file_name") {
+                      file_name = input.String(v, w);
                     }
                   });
     if (!has_image) input.Fail(where, "missing required field \"image_id\"");
     if (!has_bbox) input.Fail(where, "missing required field \"bbox\"");
     if (!has_score) input.Fail(where, "missing required field \"score\"");
+    if (!image && !file_name.empty()) {
+      image = resolver.ByKey(file_name, path, where.Field("file_name").ToString());
+    }
+    if (category && options.categories) {
+      auto it = label_of.find(*category);
+      if (it == label_of.end()) {
+        const auto name = options.categories->NameOf(*category);
+        if (!name) {
+          std::string hint;
+          if (options.categories->spec == "gt") hint = "; for a COCO-pretrained detector pass --pred-categories coco";
+          input.Fail(where.Field("category_id"),
+                     "category id " + std::to_string(*category) + " is not among " +
+                         options.categories->description + " (ids: " + options.categories->ListIds() + ")" + hint);
+        }
+        auto named = label_of_name.find(std::string(*name));
+        if (named == label_of_name.end()) {
+          preds.class_names.emplace_back(*name);
+          named = label_of_name.emplace(std::string(*name), static_cast<int32_t>(preds.class_names.size() - 1)).first;
+        }
+        it = label_of.emplace(*category, named->second).first;
+      }
+      d.label = it->second;
+    }
+    if (category && !options.categories && !label_of.contains(*category)) {
+      label_of.emplace(*category, kNoLabel);
+    }
     if (!image) {
       if (!options.drop_unknown_images) {
+        std::string example;
+        if (gt.NumImages() > 0) {
+          const ImageInfo& first = gt.images()[0];
+          example = first.id ? "; its images have ids such as " + std::to_string(*first.id) + " and keys such as \"" +
+                                   PrintableText(first.key) + "\""
+                             : "; its images have keys such as \"" + PrintableText(first.key) + "\"";
+        }
         input.Fail(where.Field("image_id"),
-                   unknown + " is not in the ground truth (" + gt.path +
-                       "); pass --drop-unknown to drop such predictions");
+                   unknown + " is not in the ground truth (" + gt.path + ")" + example +
+                       "; pass --drop-unknown to drop such predictions");
       }
       if (preds.num_dropped_unknown++ == 0) {
         file_position.resize(boxes.size());
@@ -307,6 +379,7 @@ PredictionSet ReadCocoResults(const std::string& path, const GroundTruthSet& gt,
     image_of.push_back(static_cast<uint32_t>(*image));
   });
   input.ExpectEnd();
+  preds.num_category_ids = label_of.size();
   preds.Assign(gt.NumImages(), boxes, image_of, file_position);
   return preds;
 }

@@ -3,6 +3,7 @@
 #include <pugixml.hpp>
 
 #include <algorithm>
+#include <unordered_map>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
@@ -82,8 +83,7 @@ class XmlFile {
 
 }  // namespace
 
-VocImage ReadVocFile(const std::string& path, const std::string& key,
-                     const VocReadOptions& options) {
+VocImage ReadVocFile(const std::string& path, const std::string& key) {
   const XmlFile file(path);
   const pugi::xml_node annotation = file.doc().child("annotation");
   if (!annotation) {
@@ -100,12 +100,7 @@ VocImage ReadVocFile(const std::string& path, const std::string& key,
     image.info.height = file.Dimension(file.Child(size, "height"));
   }
   for (const pugi::xml_node object : annotation.children("object")) {
-    const std::string name = file.Child(object, "name").child_value();
-    if (!options.class_names.empty() &&
-        std::find(options.class_names.begin(), options.class_names.end(), name) ==
-            options.class_names.end()) {
-      continue;
-    }
+    std::string name = file.Child(object, "name").child_value();
     Detection d;
     if (const pugi::xml_node difficult = object.child("difficult")) {
       const double value = file.Number(difficult);
@@ -134,11 +129,12 @@ VocImage ReadVocFile(const std::string& path, const std::string& key,
     }
     d.box = Box::FromCorners(x_min, y_min, x_max, y_max);
     image.boxes.push_back(d);
+    image.names.push_back(std::move(name));
   }
   return image;
 }
 
-GroundTruthSet ReadVocDirectory(const std::string& root, const VocReadOptions& options) {
+GroundTruthSet ReadVocDirectory(const std::string& root) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::is_directory(root, ec)) throw InputError(root, "", "expected a directory of VOC XML files");
@@ -156,12 +152,23 @@ GroundTruthSet ReadVocDirectory(const std::string& root, const VocReadOptions& o
 
   std::vector<ImageInfo> images;
   std::vector<std::vector<Detection>> boxes;
+  std::vector<std::string> class_names;
+  std::unordered_map<std::string, int32_t> label_of;
   for (const auto& [key, path] : files) {
-    VocImage image = ReadVocFile(path.string(), key, options);
+    VocImage image = ReadVocFile(path.string(), key);
+    for (size_t k = 0; k < image.boxes.size(); ++k) {
+      auto it = label_of.find(image.names[k]);
+      if (it == label_of.end()) {
+        it = label_of.emplace(image.names[k], static_cast<int32_t>(class_names.size())).first;
+        class_names.push_back(image.names[k]);
+      }
+      image.boxes[k].label = it->second;
+    }
     images.push_back(std::move(image.info));
     boxes.push_back(std::move(image.boxes));
   }
   GroundTruthSet gt;
+  gt.class_names = std::move(class_names);
   gt.source = GroundTruthSource::kVoc;
   gt.path = root;
   gt.Assign(std::move(images), boxes);

@@ -12,7 +12,9 @@
 // bbox [xmin, ymin, xmax - xmin, ymax - ymin] holds, so both sources give
 // identical figures. The VOC devkit's 1-based inclusive pixel convention
 // enters only through the voc protocols' +1 IoU (docs/formats.md).
-// Difficult objects become ignored ground truth.
+// Difficult objects become ignored ground truth. Every object is kept,
+// labelled with its <name>: GroundTruthSet::class_names lists the names in
+// the order they first occur (files in key order).
 #pragma once
 
 #include <string>
@@ -22,22 +24,17 @@
 
 namespace avdet {
 
-struct VocReadOptions {
-  // Object names that are vehicles; empty: every object is.
-  std::vector<std::string> class_names;
-};
-
 struct VocImage {
   ImageInfo info;
   std::vector<Detection> boxes;
+  std::vector<std::string> names;  // boxes[k]'s <name>
 };
 
-// One file; `key` becomes the image key.
-VocImage ReadVocFile(const std::string& path, const std::string& key,
-                     const VocReadOptions& options = {});
+// One file; `key` becomes the image key. Boxes have no label (see names).
+VocImage ReadVocFile(const std::string& path, const std::string& key);
 
 // A directory tree; images sorted by key. Throws InputError when `root`
 // holds no XML file.
-GroundTruthSet ReadVocDirectory(const std::string& root, const VocReadOptions& options = {});
+GroundTruthSet ReadVocDirectory(const std::string& root);
 
 }  // namespace avdet

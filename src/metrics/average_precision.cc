@@ -34,6 +34,8 @@ double NumpyPairwiseSum(const double* a, size_t n) {
 
 }  // namespace
 
+double NumpySum(std::span<const double> values) { return NumpyPairwiseSum(values.data(), values.size()); }
+
 std::vector<uint32_t> PooledOrder(const MatchTable& table, Protocol protocol) {
   struct Key {
     double score;

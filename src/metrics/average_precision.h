@@ -96,6 +96,10 @@ std::vector<ApResult> ComputeAveragePrecision(const MatchTable& table,
 // computes it: coco tp / (tp + fp + 2.220446049250313e-16), voc tp / (tp + fp).
 double ProtocolPrecision(double tp, double fp, Protocol protocol);
 
+// np.add.reduce on a contiguous float64 array (numpy's pairwise summation),
+// so that np.mean as pycocotools calls it is reproduced bit for bit.
+double NumpySum(std::span<const double> values);
+
 // The integration steps alone, exposed for tests against published tables.
 double CocoInterpolatedAp(std::span<const double> recall, std::span<const double> precision,
                           std::vector<double>* interpolated = nullptr);

@@ -11,9 +11,17 @@
 namespace avdet {
 namespace {
 
-// The number of predictions image i keeps for AP (maxDets under coco).
-uint32_t KeptPredictions(const PredictionSet& preds, const EvaluationOptions& options, size_t i) {
-  const size_t n = preds.BoxesOf(i).size();
+// The number of predictions of image i that take part (selected labels).
+size_t SelectedPredictions(const PredictionSet& preds, const EvaluationOptions& options, size_t i) {
+  const std::span<const Detection> boxes = preds.BoxesOf(i);
+  if (!options.labels.active) return boxes.size();
+  size_t n = 0;
+  for (const Detection& d : boxes) n += options.labels.KeepsPred(d.label);
+  return n;
+}
+
+// The number of those image i keeps for AP (maxDets under coco).
+uint32_t KeptPredictions(size_t n, const EvaluationOptions& options) {
   if (options.protocol == Protocol::kCoco && options.max_dets > 0) {
     return static_cast<uint32_t>(std::min(n, static_cast<size_t>(options.max_dets)));
   }
@@ -33,10 +41,38 @@ void EvaluateRange(const PredictionSet& preds, const GroundTruthSet& gt,
   std::vector<double> scores;
   std::vector<uint32_t> file_order;
   std::vector<MatchOutcome> outcomes;
+  std::vector<Detection> selected_preds, selected_gts, ranged_gts;
+  std::vector<uint32_t> selected_order;
+  const bool coco = options.protocol == Protocol::kCoco;
   for (size_t i = first; i < last; ++i) {
-    const std::span<const Detection> image_preds = preds.BoxesOf(i);
-    const std::span<const uint32_t> image_order = preds.FileOrderOf(i);
-    const std::span<const Detection> image_gts = gt.BoxesOf(i);
+    std::span<const Detection> image_preds = preds.BoxesOf(i);
+    std::span<const uint32_t> image_order = preds.FileOrderOf(i);
+    std::span<const Detection> image_gts = gt.BoxesOf(i);
+    if (options.labels.active) {
+      selected_preds.clear();
+      selected_order.clear();
+      for (size_t k = 0; k < image_preds.size(); ++k) {
+        if (!options.labels.KeepsPred(image_preds[k].label)) continue;
+        selected_preds.push_back(image_preds[k]);
+        selected_order.push_back(image_order[k]);
+      }
+      selected_gts.clear();
+      for (const Detection& g : image_gts) {
+        if (options.labels.KeepsGt(g.label)) selected_gts.push_back(g);
+      }
+      image_preds = selected_preds;
+      image_order = selected_order;
+      image_gts = selected_gts;
+    }
+    out->num_gt[i] = static_cast<uint32_t>(image_gts.size());
+    out->num_gt_ignored[i] = static_cast<uint32_t>(image_gts.size()) - CountPositives(image_gts);
+    out->num_predictions[i] = static_cast<uint32_t>(image_preds.size());
+    // pycocotools ignores ground truth outside the area range ("all" too).
+    std::span<const Detection> match_gts = image_gts;
+    if (coco && NeedsAreaRange(image_gts, options.area_range)) {
+      ApplyAreaRange(image_gts, options.area_range, &ranged_gts);
+      match_gts = ranged_gts;
+    }
 
     // Evaluation order: stable sort by descending score, then maxDets.
     order.resize(image_preds.size());
@@ -44,7 +80,7 @@ void EvaluateRange(const PredictionSet& preds, const GroundTruthSet& gt,
     std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
       return image_preds[a].score > image_preds[b].score;
     });
-    order.resize(KeptPredictions(preds, options, i));
+    order.resize(KeptPredictions(image_preds.size(), options));
     sorted.clear();
     scores.clear();
     file_order.clear();
@@ -54,15 +90,17 @@ void EvaluateRange(const PredictionSet& preds, const GroundTruthSet& gt,
       file_order.push_back(image_order[k]);
     }
 
-    IouMatrix(sorted, image_gts, convention, &iou);
-    if (options.protocol == Protocol::kCoco) {
-      MatchCoco(iou, sorted, image_gts, options.iou_thresholds, &outcomes);
+    IouMatrix(sorted, match_gts, convention, &iou);
+    if (coco) {
+      MatchCoco(iou, sorted, match_gts, options.iou_thresholds, &outcomes, options.area_range);
     } else {
-      MatchVoc(iou, image_gts, options.iou_thresholds, &outcomes);
+      MatchVoc(iou, match_gts, options.iou_thresholds, &outcomes);
     }
-    out->matches.SetImage(i, scores, file_order, outcomes, CountPositives(image_gts));
-    out->center_distance[i] =
-        MeasureCenterDistance(image_preds, image_gts, options.center_distance, &cd_scratch);
+    out->matches.SetImage(i, scores, file_order, outcomes, CountPositives(match_gts));
+    if (options.center_distance_enabled) {
+      out->center_distance[i] =
+          MeasureCenterDistance(image_preds, image_gts, options.center_distance, &cd_scratch);
+    }
   }
 }
 
@@ -93,10 +131,13 @@ ImageEvaluations EvaluateImages(const PredictionSet& preds, const GroundTruthSet
   // Below a few thousand images a thread costs more than it saves.
   threads = std::min(threads, std::max<size_t>(1, n / 4096));
   std::vector<uint32_t> counts(n);
-  for (size_t i = 0; i < n; ++i) counts[i] = KeptPredictions(preds, options, i);
+  for (size_t i = 0; i < n; ++i) counts[i] = KeptPredictions(SelectedPredictions(preds, options, i), options);
   ImageEvaluations out;
   out.matches = MatchTable::Sized(options.iou_thresholds.size(), counts);
-  out.center_distance.resize(n);
+  if (options.center_distance_enabled) out.center_distance.resize(n);
+  out.num_gt.resize(n);
+  out.num_gt_ignored.resize(n);
+  out.num_predictions.resize(n);
   // Each thread fills its own range of images.
   std::vector<std::thread> workers;
   for (size_t s = 1; s < threads; ++s) {
@@ -133,16 +174,19 @@ EvaluationResult CombineSplits(const ImageEvaluations& images, const PredictionS
     for (size_t i = 0; i < gt.NumImages(); ++i) {
       in_split[i] = split.Contains(gt.images()[i]);
       if (!in_split[i]) continue;
-      const auto boxes = gt.BoxesOf(i);
       ++split_result.num_images;
-      split_result.num_gt += static_cast<int64_t>(boxes.size());
-      split_result.num_gt_ignored += static_cast<int64_t>(boxes.size()) - CountPositives(boxes);
-      split_result.num_predictions += static_cast<int64_t>(preds.BoxesOf(i).size());
-      distances.push_back(&images.center_distance[i]);
+      split_result.num_gt += images.num_gt[i];
+      split_result.num_gt_ignored += images.num_gt_ignored[i];
+      split_result.num_predictions += images.num_predictions[i];
+      if (!images.center_distance.empty()) distances.push_back(&images.center_distance[i]);
     }
     split_result.ap =
         ComputeAveragePrecision(images.matches, pooled, in_split, options.iou_thresholds, ap_options);
-    split_result.center_distance = CombineCenterDistance(distances, options.center_distance);
+    if (!images.center_distance.empty()) {
+      split_result.center_distance = CombineCenterDistance(distances, options.center_distance);
+    } else {
+      split_result.center_distance.undefined_reason = "not measured";
+    }
     result.splits.push_back(std::move(split_result));
   }
   return result;

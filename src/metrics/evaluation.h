@@ -15,6 +15,25 @@
 
 namespace avdet {
 
+// Which boxes take part, by label (Detection::label, an index into each
+// set's class_names). Inactive: every box, whatever its label.
+struct LabelSelection {
+  bool active = false;
+  std::vector<int32_t> gt_labels;    // ground-truth labels kept
+  std::vector<int32_t> pred_labels;  // prediction labels kept
+
+  bool KeepsGt(int32_t label) const { return !active || Has(gt_labels, label); }
+  bool KeepsPred(int32_t label) const { return !active || Has(pred_labels, label); }
+
+ private:
+  static bool Has(const std::vector<int32_t>& labels, int32_t label) {
+    for (int32_t l : labels) {
+      if (l == label) return true;
+    }
+    return false;
+  }
+};
+
 struct EvaluationOptions {
   // How AP is matched and integrated (protocol.h).
   Protocol protocol = Protocol::kCoco;
@@ -29,6 +48,15 @@ struct EvaluationOptions {
   bool keep_curves = true;
   // Threads for the per-image stage; 0: one per hardware thread.
   int num_threads = 0;
+  // The boxes that take part: the selected classes are pooled into one and
+  // matched class-agnostically. Boxes of other labels are dropped before
+  // maxDets, so they take no match and no slot.
+  LabelSelection labels;
+  // coco only: ground truth whose area (Detection::RangeArea) lies outside
+  // is ignored, and so is an unmatched prediction outside it.
+  AreaRange area_range = kAreaAll;
+  // Measure CD (the per-image assignment); off where only AP is wanted.
+  bool center_distance_enabled = true;
 
   // False, with a reason in *error, if a field is out of range.
   bool IsValid(std::string* error) const;
@@ -38,7 +66,10 @@ struct EvaluationOptions {
 // ground-truth image, in gt.images() order.
 struct ImageEvaluations {
   MatchTable matches;
-  std::vector<CenterDistanceImage> center_distance;
+  std::vector<CenterDistanceImage> center_distance;  // empty when CD is off
+  // Per image: ground-truth boxes, ignored ones among them, and predictions
+  // of the selected labels (before maxDets).
+  std::vector<uint32_t> num_gt, num_gt_ignored, num_predictions;
 };
 
 ImageEvaluations EvaluateImages(const PredictionSet& preds, const GroundTruthSet& gt,

@@ -4,12 +4,18 @@
 #include <numeric>
 
 namespace avdet {
-namespace {
+bool NeedsAreaRange(std::span<const Detection> gts, const AreaRange& range) {
+  for (const Detection& g : gts) {
+    if (!g.ignore && !range.Contains(g.RangeArea())) return true;
+  }
+  return false;
+}
 
-// pycocotools' area range "all": [0, 1e5 ** 2].
-constexpr double kAreaRangeMax = 1e10;
-
-}  // namespace
+void ApplyAreaRange(std::span<const Detection> gts, const AreaRange& range,
+                    std::vector<Detection>* out) {
+  out->assign(gts.begin(), gts.end());
+  for (Detection& g : *out) g.ignore = g.ignore || !range.Contains(g.RangeArea());
+}
 
 int CountPositives(std::span<const Detection> gts) {
   return static_cast<int>(
@@ -75,7 +81,7 @@ void MatchTable::Append(const MatchTable& other) {
 
 void MatchCoco(const Matrix& iou, std::span<const Detection> preds,
                std::span<const Detection> gts, std::span<const double> thresholds,
-               std::vector<MatchOutcome>* outcomes) {
+               std::vector<MatchOutcome>* outcomes, const AreaRange& range) {
   const size_t num_preds = iou.rows();
   const size_t num_gts = gts.size();
   outcomes->assign(thresholds.size() * num_preds, MatchOutcome::kFalsePositive);
@@ -108,8 +114,7 @@ void MatchCoco(const Matrix& iou, std::span<const Detection> preds,
         outcome = gts[g].ignore ? MatchOutcome::kIgnored : MatchOutcome::kTruePositive;
       } else {
         const double area = preds[d].box.Area();
-        outcome = (area < 0 || area > kAreaRangeMax) ? MatchOutcome::kIgnored
-                                                     : MatchOutcome::kFalsePositive;
+        outcome = range.Contains(area) ? MatchOutcome::kFalsePositive : MatchOutcome::kIgnored;
       }
     }
   }

@@ -11,7 +11,10 @@
 //     IoUs the last visited wins; a non-crowd ground truth takes one match, a
 //     crowd one any number; once a non-ignored match is held, ignored ground
 //     truths are not considered. A prediction matched to an ignored ground
-//     truth, or unmatched with an area outside [0, 1e10], is ignored.
+//     truth, or unmatched with an area outside the area range (default
+//     pycocotools' "all", [0, 1e10], bounds inclusive), is ignored. Ground
+//     truth outside the range must come in already marked ignored
+//     (ApplyAreaRange).
 //   MatchVoc: Pascal VOC devkit. The ground truth of highest IoU (the first
 //     on ties, ignored ones included) is the candidate; with IoU >= t it is a
 //     true positive if untaken, ignored if "difficult" (or crowd), and a
@@ -29,9 +32,32 @@ namespace avdet {
 
 enum class MatchOutcome : uint8_t { kFalsePositive = 0, kTruePositive = 1, kIgnored = 2 };
 
+// A COCO area range, bounds inclusive: pycocotools' "all", "small",
+// "medium" and "large" are [0, 1e10], [0, 32^2], [32^2, 96^2], [96^2, 1e10].
+struct AreaRange {
+  double min = 0.0;
+  double max = 1e10;
+  bool Contains(double area) const { return area >= min && area <= max; }
+  friend bool operator==(const AreaRange&, const AreaRange&) = default;
+};
+
+// pycocotools' four area ranges, in the order of its areaRngLbl.
+inline constexpr AreaRange kAreaAll{0.0, 1e10};
+inline constexpr AreaRange kAreaSmall{0.0, 32.0 * 32.0};
+inline constexpr AreaRange kAreaMedium{32.0 * 32.0, 96.0 * 96.0};
+inline constexpr AreaRange kAreaLarge{96.0 * 96.0, 1e10};
+
+// True if some ground truth of `gts` that is not yet ignored lies outside
+// `range` (by Detection::RangeArea()).
+bool NeedsAreaRange(std::span<const Detection> gts, const AreaRange& range);
+// `gts` copied into *out with those outside `range` marked ignored, as
+// pycocotools' evaluateImg sets gt["_ignore"].
+void ApplyAreaRange(std::span<const Detection> gts, const AreaRange& range,
+                    std::vector<Detection>* out);
+
 void MatchCoco(const Matrix& iou, std::span<const Detection> preds,
                std::span<const Detection> gts, std::span<const double> thresholds,
-               std::vector<MatchOutcome>* outcomes);
+               std::vector<MatchOutcome>* outcomes, const AreaRange& range = kAreaAll);
 
 void MatchVoc(const Matrix& iou, std::span<const Detection> gts,
               std::span<const double> thresholds, std::vector<MatchOutcome>* outcomes);

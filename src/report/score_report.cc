@@ -1,5 +1,6 @@
 #include "avdet/report/score_report.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cstdio>
 #include <sstream>
@@ -39,7 +40,42 @@ Json OptionsJson(const EvaluationOptions& o) {
   return j;
 }
 
-Json ApDetailJson(const ApResult& ap) {
+// The curve at the protocol's own points (see the header), or every point.
+Json CurveJson(const ApResult& ap, Protocol protocol, const ScoreReportOptions& report) {
+  const PrecisionRecallCurve& c = ap.curve;
+  if (report.full_curves || c.recall.empty()) {
+    return {{"points", "every prediction"}, {"recall", c.recall}, {"precision", c.precision}, {"score", c.score}};
+  }
+  std::vector<double> recall, precision, score;
+  if (protocol == Protocol::kVoc) {
+    // The points where recall rises: one per true positive.
+    for (size_t k = 0; k < c.recall.size(); ++k) {
+      if (k == 0 ? c.recall[k] > 0.0 : c.recall[k] > c.recall[k - 1]) {
+        recall.push_back(c.recall[k]);
+        precision.push_back(c.precision[k]);
+        score.push_back(c.score[k]);
+      }
+    }
+    return {{"points", "where recall changes"}, {"recall", recall}, {"precision", precision}, {"score", score}};
+  }
+  // coco and voc11: the interpolated precision at the fixed recall points,
+  // and (coco) the score of the prediction where each is read, as
+  // pycocotools' accumulate() records it; null past the maximum recall.
+  const size_t n = ap.interpolated_precision.size();
+  Json scores = Json::array();
+  for (size_t k = 0; k < n; ++k) {
+    const double r = k + 1 == n ? 1.0 : static_cast<double>(k) / static_cast<double>(n - 1);
+    recall.push_back(r);
+    const auto it = std::lower_bound(c.recall.begin(), c.recall.end(), protocol == Protocol::kCoco ? r : r);
+    scores.push_back(it == c.recall.end() ? Json(nullptr) : Json(c.score[it - c.recall.begin()]));
+  }
+  return {{"points", protocol == Protocol::kCoco ? "101 recall points" : "11 recall points"},
+          {"recall", recall},
+          {"precision", ap.interpolated_precision},
+          {"score", scores}};
+}
+
+Json ApDetailJson(const ApResult& ap, Protocol protocol, const ScoreReportOptions& report) {
   Json j;
   j["AP"] = OrNull(ap.ap);
   if (!ap.ap) j["reason"] = ap.undefined_reason;
@@ -57,10 +93,7 @@ Json ApDetailJson(const ApResult& ap) {
   } else {
     j["best_f1"] = nullptr;
   }
-  if (!ap.interpolated_precision.empty()) j["interpolated_precision"] = ap.interpolated_precision;
-  j["curve"] = {{"recall", ap.curve.recall},
-                {"precision", ap.curve.precision},
-                {"score", ap.curve.score}};
+  if (report.curves && ap.ap) j["curve"] = CurveJson(ap, protocol, report);
   return j;
 }
 
@@ -77,20 +110,36 @@ Json CdJson(const CenterDistanceResult& cd) {
   return j;
 }
 
-std::string Table(const EvaluationResult& result, const ScoreInputs& inputs, bool markdown) {
-  const EvaluationOptions& o = result.options;
-  std::ostringstream out;
-  std::vector<std::string> header = {"split", "images", "gt", "pred"};
-  for (double t : o.iou_thresholds) header.push_back(ApKey(t));
-  header.push_back("CD");
-  std::vector<std::vector<std::string>> rows;
-  for (const SplitResult& s : result.splits) {
-    std::vector<std::string> row = {s.name, std::to_string(s.num_images),
-                                    std::to_string(s.num_gt), std::to_string(s.num_predictions)};
-    for (const ApResult& ap : s.ap) row.push_back(Fixed(ap.ap, 4));
-    row.push_back(Fixed(s.center_distance.cd, 2));
-    rows.push_back(std::move(row));
+// A CSV field, quoted when it holds a comma, a quote or a line break.
+std::string CsvField(const std::string& text) {
+  if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
+  std::string out = "\"";
+  for (char c : text) {
+    if (c == '"') out += '"';
+    out += c;
   }
+  return out + "\"";
+}
+
+// A table cell: Markdown escapes its pipes; neither keeps a line break.
+std::string Cell(const std::string& text, bool markdown) {
+  std::string out;
+  for (char c : text) {
+    if (c == '\n' || c == '\r') {
+      out += ' ';
+    } else if (markdown && c == '|') {
+      out += "\\|";
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+// Rows under a header, columns aligned (left for the first columns, right
+// for the rest), as plain text or a Markdown table.
+std::string Grid(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows,
+                 size_t left_columns, bool markdown) {
   std::vector<size_t> width(header.size());
   for (size_t c = 0; c < header.size(); ++c) {
     width[c] = header[c].size();
@@ -100,11 +149,39 @@ std::string Table(const EvaluationResult& result, const ScoreInputs& inputs, boo
     std::string s = markdown ? "|" : "";
     for (size_t c = 0; c < cells.size(); ++c) {
       const std::string pad(width[c] - cells[c].size(), ' ');
-      const std::string cell = c == 0 ? cells[c] + pad : pad + cells[c];
+      const std::string cell = c < left_columns ? cells[c] + pad : pad + cells[c];
       s += markdown ? " " + cell + " |" : (c ? "  " : "") + cell;
     }
     return s + "\n";
   };
+  std::string out = line(header);
+  if (markdown) {
+    std::string sep = "|";
+    for (size_t c = 0; c < header.size(); ++c) {
+      const bool right = c >= left_columns;
+      sep += " " + std::string(width[c] - (right ? 1 : 0), '-') + (right ? ":" : "") + " |";
+    }
+    out += sep + "\n";
+  }
+  for (const auto& row : rows) out += line(row);
+  return out;
+}
+
+std::string Table(const EvaluationResult& result, const ScoreInputs& inputs, bool markdown,
+                  const ScoreResult* run) {
+  const EvaluationOptions& o = result.options;
+  std::ostringstream out;
+  std::vector<std::string> header = {"split", "images", "gt", "pred"};
+  for (double t : o.iou_thresholds) header.push_back(ApKey(t));
+  header.push_back("CD");
+  std::vector<std::vector<std::string>> rows;
+  for (const SplitResult& s : result.splits) {
+    std::vector<std::string> row = {Cell(s.name, markdown), std::to_string(s.num_images),
+                                    std::to_string(s.num_gt), std::to_string(s.num_predictions)};
+    for (const ApResult& ap : s.ap) row.push_back(Fixed(ap.ap, 4));
+    row.push_back(Fixed(s.center_distance.cd, 2));
+    rows.push_back(std::move(row));
+  }
   if (markdown) {
     out << "Protocol `" << ProtocolName(o.protocol) << "`";
   } else {
@@ -113,6 +190,17 @@ std::string Table(const EvaluationResult& result, const ScoreInputs& inputs, boo
   if (o.protocol == Protocol::kCoco) out << ", maxDets " << o.max_dets;
   out << ", CD over predictions with score >= " << FormatThreshold(o.center_distance.min_score)
       << "\n";
+  if (run) {
+    if (run->per_class) {
+      out << "classes: each evaluated on its own (per class), split figures are the means: ";
+    } else if (!run->selection.empty()) {
+      out << "classes: pooled into one, matched class-agnostically: ";
+    } else {
+      out << "classes: every box pooled into one class\n";
+    }
+    for (size_t k = 0; k < run->selection.size(); ++k) out << (k ? ", " : "") << Cell(run->selection[k], false);
+    if (!run->selection.empty()) out << "\n";
+  }
   out << "ground truth: " << inputs.gt_path << " (" << inputs.num_images << " images, "
       << inputs.num_gt_boxes << " boxes)\n";
   out << "predictions:  " << inputs.pred_path << " (" << inputs.num_predictions << ")";
@@ -121,17 +209,10 @@ std::string Table(const EvaluationResult& result, const ScoreInputs& inputs, boo
   }
   out << "\n";
   if (markdown) out << "\n";
-  out << line(header);
-  if (markdown) {
-    std::string sep = "|";
-    for (size_t c = 0; c < header.size(); ++c) {
-      sep += (c == 0 ? " " : " ") + std::string(width[c] - (c ? 1 : 0), '-') + (c ? ":" : "") + " |";
-    }
-    out << sep << "\n";
-  }
-  for (const auto& row : rows) out << line(row);
+  out << Grid(header, rows, 1, markdown);
   // Undefined figures and CD coverage, once per split.
-  for (const SplitResult& s : result.splits) {
+  for (size_t k = 0; k < result.splits.size(); ++k) {
+    const SplitResult& s = result.splits[k];
     std::string notes;
     if (!s.ap.empty() && !s.ap.front().ap) notes += " AP: " + s.ap.front().undefined_reason + ";";
     if (!s.center_distance.cd) notes += " CD: " + s.center_distance.undefined_reason + ";";
@@ -142,33 +223,97 @@ std::string Table(const EvaluationResult& result, const ScoreInputs& inputs, boo
                FormatThreshold(cd.min_score) + " and " + std::to_string(cd.images_pred_only) +
                " with such predictions but no ground truth;";
     }
+    if (run && run->per_class && !run->without_gt[k].empty()) {
+      notes += " left out of the means, without ground truth:";
+      for (const std::string& name : run->without_gt[k]) notes += " " + Cell(name, markdown);
+      notes += ";";
+    }
     if (!notes.empty()) {
       notes.pop_back();
-      out << (markdown ? "\n- " : "") << s.name << ":" << notes << "\n";
+      out << (markdown ? "\n- " : "") << Cell(s.name, markdown) << ":" << notes << "\n";
     }
+  }
+  if (run && run->per_class) {
+    std::vector<std::string> class_header = {"split", "class", "gt", "pred"};
+    for (double t : o.iou_thresholds) class_header.push_back(ApKey(t));
+    class_header.push_back("CD");
+    std::vector<std::vector<std::string>> class_rows;
+    for (size_t k = 0; k < result.splits.size(); ++k) {
+      for (const ClassScore& c : run->classes) {
+        const SplitResult& s = c.result.splits[k];
+        std::vector<std::string> row = {Cell(s.name, markdown), Cell(c.name, markdown), std::to_string(s.num_gt),
+                                        std::to_string(s.num_predictions)};
+        for (const ApResult& ap : s.ap) row.push_back(Fixed(ap.ap, 4));
+        row.push_back(Fixed(s.center_distance.cd, 2));
+        class_rows.push_back(std::move(row));
+      }
+    }
+    out << "\n" << (markdown ? "Per class:\n\n" : "per class:\n") << Grid(class_header, class_rows, 2, markdown);
+  }
+  if (run && !run->coco_summary.empty()) {
+    std::vector<std::string> summary_header = {"split"};
+    if (run->per_class) summary_header.push_back("class");
+    for (std::string_view name : kCocoSummaryNames) summary_header.emplace_back(name);
+    std::vector<std::vector<std::string>> summary_rows;
+    for (size_t k = 0; k < run->coco_summary.size(); ++k) {
+      auto add = [&](const std::string& class_name, const CocoSummary& summary) {
+        std::vector<std::string> row = {Cell(result.splits[k].name, markdown)};
+        if (run->per_class) row.push_back(Cell(class_name, markdown));
+        for (const auto& v : summary.stats) row.push_back(Fixed(v, 4));
+        summary_rows.push_back(std::move(row));
+      };
+      add("mean", run->coco_summary[k]);
+      if (run->per_class) {
+        for (const ClassScore& c : run->classes) add(c.name, c.summary[k]);
+      }
+    }
+    out << "\n"
+        << (markdown ? "COCO summary (COCOeval.summarize: IoU 0.5:0.95, maxDets 1/10/100, areas "
+                       "small/medium/large; n/a where pycocotools gives -1):\n\n"
+                     : "COCO summary (COCOeval.summarize: IoU 0.5:0.95, maxDets 1/10/100, areas "
+                       "small/medium/large; n/a where pycocotools gives -1):\n")
+        << Grid(summary_header, summary_rows, run->per_class ? 2 : 1, markdown);
   }
   return out.str();
 }
 
-std::string Csv(const EvaluationResult& result) {
+std::string Csv(const EvaluationResult& result, const ScoreResult* run) {
   std::ostringstream out;
-  out << "protocol,split,images,gt_boxes,predictions";
+  const bool per_class = run && run->per_class;
+  out << "protocol,split" << (per_class ? ",class" : "") << ",images,gt_boxes,predictions";
   for (double t : result.options.iou_thresholds) {
-    const std::string k = ApKey(t);
-    out << "," << k << ",TP@" << FormatThreshold(t) << ",FP@" << FormatThreshold(t) << ",FN@"
-        << FormatThreshold(t) << ",max_recall@" << FormatThreshold(t);
+    const std::string k = ThresholdKey(t);
+    out << ",AP@" << k << ",TP@" << k << ",FP@" << k << ",FN@" << k << ",max_recall@" << k;
   }
-  out << ",CD,CD_mean_over_pairs,CD_min_score,CD_images,CD_pairs\n";
-  for (const SplitResult& s : result.splits) {
-    out << ProtocolName(result.options.protocol) << "," << s.name << "," << s.num_images << ","
-        << s.num_gt << "," << s.num_predictions;
+  out << ",CD,CD_mean_over_pairs,CD_min_score,CD_images,CD_pairs";
+  const bool summary = run && !run->coco_summary.empty();
+  if (summary) {
+    for (std::string_view name : kCocoSummaryNames) out << ",coco_" << name;
+  }
+  out << "\n";
+  auto row = [&](const SplitResult& s, const std::string* class_name, const CocoSummary* cs) {
+    out << ProtocolName(result.options.protocol) << "," << CsvField(s.name);
+    if (per_class) out << "," << (class_name ? CsvField(*class_name) : std::string("mean"));
+    out << "," << s.num_images << "," << s.num_gt << "," << s.num_predictions;
     for (const ApResult& ap : s.ap) {
-      out << "," << Full(ap.ap) << "," << ap.tp << "," << ap.fp << "," << ap.fn << ","
-          << Full(ap.max_recall);
+      out << "," << Full(ap.ap) << "," << ap.tp << "," << ap.fp << "," << ap.fn << "," << Full(ap.max_recall);
     }
     const auto& cd = s.center_distance;
-    out << "," << Full(cd.cd) << "," << Full(cd.mean_over_pairs) << "," << Full(cd.min_score)
-        << "," << cd.images_with_both << "," << cd.pairs << "\n";
+    out << "," << Full(cd.cd) << "," << Full(cd.mean_over_pairs) << "," << Full(cd.min_score) << ","
+        << cd.images_with_both << "," << cd.pairs;
+    if (summary) {
+      for (size_t k = 0; k < 12; ++k) out << "," << (cs ? Full(cs->stats[k]) : std::string());
+    }
+    out << "\n";
+  };
+  for (size_t k = 0; k < result.splits.size(); ++k) {
+    const CocoSummary* cs = summary ? &run->coco_summary[k] : nullptr;
+    row(result.splits[k], nullptr, cs);
+    if (per_class) {
+      for (const ClassScore& c : run->classes) {
+        row(c.result.splits[k], &c.name, summary ? &c.summary[k] : nullptr);
+      }
+    }
   }
   return out.str();
 }
@@ -199,9 +344,51 @@ std::string FormatThreshold(double threshold) {
   return std::string(buf, end);
 }
 
-std::string ApKey(double threshold) { return "AP@" + FormatThreshold(threshold); }
+std::string ThresholdKey(double threshold) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%g", threshold);
+  return buf;
+}
 
-Json ScoreReportJson(const EvaluationResult& result, const ScoreInputs& inputs) {
+std::string ApKey(double threshold) { return "AP@" + ThresholdKey(threshold); }
+
+namespace {
+
+Json SummaryJson(const CocoSummary& summary) {
+  Json j;
+  Json reasons = Json::object();
+  for (size_t k = 0; k < kCocoSummaryNames.size(); ++k) {
+    const std::string name(kCocoSummaryNames[k]);
+    j[name] = OrNull(summary.stats[k]);
+    if (!summary.stats[k]) reasons[name] = summary.reasons[k];
+  }
+  if (!reasons.empty()) j["reasons"] = reasons;
+  return j;
+}
+
+// A split's figures: AP keys, CD, counts, details.
+Json SplitJson(const SplitResult& s, const EvaluationOptions& o, const ScoreReportOptions& report,
+               bool with_details) {
+  Json split;
+  for (const ApResult& ap : s.ap) split[ApKey(ap.iou_threshold)] = OrNull(ap.ap);
+  split["CD"] = OrNull(s.center_distance.cd);
+  split["scene_patterns"] = s.scene_patterns;
+  split["images"] = s.num_images;
+  split["gt_boxes"] = s.num_gt;
+  split["gt_ignored"] = s.num_gt_ignored;
+  split["predictions"] = s.num_predictions;
+  if (with_details) {
+    Json ap_details = Json::object();
+    for (const ApResult& ap : s.ap) ap_details[ThresholdKey(ap.iou_threshold)] = ApDetailJson(ap, o.protocol, report);
+    split["details"] = {{"ap", ap_details}, {"cd", CdJson(s.center_distance)}};
+  }
+  return split;
+}
+
+}  // namespace
+
+Json ScoreReportJson(const EvaluationResult& result, const ScoreInputs& inputs,
+                     const ScoreReportOptions& report, const ScoreResult* run) {
   Json j;
   j["protocol"] = ProtocolName(result.options.protocol);
   j["options"] = OptionsJson(result.options);
@@ -212,19 +399,29 @@ Json ScoreReportJson(const EvaluationResult& result, const ScoreInputs& inputs) 
                  {"gt_boxes", inputs.num_gt_boxes},
                  {"predictions_read", inputs.num_predictions},
                  {"predictions_dropped_unknown_image", inputs.num_dropped_unknown}};
+  if (run) {
+    Json classes;
+    classes["mode"] = run->per_class ? "per-class" : run->selection.empty() ? "all pooled" : "pooled";
+    classes["selection"] = run->selection.empty() ? Json("all") : Json(run->selection);
+    j["classes"] = classes;
+  }
   Json splits = Json::object();
-  for (const SplitResult& s : result.splits) {
-    Json split;
-    for (const ApResult& ap : s.ap) split[ApKey(ap.iou_threshold)] = OrNull(ap.ap);
-    split["CD"] = OrNull(s.center_distance.cd);
-    split["scene_patterns"] = s.scene_patterns;
-    split["images"] = s.num_images;
-    split["gt_boxes"] = s.num_gt;
-    split["gt_ignored"] = s.num_gt_ignored;
-    split["predictions"] = s.num_predictions;
-    Json ap_details = Json::object();
-    for (const ApResult& ap : s.ap) ap_details[FormatThreshold(ap.iou_threshold)] = ApDetailJson(ap);
-    split["details"] = {{"ap", ap_details}, {"cd", CdJson(s.center_distance)}};
+  for (size_t k = 0; k < result.splits.size(); ++k) {
+    const SplitResult& s = result.splits[k];
+    const bool per_class = run && run->per_class;
+    Json split = SplitJson(s, result.options, report, !per_class);
+    if (run && k < run->coco_summary.size()) split["coco_summary"] = SummaryJson(run->coco_summary[k]);
+    if (per_class) {
+      split["mean_over"] = "classes with ground truth in the split (AP), classes with a defined CD (CD)";
+      split["without_gt"] = run->without_gt[k];
+      Json classes = Json::object();
+      for (const ClassScore& c : run->classes) {
+        Json cj = SplitJson(c.result.splits[k], result.options, report, true);
+        if (k < c.summary.size()) cj["coco_summary"] = SummaryJson(c.summary[k]);
+        classes[c.name] = cj;
+      }
+      split["classes"] = classes;
+    }
     splits[s.name] = split;
   }
   j["splits"] = splits;
@@ -232,14 +429,107 @@ Json ScoreReportJson(const EvaluationResult& result, const ScoreInputs& inputs) 
 }
 
 std::string RenderScoreReport(const EvaluationResult& result, const ScoreInputs& inputs,
-                              ReportFormat format) {
+                              ReportFormat format, const ScoreReportOptions& report,
+                              const ScoreResult* run) {
   switch (format) {
-    case ReportFormat::kJson: return ScoreReportJson(result, inputs).dump(1) + "\n";
-    case ReportFormat::kCsv: return Csv(result);
-    case ReportFormat::kMarkdown: return Table(result, inputs, true);
+    case ReportFormat::kJson: return ScoreReportJson(result, inputs, report, run).dump(1) + "\n";
+    case ReportFormat::kCsv: return Csv(result, run);
+    case ReportFormat::kMarkdown: return Table(result, inputs, true, run);
     case ReportFormat::kTable: break;
   }
-  return Table(result, inputs, false);
+  return Table(result, inputs, false, run);
+}
+
+std::string RenderScore(const ScoreResult& run, const ScoreInputs& inputs, ReportFormat format,
+                        const ScoreReportOptions& report) {
+  return RenderScoreReport(run.result, inputs, format, report, &run);
+}
+
+ScoreInputs InputsOf(const ScoreResult& run, const ScoreOptions& options) {
+  size_t boxes = run.gt.NumBoxes();
+  return ScoreInputs{options.gt_path,           options.pred_path, options.splits_path, run.gt.NumImages(),
+                     boxes,                     run.num_predictions_read, run.num_predictions_dropped};
+}
+
+namespace {
+
+// One per-image row set: a class's (or the pooled) measurements.
+void PerImageRows(const ScoreResult& run, const ImageEvaluations& images, const std::string* class_name,
+                  std::ostringstream* csv, Json* rows) {
+  const auto& thresholds = run.result.options.iou_thresholds;
+  const MatchTable& m = images.matches;
+  for (size_t i = 0; i < run.gt.NumImages(); ++i) {
+    const ImageInfo& info = run.gt.images()[i];
+    std::string splits;
+    Json split_list = Json::array();
+    for (const Split& split : run.splits) {
+      if (!split.Contains(info)) continue;
+      splits += (splits.empty() ? "" : ";") + split.name;
+      split_list.push_back(split.name);
+    }
+    std::vector<int64_t> tp(thresholds.size()), fp(thresholds.size());
+    for (size_t t = 0; t < thresholds.size(); ++t) {
+      for (uint32_t k = m.Begin(i); k < m.End(i); ++k) {
+        const MatchOutcome o = m.Outcome(t, k);
+        tp[t] += o == MatchOutcome::kTruePositive;
+        fp[t] += o == MatchOutcome::kFalsePositive;
+      }
+    }
+    std::optional<double> cd;
+    int pairs = 0;
+    if (!images.center_distance.empty()) {
+      const CenterDistanceImage& c = images.center_distance[i];
+      pairs = c.num_pairs;
+      if (c.num_pairs > 0) cd = c.distance_sum / c.num_pairs;
+    }
+    if (csv) {
+      *csv << CsvField(info.key) << "," << CsvField(splits);
+      if (class_name) *csv << "," << CsvField(*class_name);
+      *csv << "," << images.num_gt[i] << "," << images.num_gt_ignored[i] << "," << images.num_predictions[i];
+      for (size_t t = 0; t < thresholds.size(); ++t) *csv << "," << tp[t] << "," << fp[t];
+      *csv << "," << Full(cd) << "," << pairs << "\n";
+    } else {
+      Json row;
+      row["image"] = info.key;
+      if (info.id) row["id"] = *info.id;
+      row["splits"] = split_list;
+      if (class_name) row["class"] = *class_name;
+      row["gt_boxes"] = images.num_gt[i];
+      row["gt_ignored"] = images.num_gt_ignored[i];
+      row["predictions"] = images.num_predictions[i];
+      Json by = Json::object();
+      for (size_t t = 0; t < thresholds.size(); ++t) by[ThresholdKey(thresholds[t])] = {{"TP", tp[t]}, {"FP", fp[t]}};
+      row["matches"] = by;
+      row["CD"] = OrNull(cd);
+      row["CD_pairs"] = pairs;
+      rows->push_back(row);
+    }
+  }
+}
+
+}  // namespace
+
+std::string RenderPerImage(const ScoreResult& run, bool json) {
+  const auto& thresholds = run.result.options.iou_thresholds;
+  std::ostringstream csv;
+  Json rows = Json::array();
+  if (!json) {
+    csv << "image,splits" << (run.per_class ? ",class" : "") << ",gt_boxes,gt_ignored,predictions";
+    for (double t : thresholds) csv << ",TP@" << ThresholdKey(t) << ",FP@" << ThresholdKey(t);
+    csv << ",CD,CD_pairs\n";
+  }
+  if (run.per_class) {
+    for (const ClassScore& c : run.classes) PerImageRows(run, c.images, &c.name, json ? nullptr : &csv, &rows);
+  } else {
+    PerImageRows(run, run.images, nullptr, json ? nullptr : &csv, &rows);
+  }
+  if (!json) return csv.str();
+  Json j;
+  j["protocol"] = ProtocolName(run.result.options.protocol);
+  j["max_dets"] = run.result.options.protocol == Protocol::kCoco ? Json(run.result.options.max_dets) : Json(nullptr);
+  j["cd_min_score"] = run.result.options.center_distance.min_score;
+  j["images"] = rows;
+  return j.dump(1) + "\n";
 }
 
 }  // namespace avdet

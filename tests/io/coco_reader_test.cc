@@ -145,34 +145,36 @@ TEST(CocoGroundTruth, IsCrowdMakesAnIgnoredCrowdRegion) {
   EXPECT_FALSE(scene[1].crowd);
 }
 
-TEST(CocoGroundTruth, ClassNamesSelectCategories) {
+TEST(CocoGroundTruth, EveryAnnotationKeepsItsCategoryAsALabel) {
   const ScratchDir dir;
   const std::string path = dir.Write("gt.json", kGroundTruth);
-  // car (1) and truck (3) are kept; person (2), the crowd box, is dropped.
-  const GroundTruthSet gt = ReadCocoGroundTruth(path, CocoReadOptions{{"car", "truck"}});
-  EXPECT_EQ(gt.images().size(), 4u);  // images stay, even without boxes
-  EXPECT_EQ(gt.NumBoxes(), 3u);
-  EXPECT_TRUE(Boxes(gt, IndexOf(gt, "top")).empty());
-  EXPECT_EQ(Boxes(gt, IndexOf(gt, "sceneA/img_000012_1620000000123")).size(), 2u);
-
-  const GroundTruthSet trucks = ReadCocoGroundTruth(path, CocoReadOptions{{"truck"}});
-  EXPECT_EQ(trucks.NumBoxes(), 1u);
-  const auto& only = Boxes(trucks, IndexOf(trucks, "sceneA/img_000012_1620000000123"));
-  ASSERT_EQ(only.size(), 1u);
-  EXPECT_EQ(only[0].box, (Box{10, 20, 0, 0}));
-
-  // A name no category has keeps nothing; no filter keeps everything.
-  EXPECT_EQ(ReadCocoGroundTruth(path, CocoReadOptions{{"bicycle"}}).NumBoxes(), 0u);
-  EXPECT_EQ(ReadCocoGroundTruth(path).NumBoxes(), 4u);
+  const GroundTruthSet gt = ReadCocoGroundTruth(path);
+  EXPECT_EQ(gt.NumBoxes(), 4u);
+  ASSERT_EQ(gt.class_names, (std::vector<std::string>{"car", "person", "truck"}));
+  ASSERT_EQ(gt.coco_categories.size(), 3u);
+  const auto& scene = Boxes(gt, IndexOf(gt, "sceneA/img_000012_1620000000123"));
+  ASSERT_EQ(scene.size(), 2u);
+  EXPECT_EQ(gt.class_names[scene[0].label], "car");
+  EXPECT_EQ(gt.class_names[scene[1].label], "truck");
+  EXPECT_EQ(gt.class_names[Boxes(gt, IndexOf(gt, "top")).at(0).label], "person");
+  EXPECT_EQ(scene[0].area, -1.0);  // no area member: w x h is used
 }
 
-TEST(CocoGroundTruth, ClassFilterNeedsCategories) {
+TEST(CocoGroundTruth, AreaMemberAndUnknownCategory) {
   const ScratchDir dir;
-  const std::string path = dir.Write(
-      "gt.json", R"({"images": [{"id": 1}], "annotations": []})");
-  EXPECT_NO_THROW(ReadCocoGroundTruth(path));
-  ExpectInputError([&] { ReadCocoGroundTruth(path, CocoReadOptions{{"car"}}); }, path, "$",
-                   "categories");
+  const std::string good = dir.Write("good.json", R"({"images": [{"id": 1}],
+    "annotations": [{"id": 0, "image_id": 1, "category_id": 5, "bbox": [0, 0, 10, 10], "area": 42.5}]})");
+  const GroundTruthSet gt = ReadCocoGroundTruth(good);
+  ASSERT_EQ(gt.NumBoxes(), 1u);
+  EXPECT_EQ(gt.BoxesOf(0)[0].area, 42.5);
+  EXPECT_EQ(gt.BoxesOf(0)[0].RangeArea(), 42.5);
+  EXPECT_EQ(gt.class_names, (std::vector<std::string>{"5"}));  // no categories: the id as text
+  ASSERT_EQ(gt.notes.size(), 1u);                               // annotation id 0
+  EXPECT_THAT(gt.notes[0], ::testing::HasSubstr("id 0"));
+  const std::string bad = dir.Write("bad.json", R"({"images": [{"id": 1}],
+    "annotations": [{"image_id": 1, "category_id": 5, "bbox": [0, 0, 1, 1]}],
+    "categories": [{"id": 1, "name": "car"}]})");
+  ExpectInputError([&] { ReadCocoGroundTruth(bad); }, bad, "annotations[0].category_id", "not listed");
 }
 
 // Results against the ground truth above.
@@ -359,10 +361,10 @@ TEST_F(CocoResults, UnknownImagesFailWithoutTheDropOption) {
   std::string path = Write(R"([{"image_id": 11, "bbox": [0, 0, 1, 1], "score": 0.5}])");
   ExpectInputError([&] { ReadCocoResults(path, gt_); }, path, "[0].image_id",
                    "image id 11 is not in the ground truth");
-  path = Write(R"([{"image_id": "sceneB/img_000012_1620000000123", "bbox": [0, 0, 1, 1],
+  path = Write(R"([{"image_id": "sceneB/img_000013_1620000000123", "bbox": [0, 0, 1, 1],
                     "score": 0.5}])");
   ExpectInputError([&] { ReadCocoResults(path, gt_); }, path, "[0].image_id",
-                   "image key \"sceneB/img_000012_1620000000123\" is not in the ground truth");
+                   "image key \"sceneB/img_000013_1620000000123\" is not in the ground truth");
 }
 
 TEST_F(CocoResults, RootMustBeAnArray) {

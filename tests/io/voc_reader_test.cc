@@ -140,16 +140,15 @@ TEST_F(VocTree, CoordinatesAreReadAsGivenAndDifficultIsIgnored) {
   EXPECT_EQ(gt.NumBoxes(), 5u);
 }
 
-TEST_F(VocTree, ClassNamesFilterObjects) {
-  const GroundTruthSet gt = ReadVocDirectory(dir_.path().string(), VocReadOptions{{"car", "truck"}});
-  EXPECT_EQ(gt.images().size(), 4u);  // images without a kept object stay
-  ASSERT_EQ(Boxes(gt, 0).size(), 2u);
-  EXPECT_EQ(Boxes(gt, 0)[0].box, (Box{10.5, 20, 100, 50}));  // car
-  EXPECT_EQ(Boxes(gt, 0)[1].box, (Box{300, 400, 0, 50}));    // truck, difficult
-  EXPECT_EQ(Boxes(gt, 1).size(), 1u);                        // car
-  EXPECT_TRUE(Boxes(gt, 3).empty());                         // van dropped
-  EXPECT_EQ(gt.NumBoxes(), 3u);
-  EXPECT_EQ(ReadVocDirectory(dir_.path().string(), VocReadOptions{{"bus"}}).NumBoxes(), 0u);
+TEST_F(VocTree, EveryObjectKeepsItsNameAsALabel) {
+  const GroundTruthSet gt = ReadVocDirectory(dir_.path().string());
+  // Names in order of first occurrence, files in key order.
+  ASSERT_EQ(gt.class_names, (std::vector<std::string>{"car", "pedestrian", "truck", "van"}));
+  ASSERT_EQ(Boxes(gt, 0).size(), 3u);
+  EXPECT_EQ(gt.class_names[Boxes(gt, 0)[0].label], "car");
+  EXPECT_EQ(gt.class_names[Boxes(gt, 0)[1].label], "pedestrian");
+  EXPECT_EQ(gt.class_names[Boxes(gt, 0)[2].label], "truck");
+  EXPECT_EQ(gt.class_names[Boxes(gt, 3)[0].label], "van");
 }
 
 TEST(VocFile, ReadsOneFileUnderTheGivenKey) {
@@ -200,7 +199,11 @@ TEST(VocAndCoco, SameBoxesFromBothSources) {
     const size_t j = KeyIndex(coco, key);
     EXPECT_EQ(voc.images()[i].width, coco.images()[j].width);
     EXPECT_EQ(voc.images()[i].height, coco.images()[j].height);
-    EXPECT_EQ(Boxes(voc, i), Boxes(coco, j));
+    ASSERT_EQ(Boxes(voc, i).size(), Boxes(coco, j).size());
+    for (size_t k = 0; k < Boxes(voc, i).size(); ++k) {
+      EXPECT_EQ(Boxes(voc, i)[k].box, Boxes(coco, j)[k].box);
+      EXPECT_EQ(voc.class_names.at(Boxes(voc, i)[k].label), coco.class_names.at(Boxes(coco, j)[k].label));
+    }
   }
   // One spot check by hand: annotation 1, image 2, bbox [733, 5, 273, 200],
   // is <xmin>733 <ymin>5 <xmax>1006 <ymax>205 in voc/000002.xml.

@@ -1,0 +1,64 @@
+// Finding a prediction's ground-truth image from the key a results file
+// gives it.
+//
+// A prediction's image is found by, in order:
+//   1. an integer image_id: the COCO image id (ground truth with ids);
+//   2. a string key: the exact image key (VOC "<scene>/img_<n>_<t>", a YOLO
+//      stem, a COCO file_name without its extension), then the key with its
+//      extension removed (a COCO file_name as written);
+//   3. the key with its directories and extension removed (a bare stem, as
+//      Ultralytics writes it), against the stems of the ground truth's keys,
+//      where exactly one image has that stem;
+//   4. an integer image_id against ground truth without ids (VOC, YOLO):
+//      the image whose stem is a number equal to it (Ultralytics writes
+//      int("00001") = 1), where exactly one image has that number;
+//   5. (results readers) an Ultralytics "file_name" member, by rules 2-3,
+//      when image_id finds nothing.
+// An ambiguous match (a stem or number shared by several images) is an
+// InputError naming the candidates. COCO ground truth that repeats a
+// file_name cannot be addressed by string keys at all: the first string
+// lookup is an InputError naming the ground-truth file and the two images
+// (integer ids remain fine).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <unordered_map>
+#include <vector>
+
+#include "avdet/core/dataset.h"
+
+namespace avdet {
+
+// "dir/name.jpg" -> "name": the part after the last '/', without extension.
+std::string_view KeyStem(std::string_view key);
+// "dir/name.jpg" -> "dir/name": the extension removed (a dot after the last '/').
+std::string_view StripKeyExtension(std::string_view key);
+
+class ImageKeyResolver {
+ public:
+  explicit ImageKeyResolver(const GroundTruthSet& gt) : gt_(gt) {}
+
+  // Rules 1 and 4. nullopt: no such image. `file` and `where` place an
+  // ambiguity error (the results file and the JSON path of the key).
+  std::optional<size_t> ById(int64_t id, const std::string& file, const std::string& where) const;
+  // Rules 2 and 3.
+  std::optional<size_t> ByKey(std::string_view key, const std::string& file,
+                              const std::string& where) const;
+
+ private:
+  void BuildStems() const;
+  void BuildNumbers() const;
+  void CheckUniqueKeys() const;
+
+  const GroundTruthSet& gt_;
+  // Built on first use: images by stem, and by numeric stem; a value of
+  // SIZE_MAX marks a stem or number several images share.
+  mutable bool stems_built_ = false, numbers_built_ = false, keys_checked_ = false;
+  mutable std::unordered_map<std::string_view, size_t> stems_;
+  mutable std::unordered_map<int64_t, size_t> numbers_;
+};
+
+}  // namespace avdet

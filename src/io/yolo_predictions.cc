@@ -1,0 +1,96 @@
+#include "avdet/io/yolo_predictions.h"
+
+#include <unordered_map>
+
+#include "avdet/core/error.h"
+#include "avdet/io/image_keys.h"
+#include "avdet/io/yolo_reader.h"
+
+namespace avdet {
+
+CategoryNames CategoriesFromClassNames(const GroundTruthSet& gt) {
+  CategoryNames names;
+  names.description = "the class names of " + gt.path;
+  names.spec = "gt";
+  for (size_t k = 0; k < gt.class_names.size(); ++k) {
+    names.categories.emplace_back(static_cast<int64_t>(k), gt.class_names[k]);
+  }
+  return names;
+}
+
+PredictionSet ReadYoloPredictions(const std::string& dir, const GroundTruthSet& gt,
+                                  const YoloPredictionReadOptions& options) {
+  std::vector<std::string> files;
+  const std::vector<YoloPrediction> rows = ReadYoloPredictionDirectory(dir, &files);
+  const ImageKeyResolver resolver(gt);
+  PredictionSet preds;
+  preds.path = dir;
+  std::vector<Detection> boxes;
+  std::vector<uint32_t> image_of, file_position;
+  boxes.reserve(rows.size());
+  image_of.reserve(rows.size());
+  std::unordered_map<int, int32_t> label_of;
+  std::unordered_map<std::string, int32_t> label_of_name;
+  std::string stem;
+  std::optional<size_t> image;
+  bool dropped_any = false;
+  for (size_t k = 0; k < rows.size(); ++k) {
+    const YoloPrediction& row = rows[k];
+    const std::string file = dir + "/" + row.stem + ".txt";
+    ++preds.num_read;
+    if (k == 0 || row.stem != stem) {
+      stem = row.stem;
+      image = resolver.ByKey(stem, file, "");
+      if (image) {
+        const ImageInfo& info = gt.images()[*image];
+        if (info.width <= 0 || info.height <= 0) {
+          throw InputError(file, "", "the ground truth (" + gt.path + ") gives no width and height for image \"" +
+                                         PrintableText(info.key) +
+                                         "\", which normalised YOLO coordinates need");
+        }
+      } else if (!options.drop_unknown_images) {
+        throw InputError(file, "", "no ground-truth image has the key \"" + PrintableText(stem) + "\" (" + gt.path +
+                                       "); pass --drop-unknown to drop such predictions");
+      }
+    }
+    auto it = label_of.find(row.class_index);
+    if (it == label_of.end()) {
+      int32_t label = kNoLabel;
+      if (options.categories) {
+        const auto name = options.categories->NameOf(row.class_index);
+        if (!name) {
+          throw InputError(file, "line " + std::to_string(row.line),
+                           "class " + std::to_string(row.class_index) + " is not among " +
+                               options.categories->description + " (ids: " + options.categories->ListIds() + ")");
+        }
+        auto named = label_of_name.find(std::string(*name));
+        if (named == label_of_name.end()) {
+          preds.class_names.emplace_back(*name);
+          named = label_of_name.emplace(std::string(*name), static_cast<int32_t>(preds.class_names.size() - 1)).first;
+        }
+        label = named->second;
+      }
+      it = label_of.emplace(row.class_index, label).first;
+    }
+    if (!image) {
+      ++preds.num_dropped_unknown;
+      dropped_any = true;
+      continue;
+    }
+    const ImageInfo& info = gt.images()[*image];
+    const double width = info.width, height = info.height;
+    Detection d;
+    d.box = Box{(row.cx - row.w / 2.0) * width, (row.cy - row.h / 2.0) * height, row.w * width, row.h * height};
+    d.score = row.conf;
+    d.label = it->second;
+    boxes.push_back(d);
+    image_of.push_back(static_cast<uint32_t>(*image));
+    file_position.push_back(static_cast<uint32_t>(k));
+  }
+  preds.num_category_ids = label_of.size();
+  preds.Assign(gt.NumImages(), boxes, image_of, dropped_any ? std::span<const uint32_t>(file_position)
+                                                            : std::span<const uint32_t>());
+  return preds;
+}
+
+}  // namespace avdet

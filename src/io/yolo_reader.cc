@@ -1,0 +1,607 @@
+#include "avdet/io/yolo_reader.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <string_view>
+#include <thread>
+#include <unordered_map>
+#include <utility>
+
+#include "avdet/core/error.h"
+#include "avdet/io/image_size.h"
+#include "avdet/io/input_file.h"
+
+namespace avdet {
+namespace {
+
+namespace fs = std::filesystem;
+
+// How far past [0, 1] a normalised number may lie (rounding in the writer).
+constexpr double kSlack = 1e-9;
+constexpr std::string_view kSpace = " \t\r\v\f";
+
+std::string Lower(std::string text) {
+  for (char& c : text) c = static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
+  return text;
+}
+
+std::string_view Trim(std::string_view text) {
+  const size_t first = text.find_first_not_of(kSpace);
+  if (first == std::string_view::npos) return {};
+  return text.substr(first, text.find_last_not_of(kSpace) - first + 1);
+}
+
+std::string Quoted(std::string_view text, size_t limit = 60) {
+  std::string out = "\"" + PrintableText(text.substr(0, limit));
+  return out + (text.size() > limit ? "...\"" : "\"");
+}
+
+std::string LineWhere(int line) { return "line " + std::to_string(line); }
+
+// The whole file at `path` into *text, whose capacity is reused; refuses
+// anything over kMaxYoloTextFileBytes. A regular file is read with
+// open/fstat/read (the fewest system calls: a dataset is a file per image);
+// anything else goes through OpenInputFile, which refuses directories and
+// other non-regular files with its message, and pipes are read up to the
+// limit.
+void ReadTextFile(const std::string& path, const std::string& what, std::string* text) {
+  const auto too_large = [&](long long bytes) {
+    return InputError(path, "", "holds " + std::to_string(bytes) + " bytes or more; " + what +
+                                    " is read up to " + std::to_string(kMaxYoloTextFileBytes) + " bytes");
+  };
+  const auto read_error = [&] { return InputError(path, "", "cannot read " + what + ": " + std::strerror(errno)); };
+  if (const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK); fd >= 0) {
+    struct stat st {};
+    if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode)) {
+      struct Closer {
+        int fd;
+        ~Closer() { ::close(fd); }
+      } closer{fd};
+      if (st.st_size > kMaxYoloTextFileBytes) throw too_large(st.st_size);
+      text->resize(static_cast<size_t>(st.st_size));
+      size_t got = 0;
+      while (got < text->size()) {
+        const ssize_t n = ::read(fd, text->data() + got, text->size() - got);
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0) throw read_error();
+        if (n == 0) break;  // shrank meanwhile
+        got += static_cast<size_t>(n);
+      }
+      text->resize(got);
+      return;
+    }
+    ::close(fd);
+  }
+  std::ifstream in = OpenInputFile(path, what, /*binary=*/true);
+  text->clear();  // a pipe or a device: read up to the limit
+  char chunk[1 << 16];
+  while (in.read(chunk, sizeof chunk) || in.gcount() > 0) {
+    text->append(chunk, static_cast<size_t>(in.gcount()));
+    if (static_cast<long long>(text->size()) > kMaxYoloTextFileBytes) {
+      throw too_large(static_cast<long long>(text->size()));
+    }
+  }
+  if (in.bad()) throw read_error();
+}
+
+// Runs work(i, state) for i in [0, n) on a few threads, each with its own
+// `State` (reusable buffers). When some work throws, the exception of the
+// smallest failing i is rethrown, as a loop in order would throw it: blocks
+// are handed out in order and none past a known failure is started.
+template <typename State, typename Work>
+void ParallelFor(size_t n, Work&& work) {
+  constexpr size_t kBlock = 32;
+  const size_t threads = std::min<size_t>({std::max(1u, std::thread::hardware_concurrency()), 8,
+                                           (n + 4 * kBlock - 1) / (4 * kBlock)});
+  std::atomic<size_t> next{0};
+  std::atomic<size_t> first_failure{SIZE_MAX};
+  std::vector<std::exception_ptr> errors(std::max<size_t>(threads, 1));
+  std::vector<size_t> error_at(errors.size(), SIZE_MAX);
+  const auto run = [&](size_t t) {
+    State state;
+    for (;;) {
+      const size_t begin = next.fetch_add(kBlock);
+      if (begin >= n || begin > first_failure.load()) return;
+      for (size_t i = begin; i < std::min(n, begin + kBlock); ++i) {
+        try {
+          work(i, state);
+        } catch (...) {
+          errors[t] = std::current_exception();
+          error_at[t] = i;
+          size_t seen = first_failure.load();
+          while (i < seen && !first_failure.compare_exchange_weak(seen, i)) {
+          }
+          return;
+        }
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (size_t t = 1; t < threads; ++t) pool.emplace_back(run, t);
+  run(0);
+  for (std::thread& thread : pool) thread.join();
+  const size_t worst = static_cast<size_t>(std::min_element(error_at.begin(), error_at.end()) - error_at.begin());
+  if (errors[worst]) std::rethrow_exception(errors[worst]);
+}
+
+// Calls visit(line_number, line) for every line of `text`, a CR before the
+// LF removed.
+template <typename Visit>
+void ForEachLine(std::string_view text, Visit&& visit) {
+  int number = 0;
+  size_t pos = 0;
+  while (pos < text.size()) {
+    size_t end = text.find('\n', pos);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view line = text.substr(pos, end - pos);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    visit(++number, line);
+    pos = end + 1;
+  }
+}
+
+// ---- rows: "class cx cy w h [conf]" ----
+
+struct Row {
+  int class_index = 0;
+  double value[5] = {};  // cx, cy, w, h, conf
+  int line = 0;
+};
+
+// What the rows of one kind of file must look like.
+struct RowFormat {
+  size_t fields;       // 5 or 6
+  const char* layout;  // for messages
+  size_t num_names;    // 0: no names file, any class below kMaxYoloClasses
+  const std::string* names_path;
+};
+
+constexpr const char* kValueNames[5] = {"cx", "cy", "w", "h", "conf"};
+constexpr const char* kValueMeanings[5] = {"normalised by the image width", "normalised by the image height",
+                                           "normalised by the image width", "normalised by the image height",
+                                           "a confidence"};
+
+int ParseClass(const std::string& path, int line, std::string_view field, const RowFormat& format) {
+  const bool digits = !field.empty() && field.size() <= 9 &&
+                      std::all_of(field.begin(), field.end(), [](char c) { return c >= '0' && c <= '9'; });
+  int value = 0;
+  if (digits) std::from_chars(field.data(), field.data() + field.size(), value);
+  if (!digits || value >= kMaxYoloClasses) {
+    throw InputError(path, LineWhere(line),
+                     "the class must be a non-negative integer below " + std::to_string(kMaxYoloClasses) +
+                         ", found " + Quoted(field));
+  }
+  if (format.num_names > 0 && static_cast<size_t>(value) >= format.num_names) {
+    throw InputError(path, LineWhere(line),
+                     "class " + std::to_string(value) + " has no name: " + *format.names_path + " holds " +
+                         std::to_string(format.num_names) + " names (classes 0.." +
+                         std::to_string(format.num_names - 1) + ")");
+  }
+  return value;
+}
+
+double ParseValue(const std::string& path, int line, std::string_view field, int k) {
+  std::string_view digits = field;
+  if (digits.size() > 1 && digits[0] == '+' && digits[1] != '-' && digits[1] != '+') digits.remove_prefix(1);
+  double value = 0;
+  const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
+  if (ec != std::errc() || end != digits.data() + digits.size()) {
+    throw InputError(path, LineWhere(line),
+                     std::string(kValueNames[k]) + " must be a number, found " + Quoted(field));
+  }
+  if (!std::isfinite(value)) {
+    throw InputError(path, LineWhere(line),
+                     std::string(kValueNames[k]) + " must be finite, found " + Quoted(field));
+  }
+  if ((k == 2 || k == 3) && value < 0) {
+    throw InputError(path, LineWhere(line),
+                     std::string(kValueNames[k]) + " must not be negative, found " + Quoted(field));
+  }
+  if (value < -kSlack || value > 1 + kSlack) {
+    throw InputError(path, LineWhere(line),
+                     std::string(kValueNames[k]) + " must lie in [0, 1] (" + kValueMeanings[k] + "), found " +
+                         Quoted(field));
+  }
+  return value;
+}
+
+// Appends the rows of `text` (the file at `path`) to *rows.
+void ParseRows(const std::string& path, std::string_view text, const RowFormat& format, std::vector<Row>* rows) {
+  ForEachLine(text, [&](int number, std::string_view line) {
+    std::string_view fields[6];
+    size_t count = 0;
+    size_t pos = line.find_first_not_of(kSpace);
+    while (pos != std::string_view::npos) {
+      size_t end = line.find_first_of(kSpace, pos);
+      if (end == std::string_view::npos) end = line.size();
+      if (count < 6) fields[count] = line.substr(pos, end - pos);
+      ++count;
+      pos = line.find_first_not_of(kSpace, end);
+    }
+    if (count == 0) return;  // blank
+    if (count != format.fields) {
+      std::string what = "expected " + std::to_string(format.fields) + " fields \"" + format.layout + "\"";
+      if (format.fields == 6 && count == 5) what += " (a prediction file needs the confidence: save_conf=True)";
+      throw InputError(path, LineWhere(number),
+                       what + ", found " + std::to_string(count) + ": " + Quoted(Trim(line), 80));
+    }
+    Row row;
+    row.line = number;
+    row.class_index = ParseClass(path, number, fields[0], format);
+    for (size_t k = 1; k < count; ++k) row.value[k - 1] = ParseValue(path, number, fields[k], static_cast<int>(k - 1));
+    rows->push_back(row);
+  });
+}
+
+// The line of the first row that repeats an earlier one, compared as
+// float32 the way Ultralytics (numpy.unique on its float32 label array)
+// does, with the line it repeats; nullopt if none.
+std::optional<std::pair<int, int>> RepeatedRow(const std::vector<Row>& rows) {
+  if (rows.size() < 2) return std::nullopt;
+  struct Key {
+    float v[5];
+    int line;
+  };
+  std::vector<Key> keys;
+  keys.reserve(rows.size());
+  for (const Row& r : rows) {
+    keys.push_back({{static_cast<float>(r.class_index), static_cast<float>(r.value[0]),
+                     static_cast<float>(r.value[1]), static_cast<float>(r.value[2]),
+                     static_cast<float>(r.value[3])},
+                    r.line});
+  }
+  const auto less = [](const Key& a, const Key& b) {
+    for (int k = 0; k < 5; ++k) {
+      if (a.v[k] != b.v[k]) return a.v[k] < b.v[k];
+    }
+    return a.line < b.line;
+  };
+  std::sort(keys.begin(), keys.end(), less);
+  std::optional<std::pair<int, int>> first;
+  for (size_t i = 1; i < keys.size(); ++i) {
+    if (std::equal(keys[i].v, keys[i].v + 5, keys[i - 1].v) && (i < 2 || !std::equal(keys[i - 1].v, keys[i - 1].v + 5, keys[i - 2].v))) {
+      if (!first || keys[i].line < first->first) first = std::pair(keys[i].line, keys[i - 1].line);
+    }
+  }
+  return first;
+}
+
+// ---- directories ----
+
+// The `<stem>.txt` files of `dir` (not recursive, classes.txt left out),
+// sorted by stem: (stem, path).
+std::vector<std::pair<std::string, std::string>> ListTextFiles(const std::string& dir, const std::string& what) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw InputError(dir, "", "expected a directory of " + what);
+  std::vector<std::pair<std::string, std::string>> files;
+  for (auto it = fs::directory_iterator(dir, ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
+    const fs::path& p = it->path();
+    if (p.extension() != ".txt" || p.filename() == "classes.txt") continue;
+    std::error_code type_ec;
+    if (it->is_directory(type_ec)) continue;
+    files.emplace_back(p.stem().string(), p.string());
+  }
+  if (ec) throw InputError(dir, "", "cannot list the directory: " + ec.message());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+// The images of a directory by stem: the file name, and a second one when
+// two images share the stem.
+struct ImageIndex {
+  std::unordered_map<std::string, std::pair<std::string, std::string>> by_stem;
+};
+
+ImageIndex IndexImages(const std::string& images_dir, const std::string& labels_dir) {
+  std::error_code ec;
+  if (!fs::is_directory(images_dir, ec)) {
+    throw InputError(images_dir, "",
+                     "expected the directory of the images of the labels in " + labels_dir +
+                         " (the Ultralytics pairing of labels/ with images/; name another with the images "
+                         "directory option)");
+  }
+  ImageIndex index;
+  for (auto it = fs::directory_iterator(images_dir, ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
+    const fs::path& p = it->path();
+    if (!IsSupportedImageExtension(p.extension().string())) continue;
+    std::error_code type_ec;
+    if (it->is_directory(type_ec)) continue;
+    auto [slot, inserted] = index.by_stem.try_emplace(p.stem().string());
+    std::string name = p.filename().string();
+    if (inserted) {
+      slot->second.first = std::move(name);
+    } else if (slot->second.second.empty()) {
+      // Keep the pair in byte order, for a stable message.
+      if (name < slot->second.first) std::swap(name, slot->second.first);
+      slot->second.second = std::move(name);
+    }
+  }
+  if (ec) throw InputError(images_dir, "", "cannot list the directory: " + ec.message());
+  return index;
+}
+
+std::string JoinPath(const std::string& dir, const std::string& name) {
+  return (fs::path(dir) / name).string();
+}
+
+// ---- names ----
+
+std::string MarkWhere(const YAML::Mark& mark, bool with_column) {
+  if (mark.is_null() || mark.line < 0) return "";
+  std::string where = "line " + std::to_string(mark.line + 1);
+  if (with_column && mark.column >= 0) where += ", column " + std::to_string(mark.column + 1);
+  return where;
+}
+
+std::vector<std::string> ReadYamlNames(const std::string& path) {
+  std::string text;
+  ReadTextFile(path, "an Ultralytics data.yaml", &text);
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(path, MarkWhere(e.mark, true), "malformed YAML: " + e.msg);
+  }
+  if (!root.IsMap()) throw InputError(path, MarkWhere(root.Mark(), false), "expected a YAML mapping holding names:");
+  const YAML::Node names = root["names"];
+  if (!names) throw InputError(path, "", "no names: entry; expected names: as a list or a map {index: name}");
+  const std::string names_where = MarkWhere(names.Mark(), false);
+  // A name: any scalar, as Ultralytics takes str(v).
+  const auto name_of = [&](const YAML::Node& node, const std::string& what) {
+    if (!node.IsScalar()) {
+      throw InputError(path, MarkWhere(node.Mark(), false), what + " must be a name (a YAML scalar)");
+    }
+    return node.Scalar();
+  };
+  std::vector<std::string> out;
+  if (names.IsSequence()) {
+    for (size_t k = 0; k < names.size(); ++k) {
+      if (k >= static_cast<size_t>(kMaxYoloClasses)) {
+        throw InputError(path, names_where, "more than " + std::to_string(kMaxYoloClasses) + " names");
+      }
+      out.push_back(name_of(names[k], "names[" + std::to_string(k) + "]"));
+    }
+  } else if (names.IsMap()) {
+    std::vector<std::optional<std::string>> by_index;
+    std::vector<int> lines;  // of each index, for a duplicate
+    for (const auto& entry : names) {
+      const YAML::Node& key = entry.first;
+      const std::string where = MarkWhere(key.Mark(), false);
+      const std::string key_text = key.IsScalar() ? key.Scalar() : std::string();
+      const bool digits = !key_text.empty() && key_text.size() <= 9 &&
+                          std::all_of(key_text.begin(), key_text.end(), [](char c) { return c >= '0' && c <= '9'; });
+      int index = 0;
+      if (digits) std::from_chars(key_text.data(), key_text.data() + key_text.size(), index);
+      if (!digits || index >= kMaxYoloClasses) {
+        throw InputError(path, where,
+                         "names: a map's keys must be class indices 0.." + std::to_string(kMaxYoloClasses - 1) +
+                             ", found " + Quoted(key_text));
+      }
+      if (static_cast<size_t>(index) >= by_index.size()) {
+        by_index.resize(static_cast<size_t>(index) + 1);
+        lines.resize(static_cast<size_t>(index) + 1, 0);
+      }
+      if (by_index[static_cast<size_t>(index)]) {
+        throw InputError(path, where,
+                         "names: index " + std::to_string(index) + " appears twice (first on line " +
+                             std::to_string(lines[static_cast<size_t>(index)]) + ")");
+      }
+      by_index[static_cast<size_t>(index)] = name_of(entry.second, "names[" + std::to_string(index) + "]");
+      lines[static_cast<size_t>(index)] = key.Mark().line + 1;
+    }
+    std::string missing;
+    size_t num_missing = 0;
+    for (size_t k = 0; k < by_index.size(); ++k) {
+      if (by_index[k]) continue;
+      if (++num_missing <= 10) missing += (missing.empty() ? "" : ", ") + std::to_string(k);
+    }
+    if (num_missing > 0) {
+      if (num_missing > 10) missing += " and " + std::to_string(num_missing - 10) + " more";
+      throw InputError(path, names_where,
+                       "names: a map must hold every index 0.." + std::to_string(by_index.size() - 1) +
+                           " without gaps; missing " + missing);
+    }
+    for (auto& name : by_index) out.push_back(std::move(*name));
+  } else {
+    throw InputError(path, names_where, "names: must be a list or a map {index: name}");
+  }
+  if (out.empty()) throw InputError(path, names_where, "names: holds no name");
+  if (const YAML::Node nc = root["nc"]) {
+    const std::string nc_text = nc.IsScalar() ? nc.Scalar() : std::string();
+    if (nc_text != std::to_string(out.size())) {
+      throw InputError(path, MarkWhere(nc.Mark(), false),
+                       "nc: " + Quoted(nc_text) + " does not match the " + std::to_string(out.size()) +
+                           " names");
+    }
+  }
+  return out;
+}
+
+std::vector<std::string> ReadClassesText(const std::string& path) {
+  std::string text;
+  ReadTextFile(path, "a YOLO names file (one class name a line)", &text);
+  std::string_view view = text;
+  if (view.starts_with("\xEF\xBB\xBF")) view.remove_prefix(3);
+  std::vector<std::string> out;
+  int first_empty = 0;  // an empty line not yet followed by a name
+  ForEachLine(view, [&](int number, std::string_view line) {
+    line = Trim(line);
+    if (line.empty()) {
+      if (first_empty == 0) first_empty = number;
+      return;
+    }
+    if (first_empty != 0) {
+      throw InputError(path, LineWhere(first_empty),
+                       "empty class name (class " + std::to_string(out.size()) + "); line k names class k - 1");
+    }
+    if (out.size() >= static_cast<size_t>(kMaxYoloClasses)) {
+      throw InputError(path, LineWhere(number), "more than " + std::to_string(kMaxYoloClasses) + " names");
+    }
+    out.emplace_back(line);
+  });
+  if (out.empty()) throw InputError(path, "", "holds no class name; expected one name a line");
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::string> ReadYoloNames(const std::string& path) {
+  const std::string ext = Lower(fs::path(path).extension().string());
+  return ext == ".yaml" || ext == ".yml" ? ReadYamlNames(path) : ReadClassesText(path);
+}
+
+std::string YoloImagesDir(const std::string& labels_dir) {
+  const auto replace_last_labels = [](const fs::path& path) -> std::optional<std::string> {
+    const std::vector<fs::path> parts(path.begin(), path.end());
+    size_t last = parts.size();
+    for (size_t i = 0; i < parts.size(); ++i) {
+      if (parts[i] == "labels") last = i;
+    }
+    if (last == parts.size()) return std::nullopt;
+    fs::path out;
+    for (size_t i = 0; i < parts.size(); ++i) out /= i == last ? fs::path("images") : parts[i];
+    return out.string();
+  };
+  if (auto dir = replace_last_labels(fs::path(labels_dir))) return *dir;
+  // "." inside data/labels/test: the same rule on the absolute path.
+  std::error_code ec;
+  const fs::path absolute = fs::absolute(labels_dir, ec).lexically_normal();
+  if (!ec) {
+    if (auto dir = replace_last_labels(absolute)) return *dir;
+  }
+  throw InputError(labels_dir, "",
+                   "no path component is named \"labels\", so the images directory cannot be found by the "
+                   "Ultralytics convention (labels/ beside images/); name it with the images directory option");
+}
+
+GroundTruthSet ReadYoloLabels(const std::string& labels_dir, const YoloReadOptions& options) {
+  std::vector<std::string> names;
+  if (!options.names_path.empty()) names = ReadYoloNames(options.names_path);
+  const auto files = ListTextFiles(labels_dir, "YOLO label files (<stem>.txt)");
+  if (files.empty()) throw InputError(labels_dir, "", "no .txt label file found");
+  const std::string images_dir = options.images_dir.empty() ? YoloImagesDir(labels_dir) : options.images_dir;
+  const ImageIndex index = IndexImages(images_dir, labels_dir);
+
+  const RowFormat format{5, "class cx cy w h", names.size(), &options.names_path};
+  struct FileResult {
+    ImageSize size;
+    std::vector<Row> rows;
+    std::optional<std::pair<int, int>> repeat;  // (line, line it repeats)
+  };
+  struct Buffers {
+    std::string text;
+  };
+  std::vector<FileResult> results(files.size());
+  ParallelFor<Buffers>(files.size(), [&](size_t i, Buffers& buffers) {
+    const auto& [stem, label_path] = files[i];
+    const auto found = index.by_stem.find(stem);
+    if (found == index.by_stem.end()) {
+      throw InputError(label_path, "",
+                       "no image " + stem + ".jpg, .jpeg or .png (extension in any case) in " + images_dir);
+    }
+    if (!found->second.second.empty()) {
+      throw InputError(label_path, "",
+                       "two images have this stem in " + images_dir + ": " + found->second.first + " and " +
+                           found->second.second);
+    }
+    FileResult& result = results[i];
+    ReadTextFile(label_path, "a YOLO label file", &buffers.text);
+    ParseRows(label_path, buffers.text, format, &result.rows);
+    result.size = ReadImageSize(JoinPath(images_dir, found->second.first));
+    result.repeat = RepeatedRow(result.rows);
+  });
+
+  std::vector<ImageInfo> images(files.size());
+  std::vector<Detection> boxes;
+  std::vector<uint32_t> offsets = {0};
+  offsets.reserve(files.size() + 1);
+  size_t num_boxes = 0;
+  for (const FileResult& result : results) num_boxes += result.rows.size();
+  if (num_boxes > UINT32_MAX) throw InputError(labels_dir, "", "more than 2^32 - 1 boxes");
+  boxes.reserve(num_boxes);
+  int max_class = -1;
+  size_t files_with_repeats = 0;
+  std::string first_repeat;
+  for (size_t i = 0; i < files.size(); ++i) {
+    FileResult& result = results[i];
+    ImageInfo& info = images[i];
+    info.key = files[i].first;
+    info.width = result.size.width;
+    info.height = result.size.height;
+    const double W = result.size.width, H = result.size.height;
+    for (const Row& r : result.rows) {
+      Detection d;
+      d.box = Box{(r.value[0] - r.value[2] / 2) * W, (r.value[1] - r.value[3] / 2) * H, r.value[2] * W,
+                  r.value[3] * H};
+      d.score = 1.0;
+      d.label = r.class_index;
+      d.area = -1.0;
+      boxes.push_back(d);
+      max_class = std::max(max_class, r.class_index);
+    }
+    if (result.repeat && files_with_repeats++ == 0) {
+      first_repeat = files[i].second + " line " + std::to_string(result.repeat->first) + " repeats line " +
+                     std::to_string(result.repeat->second);
+    }
+    offsets.push_back(static_cast<uint32_t>(boxes.size()));
+    std::vector<Row>().swap(result.rows);
+  }
+
+  GroundTruthSet gt;
+  gt.source = GroundTruthSource::kYolo;
+  gt.path = labels_dir;
+  if (names.empty()) {
+    for (int k = 0; k <= max_class; ++k) gt.class_names.push_back(std::to_string(k));
+  } else {
+    gt.class_names = std::move(names);
+  }
+  if (files_with_repeats > 0) {
+    gt.notes.push_back(std::to_string(files_with_repeats) + " YOLO label file" + (files_with_repeats > 1 ? "s" : "") +
+                       " repeat a row (first: " + first_repeat +
+                       "); Ultralytics keeps one of each repeated row, avdet keeps every row");
+  }
+  gt.Assign(std::move(images), std::move(boxes), std::move(offsets));
+  return gt;
+}
+
+std::vector<YoloPrediction> ReadYoloPredictionDirectory(const std::string& dir, std::vector<std::string>* files_read) {
+  const auto files = ListTextFiles(dir, "YOLO prediction files (<stem>.txt)");
+  if (files_read != nullptr) files_read->clear();
+  const RowFormat format{6, "class cx cy w h conf", 0, nullptr};
+  struct Buffers {
+    std::string text;
+  };
+  std::vector<std::vector<Row>> rows(files.size());
+  ParallelFor<Buffers>(files.size(), [&](size_t i, Buffers& buffers) {
+    ReadTextFile(files[i].second, "a YOLO prediction file", &buffers.text);
+    ParseRows(files[i].second, buffers.text, format, &rows[i]);
+  });
+  size_t total = 0;
+  for (const auto& file_rows : rows) total += file_rows.size();
+  std::vector<YoloPrediction> out;
+  out.reserve(total);
+  for (size_t i = 0; i < files.size(); ++i) {
+    for (const Row& r : rows[i]) {
+      out.push_back(YoloPrediction{files[i].first, r.class_index, r.value[0], r.value[1], r.value[2], r.value[3],
+                                   r.value[4], r.line});
+    }
+    if (files_read != nullptr) files_read->push_back(files[i].second);
+  }
+  return out;
+}
+
+}  // namespace avdet

@@ -1,0 +1,105 @@
+// The score job: read ground truth and predictions in any supported
+// format, select classes, evaluate per split, and COCO's summary; what
+// `avdet score` runs and prints.
+//
+// Classes (docs/metrics.md):
+//   no class option  every box takes part, pooled into one class; a warning
+//                    when the predictions carry several category ids.
+//   classes          the ground truth and predictions of the named classes
+//                    (by name, on both sides), pooled into one class and
+//                    matched class-agnostically, the paper's single
+//                    "vehicle" class. A name neither side has is an error
+//                    that lists the names each side has.
+//   per_class        each selected class (every class either side has,
+//                    without `classes`) evaluated on its own, as pycocotools
+//                    with useCats=1 and that category; the split's AP@t is
+//                    the mean over classes with ground truth in the split
+//                    (the others are null and named), its CD the mean over
+//                    classes whose CD is defined.
+// Prediction category ids are named by `pred_categories` (categories.h).
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "avdet/core/dataset.h"
+#include "avdet/core/split.h"
+#include "avdet/io/ground_truth_reader.h"
+#include "avdet/metrics/coco_summary.h"
+#include "avdet/metrics/evaluation.h"
+
+namespace avdet {
+
+struct ScoreOptions {
+  // Ground truth: a COCO JSON file, a VOC XML directory or a YOLO labels
+  // directory (ground_truth_reader.h).
+  std::string gt_path;
+  // YOLO ground truth: names file and images directory.
+  GroundTruthReadOptions gt_read;
+  // Predictions: COCO results JSON, or a directory of YOLO prediction
+  // files (class cx cy w h conf).
+  std::string pred_path;
+  // Splits file (JSON); empty: one split "full" of every image.
+  std::string splits_path;
+  // Names of prediction category ids: "gt", "coco", "coco80" or a
+  // categories file; empty: "gt" for COCO ground truth, else "coco" (YOLO
+  // predictions: the ground truth's YOLO names, else "coco80").
+  std::string pred_categories;
+  // Classes selected by name; empty: every class.
+  std::vector<std::string> classes;
+  // Evaluate each selected class on its own and average.
+  bool per_class = false;
+  // Also compute COCOeval.summarize()'s twelve figures.
+  bool coco_summary = false;
+  // Drop predictions whose image is not in the ground truth, with a
+  // warning (an error when that drops every prediction).
+  bool drop_unknown = false;
+  // Protocol, thresholds, maxDets, CD.
+  EvaluationOptions evaluation;
+
+  // False, with a reason in *error (when not null), if an option is invalid.
+  bool IsValid(std::string* error) const;
+};
+
+// One class of a per-class run.
+struct ClassScore {
+  std::string name;
+  EvaluationResult result;            // its own figures, per split
+  ImageEvaluations images;            // its per-image measurements
+  std::vector<CocoSummary> summary;   // per split, with coco_summary
+  std::vector<CocoAccumulation> accumulation;  // per split, with coco_summary
+};
+
+struct ScoreResult {
+  // The split figures: the pooled selection's, or per class the means.
+  EvaluationResult result;
+  // Pooled: the per-image measurements of the selection.
+  ImageEvaluations images;
+  bool per_class = false;
+  std::vector<std::string> selection;  // selected names; empty: all
+  std::vector<ClassScore> classes;     // per-class mode, in selection order
+  // Per split: the classes without ground truth in it (left out of means).
+  std::vector<std::vector<std::string>> without_gt;
+  // Per split, with coco_summary.
+  std::vector<CocoSummary> coco_summary;
+  GroundTruthSet gt;
+  std::vector<Split> splits;
+  size_t num_predictions_read = 0;
+  size_t num_predictions_dropped = 0;
+  size_t num_predictions = 0;  // after dropping
+  std::vector<std::string> warnings;  // one line each, for stderr
+  std::vector<std::string> notes;     // facts about the inputs, one line each
+};
+
+// Throws InputError for bad input, std::invalid_argument for bad options.
+ScoreResult RunScore(const ScoreOptions& options);
+
+// IoU thresholds from text: a comma-separated list of numbers and ranges
+// "start:stop:step", a range being numpy's linspace(start, stop,
+// round((stop - start) / step) + 1) as pycocotools builds its thresholds
+// ("0.5:0.95:0.05" gives COCO's ten). Throws std::invalid_argument naming
+// the bad item; at most 1000 thresholds.
+std::vector<double> ParseIouThresholds(std::string_view text);
+
+}  // namespace avdet
