@@ -29,6 +29,7 @@ avdet_add_test(metrics_test
   metrics/average_precision_test.cc
   metrics/center_distance_test.cc
   metrics/conformance_test.cc
+  metrics/multiclass_conformance_test.cc
   test_util.cc)
 avdet_add_test(report_test
   report/paper_tables_test.cc
@@ -38,6 +39,7 @@ avdet_add_test(cli_test
   cli/audio_commands_test.cc
   cli/bad_input_test.cc
   cli/score_command_test.cc
+  cli/score_classes_test.cc
   test_util.cc)
 add_dependencies(cli_test avdet_cli)
 avdet_add_test(synth_test
