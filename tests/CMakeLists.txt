@@ -17,6 +17,8 @@ avdet_add_test(core_test
   core/split_test.cc)
 avdet_add_test(io_test
   io/coco_reader_test.cc
+  io/categories_test.cc
+  io/image_keys_test.cc
   io/voc_reader_test.cc
   io/splits_reader_test.cc
   io/atomic_file_test.cc
