@@ -162,8 +162,13 @@ std::vector<Detection> RunPair(const BaselineOptions& o, const FramePair& pair, 
 
 }  // namespace
 
+bool NeedsPreviousFrame(BaselineKind kind) {
+  return kind != BaselineKind::kDetector && kind != BaselineKind::kHeatmap;
+}
+
 BaselineRun RunBaseline(const FramePlan& plan, const BaselineOptions& options,
-                        const std::function<void(size_t, size_t)>& progress) {
+                        const std::function<void(size_t, size_t)>& progress,
+                        const std::function<void(const std::string&)>& warn) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument(error);
   const auto start = std::chrono::steady_clock::now();
@@ -171,7 +176,16 @@ BaselineRun RunBaseline(const FramePlan& plan, const BaselineOptions& options,
   BaselineRun run;
   run.keys.resize(n);
   run.boxes.resize(n);
-  const bool needs_previous = options.kind != BaselineKind::kDetector && options.kind != BaselineKind::kHeatmap;
+  const bool needs_previous = NeedsPreviousFrame(options.kind);
+  // Exported detections are read once, against the frames of the run.
+  std::shared_ptr<const ExportedDetections> exported;
+  if ((options.kind == BaselineKind::kDetector || options.kind == BaselineKind::kDetectorFlow) &&
+      !options.detector.detections.empty()) {
+    std::vector<std::string> keys;
+    keys.reserve(n);
+    for (const FramePair& pair : plan.pairs) keys.push_back(pair.key);
+    exported = ReadExportedDetections(options.detector, keys, warn);
+  }
   const size_t threads = plan.video.empty() ? std::min<size_t>(static_cast<size_t>(options.threads), std::max<size_t>(1, n)) : 1;
   std::atomic<size_t> done{0};
   std::mutex failure_mutex, progress_mutex;
@@ -182,7 +196,7 @@ BaselineRun RunBaseline(const FramePlan& plan, const BaselineOptions& options,
       Prepared prepared;
       std::unique_ptr<Detector> detector;
       if (options.kind == BaselineKind::kDetector || options.kind == BaselineKind::kDetectorFlow) {
-        detector = std::make_unique<Detector>(options.detector);
+        detector = std::make_unique<Detector>(options.detector, exported);
       }
       for (size_t i = first; i < last; ++i) {
         const FramePair& pair = plan.pairs[i];

@@ -48,8 +48,14 @@ struct BaselineRun {
 // Runs the baseline over every pair; `progress(done, total)` is called from
 // time to time (may be empty). Throws InputError for bad frames (missing,
 // unreadable, of another size than the frame before) and bad side inputs.
+// `warn` receives one-line warnings (may be empty).
 BaselineRun RunBaseline(const FramePlan& plan, const BaselineOptions& options,
-                        const std::function<void(size_t, size_t)>& progress = {});
+                        const std::function<void(size_t, size_t)>& progress = {},
+                        const std::function<void(const std::string&)>& warn = {});
+
+// False for the baselines that look at one frame only (detector, heatmap):
+// their plans include each sequence's first frame.
+bool NeedsPreviousFrame(BaselineKind kind);
 
 // COCO results JSON: [{"image_id": key, "category_id": 1, "bbox", "score"}].
 std::string ResultsJson(const BaselineRun& run);

@@ -10,11 +10,67 @@
 
 #include "avdet/core/dataset.h"
 #include "avdet/core/error.h"
-#include "avdet/io/json_document.h"
+#include "avdet/io/categories.h"
+#include "avdet/io/coco_reader.h"
 
 namespace avdet::baselines {
 
-bool IsVehicleClass(int index) { return index == 2 || index == 3 || index == 5 || index == 7; }
+bool IsSelectedClass(int index, const std::vector<std::string>& classes) {
+  if (classes.empty()) return true;
+  const auto name = Coco80Categories().NameOf(index);
+  return name && std::find(classes.begin(), classes.end(), *name) != classes.end();
+}
+
+std::shared_ptr<const ExportedDetections> ReadExportedDetections(
+    const DetectorOptions& options, const std::vector<std::string>& keys,
+    const std::function<void(const std::string&)>& warn) {
+  // The frames as a ground-truth set without boxes, so that the scorer's
+  // reader and key rules find each detection's frame.
+  std::vector<ImageInfo> images;
+  images.reserve(keys.size());
+  for (const std::string& key : keys) {
+    ImageInfo info;
+    info.key = key;
+    info.scene = SceneOfKey(key);
+    images.push_back(std::move(info));
+  }
+  std::sort(images.begin(), images.end(), [](const ImageInfo& a, const ImageInfo& b) { return a.key < b.key; });
+  GroundTruthSet frames;
+  frames.source = GroundTruthSource::kVoc;
+  frames.path = "the frames of this run";
+  frames.Assign(std::move(images), std::vector<std::vector<Detection>>(keys.size()));
+  GroundTruthSet none;
+  none.source = GroundTruthSource::kVoc;
+  const CategoryNames names = PredCategoriesFromSpec(options.pred_categories, none);
+  for (const std::string& c : options.classes) {
+    bool known = false;
+    for (const auto& [id, name] : names.categories) known = known || name == c;
+    if (!known) {
+      throw std::invalid_argument("detector class \"" + c + "\" is not among " + names.description);
+    }
+  }
+  ResultsReadOptions read;
+  read.drop_unknown_images = true;
+  read.categories = &names;
+  const PredictionSet preds = ReadCocoResults(options.detections, frames, read);
+  if (preds.num_dropped_unknown > 0 && warn) {
+    warn("dropped " + std::to_string(preds.num_dropped_unknown) + " of " + std::to_string(preds.num_read) +
+         " exported detections whose frame is not in this run");
+  }
+  auto out = std::make_shared<ExportedDetections>();
+  for (size_t i = 0; i < frames.NumImages(); ++i) {
+    std::vector<Detection>& kept = (*out)[frames.images()[i].key];
+    for (const Detection& d : preds.BoxesOf(i)) {
+      if (d.score < options.confidence) continue;
+      if (!options.classes.empty()) {
+        const std::string& name = preds.class_names.at(static_cast<size_t>(d.label));
+        if (std::find(options.classes.begin(), options.classes.end(), name) == options.classes.end()) continue;
+      }
+      kept.push_back(d);
+    }
+  }
+  return out;
+}
 
 bool DetectorOptions::Set(const std::string& name, double value) {
   if (name == "confidence") confidence = value;
@@ -69,7 +125,7 @@ std::vector<Detection> DecodeYolo(const cv::Mat& output, double scale, double pa
     }
     const double score = has_objectness ? p[4] * best_score : best_score;
     if (best < 0 || score < options.confidence) continue;
-    if (!options.all_categories && !IsVehicleClass(best)) continue;
+    if (!IsSelectedClass(best, options.classes)) continue;
     const double w = p[2] / scale, h = p[3] / scale;
     const double x = (p[0] - pad_x) / scale - w / 2, y = (p[1] - pad_y) / scale - h / 2;
     boxes.emplace_back(x, y, w, h);
@@ -109,10 +165,11 @@ std::vector<Detection> DecodeYolo(const cv::Mat& output, double scale, double pa
 struct Detector::Impl {
   DetectorOptions options;
   cv::dnn::Net net;
-  std::map<std::string, std::vector<Detection>> exported;
+  std::shared_ptr<const ExportedDetections> exported;
 };
 
-Detector::Detector(const DetectorOptions& options) : impl_(std::make_unique<Impl>()) {
+Detector::Detector(const DetectorOptions& options, std::shared_ptr<const ExportedDetections> exported)
+    : impl_(std::make_unique<Impl>()) {
   impl_->options = options;
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument(error);
@@ -125,44 +182,16 @@ Detector::Detector(const DetectorOptions& options) : impl_(std::make_unique<Impl
     if (impl_->net.empty()) throw InputError(options.model, "", "cannot load the ONNX model");
     return;
   }
-  const nlohmann::ordered_json j = ReadJsonDocument(options.detections, "exported detections");
-  if (!j.is_array()) throw InputError(options.detections, "$", "expected an array of COCO results");
-  for (size_t i = 0; i < j.size(); ++i) {
-    const auto& r = j[i];
-    const std::string at = "[" + std::to_string(i) + "]";
-    if (!r.is_object() || !r.contains("image_id") || !r.contains("bbox") || !r.contains("score")) {
-      throw InputError(options.detections, at, "expected {\"image_id\", \"bbox\", \"score\"}");
-    }
-    const auto& id = r["image_id"];
-    const std::string key = id.is_string() ? id.get<std::string>() : id.is_number_integer() ? std::to_string(id.get<long long>()) : "";
-    if (key.empty()) throw InputError(options.detections, at + ".image_id", "expected a frame key (string) or number");
-    const auto& b = r["bbox"];
-    if (!b.is_array() || b.size() != 4 || !b[0].is_number() || !b[1].is_number() || !b[2].is_number() ||
-        !b[3].is_number() || !r["score"].is_number()) {
-      throw InputError(options.detections, at, "expected bbox [x, y, w, h] and a numeric score");
-    }
-    if (b[2].get<double>() < 0 || b[3].get<double>() < 0) throw InputError(options.detections, at + ".bbox", "negative size");
-    for (int k = 0; k < 4; ++k) {
-      if (std::fabs(b[k].get<double>()) > kMaxCoordinate) {
-        throw InputError(options.detections, at + ".bbox[" + std::to_string(k) + "]", "expected a coordinate within +-1e9 pixels");
-      }
-    }
-    if (!options.all_categories && r.contains("category_id")) {
-      if (!r["category_id"].is_number_integer()) throw InputError(options.detections, at + ".category_id", "expected an integer");
-      const auto c = r["category_id"].get<long long>();
-      if (c != 3 && c != 4 && c != 6 && c != 8) continue;  // COCO ids of car, motorcycle, bus, truck
-    }
-    impl_->exported[key].push_back(Detection{Box{b[0].get<double>(), b[1].get<double>(), b[2].get<double>(), b[3].get<double>()},
-                                             r["score"].get<double>()});
-  }
+  impl_->exported = std::move(exported);
+  if (!impl_->exported) throw std::invalid_argument("the detector's exported detections were not read");
 }
 
 Detector::~Detector() = default;
 
 std::vector<Detection> Detector::Detect(const cv::Mat& image, const std::string& key) {
   if (impl_->options.model.empty()) {
-    const auto it = impl_->exported.find(key);
-    return it == impl_->exported.end() ? std::vector<Detection>{} : it->second;
+    const auto it = impl_->exported->find(key);
+    return it == impl_->exported->end() ? std::vector<Detection>{} : it->second;
   }
   const int s = impl_->options.input_size;
   const double scale = std::min(static_cast<double>(s) / image.cols, static_cast<double>(s) / image.rows);

@@ -43,7 +43,7 @@ cv::Mat ReadFrame(const std::string& path) {
   return img;
 }
 
-FramePlan PlanDirectory(const std::string& dir, const std::set<std::string>& only) {
+FramePlan PlanDirectory(const std::string& dir, const std::set<std::string>& only, bool with_first) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw InputError(dir, "", "expected a directory of frames");
   struct Entry {
@@ -56,21 +56,23 @@ FramePlan PlanDirectory(const std::string& dir, const std::set<std::string>& onl
     const std::string stem = e.path().stem().string();
     entries.push_back({LastNumber(stem), stem, e.path().string()});
   }
-  if (entries.size() < 2) throw InputError(dir, "", "needs at least two frames");
+  if (entries.size() < (with_first ? 1u : 2u)) {
+    throw InputError(dir, "", with_first ? "holds no frame" : "needs at least two frames");
+  }
   std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
     if (a.number.has_value() != b.number.has_value()) return a.number.has_value();
     if (a.number && *a.number != *b.number) return *a.number < *b.number;
     return a.stem < b.stem;
   });
   FramePlan plan;
-  for (size_t i = 1; i < entries.size(); ++i) {
+  for (size_t i = with_first ? 0 : 1; i < entries.size(); ++i) {
     if (!only.empty() && !only.count(entries[i].stem)) continue;
-    plan.pairs.push_back({entries[i].stem, entries[i - 1].path, entries[i].path, ""});
+    plan.pairs.push_back({entries[i].stem, i > 0 ? entries[i - 1].path : std::string(), entries[i].path, ""});
   }
   return plan;
 }
 
-FramePlan PlanVideo(const std::string& path, const std::set<std::string>& only) {
+FramePlan PlanVideo(const std::string& path, const std::set<std::string>& only, bool with_first) {
   // A missing path would otherwise be tried by every capture backend,
   // cameras included, before OpenCV gives up.
   OpenInputFile(path, "a video file", /*binary=*/true);
@@ -82,18 +84,18 @@ FramePlan PlanVideo(const std::string& path, const std::set<std::string>& only) 
     cv::Mat frame;
     while (capture.read(frame)) ++count;
   }
-  if (count < 2) throw InputError(path, "", "needs at least two frames");
+  if (count < (with_first ? 1 : 2)) throw InputError(path, "", with_first ? "holds no frame" : "needs at least two frames");
   FramePlan plan;
   plan.video = path;
-  for (long long i = 1; i < count; ++i) {
+  for (long long i = with_first ? 0 : 1; i < count; ++i) {
     const std::string key = std::to_string(i);
     if (!only.empty() && !only.count(key)) continue;
-    plan.pairs.push_back({key, "#" + std::to_string(i - 1), "#" + key, ""});
+    plan.pairs.push_back({key, i > 0 ? "#" + std::to_string(i - 1) : std::string(), "#" + key, ""});
   }
   return plan;
 }
 
-FramePlan PlanDataset(const std::string& dataset_dir, const std::set<std::string>& only) {
+FramePlan PlanDataset(const std::string& dataset_dir, const std::set<std::string>& only, bool with_first) {
   const fs::path test = fs::path(dataset_dir) / "test";
   const fs::path train = fs::path(dataset_dir) / "train";
   std::error_code ec;
@@ -126,7 +128,11 @@ FramePlan PlanDataset(const std::string& dataset_dir, const std::set<std::string
       if (!only.empty() && !only.count(key)) continue;
       const auto it = frames.lower_bound(number);
       if (it == frames.begin()) {  // the recording's first frame: nothing to compare with
-        plan.skipped.push_back(key);
+        if (with_first) {
+          plan.pairs.push_back({key, std::string(), path.string(), scene});
+        } else {
+          plan.skipped.push_back(key);
+        }
         continue;
       }
       const auto prev = std::prev(it);

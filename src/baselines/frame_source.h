@@ -15,7 +15,9 @@
 //     key the VOC test annotations have. A test image without an earlier
 //     frame (the first of its recording) gets no boxes and is listed in
 //     `skipped`.
-// `only` restricts the output to the given keys.
+// `only` restricts the output to the given keys. With `with_first` (for
+// baselines that look at one frame, such as the detector) the first frame
+// is planned too, with an empty previous_ref, and nothing is skipped.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -41,9 +43,10 @@ struct FramePlan {
   std::vector<std::string> skipped;  // test images without an earlier frame: no boxes
 };
 
-FramePlan PlanDirectory(const std::string& dir, const std::set<std::string>& only = {});
-FramePlan PlanVideo(const std::string& path, const std::set<std::string>& only = {});
-FramePlan PlanDataset(const std::string& dataset_dir, const std::set<std::string>& only = {});
+FramePlan PlanDirectory(const std::string& dir, const std::set<std::string>& only = {}, bool with_first = false);
+FramePlan PlanVideo(const std::string& path, const std::set<std::string>& only = {}, bool with_first = false);
+FramePlan PlanDataset(const std::string& dataset_dir, const std::set<std::string>& only = {},
+                      bool with_first = false);
 
 // Reads an image as 8-bit BGR; throws InputError naming the file when it is
 // missing or unreadable.

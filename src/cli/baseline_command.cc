@@ -52,7 +52,17 @@ void AddBaselineOptions(CLI::App* cmd, BaselineArgs* a) {
   cmd->add_flag("--camera-motion", a->options.flow.compensate_camera,
                 "remove camera motion (a RANSAC homography fitted to the flow) before thresholding");
   cmd->add_option("--model", a->options.detector.model, "detector: a YOLO ONNX model");
-  cmd->add_option("--detections", a->options.detector.detections, "detector: exported detections (COCO results JSON, frame keys)");
+  cmd->add_option("--detections", a->options.detector.detections,
+                  "detector: exported detections (COCO results JSON; image_id a frame key, its stem, or an "
+                  "integer equal to a numeric stem)");
+  cmd->add_option("--classes", a->options.detector.classes,
+                  "detector: class names kept, comma separated (default car,motorcycle,bus,truck; \"all\" keeps "
+                  "every class)")
+      ->delimiter(',');
+  cmd->add_option("--pred-categories", a->options.detector.pred_categories,
+                  "detector: names of the exported category ids: coco (1..90), coco80 (0..79) or a categories "
+                  "file")
+      ->capture_default_str();
   cmd->add_option("--input-size", a->options.detector.input_size, "detector: model input size")->capture_default_str();
   cmd->add_option("--heatmaps", a->options.heatmap.dir, "heatmap: directory of <key>.{npy,png,tiff}");
   cmd->add_flag("--quiet", a->quiet, "no progress line");
@@ -62,14 +72,17 @@ FramePlan Plan(const BaselineArgs& a) {
   const int sources = !a.dataset.empty() + !a.frames.empty() + !a.video.empty();
   if (sources != 1) throw std::invalid_argument("give exactly one of --dataset, --frames, --video");
   const std::set<std::string> only(a.only.begin(), a.only.end());
-  if (!a.dataset.empty()) return PlanDataset(a.dataset, only);
-  if (!a.frames.empty()) return PlanDirectory(a.frames, only);
-  return PlanVideo(a.video, only);
+  const auto kind = BaselineFromName(a.name);
+  const bool with_first = kind && !NeedsPreviousFrame(*kind);
+  if (!a.dataset.empty()) return PlanDataset(a.dataset, only, with_first);
+  if (!a.frames.empty()) return PlanDirectory(a.frames, only, with_first);
+  return PlanVideo(a.video, only, with_first);
 }
 
 BaselineOptions Options(const BaselineArgs& a) {
   BaselineOptions o = a.options;
   o.kind = *BaselineFromName(a.name);
+  if (o.detector.classes == std::vector<std::string>{"all"}) o.detector.classes.clear();
   const auto backend = FlowBackendFromName(a.flow_backend);
   if (!backend) throw std::invalid_argument("unknown flow backend " + a.flow_backend);
   o.flow.backend = *backend;
@@ -110,7 +123,9 @@ void RunBaselineCommand(const BaselineArgs& a) {
     std::fprintf(stderr, "avdet: warning: %zu test image(s) have no earlier frame and get no boxes (first: %s)\n",
                  plan.skipped.size(), plan.skipped.front().c_str());
   }
-  const BaselineRun run = RunBaseline(plan, options, Progress(a.name, a.quiet));
+  const BaselineRun run = RunBaseline(plan, options, Progress(a.name, a.quiet), [](const std::string& warning) {
+    std::fprintf(stderr, "avdet: warning: %s\n", warning.c_str());
+  });
   WriteFileAtomically(a.out, ResultsJson(run));
   size_t boxes = 0;
   for (const auto& b : run.boxes) boxes += b.size();

@@ -380,5 +380,42 @@ TEST(DetectorFlow, DropsBoxesOnStaticVehicles) {
   EXPECT_NE(ResultsJson(moving).find("\"image_id\":\"f_2\""), std::string::npos);
 }
 
+TEST(Detector, ExportedDetectionsThroughTheScorersReader) {
+  testing::ScratchDir dir;
+  cv::imwrite((dir.path() / "00001.png").string(), Scene(100));
+  cv::imwrite((dir.path() / "00002.png").string(), Scene(115));
+  // Ultralytics writes int("00001") = 1; COCO ids 3 car, 8 truck, 1 person, 10 traffic light.
+  const std::string json = dir.Write("det.json",
+      R"([{"image_id": 1, "category_id": 3, "bbox": [100, 80, 100, 40], "score": 0.9},
+          {"image_id": 1, "category_id": 10, "bbox": [5, 5, 10, 20], "score": 0.9},
+          {"image_id": "00002", "category_id": 8, "bbox": [115, 80, 100, 40], "score": 0.6},
+          {"image_id": 2, "category_id": 3, "bbox": [0, 0, 10, 10], "score": 0.1},
+          {"image_id": 77, "category_id": 3, "bbox": [0, 0, 10, 10], "score": 0.9}])");
+  BaselineOptions options;
+  options.kind = BaselineKind::kDetector;
+  options.detector.detections = json;
+  // A detector needs no predecessor: the first frame is planned too.
+  const FramePlan plan = PlanDirectory(dir.path().string(), {}, /*with_first=*/!NeedsPreviousFrame(options.kind));
+  ASSERT_EQ(plan.pairs.size(), 2u);
+  std::vector<std::string> warnings;
+  const BaselineRun run = RunBaseline(plan, options, {}, [&](const std::string& w) { warnings.push_back(w); });
+  ASSERT_EQ(run.keys, (std::vector<std::string>{"00001", "00002"}));
+  EXPECT_EQ(run.boxes[0].size(), 1u);  // the car; the traffic light is not selected
+  ASSERT_EQ(run.boxes[1].size(), 1u);  // the truck; the car below confidence 0.25 is dropped
+  EXPECT_EQ(run.boxes[1][0].box.x, 115);
+  ASSERT_EQ(warnings.size(), 1u);  // image 77 is no frame of this run
+  // --set confidence= applies to exported detections.
+  ASSERT_TRUE(options.Set("confidence", 0.05));
+  EXPECT_EQ(RunBaseline(plan, options).boxes[1].size(), 2u);
+  // Classes by name: every class, or only "traffic light".
+  options.detector.classes = {"traffic light"};
+  EXPECT_EQ(RunBaseline(plan, options).boxes[0].size(), 1u);
+  EXPECT_EQ(RunBaseline(plan, options).boxes[1].size(), 0u);
+  options.detector.classes.clear();
+  EXPECT_EQ(RunBaseline(plan, options).boxes[0].size(), 2u);
+  options.detector.classes = {"Car"};  // names compare exactly
+  EXPECT_THROW(RunBaseline(plan, options), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace avdet::baselines
