@@ -26,6 +26,15 @@ void WriteLargeCase(const std::string& dir, const LargeCaseOptions& o) {
     g.x = std::round((1200 - g.w) * unit(rng));
     g.y = std::round((400 - g.h) * unit(rng));
   }
+  // Classes from a generator of their own, so that one class keeps the
+  // boxes and scores of the single-class case.
+  std::mt19937 class_rng(o.seed + 1);
+  std::uniform_int_distribution<int> any_class(1, std::max(1, o.classes));
+  static const char* kNames[] = {"car", "bus", "truck", "motorcycle", "bicycle", "van", "trailer", "tram"};
+  auto class_name = [&](int id) {
+    return o.classes == 1 ? std::string("vehicle")
+                          : id <= 8 ? std::string(kNames[id - 1]) : "class" + std::to_string(id);
+  };
   FILE* f = std::fopen((dir + "/gt.json").c_str(), "w");
   if (!f) throw std::runtime_error("cannot write " + dir + "/gt.json");
   std::fprintf(f, "{\"images\": [");
@@ -36,10 +45,16 @@ void WriteLargeCase(const std::string& dir, const LargeCaseOptions& o) {
   std::fprintf(f, "], \"annotations\": [");
   for (size_t k = 0; k < gts.size(); ++k) {
     const Gt& g = gts[k];
-    std::fprintf(f, "%s{\"id\": %zu, \"image_id\": %d, \"category_id\": 1, \"bbox\": [%.0f, %.0f, %.0f, %.0f], \"area\": %.0f, \"iscrowd\": 0}",
-                 k ? ", " : "", k + 1, g.image, g.x, g.y, g.w, g.h, g.w * g.h);
+    std::fprintf(f, "%s{\"id\": %zu, \"image_id\": %d, \"category_id\": %d, \"bbox\": [%.0f, %.0f, %.0f, %.0f], \"area\": %.0f, \"iscrowd\": 0}",
+                 k ? ", " : "", k + 1, g.image, 1 + static_cast<int>(k % std::max(1, o.classes)), g.x, g.y, g.w, g.h,
+                 g.w * g.h);
   }
-  std::fprintf(f, "], \"categories\": [{\"id\": 1, \"name\": \"vehicle\", \"supercategory\": \"vehicle\"}]}");
+  std::fprintf(f, "], \"categories\": [");
+  for (int c = 1; c <= std::max(1, o.classes); ++c) {
+    std::fprintf(f, "%s{\"id\": %d, \"name\": \"%s\", \"supercategory\": \"vehicle\"}", c > 1 ? ", " : "", c,
+                 class_name(c).c_str());
+  }
+  std::fprintf(f, "]}");
   std::fclose(f);
 
   f = std::fopen((dir + "/pred.json").c_str(), "w");
@@ -49,8 +64,11 @@ void WriteLargeCase(const std::string& dir, const LargeCaseOptions& o) {
   for (int k = 0; k < o.predictions; ++k) {
     double x, y, w, h;
     int image;
+    int category = any_class(class_rng);
     if (k % 2 == 0) {  // half near a ground truth, half clutter
-      const Gt& g = gts[static_cast<size_t>(k / 2) % gts.size()];
+      const size_t source = static_cast<size_t>(k / 2) % gts.size();
+      const Gt& g = gts[source];
+      if (class_rng() % 10 != 0) category = 1 + static_cast<int>(source % std::max(1, o.classes));
       image = g.image;
       x = g.x + jitter(rng);
       y = g.y + jitter(rng);
@@ -63,25 +81,27 @@ void WriteLargeCase(const std::string& dir, const LargeCaseOptions& o) {
       x = (1200 - w) * unit(rng);
       y = (400 - h) * unit(rng);
     }
-    std::fprintf(f, "%s{\"image_id\": %d, \"category_id\": 1, \"bbox\": [%.17g, %.17g, %.17g, %.17g], \"score\": %.17g}",
-                 k ? ", " : "", image, x, y, w, h, unit(rng));
+    std::fprintf(f, "%s{\"image_id\": %d, \"category_id\": %d, \"bbox\": [%.17g, %.17g, %.17g, %.17g], \"score\": %.17g}",
+                 k ? ", " : "", image, o.classes == 1 ? 1 : category, x, y, w, h, unit(rng));
   }
   std::fprintf(f, "]");
   std::fclose(f);
 }
 
-const std::string& CachedLargeCase(int images) {
-  static std::map<int, std::string> dirs;
-  auto it = dirs.find(images);
+const std::string& CachedLargeCase(int images, int classes) {
+  static std::map<std::pair<int, int>, std::string> dirs;
+  auto it = dirs.find({images, classes});
   if (it == dirs.end()) {
     namespace fs = std::filesystem;
-    const fs::path dir = fs::temp_directory_path() / ("avdet_bench_case_" + std::to_string(images));
+    const fs::path dir = fs::temp_directory_path() /
+                         ("avdet_bench_case_" + std::to_string(images) +
+                          (classes == 1 ? std::string() : "_classes" + std::to_string(classes)));
     // The marker is written last: a case cut short is written again.
     if (!fs::exists(dir / "complete")) {
-      WriteLargeCase(dir.string(), LargeCaseOptions{images, 2 * images, 4 * images, 7});
+      WriteLargeCase(dir.string(), LargeCaseOptions{images, 2 * images, 4 * images, 7, classes});
       std::ofstream(dir / "complete") << "seed 7\n";
     }
-    it = dirs.emplace(images, dir.string()).first;
+    it = dirs.emplace(std::pair(images, classes), dir.string()).first;
   }
   return it->second;
 }

@@ -13,6 +13,10 @@ struct LargeCaseOptions {
   int gt_boxes = 100000;
   int predictions = 200000;
   uint32_t seed = 7;
+  // Classes (car, bus, truck, motorcycle, ... on category ids 1..classes):
+  // ground-truth box k has class k mod classes, a prediction near it the
+  // same class nine times in ten; 1 writes the one class "vehicle".
+  int classes = 1;
 };
 
 // Writes <dir>/gt.json and <dir>/pred.json.
@@ -21,6 +25,6 @@ void WriteLargeCase(const std::string& dir, const LargeCaseOptions& options);
 // The directory of the case of `images` images (2 ground-truth boxes and 4
 // predictions per image, seed 7) in the system temp dir, written on first
 // use in this process unless a complete one is there.
-const std::string& CachedLargeCase(int images);
+const std::string& CachedLargeCase(int images, int classes = 1);
 
 }  // namespace avdet::bench

@@ -10,6 +10,7 @@
 #include <sys/resource.h>
 #include <sys/wait.h>
 
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
@@ -29,12 +30,14 @@ void Warm(const std::string& path) {
   }
 }
 
-void BM_ScoreProcess(benchmark::State& state) {
-  const std::string dir = CachedLargeCase(static_cast<int>(state.range(0)));
+// Runs `avdet score` on the case `dir` with `extra` flags as the timed loop.
+void RunScoreProcess(benchmark::State& state, const std::string& dir, const std::vector<std::string>& extra) {
   const std::string gt = dir + "/gt.json", pred = dir + "/pred.json";
   Warm(gt);
   Warm(pred);
-  std::vector<std::string> args = {AVDET_BINARY, "score", "--gt", gt, "--pred", pred, "--out", "/dev/null"};
+  const std::string out = dir + "/report.out";
+  std::vector<std::string> args = {AVDET_BINARY, "score", "--gt", gt, "--pred", pred, "--out", out};
+  args.insert(args.end(), extra.begin(), extra.end());
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -55,8 +58,37 @@ void BM_ScoreProcess(benchmark::State& state) {
     max_rss_mb = std::max(max_rss_mb, usage.ru_maxrss / 1024.0);
   }
   state.counters["max_rss_MB"] = max_rss_mb;
+  std::error_code ec;
+  state.counters["output_kB"] = static_cast<double>(std::filesystem::file_size(out, ec)) / 1024.0;
+  std::filesystem::remove(out, ec);
+}
+
+void BM_ScoreProcess(benchmark::State& state) {
+  RunScoreProcess(state, CachedLargeCase(static_cast<int>(state.range(0))), {});
+}
+
+// The JSON report (PR curves at the protocol's points) beside the table.
+void BM_ScoreProcessJson(benchmark::State& state) {
+  RunScoreProcess(state, CachedLargeCase(static_cast<int>(state.range(0))), {"--format", "json"});
+}
+
+// Four classes: every box pooled (no class option), the four selected and
+// pooled, and each of the four on its own (--per-class).
+void BM_ScoreProcessFourClassesPooled(benchmark::State& state) {
+  RunScoreProcess(state, CachedLargeCase(static_cast<int>(state.range(0)), 4), {});
+}
+void BM_ScoreProcessFourClassesSelected(benchmark::State& state) {
+  RunScoreProcess(state, CachedLargeCase(static_cast<int>(state.range(0)), 4),
+                  {"--classes", "car,bus,truck,motorcycle"});
+}
+void BM_ScoreProcessFourClassesPerClass(benchmark::State& state) {
+  RunScoreProcess(state, CachedLargeCase(static_cast<int>(state.range(0)), 4), {"--per-class"});
 }
 BENCHMARK(BM_ScoreProcess)->Arg(5000)->Arg(50000)->ArgName("images")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ScoreProcessJson)->Arg(5000)->Arg(50000)->ArgName("images")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ScoreProcessFourClassesPooled)->Arg(5000)->Arg(50000)->ArgName("images")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ScoreProcessFourClassesSelected)->Arg(5000)->Arg(50000)->ArgName("images")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ScoreProcessFourClassesPerClass)->Arg(5000)->Arg(50000)->ArgName("images")->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace avdet::bench
