@@ -23,7 +23,9 @@
 // header"); the libraries print nothing. A header that runs on past
 // kMaxImageHeaderBytes (markers or chunks without end), and a width or a
 // height of 0 or above kMaxImageSide (core/dataset.h), are errors too.
-// Directories and other non-regular files are refused (io/input_file.h).
+// A regular file is read with open/fstat/read, through a buffer; anything
+// else goes through OpenInputFile (io/input_file.h), which refuses
+// directories and other non-regular files with its message.
 #pragma once
 
 #include <string>

@@ -491,10 +491,38 @@ std::string YoloImagesDir(const std::string& labels_dir) {
 GroundTruthSet ReadYoloLabels(const std::string& labels_dir, const YoloReadOptions& options) {
   std::vector<std::string> names;
   if (!options.names_path.empty()) names = ReadYoloNames(options.names_path);
-  const auto files = ListTextFiles(labels_dir, "YOLO label files (<stem>.txt)");
+  // The two directories are listed at once; their errors come in the order
+  // of a listing one after the other.
+  std::string images_dir;
+  std::exception_ptr images_dir_error;
+  try {
+    images_dir = options.images_dir.empty() ? YoloImagesDir(labels_dir) : options.images_dir;
+  } catch (...) {
+    images_dir_error = std::current_exception();
+  }
+  ImageIndex index;
+  std::exception_ptr index_error;
+  std::thread indexer;
+  if (!images_dir_error) {
+    indexer = std::thread([&] {
+      try {
+        index = IndexImages(images_dir, labels_dir);
+      } catch (...) {
+        index_error = std::current_exception();
+      }
+    });
+  }
+  std::vector<std::pair<std::string, std::string>> files;
+  try {
+    files = ListTextFiles(labels_dir, "YOLO label files (<stem>.txt)");
+  } catch (...) {
+    if (indexer.joinable()) indexer.join();
+    throw;
+  }
+  if (indexer.joinable()) indexer.join();
   if (files.empty()) throw InputError(labels_dir, "", "no .txt label file found");
-  const std::string images_dir = options.images_dir.empty() ? YoloImagesDir(labels_dir) : options.images_dir;
-  const ImageIndex index = IndexImages(images_dir, labels_dir);
+  if (images_dir_error) std::rethrow_exception(images_dir_error);
+  if (index_error) std::rethrow_exception(index_error);
 
   const RowFormat format{5, "class cx cy w h", names.size(), &options.names_path};
   struct FileResult {

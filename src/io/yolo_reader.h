@@ -53,9 +53,12 @@
 // (Ultralytics writes no file for an image without detections).
 //
 // Every error is an InputError naming the file, "line N" where there is one,
-// and what was expected. Files are opened through io/input_file.h
-// (directories and other non-regular files refused) and read up to
-// kMaxYoloTextFileBytes.
+// and what was expected. Regular files are read with open/fstat/read;
+// anything else goes through OpenInputFile (io/input_file.h), which refuses
+// directories and other non-regular files with its message; no file is read
+// past kMaxYoloTextFileBytes. A directory's files are read on up to 8
+// threads (one per core), and when several are bad the error is the one a
+// reading in order would meet first.
 #pragma once
 
 #include <string>
