@@ -3,6 +3,7 @@
 // (images, ground-truth boxes = 2 x images, predictions = 4 x images).
 #include <benchmark/benchmark.h>
 
+#include <png.h>
 #include <simdjson.h>
 
 #include <filesystem>
@@ -10,8 +11,11 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <stdexcept>
+#include <vector>
 
 #include "avdet/io/coco_reader.h"
+#include "avdet/io/yolo_reader.h"
 #include "avdet/metrics/evaluation.h"
 #include "large_case.h"
 
@@ -102,6 +106,84 @@ BENCHMARK(BM_Evaluate)
                    {static_cast<int>(Protocol::kCoco), static_cast<int>(Protocol::kVoc)}})
     ->ArgNames({"images", "protocol"})
     ->Unit(benchmark::kMillisecond);
+
+// YOLO labels: the large case's ground truth written once as an Ultralytics
+// dataset (labels/test/<stem>.txt, class 0, normalised at 17 digits, and
+// images/test/<stem>.png, a real 1-bit PNG of the image's size written with
+// libpng) in <case>/yolo, read with ReadYoloLabels: 2 x images files, a
+// label file and an image header per image. Compare BM_ReadCocoGroundTruth
+// on the same boxes.
+std::string BlankPng(int width, int height) {
+  std::string bytes;
+  std::vector<png_byte> row(static_cast<size_t>(width + 7) / 8, 0);
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png_create_info_struct(png);
+  if (setjmp(png_jmpbuf(png))) throw std::runtime_error("libpng cannot write the benchmark image");
+  png_set_write_fn(
+      png, &bytes,
+      [](png_structp p, png_bytep data, size_t n) {
+        static_cast<std::string*>(png_get_io_ptr(p))->append(reinterpret_cast<const char*>(data), n);
+      },
+      [](png_structp) {});
+  png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height), 1, PNG_COLOR_TYPE_GRAY,
+               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_write_info(png, info);
+  for (int y = 0; y < height; ++y) png_write_row(png, row.data());
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  return bytes;
+}
+
+const std::string& CachedYoloCase(int images) {
+  static std::map<int, std::string> dirs;
+  auto it = dirs.find(images);
+  if (it == dirs.end()) {
+    namespace fs = std::filesystem;
+    const fs::path root = fs::path(CaseDir(images)) / "yolo";
+    // The marker is written last: a dataset cut short is written again.
+    if (!fs::exists(root / "complete")) {
+      fs::remove_all(root);
+      fs::create_directories(root / "labels/test");
+      fs::create_directories(root / "images/test");
+      const GroundTruthSet gt = ReadCocoGroundTruth(CaseDir(images) + "/gt.json");
+      std::map<std::pair<int, int>, std::string> pngs;  // by size
+      char line[160];
+      for (size_t i = 0; i < gt.NumImages(); ++i) {
+        const ImageInfo& info = gt.images()[i];
+        const std::string stem = fs::path(info.key).filename().string();
+        std::string text;
+        for (const Detection& d : gt.BoxesOf(i)) {
+          const double W = info.width, H = info.height;
+          const int n = std::snprintf(line, sizeof line, "0 %.17g %.17g %.17g %.17g\n", d.box.CenterX() / W,
+                                      d.box.CenterY() / H, d.box.w / W, d.box.h / H);
+          text.append(line, static_cast<size_t>(n));
+        }
+        std::ofstream(root / "labels/test" / (stem + ".txt"), std::ios::binary) << text;
+        std::string& png = pngs[{info.width, info.height}];
+        if (png.empty()) png = BlankPng(info.width, info.height);
+        std::ofstream(root / "images/test" / (stem + ".png"), std::ios::binary) << png;
+      }
+      std::ofstream(root / "complete") << "from gt.json\n";
+    }
+    it = dirs.emplace(images, root.string()).first;
+  }
+  return it->second;
+}
+
+void BM_ReadYoloLabels(benchmark::State& state) {
+  const int images = static_cast<int>(state.range(0));
+  const std::string labels = CachedYoloCase(images) + "/labels/test";
+  size_t boxes = 0;
+  for (auto _ : state) {
+    const GroundTruthSet gt = ReadYoloLabels(labels);
+    boxes = gt.NumBoxes();
+    benchmark::DoNotOptimize(boxes);
+  }
+  state.counters["boxes"] = static_cast<double>(boxes);
+  state.SetItemsProcessed(state.iterations() * images);
+}
+
+BENCHMARK(BM_ReadYoloLabels)->Arg(5000)->Arg(50000)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace avdet::bench
