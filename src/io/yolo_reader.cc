@@ -11,14 +11,17 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <filesystem>
 #include <fstream>
 #include <optional>
 #include <string_view>
+#include <system_error>
 #include <thread>
 #include <unordered_map>
+#include <unordered_set>
 #include <utility>
 
 #include "avdet/core/error.h"
@@ -131,7 +134,13 @@ void ParallelFor(size_t n, Work&& work) {
     }
   };
   std::vector<std::thread> pool;
-  for (size_t t = 1; t < threads; ++t) pool.emplace_back(run, t);
+  for (size_t t = 1; t < threads; ++t) {
+    try {
+      pool.emplace_back(run, t);
+    } catch (const std::system_error&) {
+      break;  // no more threads: the ones there share the work
+    }
+  }
   run(0);
   for (std::thread& thread : pool) thread.join();
   const size_t worst = static_cast<size_t>(std::min_element(error_at.begin(), error_at.end()) - error_at.begin());
@@ -198,7 +207,14 @@ double ParseValue(const std::string& path, int line, std::string_view field, int
   std::string_view digits = field;
   if (digits.size() > 1 && digits[0] == '+' && digits[1] != '-' && digits[1] != '+') digits.remove_prefix(1);
   double value = 0;
-  const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
+  auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
+  if (ec == std::errc::result_out_of_range) {
+    // Past double's range: the value Python's float() gives (an infinity,
+    // refused below, or a number that underflows towards 0).
+    const std::string copy(digits.substr(0, static_cast<size_t>(end - digits.data())));
+    value = std::strtod(copy.c_str(), nullptr);
+    ec = std::errc();
+  }
   if (ec != std::errc() || end != digits.data() + digits.size()) {
     throw InputError(path, LineWhere(line),
                      std::string(kValueNames[k]) + " must be a number, found " + Quoted(field));
@@ -271,9 +287,11 @@ std::optional<std::pair<int, int>> RepeatedRow(const std::vector<Row>& rows) {
     return a.line < b.line;
   };
   std::sort(keys.begin(), keys.end(), less);
+  const auto same = [&](size_t a, size_t b) { return std::equal(keys[a].v, keys[a].v + 5, keys[b].v); };
   std::optional<std::pair<int, int>> first;
   for (size_t i = 1; i < keys.size(); ++i) {
-    if (std::equal(keys[i].v, keys[i].v + 5, keys[i - 1].v) && (i < 2 || !std::equal(keys[i - 1].v, keys[i - 1].v + 5, keys[i - 2].v))) {
+    // The second row of a run of equal rows (sorted by line within it).
+    if (same(i, i - 1) && (i < 2 || !same(i - 1, i - 2))) {
       if (!first || keys[i].line < first->first) first = std::pair(keys[i].line, keys[i - 1].line);
     }
   }
@@ -503,14 +521,19 @@ GroundTruthSet ReadYoloLabels(const std::string& labels_dir, const YoloReadOptio
   ImageIndex index;
   std::exception_ptr index_error;
   std::thread indexer;
+  const auto index_images = [&] {
+    try {
+      index = IndexImages(images_dir, labels_dir);
+    } catch (...) {
+      index_error = std::current_exception();
+    }
+  };
   if (!images_dir_error) {
-    indexer = std::thread([&] {
-      try {
-        index = IndexImages(images_dir, labels_dir);
-      } catch (...) {
-        index_error = std::current_exception();
-      }
-    });
+    try {
+      indexer = std::thread(index_images);
+    } catch (const std::system_error&) {
+      index_images();  // no thread to be had: one after the other
+    }
   }
   std::vector<std::pair<std::string, std::string>> files;
   try {
@@ -523,6 +546,18 @@ GroundTruthSet ReadYoloLabels(const std::string& labels_dir, const YoloReadOptio
   if (files.empty()) throw InputError(labels_dir, "", "no .txt label file found");
   if (images_dir_error) std::rethrow_exception(images_dir_error);
   if (index_error) std::rethrow_exception(index_error);
+  // An image without a label file is an image without objects, as
+  // Ultralytics counts it: it joins the set with an empty label path.
+  {
+    std::unordered_set<std::string> labelled;
+    labelled.reserve(files.size());
+    for (const auto& file : files) labelled.insert(file.first);
+    const size_t before = files.size();
+    for (const auto& entry : index.by_stem) {
+      if (!labelled.contains(entry.first)) files.emplace_back(entry.first, std::string());
+    }
+    if (files.size() != before) std::sort(files.begin(), files.end());
+  }
 
   const RowFormat format{5, "class cx cy w h", names.size(), &options.names_path};
   struct FileResult {
@@ -542,13 +577,15 @@ GroundTruthSet ReadYoloLabels(const std::string& labels_dir, const YoloReadOptio
                        "no image " + stem + ".jpg, .jpeg or .png (extension in any case) in " + images_dir);
     }
     if (!found->second.second.empty()) {
-      throw InputError(label_path, "",
-                       "two images have this stem in " + images_dir + ": " + found->second.first + " and " +
+      throw InputError(label_path.empty() ? images_dir : label_path, "",
+                       "two images have the stem " + stem + " in " + images_dir + ": " + found->second.first + " and " +
                            found->second.second);
     }
     FileResult& result = results[i];
-    ReadTextFile(label_path, "a YOLO label file", &buffers.text);
-    ParseRows(label_path, buffers.text, format, &result.rows);
+    if (!label_path.empty()) {
+      ReadTextFile(label_path, "a YOLO label file", &buffers.text);
+      ParseRows(label_path, buffers.text, format, &result.rows);
+    }
     result.size = ReadImageSize(JoinPath(images_dir, found->second.first));
     result.repeat = RepeatedRow(result.rows);
   });

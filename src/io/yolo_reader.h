@@ -24,8 +24,8 @@
 // `labels` replaced by `images` (data/labels/test -> data/images/test).
 // Its width and height come from its header (io/image_size.h: EXIF
 // orientations 5-8 swap them). A label file without its image, or with two
-// (a.jpg and a.png), is an error. Images without a label file are not part
-// of the set (Ultralytics would count them as images without objects).
+// (a.jpg and a.png), is an error. An image without a label file is an
+// image without objects, as Ultralytics counts it.
 //
 // The set: source kYolo, path = labels_dir, one image per label file keyed
 // by its stem (scene "", no id), sorted by the byte order of the keys;

@@ -167,8 +167,8 @@ TEST(ImageSizeTest, ExifFirstExifSegmentCountsAndBadExifIsIgnored) {
   std::string xmp = "http://ns.adobe.com/xap/1.0/";
   xmp += '\0';
   xmp += "<x:xmpmeta/>";
-  const std::string xmp_segment =
-      std::string("\xFF\xE1", 2) + static_cast<char>((xmp.size() + 2) >> 8) + static_cast<char>((xmp.size() + 2) & 0xff) + xmp;
+  const std::string xmp_segment = std::string("\xFF\xE1", 2) + static_cast<char>((xmp.size() + 2) >> 8) +
+                                  static_cast<char>((xmp.size() + 2) & 0xff) + xmp;
   // XMP first, then EXIF: the EXIF orientation still applies.
   EXPECT_EQ(ReadImageSize(dir.Write("xmp.jpg", WithSegments(jpeg, xmp_segment + ExifSegment(6, false)))),
             (ImageSize{720, 1280}));
@@ -321,14 +321,15 @@ TEST_F(YoloDataset, ImagesInByteOrderOfStemsAnyExtensionCase) {
   Image("a9.PNG", "dash_000.png");
   Image("vid_4_580.jpg", "dash_001.jpg");
   Image("vid_4_60.jpg", "dash_001.jpg");
-  Image("unlabelled.jpg", "dash_001.jpg");  // no label file: not in the set
+  Image("unlabelled.jpg", "dash_001.jpg");  // no label file: an image without objects
   dir_.Write("data/labels/test/classes.txt", "car\n");  // not a label file
   dir_.Write("data/labels/test/notes.md", "x");
   fs::create_directories(dir_.path() / "data/labels/test/sub.txt");
   const GroundTruthSet gt = ReadYoloLabels(LabelsDir());
-  EXPECT_THAT(Keys(gt), ElementsAre("B", "a", "a10", "a9", "b", "vid_4_580", "vid_4_60"));
+  EXPECT_THAT(Keys(gt), ElementsAre("B", "a", "a10", "a9", "b", "unlabelled", "vid_4_580", "vid_4_60"));
   EXPECT_EQ(gt.images()[4].width, 1280);
   EXPECT_EQ(gt.FindByKey("a9").value_or(99), 3u);
+  EXPECT_TRUE(gt.BoxesOf(*gt.FindByKey("unlabelled")).empty());
 }
 
 TEST_F(YoloDataset, ImagesDirectoryOption) {
@@ -391,6 +392,7 @@ TEST_F(YoloDataset, EveryKindOfBadLineNamesTheFileAndLine) {
       {"100000 0.5 0.5 0.1 0.1", {"below 100000"}},
       {"0 nan 0.5 0.1 0.1", {"cx must be finite"}},
       {"0 0.5 inf 0.1 0.1", {"cy must be finite"}},
+      {"0 0.5 0.5 1e400 0.1", {"w must be finite"}},
       {"0 1.5 0.5 0.1 0.1", {"cx must lie in [0, 1]", "\"1.5\""}},
       {"0 0.5 -0.25 0.1 0.1", {"cy must lie in [0, 1]"}},
       {"0 0.5 0.5 1.00000001 0.1", {"w must lie in [0, 1]"}},
@@ -405,7 +407,7 @@ TEST_F(YoloDataset, EveryKindOfBadLineNamesTheFileAndLine) {
 
 TEST_F(YoloDataset, RoundingSlackAndNumberForms) {
   Image("a.png", "dash_000.png");
-  Label("a", "0 1.0000000005 -5e-10 +0.5 1e0\n0 0 0 0 0\n");
+  Label("a", "0 1.0000000005 -5e-10 +0.5 1e0\n0 0 0 1e-400 0\n");
   const GroundTruthSet gt = ReadYoloLabels(LabelsDir());
   ASSERT_EQ(gt.NumBoxes(), 2u);
   EXPECT_DOUBLE_EQ(Boxes(gt, 0)[0].box.w, 320);
