@@ -1,0 +1,3 @@
+names:
+  0: car
+  2: bus
