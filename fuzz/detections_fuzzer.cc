@@ -1,5 +1,5 @@
 // Exported detections of the detector baselines (baselines/detector.h):
-// COCO results keyed by frame, then looked up for one frame.
+// COCO results read against one frame's key, then looked up for it.
 #include <opencv2/core.hpp>
 
 #include "avdet/baselines/detector.h"
@@ -10,8 +10,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   return avdet::fuzz::Accept([&] {
     avdet::baselines::DetectorOptions options;
     options.detections = path;
-    options.all_categories = size > 0 && (data[0] & 1);
-    avdet::baselines::Detector detector(options);
+    if (size > 0 && (data[0] & 1)) options.classes.clear();  // every class
+    avdet::baselines::Detector detector(options,
+                                        avdet::baselines::ReadExportedDetections(options, {"scene/img_1_100", "00001"}));
     detector.Detect(cv::Mat(), "scene/img_1_100");
   });
 }

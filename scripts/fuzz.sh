@@ -3,7 +3,8 @@
 # and runs each for SECONDS (default 60), two at a time, on a corpus seeded
 # from tests/data/. Usage: scripts/fuzz.sh [SECONDS] [TARGET ...]
 #   TARGET: voc_xml coco_gt coco_results splits manifest published labels
-#           frame_name flo npy audio detections (default: all)
+#           frame_name image_size yolo categories flo npy audio detections
+#           (default: all)
 # The corpora grow in build-fuzz/corpus/<target>/ from run to run. A crash,
 # a sanitizer report, a leak, a timeout (10 s per input) or memory beyond
 # 2 GB is saved as build-fuzz/findings/<target>-<kind>-<hash> and the
@@ -12,7 +13,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
 shift || true
-all=(voc_xml coco_gt coco_results splits manifest published labels frame_name flo npy audio detections)
+all=(voc_xml coco_gt coco_results splits manifest published labels frame_name image_size yolo categories flo npy audio
+  detections)
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=("${all[@]}")
 build=build-fuzz
@@ -34,6 +36,10 @@ seeds() {
     published) echo tests/data/samples/published-results.json ;;
     labels) echo tests/data/samples/labels.txt ;;
     frame_name) ;;  # written below
+    image_size) find tests/data/multiclass/mc_09_mixed_sizes/yolo/images -type f | head -n 12 ;;
+    yolo) find tests/data/multiclass -name 'classes.txt' -o -name 'data.yaml' | head -n 6
+          find tests/data/multiclass/mc_01_tiny/yolo/labels -name '*.txt' | head -n 4 ;;
+    categories) echo tests/data/multiclass/mc_08_pred_categories/pred_categories.json ;;
     flo) echo tests/data/samples/flow.flo ;;
     npy) find tests/data/samples -name '*.npy' ;;
     audio) echo tests/data/samples/audio.wav ;;

@@ -20,6 +20,7 @@ add_library(avdet
   io/json_document.cc
   io/json_input.cc
   io/mapped_file.cc
+  io/output_files.cc
   io/splits_reader.cc
   io/voc_reader.cc
   io/voc_writer.cc

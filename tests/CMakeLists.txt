@@ -42,6 +42,7 @@ avdet_add_test(cli_test
   cli/bad_input_test.cc
   cli/score_command_test.cc
   cli/score_classes_test.cc
+  cli/output_safety_test.cc
   test_util.cc)
 add_dependencies(cli_test avdet_cli)
 avdet_add_test(synth_test

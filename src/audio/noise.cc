@@ -1,22 +1,26 @@
 #include "avdet/audio/noise.h"
 
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <filesystem>
 
 #include "avdet/audio/gaussian.h"
 #include "avdet/audio/volume.h"
 #include "avdet/core/error.h"
 #include "avdet/io/audio_file.h"
+#include "avdet/io/output_files.h"
 
 namespace avdet {
 
 NoiseReport AddNoiseToFile(const std::string& in, const std::string& out, const NoiseOptions& options) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (fs::exists(out, ec) && fs::equivalent(in, out, ec)) {
-    throw InputError(out, "", "is the input file; avdet noise never overwrites its input");
+  RefuseOutputOverInput(out, {in});
+  if (!(options.snr_db >= -200 && options.snr_db <= 400)) {
+    throw std::invalid_argument("the SNR must be a number of dB from -200 to 400");
   }
-  if (!std::isfinite(options.snr_db)) throw InputError(in, "", "the SNR must be a finite number of dB");
+  if (!(options.window_s == 0 || (options.window_s > 0 && options.window_s <= 3600))) {
+    throw std::invalid_argument("the power window must be 0 (the whole recording) or from 0 to 3600 s");
+  }
   AudioReader reader(in);
   NoiseReport report;
   report.frames = reader.frames();
@@ -31,9 +35,13 @@ NoiseReport AddNoiseToFile(const std::string& in, const std::string& out, const 
   format.sndfile_format = reader.sndfile_format();
   AudioWriter writer(out, format, reader.frames());
   Gaussian gauss(options.seed);
-  const int64_t window = options.window_s > 0
-                             ? std::max<int64_t>(1, std::llround(options.window_s * reader.sample_rate()))
-                             : int64_t{1} << 16;
+  // A window longer than the recording is the recording: the buffer never
+  // exceeds the file.
+  const int64_t window =
+      options.window_s > 0
+          ? std::clamp<int64_t>(std::llround(options.window_s * reader.sample_rate()), 1,
+                                std::max<int64_t>(1, reader.frames()))
+          : int64_t{1} << 16;
   std::vector<float> block(static_cast<size_t>(window) * static_cast<size_t>(channels));
   std::vector<double> sigma = report.noise_sigma;
   reader.Seek(0);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <numeric>
 
 #include "avdet/audio/gaussian.h"
@@ -111,7 +112,9 @@ VolumeResult WindowVolumes(AudioReader& reader, const std::vector<double>& centr
                                               std::to_string(channels) + " channel(s), numbered from 0");
     }
   }
-  if (!(options.window_s > 0)) throw InputError(reader.path(), "", "the window must be longer than 0 s");
+  if (!(options.window_s > 0 && options.window_s <= 3600)) {
+    throw std::invalid_argument("the audio window must lie in (0, 3600] s");
+  }
   const int64_t window = std::max<int64_t>(1, std::llround(options.window_s * fs));
   if (frames < window) {
     throw InputError(reader.path(), "", "the recording (" + std::to_string(frames / fs) +

@@ -16,6 +16,7 @@
 #include "avdet/cli/commands.h"
 #include "avdet/core/error.h"
 #include "avdet/io/atomic_file.h"
+#include "avdet/io/output_files.h"
 #include "avdet/io/coco_reader.h"
 #include "avdet/io/ground_truth_reader.h"
 #include "avdet/metrics/evaluation.h"
@@ -57,8 +58,12 @@ void AddAudioInputOptions(CLI::App* cmd, AudioInputArgs* a) {
   cmd->add_option("--audio", a->audio, "one recording (any format libsndfile reads)");
   cmd->add_option("--frames", a->frames, "its images, named img_<number>_<timestamp>");
   cmd->add_option("--labels", a->labels, "its labels.txt (runs of images with a moving vehicle)");
-  cmd->add_option("--labels-base", a->labels_base, "index of the first image in labels.txt (0 or 1)")->capture_default_str();
-  cmd->add_option("--window", a->window_s, "audio window per image, seconds, centred on the image time")->capture_default_str();
+  cmd->add_option("--labels-base", a->labels_base, "index of the first image in labels.txt (0 or 1)")
+      ->check(CLI::IsMember({0, 1}))
+      ->capture_default_str();
+  cmd->add_option("--window", a->window_s, "audio window per image, seconds, centred on the image time")
+      ->check(FiniteIn(1e-3, 3600))
+      ->capture_default_str();
   cmd->add_option("--measure", a->measure, "volume measure per channel: rms, mean-abs or peak")
       ->check(CLI::IsMember({"rms", "mean-abs", "peak"}))
       ->capture_default_str();
@@ -66,8 +71,10 @@ void AddAudioInputOptions(CLI::App* cmd, AudioInputArgs* a) {
   cmd->add_option("--timestamp-unit", a->timestamp_unit, "unit of the name's timestamp: auto, s, ms, us, ns")
       ->check(CLI::IsMember({"auto", "s", "ms", "us", "ns"}))
       ->capture_default_str();
-  cmd->add_option("--fps", a->fps, "image times from the numbers at this frame rate instead of the timestamps");
+  cmd->add_option("--fps", a->fps, "image times from the numbers at this frame rate instead of the timestamps")
+      ->check(FiniteIn(1e-3, 1e6));
   cmd->add_option("--offset", a->offset_s, "seconds from the recording's start to the first image (or image 0)")
+      ->check(FiniteIn(-1e7, 1e7))
       ->capture_default_str();
   cmd->add_option("--positive", a->positive, "the loudest share labelled Positive")->capture_default_str();
   cmd->add_option("--negative", a->negative, "the quietest share labelled Negative")->capture_default_str();
@@ -120,7 +127,10 @@ struct HeuristicArgs {
 
 void RunHeuristicCommand(const HeuristicArgs& args) {
   const AudioInputs in = Resolve(args.input);
-  fs::create_directories(args.out);
+  RefuseOutputOverInput(args.out, {args.input.dataset, args.input.audio, args.input.frames, args.input.labels});
+  // Every file goes into a temporary folder that replaces --out at the end.
+  OutputFolder folder(args.out, "heuristic");
+  const std::string& work = folder.work();
   Json recordings = Json::array();
   std::vector<HeuristicPrecision> parts;
   std::string table;  // printed once every recording is done
@@ -138,7 +148,7 @@ void RunHeuristicCommand(const HeuristicArgs& args) {
       images.push_back({{"image", r.image_names[i]}, {"time_s", r.times_s[i]}, {"volume", r.volumes.volume[i]},
                         {"volume_ratio", r.ratio[i]}, {"label", label}});
     }
-    WriteFileAtomically((fs::path(args.out) / (r.name + ".heuristic.csv")).string(), csv.str());
+    WriteFileAtomically((fs::path(work) / (r.name + ".heuristic.csv")).string(), csv.str());
     // Fig. 3: V/V0 over the time steps, with both thresholds.
     PlotSpec plot;
     plot.title = r.name + ": channel-averaged volume over its maximum magnitude";
@@ -158,8 +168,8 @@ void RunHeuristicCommand(const HeuristicArgs& args) {
     plot.legend = false;
     if (r.classification.positive_threshold) plot.hlines.push_back({*r.classification.positive_threshold, "Positive"});
     if (r.classification.negative_threshold) plot.hlines.push_back({*r.classification.negative_threshold, "Negative"});
-    WritePlot(plot, (fs::path(args.out) / (r.name + ".volume.png")).string(),
-              (fs::path(args.out) / (r.name + ".volume.svg")).string());
+    WritePlot(plot, (fs::path(work) / (r.name + ".volume.png")).string(),
+              (fs::path(work) / (r.name + ".volume.svg")).string());
     Json rec = {{"name", r.name}, {"audio", r.audio_path}, {"images", r.ratio.size()},
                 {"max_magnitude", r.volumes.max_magnitude},
                 {"positive_threshold", OrNull(r.classification.positive_threshold)},
@@ -181,7 +191,8 @@ void RunHeuristicCommand(const HeuristicArgs& args) {
                                {"tie_rule", "ties at a boundary go to the earlier image"}}},
                   {"overall", parts.empty() ? Json(nullptr) : PrecisionJson(Combine(parts))},
                   {"recordings", recordings}};
-  WriteFileAtomically((fs::path(args.out) / "heuristic.json").string(), summary.dump(1) + "\n");
+  WriteFileAtomically((fs::path(work) / "heuristic.json").string(), summary.dump(1) + "\n");
+  folder.Commit();
   std::printf("%-22s %7s %9s %9s %9s %9s\n%s", "recording", "images", "V0", "positive", "negative", "overall",
               table.c_str());
   if (!parts.empty()) {
@@ -225,11 +236,23 @@ struct SweepArgs {
   std::string out;
 };
 
+// SNRs avdet adds noise at: from noise a hundred orders of magnitude above
+// the signal to four hundred below.
+constexpr double kMinSnrDb = -200, kMaxSnrDb = 400;
+
 std::optional<double> ParseSnr(const std::string& s) {
   if (s == "none" || s == "inf") return std::nullopt;
   size_t used = 0;
-  const double v = std::stod(s, &used);
-  if (used != s.size() || !std::isfinite(v)) throw std::invalid_argument("not an SNR in dB: " + s);
+  double v = 0;
+  try {
+    v = std::stod(s, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != s.size() || !(v >= kMinSnrDb && v <= kMaxSnrDb)) {
+    throw std::invalid_argument("--snr: \"" + s + "\" is not an SNR in dB from " + std::to_string(int(kMinSnrDb)) +
+                                " to " + std::to_string(int(kMaxSnrDb)) + " (or \"none\")");
+  }
   return v;
 }
 
@@ -253,13 +276,20 @@ void RunSweepCommand(const SweepArgs& args) {
       const size_t eq = spec.find('=');
       if (eq == std::string::npos) throw std::invalid_argument("--predictions expects SNR=FILE, got " + spec);
       const std::optional<double> snr = ParseSnr(spec.substr(0, eq));
+      if (std::find(sweep.snr_db.begin(), sweep.snr_db.end(), snr) == sweep.snr_db.end()) {
+        throw std::invalid_argument("--predictions " + spec + ": the sweep has no SNR " + spec.substr(0, eq) +
+                                    " (give it in --snr)");
+      }
       const PredictionSet preds = ReadCocoResults(spec.substr(eq + 1), gt);
       const EvaluationResult r = Evaluate(preds, gt, {FullSplit()}, eval);
       if (r.splits[0].ap[0].ap) ap[snr ? std::to_string(*snr) : "none"] = *r.splits[0].ap[0].ap;
     }
   }
+  std::vector<std::string> inputs = {args.input.dataset, args.input.audio, args.input.frames, args.input.labels, args.gt};
+  for (const std::string& spec : args.predictions) inputs.push_back(spec.substr(spec.find('=') + 1));
+  RefuseOutputOverInput(args.out, inputs);
+  OutputFolder folder(args.out, "snr-sweep");
   const std::vector<SweepPoint> points = RunSnrSweep(in.recordings, in.times, in.volume, in.heuristic, sweep);
-  fs::create_directories(args.out);
   std::ostringstream csv;
   csv << "snr_db,seeds,precision_mean,precision_std,positive_mean,negative_mean,ap_at_0.1\n";
   Json rows = Json::array();
@@ -312,7 +342,7 @@ void RunSweepCommand(const SweepArgs& args) {
   plot.x_max = x_min < x_max ? x_max : plot.x_min + 1;
   plot.series.push_back(precision);
   if (!ap_series.x.empty()) plot.series.push_back(ap_series);
-  const fs::path out(args.out);
+  const fs::path out(folder.work());
   WriteFileAtomically((out / "snr_sweep.csv").string(), csv.str());
   Json doc = {{"noise", "white Gaussian, sigma^2 = channel power / 10^(SNR/10), power over the whole recording"},
               {"seeds", args.seeds}, {"seed", args.seed},
@@ -323,6 +353,7 @@ void RunSweepCommand(const SweepArgs& args) {
   WriteFileAtomically((out / "snr_sweep.json").string(), doc.dump(1) + "\n");
   WritePlot(plot, (out / "snr_curve.png").string(), (out / "snr_curve.svg").string());
   WriteFileAtomically((out / "snr_curve.tex").string(), PgfplotsCode(plot));
+  folder.Commit();
   std::printf("wrote %s (snr_sweep.csv, snr_sweep.json, snr_curve.png/.svg/.tex)\n", args.out.c_str());
 }
 
@@ -341,10 +372,13 @@ void AddAudioCommands(CLI::App& app) {
     CLI::App* cmd = app.add_subcommand("noise", "add white Gaussian noise at a given SNR to a recording");
     cmd->add_option("in", args->in, "input recording")->required();
     cmd->add_option("out", args->out, "output recording (never the input)")->required();
-    cmd->add_option("--snr", args->options.snr_db, "signal-to-noise ratio in dB")->required();
+    cmd->add_option("--snr", args->options.snr_db, "signal-to-noise ratio in dB")
+        ->check(FiniteIn(kMinSnrDb, kMaxSnrDb))
+        ->required();
     cmd->add_option("--seed", args->options.seed, "random seed")->capture_default_str();
     cmd->add_option("--per-window", args->options.window_s,
-                    "measure the signal power over windows of this many seconds instead of the whole recording");
+                    "measure the signal power over windows of this many seconds instead of the whole recording")
+        ->check(FiniteIn(1e-3, 3600));
     cmd->callback([args] { RunNoiseCommand(*args); });
   }
   {

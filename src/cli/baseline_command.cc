@@ -15,6 +15,7 @@
 #include "avdet/cli/commands.h"
 #include "avdet/core/split.h"
 #include "avdet/io/atomic_file.h"
+#include "avdet/io/output_files.h"
 #include "avdet/io/ground_truth_reader.h"
 #include "avdet/io/splits_reader.h"
 #include "avdet/metrics/evaluation.h"
@@ -68,15 +69,34 @@ void AddBaselineOptions(CLI::App* cmd, BaselineArgs* a) {
   cmd->add_flag("--quiet", a->quiet, "no progress line");
 }
 
+// Refuses --only keys that name no frame of the plan.
+void CheckOnly(const BaselineArgs& a, const FramePlan& plan) {
+  std::set<std::string> planned;
+  for (const FramePair& pair : plan.pairs) planned.insert(pair.key);
+  for (const std::string& key : plan.skipped) planned.insert(key);
+  for (const std::string& key : a.only) {
+    if (!planned.count(key)) {
+      throw std::invalid_argument("--only: no frame has the key \"" + key + "\"" +
+                                  (planned.empty() ? std::string() : "; keys look like \"" + *planned.begin() + "\""));
+    }
+  }
+}
+
 FramePlan Plan(const BaselineArgs& a) {
   const int sources = !a.dataset.empty() + !a.frames.empty() + !a.video.empty();
   if (sources != 1) throw std::invalid_argument("give exactly one of --dataset, --frames, --video");
-  const std::set<std::string> only(a.only.begin(), a.only.end());
   const auto kind = BaselineFromName(a.name);
   const bool with_first = kind && !NeedsPreviousFrame(*kind);
-  if (!a.dataset.empty()) return PlanDataset(a.dataset, only, with_first);
-  if (!a.frames.empty()) return PlanDirectory(a.frames, only, with_first);
-  return PlanVideo(a.video, only, with_first);
+  // Every frame first, so that an --only key that names none is an error.
+  FramePlan plan = !a.dataset.empty() ? PlanDataset(a.dataset, {}, with_first)
+                   : !a.frames.empty() ? PlanDirectory(a.frames, {}, with_first)
+                                       : PlanVideo(a.video, {}, with_first);
+  if (a.only.empty()) return plan;
+  CheckOnly(a, plan);
+  const std::set<std::string> only(a.only.begin(), a.only.end());
+  std::erase_if(plan.pairs, [&](const FramePair& pair) { return !only.count(pair.key); });
+  std::erase_if(plan.skipped, [&](const std::string& key) { return !only.count(key); });
+  return plan;
 }
 
 BaselineOptions Options(const BaselineArgs& a) {
@@ -97,7 +117,8 @@ BaselineOptions Options(const BaselineArgs& a) {
     } catch (const std::exception&) {
       used = 0;
     }
-    if (used != value.size()) throw std::invalid_argument("--set " + s + ": not a number");
+    if (used == 0 || used != value.size()) throw std::invalid_argument("--set " + s + ": not a number");
+    if (!std::isfinite(v)) throw std::invalid_argument("--set " + s + ": expected a finite number");
     if (!o.Set(s.substr(0, eq), v)) throw std::invalid_argument(a.name + " has no parameter " + s.substr(0, eq));
   }
   std::string error;
@@ -119,6 +140,19 @@ std::function<void(size_t, size_t)> Progress(const std::string& name, bool quiet
 void RunBaselineCommand(const BaselineArgs& a) {
   const BaselineOptions options = Options(a);
   const FramePlan plan = Plan(a);
+  // Never over an input: the frames the plan reads, the side inputs, and
+  // the kinds of file read from the input directories.
+  std::vector<std::string> inputs = {a.video, options.detector.detections, options.detector.model};
+  for (const FramePair& pair : plan.pairs) {
+    if (plan.video.empty()) {
+      inputs.push_back(pair.previous_ref);
+      inputs.push_back(pair.current_ref);
+    }
+  }
+  const std::vector<std::string> images = {".jpg", ".jpeg", ".png", ".bmp", ".tif", ".tiff"};
+  RefuseOutputOverInput(a.out, inputs,
+                        {{a.frames, images}, {a.dataset, images}, {options.heatmap.dir, {".npy", ".png", ".tif", ".tiff"}},
+                         {options.flow.flo_dir, {".flo"}}});
   if (!plan.skipped.empty()) {
     std::fprintf(stderr, "avdet: warning: %zu test image(s) have no earlier frame and get no boxes (first: %s)\n",
                  plan.skipped.size(), plan.skipped.front().c_str());
@@ -156,9 +190,14 @@ void RunTuneCommand(const TuneArgs& t) {
         to < from) {
       throw std::invalid_argument("--param expects NAME=FROM:TO:STEP with FROM <= TO and STEP > 0, got " + p);
     }
+    if (!std::isfinite(from) || !std::isfinite(to) || !std::isfinite(step)) {
+      throw std::invalid_argument("--param " + p + ": FROM, TO and STEP must be finite numbers");
+    }
+    // The count first: a tiny step would otherwise build a huge grid.
+    const double count = std::floor((to - from) / step + 1e-9) + 1;
+    if (!(count <= 200)) throw std::invalid_argument("--param " + p + " has more than 200 values");
     Axis axis{p.substr(0, eq), {}};
     for (int k = 0; from + k * step <= to + 1e-9 * step; ++k) axis.values.push_back(from + k * step);
-    if (axis.values.size() > 200) throw std::invalid_argument("--param " + p + " has more than 200 values");
     axes.push_back(axis);
   }
   const GroundTruthSet gt = ReadGroundTruth(t.gt.empty() ? t.baseline.dataset + "/test" : t.gt);

@@ -5,6 +5,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include <stdexcept>
+#include <string>
+
 namespace avdet::cli {
 
 // Built into the avdet program.
@@ -15,6 +18,28 @@ void AddSynthCommand(CLI::App& app);
 void AddAudioCommands(CLI::App& app);     // heuristic, noise, snr-sweep
 void AddBaselineCommands(CLI::App& app);  // baseline, tune
 void AddTablesCommands(CLI::App& app);    // tables, reproduce
+
+// A validator for a number option: finite and within [lo, hi] ("nan",
+// "inf" and 1e308 are refused with the option's name and the range).
+inline CLI::Validator FiniteIn(double lo, double hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& text) -> std::string {
+        double v = 0;
+        try {
+          size_t used = 0;
+          v = std::stod(text, &used);
+          if (used != text.size()) return "expected a number, found \"" + text + "\"";
+        } catch (const std::exception&) {
+          return "expected a number, found \"" + text + "\"";
+        }
+        if (!(v >= lo && v <= hi)) {
+          return "expected a number from " + CLI::detail::to_string(lo) + " to " + CLI::detail::to_string(hi) +
+                 ", found " + text;
+        }
+        return std::string();
+      },
+      "FINITE in [" + CLI::detail::to_string(lo) + ", " + CLI::detail::to_string(hi) + "]");
+}
 
 // The media module's commands, by name.
 inline constexpr const char* kMediaCommands[] = {"synth", "heuristic", "noise", "snr-sweep",

@@ -19,6 +19,7 @@
 #include <string>
 
 #include "avdet/cli/commands.h"
+#include "avdet/io/output_files.h"
 
 namespace {
 
@@ -57,6 +58,12 @@ bool AddMediaCommands(CLI::App& app, std::string* error) {
       *error = candidate.string() + " has no avdet_add_media_commands";
       return false;
     }
+    // The module's temporaries join the program's, for the interrupt handler.
+    using UseFn = void (*)(const avdet::TemporaryRegistryHooks*);
+    if (auto use = reinterpret_cast<UseFn>(dlsym(handle, "avdet_use_temporary_registry"))) {
+      const avdet::TemporaryRegistryHooks hooks = avdet::ThisTemporaryRegistry();
+      use(&hooks);
+    }
     add(&app);
     return true;
   }
@@ -67,6 +74,8 @@ bool AddMediaCommands(CLI::App& app, std::string* error) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Temporaries are removed if the run is interrupted (before any thread starts).
+  avdet::InstallInterruptCleanup();
   CLI::App app{"avdet: evaluate and benchmark moving-vehicle detectors"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "avdet 0.1.0");

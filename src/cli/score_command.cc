@@ -9,6 +9,7 @@
 
 #include "avdet/cli/commands.h"
 #include "avdet/io/atomic_file.h"
+#include "avdet/io/output_files.h"
 #include "avdet/pipelines/score.h"
 #include "avdet/report/score_report.h"
 
@@ -54,6 +55,17 @@ void RunScoreCommand(ScoreArgs& args) {
   options.evaluation.keep_curves = !args.no_curves && format == ReportFormat::kJson;
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument(error);
+  const std::vector<std::string> inputs = {options.gt_path, options.pred_path, options.splits_path,
+                                           options.gt_read.yolo_names, options.gt_read.images_dir,
+                                           options.pred_categories};
+  for (const std::string* out : {&args.out, &args.per_image}) {
+    if (!out->empty()) {
+      RefuseOutputOverInput(*out, inputs, {{options.gt_path, {".xml", ".txt"}}, {options.pred_path, {".txt"}}});
+    }
+  }
+  if (!args.out.empty() && args.out == args.per_image) {
+    throw std::invalid_argument("--out and --per-image name the same file");
+  }
 
   PhaseTimer timer(args.timing);
   const ScoreResult run = RunScore(options);

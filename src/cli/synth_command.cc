@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "avdet/cli/commands.h"
+#include "avdet/io/output_files.h"
 #include "avdet/synth/dataset_writer.h"
 
 namespace avdet::cli {
@@ -65,6 +66,13 @@ void AddSynthCommand(CLI::App& app) {
 }
 
 }  // namespace avdet::cli
+
+// Temporaries of this module's commands go to the program's registry, which
+// its interrupt handler empties (output_files.h).
+extern "C" __attribute__((visibility("default"))) void avdet_use_temporary_registry(
+    const avdet::TemporaryRegistryHooks* hooks) {
+  avdet::UseTemporaryRegistry(*hooks);
+}
 
 // The entry point avdet's main looks up in this module.
 extern "C" __attribute__((visibility("default"))) void avdet_add_media_commands(CLI::App* app) {

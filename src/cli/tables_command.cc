@@ -17,6 +17,8 @@
 #include "avdet/core/error.h"
 #include "avdet/io/atomic_file.h"
 #include "avdet/io/ground_truth_reader.h"
+#include "avdet/io/output_files.h"
+#include "avdet/metrics/bootstrap.h"
 #include "avdet/report/paper_tables.h"
 #include "avdet/report/plot.h"
 #include "avdet/report/score_report.h"
@@ -124,8 +126,25 @@ PaperTable MakeTable(Manifest manifest, const TablesArgs& a) {
   return table;
 }
 
+// The manifest's input files, for RefuseOutputOverInput.
+std::vector<std::string> ManifestInputs(const Manifest& manifest) {
+  std::vector<std::string> inputs = {manifest.path, manifest.ground_truth, manifest.splits_file};
+  for (const ManifestRow& row : manifest.rows) {
+    for (const auto& [split, file] : row.predictions) inputs.push_back(file);
+    inputs.push_back(row.heatmaps);
+  }
+  return inputs;
+}
+
 void RunTables(const TablesArgs& a) {
-  const PaperTable table = MakeTable(ReadManifest(a.manifest), a);
+  const Manifest manifest = ReadManifest(a.manifest);
+  RefuseOutputOverInput(a.out, ManifestInputs(manifest));
+  // Every file goes into a temporary folder that replaces --out at the end.
+  OutputFolder folder(a.out, "tables");
+  TablesArgs into = a;
+  into.out = folder.work();
+  const PaperTable table = MakeTable(manifest, into);
+  folder.Commit();
   std::cout << RenderPaperTableMarkdown(table);
   std::printf("wrote %s (table.md, table.tex, table.csv, table.json%s)\n", a.out.c_str(), a.curves ? ", pr_*.png/svg/tex/csv" : "");
 }
@@ -146,8 +165,43 @@ void RunReproduce(const ReproduceArgs& a) {
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::fprintf(stderr, "avdet reproduce [%6.1f s] %s\n", s, what.c_str());
   };
+  static const char* kAvDet[] = {"AV-Det 6-channel Oracle", "AV-Det 1-channel", "AV-Det 2-channel", "AV-Det 4-channel",
+                                 "AV-Det 6-channel"};
+  // Every option is checked before anything is written.
+  if (a.threads < 0) throw std::invalid_argument("--threads must be >= 0 (0: one per core)");
+  if (a.resamples < 1 || a.resamples > kMaxResamples) {
+    throw std::invalid_argument("--resamples must lie in [1, " + std::to_string(kMaxResamples) + "]");
+  }
+  std::vector<std::string> row_files;
+  for (const std::string& spec : a.rows) {
+    const size_t eq = spec.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size()) {
+      throw std::invalid_argument("--row expects NAME=FILE, got \"" + spec + "\"");
+    }
+    const std::string name = spec.substr(0, eq);
+    if (std::find(std::begin(kAvDet), std::end(kAvDet), name) == std::end(kAvDet)) {
+      std::string names;
+      for (const char* n : kAvDet) names += std::string(names.empty() ? "" : ", ") + n;
+      throw std::invalid_argument("--row: no row is named \"" + name + "\"; the rows are " + names);
+    }
+    std::ifstream probe(spec.substr(eq + 1));
+    if (!probe) throw InputError(spec.substr(eq + 1), "", "cannot open the predictions of --row " + name);
+    row_files.push_back(spec.substr(eq + 1));
+  }
   const fs::path out(a.out);
-  fs::create_directories(out);
+  RefuseOutputOverInput(a.out, row_files);
+  // The folder: new, empty, or an earlier avdet output (never anything else).
+  {
+    std::error_code ec;
+    if (fs::exists(out, ec) && (!fs::is_directory(out, ec) ||
+                                (!fs::is_empty(out, ec) && !fs::exists(out / kOutputMarker, ec)))) {
+      throw InputError(a.out, "",
+                       "exists and was not written by avdet (no " + std::string(kOutputMarker) +
+                           " inside); choose another --out, or remove it yourself");
+    }
+    fs::create_directories(out);
+    WriteFileAtomically((out / kOutputMarker).string(), "written by avdet reproduce\n");
+  }
   const int threads = a.threads > 0 ? a.threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   // 1. The synthetic dataset.
   step("generating the synthetic dataset");
@@ -155,7 +209,7 @@ void RunReproduce(const ReproduceArgs& a) {
   d.out_dir = (out / "dataset").string();
   d.seed = a.seed;
   d.threads = threads;
-  fs::remove_all(d.out_dir);
+  // Replaces an earlier avdet dataset there, and nothing else (synth's OutputFolder).
   synth::WriteSyntheticDataset(d, [&](const std::string& line) { step("  " + line); });
   // 2. Every baseline.
   const baselines::FramePlan plan = baselines::PlanDataset(d.out_dir);
@@ -165,9 +219,11 @@ void RunReproduce(const ReproduceArgs& a) {
     baselines::BaselineOptions options;
   };
   std::vector<Run> runs;
+  OutputFolder prediction_folder((out / "predictions").string(), "reproduce");
+  const fs::path predictions(prediction_folder.path());
   auto add = [&](const std::string& name, const std::string& label, const std::string& published,
                  baselines::BaselineKind kind, bool camera) {
-    Run r{name, label, published, (out / "predictions" / (name + ".json")).string(), {}};
+    Run r{name, label, published, (predictions / (name + ".json")).string(), {}};
     r.options.kind = kind;
     r.options.threads = threads;
     r.options.flow.compensate_camera = camera;
@@ -180,11 +236,12 @@ void RunReproduce(const ReproduceArgs& a) {
   add("flow+camera-motion", "Optical Flow + camera motion", "", K::kFlow, true);
   add("detector", "Pre-trained Detector", "Pre-trained Detector", K::kDetector, false);
   add("detector+flow", "Pre-trained Detector + Flow", "Pre-trained Detector + Flow", K::kDetectorFlow, false);
-  fs::create_directories(out / "predictions");
   for (const Run& r : runs) {
     step("baseline " + r.name);
-    WriteFileAtomically(r.file, baselines::ResultsJson(baselines::RunBaseline(plan, r.options)));
+    const std::string file = (fs::path(prediction_folder.work()) / fs::path(r.file).filename()).string();
+    WriteFileAtomically(file, baselines::ResultsJson(baselines::RunBaseline(plan, r.options)));
   }
+  prediction_folder.Commit();
   // 3. Table I.
   step("Table I with bootstrap intervals");
   const std::string splits = (out / "splits.json").string();
@@ -194,8 +251,6 @@ void RunReproduce(const ReproduceArgs& a) {
   manifest.ground_truth = d.out_dir + "/test";
   manifest.splits_file = splits;
   for (const Run& r : runs) manifest.rows.push_back({r.label, "baseline", r.published, {{"*", r.file}}, ""});
-  static const char* kAvDet[] = {"AV-Det 6-channel Oracle", "AV-Det 1-channel", "AV-Det 2-channel", "AV-Det 4-channel",
-                                 "AV-Det 6-channel"};
   for (const char* name : kAvDet) {
     ManifestRow row{name, std::string(name).find("Oracle") != std::string::npos ? "oracle" : "self-supervised", name, {}, ""};
     for (const std::string& spec : a.rows) {
@@ -205,12 +260,14 @@ void RunReproduce(const ReproduceArgs& a) {
     manifest.rows.push_back(row);
   }
   TablesArgs t;
-  t.out = (out / "table1").string();
+  OutputFolder table_folder((out / "table1").string(), "reproduce");
+  t.out = table_folder.work();
   t.compare_published = true;
   t.resamples = a.resamples;
   t.seed = a.seed;
   t.pairs = {"Pre-trained Detector + Flow,Pre-trained Detector", "Optical Flow + camera motion,Optical Flow"};
   const PaperTable table = MakeTable(manifest, t);
+  table_folder.Commit();
   // 4. The heuristic and the SNR sweep, through their commands.
   auto run_command = [&](std::vector<std::string> argv) {
     CLI::App app;

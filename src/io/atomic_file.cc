@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "avdet/io/output_files.h"
+
 namespace avdet {
 
 void WriteFileAtomically(const std::string& path, std::string_view content) {
@@ -21,14 +23,19 @@ void WriteFileAtomically(const std::string& path, std::string_view content) {
     throw std::runtime_error(path + ": is a directory; expected the path of a file to write");
   }
   std::string temp = (dir / ("." + target.filename().string() + ".tmp.XXXXXX")).string();
+  // The mode: an existing target's, else 0666 less the umask.
+  struct stat existing {};
+  const unsigned mode = ::stat(path.c_str(), &existing) == 0 ? (existing.st_mode & 07777u) : NewFileMode();
   const int fd = mkstemp(temp.data());
   if (fd < 0) {
     throw std::runtime_error(path + ": cannot write here (" + std::strerror(errno) + " in " + dir.string() + ")");
   }
+  RegisterTemporary(temp);
   auto fail = [&](const std::string& what) {
     const std::string reason = std::strerror(errno);
     ::close(fd);
     std::remove(temp.c_str());
+    UnregisterTemporary(temp);
     throw std::runtime_error(path + ": " + what + ": " + reason);
   };
   size_t written = 0;
@@ -37,13 +44,15 @@ void WriteFileAtomically(const std::string& path, std::string_view content) {
     if (n < 0) fail("write failed");
     written += static_cast<size_t>(n);
   }
-  if (::fchmod(fd, 0644) != 0) fail("cannot set permissions");
+  if (::fchmod(fd, static_cast<mode_t>(mode)) != 0) fail("cannot set permissions");
   if (::close(fd) != 0) {
     const std::string reason = std::strerror(errno);
     std::remove(temp.c_str());
+    UnregisterTemporary(temp);
     throw std::runtime_error(path + ": close failed: " + reason);
   }
   fs::rename(temp, target, ec);
+  UnregisterTemporary(temp);
   if (ec) {
     std::remove(temp.c_str());
     throw std::runtime_error(path + ": cannot rename the temporary file: " + ec.message());

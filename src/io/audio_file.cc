@@ -1,6 +1,7 @@
 #include "avdet/io/audio_file.h"
 
 #include <sndfile.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -10,6 +11,7 @@
 
 #include "avdet/core/error.h"
 #include "avdet/io/input_file.h"
+#include "avdet/io/output_files.h"
 
 namespace avdet {
 
@@ -40,8 +42,10 @@ AudioWriter::AudioWriter(std::string path, const AudioFormat& format, int64_t ex
     const int container = info.format & SF_FORMAT_TYPEMASK;
     if (container == SF_FORMAT_WAV && large) info.format = (info.format & ~SF_FORMAT_TYPEMASK) | SF_FORMAT_RF64;
   }
+  RegisterTemporary(impl_->temp);  // removed if the run is interrupted
   impl_->file = sf_open(impl_->temp.c_str(), SFM_WRITE, &info);
   if (!impl_->file) {
+    UnregisterTemporary(impl_->temp);
     throw std::runtime_error(impl_->path + ": cannot write audio: " + sf_strerror(nullptr));
   }
   // Float input in [-1, 1] maps to the full 16-bit range, clipped beyond.
@@ -52,6 +56,7 @@ AudioWriter::~AudioWriter() {
   if (impl_ && impl_->file) {
     sf_close(impl_->file);
     std::remove(impl_->temp.c_str());
+    UnregisterTemporary(impl_->temp);
   }
 }
 
@@ -76,9 +81,15 @@ void AudioWriter::Close() {
   std::error_code ec;
   if (status != 0) {
     std::remove(impl_->temp.c_str());
+    UnregisterTemporary(impl_->temp);
     throw std::runtime_error(impl_->path + ": closing the audio file failed");
   }
+  // The mode: an existing target's, else 0666 less the umask.
+  struct stat existing {};
+  const unsigned mode = ::stat(impl_->path.c_str(), &existing) == 0 ? (existing.st_mode & 07777u) : NewFileMode();
+  ::chmod(impl_->temp.c_str(), static_cast<mode_t>(mode));
   std::filesystem::rename(impl_->temp, impl_->path, ec);
+  UnregisterTemporary(impl_->temp);
   if (ec) {
     std::remove(impl_->temp.c_str());
     throw std::runtime_error(impl_->path + ": cannot rename the temporary file: " + ec.message());
@@ -89,6 +100,7 @@ struct AudioReader::Impl {
   std::string path;
   SF_INFO info{};
   SNDFILE* file = nullptr;
+  int64_t position = 0;  // the next frame Read returns
 };
 
 AudioReader::AudioReader(std::string path) : impl_(std::make_unique<Impl>()) {
@@ -102,6 +114,21 @@ AudioReader::AudioReader(std::string path) : impl_(std::make_unique<Impl>()) {
     sf_close(impl_->file);
     impl_->file = nullptr;
     throw InputError(impl_->path, "", "the audio file has no channel");
+  }
+  // A header's rate and channel count size every buffer: bounded here.
+  if (impl_->info.samplerate < 1 || impl_->info.samplerate > kMaxSampleRate) {
+    const int rate = impl_->info.samplerate;
+    sf_close(impl_->file);
+    impl_->file = nullptr;
+    throw InputError(impl_->path, "header", "a sample rate of " + std::to_string(rate) + " Hz; expected 1 to " +
+                                                std::to_string(kMaxSampleRate) + " Hz");
+  }
+  if (impl_->info.channels > kMaxChannels) {
+    const int channels = impl_->info.channels;
+    sf_close(impl_->file);
+    impl_->file = nullptr;
+    throw InputError(impl_->path, "header", std::to_string(channels) + " channels; expected at most " +
+                                                std::to_string(kMaxChannels));
   }
 }
 
@@ -120,13 +147,27 @@ bool AudioReader::is_integer_format() const {
 const std::string& AudioReader::path() const { return impl_->path; }
 
 int64_t AudioReader::Read(float* interleaved, int64_t frames) {
-  return sf_readf_float(impl_->file, interleaved, frames);
+  const int64_t n = sf_readf_float(impl_->file, interleaved, frames);
+  // A NaN or infinite sample would turn every volume and noise figure of
+  // its channel into NaN: refused, with its place.
+  const int64_t samples = n * impl_->info.channels;
+  for (int64_t i = 0; i < samples; ++i) {
+    if (!std::isfinite(interleaved[i])) {
+      const int channel = static_cast<int>(i % impl_->info.channels);
+      throw InputError(impl_->path, "frame " + std::to_string(impl_->position + i / impl_->info.channels) +
+                                        ", channel " + std::to_string(channel),
+                       "the sample is NaN or infinite");
+    }
+  }
+  if (n > 0) impl_->position += n;
+  return n;
 }
 
 void AudioReader::Seek(int64_t frame) {
   if (sf_seek(impl_->file, frame, SEEK_SET) < 0) {
     throw InputError(impl_->path, "frame " + std::to_string(frame), "cannot seek");
   }
+  impl_->position = frame;
 }
 
 }  // namespace avdet

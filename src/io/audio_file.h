@@ -9,6 +9,11 @@
 
 namespace avdet {
 
+// The largest sample rate and channel count a header may claim.
+inline constexpr int kMaxSampleRate = 768000;
+inline constexpr int kMaxChannels = 256;
+
+
 enum class SampleEncoding { kPcm16, kFloat32 };
 
 struct AudioFormat {

@@ -15,7 +15,11 @@ std::ifstream OpenInputFile(const std::string& path, const std::string& what, bo
     throw InputError(path, "", "cannot open " + what + ": " + std::strerror(errno));
   }
   if (S_ISDIR(st.st_mode)) throw InputError(path, "", "is a directory; expected " + what);
-  if (!S_ISREG(st.st_mode) && !S_ISFIFO(st.st_mode) && !S_ISCHR(st.st_mode)) {
+  if (S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode)) {
+    // /dev/zero and /dev/urandom never end: refused before anything is read.
+    throw InputError(path, "", "is a device, not a file; expected " + what);
+  }
+  if (!S_ISREG(st.st_mode) && !S_ISFIFO(st.st_mode)) {
     throw InputError(path, "", "is not a regular file; expected " + what);
   }
   std::ifstream in(path, binary ? std::ios::in | std::ios::binary : std::ios::in);

@@ -24,6 +24,10 @@ MappedFile::MappedFile(const std::string& path) {
     ::close(fd);
     throw InputError(path, "", "is a directory, expected a file");
   }
+  if (S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode)) {
+    ::close(fd);
+    throw InputError(path, "", "is a device, not a file");
+  }
   if (S_ISREG(st.st_mode) && st.st_size > 0) {
     const size_t page = static_cast<size_t>(::sysconf(_SC_PAGESIZE));
     size_ = static_cast<size_t>(st.st_size);
@@ -50,6 +54,11 @@ MappedFile::MappedFile(const std::string& path) {
       throw InputError(path, "", std::string("read failed: ") + std::strerror(errno));
     }
     if (n == 0) break;
+    if (text.size() + static_cast<size_t>(n) > kMaxStreamedInputBytes) {
+      ::close(fd);
+      throw InputError(path, "", "holds more than " + std::to_string(kMaxStreamedInputBytes >> 20) +
+                                     " MiB, the most avdet reads from a pipe; give it as a file");
+    }
     text.append(buf, static_cast<size_t>(n));
   }
   ::close(fd);

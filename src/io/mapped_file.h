@@ -2,8 +2,8 @@
 //
 // Regular files are memory-mapped (the page cache is read in place: no
 // copy, no fresh memory), with at least SIMDJSON_PADDING readable zero
-// bytes after the end; other files (pipes, /dev/stdin) are read into a
-// padded buffer.
+// bytes after the end; pipes (/dev/stdin) are read into a padded buffer,
+// at most kMaxStreamedInputBytes. Devices (/dev/zero) are refused.
 #pragma once
 
 #include <simdjson.h>
@@ -11,6 +11,9 @@
 #include <string>
 
 namespace avdet {
+
+// The most bytes read from a pipe, which has no size to check beforehand.
+inline constexpr size_t kMaxStreamedInputBytes = size_t{1} << 30;
 
 class MappedFile {
  public:

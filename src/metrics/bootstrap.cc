@@ -10,8 +10,14 @@
 namespace avdet {
 
 bool BootstrapOptions::IsValid(std::string* error) const {
-  if (resamples < 1) return (*error = "resamples must be >= 1", false);
-  if (!(confidence > 0 && confidence < 1)) return (*error = "confidence must lie in (0, 1)", false);
+  auto fail = [&](const std::string& message) {
+    if (error) *error = message;
+    return false;
+  };
+  if (resamples < 1 || resamples > kMaxResamples) {
+    return fail("resamples must lie in [1, " + std::to_string(kMaxResamples) + "]");
+  }
+  if (!(confidence > 0 && confidence < 1)) return fail("confidence must lie in (0, 1)");
   return true;
 }
 

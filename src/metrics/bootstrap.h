@@ -25,6 +25,9 @@
 
 namespace avdet {
 
+// The most resamples a bootstrap draws (each holds a weight per image).
+inline constexpr int kMaxResamples = 100000;
+
 struct BootstrapOptions {
   int resamples = 1000;
   uint64_t seed = 1;

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "avdet/io/atomic_file.h"
+#include "avdet/io/output_files.h"
 #include "avdet/io/voc_writer.h"
 #include "avdet/synth/audio_synth.h"
 #include "avdet/synth/render.h"
@@ -175,11 +176,11 @@ SceneOptions SceneOptionsFor(const DatasetOptions& options, int k) {
   return s;
 }
 
-std::vector<SceneSummary> WriteSyntheticDataset(const DatasetOptions& options,
-                                                const std::function<void(const std::string&)>& progress) {
-  std::string error;
-  if (!options.IsValid(&error)) throw std::invalid_argument(error);
-  fs::create_directories(options.out_dir);
+namespace {
+
+// Writes the dataset into options.out_dir, which exists and is empty.
+std::vector<SceneSummary> WriteDatasetInto(const DatasetOptions& options,
+                                           const std::function<void(const std::string&)>& progress) {
   std::vector<Scene> scenes;
   for (int k = 0; k < options.scenes; ++k) scenes.push_back(GenerateScene(SceneOptionsFor(options, k)));
 
@@ -288,6 +289,23 @@ std::vector<SceneSummary> WriteSyntheticDataset(const DatasetOptions& options,
   WriteFileAtomically((fs::path(options.out_dir) / "contact_sheet.png").string(),
                       std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
   if (progress) progress("contact sheet written");
+  return result;
+}
+
+}  // namespace
+
+std::vector<SceneSummary> WriteSyntheticDataset(const DatasetOptions& options,
+                                                const std::function<void(const std::string&)>& progress) {
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument(error);
+  // Written whole into a temporary folder, then moved into place: an
+  // interrupted or failed run leaves no partial dataset, and an existing
+  // folder is replaced only if avdet wrote it.
+  OutputFolder folder(options.out_dir, "synth");
+  DatasetOptions into = options;
+  into.out_dir = folder.work();
+  std::vector<SceneSummary> result = WriteDatasetInto(into, progress);
+  folder.Commit();
   return result;
 }
 

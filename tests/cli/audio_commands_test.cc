@@ -84,7 +84,7 @@ TEST(NoiseCommand, WritesANoisyCopyAndRefusesToOverwriteItsInput) {
   EXPECT_THAT(text, HasSubstr("20 dB"));
   EXPECT_TRUE(fs::exists(noisy));
   EXPECT_NE(Avdet("noise '" + noisy + "' '" + noisy + "' --snr 20", &text), 0);
-  EXPECT_THAT(text, HasSubstr("never overwrites its input"));
+  EXPECT_THAT(text, HasSubstr("is an input of this command"));
   EXPECT_NE(Avdet("noise '" + dir.Write("bad.wav", "no") + "' '" + noisy + "2' --snr 20", &text), 0);
   EXPECT_THAT(text, HasSubstr("bad.wav"));
   EXPECT_FALSE(fs::exists(noisy + "2"));

@@ -1,0 +1,229 @@
+#include "avdet/io/output_files.h"
+
+#include <pthread.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cctype>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include "avdet/core/error.h"
+
+namespace avdet {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::mutex& RegistryMutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
+std::set<std::string>& Registry() {
+  static std::set<std::string> paths;
+  return paths;
+}
+
+// True if `inner` is `outer` or lies below it (both made absolute, links resolved
+// where they exist).
+bool IsInside(const fs::path& inner, const fs::path& outer) {
+  std::error_code ec;
+  const fs::path a = fs::weakly_canonical(fs::absolute(inner, ec), ec);
+  const fs::path b = fs::weakly_canonical(fs::absolute(outer, ec), ec);
+  if (ec) return false;
+  auto ai = a.begin();
+  for (auto bi = b.begin(); bi != b.end(); ++bi, ++ai) {
+    if (bi->empty()) continue;  // a trailing separator
+    if (ai == a.end() || *ai != *bi) return false;
+  }
+  return true;
+}
+
+void RemoveQuietly(const std::string& path) {
+  std::error_code ec;
+  fs::remove_all(path, ec);
+}
+
+}  // namespace
+
+void RefuseOutputOverInput(const std::string& output, const std::vector<std::string>& inputs,
+                           const std::vector<InputDirectory>& directories) {
+  std::error_code ec;
+  const bool exists = fs::exists(output, ec);
+  for (const std::string& input : exists ? inputs : std::vector<std::string>{}) {
+    if (input.empty() || !fs::exists(input, ec)) continue;
+    if (fs::is_directory(input, ec)) {
+      if (exists && IsInside(output, input)) {
+        throw InputError(output, "", "is a file inside " + input + ", an input of this command; write the output elsewhere");
+      }
+    } else if (exists && fs::equivalent(output, input, ec)) {
+      throw InputError(output, "", "is an input of this command (" + input + "); write the output elsewhere");
+    }
+  }
+  std::string extension = fs::path(output).extension().string();
+  for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (const InputDirectory& dir : directories) {
+    if (dir.path.empty() || !fs::is_directory(dir.path, ec) || !IsInside(output, dir.path)) continue;
+    for (const std::string& e : dir.extensions) {
+      if (e == extension) {
+        throw InputError(output, "", "would be read as an input: it is a " + e + " file inside " + dir.path +
+                                         ", which this command reads; write the output elsewhere");
+      }
+    }
+  }
+}
+
+OutputFolder::OutputFolder(std::string path, std::string command)
+    : path_(std::move(path)), command_(std::move(command)) {
+  std::error_code ec;
+  const fs::path target(path_);
+  if (target.filename().empty()) throw InputError(path_, "", "expected the path of a folder to write");
+  if (fs::exists(target, ec)) {
+    if (!fs::is_directory(target, ec)) {
+      throw InputError(path_, "", "exists and is not a folder; expected the path of a folder to write");
+    }
+    if (!fs::is_empty(target, ec) && !fs::exists(target / kOutputMarker, ec)) {
+      throw InputError(path_, "",
+                       "exists and was not written by avdet (no " + std::string(kOutputMarker) +
+                           " inside); choose another output folder, or remove this one yourself");
+    }
+  }
+  const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  fs::create_directories(parent, ec);
+  if (ec) throw InputError(path_, "", "cannot create the folder it goes in: " + ec.message());
+  static std::atomic<int> counter{0};
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    const fs::path work = parent / ("." + target.filename().string() + ".tmp." + std::to_string(::getpid()) + "." +
+                                    std::to_string(counter++));
+    if (::mkdir(work.c_str(), 0777) == 0) {
+      work_ = work.string();
+      RegisterTemporary(work_);
+      return;
+    }
+    if (errno != EEXIST) {
+      throw InputError(path_, "", std::string("cannot write here: ") + std::strerror(errno) + " in " +
+                                      parent.string());
+    }
+  }
+  throw InputError(path_, "", "cannot create a temporary folder beside it");
+}
+
+OutputFolder::~OutputFolder() {
+  if (!committed_ && !work_.empty()) {
+    RemoveQuietly(work_);
+    UnregisterTemporary(work_);
+  }
+}
+
+void OutputFolder::Commit() {
+  {
+    std::ofstream marker(fs::path(work_) / kOutputMarker);
+    marker << "written by avdet " << command_ << "\n";
+    if (!marker) throw InputError(path_, "", "cannot write the output marker");
+  }
+  std::error_code ec;
+  const fs::path target(path_);
+  std::string old;
+  if (fs::exists(target, ec)) {
+    if (fs::is_empty(target, ec)) {
+      fs::remove(target, ec);
+    } else {
+      old = work_ + ".old";
+      RegisterTemporary(old);
+      fs::rename(target, old, ec);
+      if (ec) {
+        UnregisterTemporary(old);
+        throw InputError(path_, "", "cannot move the earlier output aside: " + ec.message());
+      }
+    }
+  }
+  fs::rename(work_, target, ec);
+  if (ec) {
+    if (!old.empty()) {
+      std::error_code back;
+      fs::rename(old, target, back);  // put the earlier output back
+      UnregisterTemporary(old);
+    }
+    throw InputError(path_, "", "cannot move the new output into place: " + ec.message());
+  }
+  committed_ = true;
+  UnregisterTemporary(work_);
+  if (!old.empty()) {
+    RemoveQuietly(old);
+    UnregisterTemporary(old);
+  }
+}
+
+namespace {
+
+TemporaryRegistryHooks& ForwardedRegistry() {
+  static TemporaryRegistryHooks hooks;
+  return hooks;
+}
+
+void AddLocal(const std::string& path) {
+  std::lock_guard<std::mutex> lock(RegistryMutex());
+  Registry().insert(path);
+}
+
+void RemoveLocal(const std::string& path) {
+  std::lock_guard<std::mutex> lock(RegistryMutex());
+  Registry().erase(path);
+}
+
+}  // namespace
+
+void RegisterTemporary(const std::string& path) {
+  const TemporaryRegistryHooks& forward = ForwardedRegistry();
+  forward.add ? forward.add(path) : AddLocal(path);
+}
+
+void UnregisterTemporary(const std::string& path) {
+  const TemporaryRegistryHooks& forward = ForwardedRegistry();
+  forward.remove ? forward.remove(path) : RemoveLocal(path);
+}
+
+TemporaryRegistryHooks ThisTemporaryRegistry() { return TemporaryRegistryHooks{&AddLocal, &RemoveLocal}; }
+
+void UseTemporaryRegistry(const TemporaryRegistryHooks& hooks) { ForwardedRegistry() = hooks; }
+
+void InstallInterruptCleanup() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    sigset_t set;
+    sigemptyset(&set);
+    sigaddset(&set, SIGINT);
+    sigaddset(&set, SIGTERM);
+    sigaddset(&set, SIGHUP);
+    if (pthread_sigmask(SIG_BLOCK, &set, nullptr) != 0) return;
+    std::thread([set] {
+      int signal = 0;
+      if (sigwait(&set, &signal) != 0) return;
+      {
+        std::lock_guard<std::mutex> lock(RegistryMutex());
+        for (const std::string& path : Registry()) RemoveQuietly(path);
+        // A thread still writing may have recreated a file: once more.
+        for (const std::string& path : Registry()) RemoveQuietly(path);
+      }
+      ::_exit(128 + signal);
+    }).detach();
+  });
+}
+
+unsigned NewFileMode() {
+  static std::mutex mutex;
+  std::lock_guard<std::mutex> lock(mutex);
+  const mode_t mask = ::umask(0);
+  ::umask(mask);
+  return 0666u & ~static_cast<unsigned>(mask);
+}
+
+}  // namespace avdet

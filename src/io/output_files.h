@@ -1,0 +1,92 @@
+// Output the way a command must write it: whole or not at all, never over
+// one of its own inputs, never over what avdet did not write, and nothing
+// left behind when the process is interrupted.
+//
+//   - Files: WriteFileAtomically (atomic_file.h) writes a temporary beside
+//     the target and renames it over the target.
+//   - Folders (OutputFolder): the content is written into a fresh hidden
+//     sibling ".<name>.tmp.<pid>.<n>" and renamed into place at Commit,
+//     with a marker file (kOutputMarker) that says avdet wrote it. A folder
+//     already at the target is replaced only if it is empty or carries the
+//     marker (an earlier avdet output); anything else is refused, so a
+//     command never deletes what it did not create. Until Commit, the old
+//     folder is untouched; a failure removes the temporary.
+//   - Inputs: RefuseOutputOverInput fails when an output path is one of
+//     the command's inputs (the same file through a symbolic or hard link
+//     included), an existing file inside an input directory, or a file
+//     inside an input directory of the kind the command reads there.
+//   - Interruption: temporaries are registered while they exist; after
+//     InstallInterruptCleanup (called once by the program, before it
+//     starts threads), SIGINT, SIGTERM and SIGHUP remove every registered
+//     temporary and end the process with status 128 + signal.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace avdet {
+
+// The marker file an avdet output folder holds.
+inline constexpr const char* kOutputMarker = ".avdet-output";
+
+// A directory a command reads files of some kinds from.
+struct InputDirectory {
+  std::string path;
+  std::vector<std::string> extensions;  // ".xml", ".png", ... (any case)
+};
+
+// Throws InputError naming `output` when it is one of `inputs` (a file, or
+// an existing file inside an input that is a directory), or a file of one
+// of a directory's extensions inside it. Empty entries are skipped.
+void RefuseOutputOverInput(const std::string& output, const std::vector<std::string>& inputs,
+                           const std::vector<InputDirectory>& directories = {});
+
+class OutputFolder {
+ public:
+  // Checks `path` (absent, an empty folder, or a folder avdet wrote) and
+  // creates the temporary folder; `command` is recorded in the marker.
+  // Throws InputError naming `path` otherwise.
+  OutputFolder(std::string path, std::string command);
+  ~OutputFolder();
+  OutputFolder(const OutputFolder&) = delete;
+  OutputFolder& operator=(const OutputFolder&) = delete;
+
+  // The final path, and the temporary folder to write into until Commit.
+  const std::string& path() const { return path_; }
+  const std::string& work() const { return work_; }
+
+  // Writes the marker and renames the temporary folder into place
+  // (replacing an earlier avdet folder there).
+  void Commit();
+
+ private:
+  std::string path_;
+  std::string command_;
+  std::string work_;
+  bool committed_ = false;
+};
+
+// The temporaries removed on interruption; files or folders.
+void RegisterTemporary(const std::string& path);
+void UnregisterTemporary(const std::string& path);
+
+// The program and a command module it loads each hold a copy of this
+// library: the module's copy forwards its temporaries to the program's
+// registry once given the program's hooks.
+struct TemporaryRegistryHooks {
+  void (*add)(const std::string&) = nullptr;
+  void (*remove)(const std::string&) = nullptr;
+};
+TemporaryRegistryHooks ThisTemporaryRegistry();
+void UseTemporaryRegistry(const TemporaryRegistryHooks& hooks);
+
+// Blocks SIGINT, SIGTERM and SIGHUP in the calling thread (and so in every
+// thread it starts later) and starts a thread that waits for them: it
+// removes the registered temporaries and ends the process. Call once, from
+// the main thread, before any other thread starts.
+void InstallInterruptCleanup();
+
+// The mode a new output file gets: 0666 less the process's umask.
+unsigned NewFileMode();
+
+}  // namespace avdet

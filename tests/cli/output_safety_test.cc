@@ -1,0 +1,195 @@
+// What commands write, end to end: never one of their own inputs, never
+// over a folder avdet did not write, a folder whole or not at all, nothing
+// left behind by SIGTERM, file modes from the umask or the replaced file,
+// and devices refused before they are read.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "test_util.h"
+
+namespace avdet {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using testing::ScratchDir;
+
+std::string Quote(const std::string& s) { return "'" + s + "'"; }
+
+int Avdet(const std::string& args, std::string* output) {
+  return testing::RunCommand(Quote(AVDET_BINARY) + " " + args, output);
+}
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string Sample(const std::string& name) { return testing::DataPath("samples/" + name); }
+
+// Files whose name holds ".tmp." below `dir`, hidden ones included.
+std::vector<std::string> Temporaries(const fs::path& dir) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (e.path().filename().string().find(".tmp.") != std::string::npos) out.push_back(e.path().string());
+  }
+  return out;
+}
+
+// A tiny synthetic dataset: `scenes` scenes of 6 s.
+std::string Synth(const fs::path& where, int scenes) {
+  std::string output;
+  const std::string path = where.string();
+  EXPECT_EQ(Avdet("synth --out " + Quote(path) + " --scenes " + std::to_string(scenes) +
+                      " --dynamic 0 --minutes 0.1 --seed 3 --quiet",
+                  &output),
+            0)
+      << output;
+  return path;
+}
+
+TEST(OutputSafety, ScoreNeverWritesOverItsInput) {
+  const ScratchDir dir;
+  const fs::path pred = dir.path() / "p.json";
+  fs::copy_file(Sample("pred.json"), pred);
+  const std::string before = ReadFile(pred);
+  std::string output;
+  EXPECT_EQ(Avdet("score --gt " + Quote(Sample("gt_coco.json")) + " --pred " + Quote(pred.string()) + " --out " +
+                      Quote(pred.string()),
+                  &output),
+            1);
+  EXPECT_THAT(output, HasSubstr("is an input of this command"));
+  // Through a symbolic link and a hard link too.
+  fs::create_symlink(pred, dir.path() / "link.json");
+  fs::create_hard_link(pred, dir.path() / "hard.json");
+  for (const char* alias : {"link.json", "hard.json"}) {
+    EXPECT_EQ(Avdet("score --gt " + Quote(Sample("gt_coco.json")) + " --pred " + Quote(pred.string()) + " --out " +
+                        Quote((dir.path() / alias).string()),
+                    &output),
+              1)
+        << alias;
+  }
+  EXPECT_EQ(ReadFile(pred), before);
+}
+
+TEST(OutputSafety, BaselineNeverWritesOverAFrameOrItsDetections) {
+  const ScratchDir dir;
+  const fs::path frames = testing::DataPath("bad/frames");
+  std::string output;
+  // A frame of the run, and a new image file inside the frames folder.
+  for (const auto& e : fs::directory_iterator(frames)) {
+    const std::string frame = e.path().string();
+    const std::string before = ReadFile(frame);
+    EXPECT_EQ(Avdet("baseline framediff --frames " + Quote(frames.string()) + " --quiet --out " + Quote(frame), &output),
+              1);
+    EXPECT_THAT(output, HasSubstr("avdet: error: " + frame));
+    EXPECT_EQ(ReadFile(frame), before);
+    break;
+  }
+  const fs::path det = dir.path() / "d.json";
+  fs::copy_file(Sample("detections.json"), det);
+  const std::string before = ReadFile(det);
+  EXPECT_EQ(Avdet("baseline detector --frames " + Quote(frames.string()) + " --detections " + Quote(det.string()) +
+                      " --quiet --out " + Quote(det.string()),
+                  &output),
+            1);
+  EXPECT_EQ(ReadFile(det), before);
+}
+
+TEST(OutputSafety, ReproduceChecksItsOptionsAndNeverDeletesWhatItDidNotWrite) {
+  const ScratchDir dir;
+  fs::create_directories(dir.path() / "x" / "dataset");
+  std::ofstream(dir.path() / "x" / "dataset" / "precious.txt") << "keep";
+  std::string output;
+  EXPECT_EQ(Avdet("reproduce --out " + Quote((dir.path() / "x").string()) + " --resamples 0", &output), 1);
+  EXPECT_THAT(output, HasSubstr("--resamples"));
+  EXPECT_EQ(Avdet("reproduce --out " + Quote((dir.path() / "x").string()) + " --row foo", &output), 1);
+  EXPECT_THAT(output, HasSubstr("NAME=FILE"));
+  EXPECT_EQ(Avdet("reproduce --out " + Quote((dir.path() / "x").string()) + " --row Nope=f.json", &output), 1);
+  EXPECT_THAT(output, HasSubstr("no row is named \"Nope\""));
+  EXPECT_EQ(Avdet("reproduce --out " + Quote((dir.path() / "x").string()) + " --threads -1", &output), 1);
+  // Valid options, a folder avdet did not write: refused, untouched.
+  EXPECT_EQ(Avdet("reproduce --out " + Quote((dir.path() / "x").string()), &output), 1);
+  EXPECT_THAT(output, HasSubstr("was not written by avdet"));
+  EXPECT_EQ(ReadFile(dir.path() / "x" / "dataset" / "precious.txt"), "keep");
+}
+
+TEST(OutputSafety, SynthReplacesOnlyItsOwnFolderAndLeavesNoStaleScenes) {
+  const ScratchDir dir;
+  const fs::path out = dir.path() / "ds";
+  Synth(out, 2);
+  EXPECT_TRUE(fs::exists(out / "train" / "street02"));
+  Synth(out, 1);  // an earlier avdet dataset: replaced whole
+  EXPECT_TRUE(fs::exists(out / "train" / "street01"));
+  EXPECT_FALSE(fs::exists(out / "train" / "street02")) << "a stale scene was kept";
+  EXPECT_TRUE(Temporaries(dir.path()).empty());
+  // A folder avdet did not write is refused and kept as it was.
+  fs::create_directories(dir.path() / "mine");
+  std::ofstream(dir.path() / "mine" / "notes.txt") << "mine";
+  std::string output;
+  EXPECT_EQ(Avdet("synth --out " + Quote((dir.path() / "mine").string()) + " --scenes 1 --minutes 0.1 --quiet", &output),
+            1);
+  EXPECT_THAT(output, HasSubstr("was not written by avdet"));
+  EXPECT_EQ(ReadFile(dir.path() / "mine" / "notes.txt"), "mine");
+}
+
+TEST(OutputSafety, AFailedHeuristicLeavesTheEarlierOutputAsItWas) {
+  const ScratchDir dir;
+  const std::string ds = Synth(dir.path() / "ds", 2);
+  const fs::path out = dir.path() / "h";
+  std::string output;
+  ASSERT_EQ(Avdet("heuristic --dataset " + Quote(ds + "/train") + " --out " + Quote(out.string()), &output), 0) << output;
+  const std::string before = ReadFile(out / "heuristic.json");
+  // The second recording breaks: the run fails after the first one is done.
+  std::ofstream(ds + "/train/street02.wav", std::ios::trunc) << "not audio";
+  EXPECT_EQ(Avdet("heuristic --dataset " + Quote(ds + "/train") + " --out " + Quote(out.string()), &output), 1);
+  EXPECT_EQ(ReadFile(out / "heuristic.json"), before);
+  EXPECT_TRUE(Temporaries(dir.path()).empty());
+}
+
+TEST(OutputSafety, SigtermLeavesNoTemporaryAndNoPartialDataset) {
+  const ScratchDir dir;
+  const fs::path out = dir.path() / "big";
+  std::string output;
+  // A dataset that takes a while; terminated after a second.
+  const int status = testing::RunCommand(Quote(AVDET_BINARY) + " synth --out " + Quote(out.string()) +
+                                             " --scenes 2 --minutes 2 --quiet & pid=$!; sleep 1; kill -TERM $pid; "
+                                             "wait $pid",
+                                         &output);
+  EXPECT_EQ(status, 128 + 15) << output;
+  EXPECT_FALSE(fs::exists(out)) << "a partial dataset was left";
+  EXPECT_TRUE(Temporaries(dir.path()).empty());
+}
+
+TEST(OutputSafety, FileModesFollowTheUmaskOrTheReplacedFile) {
+  const ScratchDir dir;
+  const fs::path report = dir.path() / "r.txt";
+  std::string output;
+  const std::string score = " score --gt " + Quote(Sample("gt_coco.json")) + " --pred " + Quote(Sample("pred.json")) +
+                            " --out " + Quote(report.string());
+  ASSERT_EQ(testing::RunCommand("umask 077; " + Quote(AVDET_BINARY) + score, &output), 0) << output;
+  EXPECT_EQ(fs::status(report).permissions() & fs::perms::all, fs::perms::owner_read | fs::perms::owner_write);
+  fs::permissions(report, fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read);
+  ASSERT_EQ(testing::RunCommand("umask 022; " + Quote(AVDET_BINARY) + score, &output), 0) << output;
+  EXPECT_EQ(fs::status(report).permissions() & fs::perms::all,
+            fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read);  // kept, not widened
+}
+
+TEST(OutputSafety, DevicesAreRefusedBeforeTheyAreRead) {
+  std::string output;
+  EXPECT_EQ(Avdet("score --gt " + Quote(Sample("gt_coco.json")) + " --pred /dev/zero", &output), 1);
+  EXPECT_THAT(output, HasSubstr("/dev/zero: is a device"));
+  EXPECT_EQ(Avdet("score --gt /dev/zero --pred " + Quote(Sample("pred.json")), &output), 1);
+  EXPECT_THAT(output, HasSubstr("/dev/zero"));
+  EXPECT_EQ(Avdet("score --gt " + Quote(Sample("gt_coco.json")) + " --pred /dev/urandom", &output), 1);
+}
+
+}  // namespace
+}  // namespace avdet
