@@ -9,6 +9,7 @@
 #include <map>
 
 #include "avdet/core/error.h"
+#include "avdet/io/image_size.h"
 #include "avdet/io/input_file.h"
 #include "avdet/io/image_sequence.h"
 
@@ -38,6 +39,17 @@ std::optional<long long> LastNumber(const std::string& name) {
 cv::Mat ReadFrame(const std::string& path) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) throw InputError(path, "", "frame missing");
+  // The size from the header, before a decode allocates it.
+  std::string extension = fs::path(path).extension().string();
+  for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (IsSupportedImageExtension(extension)) {
+    const ImageSize size = ReadImageSize(path);
+    if (static_cast<int64_t>(size.width) * size.height > kMaxFramePixels) {
+      throw InputError(path, "", "is " + std::to_string(size.width) + " x " + std::to_string(size.height) +
+                                     " pixels; frames may have at most " + std::to_string(kMaxFramePixels / 1000000) +
+                                     " megapixels");
+    }
+  }
   cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
   if (img.empty()) throw InputError(path, "", "cannot decode the image");
   return img;

@@ -22,6 +22,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <set>
@@ -48,8 +49,12 @@ FramePlan PlanVideo(const std::string& path, const std::set<std::string>& only =
 FramePlan PlanDataset(const std::string& dataset_dir, const std::set<std::string>& only = {},
                       bool with_first = false);
 
+// The most pixels a frame may have (its JPEG or PNG header is checked
+// before it is decoded).
+inline constexpr int64_t kMaxFramePixels = 64000000;
+
 // Reads an image as 8-bit BGR; throws InputError naming the file when it is
-// missing or unreadable.
+// missing, unreadable or larger than kMaxFramePixels.
 cv::Mat ReadFrame(const std::string& path);
 
 }  // namespace avdet::baselines
