@@ -7,6 +7,7 @@
 #include <cctype>
 #include <filesystem>
 #include <map>
+#include <set>
 
 #include "avdet/core/error.h"
 #include "avdet/io/image_size.h"
@@ -128,11 +129,22 @@ FramePlan PlanDataset(const std::string& dataset_dir, const std::set<std::string
       }
     }
     std::vector<std::pair<long long, fs::path>> tests;
+    std::set<std::string> annotated, imaged;  // stems of the .xml files and of the images
     for (const auto& e : fs::directory_iterator(scene_dir, ec)) {
-      if (!e.is_regular_file() || !IsImage(e.path())) continue;
+      if (!e.is_regular_file()) continue;
+      if (e.path().extension() == ".xml") annotated.insert(e.path().stem().string());
+      if (!IsImage(e.path())) continue;
       const auto name = ParseFrameName(e.path().stem().string());
       if (!name) continue;
       tests.push_back({name->number, e.path()});
+      imaged.insert(e.path().stem().string());
+    }
+    // An annotated test image that is missing would be scored as missed
+    // vehicles without a word: it stops the run, as a missing frame does.
+    for (const std::string& stem : annotated) {
+      if (!imaged.count(stem) && ParseFrameName(stem) && (only.empty() || only.count(scene + "/" + stem))) {
+        throw InputError((scene_dir / (stem + ".xml")).string(), "", "its test image " + stem + ".jpg is missing");
+      }
     }
     std::sort(tests.begin(), tests.end());
     for (const auto& [number, path] : tests) {

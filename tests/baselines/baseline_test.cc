@@ -1,5 +1,6 @@
 // The baselines on images of known motion, their inputs, and the YOLO
 // decoder with a small ONNX model the test writes itself.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <opencv2/imgcodecs.hpp>
@@ -313,6 +314,19 @@ TEST(FramePlan, DatasetPairsTestImagesWithTheirPredecessors) {
   const FramePlan with_first = PlanDataset(dir.path().string());
   EXPECT_EQ(with_first.pairs.size(), 2u);
   EXPECT_EQ(with_first.skipped, (std::vector<std::string>{"s1/img_00000_1000"}));
+  // A single-frame baseline plans it, with no predecessor.
+  const FramePlan detector = PlanDataset(dir.path().string(), {}, /*with_first=*/true);
+  EXPECT_EQ(detector.pairs.size(), 3u);
+  EXPECT_TRUE(detector.skipped.empty());
+  // An annotated test image whose image is missing stops the run.
+  std::ofstream(test / "img_00004_1800.xml") << "<annotation/>";
+  try {
+    PlanDataset(dir.path().string());
+    FAIL() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), (test / "img_00004_1800.xml").string());
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("test image img_00004_1800.jpg is missing"));
+  }
 }
 
 TEST(FramePlan, DirectoryOrderAndBadFrames) {
