@@ -162,6 +162,10 @@ std::vector<Detection> RunPair(const BaselineOptions& o, const FramePair& pair, 
 
 }  // namespace
 
+namespace {
+constexpr int kMinFlowFrameSide = 12;
+}  // namespace
+
 bool NeedsPreviousFrame(BaselineKind kind) {
   return kind != BaselineKind::kDetector && kind != BaselineKind::kHeatmap;
 }
@@ -209,7 +213,21 @@ BaselineRun RunBaseline(const FramePlan& plan, const BaselineOptions& options,
                                                      std::to_string(previous.cols) + " x " + std::to_string(previous.rows));
         }
         run.keys[i] = pair.key;
-        run.boxes[i] = RunPair(options, pair, previous, current, detector.get(), &prepared);
+        if (options.kind == BaselineKind::kFlow || options.kind == BaselineKind::kDetectorFlow) {
+          // DIS needs 12 pixels; every backend gets frames it can work on.
+          if (current.cols < kMinFlowFrameSide || current.rows < kMinFlowFrameSide) {
+            throw InputError(pair.current_ref, "", "is " + std::to_string(current.cols) + " x " +
+                                                       std::to_string(current.rows) + " pixels; the flow baselines need " +
+                                                       std::to_string(kMinFlowFrameSide) + " x " +
+                                                       std::to_string(kMinFlowFrameSide) + " or more");
+          }
+        }
+        try {
+          run.boxes[i] = RunPair(options, pair, previous, current, detector.get(), &prepared);
+        } catch (const cv::Exception& e) {
+          // One line naming the frame, not OpenCV's assertion text.
+          throw InputError(pair.current_ref, "", "OpenCV cannot process this frame: " + e.err);
+        }
         const size_t d = ++done;
         if (progress && (d % 8 == 0 || d == n)) {
           std::lock_guard<std::mutex> lock(progress_mutex);

@@ -1,6 +1,7 @@
 #include "avdet/io/ground_truth_reader.h"
 
 #include <filesystem>
+#include <stdexcept>
 
 #include "avdet/core/error.h"
 #include "avdet/io/coco_reader.h"
@@ -31,6 +32,7 @@ bool IsYoloLabelDirectory(const std::string& path, const GroundTruthReadOptions&
 }
 
 GroundTruthSet ReadGroundTruth(const std::string& path, const GroundTruthReadOptions& options) {
+  if (path.empty()) throw std::invalid_argument("no ground-truth path given");
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
     if (IsYoloLabelDirectory(path, options)) {

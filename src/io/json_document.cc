@@ -1,5 +1,7 @@
 #include "avdet/io/json_document.h"
 
+#include <stdexcept>
+
 #include <algorithm>
 
 #include "avdet/core/error.h"
@@ -63,10 +65,23 @@ std::optional<std::pair<std::string, std::string>> LocateJsonSyntaxError(std::st
   return std::nullopt;
 }
 
+void CheckJsonText(const std::string& path, std::string_view text) {
+  if (text.size() >= 3 && text.substr(0, 3) == "\xEF\xBB\xBF") {
+    throw InputError(path, "byte 0",
+                     "the file starts with a UTF-8 byte-order mark, which JSON does not allow; save it without one");
+  }
+  const size_t nul = text.find('\0');
+  if (nul != std::string_view::npos) {
+    throw InputError(path, "byte " + std::to_string(nul), "a NUL byte; JSON text cannot hold one (is this a JSON file?)");
+  }
+}
+
 nlohmann::ordered_json ReadJsonDocument(const std::string& path, const std::string& what,
                                         const nlohmann::ordered_json::parser_callback_t& callback) {
+  if (path.empty()) throw std::invalid_argument("no path given for " + what);
   const MappedFile file(path);  // InputError for a missing file or a directory
   const std::string_view text = file.view();
+  CheckJsonText(path, text);
   try {
     return nlohmann::ordered_json::parse(text.begin(), text.end(), callback);
   } catch (const nlohmann::json::exception&) {

@@ -13,6 +13,11 @@
 
 namespace avdet {
 
+// Throws InputError naming `path` when `text` starts with a UTF-8
+// byte-order mark or holds a NUL byte, which JSON text cannot hold (both
+// would otherwise be reported as a misleading syntax error).
+void CheckJsonText(const std::string& path, std::string_view text);
+
 // The line and column ("line 3, column 14") and nature of the first syntax
 // error in `text`; nullopt when the text is valid JSON.
 std::optional<std::pair<std::string, std::string>> LocateJsonSyntaxError(std::string_view text);

@@ -27,6 +27,7 @@ std::string JsonPath::ToString() const {
 
 JsonInput::JsonInput(std::string path) : path_(std::move(path)), file_(path_) {
   if (file_.size() == 0) throw InputError(path_, "", "empty file, expected JSON");
+  CheckJsonText(path_, file_.view());
   thread_local simdjson::ondemand::parser parser;
   const simdjson::error_code error = parser.iterate(file_.padded()).get(document_);
   if (error) Fail(error, JsonPath{}, "a JSON document");

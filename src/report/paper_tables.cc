@@ -47,7 +47,9 @@ Manifest ReadManifest(const std::string& path) {
   if (!j.is_object()) fail("$", "expected an object");
   Manifest m;
   m.path = path;
-  if (!j.contains("ground_truth") || !j["ground_truth"].is_string()) fail("ground_truth", "expected a path");
+  if (!j.contains("ground_truth") || !j["ground_truth"].is_string() || j["ground_truth"].get<std::string>().empty()) {
+    fail("ground_truth", "expected a path");
+  }
   m.ground_truth = Resolve(path, j["ground_truth"].get<std::string>());
   m.splits_file = Resolve(path, StringMember(j, "splits", path, ""));
   if (j.contains("table")) {
@@ -83,10 +85,11 @@ Manifest ReadManifest(const std::string& path) {
     if (r.contains("predictions")) {
       const Json& p = r["predictions"];
       if (p.is_string()) {
+        if (p.get<std::string>().empty()) fail(at + ".predictions", "expected a path, found an empty string");
         row.predictions["*"] = Resolve(path, p.get<std::string>());
       } else if (p.is_object()) {
         for (const auto& [split, file] : p.items()) {
-          if (!file.is_string()) fail(at + ".predictions." + split, "expected a path");
+          if (!file.is_string() || file.get<std::string>().empty()) fail(at + ".predictions." + split, "expected a path");
           row.predictions[split] = Resolve(path, file.get<std::string>());
         }
       } else {
