@@ -43,7 +43,17 @@ std::vector<Frame> ListFrames(const std::string& dir) {
     if (!entry.is_regular_file() || (ext != ".jpg" && ext != ".jpeg" && ext != ".png")) continue;
     const std::string stem = entry.path().stem().string();
     const auto name = ParseFrameName(stem);
-    if (!name) continue;
+    if (!name) {
+      // img_<digits>_<digits> whose digits do not fit: said, not skipped.
+      const std::string_view rest = std::string_view(stem).substr(stem.starts_with("img_") ? 4 : 0);
+      const bool digits = stem.starts_with("img_") && !rest.empty() && rest.front() != '_' && rest.back() != '_' &&
+                          std::count(rest.begin(), rest.end(), '_') <= 1 &&
+                          std::all_of(rest.begin(), rest.end(), [](char c) { return c == '_' || (c >= '0' && c <= '9'); });
+      if (digits) {
+        throw InputError(entry.path().string(), "", "the number or timestamp in its name does not fit in 64 bits");
+      }
+      continue;
+    }
     frames.push_back(Frame{entry.path().string(), stem, *name});
   }
   if (ec) throw InputError(dir, "", "cannot list directory: " + ec.message());

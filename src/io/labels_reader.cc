@@ -22,7 +22,7 @@ std::vector<bool> ReadLabels(const std::string& path, size_t num_images, int bas
     long long start, end;
     std::string extra;
     if (!(fields >> start >> end) || (fields >> extra)) {
-      throw InputError(path, where, "expected two image indices \"start end\", found \"" + line + "\"");
+      throw InputError(path, where, "expected two image indices \"start end\", found \"" + PrintableText(line.substr(0, 80)) + "\"");
     }
     if (start > end) throw InputError(path, where, "start " + std::to_string(start) + " is after end " + std::to_string(end));
     if (start < base || end - base >= static_cast<long long>(num_images)) {
