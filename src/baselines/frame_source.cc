@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <set>
 
@@ -51,7 +53,28 @@ cv::Mat ReadFrame(const std::string& path) {
                                      " megapixels");
     }
   }
-  cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
+  std::vector<uchar> bytes;
+  {
+    std::ifstream in = OpenInputFile(path, "an image", /*binary=*/true);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  if (extension == ".jpg" || extension == ".jpeg") {
+    // libjpeg decodes a truncated file into a half-grey frame with only a
+    // warning on stderr: a JPEG must end its last scan with EOI (FF D9).
+    // No FF D9 can stand inside scan data (an FF there is stuffed as FF 00).
+    size_t last_scan = std::string::npos;
+    for (size_t i = 0; i + 1 < bytes.size(); ++i) {
+      if (bytes[i] == 0xFF && bytes[i + 1] == 0xDA) last_scan = i;
+    }
+    bool ended = false;
+    for (size_t i = last_scan == std::string::npos ? 0 : last_scan; i + 1 < bytes.size() && !ended; ++i) {
+      ended = bytes[i] == 0xFF && bytes[i + 1] == 0xD9;
+    }
+    if (last_scan == std::string::npos || !ended) {
+      throw InputError(path, "", "the JPEG is truncated: its image data does not end with the end-of-image marker");
+    }
+  }
+  cv::Mat img = cv::imdecode(bytes, cv::IMREAD_COLOR);
   if (img.empty()) throw InputError(path, "", "cannot decode the image");
   return img;
 }
