@@ -191,5 +191,42 @@ TEST(OutputSafety, DevicesAreRefusedBeforeTheyAreRead) {
   EXPECT_EQ(Avdet("score --gt " + Quote(Sample("gt_coco.json")) + " --pred /dev/urandom", &output), 1);
 }
 
+// Inputs and options that once made avdet allocate gigabytes fail with their
+// message inside a 1.5 GB address space (a regression then fails here
+// instead of swapping).
+TEST(OutputSafety, SizesAreBoundedBeforeTheyAreAllocated) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer reserves more address space than the limit";
+#endif
+  const std::string bad = testing::DataPath("bad");
+  const ScratchDir out;
+  const std::string o = Quote((out.path() / "o").string());
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"score --gt " + Quote(Sample("gt_coco.json")) + " --pred /dev/zero", "is a device"},
+      {"heuristic --audio " + Quote(Sample("audio.wav")) + " --frames " + Quote(bad + "/frames") +
+           " --fps 100 --window 0.004 --labels /dev/zero --out " + o,
+       "is a device"},
+      {"tune framediff --dataset " + Quote(bad + "/frames") + " --param threshold=20:30:1e-300", "more than 200"},
+      {"noise " + Quote(bad + "/audio_huge_rate.wav") + " " + o + ".wav --snr 20", "2147483647 Hz"},
+      {"baseline framediff --frames " + Quote(bad + "/frames_huge_png") + " --quiet --out " + o + ".json",
+       "64 megapixels"},
+      {"score --gt " + Quote(Sample("gt_coco.json")) + " --pred " + Quote(Sample("pred.json")) +
+           " --iou 0.5:0.95:1e-300",
+       "more than 1000"},
+  };
+  for (const auto& [args, message] : cases) {
+    std::string output;
+    EXPECT_EQ(testing::RunCommand("prlimit --as=1500000000 " + Quote(AVDET_BINARY) + " " + args, &output), 1) << args;
+    EXPECT_THAT(output, HasSubstr(message)) << args;
+  }
+  // noise --per-window beyond the recording: the buffer is the file, not the window.
+  std::string output;
+  EXPECT_EQ(testing::RunCommand("prlimit --as=1500000000 " + Quote(AVDET_BINARY) + " noise " +
+                                    Quote(Sample("audio.wav")) + " " + o + ".wav --snr 20 --per-window 3600",
+                                &output),
+            0)
+      << output;
+}
+
 }  // namespace
 }  // namespace avdet
