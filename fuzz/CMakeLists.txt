@@ -28,5 +28,6 @@ avdet_add_fuzzer(flo avdet::media)
 avdet_add_fuzzer(npy avdet::media)
 avdet_add_fuzzer(audio avdet::media)
 avdet_add_fuzzer(detections avdet::media)
+avdet_add_fuzzer(frame avdet::media)
 
 add_custom_target(avdet_fuzzers DEPENDS ${AVDET_FUZZERS})

@@ -4,7 +4,7 @@
 # from tests/data/. Usage: scripts/fuzz.sh [SECONDS] [TARGET ...]
 #   TARGET: voc_xml coco_gt coco_results splits manifest published labels
 #           frame_name image_size yolo categories flo npy audio detections
-#           (default: all)
+#           frame (default: all)
 # The corpora grow in build-fuzz/corpus/<target>/ from run to run. A crash,
 # a sanitizer report, a leak, a timeout (10 s per input) or memory beyond
 # 2 GB is saved as build-fuzz/findings/<target>-<kind>-<hash> and the
@@ -14,7 +14,7 @@ cd "$(dirname "$0")/.."
 seconds=${1:-60}
 shift || true
 all=(voc_xml coco_gt coco_results splits manifest published labels frame_name image_size yolo categories flo npy audio
-  detections)
+  detections frame)
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=("${all[@]}")
 build=build-fuzz
@@ -44,6 +44,7 @@ seeds() {
     npy) find tests/data/samples -name '*.npy' ;;
     audio) echo tests/data/samples/audio.wav ;;
     detections) echo tests/data/samples/detections.json ;;
+    frame) find tests/data/bad/frames tests/data/multiclass/mc_09_mixed_sizes/yolo/images -type f | head -n 8 ;;
   esac
 }
 

@@ -74,7 +74,12 @@ cv::Mat ReadFrame(const std::string& path) {
       throw InputError(path, "", "the JPEG is truncated: its image data does not end with the end-of-image marker");
     }
   }
-  cv::Mat img = cv::imdecode(bytes, cv::IMREAD_COLOR);
+  cv::Mat img;
+  try {
+    img = cv::imdecode(bytes, cv::IMREAD_COLOR);
+  } catch (const cv::Exception& e) {
+    throw InputError(path, "", "cannot decode the image: " + e.err);
+  }
   if (img.empty()) throw InputError(path, "", "cannot decode the image");
   return img;
 }
