@@ -25,4 +25,14 @@ class ScratchDir {
 // Runs a shell command; returns its exit status and fills stdout+stderr.
 int RunCommand(const std::string& command, std::string* output);
 
+// `text` in single quotes, for a shell command line.
+std::string Quote(const std::string& text);
+
+// Runs the avdet program with `args` (quoted as needed); returns its exit
+// status and fills stdout+stderr.
+int RunAvdet(const std::string& args, std::string* output);
+
+// The bytes of a file; "" when it cannot be read.
+std::string ReadFileBytes(const std::string& path);
+
 }  // namespace avdet::testing

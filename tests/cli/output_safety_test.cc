@@ -19,18 +19,11 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using testing::ScratchDir;
 
-std::string Quote(const std::string& s) { return "'" + s + "'"; }
+using testing::Quote;
 
-int Avdet(const std::string& args, std::string* output) {
-  return testing::RunCommand(Quote(AVDET_BINARY) + " " + args, output);
-}
+const auto& Avdet = testing::RunAvdet;
 
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string ReadFile(const std::filesystem::path& path) { return testing::ReadFileBytes(path.string()); }
 
 std::string Sample(const std::string& name) { return testing::DataPath("samples/" + name); }
 

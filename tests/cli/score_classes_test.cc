@@ -22,20 +22,13 @@ using ::testing::HasSubstr;
 using ::testing::Not;
 using testing::ScratchDir;
 
-std::string Quote(const std::string& s) { return "'" + s + "'"; }
+using testing::Quote;
 
-int Avdet(const std::string& args, std::string* output) {
-  return testing::RunCommand(Quote(AVDET_BINARY) + " " + args, output);
-}
+const auto& Avdet = testing::RunAvdet;
 
 std::string Mc(const std::string& relative) { return Quote(testing::DataPath("multiclass/" + relative)); }
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string ReadFile(const std::filesystem::path& path) { return testing::ReadFileBytes(path.string()); }
 
 TEST(ScoreClasses, ErrorsOfTheConformanceCases) {
   size_t checked = 0;

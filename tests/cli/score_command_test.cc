@@ -23,19 +23,11 @@ using ::testing::HasSubstr;
 using ::testing::Not;
 using testing::ScratchDir;
 
-std::string Quote(const std::string& s) { return "'" + s + "'"; }
+using testing::Quote;
 
-// Runs `avdet <args>`; returns the exit status, fills stdout+stderr.
-int Avdet(const std::string& args, std::string* output) {
-  return testing::RunCommand(Quote(AVDET_BINARY) + " " + args, output);
-}
+const auto& Avdet = testing::RunAvdet;
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string ReadFile(const std::filesystem::path& path) { return testing::ReadFileBytes(path.string()); }
 
 json ReadJson(const std::string& path) { return json::parse(ReadFile(path)); }
 
