@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <stdexcept>
 
@@ -151,7 +152,15 @@ int64_t AudioReader::Read(float* interleaved, int64_t frames) {
   // A NaN or infinite sample would turn every volume and noise figure of
   // its channel into NaN: refused, with its place.
   const int64_t samples = n * impl_->info.channels;
+  // A NaN or infinity has every exponent bit set: an integer OR over the
+  // block (which the compiler vectorises) finds one, then its place is looked up.
+  uint32_t special = 0;
   for (int64_t i = 0; i < samples; ++i) {
+    uint32_t bits;
+    std::memcpy(&bits, interleaved + i, sizeof bits);
+    special |= static_cast<uint32_t>((bits & 0x7f800000u) == 0x7f800000u);
+  }
+  for (int64_t i = 0; special != 0 && i < samples; ++i) {
     if (!std::isfinite(interleaved[i])) {
       const int channel = static_cast<int>(i % impl_->info.channels);
       throw InputError(impl_->path, "frame " + std::to_string(impl_->position + i / impl_->info.channels) +
