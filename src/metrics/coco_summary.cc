@@ -1,7 +1,5 @@
 #include "avdet/metrics/coco_summary.h"
 
-#include <limits>
-
 #include "avdet/metrics/average_precision.h"
 
 namespace avdet {
@@ -9,7 +7,6 @@ namespace {
 
 constexpr std::array<AreaRange, 4> kAreas = {kAreaAll, kAreaSmall, kAreaMedium, kAreaLarge};
 constexpr std::array<int, 3> kMaxDets = {1, 10, 100};
-constexpr double kEps = std::numeric_limits<double>::epsilon();  // np.spacing(1)
 
 // np.mean(s[s > -1]) over `values` in numpy's order; nullopt when none is defined.
 std::optional<double> MeanDefined(const std::vector<double>& values) {
@@ -100,7 +97,7 @@ std::vector<CocoAccumulation> AccumulateCoco(const PredictionSet& preds, const G
             if (outcome == MatchOutcome::kIgnored) continue;
             outcome == MatchOutcome::kTruePositive ? ++tp : ++fp;
             recall.push_back(static_cast<double>(tp) / static_cast<double>(positives));
-            precision.push_back(static_cast<double>(tp) / ((static_cast<double>(fp) + static_cast<double>(tp)) + kEps));
+            precision.push_back(ProtocolPrecision(static_cast<double>(tp), static_cast<double>(fp), Protocol::kCoco));
           }
           r = recall.empty() ? 0.0 : recall.back();
           CocoInterpolatedAp(recall, precision, &q);

@@ -151,12 +151,11 @@ ImageEvaluations EvaluateImages(const PredictionSet& preds, const GroundTruthSet
 
 EvaluationResult Evaluate(const PredictionSet& preds, const GroundTruthSet& gt,
                           const std::vector<Split>& splits, const EvaluationOptions& options) {
-  return CombineSplits(EvaluateImages(preds, gt, options), preds, gt, splits, options);
+  return CombineSplits(EvaluateImages(preds, gt, options), gt, splits, options);
 }
 
-EvaluationResult CombineSplits(const ImageEvaluations& images, const PredictionSet& preds,
-                               const GroundTruthSet& gt, const std::vector<Split>& splits,
-                               const EvaluationOptions& options) {
+EvaluationResult CombineSplits(const ImageEvaluations& images, const GroundTruthSet& gt,
+                               const std::vector<Split>& splits, const EvaluationOptions& options) {
   EvaluationResult result;
   result.options = options;
   const std::vector<uint32_t> pooled = PooledOrder(images.matches, options.protocol);

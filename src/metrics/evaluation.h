@@ -97,8 +97,7 @@ EvaluationResult Evaluate(const PredictionSet& preds, const GroundTruthSet& gt,
 
 // The combine step alone, from per-image measurements EvaluateImages made
 // with the same options (so several callers can share them).
-EvaluationResult CombineSplits(const ImageEvaluations& images, const PredictionSet& preds,
-                               const GroundTruthSet& gt, const std::vector<Split>& splits,
-                               const EvaluationOptions& options);
+EvaluationResult CombineSplits(const ImageEvaluations& images, const GroundTruthSet& gt,
+                               const std::vector<Split>& splits, const EvaluationOptions& options);
 
 }  // namespace avdet

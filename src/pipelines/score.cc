@@ -19,9 +19,9 @@ namespace {
 
 // The names that occur in a set's boxes, in class_names order, with their labels.
 template <typename Set>
-std::vector<std::pair<std::string, std::vector<int32_t>>> NamesInData(const Set& set, size_t num_images) {
+std::vector<std::pair<std::string, std::vector<int32_t>>> NamesInData(const Set& set) {
   std::vector<size_t> count(set.class_names.size(), 0);
-  for (size_t i = 0; i < num_images; ++i) {
+  for (size_t i = 0; i < set.NumImages(); ++i) {
     for (const Detection& d : set.BoxesOf(i)) {
       if (d.label >= 0 && static_cast<size_t>(d.label) < count.size()) ++count[d.label];
     }
@@ -40,9 +40,9 @@ std::vector<std::pair<std::string, std::vector<int32_t>>> NamesInData(const Set&
 }
 
 template <typename Set>
-size_t CountUnlabelled(const Set& set, size_t num_images) {
+size_t CountUnlabelled(const Set& set) {
   size_t n = 0;
-  for (size_t i = 0; i < num_images; ++i) {
+  for (size_t i = 0; i < set.NumImages(); ++i) {
     for (const Detection& d : set.BoxesOf(i)) n += d.label == kNoLabel;
   }
   return n;
@@ -61,6 +61,17 @@ std::vector<int32_t> LabelsOf(const std::vector<std::pair<std::string, std::vect
     if (n == name) return labels;
   }
   return {};
+}
+
+// COCO's summary of each split from its accumulation (one class, or one
+// pooled selection).
+std::vector<CocoSummary> SummaryPerSplit(const std::vector<CocoAccumulation>& accumulation) {
+  std::vector<CocoSummary> out;
+  for (const CocoAccumulation& a : accumulation) {
+    const CocoAccumulation* one[] = {&a};
+    out.push_back(SummarizeCoco(one));
+  }
+  return out;
 }
 
 // The mean of the classes' figures, per split and threshold: the split's
@@ -257,98 +268,86 @@ ScoreResult RunScore(const ScoreOptions& options) {
                              " category ids, all pooled into one class with every ground-truth box; select "
                              "classes with --classes NAME,... or score each with --per-class");
     }
-    out.images = EvaluateImages(preds, gt, evaluation);
-    out.result = CombineSplits(out.images, preds, gt, out.splits, evaluation);
-    if (options.coco_summary) {
-      const auto accumulation = AccumulateCoco(preds, gt, out.splits, LabelSelection{}, evaluation.num_threads);
-      for (const CocoAccumulation& a : accumulation) {
-        const CocoAccumulation* one[] = {&a};
-        out.coco_summary.push_back(SummarizeCoco(one));
-      }
-    }
-    return out;
-  }
-
-  // Names on each side, as they occur in the data.
-  const auto gt_names = NamesInData(gt, gt.NumImages());
-  const auto pred_names = NamesInData(preds, gt.NumImages());
-  if (const size_t n = CountUnlabelled(gt, gt.NumImages())) {
-    throw InputError(options.gt_path, "",
-                     std::to_string(n) + " ground-truth box(es) have no class (no category_id), which "
-                                         "--classes and --per-class need");
-  }
-  if (const size_t n = CountUnlabelled(preds, gt.NumImages())) {
-    throw InputError(options.pred_path, "",
-                     std::to_string(n) + " prediction(s) have no category_id, which --classes and "
-                                         "--per-class need");
-  }
-  std::vector<std::string> selection = options.classes;
-  for (const std::string& name : selection) {
-    if (LabelsOf(gt_names, name).empty() && LabelsOf(pred_names, name).empty()) {
+  } else {
+    // Names on each side, as they occur in the data.
+    const auto gt_names = NamesInData(gt);
+    const auto pred_names = NamesInData(preds);
+    if (const size_t n = CountUnlabelled(gt)) {
       throw InputError(options.gt_path, "",
-                       "--classes: no ground-truth box or prediction has the class \"" + PrintableText(name) +
-                           "\" (names compare exactly); the ground truth has: " + JoinNames(gt_names) +
-                           "; the predictions (" + options.pred_path + ", named by " +
-                           (names ? names->description : std::string("nothing")) + ") have: " +
-                           JoinNames(pred_names));
+                       std::to_string(n) + " ground-truth box(es) have no class (no category_id), which "
+                                           "--classes and --per-class need");
     }
-  }
-  if (selection.empty()) {
-    for (const auto& entry : gt_names) selection.push_back(entry.first);
-    for (const auto& entry : pred_names) {
-      if (LabelsOf(gt_names, entry.first).empty()) selection.push_back(entry.first);
+    if (const size_t n = CountUnlabelled(preds)) {
+      throw InputError(options.pred_path, "",
+                       std::to_string(n) + " prediction(s) have no category_id, which --classes and "
+                                           "--per-class need");
     }
-  }
-  out.selection = selection;
-
-  if (!options.per_class) {
-    LabelSelection labels;
-    labels.active = true;
+    std::vector<std::string> selection = options.classes;
     for (const std::string& name : selection) {
-      for (int32_t l : LabelsOf(gt_names, name)) labels.gt_labels.push_back(l);
-      for (int32_t l : LabelsOf(pred_names, name)) labels.pred_labels.push_back(l);
-    }
-    evaluation.labels = labels;
-    out.images = EvaluateImages(preds, gt, evaluation);
-    out.result = CombineSplits(out.images, preds, gt, out.splits, evaluation);
-    if (options.coco_summary) {
-      const auto accumulation = AccumulateCoco(preds, gt, out.splits, labels, evaluation.num_threads);
-      for (const CocoAccumulation& a : accumulation) {
-        const CocoAccumulation* one[] = {&a};
-        out.coco_summary.push_back(SummarizeCoco(one));
+      if (LabelsOf(gt_names, name).empty() && LabelsOf(pred_names, name).empty()) {
+        throw InputError(options.gt_path, "",
+                         "--classes: no ground-truth box or prediction has the class \"" + PrintableText(name) +
+                             "\" (names compare exactly); the ground truth has: " + JoinNames(gt_names) +
+                             "; the predictions (" + options.pred_path + ", named by " +
+                             (names ? names->description : std::string("nothing")) + ") have: " +
+                             JoinNames(pred_names));
       }
     }
-    return out;
-  }
-
-  out.per_class = true;
-  for (const std::string& name : selection) {
-    ClassScore c;
-    c.name = name;
-    LabelSelection labels;
-    labels.active = true;
-    labels.gt_labels = LabelsOf(gt_names, name);
-    labels.pred_labels = LabelsOf(pred_names, name);
-    EvaluationOptions class_evaluation = evaluation;
-    class_evaluation.labels = labels;
-    c.images = EvaluateImages(preds, gt, class_evaluation);
-    c.result = CombineSplits(c.images, preds, gt, out.splits, class_evaluation);
-    if (options.coco_summary) {
-      c.accumulation = AccumulateCoco(preds, gt, out.splits, labels, evaluation.num_threads);
-      for (const CocoAccumulation& a : c.accumulation) {
-        const CocoAccumulation* one[] = {&a};
-        c.summary.push_back(SummarizeCoco(one));
+    if (selection.empty()) {
+      for (const auto& entry : gt_names) selection.push_back(entry.first);
+      for (const auto& entry : pred_names) {
+        if (LabelsOf(gt_names, entry.first).empty()) selection.push_back(entry.first);
       }
     }
-    out.classes.push_back(std::move(c));
+    out.selection = selection;
+    // One selection per class, or all of them pooled into one.
+    std::vector<std::pair<std::string, LabelSelection>> selections;
+    for (const std::string& name : selection) {
+      LabelSelection labels;
+      labels.active = true;
+      labels.gt_labels = LabelsOf(gt_names, name);
+      labels.pred_labels = LabelsOf(pred_names, name);
+      if (options.per_class || selections.empty()) {
+        selections.emplace_back(name, labels);
+      } else {
+        LabelSelection& pooled = selections.front().second;
+        pooled.gt_labels.insert(pooled.gt_labels.end(), labels.gt_labels.begin(), labels.gt_labels.end());
+        pooled.pred_labels.insert(pooled.pred_labels.end(), labels.pred_labels.begin(), labels.pred_labels.end());
+      }
+    }
+    if (options.per_class) {
+      out.per_class = true;
+      for (const auto& [name, labels] : selections) {
+        ClassScore c;
+        c.name = name;
+        EvaluationOptions class_evaluation = evaluation;
+        class_evaluation.labels = labels;
+        c.images = EvaluateImages(preds, gt, class_evaluation);
+        c.result = CombineSplits(c.images, gt, out.splits, class_evaluation);
+        if (options.coco_summary) {
+          c.accumulation = AccumulateCoco(preds, gt, out.splits, labels, evaluation.num_threads);
+          c.summary = SummaryPerSplit(c.accumulation);
+        }
+        out.classes.push_back(std::move(c));
+      }
+      out.result = MeanOverClasses(out.classes, evaluation, out.splits, &out.without_gt);
+      if (options.coco_summary) {
+        for (size_t s = 0; s < out.splits.size(); ++s) {
+          std::vector<const CocoAccumulation*> all;
+          for (const ClassScore& c : out.classes) all.push_back(&c.accumulation[s]);
+          out.coco_summary.push_back(SummarizeCoco(all));
+        }
+      }
+      return out;
+    }
+    evaluation.labels = selections.front().second;
   }
-  out.result = MeanOverClasses(out.classes, evaluation, out.splits, &out.without_gt);
+  // Pooled: every box (no class option), or the selected classes as one.
+  out.images = EvaluateImages(preds, gt, evaluation);
+  out.result = CombineSplits(out.images, gt, out.splits, evaluation);
   if (options.coco_summary) {
-    for (size_t s = 0; s < out.splits.size(); ++s) {
-      std::vector<const CocoAccumulation*> all;
-      for (const ClassScore& c : out.classes) all.push_back(&c.accumulation[s]);
-      out.coco_summary.push_back(SummarizeCoco(all));
-    }
+    out.coco_summary =
+        SummaryPerSplit(AccumulateCoco(preds, gt, out.splits, evaluation.labels, evaluation.num_threads));
   }
   return out;
 }

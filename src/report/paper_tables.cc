@@ -227,7 +227,7 @@ PaperTable BuildPaperTable(const Manifest& manifest, const TableOptions& options
       }
       const ImageEvaluations& per_image = it->second.images;
       const std::vector<uint32_t>& pooled = it->second.pooled;
-      const EvaluationResult result = CombineSplits(per_image, it->second.preds, gt, {d.split}, eval);
+      const EvaluationResult result = CombineSplits(per_image, gt, {d.split}, eval);
       row.evaluation[split] = result;
       // Point values, then the resamples.
       size_t t = 0;

@@ -66,7 +66,7 @@ Json CurveJson(const ApResult& ap, Protocol protocol, const ScoreReportOptions& 
   for (size_t k = 0; k < n; ++k) {
     const double r = k + 1 == n ? 1.0 : static_cast<double>(k) / static_cast<double>(n - 1);
     recall.push_back(r);
-    const auto it = std::lower_bound(c.recall.begin(), c.recall.end(), protocol == Protocol::kCoco ? r : r);
+    const auto it = std::lower_bound(c.recall.begin(), c.recall.end(), r);
     scores.push_back(it == c.recall.end() ? Json(nullptr) : Json(c.score[it - c.recall.begin()]));
   }
   return {{"points", protocol == Protocol::kCoco ? "101 recall points" : "11 recall points"},
