@@ -51,6 +51,24 @@ std::string CategoryNames::ListIds(size_t limit) const {
   return out;
 }
 
+std::optional<int32_t> CategoryLabels::ForId(int64_t id) {
+  if (const auto it = by_id_.find(id); it != by_id_.end()) return it->second;
+  int32_t label = kNoLabel;
+  if (names_) {
+    const auto name = names_->NameOf(id);
+    if (!name) return std::nullopt;
+    label = ForName(*name);
+  }
+  by_id_.emplace(id, label);
+  return label;
+}
+
+int32_t CategoryLabels::ForName(std::string_view name) {
+  const auto [it, inserted] = by_name_.emplace(std::string(name), static_cast<int32_t>(class_names_.size()));
+  if (inserted) class_names_.emplace_back(name);
+  return it->second;
+}
+
 const CategoryNames& CocoDetectionCategories() {
   static const CategoryNames names = [] {
     CategoryNames n;

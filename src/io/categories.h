@@ -19,6 +19,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -38,6 +39,29 @@ struct CategoryNames {
   std::optional<std::string_view> NameOf(int64_t id) const;
   // "1, 2, 3" (at most `limit` ids, then "...").
   std::string ListIds(size_t limit = 20) const;
+};
+
+// Labels (Detection::label) for category ids and class names as a reader
+// meets them: an id's name comes from `names` (nullptr: ids get kNoLabel
+// and are only counted); each distinct name gets one label, in the order
+// first met, and class_names() lists the names by label.
+class CategoryLabels {
+ public:
+  explicit CategoryLabels(const CategoryNames* names = nullptr) : names_(names) {}
+
+  // The label of `id`; nullopt when `names` has no such id.
+  std::optional<int32_t> ForId(int64_t id);
+  // The label of a class name, added when new.
+  int32_t ForName(std::string_view name);
+  // The distinct ids met by ForId.
+  size_t NumIds() const { return by_id_.size(); }
+  std::vector<std::string>& class_names() { return class_names_; }
+
+ private:
+  const CategoryNames* names_;
+  std::unordered_map<int64_t, int32_t> by_id_;
+  std::unordered_map<std::string, int32_t> by_name_;
+  std::vector<std::string> class_names_;
 };
 
 // The 80 COCO detection categories on their original ids 1..90.

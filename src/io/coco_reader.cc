@@ -218,16 +218,11 @@ GroundTruthSet ReadCocoGroundTruth(const std::string& path) {
   gt.path = path;
   gt.coco_categories = categories;
   // Labels: one per distinct category name, in "categories" order (two ids
-  // with one name are one class); without categories, the ids as text.
-  std::unordered_map<int64_t, int32_t> label_of;
-  auto label_for_name = [&](const std::string& name) {
-    for (size_t l = 0; l < gt.class_names.size(); ++l) {
-      if (gt.class_names[l] == name) return static_cast<int32_t>(l);
-    }
-    gt.class_names.push_back(name);
-    return static_cast<int32_t>(gt.class_names.size() - 1);
-  };
-  for (const auto& [id, name] : categories) label_of[id] = label_for_name(name);
+  // with one name are one class, and a category without boxes is listed
+  // too); without categories, the ids as text.
+  const CategoryNames listed{"\"categories\"", "gt", categories};
+  CategoryLabels labels(&listed);
+  for (const auto& entry : categories) labels.ForName(entry.second);
   if (zero_id_annotations > 0) {
     gt.notes.push_back(path + ": " + std::to_string(zero_id_annotations) +
                        " annotation(s) have id 0, which pycocotools never matches (it records matches "
@@ -249,25 +244,21 @@ GroundTruthSet ReadCocoGroundTruth(const std::string& path) {
                  "image id " + std::to_string(a.image_id) + " is not listed in \"images\"");
     }
     if (a.has_category) {
-      const auto it = label_of.find(a.category_id);
-      if (it != label_of.end()) {
-        a.detection.label = it->second;
+      if (const std::optional<int32_t> label = labels.ForId(a.category_id)) {
+        a.detection.label = *label;
       } else if (has_categories) {
-        std::string ids;
-        for (size_t c = 0; c < categories.size() && c < 20; ++c) {
-          ids += (c ? ", " : "") + std::to_string(categories[c].first);
-        }
         input.Fail(annotations_path.Index(static_cast<int64_t>(k)).Field("category_id"),
-                   "category id " + std::to_string(a.category_id) +
-                       " is not listed in \"categories\" (ids: " + ids + ")");
+                   "category id " + std::to_string(a.category_id) + " is not listed in \"categories\" (ids: " +
+                       listed.ListIds() + ")");
       } else {
-        a.detection.label = label_of[a.category_id] = label_for_name(std::to_string(a.category_id));
+        a.detection.label = labels.ForName(std::to_string(a.category_id));
       }
     }
     image_of.push_back(static_cast<uint32_t>(*image));
     kept.push_back(a.detection);
   }
   gt.SetBoxes(kept, image_of);
+  gt.class_names = std::move(labels.class_names());
   return gt;
 }
 
@@ -281,9 +272,7 @@ PredictionSet ReadCocoResults(const std::string& path, const GroundTruthSet& gt,
   std::vector<uint32_t> file_position;  // filled only once a prediction is dropped
   PredictionSet preds;
   preds.path = path;
-  // Labels by category id, made as ids are met; names in preds.class_names.
-  std::unordered_map<int64_t, int32_t> label_of;
-  std::unordered_map<std::string, int32_t> label_of_name;
+  CategoryLabels labels(options.categories);
 
   od::array array = input.RootArray();
   const size_t count = CountElements(input, array, root);
@@ -332,28 +321,16 @@ PredictionSet ReadCocoResults(const std::string& path, const GroundTruthSet& gt,
     if (!image && !file_name.empty()) {
       image = resolver.ByKey(file_name, path, where.Field("file_name").ToString());
     }
-    if (category && options.categories) {
-      auto it = label_of.find(*category);
-      if (it == label_of.end()) {
-        const auto name = options.categories->NameOf(*category);
-        if (!name) {
-          std::string hint;
-          if (options.categories->spec == "gt") hint = "; for a COCO-pretrained detector pass --pred-categories coco";
-          input.Fail(where.Field("category_id"),
-                     "category id " + std::to_string(*category) + " is not among " +
-                         options.categories->description + " (ids: " + options.categories->ListIds() + ")" + hint);
-        }
-        auto named = label_of_name.find(std::string(*name));
-        if (named == label_of_name.end()) {
-          preds.class_names.emplace_back(*name);
-          named = label_of_name.emplace(std::string(*name), static_cast<int32_t>(preds.class_names.size() - 1)).first;
-        }
-        it = label_of.emplace(*category, named->second).first;
+    if (category) {
+      const std::optional<int32_t> label = labels.ForId(*category);
+      if (!label) {
+        std::string hint;
+        if (options.categories->spec == "gt") hint = "; for a COCO-pretrained detector pass --pred-categories coco";
+        input.Fail(where.Field("category_id"),
+                   "category id " + std::to_string(*category) + " is not among " + options.categories->description +
+                       " (ids: " + options.categories->ListIds() + ")" + hint);
       }
-      d.label = it->second;
-    }
-    if (category && !options.categories && !label_of.contains(*category)) {
-      label_of.emplace(*category, kNoLabel);
+      d.label = *label;
     }
     if (!image) {
       if (!options.drop_unknown_images) {
@@ -379,7 +356,8 @@ PredictionSet ReadCocoResults(const std::string& path, const GroundTruthSet& gt,
     image_of.push_back(static_cast<uint32_t>(*image));
   });
   input.ExpectEnd();
-  preds.num_category_ids = label_of.size();
+  preds.num_category_ids = labels.NumIds();
+  preds.class_names = std::move(labels.class_names());
   preds.Assign(gt.NumImages(), boxes, image_of, file_position);
   return preds;
 }

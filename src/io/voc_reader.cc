@@ -3,7 +3,6 @@
 #include <pugixml.hpp>
 
 #include <algorithm>
-#include <unordered_map>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
@@ -11,6 +10,7 @@
 #include <sstream>
 
 #include "avdet/core/error.h"
+#include "avdet/io/categories.h"
 
 namespace avdet {
 namespace {
@@ -152,23 +152,15 @@ GroundTruthSet ReadVocDirectory(const std::string& root) {
 
   std::vector<ImageInfo> images;
   std::vector<std::vector<Detection>> boxes;
-  std::vector<std::string> class_names;
-  std::unordered_map<std::string, int32_t> label_of;
+  CategoryLabels labels;  // by <name>, in the order first met
   for (const auto& [key, path] : files) {
     VocImage image = ReadVocFile(path.string(), key);
-    for (size_t k = 0; k < image.boxes.size(); ++k) {
-      auto it = label_of.find(image.names[k]);
-      if (it == label_of.end()) {
-        it = label_of.emplace(image.names[k], static_cast<int32_t>(class_names.size())).first;
-        class_names.push_back(image.names[k]);
-      }
-      image.boxes[k].label = it->second;
-    }
+    for (size_t k = 0; k < image.boxes.size(); ++k) image.boxes[k].label = labels.ForName(image.names[k]);
     images.push_back(std::move(image.info));
     boxes.push_back(std::move(image.boxes));
   }
   GroundTruthSet gt;
-  gt.class_names = std::move(class_names);
+  gt.class_names = std::move(labels.class_names());
   gt.source = GroundTruthSource::kVoc;
   gt.path = root;
   gt.Assign(std::move(images), boxes);

@@ -1,7 +1,5 @@
 #include "avdet/io/yolo_predictions.h"
 
-#include <unordered_map>
-
 #include "avdet/core/error.h"
 #include "avdet/io/image_keys.h"
 #include "avdet/io/yolo_reader.h"
@@ -20,8 +18,7 @@ CategoryNames CategoriesFromClassNames(const GroundTruthSet& gt) {
 
 PredictionSet ReadYoloPredictions(const std::string& dir, const GroundTruthSet& gt,
                                   const YoloPredictionReadOptions& options) {
-  std::vector<std::string> files;
-  const std::vector<YoloPrediction> rows = ReadYoloPredictionDirectory(dir, &files);
+  const std::vector<YoloPrediction> rows = ReadYoloPredictionDirectory(dir);
   const ImageKeyResolver resolver(gt);
   PredictionSet preds;
   preds.path = dir;
@@ -29,8 +26,7 @@ PredictionSet ReadYoloPredictions(const std::string& dir, const GroundTruthSet& 
   std::vector<uint32_t> image_of, file_position;
   boxes.reserve(rows.size());
   image_of.reserve(rows.size());
-  std::unordered_map<int, int32_t> label_of;
-  std::unordered_map<std::string, int32_t> label_of_name;
+  CategoryLabels labels(options.categories);
   std::string stem;
   std::optional<size_t> image;
   bool dropped_any = false;
@@ -53,24 +49,11 @@ PredictionSet ReadYoloPredictions(const std::string& dir, const GroundTruthSet& 
                                        "); pass --drop-unknown to drop such predictions");
       }
     }
-    auto it = label_of.find(row.class_index);
-    if (it == label_of.end()) {
-      int32_t label = kNoLabel;
-      if (options.categories) {
-        const auto name = options.categories->NameOf(row.class_index);
-        if (!name) {
-          throw InputError(file, "line " + std::to_string(row.line),
-                           "class " + std::to_string(row.class_index) + " is not among " +
-                               options.categories->description + " (ids: " + options.categories->ListIds() + ")");
-        }
-        auto named = label_of_name.find(std::string(*name));
-        if (named == label_of_name.end()) {
-          preds.class_names.emplace_back(*name);
-          named = label_of_name.emplace(std::string(*name), static_cast<int32_t>(preds.class_names.size() - 1)).first;
-        }
-        label = named->second;
-      }
-      it = label_of.emplace(row.class_index, label).first;
+    const std::optional<int32_t> label = labels.ForId(row.class_index);
+    if (!label) {
+      throw InputError(file, "line " + std::to_string(row.line),
+                       "class " + std::to_string(row.class_index) + " is not among " +
+                           options.categories->description + " (ids: " + options.categories->ListIds() + ")");
     }
     if (!image) {
       ++preds.num_dropped_unknown;
@@ -82,12 +65,13 @@ PredictionSet ReadYoloPredictions(const std::string& dir, const GroundTruthSet& 
     Detection d;
     d.box = Box{(row.cx - row.w / 2.0) * width, (row.cy - row.h / 2.0) * height, row.w * width, row.h * height};
     d.score = row.conf;
-    d.label = it->second;
+    d.label = *label;
     boxes.push_back(d);
     image_of.push_back(static_cast<uint32_t>(*image));
     file_position.push_back(static_cast<uint32_t>(k));
   }
-  preds.num_category_ids = label_of.size();
+  preds.num_category_ids = labels.NumIds();
+  preds.class_names = std::move(labels.class_names());
   preds.Assign(gt.NumImages(), boxes, image_of, dropped_any ? std::span<const uint32_t>(file_position)
                                                             : std::span<const uint32_t>());
   return preds;
