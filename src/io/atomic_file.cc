@@ -23,9 +23,7 @@ void WriteFileAtomically(const std::string& path, std::string_view content) {
     throw std::runtime_error(path + ": is a directory; expected the path of a file to write");
   }
   std::string temp = (dir / ("." + target.filename().string() + ".tmp.XXXXXX")).string();
-  // The mode: an existing target's, else 0666 less the umask.
-  struct stat existing {};
-  const unsigned mode = ::stat(path.c_str(), &existing) == 0 ? (existing.st_mode & 07777u) : NewFileMode();
+  const unsigned mode = OutputFileMode(path);
   const int fd = mkstemp(temp.data());
   if (fd < 0) {
     throw std::runtime_error(path + ": cannot write here (" + std::strerror(errno) + " in " + dir.string() + ")");

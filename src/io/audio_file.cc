@@ -85,10 +85,7 @@ void AudioWriter::Close() {
     UnregisterTemporary(impl_->temp);
     throw std::runtime_error(impl_->path + ": closing the audio file failed");
   }
-  // The mode: an existing target's, else 0666 less the umask.
-  struct stat existing {};
-  const unsigned mode = ::stat(impl_->path.c_str(), &existing) == 0 ? (existing.st_mode & 07777u) : NewFileMode();
-  ::chmod(impl_->temp.c_str(), static_cast<mode_t>(mode));
+  ::chmod(impl_->temp.c_str(), static_cast<mode_t>(OutputFileMode(impl_->path)));
   std::filesystem::rename(impl_->temp, impl_->path, ec);
   UnregisterTemporary(impl_->temp);
   if (ec) {

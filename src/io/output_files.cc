@@ -218,7 +218,9 @@ void InstallInterruptCleanup() {
   });
 }
 
-unsigned NewFileMode() {
+unsigned OutputFileMode(const std::string& target) {
+  struct stat existing {};
+  if (::stat(target.c_str(), &existing) == 0) return existing.st_mode & 07777u;
   static std::mutex mutex;
   std::lock_guard<std::mutex> lock(mutex);
   const mode_t mask = ::umask(0);

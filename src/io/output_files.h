@@ -86,7 +86,8 @@ void UseTemporaryRegistry(const TemporaryRegistryHooks& hooks);
 // the main thread, before any other thread starts.
 void InstallInterruptCleanup();
 
-// The mode a new output file gets: 0666 less the process's umask.
-unsigned NewFileMode();
+// The mode a file written to `target` gets: the mode of the file it
+// replaces, else 0666 less the process's umask.
+unsigned OutputFileMode(const std::string& target);
 
 }  // namespace avdet
