@@ -39,9 +39,7 @@ std::shared_ptr<const ExportedDetections> ReadExportedDetections(
   frames.source = GroundTruthSource::kVoc;
   frames.path = "the frames of this run";
   frames.Assign(std::move(images), std::vector<std::vector<Detection>>(keys.size()));
-  GroundTruthSet none;
-  none.source = GroundTruthSource::kVoc;
-  const CategoryNames names = PredCategoriesFromSpec(options.pred_categories, none);
+  const CategoryNames names = PredCategoriesFromSpec(options.pred_categories, frames);
   for (const std::string& c : options.classes) {
     bool known = false;
     for (const auto& [id, name] : names.categories) known = known || name == c;
@@ -62,7 +60,8 @@ std::shared_ptr<const ExportedDetections> ReadExportedDetections(
     std::vector<Detection>& kept = (*out)[frames.images()[i].key];
     for (const Detection& d : preds.BoxesOf(i)) {
       if (d.score < options.confidence) continue;
-      if (!options.classes.empty()) {
+      // A detection without category_id is kept, as any class would be.
+      if (!options.classes.empty() && d.label != kNoLabel) {
         const std::string& name = preds.class_names.at(static_cast<size_t>(d.label));
         if (std::find(options.classes.begin(), options.classes.end(), name) == options.classes.end()) continue;
       }

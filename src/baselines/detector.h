@@ -14,8 +14,9 @@
 //     frame keys by the image-key rules (io/image_keys.h: exact key, stem,
 //     an integer equal to a numeric stem), category_id named through
 //     `pred_categories` (io/categories.h, default COCO's 1..90 ids), kept
-//     when its name is selected and its score >= confidence. Exported
-//     detections for frames outside the run are dropped.
+//     when its name is selected (or it has no category_id) and its score
+//     >= confidence. Exported detections for frames outside the run are
+//     dropped.
 // The model's 80 class indices are COCO's contiguous 0..79 names.
 #pragma once
 

@@ -404,6 +404,7 @@ TEST(Detector, ExportedDetectionsThroughTheScorersReader) {
           {"image_id": 1, "category_id": 10, "bbox": [5, 5, 10, 20], "score": 0.9},
           {"image_id": "00002", "category_id": 8, "bbox": [115, 80, 100, 40], "score": 0.6},
           {"image_id": 2, "category_id": 3, "bbox": [0, 0, 10, 10], "score": 0.1},
+          {"image_id": 2, "bbox": [50, 50, 10, 10], "score": 0.7},
           {"image_id": 77, "category_id": 3, "bbox": [0, 0, 10, 10], "score": 0.9}])");
   BaselineOptions options;
   options.kind = BaselineKind::kDetector;
@@ -415,16 +416,17 @@ TEST(Detector, ExportedDetectionsThroughTheScorersReader) {
   const BaselineRun run = RunBaseline(plan, options, {}, [&](const std::string& w) { warnings.push_back(w); });
   ASSERT_EQ(run.keys, (std::vector<std::string>{"00001", "00002"}));
   EXPECT_EQ(run.boxes[0].size(), 1u);  // the car; the traffic light is not selected
-  ASSERT_EQ(run.boxes[1].size(), 1u);  // the truck; the car below confidence 0.25 is dropped
+  // The truck and the detection without category_id; the car below confidence 0.25 is dropped.
+  ASSERT_EQ(run.boxes[1].size(), 2u);
   EXPECT_EQ(run.boxes[1][0].box.x, 115);
   ASSERT_EQ(warnings.size(), 1u);  // image 77 is no frame of this run
   // --set confidence= applies to exported detections.
   ASSERT_TRUE(options.Set("confidence", 0.05));
-  EXPECT_EQ(RunBaseline(plan, options).boxes[1].size(), 2u);
+  EXPECT_EQ(RunBaseline(plan, options).boxes[1].size(), 3u);
   // Classes by name: every class, or only "traffic light".
   options.detector.classes = {"traffic light"};
   EXPECT_EQ(RunBaseline(plan, options).boxes[0].size(), 1u);
-  EXPECT_EQ(RunBaseline(plan, options).boxes[1].size(), 0u);
+  EXPECT_EQ(RunBaseline(plan, options).boxes[1].size(), 1u);  // only the one without category_id
   options.detector.classes.clear();
   EXPECT_EQ(RunBaseline(plan, options).boxes[0].size(), 2u);
   options.detector.classes = {"Car"};  // names compare exactly
