@@ -81,12 +81,10 @@ void RunScoreCommand(ScoreArgs& args) {
   report.curves = !args.no_curves;
   report.full_curves = args.full_curves;
   const std::string text = RenderScore(run, InputsOf(run, options), format, report);
-  std::string per_image;
   if (!args.per_image.empty()) {
     const bool json = std::filesystem::path(args.per_image).extension() == ".json";
-    per_image = RenderPerImage(run, json);
+    WriteFileAtomically(args.per_image, RenderPerImage(run, json));
   }
-  if (!args.per_image.empty()) WriteFileAtomically(args.per_image, per_image);
   if (args.out.empty()) {
     std::cout << text;
   } else {

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include "avdet/metrics/coco_summary.h"
+
 namespace avdet {
 namespace {
 
@@ -61,11 +63,10 @@ Json CurveJson(const ApResult& ap, Protocol protocol, const ScoreReportOptions& 
   // coco and voc11: the interpolated precision at the fixed recall points,
   // and (coco) the score of the prediction where each is read, as
   // pycocotools' accumulate() records it; null past the maximum recall.
-  const size_t n = ap.interpolated_precision.size();
+  // The recall points as the integration read them: np.linspace(0, 1, n).
+  recall = NumpyLinspace(0.0, 1.0, ap.interpolated_precision.size());
   Json scores = Json::array();
-  for (size_t k = 0; k < n; ++k) {
-    const double r = k + 1 == n ? 1.0 : static_cast<double>(k) / static_cast<double>(n - 1);
-    recall.push_back(r);
+  for (const double r : recall) {
     const auto it = std::lower_bound(c.recall.begin(), c.recall.end(), r);
     scores.push_back(it == c.recall.end() ? Json(nullptr) : Json(c.score[it - c.recall.begin()]));
   }
