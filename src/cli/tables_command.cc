@@ -191,17 +191,9 @@ void RunReproduce(const ReproduceArgs& a) {
   const fs::path out(a.out);
   RefuseOutputOverInput(a.out, row_files);
   // The folder: new, empty, or an earlier avdet output (never anything else).
-  {
-    std::error_code ec;
-    if (fs::exists(out, ec) && (!fs::is_directory(out, ec) ||
-                                (!fs::is_empty(out, ec) && !fs::exists(out / kOutputMarker, ec)))) {
-      throw InputError(a.out, "",
-                       "exists and was not written by avdet (no " + std::string(kOutputMarker) +
-                           " inside); choose another --out, or remove it yourself");
-    }
-    fs::create_directories(out);
-    WriteFileAtomically((out / kOutputMarker).string(), "written by avdet reproduce\n");
-  }
+  RefuseForeignFolder(a.out);
+  fs::create_directories(out);
+  WriteFileAtomically((out / kOutputMarker).string(), "written by avdet reproduce\n");
   const int threads = a.threads > 0 ? a.threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   // 1. The synthetic dataset.
   step("generating the synthetic dataset");

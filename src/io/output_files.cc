@@ -81,21 +81,25 @@ void RefuseOutputOverInput(const std::string& output, const std::vector<std::str
   }
 }
 
+void RefuseForeignFolder(const std::string& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return;
+  if (!fs::is_directory(path, ec)) {
+    throw InputError(path, "", "exists and is not a folder; expected the path of a folder to write");
+  }
+  if (!fs::is_empty(path, ec) && !fs::exists(fs::path(path) / kOutputMarker, ec)) {
+    throw InputError(path, "",
+                     "exists and was not written by avdet (no " + std::string(kOutputMarker) +
+                         " inside); choose another output folder, or remove this one yourself");
+  }
+}
+
 OutputFolder::OutputFolder(std::string path, std::string command)
     : path_(std::move(path)), command_(std::move(command)) {
   std::error_code ec;
   const fs::path target(path_);
   if (target.filename().empty()) throw InputError(path_, "", "expected the path of a folder to write");
-  if (fs::exists(target, ec)) {
-    if (!fs::is_directory(target, ec)) {
-      throw InputError(path_, "", "exists and is not a folder; expected the path of a folder to write");
-    }
-    if (!fs::is_empty(target, ec) && !fs::exists(target / kOutputMarker, ec)) {
-      throw InputError(path_, "",
-                       "exists and was not written by avdet (no " + std::string(kOutputMarker) +
-                           " inside); choose another output folder, or remove this one yourself");
-    }
-  }
+  RefuseForeignFolder(path_);
   const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
   fs::create_directories(parent, ec);
   if (ec) throw InputError(path_, "", "cannot create the folder it goes in: " + ec.message());

@@ -41,6 +41,10 @@ struct InputDirectory {
 void RefuseOutputOverInput(const std::string& output, const std::vector<std::string>& inputs,
                            const std::vector<InputDirectory>& directories = {});
 
+// Throws InputError naming `path` unless it is absent, an empty folder or
+// a folder avdet wrote (it holds kOutputMarker): what a command may replace.
+void RefuseForeignFolder(const std::string& path);
+
 class OutputFolder {
  public:
   // Checks `path` (absent, an empty folder, or a folder avdet wrote) and
