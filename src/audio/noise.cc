@@ -15,10 +15,10 @@ namespace avdet {
 
 NoiseReport AddNoiseToFile(const std::string& in, const std::string& out, const NoiseOptions& options) {
   RefuseOutputOverInput(out, {in});
-  if (!(options.snr_db >= -200 && options.snr_db <= 400)) {
+  if (!(options.snr_db >= kMinSnrDb && options.snr_db <= kMaxSnrDb)) {
     throw std::invalid_argument("the SNR must be a number of dB from -200 to 400");
   }
-  if (!(options.window_s == 0 || (options.window_s > 0 && options.window_s <= 3600))) {
+  if (!(options.window_s == 0 || (options.window_s > 0 && options.window_s <= kMaxPowerWindowS))) {
     throw std::invalid_argument("the power window must be 0 (the whole recording) or from 0 to 3600 s");
   }
   AudioReader reader(in);

@@ -14,6 +14,12 @@
 
 namespace avdet {
 
+// The SNRs noise is added at: from noise a hundred orders of magnitude
+// above the signal to four hundred below.
+inline constexpr double kMinSnrDb = -200, kMaxSnrDb = 400;
+// The longest window the signal power is measured over, seconds.
+inline constexpr double kMaxPowerWindowS = 3600;
+
 struct NoiseOptions {
   double snr_db = 40;
   uint64_t seed = 0;

@@ -112,7 +112,7 @@ VolumeResult WindowVolumes(AudioReader& reader, const std::vector<double>& centr
                                               std::to_string(channels) + " channel(s), numbered from 0");
     }
   }
-  if (!(options.window_s > 0 && options.window_s <= 3600)) {
+  if (!(options.window_s > 0 && options.window_s <= kMaxAudioWindowS)) {
     throw std::invalid_argument("the audio window must lie in (0, 3600] s");
   }
   const int64_t window = std::max<int64_t>(1, std::llround(options.window_s * fs));

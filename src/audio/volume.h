@@ -26,6 +26,9 @@ enum class VolumeMeasure { kRms, kMeanAbsolute, kPeak };
 std::string_view VolumeMeasureName(VolumeMeasure measure);
 std::optional<VolumeMeasure> VolumeMeasureFromName(std::string_view name);
 
+// The longest audio window per image, seconds.
+inline constexpr double kMaxAudioWindowS = 3600;
+
 struct VolumeOptions {
   double window_s = 1.0;                    // the student's snippet length
   VolumeMeasure measure = VolumeMeasure::kRms;

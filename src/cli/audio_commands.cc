@@ -13,12 +13,13 @@
 #include "avdet/audio/heuristic.h"
 #include "avdet/audio/noise.h"
 #include "avdet/audio/snr_sweep.h"
+#include "avdet/audio/volume.h"
 #include "avdet/cli/commands.h"
 #include "avdet/core/error.h"
 #include "avdet/io/atomic_file.h"
-#include "avdet/io/output_files.h"
 #include "avdet/io/coco_reader.h"
 #include "avdet/io/ground_truth_reader.h"
+#include "avdet/io/output_files.h"
 #include "avdet/metrics/evaluation.h"
 #include "avdet/report/plot.h"
 
@@ -62,7 +63,7 @@ void AddAudioInputOptions(CLI::App* cmd, AudioInputArgs* a) {
       ->check(CLI::IsMember({0, 1}))
       ->capture_default_str();
   cmd->add_option("--window", a->window_s, "audio window per image, seconds, centred on the image time")
-      ->check(FiniteIn(1e-3, 3600))
+      ->check(FiniteIn(1e-3, kMaxAudioWindowS))
       ->capture_default_str();
   cmd->add_option("--measure", a->measure, "volume measure per channel: rms, mean-abs or peak")
       ->check(CLI::IsMember({"rms", "mean-abs", "peak"}))
@@ -236,10 +237,6 @@ struct SweepArgs {
   std::string out;
 };
 
-// SNRs avdet adds noise at: from noise a hundred orders of magnitude above
-// the signal to four hundred below.
-constexpr double kMinSnrDb = -200, kMaxSnrDb = 400;
-
 std::optional<double> ParseSnr(const std::string& s) {
   if (s == "none" || s == "inf") return std::nullopt;
   size_t used = 0;
@@ -378,7 +375,7 @@ void AddAudioCommands(CLI::App& app) {
     cmd->add_option("--seed", args->options.seed, "random seed")->capture_default_str();
     cmd->add_option("--per-window", args->options.window_s,
                     "measure the signal power over windows of this many seconds instead of the whole recording")
-        ->check(FiniteIn(1e-3, 3600));
+        ->check(FiniteIn(1e-3, kMaxPowerWindowS));
     cmd->callback([args] { RunNoiseCommand(*args); });
   }
   {
