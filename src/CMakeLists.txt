@@ -61,6 +61,7 @@ add_library(avdet_media
   baselines/framediff.cc
   baselines/heatmap.cc
   io/audio_file.cc
+  io/image_decode.cc
   report/plot.cc
   synth/audio_synth.cc
   synth/camera.cc
@@ -71,7 +72,7 @@ add_library(avdet_media
 add_library(avdet::media ALIAS avdet_media)
 target_link_libraries(avdet_media PUBLIC avdet::avdet OpenCV::core OpenCV::imgproc OpenCV::imgcodecs
                       OpenCV::video OpenCV::videoio OpenCV::dnn OpenCV::calib3d OpenCV::optflow
-                      PRIVATE SndFile::sndfile PkgConfig::PLPLOT Threads::Threads)
+                      PRIVATE SndFile::sndfile PkgConfig::PLPLOT Threads::Threads JPEG::JPEG PNG::PNG)
 
 # The program: built-in commands, and a module with the media commands.
 add_executable(avdet_cli

@@ -53,6 +53,10 @@ avdet_add_test(audio_test
   audio/audio_test.cc
   test_util.cc)
 target_link_libraries(audio_test PRIVATE avdet::media)
+avdet_add_test(media_io_test
+  io/image_decode_test.cc
+  test_util.cc)
+target_link_libraries(media_io_test PRIVATE avdet::media PNG::PNG)
 avdet_add_test(baselines_test
   baselines/baseline_test.cc
   test_util.cc)

@@ -12,7 +12,7 @@
 #include <set>
 
 #include "avdet/core/error.h"
-#include "avdet/io/image_size.h"
+#include "avdet/io/image_decode.h"
 #include "avdet/io/input_file.h"
 #include "avdet/io/image_sequence.h"
 
@@ -42,46 +42,7 @@ std::optional<long long> LastNumber(const std::string& name) {
 cv::Mat ReadFrame(const std::string& path) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) throw InputError(path, "", "frame missing");
-  // The size from the header, before a decode allocates it.
-  std::string extension = fs::path(path).extension().string();
-  for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  if (IsSupportedImageExtension(extension)) {
-    const ImageSize size = ReadImageSize(path);
-    if (static_cast<int64_t>(size.width) * size.height > kMaxFramePixels) {
-      throw InputError(path, "", "is " + std::to_string(size.width) + " x " + std::to_string(size.height) +
-                                     " pixels; frames may have at most " + std::to_string(kMaxFramePixels / 1000000) +
-                                     " megapixels");
-    }
-  }
-  std::vector<uchar> bytes;
-  {
-    std::ifstream in = OpenInputFile(path, "an image", /*binary=*/true);
-    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  }
-  if (extension == ".jpg" || extension == ".jpeg") {
-    // libjpeg decodes a truncated file into a half-grey frame with only a
-    // warning on stderr: a JPEG must end its last scan with EOI (FF D9).
-    // No FF D9 can stand inside scan data (an FF there is stuffed as FF 00).
-    size_t last_scan = std::string::npos;
-    for (size_t i = 0; i + 1 < bytes.size(); ++i) {
-      if (bytes[i] == 0xFF && bytes[i + 1] == 0xDA) last_scan = i;
-    }
-    bool ended = false;
-    for (size_t i = last_scan == std::string::npos ? 0 : last_scan; i + 1 < bytes.size() && !ended; ++i) {
-      ended = bytes[i] == 0xFF && bytes[i + 1] == 0xD9;
-    }
-    if (last_scan == std::string::npos || !ended) {
-      throw InputError(path, "", "the JPEG is truncated: its image data does not end with the end-of-image marker");
-    }
-  }
-  cv::Mat img;
-  try {
-    img = cv::imdecode(bytes, cv::IMREAD_COLOR);
-  } catch (const cv::Exception& e) {
-    throw InputError(path, "", "cannot decode the image: " + e.err);
-  }
-  if (img.empty()) throw InputError(path, "", "cannot decode the image");
-  return img;
+  return DecodeImage(path, ImageDecodeMode::kColor, kMaxFramePixels);
 }
 
 FramePlan PlanDirectory(const std::string& dir, const std::set<std::string>& only, bool with_first) {

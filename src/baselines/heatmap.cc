@@ -10,6 +10,7 @@
 
 #include "avdet/baselines/components.h"
 #include "avdet/core/error.h"
+#include "avdet/io/image_decode.h"
 #include "avdet/io/input_file.h"
 
 namespace avdet::baselines {
@@ -108,8 +109,7 @@ cv::Mat ReadNpy(const std::string& path) {
 cv::Mat ReadHeatmap(const std::string& path) {
   const std::string ext = std::filesystem::path(path).extension().string();
   if (ext == ".npy") return ReadNpy(path);
-  const cv::Mat raw = cv::imread(path, cv::IMREAD_UNCHANGED | cv::IMREAD_ANYDEPTH);
-  if (raw.empty()) throw InputError(path, "", "cannot read the heatmap image");
+  const cv::Mat raw = DecodeImage(path, ImageDecodeMode::kUnchanged, kMaxHeatmapPixels);
   if (raw.channels() != 1) throw InputError(path, "", "expected a single-channel heatmap, found " + std::to_string(raw.channels()) + " channels");
   cv::Mat out;
   switch (raw.depth()) {

@@ -10,6 +10,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,10 @@ struct HeatmapOptions {
   bool Set(const std::string& name, double value);
   bool IsValid(std::string* error) const;
 };
+
+// The most pixels a PNG or TIFF heatmap may have (checked from the PNG
+// header before decoding; .npy data is bounded by the file's size).
+inline constexpr int64_t kMaxHeatmapPixels = 64000000;
 
 // A heatmap as CV_32F; throws InputError naming the file when it is
 // unreadable, not 2-D, or of an unsupported type.

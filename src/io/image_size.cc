@@ -178,7 +178,8 @@ void JpegSkipInputData(j_decompress_ptr cinfo, long num_bytes) {
   src->bytes_in_buffer -= remaining;
 }
 
-// IFD0 tag 274 of an APP1 "Exif\0\0" payload; 1 when absent or unreadable.
+}  // namespace
+
 int ExifOrientation(const unsigned char* data, unsigned int size) {
   ExifData* exif = exif_data_new();
   if (exif == nullptr) return 1;
@@ -198,6 +199,8 @@ int ExifOrientation(const unsigned char* data, unsigned int size) {
   exif_data_unref(exif);
   return orientation >= 1 && orientation <= 8 ? orientation : 1;
 }
+
+namespace {
 
 // Fills width, height and orientation; false with ctx.message on failure.
 bool ReadJpegHeader(JpegContext& ctx, unsigned long* width, unsigned long* height, int* orientation) {

@@ -49,4 +49,9 @@ bool IsSupportedImageExtension(const std::string& extension);
 // The size of the image at `path`; throws InputError (see above).
 ImageSize ReadImageSize(const std::string& path);
 
+// The EXIF orientation (IFD0 tag 274, 1..8) of an APP1 payload that starts
+// with "Exif\0\0", read with libexif; 1 when the tag is absent, the block
+// unreadable or the value outside 1..8.
+int ExifOrientation(const unsigned char* data, unsigned int size);
+
 }  // namespace avdet
