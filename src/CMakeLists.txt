@@ -7,6 +7,7 @@ add_library(avdet
   ${CMAKE_BINARY_DIR}/generated/published_results.cc
   core/box.cc
   core/dataset.cc
+  core/parameters.cc
   core/split.cc
   io/atomic_file.cc
   io/categories.cc

@@ -14,6 +14,7 @@ endfunction()
 
 avdet_add_test(core_test
   core/box_test.cc
+  core/parameters_test.cc
   core/split_test.cc)
 avdet_add_test(io_test
   io/coco_reader_test.cc

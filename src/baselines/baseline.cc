@@ -43,26 +43,83 @@ std::vector<std::string_view> BaselineNames() {
   return names;
 }
 
-bool BaselineOptions::Set(const std::string& name, double value) {
+namespace {
+
+constexpr Parameter<BaselineOptions> kDetectorFlowParameters[] = {
+    {{"min_flow", ParameterType::kReal, 0, 1e4, false, "pixels per frame",
+      "mean flow magnitude inside a detector box needed to keep it (drops parked vehicles)"},
+     &BaselineOptions::min_flow},
+};
+
+template <class Options>
+void Append(std::vector<BoundParameter>* out, std::span<const Parameter<Options>> table, Options& options) {
+  const std::vector<BoundParameter> bound = Bind(table, options);
+  out->insert(out->end(), bound.begin(), bound.end());
+}
+
+}  // namespace
+
+std::vector<BoundParameter> BaselineOptions::Parameters() {
+  std::vector<BoundParameter> out;
   switch (kind) {
-    case BaselineKind::kFrameDiff: return framediff.Set(name, value);
-    case BaselineKind::kFlow: return flow.Set(name, value);
-    case BaselineKind::kDetector: return detector.Set(name, value);
+    case BaselineKind::kFrameDiff: Append(&out, FrameDiffOptions::ParameterTable(), framediff); break;
+    case BaselineKind::kFlow: Append(&out, FlowOptions::ParameterTable(), flow); break;
+    case BaselineKind::kDetector: Append(&out, DetectorOptions::ParameterTable(), detector); break;
     case BaselineKind::kDetectorFlow:
-      if (name == "min_flow") return (min_flow = value, true);
-      return detector.Set(name, value) || flow.Set(name, value);
-    case BaselineKind::kHeatmap: return heatmap.Set(name, value);
+      Append(&out, DetectorOptions::ParameterTable(), detector);
+      Append(&out, FlowOptions::ParameterTable(), flow);
+      Append(&out, std::span<const Parameter<BaselineOptions>>(kDetectorFlowParameters), *this);
+      break;
+    case BaselineKind::kHeatmap: Append(&out, HeatmapOptions::ParameterTable(), heatmap); break;
   }
-  return false;
+  return out;
+}
+
+std::vector<BoundParameter> BaselineOptions::Parameters() const {
+  return const_cast<BaselineOptions*>(this)->Parameters();
+}
+
+bool BaselineOptions::Set(const std::string& name, double value, std::string* error) {
+  const std::vector<BoundParameter> parameters = Parameters();
+  const BoundParameter* p = FindParameter(parameters, name);
+  if (p == nullptr) {
+    return Invalid(error, std::string(BaselineName(kind)) + " has no parameter \"" + name + "\"; its parameters are " +
+                              ParameterNames(parameters));
+  }
+  if (std::string problem = AssignParameter(*p, value); !problem.empty()) {
+    return Invalid(error, std::string(BaselineName(kind)) + " " + problem);
+  }
+  return true;
+}
+
+std::string BaselineParameterReference(bool markdown) {
+  std::string out;
+  for (const std::string_view name : BaselineNames()) {
+    BaselineOptions defaults;
+    defaults.kind = *BaselineFromName(name);
+    const std::vector<BoundParameter> parameters = defaults.Parameters();
+    if (parameters.empty()) continue;
+    if (markdown) {
+      out += (out.empty() ? "### `" : "\n### `") + std::string(name) + "`\n\n" + ParameterTableMarkdown(parameters);
+    } else {
+      out += "--set parameters of " + std::string(name) + ":\n" + ParameterHelp(parameters);
+    }
+  }
+  return out;
 }
 
 bool BaselineOptions::IsValid(std::string* error) const {
-  if (threads < 1) return (*error = "threads must be >= 1", false);
+  if (threads < 1) return Invalid(error, "threads must be >= 1");
   switch (kind) {
     case BaselineKind::kFrameDiff: return framediff.IsValid(error);
     case BaselineKind::kFlow: return flow.IsValid(error);
     case BaselineKind::kDetector: return detector.IsValid(error);
-    case BaselineKind::kDetectorFlow: return detector.IsValid(error) && flow.IsValid(error);
+    case BaselineKind::kDetectorFlow:
+      if (!detector.IsValid(error) || !flow.IsValid(error)) return false;
+      for (const BoundParameter& p : Bind(std::span<const Parameter<BaselineOptions>>(kDetectorFlowParameters), *this)) {
+        if (std::string problem = CheckParameter(p); !problem.empty()) return Invalid(error, "detector+flow " + problem);
+      }
+      return true;
     case BaselineKind::kHeatmap: return heatmap.IsValid(error);
   }
   return true;

@@ -31,11 +31,18 @@ struct BaselineOptions {
   // detector+flow: keep a detector box when the mean flow magnitude inside
   // it is at least this many pixels (drops parked vehicles).
   double min_flow = 1.0;
-  int threads = 1;
+  int threads = 1;  // worker threads, >= 1
 
-  // Sets a parameter by name on the baseline's own options (for --set and
-  // `avdet tune`); false when the baseline has no such parameter.
-  bool Set(const std::string& name, double value);
+  // The parameters of this kind's baseline, bound to these options (the
+  // tables of framediff.h, flow.h, detector.h, heatmap.h; detector+flow has
+  // the detector's, the flow's and min_flow): what --set and `avdet tune`
+  // may set, in the order docs/baselines.md lists them.
+  std::vector<BoundParameter> Parameters();
+  std::vector<BoundParameter> Parameters() const;  // for reading only
+  // Sets parameter `name` after its type and range checks; false with the
+  // problem in *error (an unknown name lists the baseline's parameters).
+  bool Set(const std::string& name, double value, std::string* error);
+  // threads >= 1, and the kind's own options (their IsValid).
   bool IsValid(std::string* error) const;
 };
 
@@ -52,6 +59,11 @@ struct BaselineRun {
 BaselineRun RunBaseline(const FramePlan& plan, const BaselineOptions& options,
                         const std::function<void(size_t, size_t)>& progress = {},
                         const std::function<void(const std::string&)>& warn = {});
+
+// Every baseline's parameters with their defaults, ranges and meaning: as
+// text for --help (`markdown` false) or as the Markdown tables of
+// docs/baselines.md, one "### NAME" section per baseline with parameters.
+std::string BaselineParameterReference(bool markdown);
 
 // False for the baselines that look at one frame only (detector, heatmap):
 // their plans include each sequence's first frame.

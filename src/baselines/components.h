@@ -12,6 +12,9 @@
 
 namespace avdet::baselines {
 
+// The largest morphology kernel a parameter may ask for, in pixels.
+inline constexpr int kMaxKernelPixels = 4096;
+
 enum class ComponentScore { kMean, kSum, kMax };
 
 std::vector<Detection> ComponentsToBoxes(const cv::Mat& mask, const cv::Mat& strength, int min_area,

@@ -71,17 +71,31 @@ std::shared_ptr<const ExportedDetections> ReadExportedDetections(
   return out;
 }
 
-bool DetectorOptions::Set(const std::string& name, double value) {
-  if (name == "confidence") confidence = value;
-  else if (name == "nms_iou") nms_iou = value;
-  else return false;
-  return true;
-}
+namespace {
+
+using P = Parameter<DetectorOptions>;
+using T = ParameterType;
+constexpr P kParameters[] = {
+    {{"confidence", T::kReal, 0, 1, false, "", "boxes need a score of at least this (model and exported detections)"},
+     &DetectorOptions::confidence},
+    {{"nms_iou", T::kReal, 0, 1, true, "", "model: non-maximum suppression IoU per class"}, &DetectorOptions::nms_iou},
+};
+
+}  // namespace
+
+std::span<const Parameter<DetectorOptions>> DetectorOptions::ParameterTable() { return kParameters; }
 
 bool DetectorOptions::IsValid(std::string* error) const {
-  if (model.empty() == detections.empty()) return (*error = "the detector needs either --model FILE.onnx or --detections FILE.json", false);
-  if (input_size < 8) return (*error = "detector input size must be >= 8", false);
-  if (!(confidence >= 0 && confidence <= 1) || !(nms_iou > 0 && nms_iou <= 1)) return (*error = "confidence in [0, 1] and nms_iou in (0, 1] expected", false);
+  if (model.empty() == detections.empty()) {
+    return Invalid(error, "the detector needs either --model FILE.onnx or --detections FILE.json");
+  }
+  if (input_size < 8 || input_size > kMaxDetectorInput) {
+    return Invalid(error, "detector input size: expected 8 to " + std::to_string(kMaxDetectorInput) + " pixels, found " +
+                              std::to_string(input_size));
+  }
+  for (const BoundParameter& p : Bind(ParameterTable(), *this)) {
+    if (std::string problem = CheckParameter(p); !problem.empty()) return Invalid(error, "detector " + problem);
+  }
   return true;
 }
 

@@ -29,8 +29,12 @@
 #include <vector>
 
 #include "avdet/core/box.h"
+#include "avdet/core/parameters.h"
 
 namespace avdet::baselines {
+
+// The largest model input side, in pixels.
+inline constexpr int kMaxDetectorInput = 4096;
 
 struct DetectorOptions {
   std::string model;        // .onnx file
@@ -43,7 +47,11 @@ struct DetectorOptions {
   // Names of the exported detections' category ids: "coco" (1..90),
   // "coco80" (0..79) or a categories file (io/categories.h).
   std::string pred_categories = "coco";
-  bool Set(const std::string& name, double value);
+
+  // The numeric fields set by --set and `avdet tune` (core/parameters.h);
+  // input_size has its own option.
+  static std::span<const Parameter<DetectorOptions>> ParameterTable();
+  // One source, input_size in [8, kMaxDetectorInput], the table's ranges.
   bool IsValid(std::string* error) const;
 };
 

@@ -37,23 +37,34 @@ std::optional<FlowBackend> FlowBackendFromName(std::string_view name) {
   return std::nullopt;
 }
 
-bool FlowOptions::Set(const std::string& name, double value) {
-  if (name == "magnitude") magnitude = value;
-  else if (name == "close") close = static_cast<int>(value);
-  else if (name == "min_area") min_area = static_cast<int>(value);
-  else if (name == "ransac_threshold") ransac_threshold = value;
-  else if (name == "box_scale") box_scale = value;
-  else if (name == "mass") mass = value != 0;
-  else return false;
-  return true;
-}
+namespace {
+
+using P = Parameter<FlowOptions>;
+using T = ParameterType;
+constexpr P kParameters[] = {
+    {{"magnitude", T::kReal, 0, 1e4, false, "pixels per frame", "flow magnitude a pixel needs to count as moving"},
+     &FlowOptions::magnitude},
+    {{"close", T::kInteger, 0, kMaxKernelPixels, false, "pixels", "closing kernel, joins a vehicle's parts"},
+     &FlowOptions::close},
+    {{"min_area", T::kInteger, 1, 1e9, false, "pixels", "smallest component kept"}, &FlowOptions::min_area},
+    {{"mass", T::kBoolean, 0, 1, false, "", "score by summed (1) or mean (0) magnitude"}, &FlowOptions::mass},
+    {{"box_scale", T::kReal, 0, 1, true, "", "scale of the magnitude image that is thresholded and labelled"},
+     &FlowOptions::box_scale},
+    {{"ransac_threshold", T::kReal, 0, 1e4, true, "pixels", "RANSAC reprojection threshold of the camera-motion homography"},
+     &FlowOptions::ransac_threshold},
+};
+
+}  // namespace
+
+std::span<const Parameter<FlowOptions>> FlowOptions::ParameterTable() { return kParameters; }
 
 bool FlowOptions::IsValid(std::string* error) const {
-  if (!(magnitude >= 0)) return (*error = "flow magnitude threshold must be >= 0", false);
-  if (close < 0 || min_area < 1) return (*error = "flow close must be >= 0 and min_area >= 1", false);
-  if (backend == FlowBackend::kFloFiles && flo_dir.empty()) return (*error = "the flo backend needs a directory of .flo files", false);
-  if (!(ransac_threshold > 0)) return (*error = "ransac_threshold must be > 0", false);
-  if (!(box_scale > 0 && box_scale <= 1)) return (*error = "box_scale must lie in (0, 1]", false);
+  for (const BoundParameter& p : Bind(ParameterTable(), *this)) {
+    if (std::string problem = CheckParameter(p); !problem.empty()) return Invalid(error, "flow " + problem);
+  }
+  if (backend == FlowBackend::kFloFiles && flo_dir.empty()) {
+    return Invalid(error, "the flo backend needs a directory of .flo files (--flo-dir)");
+  }
   return true;
 }
 

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "avdet/core/box.h"
+#include "avdet/core/parameters.h"
 
 namespace avdet::baselines {
 
@@ -45,7 +46,10 @@ struct FlowOptions {
   bool mass = true;              // score by summed (true) or mean (false) magnitude
   bool compensate_camera = false;
   double ransac_threshold = 1.0; // pixels, for the camera-motion homography
-  bool Set(const std::string& name, double value);
+
+  // The numeric fields, for --set and `avdet tune` (core/parameters.h).
+  static std::span<const Parameter<FlowOptions>> ParameterTable();
+  // The table's ranges, and a directory for the flo backend.
   bool IsValid(std::string* error) const;
 };
 

@@ -8,23 +8,34 @@
 
 namespace avdet::baselines {
 
-bool FrameDiffOptions::Set(const std::string& name, double value) {
-  if (name == "threshold") threshold = value;
-  else if (name == "blur") blur = static_cast<int>(value);
-  else if (name == "close") close = static_cast<int>(value);
-  else if (name == "open") open = static_cast<int>(value);
-  else if (name == "min_area") min_area = static_cast<int>(value);
-  else if (name == "mass") mass = value != 0;
-  else if (name == "scale") scale = value;
-  else return false;
-  return true;
-}
+namespace {
+
+using P = Parameter<FrameDiffOptions>;
+using T = ParameterType;
+constexpr P kParameters[] = {
+    {{"threshold", T::kReal, 0, 255, false, "grey levels", "absolute difference a pixel needs to count as moving"},
+     &FrameDiffOptions::threshold},
+    {{"blur", T::kInteger, 0, 255, false, "pixels", "Gaussian blur kernel before differencing (0 or odd; 0: none)"},
+     &FrameDiffOptions::blur},
+    {{"close", T::kInteger, 0, kMaxKernelPixels, false, "pixels", "closing kernel, joins a vehicle's parts"},
+     &FrameDiffOptions::close},
+    {{"open", T::kInteger, 0, kMaxKernelPixels, false, "pixels", "opening kernel, drops specks"},
+     &FrameDiffOptions::open},
+    {{"min_area", T::kInteger, 1, 1e9, false, "pixels", "smallest component kept"}, &FrameDiffOptions::min_area},
+    {{"mass", T::kBoolean, 0, 1, false, "", "score by summed (1) or mean (0) difference"}, &FrameDiffOptions::mass},
+    {{"scale", T::kReal, 0, 1, true, "", "working scale of the frames (kernels and min_area scale with it)"},
+     &FrameDiffOptions::scale},
+};
+
+}  // namespace
+
+std::span<const Parameter<FrameDiffOptions>> FrameDiffOptions::ParameterTable() { return kParameters; }
 
 bool FrameDiffOptions::IsValid(std::string* error) const {
-  if (threshold < 0 || threshold > 255) return (*error = "framediff threshold must lie in [0, 255]", false);
-  if (blur < 0 || (blur > 0 && blur % 2 == 0)) return (*error = "framediff blur must be 0 or odd", false);
-  if (close < 0 || open < 0 || min_area < 1) return (*error = "framediff kernels must be >= 0 and min_area >= 1", false);
-  if (!(scale > 0 && scale <= 1)) return (*error = "framediff scale must lie in (0, 1]", false);
+  for (const BoundParameter& p : Bind(ParameterTable(), *this)) {
+    if (std::string problem = CheckParameter(p); !problem.empty()) return Invalid(error, "framediff " + problem);
+  }
+  if (blur > 0 && blur % 2 == 0) return Invalid(error, "framediff blur: expected 0 or an odd kernel, found " + std::to_string(blur));
   return true;
 }
 

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "avdet/core/box.h"
+#include "avdet/core/parameters.h"
 
 namespace avdet::baselines {
 
@@ -29,7 +30,10 @@ struct FrameDiffOptions {
   // AP on the synthetic static scenes as full resolution (0.9835 at IoU 0.1,
   // 0.2 and 0.3) at four times the speed (results/baselines/).
   double scale = 0.25;
-  bool Set(const std::string& name, double value);  // for `avdet tune`; false: unknown name
+
+  // Every numeric field above, for --set and `avdet tune` (core/parameters.h).
+  static std::span<const Parameter<FrameDiffOptions>> ParameterTable();
+  // The table's ranges, and blur 0 or odd.
   bool IsValid(std::string* error) const;
 };
 

@@ -15,16 +15,26 @@
 
 namespace avdet::baselines {
 
-bool HeatmapOptions::Set(const std::string& name, double value) {
-  if (name == "threshold") threshold = value;
-  else if (name == "min_area") min_area = static_cast<int>(value);
-  else return false;
-  return true;
-}
+namespace {
+
+using P = Parameter<HeatmapOptions>;
+using T = ParameterType;
+constexpr P kParameters[] = {
+    {{"threshold", T::kReal, 0, 1, false, "", "heatmap value a pixel needs (the paper clips at 0.5)"},
+     &HeatmapOptions::threshold},
+    {{"min_area", T::kInteger, 1, 1e9, false, "pixels", "smallest region kept, at image resolution"},
+     &HeatmapOptions::min_area},
+};
+
+}  // namespace
+
+std::span<const Parameter<HeatmapOptions>> HeatmapOptions::ParameterTable() { return kParameters; }
 
 bool HeatmapOptions::IsValid(std::string* error) const {
-  if (dir.empty()) return (*error = "the heatmap baseline needs --heatmaps DIR", false);
-  if (min_area < 1) return (*error = "min_area must be >= 1", false);
+  if (dir.empty()) return Invalid(error, "the heatmap baseline needs --heatmaps DIR");
+  for (const BoundParameter& p : Bind(ParameterTable(), *this)) {
+    if (std::string problem = CheckParameter(p); !problem.empty()) return Invalid(error, "heatmap " + problem);
+  }
   return true;
 }
 

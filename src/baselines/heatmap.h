@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "avdet/core/box.h"
+#include "avdet/core/parameters.h"
 
 namespace avdet::baselines {
 
@@ -22,7 +23,10 @@ struct HeatmapOptions {
   std::string dir;
   double threshold = 0.5;
   int min_area = 1;  // pixels at image resolution; the paper filters nothing
-  bool Set(const std::string& name, double value);
+
+  // The numeric fields, for --set and `avdet tune` (core/parameters.h).
+  static std::span<const Parameter<HeatmapOptions>> ParameterTable();
+  // A directory, and the table's ranges.
   bool IsValid(std::string* error) const;
 };
 

@@ -119,7 +119,8 @@ BaselineOptions Options(const BaselineArgs& a) {
     }
     if (used == 0 || used != value.size()) throw std::invalid_argument("--set " + s + ": not a number");
     if (!std::isfinite(v)) throw std::invalid_argument("--set " + s + ": expected a finite number");
-    if (!o.Set(s.substr(0, eq), v)) throw std::invalid_argument(a.name + " has no parameter " + s.substr(0, eq));
+    std::string problem;
+    if (!o.Set(s.substr(0, eq), v, &problem)) throw std::invalid_argument("--set " + s + ": " + problem);
   }
   std::string error;
   if (!o.IsValid(&error)) throw std::invalid_argument(error);
@@ -264,6 +265,7 @@ void AddBaselineCommands(CLI::App& app) {
     CLI::App* cmd = app.add_subcommand("baseline", "run a classical baseline on frames; writes COCO results JSON");
     AddBaselineOptions(cmd, args.get());
     cmd->add_option("--out", args->out, "results JSON to write")->required();
+    cmd->footer(BaselineParameterReference(/*markdown=*/false));
     cmd->callback([args] { RunBaselineCommand(*args); });
   }
   {
@@ -274,6 +276,7 @@ void AddBaselineCommands(CLI::App& app) {
     cmd->add_option("--splits", args->splits, "splits file");
     cmd->add_option("--split", args->split, "the split to maximise AP@0.1 on")->capture_default_str();
     cmd->add_option("--param", args->params, "NAME=FROM:TO:STEP, one per searched parameter")->required();
+    cmd->footer(BaselineParameterReference(/*markdown=*/false));
     cmd->callback([args] { RunTuneCommand(*args); });
   }
 }

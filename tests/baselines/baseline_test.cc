@@ -421,7 +421,7 @@ TEST(Detector, ExportedDetectionsThroughTheScorersReader) {
   EXPECT_EQ(run.boxes[1][0].box.x, 115);
   ASSERT_EQ(warnings.size(), 1u);  // image 77 is no frame of this run
   // --set confidence= applies to exported detections.
-  ASSERT_TRUE(options.Set("confidence", 0.05));
+  ASSERT_TRUE(options.Set("confidence", 0.05, nullptr));
   EXPECT_EQ(RunBaseline(plan, options).boxes[1].size(), 3u);
   // Classes by name: every class, or only "traffic light".
   options.detector.classes = {"traffic light"};
@@ -431,6 +431,62 @@ TEST(Detector, ExportedDetectionsThroughTheScorersReader) {
   EXPECT_EQ(RunBaseline(plan, options).boxes[0].size(), 2u);
   options.detector.classes = {"Car"};  // names compare exactly
   EXPECT_THROW(RunBaseline(plan, options), std::invalid_argument);
+}
+
+
+// docs/baselines.md holds the generated parameter tables between two markers.
+TEST(BaselineParameters, DocsHoldTheTablesTheCodeHas) {
+  const std::string doc = testing::ReadFileBytes(std::string(AVDET_SOURCE_DIR) + "/docs/baselines.md");
+  const std::string begin = "<!-- parameters: BaselineParameterReference(true), do not edit by hand -->\n";
+  const std::string end = "<!-- end of parameters -->";
+  const size_t from = doc.find(begin);
+  const size_t to = doc.find(end);
+  ASSERT_NE(from, std::string::npos);
+  ASSERT_NE(to, std::string::npos);
+  EXPECT_EQ(doc.substr(from + begin.size(), to - from - begin.size()), "\n" + BaselineParameterReference(true) + "\n");
+}
+
+TEST(BaselineParameters, SetChecksTypeAndRangeAndNamesTheParameters) {
+  BaselineOptions o;
+  std::string error;
+  EXPECT_TRUE(o.Set("blur", 7, &error));
+  EXPECT_EQ(o.framediff.blur, 7);
+  EXPECT_TRUE(o.Set("blur", 9.0, &error));
+  EXPECT_EQ(o.framediff.blur, 9);
+  // Never truncated: 4.5 is refused and the value stays.
+  EXPECT_FALSE(o.Set("blur", 4.5, &error));
+  EXPECT_EQ(error, "framediff blur: expected an integer in [0, 255], found 4.5");
+  EXPECT_EQ(o.framediff.blur, 9);
+  EXPECT_FALSE(o.Set("mass", 0.5, &error));
+  EXPECT_EQ(error, "framediff mass: expected 0 or 1, found 0.5");
+  EXPECT_TRUE(o.Set("mass", 0, &error));
+  EXPECT_FALSE(o.framediff.mass);
+  EXPECT_FALSE(o.Set("scale", 0, &error));  // (0, 1]
+  EXPECT_TRUE(o.Set("scale", 1, &error));
+  EXPECT_FALSE(o.Set("threshold", std::nan(""), &error));
+  EXPECT_FALSE(o.Set("threshold", HUGE_VAL, &error));
+  EXPECT_FALSE(o.Set("magnitude", 1, &error));
+  EXPECT_EQ(error, "framediff has no parameter \"magnitude\"; its parameters are threshold, blur, close, open, "
+                   "min_area, mass, scale");
+  // detector+flow: the detector's, the flow's and its own.
+  o.kind = BaselineKind::kDetectorFlow;
+  EXPECT_TRUE(o.Set("confidence", 0.5, &error));
+  EXPECT_TRUE(o.Set("magnitude", 3, &error));
+  EXPECT_TRUE(o.Set("min_flow", 2, &error));
+  EXPECT_EQ(o.detector.confidence, 0.5);
+  EXPECT_EQ(o.flow.magnitude, 3);
+  EXPECT_EQ(o.min_flow, 2);
+  EXPECT_FALSE(o.Set("min_flow", -1, &error));
+  // IsValid reports the same rules, with or without a message.
+  o.kind = BaselineKind::kFrameDiff;
+  o.framediff.blur = 4;
+  EXPECT_FALSE(o.IsValid(nullptr));
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_EQ(error, "framediff blur: expected 0 or an odd kernel, found 4");
+  o.framediff.blur = 5;
+  o.framediff.close = 5000;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_EQ(error, "framediff close: expected an integer in [0, 4096], found 5000");
 }
 
 }  // namespace

@@ -155,7 +155,7 @@ TEST(BaselineCommand, BadInputFailsWithoutAnOutputFile) {
   EXPECT_THAT(text, HasSubstr(".flo"));
   EXPECT_FALSE(fs::exists(pred));
   EXPECT_NE(Avdet("baseline framediff --dataset '" + Dataset() + "' --set nonsense=3 --out '" + pred + "'", &text), 0);
-  EXPECT_THAT(text, HasSubstr("no parameter nonsense"));
+  EXPECT_THAT(text, HasSubstr("no parameter \"nonsense\""));
   EXPECT_NE(Avdet("baseline detector --dataset '" + Dataset() + "' --out '" + pred + "'", &text), 0);
   EXPECT_THAT(text, HasSubstr("--model"));
 }
