@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <filesystem>
 
-#include "avdet/audio/gaussian.h"
+#include "avdet/core/random.h"
 #include "avdet/audio/volume.h"
 #include "avdet/core/error.h"
 #include "avdet/io/audio_file.h"
@@ -26,8 +26,7 @@ NoiseReport AddNoiseToFile(const std::string& in, const std::string& out, const 
   report.frames = reader.frames();
   report.signal_power = ChannelPower(reader);
   const int channels = reader.channels();
-  const double scale = std::pow(10.0, -options.snr_db / 10.0);
-  for (double p : report.signal_power) report.noise_sigma.push_back(std::sqrt(p * scale));
+  for (double p : report.signal_power) report.noise_sigma.push_back(NoiseSigma(p, options.snr_db));
 
   AudioFormat format;
   format.sample_rate = reader.sample_rate();
@@ -55,7 +54,7 @@ NoiseReport AddNoiseToFile(const std::string& in, const std::string& out, const 
           const double v = block[static_cast<size_t>(i * channels + c)];
           p += v * v;
         }
-        sigma[static_cast<size_t>(c)] = std::sqrt(p / static_cast<double>(n) * scale);
+        sigma[static_cast<size_t>(c)] = NoiseSigma(p / static_cast<double>(n), options.snr_db);
       }
     }
     for (int64_t i = 0; i < n; ++i) {

@@ -8,6 +8,7 @@
 // integer formats clip, and the clipped samples are counted.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -19,6 +20,13 @@ namespace avdet {
 inline constexpr double kMinSnrDb = -200, kMaxSnrDb = 400;
 // The longest window the signal power is measured over, seconds.
 inline constexpr double kMaxPowerWindowS = 3600;
+
+// The standard deviation of white noise at `snr_db` dB below a signal of
+// mean power `signal_power`: sqrt(P * 10^(-SNR/10)). One formula for
+// `avdet noise` and the SNR sweep.
+inline double NoiseSigma(double signal_power, double snr_db) {
+  return std::sqrt(signal_power * std::pow(10.0, -snr_db / 10.0));
+}
 
 struct NoiseOptions {
   double snr_db = 40;

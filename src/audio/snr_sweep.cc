@@ -2,6 +2,9 @@
 
 #include <cmath>
 
+#include "avdet/audio/noise.h"
+#include "avdet/core/random.h"
+
 namespace avdet {
 namespace {
 
@@ -48,8 +51,8 @@ std::vector<SweepPoint> RunSnrSweep(const std::vector<RecordingInput>& recording
       for (size_t k = 0; k < recordings.size(); ++k) {
         NoiseSpec noise;
         if (snr) {
-          for (double p : power[k]) noise.sigma.push_back(std::sqrt(p * std::pow(10.0, -*snr / 10.0)));
-          noise.seed = sweep.seed * 1000003ULL + static_cast<uint64_t>(s) * 7919ULL + k;
+          for (double p : power[k]) noise.sigma.push_back(NoiseSigma(p, *snr));
+          noise.seed = DeriveSeed(sweep.seed, static_cast<uint64_t>(s) * 7919ULL + k);
         }
         const RecordingHeuristic r = RunHeuristic(recordings[k], times, volume, heuristic, snr ? &noise : nullptr);
         if (r.precision) parts.push_back(*r.precision);

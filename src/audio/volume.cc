@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <numeric>
 
-#include "avdet/audio/gaussian.h"
+#include "avdet/core/random.h"
 #include "avdet/core/error.h"
 
 namespace avdet {

@@ -57,6 +57,16 @@ std::vector<uint32_t> PooledOrder(const MatchTable& table, Protocol protocol) {
   return order;
 }
 
+double IntegratePrecision(std::span<const double> recall, std::span<const double> precision, Protocol protocol,
+                          std::vector<double>* interpolated) {
+  switch (protocol) {
+    case Protocol::kCoco: return CocoInterpolatedAp(recall, precision, interpolated);
+    case Protocol::kVoc: return VocAllPointAp(recall, precision);
+    case Protocol::kVoc11: return Voc11PointAp(recall, precision, interpolated);
+  }
+  return 0;
+}
+
 double ProtocolPrecision(double tp, double fp, Protocol protocol) {
   return protocol == Protocol::kCoco ? tp / ((fp + tp) + kCocoEps) : tp / (tp + fp);
 }
@@ -191,17 +201,7 @@ std::vector<ApResult> ComputeAveragePrecision(const MatchTable& table,
     }
     result.max_recall = recall.empty() ? 0.0 : recall.back();
     if (have_best) result.best_f1 = best;
-    switch (options.protocol) {
-      case Protocol::kCoco:
-        result.ap = CocoInterpolatedAp(recall, precision, &result.interpolated_precision);
-        break;
-      case Protocol::kVoc:
-        result.ap = VocAllPointAp(recall, precision);
-        break;
-      case Protocol::kVoc11:
-        result.ap = Voc11PointAp(recall, precision, &result.interpolated_precision);
-        break;
-    }
+    result.ap = IntegratePrecision(recall, precision, options.protocol, &result.interpolated_precision);
     if (options.keep_curve) {
       result.curve.recall = recall;
       result.curve.precision = precision;

@@ -107,4 +107,10 @@ double VocAllPointAp(std::span<const double> recall, std::span<const double> pre
 double Voc11PointAp(std::span<const double> recall, std::span<const double> precision,
                     std::vector<double>* interpolated = nullptr);
 
+// The protocol's integration of a precision walk (one of the three above);
+// `interpolated` receives coco's 101 and voc11's 11 points (untouched for voc).
+// The one step ComputeAveragePrecision and the bootstrap's weighted walk share.
+double IntegratePrecision(std::span<const double> recall, std::span<const double> precision, Protocol protocol,
+                          std::vector<double>* interpolated = nullptr);
+
 }  // namespace avdet

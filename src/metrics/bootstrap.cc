@@ -49,12 +49,7 @@ std::optional<double> WeightedAveragePrecision(const MatchTable& table, std::spa
     recall.push_back(tp / positives);
     precision.push_back(ProtocolPrecision(tp, fp, protocol));
   }
-  switch (protocol) {
-    case Protocol::kCoco: return CocoInterpolatedAp(recall, precision);
-    case Protocol::kVoc: return VocAllPointAp(recall, precision);
-    case Protocol::kVoc11: return Voc11PointAp(recall, precision);
-  }
-  return std::nullopt;
+  return IntegratePrecision(recall, precision, protocol);
 }
 
 std::optional<double> WeightedCenterDistance(std::span<const CenterDistanceImage> images,

@@ -1,6 +1,7 @@
 #include "avdet/report/paper_tables.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -9,6 +10,7 @@
 #include <sstream>
 
 #include "avdet/core/error.h"
+#include "avdet/core/random.h"
 #include "avdet/io/coco_reader.h"
 #include "avdet/io/ground_truth_reader.h"
 #include "avdet/io/json_document.h"
@@ -29,14 +31,20 @@ std::string Resolve(const std::string& manifest, const std::string& p) {
 
 bool LowerIsBetter(const std::string& metric) { return metric == "CD"; }
 
-// The IoU threshold of "AP@t".
+// The IoU threshold of "AP@t": the whole of t a number in (0, 1].
 std::optional<double> ApThreshold(const std::string& metric) {
   if (metric.rfind("AP@", 0) != 0) return std::nullopt;
+  const std::string text = metric.substr(3);
+  if (text.empty() || std::isspace(static_cast<unsigned char>(text[0]))) return std::nullopt;
+  double t = 0;
+  size_t used = 0;
   try {
-    return std::stod(metric.substr(3));
+    t = std::stod(text, &used);
   } catch (const std::exception&) {
     return std::nullopt;
   }
+  if (used != text.size() || !(t > 0 && t <= 1)) return std::nullopt;
+  return t;
 }
 
 }  // namespace
@@ -62,9 +70,15 @@ Manifest ReadManifest(const std::string& path) {
     for (const char* key : {"splits", "metrics"}) {
       if (!c.contains(key)) continue;
       if (!c[key].is_array()) fail(std::string("columns.") + key, "expected an array of names");
-      for (const auto& v : c[key]) {
-        if (!v.is_string()) fail(std::string("columns.") + key, "expected names");
-        (std::string(key) == "splits" ? m.splits : m.metrics).push_back(v.get<std::string>());
+      for (size_t i = 0; i < c[key].size(); ++i) {
+        const Json& v = c[key][i];
+        const std::string at = std::string("columns.") + key + "[" + std::to_string(i) + "]";
+        if (!v.is_string()) fail(at, "expected a name");
+        const std::string name = v.get<std::string>();
+        if (std::string(key) == "metrics" && name != "CD" && !ApThreshold(name)) {
+          fail(at, "expected CD or AP@<t> with t in (0, 1], found \"" + PrintableText(name) + "\"");
+        }
+        (std::string(key) == "splits" ? m.splits : m.metrics).push_back(name);
       }
     }
   }
@@ -149,7 +163,7 @@ PaperTable BuildPaperTable(const Manifest& manifest, const TableOptions& options
   for (const std::string& m : table.metrics) {
     if (m == "CD") continue;
     const auto t = ApThreshold(m);
-    if (!t) throw std::invalid_argument("unknown metric " + m + " (AP@<t> or CD)");
+    if (!t) throw InputError(manifest.path, "columns.metrics", "expected CD or AP@<t> with t in (0, 1], found \"" + PrintableText(m) + "\"");
     eval.iou_thresholds.push_back(*t);
   }
   if (eval.iou_thresholds.empty()) eval.iou_thresholds = {0.1};
@@ -185,13 +199,18 @@ PaperTable BuildPaperTable(const Manifest& manifest, const TableOptions& options
   std::vector<SplitData> split_data;
   for (const std::string& name : table.splits) {
     const auto it = std::find_if(splits.begin(), splits.end(), [&](const Split& s) { return s.name == name; });
-    if (it == splits.end()) throw std::invalid_argument("the splits file has no split " + name);
+    if (it == splits.end()) {
+      throw InputError(manifest.path, "columns.splits",
+                       manifest.splits_file.empty()
+                           ? "no split \"" + PrintableText(name) + "\": without a splits file the only split is \"full\""
+                           : "the splits file " + manifest.splits_file + " has no split \"" + PrintableText(name) + "\"");
+    }
     SplitData d{*it, {}, {}};
     for (size_t i = 0; i < gt.NumImages(); ++i) {
       if (it->Contains(gt.images()[i])) d.images.push_back(static_cast<uint32_t>(i));
     }
     BootstrapOptions b = options.bootstrap;
-    b.seed = options.bootstrap.seed * 1000003ULL + split_data.size();
+    b.seed = DeriveSeed(options.bootstrap.seed, split_data.size());
     if (!d.images.empty()) d.resamples = DrawResamples(d.images.size(), b);
     split_data.push_back(std::move(d));
   }

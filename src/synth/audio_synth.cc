@@ -1,17 +1,18 @@
 #include "avdet/synth/audio_synth.h"
 
-#include "avdet/audio/gaussian.h"
+#include "avdet/core/random.h"
 
 #include <algorithm>
 #include <cmath>
 #include <complex>
 #include <functional>
+#include <numbers>
 #include <random>
 
 namespace avdet::synth {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = std::numbers::pi;
 constexpr int kGeometryStep = 32;
 constexpr size_t kRing = 1 << 17;  // 2.97 s of source signal at 44.1 kHz
 

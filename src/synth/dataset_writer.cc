@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "avdet/core/random.h"
 #include "avdet/io/atomic_file.h"
 #include "avdet/io/output_files.h"
 #include "avdet/io/voc_writer.h"
@@ -171,7 +172,7 @@ SceneOptions SceneOptionsFor(const DatasetOptions& options, int k) {
   std::snprintf(name, sizeof(name), "street%02d%s", k + 1, s.dynamic ? "_handheld" : "");
   s.name = name;
   s.duration_s = options.minutes * 60.0;
-  s.seed = options.seed * 1000003ULL + static_cast<uint64_t>(k);
+  s.seed = DeriveSeed(options.seed, static_cast<uint64_t>(k));
   s.test_fraction = options.test_fraction;
   return s;
 }

@@ -5,30 +5,18 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <random>
 
+#include "avdet/core/random.h"
 #include "avdet/synth/camera.h"
 
 namespace avdet::synth {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = std::numbers::pi;
 
-// Uniform doubles from a 64-bit generator, the same on every platform.
-class Random {
- public:
-  explicit Random(uint64_t seed) : engine_(seed) {}
-  double Uniform(double lo, double hi) {
-    return lo + (hi - lo) * static_cast<double>(engine_() >> 11) * 0x1.0p-53;
-  }
-  int Int(int lo, int hi) { return lo + static_cast<int>(engine_() % static_cast<uint64_t>(hi - lo + 1)); }
-  bool Chance(double p) { return Uniform(0, 1) < p; }
-  double Exponential(double rate) { return -std::log(1.0 - Uniform(0, 1)) / rate; }
-  uint64_t Next() { return engine_(); }
-
- private:
-  std::mt19937_64 engine_;
-};
+using Random = UniformRandom;
 
 cv::Vec3b RandomColor(Random& rng) {
   static const cv::Vec3b palette[] = {{30, 30, 200}, {200, 60, 30}, {230, 230, 230}, {40, 40, 40},
