@@ -29,9 +29,13 @@ std::string PrivateDir() {
 
 }  // namespace
 
-std::string WriteInput(const uint8_t* data, size_t size, const std::string& name) {
+const std::string& PrivateDirectory() {
   static const std::string dir = PrivateDir();
-  const std::string path = dir + "/" + name;
+  return dir;
+}
+
+std::string WriteInput(const uint8_t* data, size_t size, const std::string& name) {
+  const std::string path = PrivateDirectory() + "/" + name;
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
   out.close();

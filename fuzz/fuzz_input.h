@@ -13,6 +13,9 @@
 
 namespace avdet::fuzz {
 
+// The private directory (made on first use, removed at a normal exit).
+const std::string& PrivateDirectory();
+
 // Writes the input to <private dir>/<name> and returns that path.
 std::string WriteInput(const uint8_t* data, size_t size, const std::string& name);
 

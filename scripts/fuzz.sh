@@ -4,7 +4,7 @@
 # from tests/data/. Usage: scripts/fuzz.sh [SECONDS] [TARGET ...]
 #   TARGET: voc_xml coco_gt coco_results splits manifest published labels
 #           frame_name image_size yolo categories flo npy audio detections
-#           frame (default: all)
+#           frame manifest_paths heuristic_labels cli_options (default: all)
 # The corpora grow in build-fuzz/corpus/<target>/ from run to run. A crash,
 # a sanitizer report, a leak, a timeout (10 s per input) or memory beyond
 # 2 GB is saved as build-fuzz/findings/<target>-<kind>-<hash> and the
@@ -14,7 +14,7 @@ cd "$(dirname "$0")/.."
 seconds=${1:-60}
 shift || true
 all=(voc_xml coco_gt coco_results splits manifest published labels frame_name image_size yolo categories flo npy audio
-  detections frame)
+  detections frame manifest_paths heuristic_labels cli_options)
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=("${all[@]}")
 build=build-fuzz
@@ -45,6 +45,31 @@ seeds() {
     audio) echo tests/data/samples/audio.wav ;;
     detections) echo tests/data/samples/detections.json ;;
     frame) find tests/data/bad/frames tests/data/multiclass/mc_09_mixed_sizes/yolo/images -type f | head -n 8 ;;
+    heuristic_labels) echo tests/data/samples/labels.txt; find tests/data/bad -name 'labels_*.txt' ;;
+    manifest_paths | cli_options) ;;  # written below
+  esac
+}
+
+# Seeds of the targets whose input is in parts.
+write_seeds() {
+  local t=$1 corpus=$2 s=tests/data/samples
+  case $t in
+    frame_name) printf 'img_12_1634567890123' > "$corpus/seed-name" ;;
+    manifest_paths)
+      # manifest \n@@\n pred.json \n@@\n pred_b.json \n@@\n heatmaps/<first key>.npy
+      { cat $s/manifest.json; printf '\n@@\n'; cat $s/pred.json; printf '\n@@\n'; cat $s/pred.json
+        printf '\n@@\n'; cat $s/heatmap_f32.npy; } > "$corpus/seed-samples"
+      { printf '{"ground_truth": "gt_coco.json", "splits": "splits.json", "table": "student", "rows": ['
+        printf '{"name": "A", "predictions": "pred.json"}, {"name": "B", "group": "student", "heatmaps": "heatmaps"},'
+        printf ' {"name": "C", "predictions": {"full": "pred_b.json", "dynamic": "a_directory"}}]}\n@@\n[]\n@@\n'
+        printf '[{"image_id": 2, "category_id": 1, "bbox": [1, 2, 3, 4], "score": 0.5}]\n@@\n'
+        cat $s/heatmap_u8.npy; } > "$corpus/seed-heatmaps" ;;
+    cli_options)
+      # The first byte picks a command's template (fuzz/cli_options_fuzzer.cc); each
+      # NUL-separated part after it, <option byte><value>, sets one option.
+      for k in $(seq 0 14); do printf "\\x$(printf %02x "$k")" > "$corpus/seed-template-$k"; done
+      printf '\x00\x01voc11\x00\x0f0.5:0.95:0.05\x00\x02csv' > "$corpus/seed-score-options"
+      printf '\x04\x010.05\x00\x04ms\x00\x02peak' > "$corpus/seed-heuristic-options" ;;
   esac
 }
 
@@ -52,7 +77,7 @@ run_one() {
   local t=$1 corpus=$build/corpus/$1
   mkdir -p "$corpus" "$build/findings" "$build/logs"
   seeds "$t" | while read -r f; do [ -f "$f" ] && cp "$f" "$corpus/seed-$(echo "$f" | md5sum | cut -c1-12)"; done
-  [ "$t" = frame_name ] && printf 'img_12_1634567890123' > "$corpus/seed-name"
+  write_seeds "$t" "$corpus"
   local rc=0
   ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1 UBSAN_OPTIONS=print_stacktrace=1 \
     "$build/fuzz/${t}_fuzzer" "$corpus" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
@@ -70,7 +95,7 @@ run_one() {
 }
 
 echo "fuzzing ${#targets[@]} parsers for ${seconds} s each ($(nproc) at a time):"
-export -f run_one seeds
+export -f run_one seeds write_seeds
 export build seconds
 status=0
 printf '%s\n' "${targets[@]}" | xargs -P "$(nproc)" -I{} bash -c 'run_one {}' || status=$?

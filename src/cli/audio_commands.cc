@@ -372,7 +372,7 @@ void AddAudioCommands(CLI::App& app) {
     cmd->add_option("--snr", args->options.snr_db, "signal-to-noise ratio in dB")
         ->check(FiniteIn(kMinSnrDb, kMaxSnrDb))
         ->required();
-    cmd->add_option("--seed", args->options.seed, "random seed")->capture_default_str();
+    cmd->add_option("--seed", args->options.seed, "random seed")->check(Seed())->capture_default_str();
     cmd->add_option("--per-window", args->options.window_s,
                     "measure the signal power over windows of this many seconds instead of the whole recording")
         ->check(FiniteIn(1e-3, kMaxPowerWindowS));
@@ -386,7 +386,7 @@ void AddAudioCommands(CLI::App& app) {
         ->delimiter(',')
         ->capture_default_str();
     cmd->add_option("--seeds", args->seeds, "noise seeds per SNR")->capture_default_str();
-    cmd->add_option("--seed", args->seed, "base seed")->capture_default_str();
+    cmd->add_option("--seed", args->seed, "base seed")->check(Seed())->capture_default_str();
     cmd->add_option("--predictions", args->predictions, "SNR=FILE: predictions of a model trained at that SNR");
     cmd->add_option("--gt", args->gt, "ground truth for --predictions (VOC directory or COCO JSON)");
     cmd->add_option("--out", args->out, "output directory")->required();

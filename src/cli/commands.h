@@ -5,8 +5,11 @@
 
 #include <CLI/CLI.hpp>
 
+#include <charconv>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <system_error>
 
 namespace avdet::cli {
 
@@ -39,6 +42,22 @@ inline CLI::Validator FiniteIn(double lo, double hi) {
         return std::string();
       },
       "FINITE in [" + CLI::detail::to_string(lo) + ", " + CLI::detail::to_string(hi) + "]");
+}
+
+// A validator for a seed: a whole number from 0 to 2^64 - 1, in decimal
+// ("-1" and 18446744073709551616 are refused, not wrapped or saturated).
+inline CLI::Validator Seed() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        uint64_t v = 0;
+        const char* end = text.data() + text.size();
+        const auto [ptr, ec] = std::from_chars(text.data(), end, v);
+        if (text.empty() || ec != std::errc() || ptr != end) {
+          return "expected a whole number from 0 to 18446744073709551615, found \"" + text + "\"";
+        }
+        return std::string();
+      },
+      "UINT64");
 }
 
 // The media module's commands, by name.

@@ -52,6 +52,7 @@ void AddSynthCommand(CLI::App& app) {
                   "how many of the scenes are handheld (camera and array shake)")
       ->capture_default_str();
   cmd->add_option("--seed", args->options.seed, "random seed; same seed, same bytes")
+      ->check(Seed())
       ->capture_default_str();
   cmd->add_option("--test-fraction", args->options.test_fraction,
                   "share of frames in the annotated test split")

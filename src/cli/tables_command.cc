@@ -315,7 +315,7 @@ void AddTablesCommands(CLI::App& app) {
     cmd->add_flag("--compare-published", a->compare_published, "show the published figure and the difference in each cell");
     cmd->add_option("--published", a->published, "a published-results.json (default: the paper's, built in)");
     cmd->add_option("--resamples", a->resamples, "bootstrap resamples per split")->capture_default_str();
-    cmd->add_option("--seed", a->seed, "bootstrap seed")->capture_default_str();
+    cmd->add_option("--seed", a->seed, "bootstrap seed")->check(Seed())->capture_default_str();
     cmd->add_option("--compare", a->pairs, "A,B: how often row A beats row B over the same resamples");
     cmd->add_option("--protocol", a->protocol, "coco, voc or voc11")->check(CLI::IsMember({"coco", "voc", "voc11"}))->capture_default_str();
     cmd->add_option("--cd-min-score", a->cd_min_score, "CD uses predictions with score >= this")->capture_default_str();
@@ -326,7 +326,7 @@ void AddTablesCommands(CLI::App& app) {
     auto a = std::make_shared<ReproduceArgs>();
     CLI::App* cmd = app.add_subcommand("reproduce", "the main job: synthetic dataset, baselines, tables, heuristic, SNR curve");
     cmd->add_option("--out", a->out, "output folder")->capture_default_str();
-    cmd->add_option("--seed", a->seed, "seed of the dataset and the bootstrap")->capture_default_str();
+    cmd->add_option("--seed", a->seed, "seed of the dataset and the bootstrap")->check(Seed())->capture_default_str();
     cmd->add_option("--row", a->rows, "NAME=FILE: predictions of an AV-Det row (Table I's names) on the synthetic test split");
     cmd->add_option("--threads", a->threads, "threads (0: one per core)")->capture_default_str();
     cmd->add_option("--resamples", a->resamples, "bootstrap resamples")->capture_default_str();

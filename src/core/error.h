@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 
 namespace avdet {
 
@@ -34,6 +35,14 @@ class InputError : public std::runtime_error {
   std::string file_;
   std::string where_;
 };
+
+// For IsValid(std::string* error) functions: fills *error when it is not
+// null and returns false, so that `return Invalid(error, "...");` reads as
+// the rule it reports.
+inline bool Invalid(std::string* error, std::string message) {
+  if (error != nullptr) *error = std::move(message);
+  return false;
+}
 
 // `text` with bytes outside printable ASCII written as \xNN, so that a
 // message quoting a binary file stays one readable line.

@@ -22,6 +22,8 @@
 #include <variant>
 #include <vector>
 
+#include "avdet/core/error.h"  // Invalid, for the IsValid functions that use these tables
+
 namespace avdet {
 
 enum class ParameterType { kReal, kInteger, kBoolean };
@@ -89,11 +91,5 @@ std::string ParameterTableMarkdown(const std::vector<BoundParameter>& parameters
 
 // Plain text for --help: one line per parameter.
 std::string ParameterHelp(const std::vector<BoundParameter>& parameters);
-
-// Fills *error (when not null) and returns false, for IsValid functions.
-inline bool Invalid(std::string* error, std::string message) {
-  if (error != nullptr) *error = std::move(message);
-  return false;
-}
 
 }  // namespace avdet

@@ -155,9 +155,11 @@ bool DatasetOptions::IsValid(std::string* error) const {
     return false;
   };
   if (out_dir.empty()) return fail("an output directory is required");
-  if (scenes < 1) return fail("at least one scene is required");
+  if (scenes < 1 || scenes > kMaxScenes) return fail("--scenes must lie in [1, " + std::to_string(kMaxScenes) + "]");
   if (dynamic_scenes < 0 || dynamic_scenes > scenes) return fail("--dynamic must lie in [0, --scenes]");
-  if (!(minutes > 0) || minutes > 600) return fail("--minutes must lie in (0, 600]");
+  if (!(minutes >= kMinSceneMinutes && minutes <= kMaxSceneMinutes)) {
+    return fail("--minutes must lie in [0.01, 600] (a scene of 0.6 s to 10 hours)");
+  }
   if (!(test_fraction > 0) || test_fraction > 1) return fail("the test fraction must lie in (0, 1]");
   if (jpeg_quality < 1 || jpeg_quality > 100) return fail("JPEG quality must lie in [1, 100]");
   if (threads < 0) return fail("threads must be >= 0");

@@ -23,11 +23,17 @@
 
 namespace avdet::synth {
 
+// The bounds of DatasetOptions: a scene of at least 0.6 s (three frames at
+// 5 Hz), at most 10 hours, and at most 1000 scenes.
+inline constexpr double kMinSceneMinutes = 0.01;
+inline constexpr double kMaxSceneMinutes = 600;
+inline constexpr int kMaxScenes = 1000;
+
 struct DatasetOptions {
   std::string out_dir;
-  int scenes = 3;              // scenes in all
+  int scenes = 3;              // scenes in all, 1..kMaxScenes
   int dynamic_scenes = 1;      // of which handheld (named *_handheld)
-  double minutes = 1.0;        // per scene
+  double minutes = 1.0;        // per scene, kMinSceneMinutes..kMaxSceneMinutes
   uint64_t seed = 1;
   double test_fraction = 0.12; // share of frames in the annotated test split
   int jpeg_quality = 92;

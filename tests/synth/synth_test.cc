@@ -329,6 +329,14 @@ TEST(SynthDataset, RejectsBadOptions) {
   o.dynamic_scenes = 1;
   o.minutes = 0;
   EXPECT_FALSE(o.IsValid(&error));
+  o.minutes = 1e-300;  // once a scene without frames
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("--minutes must lie in [0.01, 600]"), std::string::npos) << error;
+  o.minutes = kMinSceneMinutes;
+  EXPECT_TRUE(o.IsValid(&error)) << error;
+  o.scenes = kMaxScenes + 1;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("--scenes"), std::string::npos);
 }
 
 }  // namespace
