@@ -1,7 +1,10 @@
-# The published figures, compiled in so that the tables need no data file.
+# The published figures and the paper's splits, compiled in so that the
+# tables and the main job need no data file.
 file(READ ${PROJECT_SOURCE_DIR}/results/paper/published-results.json AVDET_PUBLISHED_RESULTS)
+file(READ ${PROJECT_SOURCE_DIR}/results/splits/freiburg.json AVDET_FREIBURG_SPLITS)
 configure_file(report/published_results.cc.in ${CMAKE_BINARY_DIR}/generated/published_results.cc @ONLY)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/results/paper/published-results.json)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/results/paper/published-results.json
+             ${PROJECT_SOURCE_DIR}/results/splits/freiburg.json)
 
 add_library(avdet
   ${CMAKE_BINARY_DIR}/generated/published_results.cc
@@ -63,6 +66,11 @@ add_library(avdet_media
   baselines/heatmap.cc
   io/audio_file.cc
   io/image_decode.cc
+  pipelines/heuristic.cc
+  pipelines/reproduce.cc
+  pipelines/snr_sweep.cc
+  pipelines/tables.cc
+  report/heuristic_report.cc
   report/plot.cc
   synth/audio_synth.cc
   synth/camera.cc

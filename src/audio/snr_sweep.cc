@@ -3,9 +3,24 @@
 #include <cmath>
 
 #include "avdet/audio/noise.h"
+#include "avdet/core/error.h"
 #include "avdet/core/random.h"
 
 namespace avdet {
+
+bool SweepOptions::IsValid(std::string* error) const {
+  if (snr_db.empty()) return Invalid(error, "the sweep needs at least one SNR");
+  for (const std::optional<double>& snr : snr_db) {
+    if (snr && !(*snr >= kMinSnrDb && *snr <= kMaxSnrDb)) {
+      return Invalid(error, "an SNR must lie in [" + std::to_string(static_cast<int>(kMinSnrDb)) + ", " +
+                                std::to_string(static_cast<int>(kMaxSnrDb)) + "] dB, found " + std::to_string(*snr));
+    }
+  }
+  if (seeds < 1 || seeds > kMaxSweepSeeds) {
+    return Invalid(error, "--seeds must lie in [1, " + std::to_string(kMaxSweepSeeds) + "]");
+  }
+  return true;
+}
 namespace {
 
 void Summarise(SweepPoint* p) {

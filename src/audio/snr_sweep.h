@@ -4,17 +4,25 @@
 // definition: sigma^2 = P_channel / 10^(SNR/10)); no noisy file is written.
 #pragma once
 
+#include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "avdet/audio/heuristic.h"
 
 namespace avdet {
 
+// The most noise seeds per SNR.
+inline constexpr int kMaxSweepSeeds = 1000;
+
 struct SweepOptions {
-  std::vector<std::optional<double>> snr_db = {0.0, 20.0, 40.0, 60.0, 80.0, std::nullopt};  // nullopt: no noise
-  int seeds = 3;
-  uint64_t seed = 1;
+  // The SNRs in dB, each in [kMinSnrDb, kMaxSnrDb] (audio/noise.h); nullopt: no noise.
+  std::vector<std::optional<double>> snr_db = {0.0, 20.0, 40.0, 60.0, 80.0, std::nullopt};
+  int seeds = 3;      // noise seeds per SNR, 1..kMaxSweepSeeds (one run without noise)
+  uint64_t seed = 1;  // the seeds are DeriveSeed(seed, ...) (core/random.h)
+
+  bool IsValid(std::string* error) const;
 };
 
 struct SweepPoint {

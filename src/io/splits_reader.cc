@@ -1,31 +1,41 @@
 #include "avdet/io/splits_reader.h"
 
 #include <algorithm>
+#include <functional>
+#include <utility>
 
 #include "avdet/core/error.h"
 #include "avdet/io/json_document.h"
 
 namespace avdet {
 
-std::vector<Split> ReadSplits(const std::string& path) {
-  // JSON objects may repeat a name; a splits file may not (one would be lost).
-  std::vector<std::vector<std::string>> open_objects;
-  const auto reject_duplicates = [&](int, nlohmann::json::parse_event_t event,
-                                     nlohmann::ordered_json& parsed) {
+namespace {
+
+// JSON objects may repeat a name; a splits file may not (one would be lost).
+class DuplicateNames {
+ public:
+  explicit DuplicateNames(std::string path) : path_(std::move(path)) {}
+  bool operator()(int, nlohmann::json::parse_event_t event, nlohmann::ordered_json& parsed) {
     using Event = nlohmann::json::parse_event_t;
-    if (event == Event::object_start) open_objects.emplace_back();
-    if (event == Event::object_end) open_objects.pop_back();
-    if (event == Event::key && !open_objects.empty()) {
-      auto& names = open_objects.back();
+    if (event == Event::object_start) open_objects_.emplace_back();
+    if (event == Event::object_end) open_objects_.pop_back();
+    if (event == Event::key && !open_objects_.empty()) {
+      auto& names = open_objects_.back();
       const std::string name = parsed.get<std::string>();
       if (std::find(names.begin(), names.end(), name) != names.end()) {
-        throw InputError(path, "", "the name \"" + name + "\" appears twice in one object");
+        throw InputError(path_, "", "the name \"" + name + "\" appears twice in one object");
       }
       names.push_back(name);
     }
     return true;
-  };
-  const nlohmann::ordered_json doc = ReadJsonDocument(path, "a splits file", reject_duplicates);
+  }
+
+ private:
+  std::string path_;
+  std::vector<std::vector<std::string>> open_objects_;
+};
+
+std::vector<Split> SplitsOf(const nlohmann::ordered_json& doc, const std::string& path) {
   if (!doc.is_object() || !doc.contains("splits") || !doc["splits"].is_object()) {
     throw InputError(path, "splits", "expected an object {\"splits\": {\"name\": [patterns]}}");
   }
@@ -47,6 +57,38 @@ std::vector<Split> ReadSplits(const std::string& path) {
   }
   if (splits.empty()) throw InputError(path, "splits", "no split defined");
   return splits;
+}
+
+std::string Quoted(const std::string& text) { return nlohmann::json(text).dump(); }
+
+}  // namespace
+
+std::vector<Split> ReadSplits(const std::string& path) {
+  DuplicateNames reject_duplicates(path);
+  return SplitsOf(ReadJsonDocument(path, "a splits file", std::ref(reject_duplicates)), path);
+}
+
+std::vector<Split> ParseSplits(std::string_view text, const std::string& name) {
+  DuplicateNames reject_duplicates(name);
+  nlohmann::ordered_json doc;
+  try {
+    doc = nlohmann::ordered_json::parse(text.begin(), text.end(), std::ref(reject_duplicates));
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(name, "", std::string("not valid JSON: ") + e.what());
+  }
+  return SplitsOf(doc, name);
+}
+
+std::string SplitsJson(const std::vector<Split>& splits) {
+  std::string out = "{\"splits\": {";
+  for (size_t i = 0; i < splits.size(); ++i) {
+    out += (i ? ", " : "") + Quoted(splits[i].name) + ": [";
+    for (size_t k = 0; k < splits[i].scene_patterns.size(); ++k) {
+      out += (k ? ", " : "") + Quoted(splits[i].scene_patterns[k]);
+    }
+    out += "]";
+  }
+  return out + "}}\n";
 }
 
 }  // namespace avdet

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "avdet/core/split.h"
@@ -15,5 +16,12 @@
 namespace avdet {
 
 std::vector<Split> ReadSplits(const std::string& path);
+
+// The same rules over JSON text; errors name `name` as the file.
+std::vector<Split> ParseSplits(std::string_view text, const std::string& name);
+
+// A splits file of `splits`, on one line: {"splits": {"full": ["*"]}} and a
+// newline; ReadSplits reads it back as `splits`.
+std::string SplitsJson(const std::vector<Split>& splits);
 
 }  // namespace avdet

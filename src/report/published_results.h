@@ -1,5 +1,10 @@
-// The figures the paper publishes (results/paper/published-results.json),
-// compiled into the library.
+// The paper's data compiled into the library, so that the tables and the
+// main job need no data file:
+//   PublishedResultsJson  results/paper/published-results.json, the figures
+//                         the paper publishes;
+//   FreiburgSplitsJson    results/splits/freiburg.json, the paper's splits
+//                         of the test set (full, dynamic), read with
+//                         ParseSplits (io/splits_reader.h).
 #pragma once
 
 #include <string_view>
@@ -7,5 +12,6 @@
 namespace avdet {
 
 std::string_view PublishedResultsJson();
+std::string_view FreiburgSplitsJson();
 
 }  // namespace avdet

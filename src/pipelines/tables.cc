@@ -1,0 +1,122 @@
+#include "avdet/pipelines/tables.h"
+
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+#include <sstream>
+#include <stdexcept>
+
+#include "avdet/baselines/baseline.h"
+#include "avdet/core/error.h"
+#include "avdet/io/atomic_file.h"
+#include "avdet/io/ground_truth_reader.h"
+#include "avdet/io/output_files.h"
+#include "avdet/report/plot.h"
+#include "avdet/report/score_report.h"
+
+namespace avdet {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Heatmap rows become predictions files in `out`, at the ground truth's image sizes.
+void ConvertHeatmaps(Manifest* manifest, const std::string& out) {
+  const GroundTruthSet gt = ReadGroundTruth(manifest->ground_truth);
+  for (ManifestRow& row : manifest->rows) {
+    if (row.heatmaps.empty() || !row.predictions.empty()) continue;
+    baselines::BaselineRun run;
+    baselines::HeatmapOptions options;
+    options.dir = row.heatmaps;
+    for (const ImageInfo& image : gt.images()) {
+      if (image.width <= 0 || image.height <= 0) {
+        throw InputError(manifest->ground_truth, image.key, "the image size is needed to scale its heatmap");
+      }
+      run.keys.push_back(image.key);
+      run.boxes.push_back(baselines::HeatmapBoxes(baselines::ReadHeatmap(baselines::FindHeatmap(row.heatmaps, image.key)),
+                                                  cv::Size(image.width, image.height), options));
+    }
+    std::string name = row.name;
+    for (char& c : name) {
+      if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+    }
+    const std::string path = (fs::path(out) / (name + ".heatmap_boxes.json")).string();
+    WriteFileAtomically(path, baselines::ResultsJson(run));
+    row.predictions["*"] = path;
+  }
+}
+
+void WriteCurves(const PaperTable& table, const std::string& out, const std::vector<std::string>& only) {
+  for (const std::string& split : table.splits) {
+    for (size_t t = 0; t < table.evaluation.iou_thresholds.size(); ++t) {
+      const double iou = table.evaluation.iou_thresholds[t];
+      PlotSpec plot;
+      plot.title = "Precision-recall, " + split + ", IoU " + FormatThreshold(iou);
+      plot.x_label = "Recall";
+      plot.y_label = "Precision";
+      std::ostringstream csv;
+      csv << "approach,recall,precision,score\n";
+      const int colors[6][3] = {{220, 0, 0}, {0, 0, 220}, {0, 150, 0}, {200, 120, 0}, {120, 0, 160}, {0, 150, 150}};
+      int k = 0;
+      for (const auto& row : table.rows) {
+        if (!only.empty() && std::find(only.begin(), only.end(), row.name) == only.end()) continue;
+        const auto it = row.evaluation.find(split);
+        if (it == row.evaluation.end()) continue;
+        const ApResult& ap = it->second.splits[0].ap[t];
+        PlotSeries s{row.name, ap.curve.recall, ap.curve.precision, colors[k % 6][0], colors[k % 6][1], colors[k % 6][2], 0};
+        ++k;
+        for (size_t i = 0; i < ap.curve.recall.size(); ++i) {
+          csv << '"' << row.name << "\"," << ap.curve.recall[i] << "," << ap.curve.precision[i] << "," << ap.curve.score[i] << "\n";
+        }
+        plot.series.push_back(s);
+      }
+      if (plot.series.empty()) continue;
+      const std::string stem = (fs::path(out) / ("pr_" + split + "_iou" + FormatThreshold(iou))).string();
+      WritePlot(plot, stem + ".png", stem + ".svg");
+      WriteFileAtomically(stem + ".tex", PgfplotsCode(plot));
+      WriteFileAtomically(stem + ".csv", csv.str());
+    }
+  }
+}
+
+}  // namespace
+
+bool TablesJobOptions::IsValid(std::string* error) const {
+  if (manifest.empty()) return Invalid(error, "a manifest is required");
+  if (out.empty()) return Invalid(error, "an output folder is required");
+  return table.bootstrap.IsValid(error);
+}
+
+std::vector<std::string> ManifestInputs(const Manifest& manifest) {
+  std::vector<std::string> inputs = {manifest.path, manifest.ground_truth, manifest.splits_file};
+  for (const ManifestRow& row : manifest.rows) {
+    for (const auto& [split, file] : row.predictions) inputs.push_back(file);
+    inputs.push_back(row.heatmaps);
+  }
+  return inputs;
+}
+
+PaperTable WriteTableFiles(Manifest manifest, const TablesJobOptions& options, const std::string& dir) {
+  ConvertHeatmaps(&manifest, dir);
+  const PaperTable table = BuildPaperTable(manifest, options.table);
+  const fs::path out(dir);
+  WriteFileAtomically((out / "table.md").string(), RenderPaperTableMarkdown(table));
+  WriteFileAtomically((out / "table.tex").string(), RenderPaperTableLatex(table));
+  WriteFileAtomically((out / "table.csv").string(), RenderPaperTableCsv(table));
+  WriteFileAtomically((out / "table.json").string(), PaperTableJson(table).dump(1) + "\n");
+  if (options.curves) WriteCurves(table, dir, options.curve_rows);
+  return table;
+}
+
+PaperTable RunTablesJob(const TablesJobOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument(error);
+  const Manifest manifest = ReadManifest(options.manifest);
+  RefuseOutputOverInput(options.out, ManifestInputs(manifest));
+  // Every file goes into a temporary folder that replaces `out` at the end.
+  OutputFolder folder(options.out, "tables");
+  const PaperTable table = WriteTableFiles(manifest, options, folder.work());
+  folder.Commit();
+  return table;
+}
+
+}  // namespace avdet

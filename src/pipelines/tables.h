@@ -1,0 +1,41 @@
+// The tables job (`avdet tables`): Table I or Table II from an experiment
+// manifest (report/paper_tables.h), with bootstrap intervals, beside the
+// published figures, and precision-recall curves; written as one folder:
+//   table.md, table.tex, table.csv, table.json
+//   pr_<split>_iou<t>.png / .svg / .tex / .csv   (with curves)
+//   <row>.heatmap_boxes.json   the boxes of each row given as heatmaps,
+//                              from the paper's post-processing at the
+//                              ground truth's image sizes
+// The folder replaces `out` only when complete; `out` is never one of the
+// manifest's inputs.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "avdet/report/paper_tables.h"
+
+namespace avdet {
+
+struct TablesJobOptions {
+  std::string manifest;  // the experiment manifest (docs/tables.md)
+  std::string out;       // the folder to write
+  TableOptions table;    // bootstrap, evaluation, published figures, row pairs
+  bool curves = true;    // write the precision-recall curves
+  std::vector<std::string> curve_rows;  // the rows drawn; empty: every row with predictions
+
+  bool IsValid(std::string* error) const;
+};
+
+// Runs the job; throws InputError for bad inputs and std::invalid_argument
+// for invalid options, before anything is written.
+PaperTable RunTablesJob(const TablesJobOptions& options);
+
+// The files of the job for a manifest already in memory, into `dir` (an
+// existing folder the caller commits); what `avdet reproduce` shares.
+PaperTable WriteTableFiles(Manifest manifest, const TablesJobOptions& options, const std::string& dir);
+
+// The manifest's input files, for RefuseOutputOverInput.
+std::vector<std::string> ManifestInputs(const Manifest& manifest);
+
+}  // namespace avdet
