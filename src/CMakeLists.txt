@@ -66,6 +66,7 @@ add_library(avdet_media
   baselines/heatmap.cc
   io/audio_file.cc
   io/image_decode.cc
+  pipelines/baseline.cc
   pipelines/heuristic.cc
   pipelines/reproduce.cc
   pipelines/snr_sweep.cc

@@ -54,6 +54,10 @@ avdet_add_test(audio_test
   audio/audio_test.cc
   test_util.cc)
 target_link_libraries(audio_test PRIVATE avdet::media)
+avdet_add_test(media_pipelines_test
+  pipelines/media_pipelines_test.cc
+  test_util.cc)
+target_link_libraries(media_pipelines_test PRIVATE avdet::media)
 avdet_add_test(media_io_test
   io/image_decode_test.cc
   test_util.cc)

@@ -10,6 +10,7 @@
 #include <iterator>
 #include <map>
 #include <set>
+#include <stdexcept>
 
 #include "avdet/core/error.h"
 #include "avdet/io/image_decode.h"
@@ -43,6 +44,35 @@ cv::Mat ReadFrame(const std::string& path) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) throw InputError(path, "", "frame missing");
   return DecodeImage(path, ImageDecodeMode::kColor, kMaxFramePixels);
+}
+
+bool FrameSource::IsValid(std::string* error) const {
+  const int sources = !dataset.empty() + !frames.empty() + !video.empty();
+  if (sources != 1) return Invalid(error, "give exactly one of --dataset, --frames, --video");
+  return true;
+}
+
+FramePlan PlanFrames(const FrameSource& source, bool with_first) {
+  std::string error;
+  if (!source.IsValid(&error)) throw std::invalid_argument(error);
+  // Every frame first, so that an `only` key that names none is an error.
+  FramePlan plan = !source.dataset.empty() ? PlanDataset(source.dataset, {}, with_first)
+                   : !source.frames.empty() ? PlanDirectory(source.frames, {}, with_first)
+                                            : PlanVideo(source.video, {}, with_first);
+  if (source.only.empty()) return plan;
+  std::set<std::string> planned;
+  for (const FramePair& pair : plan.pairs) planned.insert(pair.key);
+  for (const std::string& key : plan.skipped) planned.insert(key);
+  for (const std::string& key : source.only) {
+    if (!planned.count(key)) {
+      throw std::invalid_argument("--only: no frame has the key \"" + key + "\"" +
+                                  (planned.empty() ? std::string() : "; keys look like \"" + *planned.begin() + "\""));
+    }
+  }
+  const std::set<std::string> only(source.only.begin(), source.only.end());
+  std::erase_if(plan.pairs, [&](const FramePair& pair) { return !only.count(pair.key); });
+  std::erase_if(plan.skipped, [&](const std::string& key) { return !only.count(key); });
+  return plan;
 }
 
 FramePlan PlanDirectory(const std::string& dir, const std::set<std::string>& only, bool with_first) {

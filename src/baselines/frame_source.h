@@ -49,6 +49,21 @@ FramePlan PlanVideo(const std::string& path, const std::set<std::string>& only =
 FramePlan PlanDataset(const std::string& dataset_dir, const std::set<std::string>& only = {},
                       bool with_first = false);
 
+// Where a command's frames come from: exactly one of the three sources,
+// and optionally only some keys.
+struct FrameSource {
+  std::string dataset;            // a dataset in the published layout (PlanDataset)
+  std::string frames;             // a directory of frames (PlanDirectory)
+  std::string video;              // a video file (PlanVideo)
+  std::vector<std::string> only;  // only these keys; empty: every frame
+
+  bool IsValid(std::string* error) const;  // exactly one source
+};
+
+// The plan of `source`; `with_first` as above. A key in `only` that names
+// no frame of the source is an std::invalid_argument that shows a key.
+FramePlan PlanFrames(const FrameSource& source, bool with_first);
+
 // The most pixels a frame may have (its JPEG or PNG header is checked
 // before it is decoded).
 inline constexpr int64_t kMaxFramePixels = 64000000;

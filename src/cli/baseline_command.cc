@@ -2,23 +2,15 @@
 // frames, and a grid search of their parameters for the best AP@0.1.
 #include <unistd.h>
 
-#include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <cstdio>
-#include <iostream>
+#include <functional>
 #include <memory>
-#include <set>
 #include <sstream>
 
 #include "avdet/baselines/baseline.h"
 #include "avdet/cli/commands.h"
-#include "avdet/core/split.h"
-#include "avdet/io/atomic_file.h"
-#include "avdet/io/output_files.h"
-#include "avdet/io/ground_truth_reader.h"
-#include "avdet/io/splits_reader.h"
-#include "avdet/metrics/evaluation.h"
+#include "avdet/pipelines/baseline.h"
 
 namespace avdet::cli {
 namespace {
@@ -27,8 +19,7 @@ using namespace avdet::baselines;
 
 struct BaselineArgs {
   std::string name;
-  std::string dataset, frames, video, out;
-  std::vector<std::string> only;
+  FrameSource source;
   std::vector<std::string> sets;  // NAME=VALUE
   BaselineOptions options;
   std::string flow_backend = "dis-medium";
@@ -41,10 +32,10 @@ void AddBaselineOptions(CLI::App* cmd, BaselineArgs* a) {
   cmd->add_option("name", a->name, "baseline: framediff, flow, detector, detector+flow, heatmap")
       ->required()
       ->check(CLI::IsMember(names));
-  cmd->add_option("--dataset", a->dataset, "a dataset in the published layout: its test images, each with the frame before it");
-  cmd->add_option("--frames", a->frames, "a directory of frames, in the order of the numbers in their names");
-  cmd->add_option("--video", a->video, "a video file (keys are frame numbers)");
-  cmd->add_option("--only", a->only, "only these keys, comma separated")->delimiter(',');
+  cmd->add_option("--dataset", a->source.dataset, "a dataset in the published layout: its test images, each with the frame before it");
+  cmd->add_option("--frames", a->source.frames, "a directory of frames, in the order of the numbers in their names");
+  cmd->add_option("--video", a->source.video, "a video file (keys are frame numbers)");
+  cmd->add_option("--only", a->source.only, "only these keys, comma separated")->delimiter(',');
   cmd->add_option("--threads", a->options.threads, "worker threads")->capture_default_str();
   cmd->add_option("--set", a->sets, "NAME=VALUE: a parameter of the baseline (see docs/baselines.md)");
   cmd->add_option("--flow-backend", a->flow_backend, "dis-ultrafast, dis-fast, dis-medium, farneback, tvl1 or flo")
@@ -69,36 +60,7 @@ void AddBaselineOptions(CLI::App* cmd, BaselineArgs* a) {
   cmd->add_flag("--quiet", a->quiet, "no progress line");
 }
 
-// Refuses --only keys that name no frame of the plan.
-void CheckOnly(const BaselineArgs& a, const FramePlan& plan) {
-  std::set<std::string> planned;
-  for (const FramePair& pair : plan.pairs) planned.insert(pair.key);
-  for (const std::string& key : plan.skipped) planned.insert(key);
-  for (const std::string& key : a.only) {
-    if (!planned.count(key)) {
-      throw std::invalid_argument("--only: no frame has the key \"" + key + "\"" +
-                                  (planned.empty() ? std::string() : "; keys look like \"" + *planned.begin() + "\""));
-    }
-  }
-}
-
-FramePlan Plan(const BaselineArgs& a) {
-  const int sources = !a.dataset.empty() + !a.frames.empty() + !a.video.empty();
-  if (sources != 1) throw std::invalid_argument("give exactly one of --dataset, --frames, --video");
-  const auto kind = BaselineFromName(a.name);
-  const bool with_first = kind && !NeedsPreviousFrame(*kind);
-  // Every frame first, so that an --only key that names none is an error.
-  FramePlan plan = !a.dataset.empty() ? PlanDataset(a.dataset, {}, with_first)
-                   : !a.frames.empty() ? PlanDirectory(a.frames, {}, with_first)
-                                       : PlanVideo(a.video, {}, with_first);
-  if (a.only.empty()) return plan;
-  CheckOnly(a, plan);
-  const std::set<std::string> only(a.only.begin(), a.only.end());
-  std::erase_if(plan.pairs, [&](const FramePair& pair) { return !only.count(pair.key); });
-  std::erase_if(plan.skipped, [&](const std::string& key) { return !only.count(key); });
-  return plan;
-}
-
+// The options the command line gives: the kind, the backend, each --set.
 BaselineOptions Options(const BaselineArgs& a) {
   BaselineOptions o = a.options;
   o.kind = *BaselineFromName(a.name);
@@ -118,12 +80,9 @@ BaselineOptions Options(const BaselineArgs& a) {
       used = 0;
     }
     if (used == 0 || used != value.size()) throw std::invalid_argument("--set " + s + ": not a number");
-    if (!std::isfinite(v)) throw std::invalid_argument("--set " + s + ": expected a finite number");
     std::string problem;
     if (!o.Set(s.substr(0, eq), v, &problem)) throw std::invalid_argument("--set " + s + ": " + problem);
   }
-  std::string error;
-  if (!o.IsValid(&error)) throw std::invalid_argument(error);
   return o;
 }
 
@@ -138,34 +97,22 @@ std::function<void(size_t, size_t)> Progress(const std::string& name, bool quiet
   };
 }
 
-void RunBaselineCommand(const BaselineArgs& a) {
-  const BaselineOptions options = Options(a);
-  const FramePlan plan = Plan(a);
-  // Never over an input: the frames the plan reads, the side inputs, and
-  // the kinds of file read from the input directories.
-  std::vector<std::string> inputs = {a.video, options.detector.detections, options.detector.model};
-  for (const FramePair& pair : plan.pairs) {
-    if (plan.video.empty()) {
-      inputs.push_back(pair.previous_ref);
-      inputs.push_back(pair.current_ref);
-    }
-  }
-  const std::vector<std::string> images = {".jpg", ".jpeg", ".png", ".bmp", ".tif", ".tiff"};
-  RefuseOutputOverInput(a.out, inputs,
-                        {{a.frames, images}, {a.dataset, images}, {options.heatmap.dir, {".npy", ".png", ".tif", ".tiff"}},
-                         {options.flow.flo_dir, {".flo"}}});
-  if (!plan.skipped.empty()) {
-    std::fprintf(stderr, "avdet: warning: %zu test image(s) have no earlier frame and get no boxes (first: %s)\n",
-                 plan.skipped.size(), plan.skipped.front().c_str());
-  }
-  const BaselineRun run = RunBaseline(plan, options, Progress(a.name, a.quiet), [](const std::string& warning) {
-    std::fprintf(stderr, "avdet: warning: %s\n", warning.c_str());
-  });
-  WriteFileAtomically(a.out, ResultsJson(run));
-  size_t boxes = 0;
-  for (const auto& b : run.boxes) boxes += b.size();
-  std::printf("%s: %zu frames, %zu boxes in %.2f s (%.0f pairs/s), written to %s\n", a.name.c_str(), run.keys.size(),
-              boxes, run.seconds, run.seconds > 0 ? run.keys.size() / run.seconds : 0.0, a.out.c_str());
+struct BaselineCommandArgs {
+  BaselineArgs baseline;
+  std::string out;
+};
+
+void RunBaselineCommand(const BaselineCommandArgs& a) {
+  BaselineJobOptions options;
+  options.baseline = Options(a.baseline);
+  options.source = a.baseline.source;
+  options.out = a.out;
+  const BaselineJobResult r =
+      RunBaselineJob(options, Progress(a.baseline.name, a.baseline.quiet),
+                     [](const std::string& warning) { std::fprintf(stderr, "avdet: warning: %s\n", warning.c_str()); });
+  std::printf("%s: %zu frames, %zu boxes in %.2f s (%.0f pairs/s), written to %s\n", a.baseline.name.c_str(),
+              r.run.keys.size(), r.boxes, r.run.seconds, r.run.seconds > 0 ? r.run.keys.size() / r.run.seconds : 0.0,
+              a.out.c_str());
 }
 
 struct TuneArgs {
@@ -174,96 +121,50 @@ struct TuneArgs {
   std::vector<std::string> params;  // NAME=FROM:TO:STEP
 };
 
+TuneAxis ParseAxis(const std::string& p) {
+  const size_t eq = p.find('=');
+  TuneAxis axis;
+  char c1 = 0, c2 = 0;
+  std::istringstream in(eq == std::string::npos ? "" : p.substr(eq + 1));
+  if (eq == std::string::npos || !(in >> axis.from >> c1 >> axis.to >> c2 >> axis.step) || c1 != ':' || c2 != ':' ||
+      !(in >> std::ws).eof()) {
+    throw std::invalid_argument("--param expects NAME=FROM:TO:STEP with FROM <= TO and STEP > 0, got " + p);
+  }
+  axis.name = p.substr(0, eq);
+  return axis;
+}
+
 void RunTuneCommand(const TuneArgs& t) {
-  if (t.baseline.dataset.empty()) throw std::invalid_argument("tune runs on a dataset: give --dataset DIR");
-  if (t.params.empty()) throw std::invalid_argument("give at least one --param NAME=FROM:TO:STEP");
-  struct Axis {
-    std::string name;
-    std::vector<double> values;
-  };
-  std::vector<Axis> axes;
-  for (const std::string& p : t.params) {
-    const size_t eq = p.find('=');
-    double from, to, step;
-    char c1, c2;
-    std::istringstream in(eq == std::string::npos ? "" : p.substr(eq + 1));
-    if (eq == std::string::npos || !(in >> from >> c1 >> to >> c2 >> step) || c1 != ':' || c2 != ':' || !(step > 0) ||
-        to < from) {
-      throw std::invalid_argument("--param expects NAME=FROM:TO:STEP with FROM <= TO and STEP > 0, got " + p);
-    }
-    if (!std::isfinite(from) || !std::isfinite(to) || !std::isfinite(step)) {
-      throw std::invalid_argument("--param " + p + ": FROM, TO and STEP must be finite numbers");
-    }
-    // The count first: a tiny step would otherwise build a huge grid.
-    const double count = std::floor((to - from) / step + 1e-9) + 1;
-    if (!(count <= 200)) throw std::invalid_argument("--param " + p + " has more than 200 values");
-    Axis axis{p.substr(0, eq), {}};
-    for (int k = 0; from + k * step <= to + 1e-9 * step; ++k) axis.values.push_back(from + k * step);
-    axes.push_back(axis);
-  }
-  const GroundTruthSet gt = ReadGroundTruth(t.gt.empty() ? t.baseline.dataset + "/test" : t.gt);
-  std::vector<Split> splits = t.splits.empty() ? std::vector<Split>{FullSplit()} : ReadSplits(t.splits);
-  const auto chosen = std::find_if(splits.begin(), splits.end(), [&](const Split& s) { return s.name == t.split; });
-  if (chosen == splits.end()) throw std::invalid_argument("no split named " + t.split);
-  const Split split = *chosen;
-  const FramePlan plan = Plan(t.baseline);
-  EvaluationOptions eval;
-  eval.iou_thresholds = {0.1};
-  eval.keep_curves = false;
-  // Every point of the grid.
-  std::vector<size_t> index(axes.size(), 0);
-  std::vector<std::pair<double, std::vector<double>>> rows;
-  for (;;) {
-    BaselineArgs args = t.baseline;
-    std::vector<double> point;
-    for (size_t k = 0; k < axes.size(); ++k) {
-      point.push_back(axes[k].values[index[k]]);
-      args.sets.push_back(axes[k].name + "=" + std::to_string(point.back()));
-    }
-    const BaselineRun run = RunBaseline(plan, Options(args));
-    std::vector<Detection> boxes;
-    std::vector<uint32_t> image_of;
-    for (size_t i = 0; i < run.keys.size(); ++i) {
-      const auto image = gt.FindByKey(run.keys[i]);
-      if (!image) continue;
-      for (const Detection& d : run.boxes[i]) {
-        boxes.push_back(d);
-        image_of.push_back(static_cast<uint32_t>(*image));
-      }
-    }
-    PredictionSet preds;
-    preds.Assign(gt.NumImages(), boxes, image_of);
-    const EvaluationResult r = Evaluate(preds, gt, {split}, eval);
-    rows.push_back({r.splits[0].ap[0].ap.value_or(0.0), point});
-    size_t k = 0;
-    for (; k < axes.size(); ++k) {
-      if (++index[k] < axes[k].values.size()) break;
-      index[k] = 0;
-    }
-    if (k == axes.size()) break;
-  }
+  TuneJobOptions options;
+  options.source = t.baseline.source;
+  options.baseline = Options(t.baseline);
+  for (const std::string& p : t.params) options.axes.push_back(ParseAxis(p));
+  options.gt = t.gt;
+  options.splits = t.splits;
+  options.split = t.split;
+  const TuneJobResult r = RunTuneJob(options);
   std::printf("avdet tune %s on split \"%s\" (AP@0.1, coco), %zu points:\n", t.baseline.name.c_str(), t.split.c_str(),
-              rows.size());
-  for (const Axis& a : axes) std::printf("%12s", a.name.c_str());
+              r.points.size());
+  for (const TuneAxis& a : options.axes) std::printf("%12s", a.name.c_str());
   std::printf("%10s\n", "AP@0.1");
-  size_t best = 0;
-  for (size_t i = 0; i < rows.size(); ++i) {
-    for (double v : rows[i].second) std::printf("%12g", v);
-    std::printf("%10.4f\n", rows[i].first);
-    if (rows[i].first > rows[best].first) best = i;
+  for (const TunePoint& p : r.points) {
+    for (double v : p.values) std::printf("%12g", v);
+    std::printf("%10.4f\n", p.ap);
   }
   std::printf("best:");
-  for (size_t k = 0; k < axes.size(); ++k) std::printf(" --set %s=%g", axes[k].name.c_str(), rows[best].second[k]);
-  std::printf("  (AP@0.1 %.4f)\n", rows[best].first);
+  for (size_t k = 0; k < options.axes.size(); ++k) {
+    std::printf(" --set %s=%g", options.axes[k].name.c_str(), r.points[r.best].values[k]);
+  }
+  std::printf("  (AP@0.1 %.4f)\n", r.points[r.best].ap);
 }
 
 }  // namespace
 
 void AddBaselineCommands(CLI::App& app) {
   {
-    auto args = std::make_shared<BaselineArgs>();
+    auto args = std::make_shared<BaselineCommandArgs>();
     CLI::App* cmd = app.add_subcommand("baseline", "run a classical baseline on frames; writes COCO results JSON");
-    AddBaselineOptions(cmd, args.get());
+    AddBaselineOptions(cmd, &args->baseline);
     cmd->add_option("--out", args->out, "results JSON to write")->required();
     cmd->footer(BaselineParameterReference(/*markdown=*/false));
     cmd->callback([args] { RunBaselineCommand(*args); });

@@ -16,7 +16,8 @@ std::string Problem(const ParameterSpec& spec, double value) {
   const std::string expected = spec.type == ParameterType::kBoolean ? "0 or 1"
                                : spec.type == ParameterType::kInteger ? "an integer in " + DescribeRange(spec)
                                                                      : "a number in " + DescribeRange(spec);
-  return std::string(spec.name) + ": expected " + expected + ", found " + Number(value);
+  return std::string(spec.name) + ": expected " + expected + ", found " + Number(value) +
+         (std::isfinite(value) ? "" : " (not finite)");
 }
 
 bool Acceptable(const ParameterSpec& spec, double value) {

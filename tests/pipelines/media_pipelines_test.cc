@@ -1,0 +1,154 @@
+// The media jobs as library functions (pipelines/baseline.h, heuristic.h,
+// snr_sweep.h): their results agree with the files they write and with the
+// library steps they are made of.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+#include "avdet/io/coco_reader.h"
+#include "avdet/io/ground_truth_reader.h"
+#include "avdet/metrics/evaluation.h"
+#include "avdet/pipelines/baseline.h"
+#include "avdet/pipelines/heuristic.h"
+#include "avdet/pipelines/snr_sweep.h"
+#include "avdet/synth/dataset_writer.h"
+#include "test_util.h"
+
+namespace avdet {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+// A small dataset, written once per test program.
+const std::string& Dataset() {
+  static const testing::ScratchDir dir;
+  static const std::string path = [] {
+    synth::DatasetOptions d;
+    d.out_dir = (dir.path() / "ds").string();
+    d.scenes = 2;
+    d.dynamic_scenes = 1;
+    d.minutes = 0.25;
+    d.seed = 5;
+    synth::WriteSyntheticDataset(d);
+    return d.out_dir;
+  }();
+  return path;
+}
+
+double ApAt01(const std::string& predictions, const std::string& gt_path) {
+  const GroundTruthSet gt = ReadGroundTruth(gt_path);
+  EvaluationOptions eval;
+  eval.iou_thresholds = {0.1};
+  return Evaluate(ReadCocoResults(predictions, gt), gt, {FullSplit()}, eval).splits[0].ap[0].ap.value_or(0);
+}
+
+TEST(TuneJob, EveryPointScoresAsTheBaselineJobWithItsParameters) {
+  TuneJobOptions t;
+  t.source.dataset = Dataset();
+  t.baseline.kind = baselines::BaselineKind::kFrameDiff;
+  t.axes = {{"threshold", 10, 40, 15}, {"close", 5, 25, 20}};
+  const TuneJobResult r = RunTuneJob(t);
+  ASSERT_EQ(r.points.size(), 6u);  // 3 x 2, the first axis fastest
+  EXPECT_EQ(r.points[1].values, (std::vector<double>{25, 5}));
+  EXPECT_EQ(r.points[3].values, (std::vector<double>{10, 25}));
+  testing::ScratchDir out;
+  double best = -1;
+  for (size_t i = 0; i < r.points.size(); ++i) {
+    BaselineJobOptions b;
+    b.source.dataset = Dataset();
+    b.baseline.kind = baselines::BaselineKind::kFrameDiff;
+    ASSERT_TRUE(b.baseline.Set("threshold", r.points[i].values[0], nullptr));
+    ASSERT_TRUE(b.baseline.Set("close", r.points[i].values[1], nullptr));
+    b.out = (out.path() / ("p" + std::to_string(i) + ".json")).string();
+    RunBaselineJob(b);
+    EXPECT_DOUBLE_EQ(r.points[i].ap, ApAt01(b.out, Dataset() + "/test")) << i;
+    best = std::max(best, r.points[i].ap);
+  }
+  EXPECT_EQ(r.points[r.best].ap, best);
+  for (size_t i = 0; i < r.best; ++i) EXPECT_LT(r.points[i].ap, best);  // the first best
+}
+
+TEST(TuneJob, OptionsAreCheckedBeforeAnythingRuns) {
+  TuneJobOptions t;
+  t.source.dataset = Dataset();
+  std::string error;
+  EXPECT_FALSE(t.IsValid(&error));
+  EXPECT_THAT(error, HasSubstr("at least one --param"));
+  t.axes = {{"threshold", 20, 30, 1e-300}};
+  EXPECT_FALSE(t.IsValid(&error));
+  EXPECT_THAT(error, HasSubstr("more than 200 values"));
+  t.axes = {{"blur", 3, 4, 0.5}};  // 3.5 is not an integer
+  EXPECT_FALSE(t.IsValid(&error));
+  EXPECT_THAT(error, HasSubstr("blur: expected an integer"));
+  t.axes = {{"nope", 1, 2, 1}};
+  EXPECT_FALSE(t.IsValid(&error));
+  EXPECT_THAT(error, HasSubstr("no parameter \"nope\""));
+  t.axes = {{"threshold", 30, 20, 1}};
+  EXPECT_FALSE(t.IsValid(&error));
+  t.axes = {{"threshold", 20, 30, 5}};
+  EXPECT_TRUE(t.IsValid(&error)) << error;
+  EXPECT_EQ(t.axes[0].Values(), (std::vector<double>{20, 25, 30}));
+  t.source.dataset.clear();
+  t.source.frames = Dataset();
+  EXPECT_FALSE(t.IsValid(&error));
+  EXPECT_THAT(error, HasSubstr("tune runs on a dataset"));
+}
+
+TEST(HeuristicJob, ResultAndFilesAgree) {
+  testing::ScratchDir out;
+  HeuristicJobOptions h;
+  h.input.dataset = Dataset() + "/train";
+  h.out = (out.path() / "h").string();
+  const HeuristicJobResult r = RunHeuristicJob(h);
+  ASSERT_EQ(r.recordings.size(), 2u);
+  std::vector<HeuristicPrecision> parts;
+  for (const RecordingHeuristic& rec : r.recordings) {
+    ASSERT_TRUE(rec.precision.has_value());
+    parts.push_back(*rec.precision);
+    EXPECT_TRUE(fs::exists(fs::path(h.out) / (rec.name + ".heuristic.csv")));
+  }
+  ASSERT_TRUE(r.overall.has_value());
+  const HeuristicPrecision all = Combine(parts);
+  EXPECT_EQ(r.overall->positive_correct, all.positive_correct);
+  EXPECT_EQ(r.overall->negative_total, all.negative_total);
+  std::ifstream in(fs::path(h.out) / "heuristic.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["overall"]["positive"].get<double>(), *r.overall->positive);
+  EXPECT_EQ(j["recordings"][1]["num_negative"].get<int>(), r.recordings[1].classification.num_negative);
+}
+
+TEST(SnrSweepJob, PredictionsAtAnSnrTheSweepLacksAreRefusedBeforeWriting) {
+  testing::ScratchDir out;
+  SnrSweepJobOptions s;
+  s.input.dataset = Dataset() + "/train";
+  s.sweep.snr_db = {20.0, std::nullopt};
+  s.sweep.seeds = 1;
+  s.gt = Dataset() + "/test";
+  s.predictions = {{30.0, "p.json"}};
+  s.out = (out.path() / "snr").string();
+  EXPECT_THROW(
+      {
+        try {
+          RunSnrSweepJob(s);
+        } catch (const std::invalid_argument& e) {
+          EXPECT_THAT(e.what(), HasSubstr("the sweep has no SNR"));
+          throw;
+        }
+      },
+      std::invalid_argument);
+  EXPECT_FALSE(fs::exists(s.out));
+  // Without predictions: one point per SNR, the AP column empty.
+  s.predictions.clear();
+  const SnrSweepJobResult r = RunSnrSweepJob(s);
+  ASSERT_EQ(r.points.size(), 2u);
+  EXPECT_EQ(r.points[0].per_seed.size(), 1u);
+  EXPECT_FALSE(r.ap[0].has_value());
+  EXPECT_TRUE(fs::exists(fs::path(s.out) / "snr_sweep.csv"));
+}
+
+}  // namespace
+}  // namespace avdet
