@@ -74,3 +74,10 @@ if(AVDET_BUILD_BENCHMARKS)
   target_compile_definitions(bench_test PRIVATE COMPARE_BENCHMARKS="$<TARGET_FILE:compare_benchmarks>")
   add_dependencies(bench_test compare_benchmarks)
 endif()
+
+# The layer rules of ARCHITECTURE.md, over every #include of src/.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME Architecture.IncludesFollowTheLayerRules
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check-includes.py ${PROJECT_SOURCE_DIR}/src)
+endif()

@@ -8,6 +8,7 @@
 
 #include "avdet/core/error.h"
 #include "avdet/io/image_keys.h"
+#include "avdet/io/json_input.h"
 
 namespace avdet {
 namespace {
@@ -75,8 +76,7 @@ struct RawAnnotation {
   Detection detection;
 };
 
-}  // namespace
-
+// A COCO [x, y, w, h] array of four finite numbers with w, h >= 0.
 Box ReadCocoBox(JsonInput& input, od::value value, const JsonPath& where) {
   double v[4];
   int n = 0;
@@ -99,6 +99,8 @@ Box ReadCocoBox(JsonInput& input, od::value value, const JsonPath& where) {
   }
   return Box{v[0], v[1], v[2], v[3]};
 }
+
+}  // namespace
 
 GroundTruthSet ReadCocoGroundTruth(const std::string& path) {
   JsonInput input(path);

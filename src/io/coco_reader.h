@@ -34,7 +34,6 @@
 
 #include "avdet/core/dataset.h"
 #include "avdet/io/categories.h"
-#include "avdet/io/json_input.h"
 
 namespace avdet {
 
@@ -50,8 +49,5 @@ struct ResultsReadOptions {
 
 PredictionSet ReadCocoResults(const std::string& path, const GroundTruthSet& gt,
                               const ResultsReadOptions& options = {});
-
-// A COCO [x, y, w, h] array of four finite numbers with w, h >= 0.
-Box ReadCocoBox(JsonInput& input, simdjson::ondemand::value value, const JsonPath& where);
 
 }  // namespace avdet
