@@ -31,6 +31,8 @@ avdet_add_test(metrics_test
   metrics/assignment_test.cc
   metrics/average_precision_test.cc
   metrics/center_distance_test.cc
+  metrics/bootstrap_test.cc
+  metrics/evaluation_test.cc
   metrics/conformance_test.cc
   metrics/multiclass_conformance_test.cc
   test_util.cc)

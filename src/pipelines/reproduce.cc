@@ -70,7 +70,9 @@ bool ReproduceOptions::IsValid(std::string* error) const {
   if (resamples < 1 || resamples > kMaxResamples) {
     return Invalid(error, "--resamples must lie in [1, " + std::to_string(kMaxResamples) + "]");
   }
-  for (const auto& [name, file] : rows) {
+  for (const auto& row : rows) {
+    const std::string& name = row.first;
+    const std::string& file = row.second;
     if (std::find_if(std::begin(kAvDetRows), std::end(kAvDetRows), [&](const char* n) { return name == n; }) ==
         std::end(kAvDetRows)) {
       std::string names;

@@ -2,19 +2,46 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 namespace avdet {
 namespace {
 
+// The total distance of a greedy matcher: the globally closest pair first,
+// then the closest of the rest (nearest-first and prediction-order greedy
+// agree on the case below).
+double GreedyDistanceSum(const std::vector<Detection>& preds, const std::vector<Detection>& gts) {
+  std::vector<bool> used_p(preds.size()), used_g(gts.size());
+  double sum = 0;
+  for (size_t n = 0; n < std::min(preds.size(), gts.size()); ++n) {
+    double best = 1e300;
+    size_t bp = 0, bg = 0;
+    for (size_t p = 0; p < preds.size(); ++p) {
+      for (size_t g = 0; g < gts.size(); ++g) {
+        if (used_p[p] || used_g[g]) continue;
+        const double dx = preds[p].box.CenterX() - gts[g].box.CenterX();
+        const double dy = preds[p].box.CenterY() - gts[g].box.CenterY();
+        if (std::hypot(dx, dy) < best) best = std::hypot(dx, dy), bp = p, bg = g;
+      }
+    }
+    used_p[bp] = used_g[bg] = true;
+    sum += best;
+  }
+  return sum;
+}
+
 TEST(CenterDistance, OptimalAssignmentNotGreedy) {
-  // gt centres (5,5) and (25,5); predictions centred at (15,5) and (36,5).
-  // Greedy nearest would pair (15,5) with either at 10, then (36,5) with the
-  // other: 10 + 31 or 10 + 11. Optimal: (15,5)-(5,5) and (36,5)-(25,5): 10 + 11.
-  const std::vector<Detection> gts = {{Box{0, 0, 10, 10}}, {Box{20, 0, 10, 10}}};
-  const std::vector<Detection> preds = {{Box{10, 0, 10, 10}, 0.9}, {Box{31, 0, 10, 10}, 0.9}};
+  // gt centres x = 0 and 40; prediction centres x = 30 and 80 (all y = 5).
+  // Greedy takes the closest pair (30, 40) at 10, leaving (80, 0) at 80: 90.
+  // The optimal assignment pairs (30, 0) and (80, 40): 30 + 40 = 70.
+  const std::vector<Detection> gts = {{Box{-5, 0, 10, 10}}, {Box{35, 0, 10, 10}}};
+  const std::vector<Detection> preds = {{Box{25, 0, 10, 10}, 0.9}, {Box{75, 0, 10, 10}, 0.9}};
+  ASSERT_DOUBLE_EQ(GreedyDistanceSum(preds, gts), 90.0);  // the case separates the two
   CenterDistanceScratch scratch;
   const auto image = MeasureCenterDistance(preds, gts, CenterDistanceOptions{0.5}, &scratch);
   EXPECT_EQ(image.num_pairs, 2);
-  EXPECT_DOUBLE_EQ(image.distance_sum, 21.0);
+  EXPECT_DOUBLE_EQ(image.distance_sum, 70.0);
 }
 
 TEST(CenterDistance, ScoreFilterAndIgnoredGroundTruth) {

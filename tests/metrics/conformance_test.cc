@@ -65,12 +65,22 @@ void ExpectAp(const json& expected, const std::optional<double>& actual, double 
   }
 }
 
-class ConformanceCase : public ::testing::TestWithParam<int> {};
+// Every folder of tests/data/conformance with an expected.json, by name.
+std::vector<std::string> Cases() {
+  std::vector<std::string> cases;
+  for (const auto& entry : std::filesystem::directory_iterator(testing::DataPath("conformance"))) {
+    if (entry.is_directory() && std::filesystem::exists(entry.path() / "expected.json")) {
+      cases.push_back(entry.path().filename().string());
+    }
+  }
+  std::sort(cases.begin(), cases.end());
+  return cases;
+}
+
+class ConformanceCase : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(ConformanceCase, AgreesWithReferenceEvaluators) {
-  char name[32];
-  std::snprintf(name, sizeof(name), "conformance/case_%02d", GetParam());
-  const std::string dir = testing::DataPath(name);
+  const std::string dir = testing::DataPath("conformance/" + GetParam());
   const json expected = ReadJson(dir + "/expected.json");
   const std::vector<double> thresholds = {0.1, 0.2, 0.3};
 
@@ -114,7 +124,11 @@ TEST_P(ConformanceCase, AgreesWithReferenceEvaluators) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Cases, ConformanceCase, ::testing::Range(0, 21));
+INSTANTIATE_TEST_SUITE_P(Cases, ConformanceCase, ::testing::ValuesIn(Cases()),
+                         [](const ::testing::TestParamInfo<std::string>& info) { return info.param; });
+
+// The 21 cases copied from ../shared/conformance, and any added since.
+TEST(ConformanceCases, AllAreDiscovered) { EXPECT_GE(Cases().size(), 21u); }
 
 // The published sample of review_object_detection_metrics: VOC semantics at
 // four thresholds, and pycocotools on the same data.

@@ -1,4 +1,4 @@
-// Bootstrap intervals and the paper's tables on small manifests.
+// The paper's tables on small manifests, with their bootstrap intervals.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -37,39 +37,6 @@ std::string SamePredictions(const testing::ScratchDir& dir, const std::string& n
     p.push_back({{"image_id", i}, {"category_id", 1}, {"bbox", {600, 300, 40, 20}}, {"score", 0.8}});
   }
   return dir.Write(name, p.dump());
-}
-
-TEST(Bootstrap, UnitWeightsGiveThePlainAp) {
-  MatchTable table(1);
-  const std::vector<double> s0 = {0.9, 0.5}, s1 = {0.7};
-  const std::vector<uint32_t> f0 = {0, 1}, f1 = {2};
-  const std::vector<MatchOutcome> o0 = {MatchOutcome::kTruePositive, MatchOutcome::kFalsePositive};
-  const std::vector<MatchOutcome> o1 = {MatchOutcome::kTruePositive};
-  table.AddImage(s0, f0, o0, 1);
-  table.AddImage(s1, f1, o1, 2);
-  const auto pooled = PooledOrder(table, Protocol::kCoco);
-  const std::vector<double> thresholds = {0.5};
-  const double plain = *ComputeAveragePrecision(table, pooled, {}, thresholds, AveragePrecisionOptions{})[0].ap;
-  const std::vector<uint16_t> ones = {1, 1}, twos = {2, 2};
-  EXPECT_EQ(*WeightedAveragePrecision(table, pooled, ones, 0, Protocol::kCoco), plain);
-  // Doubling every image leaves precision and recall where they were.
-  EXPECT_NEAR(*WeightedAveragePrecision(table, pooled, twos, 0, Protocol::kCoco), plain, 1e-12);
-  const std::vector<uint16_t> none = {0, 0};
-  EXPECT_FALSE(WeightedAveragePrecision(table, pooled, none, 0, Protocol::kCoco));
-  // Image 0 alone (weight 3): TP then FP, one positive each time: AP 1 (up to eps).
-  const std::vector<uint16_t> first = {3, 0};
-  EXPECT_NEAR(*WeightedAveragePrecision(table, pooled, first, 0, Protocol::kVoc), 1.0, 1e-12);
-}
-
-TEST(Bootstrap, PercentileInterval) {
-  std::vector<double> v;
-  for (int i = 0; i <= 100; ++i) v.push_back(i);
-  v.push_back(std::nan(""));
-  const auto ci = PercentileInterval(v, 0.9);
-  ASSERT_TRUE(ci);
-  EXPECT_DOUBLE_EQ(ci->low, 5.0);
-  EXPECT_DOUBLE_EQ(ci->high, 95.0);
-  EXPECT_FALSE(PercentileInterval({std::nan("")}, 0.95));
 }
 
 TEST(PaperTables, IdenticalImagesGiveAZeroWidthIntervalAndFormatsAgree) {
