@@ -1,31 +1,59 @@
 include(GoogleTest)
 
+# The shared synthetic dataset's options (see below).
+set(AVDET_SHARED_DATASET_ARGS --scenes 2 --dynamic 1 --minutes 0.5 --seed 3)
+list(JOIN AVDET_SHARED_DATASET_ARGS " " AVDET_SHARED_DATASET_ARGS_TEXT)
+
+# What the test programs share: fixtures' paths, scratch folders, running
+# the avdet program.
+add_library(avdet_test_util STATIC test_util.cc)
+target_link_libraries(avdet_test_util PUBLIC avdet::avdet GTest::gmock GTest::gtest)
+target_include_directories(avdet_test_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(avdet_test_util PUBLIC
+  AVDET_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  AVDET_BINARY="$<TARGET_FILE:avdet_cli>"
+  AVDET_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  AVDET_SHARED_DATASET_ARGS="${AVDET_SHARED_DATASET_ARGS_TEXT}")
+add_dependencies(avdet_test_util avdet_cli)
+
+# The synthetic dataset the end-to-end tests share, written once per ctest
+# run (the fixture's setup) and removed at its end (its cleanup); a test
+# program run by hand writes its own (testing::SharedSyntheticDataset).
+set(AVDET_TEST_DATASET ${CMAKE_BINARY_DIR}/test-fixtures/synthetic)
+add_test(NAME Fixture.SyntheticDataset.Setup
+         COMMAND $<TARGET_FILE:avdet_cli> synth --out ${AVDET_TEST_DATASET} ${AVDET_SHARED_DATASET_ARGS} --quiet)
+set_tests_properties(Fixture.SyntheticDataset.Setup PROPERTIES FIXTURES_SETUP synthetic_dataset LABELS end-to-end)
+add_test(NAME Fixture.SyntheticDataset.Cleanup COMMAND ${CMAKE_COMMAND} -E rm -rf ${CMAKE_BINARY_DIR}/test-fixtures)
+set_tests_properties(Fixture.SyntheticDataset.Cleanup PROPERTIES FIXTURES_CLEANUP synthetic_dataset LABELS end-to-end)
+
 # One test program per source concern; tests mirror src/.
+#   avdet_add_test(NAME LABEL unit|end-to-end [DATASET] SOURCES ...)
+# unit: no process, no dataset (ctest -L unit); end-to-end: runs the
+# program or the media jobs. DATASET: needs the shared synthetic dataset.
 function(avdet_add_test name)
-  add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE avdet::avdet GTest::gmock GTest::gtest GTest::gtest_main)
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_definitions(${name} PRIVATE
-    AVDET_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
-    AVDET_BINARY="$<TARGET_FILE:avdet_cli>"
-    AVDET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  cmake_parse_arguments(ARG "DATASET" "LABEL" "SOURCES" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE avdet_test_util GTest::gtest_main)
+  set(properties LABELS ${ARG_LABEL})
+  if(ARG_DATASET)
+    list(APPEND properties FIXTURES_REQUIRED synthetic_dataset ENVIRONMENT AVDET_TEST_DATASET=${AVDET_TEST_DATASET})
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
 endfunction()
 
-avdet_add_test(core_test
+avdet_add_test(core_test LABEL unit SOURCES
   core/box_test.cc
   core/parameters_test.cc
   core/split_test.cc)
-avdet_add_test(io_test
+avdet_add_test(io_test LABEL unit SOURCES
   io/coco_reader_test.cc
   io/categories_test.cc
   io/image_keys_test.cc
   io/voc_reader_test.cc
   io/splits_reader_test.cc
   io/atomic_file_test.cc
-  io/yolo_reader_test.cc
-  test_util.cc)
-avdet_add_test(metrics_test
+  io/yolo_reader_test.cc)
+avdet_add_test(metrics_test LABEL unit SOURCES
   metrics/iou_test.cc
   metrics/matching_test.cc
   metrics/assignment_test.cc
@@ -34,45 +62,35 @@ avdet_add_test(metrics_test
   metrics/bootstrap_test.cc
   metrics/evaluation_test.cc
   metrics/conformance_test.cc
-  metrics/multiclass_conformance_test.cc
-  test_util.cc)
-avdet_add_test(report_test
+  metrics/multiclass_conformance_test.cc)
+avdet_add_test(report_test LABEL unit SOURCES
   report/paper_tables_test.cc
-  report/score_report_test.cc
-  test_util.cc)
-avdet_add_test(cli_test
+  report/score_report_test.cc)
+avdet_add_test(cli_test LABEL end-to-end DATASET SOURCES
   cli/audio_commands_test.cc
   cli/bad_input_test.cc
   cli/score_command_test.cc
   cli/score_classes_test.cc
-  cli/output_safety_test.cc
-  test_util.cc)
-add_dependencies(cli_test avdet_cli)
-avdet_add_test(synth_test
-  synth/synth_test.cc
-  test_util.cc)
+  cli/output_safety_test.cc)
+avdet_add_test(synth_test LABEL end-to-end SOURCES
+  synth/synth_test.cc)
 target_link_libraries(synth_test PRIVATE avdet::media)
-avdet_add_test(audio_test
-  audio/audio_test.cc
-  test_util.cc)
+avdet_add_test(audio_test LABEL end-to-end SOURCES
+  audio/audio_test.cc)
 target_link_libraries(audio_test PRIVATE avdet::media)
-avdet_add_test(media_pipelines_test
-  pipelines/media_pipelines_test.cc
-  test_util.cc)
+avdet_add_test(media_pipelines_test LABEL end-to-end DATASET SOURCES
+  pipelines/media_pipelines_test.cc)
 target_link_libraries(media_pipelines_test PRIVATE avdet::media)
-avdet_add_test(media_io_test
-  io/image_decode_test.cc
-  test_util.cc)
+avdet_add_test(media_io_test LABEL unit SOURCES
+  io/image_decode_test.cc)
 target_link_libraries(media_io_test PRIVATE avdet::media PNG::PNG)
-avdet_add_test(baselines_test
-  baselines/baseline_test.cc
-  test_util.cc)
+avdet_add_test(baselines_test LABEL end-to-end SOURCES
+  baselines/baseline_test.cc)
 target_link_libraries(baselines_test PRIVATE avdet::media)
 # bench/compare_benchmarks, the comparison scripts/bench.sh prints.
 if(AVDET_BUILD_BENCHMARKS)
-  avdet_add_test(bench_test
-    bench/compare_benchmarks_test.cc
-    test_util.cc)
+  avdet_add_test(bench_test LABEL unit SOURCES
+    bench/compare_benchmarks_test.cc)
   target_compile_definitions(bench_test PRIVATE COMPARE_BENCHMARKS="$<TARGET_FILE:compare_benchmarks>")
   add_dependencies(bench_test compare_benchmarks)
 endif()

@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -56,6 +57,22 @@ std::string ReadFileBytes(const std::string& path) {
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();
+}
+
+const std::string& SharedSyntheticDataset() {
+  static const std::string path = []() -> std::string {
+    const char* fixture = std::getenv("AVDET_TEST_DATASET");
+    if (fixture != nullptr && std::filesystem::is_directory(std::string(fixture) + "/test")) return fixture;
+    static const ScratchDir dir;  // removed when the program exits
+    const std::string p = (dir.path() / "synthetic").string();
+    std::string output;
+    if (RunAvdet("synth --out " + Quote(p) + " " + AVDET_SHARED_DATASET_ARGS + " --quiet", &output) != 0) {
+      std::fprintf(stderr, "cannot write the shared synthetic dataset: %s\n", output.c_str());
+      std::abort();
+    }
+    return p;
+  }();
+  return path;
 }
 
 }  // namespace avdet::testing

@@ -32,6 +32,13 @@ std::string Quote(const std::string& text);
 // status and fills stdout+stderr.
 int RunAvdet(const std::string& args, std::string* output);
 
+// The synthetic dataset the end-to-end tests share (`avdet synth` with
+// AVDET_SHARED_DATASET_ARGS: 2 scenes of 0.5 minutes, one handheld, seed 3):
+// the one the ctest fixture wrote (AVDET_TEST_DATASET) when the test runs
+// under ctest, else one written once per program into a scratch folder
+// removed at exit. Read it, never write into it.
+const std::string& SharedSyntheticDataset();
+
 // The bytes of a file; "" when it cannot be read.
 std::string ReadFileBytes(const std::string& path);
 

@@ -20,18 +20,7 @@ int Avdet(const std::string& args, std::string* out) {
 }
 
 // One tiny synthetic dataset for all tests here.
-const std::string& Dataset() {
-  static const testing::ScratchDir dir;  // removed when the test program exits
-  static const std::string path = [] {
-    const std::string p = (dir.path() / "ds").string();
-    std::string out;
-    if (Avdet("synth --out '" + p + "' --scenes 2 --dynamic 1 --minutes 0.5 --seed 3 --quiet", &out) != 0) {
-      ADD_FAILURE() << out;
-    }
-    return p;
-  }();
-  return path;
-}
+const std::string& Dataset() { return testing::SharedSyntheticDataset(); }
 
 TEST(HeuristicCommand, LabelsADatasetAndWritesItsOutputs) {
   testing::ScratchDir out;

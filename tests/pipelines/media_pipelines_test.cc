@@ -14,7 +14,6 @@
 #include "avdet/pipelines/baseline.h"
 #include "avdet/pipelines/heuristic.h"
 #include "avdet/pipelines/snr_sweep.h"
-#include "avdet/synth/dataset_writer.h"
 #include "test_util.h"
 
 namespace avdet {
@@ -23,21 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-// A small dataset, written once per test program.
-const std::string& Dataset() {
-  static const testing::ScratchDir dir;
-  static const std::string path = [] {
-    synth::DatasetOptions d;
-    d.out_dir = (dir.path() / "ds").string();
-    d.scenes = 2;
-    d.dynamic_scenes = 1;
-    d.minutes = 0.25;
-    d.seed = 5;
-    synth::WriteSyntheticDataset(d);
-    return d.out_dir;
-  }();
-  return path;
-}
+const std::string& Dataset() { return testing::SharedSyntheticDataset(); }
 
 double ApAt01(const std::string& predictions, const std::string& gt_path) {
   const GroundTruthSet gt = ReadGroundTruth(gt_path);
