@@ -15,6 +15,7 @@ add_library(avdet
   io/atomic_file.cc
   io/categories.cc
   io/coco_reader.cc
+  io/flo_file.cc
   io/ground_truth_reader.cc
   io/image_keys.cc
   io/image_sequence.cc
@@ -23,6 +24,7 @@ add_library(avdet
   io/labels_reader.cc
   io/json_document.cc
   io/json_input.cc
+  io/npy_reader.cc
   io/mapped_file.cc
   io/output_files.cc
   io/splits_reader.cc

@@ -180,7 +180,7 @@ struct Prepared {
 cv::Mat PairFlow(const BaselineOptions& o, const FramePair& pair, const cv::Mat& previous, const cv::Mat& current) {
   if (o.flow.backend != FlowBackend::kFloFiles) return ComputeFlow(previous, current, o.flow);
   const std::string path = (std::filesystem::path(o.flow.flo_dir) / (pair.key + ".flo")).string();
-  const cv::Mat flow = ReadFlo(path);
+  const cv::Mat flow = ReadFloMat(path);
   if (flow.size() != current.size()) {
     throw InputError(path, "", "flow of " + std::to_string(flow.cols) + " x " + std::to_string(flow.rows) +
                                    " for a frame of " + std::to_string(current.cols) + " x " + std::to_string(current.rows));

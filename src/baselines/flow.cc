@@ -6,13 +6,11 @@
 #include <opencv2/video/tracking.hpp>
 
 #include <cmath>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 
 #include "avdet/baselines/components.h"
 #include "avdet/core/error.h"
-#include "avdet/io/atomic_file.h"
+#include "avdet/io/flo_file.h"
 #include "avdet/io/input_file.h"
 
 namespace avdet::baselines {
@@ -100,42 +98,18 @@ cv::Mat ComputeFlow(const cv::Mat& previous, const cv::Mat& current, const FlowO
   return flow;
 }
 
-cv::Mat ReadFlo(const std::string& path) {
-  std::ifstream in = OpenInputFile(path, "a Middlebury .flo file", /*binary=*/true);
-  const long long file_size = InputFileSize(path);
-  float magic = 0;
-  int32_t w = 0, h = 0;
-  in.read(reinterpret_cast<char*>(&magic), 4);
-  in.read(reinterpret_cast<char*>(&w), 4);
-  in.read(reinterpret_cast<char*>(&h), 4);
-  if (!in || magic != 202021.25f) throw InputError(path, "byte 0", "not a Middlebury .flo file (magic 202021.25 expected)");
-  if (w <= 0 || h <= 0 || w > 100000 || h > 100000) {
-    throw InputError(path, "byte 4", "implausible size " + std::to_string(w) + " x " + std::to_string(h));
-  }
-  const long long data_bytes = static_cast<long long>(w) * h * 8;
-  if (file_size >= 0 && 12 + data_bytes > file_size) {
-    throw InputError(path, "byte 12", "truncated: " + std::to_string(w) + " x " + std::to_string(h) + " flow needs " +
-                                          std::to_string(data_bytes) + " bytes after the header, the file has " +
-                                          std::to_string(file_size - 12));
-  }
-  cv::Mat flow(h, w, CV_32FC2);
-  in.read(reinterpret_cast<char*>(flow.data), static_cast<std::streamsize>(flow.total() * 8));
-  if (in.gcount() != static_cast<std::streamsize>(flow.total() * 8)) {
-    throw InputError(path, "byte 12", "truncated: expected " + std::to_string(flow.total() * 8) + " bytes of flow");
-  }
-  return flow;
+cv::Mat ReadFloMat(const std::string& path) {
+  FlowField f = ReadFlo(path);
+  return cv::Mat(f.height, f.width, CV_32FC2, f.uv.data()).clone();
 }
 
-void WriteFlo(const std::string& path, const cv::Mat& flow) {
+void WriteFloMat(const std::string& path, const cv::Mat& flow) {
   CV_Assert(flow.type() == CV_32FC2 && flow.isContinuous());
-  std::string bytes(12 + flow.total() * 8, '\0');
-  const float magic = 202021.25f;
-  const int32_t w = flow.cols, h = flow.rows;
-  std::memcpy(bytes.data(), &magic, 4);
-  std::memcpy(bytes.data() + 4, &w, 4);
-  std::memcpy(bytes.data() + 8, &h, 4);
-  std::memcpy(bytes.data() + 12, flow.data, flow.total() * 8);
-  WriteFileAtomically(path, bytes);
+  FlowField f;
+  f.width = flow.cols;
+  f.height = flow.rows;
+  f.uv.assign(reinterpret_cast<const float*>(flow.data), reinterpret_cast<const float*>(flow.data) + flow.total() * 2);
+  WriteFlo(path, f);
 }
 
 cv::Mat RemoveCameraMotion(const cv::Mat& flow, double ransac_threshold) {

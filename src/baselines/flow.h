@@ -56,10 +56,9 @@ struct FlowOptions {
 // Dense flow from `previous` to `current` (CV_32FC2), with the backend.
 cv::Mat ComputeFlow(const cv::Mat& previous, const cv::Mat& current, const FlowOptions& options);
 
-// Reads a Middlebury .flo file; throws InputError naming it when corrupt.
-cv::Mat ReadFlo(const std::string& path);
-// Writes one (for tests and for users converting other flow formats).
-void WriteFlo(const std::string& path, const cv::Mat& flow);
+// A Middlebury .flo file (io/flo_file.h) as CV_32FC2, and back.
+cv::Mat ReadFloMat(const std::string& path);
+void WriteFloMat(const std::string& path, const cv::Mat& flow);
 
 // The flow minus the camera motion a RANSAC homography explains.
 cv::Mat RemoveCameraMotion(const cv::Mat& flow, double ransac_threshold);

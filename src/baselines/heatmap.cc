@@ -3,15 +3,13 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <regex>
 
 #include "avdet/baselines/components.h"
 #include "avdet/core/error.h"
 #include "avdet/io/image_decode.h"
 #include "avdet/io/input_file.h"
+#include "avdet/io/npy_reader.h"
 
 namespace avdet::baselines {
 
@@ -38,78 +36,17 @@ bool HeatmapOptions::IsValid(std::string* error) const {
   return true;
 }
 
-cv::Mat ReadNpy(const std::string& path) {
-  std::ifstream in = OpenInputFile(path, "a NumPy .npy heatmap", /*binary=*/true);
-  const long long file_size = InputFileSize(path);
-  char magic[8];
-  in.read(magic, 8);
-  if (!in || std::memcmp(magic, "\x93NUMPY", 6) != 0) throw InputError(path, "byte 0", "not a NumPy .npy file");
-  const int major = static_cast<unsigned char>(magic[6]);
-  uint32_t header_len = 0;
-  if (major == 1) {
-    uint16_t n = 0;
-    in.read(reinterpret_cast<char*>(&n), 2);
-    header_len = n;
-  } else if (major == 2 || major == 3) {
-    in.read(reinterpret_cast<char*>(&header_len), 4);
-  } else {
-    throw InputError(path, "byte 6", "unsupported .npy version " + std::to_string(major));
-  }
-  if (!in) throw InputError(path, "byte 8", "truncated header length");
-  const long long header_start = major == 1 ? 10 : 12;
-  if (file_size >= 0 && header_start + static_cast<long long>(header_len) > file_size) {
-    throw InputError(path, "byte 8", "the header length " + std::to_string(header_len) + " passes the end of the file (" +
-                                         std::to_string(file_size) + " bytes)");
-  }
-  // NumPy itself refuses headers past 10000 bytes (max_header_size).
-  if (header_len > 10000) {
-    throw InputError(path, "byte 8", "header of " + std::to_string(header_len) + " bytes; NumPy writes at most 10000");
-  }
-  std::string header(header_len, '\0');
-  in.read(header.data(), header_len);
-  if (!in) throw InputError(path, "header", "truncated header");
-  std::smatch m;
-  static const std::regex kDescr("'descr'\\s*:\\s*'([<>|=]?)([a-z])(\\d+)'");
-  static const std::regex kFortran("'fortran_order'\\s*:\\s*True");
-  static const std::regex kShape("'shape'\\s*:\\s*\\(\\s*(\\d+)\\s*,\\s*(\\d+)\\s*,?\\s*\\)");
-  if (!std::regex_search(header, m, kDescr)) {
-    throw InputError(path, "header", "no 'descr' in the header");
-  }
-  const std::string order = m[1], kind = m[2];
-  const std::string size_text = m[3];
-  const int size = size_text.size() > 2 ? 0 : std::stoi(size_text);  // 0: unsupported
-  if (order == ">") throw InputError(path, "header", "big-endian arrays are not supported");
-  if (std::regex_search(header, kFortran)) {
-    throw InputError(path, "header", "Fortran-order arrays are not supported; save with C order");
-  }
-  if (!std::regex_search(header, m, kShape)) {
-    throw InputError(path, "header", "expected a 2-D array (shape (H, W))");
-  }
-  // Dimensions beyond 9 digits are refused before they can overflow.
-  const std::string rows_text = m[1], cols_text = m[2];
-  if (rows_text.size() > 9 || cols_text.size() > 9) {
-    throw InputError(path, "header", "implausible shape (" + rows_text + ", " + cols_text + ")");
-  }
-  const int rows = std::stoi(rows_text), cols = std::stoi(cols_text);
-  int type;
+cv::Mat ReadNpyHeatmap(const std::string& path) {
+  const NpyArray array = ReadNpy(path);
+  int type = CV_32F;
   double scale = 1.0;
-  if (kind == "f" && size == 4) type = CV_32F;
-  else if (kind == "f" && size == 8) type = CV_64F;
-  else if (kind == "u" && size == 1) type = CV_8U, scale = 1.0 / 255;
-  else if (kind == "u" && size == 2) type = CV_16U, scale = 1.0 / 65535;
-  else throw InputError(path, "header", "unsupported dtype " + kind + std::to_string(size) + " (float32/64, uint8/16 expected)");
-  if (rows <= 0 || cols <= 0) throw InputError(path, "header", "empty array");
-  const long long data_bytes = static_cast<long long>(rows) * cols * size;
-  if (file_size >= 0 && header_start + static_cast<long long>(header_len) + data_bytes > file_size) {
-    throw InputError(path, "data", "truncated: the shape (" + rows_text + ", " + cols_text + ") needs " +
-                                       std::to_string(data_bytes) + " bytes of data, the file has " +
-                                       std::to_string(file_size - header_start - static_cast<long long>(header_len)));
+  switch (array.dtype) {
+    case NpyType::kFloat32: type = CV_32F; break;
+    case NpyType::kFloat64: type = CV_64F; break;
+    case NpyType::kUint8: type = CV_8U, scale = 1.0 / 255; break;
+    case NpyType::kUint16: type = CV_16U, scale = 1.0 / 65535; break;
   }
-  cv::Mat raw(rows, cols, type);
-  in.read(reinterpret_cast<char*>(raw.data), static_cast<std::streamsize>(raw.total() * raw.elemSize()));
-  if (in.gcount() != static_cast<std::streamsize>(raw.total() * raw.elemSize())) {
-    throw InputError(path, "data", "truncated: expected " + std::to_string(raw.total() * raw.elemSize()) + " bytes");
-  }
+  const cv::Mat raw(array.rows, array.cols, type, const_cast<unsigned char*>(array.data.data()));
   cv::Mat out;
   raw.convertTo(out, CV_32F, scale);
   if (!cv::checkRange(out)) throw InputError(path, "data", "the heatmap holds NaN or infinite values");
@@ -118,7 +55,7 @@ cv::Mat ReadNpy(const std::string& path) {
 
 cv::Mat ReadHeatmap(const std::string& path) {
   const std::string ext = std::filesystem::path(path).extension().string();
-  if (ext == ".npy") return ReadNpy(path);
+  if (ext == ".npy") return ReadNpyHeatmap(path);
   const cv::Mat raw = DecodeImage(path, ImageDecodeMode::kUnchanged, kMaxHeatmapPixels);
   if (raw.channels() != 1) throw InputError(path, "", "expected a single-channel heatmap, found " + std::to_string(raw.channels()) + " channels");
   cv::Mat out;

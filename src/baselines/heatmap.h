@@ -37,7 +37,8 @@ inline constexpr int64_t kMaxHeatmapPixels = 64000000;
 // A heatmap as CV_32F; throws InputError naming the file when it is
 // unreadable, not 2-D, or of an unsupported type.
 cv::Mat ReadHeatmap(const std::string& path);
-cv::Mat ReadNpy(const std::string& path);
+// A .npy heatmap (io/npy_reader.h) as CV_32F, integers scaled like the PNGs.
+cv::Mat ReadNpyHeatmap(const std::string& path);
 
 // The heatmap file for `key` in `dir`, or throws InputError.
 std::string FindHeatmap(const std::string& dir, const std::string& key);

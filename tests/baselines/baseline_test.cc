@@ -77,17 +77,17 @@ TEST(Flow, FloFilesRoundTripAndCorruptOnesFail) {
   testing::ScratchDir dir;
   cv::Mat flow(3, 4, CV_32FC2, cv::Scalar(1.5f, -2.0f));
   const std::string path = (dir.path() / "a.flo").string();
-  WriteFlo(path, flow);
-  const cv::Mat back = ReadFlo(path);
+  WriteFloMat(path, flow);
+  const cv::Mat back = ReadFloMat(path);
   EXPECT_EQ(cv::norm(back, flow, cv::NORM_INF), 0.0);
-  EXPECT_THROW(ReadFlo(dir.Write("bad.flo", "not a flow file at all")), InputError);
+  EXPECT_THROW(ReadFloMat(dir.Write("bad.flo", "not a flow file at all")), InputError);
   std::string bytes;
   {
     std::ifstream in(path, std::ios::binary);
     bytes.assign(std::istreambuf_iterator<char>(in), {});
   }
   try {
-    ReadFlo(dir.Write("short.flo", bytes.substr(0, bytes.size() - 8)));
+    ReadFloMat(dir.Write("short.flo", bytes.substr(0, bytes.size() - 8)));
     ADD_FAILURE();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos);
