@@ -1,8 +1,8 @@
 cmake_minimum_required(VERSION 3.25)
 project(avdet VERSION 0.1.0 LANGUAGES CXX)
 
-set(CMAKE_CXX_STANDARD 20)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
+# C++20 comes from avdet::avdet's compile features (src/CMakeLists.txt) to
+# every target that links it; no GNU extensions.
 set(CMAKE_CXX_EXTENSIONS OFF)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -41,10 +41,8 @@ endif()
 # reference evaluators only when every operation rounds as written.
 add_compile_options(-Wall -Wextra -Wpedantic -ffp-contract=off)
 
-# Sources live in src/<concern>/; they are included as "avdet/<concern>/x.h".
-set(AVDET_INCLUDE_ROOT ${CMAKE_BINARY_DIR}/include)
-file(MAKE_DIRECTORY ${AVDET_INCLUDE_ROOT})
-file(CREATE_LINK ${PROJECT_SOURCE_DIR}/src ${AVDET_INCLUDE_ROOT}/avdet SYMBOLIC)
+# Sources live in src/avdet/<concern>/, the path they are included by:
+# "avdet/metrics/iou.h" is src/avdet/metrics/iou.h.
 
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(pugixml REQUIRED)
@@ -57,22 +55,9 @@ find_package(JPEG REQUIRED)
 find_package(PNG REQUIRED)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)  # the media module links the static libraries
 
-# OpenCV: Debian's per-module packages ship no CMake config, so find each
-# module's library and make an OpenCV::<module> target.
-find_path(OpenCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
-foreach(module core imgproc imgcodecs video videoio dnn calib3d optflow)
-  find_library(OpenCV_${module}_LIBRARY NAMES opencv_${module} REQUIRED)
-  add_library(OpenCV::${module} UNKNOWN IMPORTED)
-  set_target_properties(OpenCV::${module} PROPERTIES
-    IMPORTED_LOCATION ${OpenCV_${module}_LIBRARY}
-    INTERFACE_INCLUDE_DIRECTORIES ${OpenCV_INCLUDE_DIR})
-endforeach()
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
-add_library(SndFile::sndfile ALIAS PkgConfig::SNDFILE)
-pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
-pkg_check_modules(EXIF REQUIRED IMPORTED_TARGET libexif)
+include(cmake/avdetDependencies.cmake)
 
+include(GNUInstallDirs)
 add_subdirectory(src)
 
 if(AVDET_BUILD_TESTS)
@@ -87,3 +72,21 @@ endif()
 if(AVDET_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# cmake --install: the libraries, their headers under include/avdet/, the
+# program and its media module, and a CMake package (find_package(avdet)).
+include(CMakePackageConfigHelpers)
+install(TARGETS avdet avdet_media EXPORT avdetTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY src/avdet DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h"
+        PATTERN "cli" EXCLUDE)
+install(TARGETS avdet_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS avdet_media_commands LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/avdet)
+install(EXPORT avdetTargets NAMESPACE avdet:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/avdet)
+configure_package_config_file(cmake/avdetConfig.cmake.in ${CMAKE_BINARY_DIR}/avdetConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/avdet)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/avdetConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/avdetConfig.cmake ${CMAKE_BINARY_DIR}/avdetConfigVersion.cmake
+              cmake/avdetDependencies.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/avdet)

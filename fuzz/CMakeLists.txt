@@ -34,11 +34,11 @@ avdet_add_fuzzer(heuristic_labels avdet::media)
 # The subcommands themselves, compiled in (no module to load).
 avdet_add_fuzzer(cli_options avdet::media CLI11::CLI11)
 target_sources(cli_options_fuzzer PRIVATE
-  ${PROJECT_SOURCE_DIR}/src/cli/score_command.cc
-  ${PROJECT_SOURCE_DIR}/src/cli/synth_command.cc
-  ${PROJECT_SOURCE_DIR}/src/cli/audio_commands.cc
-  ${PROJECT_SOURCE_DIR}/src/cli/baseline_command.cc
-  ${PROJECT_SOURCE_DIR}/src/cli/tables_command.cc)
+  ${PROJECT_SOURCE_DIR}/src/avdet/cli/score_command.cc
+  ${PROJECT_SOURCE_DIR}/src/avdet/cli/synth_command.cc
+  ${PROJECT_SOURCE_DIR}/src/avdet/cli/audio_commands.cc
+  ${PROJECT_SOURCE_DIR}/src/avdet/cli/baseline_command.cc
+  ${PROJECT_SOURCE_DIR}/src/avdet/cli/tables_command.cc)
 foreach(target manifest_paths_fuzzer cli_options_fuzzer)
   target_compile_definitions(${target} PRIVATE AVDET_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/tests/data/samples"
                              AVDET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,12 +1,12 @@
 #!/usr/bin/env python3
-"""Checks the #include lines of src/ against the layer rules of ARCHITECTURE.md.
+"""Checks the #include lines of src/avdet/ against the layer rules of ARCHITECTURE.md.
 
 Each layer (a folder of src/) may include the avdet layers and the outside
 headers listed for it below; the C++ and C standard headers (<vector>,
 <cstdio>) are allowed everywhere. Some outside headers are allowed in .cc
 files only, so that they do not leak into every includer, and some only in
 named files. Prints each forbidden include as FILE:LINE: message and exits 1
-when there is one. Usage: scripts/check-includes.py [SRC_DIR]
+when there is one. Usage: scripts/check-includes.py [DIR]   (default: src/avdet)
 """
 import re
 import sys
@@ -30,7 +30,7 @@ RULES = {
 }
 
 # Outside headers a layer allows in these files only (paths relative to
-# src/): OpenCV and libsndfile stay out of the io/ that scoring links, and
+# src/avdet/): OpenCV and libsndfile stay out of the io/ that scoring links, and
 # simdjson out of every header but the two internal ones of the JSON readers.
 ONLY_IN = {
     ("io", "opencv2"): {"io/image_decode.h", "io/image_decode.cc"},
@@ -95,7 +95,7 @@ def check(src):
 
 
 def main():
-    src = Path(sys.argv[1] if len(sys.argv) > 1 else Path(__file__).resolve().parent.parent / "src")
+    src = Path(sys.argv[1] if len(sys.argv) > 1 else Path(__file__).resolve().parent.parent / "src" / "avdet")
     problems = check(src)
     for p in problems:
         print(p)

@@ -2,110 +2,124 @@
 # tables and the main job need no data file.
 file(READ ${PROJECT_SOURCE_DIR}/results/paper/published-results.json AVDET_PUBLISHED_RESULTS)
 file(READ ${PROJECT_SOURCE_DIR}/results/splits/freiburg.json AVDET_FREIBURG_SPLITS)
-configure_file(report/published_results.cc.in ${CMAKE_BINARY_DIR}/generated/published_results.cc @ONLY)
+configure_file(avdet/report/published_results.cc.in ${CMAKE_BINARY_DIR}/generated/published_results.cc @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/results/paper/published-results.json
              ${PROJECT_SOURCE_DIR}/results/splits/freiburg.json)
 
 add_library(avdet
   ${CMAKE_BINARY_DIR}/generated/published_results.cc
-  core/box.cc
-  core/dataset.cc
-  core/parameters.cc
-  core/split.cc
-  io/atomic_file.cc
-  io/categories.cc
-  io/coco_reader.cc
-  io/flo_file.cc
-  io/ground_truth_reader.cc
-  io/image_keys.cc
-  io/image_sequence.cc
-  io/image_size.cc
-  io/input_file.cc
-  io/labels_reader.cc
-  io/json_document.cc
-  io/json_input.cc
-  io/npy_reader.cc
-  io/mapped_file.cc
-  io/output_files.cc
-  io/splits_reader.cc
-  io/voc_reader.cc
-  io/voc_writer.cc
-  io/yolo_predictions.cc
-  io/yolo_reader.cc
-  metrics/assignment.cc
-  metrics/average_precision.cc
-  metrics/bootstrap.cc
-  metrics/center_distance.cc
-  metrics/center_distance_matrix.cc
-  metrics/coco_summary.cc
-  metrics/evaluation.cc
-  metrics/iou.cc
-  metrics/matching.cc
-  metrics/protocol.cc
-  pipelines/score.cc
-  report/paper_tables.cc
-  report/score_report.cc
+  avdet/core/box.cc
+  avdet/core/dataset.cc
+  avdet/core/parameters.cc
+  avdet/core/split.cc
+  avdet/io/atomic_file.cc
+  avdet/io/categories.cc
+  avdet/io/coco_reader.cc
+  avdet/io/flo_file.cc
+  avdet/io/ground_truth_reader.cc
+  avdet/io/image_keys.cc
+  avdet/io/image_sequence.cc
+  avdet/io/image_size.cc
+  avdet/io/input_file.cc
+  avdet/io/labels_reader.cc
+  avdet/io/json_document.cc
+  avdet/io/json_input.cc
+  avdet/io/npy_reader.cc
+  avdet/io/mapped_file.cc
+  avdet/io/output_files.cc
+  avdet/io/splits_reader.cc
+  avdet/io/voc_reader.cc
+  avdet/io/voc_writer.cc
+  avdet/io/yolo_predictions.cc
+  avdet/io/yolo_reader.cc
+  avdet/metrics/assignment.cc
+  avdet/metrics/average_precision.cc
+  avdet/metrics/bootstrap.cc
+  avdet/metrics/center_distance.cc
+  avdet/metrics/center_distance_matrix.cc
+  avdet/metrics/coco_summary.cc
+  avdet/metrics/evaluation.cc
+  avdet/metrics/iou.cc
+  avdet/metrics/matching.cc
+  avdet/metrics/protocol.cc
+  avdet/pipelines/score.cc
+  avdet/report/paper_tables.cc
+  avdet/report/score_report.cc
 )
 add_library(avdet::avdet ALIAS avdet)
-target_include_directories(avdet PUBLIC ${AVDET_INCLUDE_ROOT})
+target_compile_features(avdet PUBLIC cxx_std_20)
+target_include_directories(avdet PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+                                        $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(avdet SYSTEM PRIVATE ${DLIB_INCLUDE_DIR})
 target_link_libraries(avdet PUBLIC nlohmann_json::nlohmann_json simdjson::simdjson
-                      PRIVATE pugixml::pugixml yaml-cpp JPEG::JPEG PNG::PNG PkgConfig::EXIF)
+                      PRIVATE pugixml::pugixml yaml-cpp JPEG::JPEG PNG::PNG PkgConfig::EXIF Threads::Threads)
 
 # Audio, images and video: OpenCV and libsndfile, kept out of avdet::avdet so
 # that scoring never loads them.
 add_library(avdet_media
-  audio/heuristic.cc
-  audio/noise.cc
-  audio/snr_sweep.cc
-  audio/volume.cc
-  baselines/baseline.cc
-  baselines/components.cc
-  baselines/detector.cc
-  baselines/flow.cc
-  baselines/frame_source.cc
-  baselines/framediff.cc
-  baselines/heatmap.cc
-  io/audio_file.cc
-  io/image_decode.cc
-  pipelines/baseline.cc
-  pipelines/heuristic.cc
-  pipelines/reproduce.cc
-  pipelines/snr_sweep.cc
-  pipelines/tables.cc
-  report/heuristic_report.cc
-  report/plot.cc
-  synth/audio_synth.cc
-  synth/camera.cc
-  synth/dataset_writer.cc
-  synth/render.cc
-  synth/scene.cc
+  avdet/audio/heuristic.cc
+  avdet/audio/noise.cc
+  avdet/audio/snr_sweep.cc
+  avdet/audio/volume.cc
+  avdet/baselines/baseline.cc
+  avdet/baselines/components.cc
+  avdet/baselines/detector.cc
+  avdet/baselines/flow.cc
+  avdet/baselines/frame_source.cc
+  avdet/baselines/framediff.cc
+  avdet/baselines/heatmap.cc
+  avdet/io/audio_file.cc
+  avdet/io/image_decode.cc
+  avdet/pipelines/baseline.cc
+  avdet/pipelines/heuristic.cc
+  avdet/pipelines/reproduce.cc
+  avdet/pipelines/snr_sweep.cc
+  avdet/pipelines/tables.cc
+  avdet/report/heuristic_report.cc
+  avdet/report/plot.cc
+  avdet/synth/audio_synth.cc
+  avdet/synth/camera.cc
+  avdet/synth/dataset_writer.cc
+  avdet/synth/render.cc
+  avdet/synth/scene.cc
 )
 add_library(avdet::media ALIAS avdet_media)
-target_link_libraries(avdet_media PUBLIC avdet::avdet OpenCV::core OpenCV::imgproc OpenCV::imgcodecs
-                      OpenCV::video OpenCV::videoio OpenCV::dnn OpenCV::calib3d OpenCV::optflow
-                      PRIVATE SndFile::sndfile PkgConfig::PLPLOT Threads::Threads JPEG::JPEG PNG::PNG)
+set_target_properties(avdet_media PROPERTIES EXPORT_NAME media)
+# Its headers use OpenCV's core types only; the other modules are the .cc files' own.
+target_link_libraries(avdet_media PUBLIC avdet::avdet OpenCV::core
+                      PRIVATE OpenCV::imgproc OpenCV::imgcodecs OpenCV::video OpenCV::videoio OpenCV::dnn
+                              OpenCV::calib3d OpenCV::optflow PkgConfig::SNDFILE PkgConfig::PLPLOT Threads::Threads JPEG::JPEG PNG::PNG)
 
 # The program: built-in commands, and a module with the media commands.
 add_executable(avdet_cli
-  cli/main.cc
-  cli/score_command.cc
+  avdet/cli/main.cc
+  avdet/cli/score_command.cc
 )
 # Large blocks on transparent huge pages; left out under the sanitizers,
 # whose own operator new must see every allocation.
 if(NOT AVDET_SANITIZE AND NOT AVDET_FUZZ)
-  target_sources(avdet_cli PRIVATE cli/huge_page_new.cc)
+  target_sources(avdet_cli PRIVATE avdet/cli/huge_page_new.cc)
 endif()
 set_target_properties(avdet_cli PROPERTIES OUTPUT_NAME avdet RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+# Where an installed program finds its media module, relative to itself.
+target_compile_definitions(avdet_cli PRIVATE AVDET_INSTALLED_MODULE_DIR="../${CMAKE_INSTALL_LIBDIR}/avdet")
 target_link_libraries(avdet_cli PRIVATE avdet::avdet CLI11::CLI11 Threads::Threads ${CMAKE_DL_LIBS})
+# CLI11 is header-only: its headers are compiled once per target, and the
+# command-line code (parsing, no hot loop) at -O1, which halves its compile
+# time; huge_page_new.cc and the library keep the build type's optimization.
+target_precompile_headers(avdet_cli PRIVATE <CLI/CLI.hpp>)
+set_source_files_properties(avdet/cli/main.cc avdet/cli/score_command.cc avdet/cli/audio_commands.cc
+                            avdet/cli/baseline_command.cc avdet/cli/tables_command.cc avdet/cli/synth_command.cc
+                            PROPERTIES COMPILE_OPTIONS -O1)
 
 add_library(avdet_media_commands MODULE
-  cli/audio_commands.cc
-  cli/baseline_command.cc
-  cli/tables_command.cc
-  cli/synth_command.cc
+  avdet/cli/audio_commands.cc
+  avdet/cli/baseline_command.cc
+  avdet/cli/tables_command.cc
+  avdet/cli/synth_command.cc
 )
 set_target_properties(avdet_media_commands PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}
                       CXX_VISIBILITY_PRESET hidden)
 target_link_libraries(avdet_media_commands PRIVATE avdet_media CLI11::CLI11)
+target_precompile_headers(avdet_media_commands PRIVATE <CLI/CLI.hpp>)
 add_dependencies(avdet_cli avdet_media_commands)

@@ -15,6 +15,14 @@ target_compile_definitions(avdet_test_util PUBLIC
   AVDET_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   AVDET_SHARED_DATASET_ARGS="${AVDET_SHARED_DATASET_ARGS_TEXT}")
 add_dependencies(avdet_test_util avdet_cli)
+# GoogleTest's headers, compiled once and reused by every test program (the
+# programs and this library share one set of flags: no -fPIC/-fPIE of
+# CMake's own, the compiler's default, so that the header is valid for all).
+target_precompile_headers(avdet_test_util PRIVATE <gtest/gtest.h> <gmock/gmock.h> <string> <vector>)
+set_target_properties(avdet_test_util PROPERTIES POSITION_INDEPENDENT_CODE OFF)
+# Test code is compiled for compile time (-O1, after the build type's -O3);
+# the library it tests keeps the build type's optimization.
+target_compile_options(avdet_test_util PUBLIC -O1)
 
 # The synthetic dataset the end-to-end tests share, written once per ctest
 # run (the fixture's setup) and removed at its end (its cleanup); a test
@@ -34,6 +42,8 @@ function(avdet_add_test name)
   cmake_parse_arguments(ARG "DATASET" "LABEL" "SOURCES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE avdet_test_util GTest::gtest_main)
+  target_precompile_headers(${name} REUSE_FROM avdet_test_util)
+  set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE OFF)
   set(properties LABELS ${ARG_LABEL})
   if(ARG_DATASET)
     list(APPEND properties FIXTURES_REQUIRED synthetic_dataset ENVIRONMENT AVDET_TEST_DATASET=${AVDET_TEST_DATASET})
@@ -95,9 +105,14 @@ if(AVDET_BUILD_BENCHMARKS)
   add_dependencies(bench_test compare_benchmarks)
 endif()
 
-# The layer rules of ARCHITECTURE.md, over every #include of src/.
+# The layer rules of ARCHITECTURE.md, over every #include of src/avdet/.
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   add_test(NAME Architecture.IncludesFollowTheLayerRules
-           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check-includes.py ${PROJECT_SOURCE_DIR}/src)
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check-includes.py ${PROJECT_SOURCE_DIR}/src/avdet)
 endif()
+
+# cmake --install and find_package(avdet) from another project.
+add_test(NAME Install.FindPackageFromAnotherProject
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-install.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(Install.FindPackageFromAnotherProject PROPERTIES LABELS end-to-end)

@@ -28,6 +28,8 @@ struct CenterDistanceOptions {
   // Predictions with a score below this take no part. The paper does not
   // state one; 0.5 is the toolkit's default and is named in every output.
   double min_score = 0.5;
+
+  bool IsValid(std::string* error) const;  // a finite min_score
 };
 
 // The per-image measurement; merges by summation.

@@ -1,9 +1,18 @@
 #include "avdet/metrics/center_distance.h"
 
+#include <cmath>
+
+#include "avdet/core/error.h"
+
 #include "avdet/metrics/assignment.h"
 #include "avdet/metrics/center_distance_matrix.h"
 
 namespace avdet {
+
+bool CenterDistanceOptions::IsValid(std::string* error) const {
+  if (!std::isfinite(min_score)) return Invalid(error, "CD min_score must be finite");
+  return true;
+}
 
 CenterDistanceImage MeasureCenterDistance(std::span<const Detection> preds,
                                           std::span<const Detection> gts,

@@ -118,7 +118,7 @@ bool EvaluationOptions::IsValid(std::string* error) const {
     }
   }
   if (max_dets < 0) return fail("max_dets must be >= 0 (0 keeps all predictions)");
-  if (!std::isfinite(center_distance.min_score)) return fail("CD min_score must be finite");
+  if (!center_distance.IsValid(error)) return false;
   if (num_threads < 0) return fail("num_threads must be >= 0");
   return true;
 }

@@ -29,9 +29,11 @@ inline double NoiseSigma(double signal_power, double snr_db) {
 }
 
 struct NoiseOptions {
-  double snr_db = 40;
-  uint64_t seed = 0;
-  double window_s = 0;  // > 0: per-window signal power
+  double snr_db = 40;   // signal-to-noise ratio in dB, [kMinSnrDb, kMaxSnrDb]
+  uint64_t seed = 0;    // of the noise (core/random.h's Gaussian)
+  double window_s = 0;  // 0: signal power over the whole recording; else per window, (0, kMaxPowerWindowS] s
+
+  bool IsValid(std::string* error) const;
 };
 
 struct NoiseReport {

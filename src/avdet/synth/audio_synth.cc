@@ -1,5 +1,6 @@
 #include "avdet/synth/audio_synth.h"
 
+#include "avdet/core/error.h"
 #include "avdet/core/random.h"
 
 #include <algorithm>
@@ -8,6 +9,7 @@
 #include <functional>
 #include <numbers>
 #include <random>
+#include <stdexcept>
 
 namespace avdet::synth {
 namespace {
@@ -64,8 +66,14 @@ struct AudioSynthesizer::Ambient {
   OnePole rumble2{60, 44100};
 };
 
+bool AudioOptions::IsValid(std::string* error) const {
+  if (!(output_gain > 0 && output_gain <= 100)) return Invalid(error, "the output gain must lie in (0, 100]");
+  return true;
+}
+
 AudioSynthesizer::AudioSynthesizer(const Scene& scene, const AudioOptions& options)
     : scene_(scene), options_(options) {
+  if (std::string error; !options.IsValid(&error)) throw std::invalid_argument(error);
   const double rate = scene.options.sample_rate;
   if (options.vehicles) {
     for (const Vehicle& v : scene.vehicles) {

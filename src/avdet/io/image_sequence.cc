@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <filesystem>
+#include <stdexcept>
 
 #include "avdet/core/error.h"
 
@@ -106,8 +107,17 @@ double SecondsPerTick(TimestampUnit unit) {
   }
 }
 
+bool FrameTimeOptions::IsValid(std::string* error) const {
+  if (!(frame_rate == 0 || (frame_rate >= 1e-3 && frame_rate <= 1e6))) {
+    return Invalid(error, "the frame rate must be 0 (timestamps) or from 0.001 to 1000000 Hz");
+  }
+  if (!(offset_s >= -1e7 && offset_s <= 1e7)) return Invalid(error, "the time offset must lie within +-1e7 s");
+  return true;
+}
+
 std::vector<double> FrameTimes(const std::vector<Frame>& frames, const FrameTimeOptions& options,
                                const std::string& where, TimestampUnit* unit_used) {
+  if (std::string error; !options.IsValid(&error)) throw std::invalid_argument(error);
   std::vector<double> times;
   times.reserve(frames.size());
   if (options.frame_rate > 0) {

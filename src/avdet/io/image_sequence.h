@@ -44,9 +44,11 @@ double SecondsPerTick(TimestampUnit unit);
 struct FrameTimeOptions {
   // From the timestamps in the names (time of the first image = offset), or,
   // with frame_rate > 0, from the numbers: t = number / frame_rate + offset.
-  TimestampUnit unit = TimestampUnit::kAuto;
-  double frame_rate = 0;
-  double offset_s = 0;
+  TimestampUnit unit = TimestampUnit::kAuto;  // of the timestamps in the names
+  double frame_rate = 0;  // Hz: 0 (use the timestamps) or 1e-3..1e6
+  double offset_s = 0;    // seconds, within +-1e7
+
+  bool IsValid(std::string* error) const;
 };
 
 // The times in seconds; throws InputError naming `where` when a frame has

@@ -29,11 +29,17 @@ std::optional<VolumeMeasure> VolumeMeasureFromName(std::string_view name);
 // The longest audio window per image, seconds.
 inline constexpr double kMaxAudioWindowS = 3600;
 
+// The most frames read at a time.
+inline constexpr int64_t kMaxBlockFrames = int64_t{1} << 24;
+
 struct VolumeOptions {
-  double window_s = 1.0;                    // the student's snippet length
-  VolumeMeasure measure = VolumeMeasure::kRms;
-  std::vector<int> channels;                // 0-based; empty: every channel
-  int64_t block_frames = 1 << 16;           // frames read at a time
+  double window_s = 1.0;                        // per image, centred on its time, (0, kMaxAudioWindowS] s
+  VolumeMeasure measure = VolumeMeasure::kRms;  // per channel, then averaged over channels
+  std::vector<int> channels;                    // 0-based, each >= 0; empty: every channel
+  int64_t block_frames = 1 << 16;               // frames read at a time, 1..kMaxBlockFrames
+
+  // The ranges above (a channel beyond the file's is found when it is read).
+  bool IsValid(std::string* error) const;
 };
 
 // White Gaussian noise added to the samples as they are read.

@@ -24,7 +24,9 @@ struct AudioOptions {
   bool offscreen = true;
   bool ambient = true;
   bool tyre_noise = true;  // off: vehicles sound by their engines alone
-  double output_gain = 2.5;  // overall scale of the mixed signal
+  double output_gain = 2.5;  // overall scale of the mixed signal, (0, 100]
+
+  bool IsValid(std::string* error) const;
 };
 
 inline constexpr double kSpeedOfSound = 343.0;

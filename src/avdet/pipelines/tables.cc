@@ -83,7 +83,7 @@ void WriteCurves(const PaperTable& table, const std::string& out, const std::vec
 bool TablesJobOptions::IsValid(std::string* error) const {
   if (manifest.empty()) return Invalid(error, "a manifest is required");
   if (out.empty()) return Invalid(error, "an output folder is required");
-  return table.bootstrap.IsValid(error);
+  return table.IsValid(error);
 }
 
 std::vector<std::string> ManifestInputs(const Manifest& manifest) {

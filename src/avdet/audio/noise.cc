@@ -13,14 +13,17 @@
 
 namespace avdet {
 
+bool NoiseOptions::IsValid(std::string* error) const {
+  if (!(snr_db >= kMinSnrDb && snr_db <= kMaxSnrDb)) return Invalid(error, "the SNR must be a number of dB from -200 to 400");
+  if (!(window_s == 0 || (window_s > 0 && window_s <= kMaxPowerWindowS))) {
+    return Invalid(error, "the power window must be 0 (the whole recording) or from 0 to 3600 s");
+  }
+  return true;
+}
+
 NoiseReport AddNoiseToFile(const std::string& in, const std::string& out, const NoiseOptions& options) {
   RefuseOutputOverInput(out, {in});
-  if (!(options.snr_db >= kMinSnrDb && options.snr_db <= kMaxSnrDb)) {
-    throw std::invalid_argument("the SNR must be a number of dB from -200 to 400");
-  }
-  if (!(options.window_s == 0 || (options.window_s > 0 && options.window_s <= kMaxPowerWindowS))) {
-    throw std::invalid_argument("the power window must be 0 (the whole recording) or from 0 to 3600 s");
-  }
+  if (std::string error; !options.IsValid(&error)) throw std::invalid_argument(error);
   AudioReader reader(in);
   NoiseReport report;
   report.frames = reader.frames();

@@ -10,6 +10,17 @@
 
 namespace avdet {
 
+bool VolumeOptions::IsValid(std::string* error) const {
+  if (!(window_s > 0 && window_s <= kMaxAudioWindowS)) return Invalid(error, "the audio window must lie in (0, 3600] s");
+  for (int c : channels) {
+    if (c < 0) return Invalid(error, "channel " + std::to_string(c) + ": channels are numbered from 0");
+  }
+  if (block_frames < 1 || block_frames > kMaxBlockFrames) {
+    return Invalid(error, "the read block must hold 1 to " + std::to_string(kMaxBlockFrames) + " frames");
+  }
+  return true;
+}
+
 std::string_view VolumeMeasureName(VolumeMeasure measure) {
   switch (measure) {
     case VolumeMeasure::kRms: return "rms";
@@ -112,9 +123,7 @@ VolumeResult WindowVolumes(AudioReader& reader, const std::vector<double>& centr
                                               std::to_string(channels) + " channel(s), numbered from 0");
     }
   }
-  if (!(options.window_s > 0 && options.window_s <= kMaxAudioWindowS)) {
-    throw std::invalid_argument("the audio window must lie in (0, 3600] s");
-  }
+  if (std::string error; !options.IsValid(&error)) throw std::invalid_argument(error);
   const int64_t window = std::max<int64_t>(1, std::llround(options.window_s * fs));
   if (frames < window) {
     throw InputError(reader.path(), "", "the recording (" + std::to_string(frames / fs) +

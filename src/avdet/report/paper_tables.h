@@ -87,7 +87,10 @@ struct TableOptions {
   EvaluationOptions evaluation;          // its thresholds are taken from the metrics
   bool compare_published = false;        // look up each row's published figures
   std::string published_results;         // a published-results.json; empty: the compiled-in one
-  std::vector<std::pair<std::string, std::string>> pairs;  // rows to compare
+  std::vector<std::pair<std::string, std::string>> pairs;  // rows to compare: (A, B), both named
+
+  // The bootstrap's options, CD's, and non-empty row names in `pairs`.
+  bool IsValid(std::string* error) const;
 };
 
 PaperTable BuildPaperTable(const Manifest& manifest, const TableOptions& options);

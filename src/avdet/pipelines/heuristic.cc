@@ -17,7 +17,7 @@ bool AudioInputOptions::IsValid(std::string* error) const {
   if (dataset.empty() == audio.empty()) return Invalid(error, "give either --dataset DIR or --audio FILE --frames DIR");
   if (!audio.empty() && frames.empty()) return Invalid(error, "--audio needs --frames DIR");
   if (labels_base != 0 && labels_base != 1) return Invalid(error, "--labels-base must be 0 or 1");
-  return heuristic.IsValid(error);
+  return times.IsValid(error) && volume.IsValid(error) && heuristic.IsValid(error);
 }
 
 std::vector<std::string> AudioInputOptions::Inputs() const { return {dataset, audio, frames, labels}; }

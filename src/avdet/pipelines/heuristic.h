@@ -36,7 +36,8 @@ struct AudioInputOptions {
   VolumeOptions volume;
   HeuristicOptions heuristic;
 
-  // One source, frames with audio, labels_base 0 or 1, the heuristic's fractions.
+  // One source, frames with audio, labels_base 0 or 1, and the times',
+  // volumes' and heuristic's own IsValid.
   bool IsValid(std::string* error) const;
   // The files and folders read, for RefuseOutputOverInput.
   std::vector<std::string> Inputs() const;

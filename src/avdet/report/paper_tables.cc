@@ -141,9 +141,17 @@ Json ReadPublishedResults(const std::string& path) {
   return ParsePublishedResults(ReadJsonDocument(path, "published results"), path);
 }
 
+bool TableOptions::IsValid(std::string* error) const {
+  if (!bootstrap.IsValid(error) || !evaluation.center_distance.IsValid(error)) return false;
+  for (const auto& [a, b] : pairs) {
+    if (a.empty() || b.empty()) return Invalid(error, "--compare expects two row names A,B");
+  }
+  return true;
+}
+
 PaperTable BuildPaperTable(const Manifest& manifest, const TableOptions& options) {
   std::string error;
-  if (!options.bootstrap.IsValid(&error)) throw std::invalid_argument(error);
+  if (!options.IsValid(&error)) throw std::invalid_argument(error);
   PaperTable table;
   table.table = manifest.table;
   table.bootstrap = options.bootstrap;

@@ -46,7 +46,7 @@ bool AddMediaCommands(CLI::App& app, std::string* error) {
   const std::filesystem::path dir = ec ? std::filesystem::path(".") : exe.parent_path();
   std::string tried;
   for (const std::filesystem::path& candidate :
-       {dir / "libavdet_media_commands.so", dir / ".." / "lib" / "avdet" / "libavdet_media_commands.so"}) {
+       {dir / "libavdet_media_commands.so", dir / AVDET_INSTALLED_MODULE_DIR / "libavdet_media_commands.so"}) {
     void* handle = dlopen(candidate.c_str(), RTLD_NOW | RTLD_LOCAL);
     if (!handle) {
       tried += std::string("\n  ") + dlerror();
