@@ -25,8 +25,10 @@ add_library(avdet
   avdet/io/json_document.cc
   avdet/io/json_input.cc
   avdet/io/npy_reader.cc
+  avdet/io/manifest_reader.cc
   avdet/io/mapped_file.cc
   avdet/io/output_files.cc
+  avdet/io/published_results_reader.cc
   avdet/io/splits_reader.cc
   avdet/io/voc_reader.cc
   avdet/io/voc_writer.cc

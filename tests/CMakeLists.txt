@@ -53,6 +53,7 @@ endfunction()
 
 avdet_add_test(core_test LABEL unit SOURCES
   core/box_test.cc
+  core/enum_names_test.cc
   core/parameters_test.cc
   core/split_test.cc)
 avdet_add_test(io_test LABEL unit SOURCES
@@ -62,7 +63,10 @@ avdet_add_test(io_test LABEL unit SOURCES
   io/voc_reader_test.cc
   io/splits_reader_test.cc
   io/atomic_file_test.cc
-  io/yolo_reader_test.cc)
+  io/yolo_reader_test.cc
+  io/image_sequence_test.cc
+  io/labels_reader_test.cc
+  io/manifest_reader_test.cc)
 avdet_add_test(metrics_test LABEL unit SOURCES
   metrics/iou_test.cc
   metrics/matching_test.cc
@@ -78,6 +82,8 @@ avdet_add_test(report_test LABEL unit SOURCES
   report/score_report_test.cc)
 avdet_add_test(cli_test LABEL end-to-end DATASET SOURCES
   cli/audio_commands_test.cc
+  cli/baseline_command_test.cc
+  cli/tables_command_test.cc
   cli/bad_input_test.cc
   cli/score_command_test.cc
   cli/score_classes_test.cc
@@ -92,7 +98,8 @@ avdet_add_test(media_pipelines_test LABEL end-to-end DATASET SOURCES
   pipelines/media_pipelines_test.cc)
 target_link_libraries(media_pipelines_test PRIVATE avdet::media)
 avdet_add_test(media_io_test LABEL unit SOURCES
-  io/image_decode_test.cc)
+  io/image_decode_test.cc
+  report/plot_test.cc)
 target_link_libraries(media_io_test PRIVATE avdet::media PNG::PNG)
 avdet_add_test(baselines_test LABEL end-to-end SOURCES
   baselines/baseline_test.cc)
@@ -112,7 +119,11 @@ if(Python3_Interpreter_FOUND)
            COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check-includes.py ${PROJECT_SOURCE_DIR}/src/avdet)
 endif()
 
-# cmake --install and find_package(avdet) from another project.
-add_test(NAME Install.FindPackageFromAnotherProject
-         COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-install.sh ${CMAKE_BINARY_DIR})
-set_tests_properties(Install.FindPackageFromAnotherProject PROPERTIES LABELS end-to-end)
+# cmake --install and find_package(avdet) from another project (not under
+# the sanitizers: the installed static libraries would need the consumer to
+# link the sanitizer runtimes too).
+if(NOT AVDET_SANITIZE AND NOT AVDET_FUZZ)
+  add_test(NAME Install.FindPackageFromAnotherProject
+           COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-install.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(Install.FindPackageFromAnotherProject PROPERTIES LABELS end-to-end)
+endif()

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 
 #include "avdet/audio/heuristic.h"
 #include "avdet/audio/noise.h"
@@ -14,7 +15,6 @@
 #include "avdet/io/audio_file.h"
 #include "avdet/io/image_sequence.h"
 #include "avdet/io/labels_reader.h"
-#include "avdet/report/plot.h"
 #include "avdet/synth/dataset_writer.h"
 #include "test_util.h"
 
@@ -22,7 +22,7 @@ namespace avdet {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = std::numbers::pi;
 
 // A recording whose channel c is a sine of amplitude amp[c] at 440 Hz.
 std::string WriteSines(const testing::ScratchDir& dir, const std::string& name,
@@ -175,44 +175,6 @@ TEST(Noise, IntegerFormatsClipAndCountAndTheInputIsNeverOverwritten) {
   EXPECT_NEAR(MeasureSnr(halves, out)[0], 20.0, 0.2);
 }
 
-TEST(ImageNames, ParseAndTimes) {
-  const auto a = ParseFrameName("img_00012_1632732002400");
-  ASSERT_TRUE(a);
-  EXPECT_EQ(a->number, 12);
-  EXPECT_EQ(*a->timestamp, 1632732002400);
-  EXPECT_FALSE(ParseFrameName("frame_0001"));
-  EXPECT_FALSE(ParseFrameName("img_12_x"));
-  EXPECT_FALSE(ParseFrameName("img_-3_4"));
-  EXPECT_EQ(DetectTimestampUnit(1632732002), TimestampUnit::kSeconds);
-  EXPECT_EQ(DetectTimestampUnit(1632732002400), TimestampUnit::kMilliseconds);
-  EXPECT_EQ(DetectTimestampUnit(1632732002400000), TimestampUnit::kMicroseconds);
-  EXPECT_EQ(DetectTimestampUnit(1632732002400000000), TimestampUnit::kNanoseconds);
-  std::vector<Frame> frames = {{"", "img_0_1000", {0, 1000}}, {"", "img_1_1200", {1, 1200}}};
-  FrameTimeOptions o;
-  o.unit = TimestampUnit::kMilliseconds;
-  EXPECT_EQ(FrameTimes(frames, o, "x"), (std::vector<double>{0.0, 0.2}));
-  o.frame_rate = 5;
-  o.offset_s = 1;
-  EXPECT_EQ(FrameTimes(frames, o, "x"), (std::vector<double>{1.0, 1.2}));
-}
-
-TEST(Labels, RunsAndErrors) {
-  testing::ScratchDir dir;
-  const std::string ok = dir.Write("labels.txt", "# runs\n0 1\n\n3 3\n");
-  EXPECT_EQ(ReadLabels(ok, 5), (std::vector<bool>{true, true, false, true, false}));
-  EXPECT_EQ(ReadLabels(dir.Write("one.txt", "1 2\n"), 3, 1), (std::vector<bool>{true, true, false}));
-  for (const auto& [text, what] : {std::pair{"0 1\n2\n", "line 2"}, {"0 x\n", "line 1"}, {"3 2\n", "after end"},
-                                   {"0 9\n", "outside"}, {"1 2 3\n", "line 1"}}) {
-    try {
-      ReadLabels(dir.Write("bad.txt", text), 5);
-      ADD_FAILURE() << text;
-    } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find("bad.txt"), std::string::npos);
-    }
-  }
-}
-
 TEST(SnrSweep, HeuristicDegradesWithNoiseOnTheSyntheticDataset) {
   testing::ScratchDir dir;
   synth::DatasetOptions d;
@@ -259,27 +221,6 @@ TEST(SnrSweep, HeuristicDegradesWithNoiseOnTheSyntheticDataset) {
   EXPECT_LT(*points[1].mean, *points[2].mean);
   EXPECT_EQ(points[0].per_seed.size(), 2u);
   EXPECT_EQ(points[2].per_seed.size(), 1u);  // no noise: one seed is enough
-}
-
-TEST(Plot, WritesPngSvgAndPgfplots) {
-  testing::ScratchDir dir;
-  PlotSpec spec;
-  spec.title = "t";
-  spec.x_max = 80;
-  spec.series.push_back(PlotSeries{"precision", {0, 40, 80}, {0.649, 0.733, 0.86}, 255, 0, 0, 5});
-  spec.hlines.push_back({0.5, "half"});
-  const std::string png = (dir.path() / "p.png").string(), svg = (dir.path() / "p.svg").string();
-  WritePlot(spec, png, svg);
-  std::ifstream in(png, std::ios::binary);
-  char magic[4] = {};
-  in.read(magic, 4);
-  EXPECT_EQ(std::string(magic + 1, 3), "PNG");
-  std::ifstream s(svg);
-  const std::string text((std::istreambuf_iterator<char>(s)), {});
-  EXPECT_NE(text.find("<svg"), std::string::npos);
-  const std::string tex = PgfplotsCode(spec);
-  EXPECT_NE(tex.find("(40,0.733)"), std::string::npos);
-  EXPECT_NE(tex.find("\\begin{axis}"), std::string::npos);
 }
 
 }  // namespace

@@ -109,20 +109,5 @@ TEST(PaperTables, IdenticalImagesGiveAZeroWidthIntervalAndFormatsAgree) {
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 3 * 4);
 }
 
-TEST(PaperTables, ManifestErrorsNameTheField) {
-  testing::ScratchDir dir;
-  for (const auto& [text, where] : {std::pair{R"({"rows": []})", "ground_truth"},
-                                    {R"({"ground_truth": "x", "rows": [{"name": "a", "group": "teacher"}]})", "rows[0].group"},
-                                    {R"({"ground_truth": "x", "rows": [{"name": "a", "predictions": 3}]})", "rows[0].predictions"},
-                                    {R"({"ground_truth": "x", "table": "big", "rows": []})", "table"}}) {
-    try {
-      ReadManifest(dir.Write("m.json", text));
-      ADD_FAILURE() << text;
-    } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find(where), std::string::npos) << e.what();
-    }
-  }
-}
-
 }  // namespace
 }  // namespace avdet

@@ -5,19 +5,21 @@
 #include <filesystem>
 #include <numeric>
 
+#include "avdet/core/enum_names.h"
 #include "avdet/core/error.h"
 #include "avdet/io/labels_reader.h"
 
 namespace avdet {
 
-std::string_view HeuristicLabelName(HeuristicLabel label) {
-  switch (label) {
-    case HeuristicLabel::kPositive: return "positive";
-    case HeuristicLabel::kNegative: return "negative";
-    case HeuristicLabel::kInconclusive: return "inconclusive";
-  }
-  return "inconclusive";
-}
+namespace {
+
+constexpr EnumName<HeuristicLabel> kHeuristicLabelNames[] = {{HeuristicLabel::kPositive, "positive"},
+                                                             {HeuristicLabel::kNegative, "negative"},
+                                                             {HeuristicLabel::kInconclusive, "inconclusive"}};
+
+}  // namespace
+
+std::string_view HeuristicLabelName(HeuristicLabel label) { return NameOf(kHeuristicLabelNames, label); }
 
 bool HeuristicOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& m) {

@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <numeric>
 
+#include "avdet/core/enum_names.h"
 #include "avdet/core/random.h"
 #include "avdet/core/error.h"
 
@@ -21,21 +22,16 @@ bool VolumeOptions::IsValid(std::string* error) const {
   return true;
 }
 
-std::string_view VolumeMeasureName(VolumeMeasure measure) {
-  switch (measure) {
-    case VolumeMeasure::kRms: return "rms";
-    case VolumeMeasure::kMeanAbsolute: return "mean-abs";
-    case VolumeMeasure::kPeak: return "peak";
-  }
-  return "rms";
-}
+namespace {
 
-std::optional<VolumeMeasure> VolumeMeasureFromName(std::string_view name) {
-  for (VolumeMeasure m : {VolumeMeasure::kRms, VolumeMeasure::kMeanAbsolute, VolumeMeasure::kPeak}) {
-    if (VolumeMeasureName(m) == name) return m;
-  }
-  return std::nullopt;
-}
+constexpr EnumName<VolumeMeasure> kVolumeMeasureNames[] = {
+    {VolumeMeasure::kRms, "rms"}, {VolumeMeasure::kMeanAbsolute, "mean-abs"}, {VolumeMeasure::kPeak, "peak"}};
+
+}  // namespace
+
+std::string_view VolumeMeasureName(VolumeMeasure measure) { return NameOf(kVolumeMeasureNames, measure); }
+
+std::optional<VolumeMeasure> VolumeMeasureFromName(std::string_view name) { return ValueOf(kVolumeMeasureNames, name); }
 
 namespace {
 

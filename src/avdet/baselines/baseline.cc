@@ -10,38 +10,26 @@
 #include <mutex>
 #include <thread>
 
+#include "avdet/core/enum_names.h"
 #include "avdet/core/error.h"
 
 namespace avdet::baselines {
 
 namespace {
-constexpr BaselineKind kAll[] = {BaselineKind::kFrameDiff, BaselineKind::kFlow, BaselineKind::kDetector,
-                                 BaselineKind::kDetectorFlow, BaselineKind::kHeatmap};
-}
 
-std::string_view BaselineName(BaselineKind kind) {
-  switch (kind) {
-    case BaselineKind::kFrameDiff: return "framediff";
-    case BaselineKind::kFlow: return "flow";
-    case BaselineKind::kDetector: return "detector";
-    case BaselineKind::kDetectorFlow: return "detector+flow";
-    case BaselineKind::kHeatmap: return "heatmap";
-  }
-  return "framediff";
-}
+constexpr EnumName<BaselineKind> kBaselineNames[] = {{BaselineKind::kFrameDiff, "framediff"},
+                                                     {BaselineKind::kFlow, "flow"},
+                                                     {BaselineKind::kDetector, "detector"},
+                                                     {BaselineKind::kDetectorFlow, "detector+flow"},
+                                                     {BaselineKind::kHeatmap, "heatmap"}};
 
-std::optional<BaselineKind> BaselineFromName(std::string_view name) {
-  for (BaselineKind k : kAll) {
-    if (BaselineName(k) == name) return k;
-  }
-  return std::nullopt;
-}
+}  // namespace
 
-std::vector<std::string_view> BaselineNames() {
-  std::vector<std::string_view> names;
-  for (BaselineKind k : kAll) names.push_back(BaselineName(k));
-  return names;
-}
+std::string_view BaselineName(BaselineKind kind) { return NameOf(kBaselineNames, kind); }
+
+std::optional<BaselineKind> BaselineFromName(std::string_view name) { return ValueOf(kBaselineNames, name); }
+
+std::vector<std::string_view> BaselineNames() { return NamesOf(kBaselineNames); }
 
 namespace {
 

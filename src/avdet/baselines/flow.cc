@@ -9,31 +9,25 @@
 #include <filesystem>
 
 #include "avdet/baselines/components.h"
+#include "avdet/core/enum_names.h"
 #include "avdet/core/error.h"
 #include "avdet/io/flo_file.h"
 #include "avdet/io/input_file.h"
 
 namespace avdet::baselines {
 
-std::string_view FlowBackendName(FlowBackend backend) {
-  switch (backend) {
-    case FlowBackend::kDisUltrafast: return "dis-ultrafast";
-    case FlowBackend::kDisFast: return "dis-fast";
-    case FlowBackend::kDisMedium: return "dis-medium";
-    case FlowBackend::kFarneback: return "farneback";
-    case FlowBackend::kTvl1: return "tvl1";
-    case FlowBackend::kFloFiles: return "flo";
-  }
-  return "dis-medium";
-}
+namespace {
 
-std::optional<FlowBackend> FlowBackendFromName(std::string_view name) {
-  for (FlowBackend b : {FlowBackend::kDisUltrafast, FlowBackend::kDisFast, FlowBackend::kDisMedium,
-                        FlowBackend::kFarneback, FlowBackend::kTvl1, FlowBackend::kFloFiles}) {
-    if (FlowBackendName(b) == name) return b;
-  }
-  return std::nullopt;
-}
+constexpr EnumName<FlowBackend> kFlowBackendNames[] = {
+    {FlowBackend::kDisUltrafast, "dis-ultrafast"}, {FlowBackend::kDisFast, "dis-fast"},
+    {FlowBackend::kDisMedium, "dis-medium"},       {FlowBackend::kFarneback, "farneback"},
+    {FlowBackend::kTvl1, "tvl1"},                  {FlowBackend::kFloFiles, "flo"}};
+
+}  // namespace
+
+std::string_view FlowBackendName(FlowBackend backend) { return NameOf(kFlowBackendNames, backend); }
+
+std::optional<FlowBackend> FlowBackendFromName(std::string_view name) { return ValueOf(kFlowBackendNames, name); }
 
 namespace {
 

@@ -21,11 +21,7 @@ namespace avdet::baselines {
 namespace fs = std::filesystem;
 namespace {
 
-bool IsImage(const fs::path& p) {
-  std::string ext = p.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  return ext == ".jpg" || ext == ".jpeg" || ext == ".png" || ext == ".bmp" || ext == ".tif" || ext == ".tiff";
-}
+bool IsImage(const fs::path& p) { return IsFrameImage(p.string()); }
 
 // The last run of digits in a name, if any.
 std::optional<long long> LastNumber(const std::string& name) {

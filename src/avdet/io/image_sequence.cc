@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <stdexcept>
 
+#include "avdet/core/enum_names.h"
 #include "avdet/core/error.h"
 
 namespace avdet {
@@ -33,15 +35,19 @@ std::optional<FrameName> ParseFrameName(std::string_view stem) {
   return name;
 }
 
+bool IsFrameImage(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return std::find(kFrameImageExtensions.begin(), kFrameImageExtensions.end(), ext) != kFrameImageExtensions.end();
+}
+
 std::vector<Frame> ListFrames(const std::string& dir) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw InputError(dir, "", "expected a directory of images");
   std::vector<Frame> frames;
   for (const auto& entry : fs::directory_iterator(dir, ec)) {
-    std::string ext = entry.path().extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-    if (!entry.is_regular_file() || (ext != ".jpg" && ext != ".jpeg" && ext != ".png")) continue;
+    if (!entry.is_regular_file() || !IsFrameImage(entry.path().string())) continue;
     const std::string stem = entry.path().stem().string();
     const auto name = ParseFrameName(stem);
     if (!name) {
@@ -71,24 +77,18 @@ std::vector<Frame> ListFrames(const std::string& dir) {
   return frames;
 }
 
-std::optional<TimestampUnit> TimestampUnitFromName(std::string_view name) {
-  for (TimestampUnit u : {TimestampUnit::kAuto, TimestampUnit::kSeconds, TimestampUnit::kMilliseconds,
-                          TimestampUnit::kMicroseconds, TimestampUnit::kNanoseconds}) {
-    if (TimestampUnitName(u) == name) return u;
-  }
-  return std::nullopt;
-}
+namespace {
 
-std::string_view TimestampUnitName(TimestampUnit unit) {
-  switch (unit) {
-    case TimestampUnit::kAuto: return "auto";
-    case TimestampUnit::kSeconds: return "s";
-    case TimestampUnit::kMilliseconds: return "ms";
-    case TimestampUnit::kMicroseconds: return "us";
-    case TimestampUnit::kNanoseconds: return "ns";
-  }
-  return "auto";
-}
+constexpr EnumName<TimestampUnit> kTimestampUnitNames[] = {
+    {TimestampUnit::kAuto, "auto"},          {TimestampUnit::kSeconds, "s"},
+    {TimestampUnit::kMilliseconds, "ms"},    {TimestampUnit::kMicroseconds, "us"},
+    {TimestampUnit::kNanoseconds, "ns"}};
+
+}  // namespace
+
+std::optional<TimestampUnit> TimestampUnitFromName(std::string_view name) { return ValueOf(kTimestampUnitNames, name); }
+
+std::string_view TimestampUnitName(TimestampUnit unit) { return NameOf(kTimestampUnitNames, unit); }
 
 TimestampUnit DetectTimestampUnit(int64_t timestamp) {
   const int digits = timestamp <= 0 ? 1 : static_cast<int>(std::floor(std::log10(static_cast<double>(timestamp)))) + 1;

@@ -10,6 +10,14 @@
 
 namespace avdet {
 
+// The extensions a frame image may have (compared in any case): what every
+// frame listing accepts (ListFrames here, the baselines' frame sources) and
+// what an output may never replace in a folder of frames.
+inline const std::vector<std::string> kFrameImageExtensions = {".jpg", ".jpeg", ".png", ".bmp", ".tif", ".tiff"};
+
+// True when the extension of `path`, in any case, is one of kFrameImageExtensions.
+bool IsFrameImage(const std::string& path);
+
 struct FrameName {
   int64_t number = 0;
   std::optional<int64_t> timestamp;  // absent in names like img_<number>
@@ -25,7 +33,7 @@ struct Frame {
   FrameName name;
 };
 
-// The images (.jpg, .jpeg, .png) in `dir` named img_<number>[_<timestamp>],
+// The frame images (IsFrameImage) in `dir` named img_<number>[_<timestamp>],
 // sorted by number. Throws InputError naming `dir` when it is not a
 // directory, holds none, or two share a number.
 std::vector<Frame> ListFrames(const std::string& dir);

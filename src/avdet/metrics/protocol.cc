@@ -1,21 +1,18 @@
 #include "avdet/metrics/protocol.h"
 
+#include "avdet/core/enum_names.h"
+
 namespace avdet {
 
-std::string_view ProtocolName(Protocol protocol) {
-  switch (protocol) {
-    case Protocol::kCoco: return "coco";
-    case Protocol::kVoc: return "voc";
-    case Protocol::kVoc11: return "voc11";
-  }
-  return "unknown";
-}
+namespace {
 
-std::optional<Protocol> ProtocolFromName(std::string_view name) {
-  for (Protocol p : {Protocol::kCoco, Protocol::kVoc, Protocol::kVoc11}) {
-    if (ProtocolName(p) == name) return p;
-  }
-  return std::nullopt;
-}
+constexpr EnumName<Protocol> kProtocolNames[] = {
+    {Protocol::kCoco, "coco"}, {Protocol::kVoc, "voc"}, {Protocol::kVoc11, "voc11"}};
+
+}  // namespace
+
+std::string_view ProtocolName(Protocol protocol) { return NameOf(kProtocolNames, protocol); }
+
+std::optional<Protocol> ProtocolFromName(std::string_view name) { return ValueOf(kProtocolNames, name); }
 
 }  // namespace avdet

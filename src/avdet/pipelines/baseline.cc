@@ -8,6 +8,7 @@
 #include "avdet/core/split.h"
 #include "avdet/io/atomic_file.h"
 #include "avdet/io/ground_truth_reader.h"
+#include "avdet/io/image_sequence.h"
 #include "avdet/io/output_files.h"
 #include "avdet/io/splits_reader.h"
 #include "avdet/metrics/evaluation.h"
@@ -39,10 +40,9 @@ BaselineJobResult RunBaselineJob(const BaselineJobOptions& options, const std::f
       inputs.push_back(pair.current_ref);
     }
   }
-  const std::vector<std::string> images = {".jpg", ".jpeg", ".png", ".bmp", ".tif", ".tiff"};
   RefuseOutputOverInput(options.out, inputs,
-                        {{options.source.frames, images},
-                         {options.source.dataset, images},
+                        {{options.source.frames, kFrameImageExtensions},
+                         {options.source.dataset, kFrameImageExtensions},
                          {b.heatmap.dir, {".npy", ".png", ".tif", ".tiff"}},
                          {b.flow.flo_dir, {".flo"}}});
   BaselineJobResult result;

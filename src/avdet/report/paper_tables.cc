@@ -24,122 +24,9 @@ using Json = nlohmann::ordered_json;
 
 namespace {
 
-std::string Resolve(const std::string& manifest, const std::string& p) {
-  if (p.empty() || fs::path(p).is_absolute()) return p;
-  return (fs::path(manifest).parent_path() / p).string();
-}
-
 bool LowerIsBetter(const std::string& metric) { return metric == "CD"; }
 
-// The IoU threshold of "AP@t": the whole of t a number in (0, 1].
-std::optional<double> ApThreshold(const std::string& metric) {
-  if (metric.rfind("AP@", 0) != 0) return std::nullopt;
-  const std::string text = metric.substr(3);
-  if (text.empty() || std::isspace(static_cast<unsigned char>(text[0]))) return std::nullopt;
-  double t = 0;
-  size_t used = 0;
-  try {
-    t = std::stod(text, &used);
-  } catch (const std::exception&) {
-    return std::nullopt;
-  }
-  if (used != text.size() || !(t > 0 && t <= 1)) return std::nullopt;
-  return t;
-}
-
 }  // namespace
-
-Manifest ReadManifest(const std::string& path) {
-  const Json j = ReadJsonDocument(path, "an experiment manifest");
-  auto fail = [&](const std::string& where, const std::string& what) { throw InputError(path, where, what); };
-  if (!j.is_object()) fail("$", "expected an object");
-  Manifest m;
-  m.path = path;
-  if (!j.contains("ground_truth") || !j["ground_truth"].is_string() || j["ground_truth"].get<std::string>().empty()) {
-    fail("ground_truth", "expected a path");
-  }
-  m.ground_truth = Resolve(path, j["ground_truth"].get<std::string>());
-  m.splits_file = Resolve(path, StringMember(j, "splits", path, ""));
-  if (j.contains("table")) {
-    if (!j["table"].is_string() || (j["table"] != "teacher" && j["table"] != "student")) fail("table", "expected \"teacher\" or \"student\"");
-    m.table = j["table"].get<std::string>();
-  }
-  if (j.contains("columns")) {
-    const Json& c = j["columns"];
-    if (!c.is_object()) fail("columns", "expected {\"splits\": [...], \"metrics\": [...]}");
-    for (const char* key : {"splits", "metrics"}) {
-      if (!c.contains(key)) continue;
-      if (!c[key].is_array()) fail(std::string("columns.") + key, "expected an array of names");
-      for (size_t i = 0; i < c[key].size(); ++i) {
-        const Json& v = c[key][i];
-        const std::string at = std::string("columns.") + key + "[" + std::to_string(i) + "]";
-        if (!v.is_string()) fail(at, "expected a name");
-        const std::string name = v.get<std::string>();
-        if (std::string(key) == "metrics" && name != "CD" && !ApThreshold(name)) {
-          fail(at, "expected CD or AP@<t> with t in (0, 1], found \"" + PrintableText(name) + "\"");
-        }
-        (std::string(key) == "splits" ? m.splits : m.metrics).push_back(name);
-      }
-    }
-  }
-  if (!j.contains("rows") || !j["rows"].is_array()) fail("rows", "expected an array of rows");
-  for (size_t i = 0; i < j["rows"].size(); ++i) {
-    const Json& r = j["rows"][i];
-    const std::string at = "rows[" + std::to_string(i) + "]";
-    if (!r.is_object() || !r.contains("name") || !r["name"].is_string()) fail(at, "expected {\"name\": ...}");
-    ManifestRow row;
-    row.name = r["name"].get<std::string>();
-    if (r.contains("group")) {
-      const std::string g = StringMember(r, "group", path, at);
-      static const std::set<std::string> groups = {"baseline", "oracle", "self-supervised", "student"};
-      if (!groups.count(g)) fail(at + ".group", "expected baseline, oracle, self-supervised or student");
-      row.group = g;
-    }
-    row.published = StringMember(r, "published", path, at);
-    if (r.contains("predictions")) {
-      const Json& p = r["predictions"];
-      if (p.is_string()) {
-        if (p.get<std::string>().empty()) fail(at + ".predictions", "expected a path, found an empty string");
-        row.predictions["*"] = Resolve(path, p.get<std::string>());
-      } else if (p.is_object()) {
-        for (const auto& [split, file] : p.items()) {
-          if (!file.is_string() || file.get<std::string>().empty()) fail(at + ".predictions." + split, "expected a path");
-          row.predictions[split] = Resolve(path, file.get<std::string>());
-        }
-      } else {
-        fail(at + ".predictions", "expected a path or {split: path}");
-      }
-    }
-    row.heatmaps = Resolve(path, StringMember(r, "heatmaps", path, at));
-    m.rows.push_back(row);
-  }
-  return m;
-}
-
-Json ParsePublishedResults(const Json& doc, const std::string& path) {
-  if (!doc.is_object()) throw InputError(path, "$", "expected an object with table_teacher and table_student");
-  Json out = doc;
-  for (const char* table : {"table_teacher", "table_student"}) {
-    if (!out.contains(table)) out[table] = Json::object();
-    const Json& t = out[table];
-    if (!t.is_object()) throw InputError(path, table, "expected an object {\"rows\": [...]}");
-    if (!t.contains("rows")) out[table]["rows"] = Json::array();
-    const Json& rows = out[table]["rows"];
-    if (!rows.is_array()) throw InputError(path, std::string(table) + ".rows", "expected an array of rows");
-    for (size_t i = 0; i < rows.size(); ++i) {
-      const std::string at = std::string(table) + ".rows[" + std::to_string(i) + "]";
-      if (!rows[i].is_object()) throw InputError(path, at, "expected an object");
-      if (!rows[i].contains("approach") || !rows[i]["approach"].is_string()) {
-        throw InputError(path, at + ".approach", "expected the approach's name (a string)");
-      }
-    }
-  }
-  return out;
-}
-
-Json ReadPublishedResults(const std::string& path) {
-  return ParsePublishedResults(ReadJsonDocument(path, "published results"), path);
-}
 
 bool TableOptions::IsValid(std::string* error) const {
   if (!bootstrap.IsValid(error) || !evaluation.center_distance.IsValid(error)) return false;
@@ -170,7 +57,7 @@ PaperTable BuildPaperTable(const Manifest& manifest, const TableOptions& options
   eval.iou_thresholds.clear();
   for (const std::string& m : table.metrics) {
     if (m == "CD") continue;
-    const auto t = ApThreshold(m);
+    const auto t = ManifestApThreshold(m);
     if (!t) throw InputError(manifest.path, "columns.metrics", "expected CD or AP@<t> with t in (0, 1], found \"" + PrintableText(m) + "\"");
     eval.iou_thresholds.push_back(*t);
   }

@@ -4,7 +4,10 @@
 #include <charconv>
 #include <cstdio>
 #include <sstream>
+#include <stdexcept>
 
+#include "avdet/core/enum_names.h"
+#include "avdet/core/error.h"
 #include "avdet/metrics/coco_summary.h"
 
 namespace avdet {
@@ -321,23 +324,23 @@ std::string Csv(const EvaluationResult& result, const ScoreResult* run) {
 
 }  // namespace
 
-std::string_view ReportFormatName(ReportFormat format) {
-  switch (format) {
-    case ReportFormat::kTable: return "table";
-    case ReportFormat::kJson: return "json";
-    case ReportFormat::kCsv: return "csv";
-    case ReportFormat::kMarkdown: return "markdown";
-  }
-  return "unknown";
+namespace {
+
+constexpr EnumName<ReportFormat> kReportFormatNames[] = {{ReportFormat::kTable, "table"},
+                                                         {ReportFormat::kJson, "json"},
+                                                         {ReportFormat::kCsv, "csv"},
+                                                         {ReportFormat::kMarkdown, "markdown"}};
+
+}  // namespace
+
+std::string_view ReportFormatName(ReportFormat format) { return NameOf(kReportFormatNames, format); }
+
+bool ScoreReportOptions::IsValid(std::string* error) const {
+  if (full_curves && !curves) return Invalid(error, "every point of the curves (--full-curves) needs the curves");
+  return true;
 }
 
-std::optional<ReportFormat> ReportFormatFromName(std::string_view name) {
-  for (ReportFormat f :
-       {ReportFormat::kTable, ReportFormat::kJson, ReportFormat::kCsv, ReportFormat::kMarkdown}) {
-    if (ReportFormatName(f) == name) return f;
-  }
-  return std::nullopt;
-}
+std::optional<ReportFormat> ReportFormatFromName(std::string_view name) { return ValueOf(kReportFormatNames, name); }
 
 std::string FormatThreshold(double threshold) {
   char buf[64];
@@ -432,6 +435,7 @@ Json ScoreReportJson(const EvaluationResult& result, const ScoreInputs& inputs,
 std::string RenderScoreReport(const EvaluationResult& result, const ScoreInputs& inputs,
                               ReportFormat format, const ScoreReportOptions& report,
                               const ScoreResult* run) {
+  if (std::string error; !report.IsValid(&error)) throw std::invalid_argument(error);
   switch (format) {
     case ReportFormat::kJson: return ScoreReportJson(result, inputs, report, run).dump(1) + "\n";
     case ReportFormat::kCsv: return Csv(result, run);

@@ -54,6 +54,8 @@ struct ScoreReportOptions {
   bool curves = true;
   // JSON: every point of every PR curve (needs curves).
   bool full_curves = false;
+
+  bool IsValid(std::string* error) const;  // full_curves only with curves
 };
 
 // The header facts of a score run.

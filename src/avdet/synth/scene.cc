@@ -7,7 +7,9 @@
 #include <cstdio>
 #include <numbers>
 #include <random>
+#include <stdexcept>
 
+#include "avdet/core/error.h"
 #include "avdet/core/random.h"
 #include "avdet/synth/camera.h"
 
@@ -90,7 +92,20 @@ cv::Vec3d Scene::MicrophoneAt(int m, double t) const {
   return pose.rotation * local + pose.position;
 }
 
+bool SceneOptions::IsValid(std::string* error) const {
+  if (name.empty() || name.find('/') != std::string::npos) return Invalid(error, "a scene name must be non-empty and hold no '/'");
+  if (!(frame_rate > 0 && frame_rate <= 1000)) return Invalid(error, "the frame rate must lie in (0, 1000] Hz");
+  if (!(duration_s * frame_rate >= 3 && duration_s <= 36000)) {
+    return Invalid(error, "a scene must last at least three frames and at most 10 hours");
+  }
+  if (sample_rate < 8000 || sample_rate > 768000) return Invalid(error, "the sample rate must lie in [8000, 768000] Hz");
+  if (!(vehicle_rate >= 0 && vehicle_rate <= 10)) return Invalid(error, "the vehicle rate must lie in [0, 10] per second");
+  if (!(test_fraction > 0 && test_fraction <= 1)) return Invalid(error, "the test fraction must lie in (0, 1]");
+  return true;
+}
+
 Scene GenerateScene(const SceneOptions& options) {
+  if (std::string error; !options.IsValid(&error)) throw std::invalid_argument(error);
   Random rng(options.seed * 0x9E3779B97F4A7C15ULL + 12345);
   Scene scene;
   scene.options = options;

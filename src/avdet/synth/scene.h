@@ -95,14 +95,16 @@ struct OffscreenSource {
 };
 
 struct SceneOptions {
-  std::string name = "scene";
-  double duration_s = 60.0;
+  std::string name = "scene";   // the scene's folder name: non-empty, no '/'
+  double duration_s = 60.0;     // seconds, at least three frames, at most 10 hours
   bool dynamic = false;         // handheld: the rig shakes
   uint64_t seed = 1;
-  double frame_rate = 5.0;      // Hz
-  int sample_rate = 44100;      // Hz
-  double vehicle_rate = 1.0 / 16.0;  // mean arrivals per second, both lanes together
-  double test_fraction = 0.12;  // share of frames in the annotated test split
+  double frame_rate = 5.0;      // Hz, (0, 1000]
+  int sample_rate = 44100;      // Hz, 8000..768000
+  double vehicle_rate = 1.0 / 16.0;  // mean arrivals per second, both lanes together, [0, 10]
+  double test_fraction = 0.12;  // share of frames in the annotated test split, (0, 1]
+
+  bool IsValid(std::string* error) const;
 };
 
 struct Scene {

@@ -1,0 +1,51 @@
+// Experiment manifests of `avdet tables` (report/paper_tables.h builds the
+// tables from them).
+//
+// Manifest (JSON; paths relative to the manifest's directory):
+//   {"ground_truth": "test/",            VOC directory or COCO JSON
+//    "splits": "splits.json",            optional; default: one split "full"
+//    "table": "teacher" | "student",     which published table to compare with
+//    "columns": {"splits": ["full", "dynamic"], "metrics": ["AP@0.1", ..., "CD"]},  optional
+//    "rows": [{"name": "AV-Det 6-channel", "group": "self-supervised",
+//              "published": "AV-Det 6-channel",               optional
+//              "predictions": "pred.json"                     one file for every split,
+//                         | {"full": "a.json", "dynamic": "b.json"},  or one per split
+//              "heatmaps": "heatmaps/"}]}                     or AV-Det heatmaps
+// Groups: baseline, oracle, self-supervised, student. A row without
+// predictions is listed as "not provided".
+// Metrics are "CD" or "AP@t" with t, all of the text after "@", a number in
+// (0, 1]. Throws InputError naming the file and the JSON path.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace avdet {
+
+struct ManifestRow {
+  std::string name;
+  std::string group = "self-supervised";
+  std::string published;                           // row name in the published table
+  std::map<std::string, std::string> predictions;  // split -> file; "*": every split
+  std::string heatmaps;                            // a directory, converted by the caller
+};
+
+struct Manifest {
+  std::string path;
+  std::string ground_truth;
+  std::string splits_file;
+  std::string table = "teacher";
+  std::vector<std::string> splits;   // columns; default: every split of the splits file
+  std::vector<std::string> metrics;  // default: AP@0.1, AP@0.2, AP@0.3, CD (teacher) / AP@0.1, AP@0.2, CD
+  std::vector<ManifestRow> rows;
+};
+
+// Throws InputError naming the file and JSON path.
+Manifest ReadManifest(const std::string& path);
+
+// The IoU threshold of a metric "AP@t"; nullopt for any other text.
+std::optional<double> ManifestApThreshold(const std::string& metric);
+
+}  // namespace avdet

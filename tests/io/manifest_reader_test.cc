@@ -1,0 +1,50 @@
+// Experiment manifests (io/manifest_reader.h): paths resolved against the
+// manifest, and every error at its JSON path.
+#include "avdet/io/manifest_reader.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <utility>
+
+#include "avdet/core/error.h"
+#include "test_util.h"
+
+namespace avdet {
+namespace {
+
+TEST(Manifest, ErrorsNameTheField) {
+  testing::ScratchDir dir;
+  for (const auto& [text, where] : {std::pair{R"({"rows": []})", "ground_truth"},
+                                    {R"({"ground_truth": "x", "rows": [{"name": "a", "group": "teacher"}]})", "rows[0].group"},
+                                    {R"({"ground_truth": "x", "rows": [{"name": "a", "predictions": 3}]})", "rows[0].predictions"},
+                                    {R"({"ground_truth": "x", "table": "big", "rows": []})", "table"}}) {
+    try {
+      ReadManifest(dir.Write("m.json", text));
+      ADD_FAILURE() << text;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(where), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(Manifest, PathsAreRelativeToTheManifestAndMetricsAreChecked) {
+  testing::ScratchDir dir;
+  const std::string path = dir.Write("m.json", R"({"ground_truth": "gt.json", "splits": "/abs/splits.json",
+      "columns": {"metrics": ["AP@0.25", "CD"]},
+      "rows": [{"name": "a", "predictions": {"full": "p/a.json"}}, {"name": "b", "heatmaps": "h"}]})");
+  const Manifest m = ReadManifest(path);
+  EXPECT_EQ(m.ground_truth, (dir.path() / "gt.json").string());
+  EXPECT_EQ(m.splits_file, "/abs/splits.json");
+  EXPECT_EQ(m.rows[0].predictions.at("full"), (dir.path() / "p/a.json").string());
+  EXPECT_EQ(m.rows[1].heatmaps, (dir.path() / "h").string());
+  EXPECT_EQ(m.metrics, (std::vector<std::string>{"AP@0.25", "CD"}));
+  EXPECT_EQ(ManifestApThreshold("AP@0.25"), 0.25);
+  EXPECT_FALSE(ManifestApThreshold("AP@0.1abc"));
+  EXPECT_FALSE(ManifestApThreshold("AP@ 0.1"));
+  EXPECT_FALSE(ManifestApThreshold("AP@1.5"));
+  EXPECT_FALSE(ManifestApThreshold("groupCD"));
+}
+
+}  // namespace
+}  // namespace avdet
