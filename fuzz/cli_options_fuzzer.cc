@@ -7,7 +7,8 @@
 // the private directory; the rest, cut at NUL bytes, gives options: each
 // part's first byte picks one of the command's numeric or enumerated
 // options (its high bit: written as --name=value), the other bytes its
-// value. A run may end with a CLI::ParseError, an InputError, or the
+// value. A run may end with a CLI::ParseError, an InputError, an OutputError
+// (an output path the fuzzer chose that cannot be written), or the
 // std::invalid_argument the commands throw for a bad option value; any
 // other exception aborts (every error must reach the user as one
 // "avdet: error: <file>: <position>: <problem>" line).
@@ -39,6 +40,7 @@
 #include "avdet/baselines/frame_source.h"
 #include "avdet/cli/commands.h"
 #include "avdet/core/error.h"
+#include "avdet/core/output_error.h"
 #include "avdet/io/audio_file.h"
 #include "avdet/io/image_sequence.h"
 #include "avdet/synth/dataset_writer.h"
@@ -374,6 +376,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     app.parse(static_cast<int>(c_argv.size()), c_argv.data());
   } catch (const CLI::ParseError&) {
   } catch (const avdet::InputError&) {
+  } catch (const avdet::OutputError&) {
   } catch (const std::invalid_argument& e) {
     if (IsBareConversion(e.what())) Finding(quiet, argv, typeid(e).name(), e.what());
   } catch (const std::exception& e) {

@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "avdet/core/output_error.h"
 #include "avdet/io/output_files.h"
 
 namespace avdet {
@@ -20,13 +21,13 @@ void WriteFileAtomically(const std::string& path, std::string_view content) {
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
   std::error_code ec;
   if (target.filename().empty() || fs::is_directory(target, ec)) {
-    throw std::runtime_error(path + ": is a directory; expected the path of a file to write");
+    throw OutputError(path, "is a directory; expected the path of a file to write");
   }
   std::string temp = (dir / ("." + target.filename().string() + ".tmp.XXXXXX")).string();
   const unsigned mode = OutputFileMode(path);
   const int fd = mkstemp(temp.data());
   if (fd < 0) {
-    throw std::runtime_error(path + ": cannot write here (" + std::strerror(errno) + " in " + dir.string() + ")");
+    throw OutputError(path, std::string("cannot write here (") + std::strerror(errno) + " in " + dir.string() + ")");
   }
   RegisterTemporary(temp);
   auto fail = [&](const std::string& what) {
@@ -34,7 +35,7 @@ void WriteFileAtomically(const std::string& path, std::string_view content) {
     ::close(fd);
     std::remove(temp.c_str());
     UnregisterTemporary(temp);
-    throw std::runtime_error(path + ": " + what + ": " + reason);
+    throw OutputError(path, what + ": " + reason);
   };
   size_t written = 0;
   while (written < content.size()) {
@@ -47,13 +48,13 @@ void WriteFileAtomically(const std::string& path, std::string_view content) {
     const std::string reason = std::strerror(errno);
     std::remove(temp.c_str());
     UnregisterTemporary(temp);
-    throw std::runtime_error(path + ": close failed: " + reason);
+    throw OutputError(path, "close failed: " + reason);
   }
   fs::rename(temp, target, ec);
   UnregisterTemporary(temp);
   if (ec) {
     std::remove(temp.c_str());
-    throw std::runtime_error(path + ": cannot rename the temporary file: " + ec.message());
+    throw OutputError(path, "cannot rename the temporary file: " + ec.message());
   }
 }
 

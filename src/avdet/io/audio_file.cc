@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "avdet/core/error.h"
+#include "avdet/core/output_error.h"
 #include "avdet/io/input_file.h"
 #include "avdet/io/output_files.h"
 
@@ -47,7 +48,7 @@ AudioWriter::AudioWriter(std::string path, const AudioFormat& format, int64_t ex
   impl_->file = sf_open(impl_->temp.c_str(), SFM_WRITE, &info);
   if (!impl_->file) {
     UnregisterTemporary(impl_->temp);
-    throw std::runtime_error(impl_->path + ": cannot write audio: " + sf_strerror(nullptr));
+    throw OutputError(impl_->path, std::string("cannot write audio: ") + sf_strerror(nullptr));
   }
   // Float input in [-1, 1] maps to the full 16-bit range, clipped beyond.
   sf_command(impl_->file, SFC_SET_CLIPPING, nullptr, SF_TRUE);
@@ -71,7 +72,7 @@ void AudioWriter::Write(const float* interleaved, int64_t frames) {
     for (int64_t i = 0; i < n; ++i) clipped_ += std::fabs(interleaved[i]) > 1.0f ? 1 : 0;
   }
   if (sf_writef_float(impl_->file, interleaved, frames) != frames) {
-    throw std::runtime_error(impl_->path + ": audio write failed: " + sf_strerror(impl_->file));
+    throw OutputError(impl_->path, std::string("audio write failed: ") + sf_strerror(impl_->file));
   }
 }
 
@@ -83,14 +84,14 @@ void AudioWriter::Close() {
   if (status != 0) {
     std::remove(impl_->temp.c_str());
     UnregisterTemporary(impl_->temp);
-    throw std::runtime_error(impl_->path + ": closing the audio file failed");
+    throw OutputError(impl_->path, "closing the audio file failed");
   }
   ::chmod(impl_->temp.c_str(), static_cast<mode_t>(OutputFileMode(impl_->path)));
   std::filesystem::rename(impl_->temp, impl_->path, ec);
   UnregisterTemporary(impl_->temp);
   if (ec) {
     std::remove(impl_->temp.c_str());
-    throw std::runtime_error(impl_->path + ": cannot rename the temporary file: " + ec.message());
+    throw OutputError(impl_->path, "cannot rename the temporary file: " + ec.message());
   }
 }
 

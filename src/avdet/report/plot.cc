@@ -1,4 +1,5 @@
 #include "avdet/report/plot.h"
+#include "avdet/core/output_error.h"
 
 #include <plplot/plplot.h>
 #include <unistd.h>
@@ -66,7 +67,7 @@ void Draw(const PlotSpec& spec, const char* device, const std::string& path) {
   std::filesystem::rename(temp, path, ec);
   if (ec) {
     std::remove(temp.c_str());
-    throw std::runtime_error(path + ": cannot write the plot: " + ec.message());
+    throw OutputError(path, "cannot write the plot: " + ec.message());
   }
 }
 

@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "avdet/core/output_error.h"
 #include "avdet/core/random.h"
 #include "avdet/io/atomic_file.h"
 #include "avdet/io/output_files.h"
@@ -28,7 +29,7 @@ using Json = nlohmann::ordered_json;
 void WriteJpeg(const std::string& path, const cv::Mat& img, int quality) {
   std::vector<uchar> bytes;
   if (!cv::imencode(".jpg", img, bytes, {cv::IMWRITE_JPEG_QUALITY, quality})) {
-    throw std::runtime_error(path + ": JPEG encoding failed");
+    throw OutputError(path, "JPEG encoding failed");
   }
   WriteFileAtomically(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
