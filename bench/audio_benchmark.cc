@@ -18,6 +18,7 @@
 
 #include "avdet/audio/volume.h"
 #include "avdet/io/audio_file.h"
+#include "large_case.h"
 
 namespace avdet {
 namespace {
@@ -26,7 +27,7 @@ std::string Recording(int minutes) {
   static std::map<int, std::string> paths;
   if (auto it = paths.find(minutes); it != paths.end()) return it->second;
   const std::string path = [minutes] {
-    const std::string p = (std::filesystem::temp_directory_path() /
+    const std::string p = (::avdet::bench::BenchDataDir() /
                            ("avdet_bench_" + std::to_string(minutes) + "min_7ch.wav")).string();
     const int64_t frames = int64_t{minutes} * 60 * 44100;
     std::error_code ec;

@@ -19,6 +19,7 @@
 #include "avdet/baselines/heatmap.h"
 #include "avdet/synth/render.h"
 #include "avdet/synth/scene.h"
+#include "large_case.h"
 
 namespace avdet::baselines {
 namespace {
@@ -39,7 +40,7 @@ const Frames& Data() {
     Frames f;
     f.a = r.Render(50);
     f.b = r.Render(51);
-    f.dir = (std::filesystem::temp_directory_path() / "avdet_bench_frames").string();
+    f.dir = (::avdet::bench::BenchDataDir() / "avdet_bench_frames").string();
     std::filesystem::create_directories(f.dir);
     for (int n = 0; n < 100; ++n) {
       cv::imwrite(f.dir + "/" + scene.FrameName(n) + ".jpg", r.Render(n), {cv::IMWRITE_JPEG_QUALITY, 95});
@@ -135,7 +136,7 @@ const std::string& ExportedDetections() {
       }
     }
     json += "]";
-    const std::string file = (std::filesystem::temp_directory_path() / "avdet_bench_detections.json").string();
+    const std::string file = (::avdet::bench::BenchDataDir() / "avdet_bench_detections.json").string();
     std::ofstream(file) << json;
     return file;
   }();

@@ -12,6 +12,15 @@
 
 namespace avdet::bench {
 
+std::filesystem::path BenchDataDir() {
+  static const std::filesystem::path dir = [] {
+    const std::filesystem::path d(AVDET_BENCH_DATA_DIR);
+    std::filesystem::create_directories(d);
+    return d;
+  }();
+  return dir;
+}
+
 void WriteLargeCase(const std::string& dir, const LargeCaseOptions& o) {
   std::filesystem::create_directories(dir);
   std::mt19937 rng(o.seed);
@@ -93,7 +102,7 @@ const std::string& CachedLargeCase(int images, int classes) {
   auto it = dirs.find({images, classes});
   if (it == dirs.end()) {
     namespace fs = std::filesystem;
-    const fs::path dir = fs::temp_directory_path() /
+    const fs::path dir = BenchDataDir() /
                          ("avdet_bench_case_" + std::to_string(images) +
                           (classes == 1 ? std::string() : "_classes" + std::to_string(classes)));
     // The marker is written last: a case cut short is written again.

@@ -3,10 +3,17 @@
 // full precision), for benchmarks of `avdet score`.
 #pragma once
 
+#include <filesystem>
+
 #include <cstdint>
 #include <string>
 
 namespace avdet::bench {
+
+// The folder where the benchmark programs keep the inputs they generate
+// and reuse between runs: bench-data/ in the build tree (never /tmp), so
+// that removing the build removes them; created on first use.
+std::filesystem::path BenchDataDir();
 
 struct LargeCaseOptions {
   int images = 50000;

@@ -11,6 +11,7 @@
 #include "avdet/synth/dataset_writer.h"
 #include "avdet/synth/render.h"
 #include "avdet/synth/scene.h"
+#include "large_case.h"
 
 namespace avdet::synth {
 namespace {
@@ -49,7 +50,7 @@ void BM_RenderAudioSecond(benchmark::State& state) {
 BENCHMARK(BM_RenderAudioSecond)->Iterations(30)->Unit(benchmark::kMillisecond);
 
 void BM_WriteDemoDataset(benchmark::State& state) {
-  const std::string dir = (std::filesystem::temp_directory_path() / "avdet_bench_synth").string();
+  const std::string dir = (::avdet::bench::BenchDataDir() / "avdet_bench_synth").string();
   for (auto _ : state) {
     DatasetOptions options;  // the defaults: the main job's demo dataset
     options.out_dir = dir;
@@ -61,7 +62,7 @@ BENCHMARK(BM_WriteDemoDataset)->Iterations(1)->Unit(benchmark::kSecond)->UseReal
 
 // One static scene of 10 seconds (150 frames, one WAV), on one thread.
 void BM_WriteSmallDataset(benchmark::State& state) {
-  const std::string dir = (std::filesystem::temp_directory_path() / "avdet_bench_synth_small").string();
+  const std::string dir = (::avdet::bench::BenchDataDir() / "avdet_bench_synth_small").string();
   for (auto _ : state) {
     DatasetOptions options;
     options.out_dir = dir;

@@ -11,13 +11,14 @@
 #include <random>
 
 #include "avdet/report/paper_tables.h"
+#include "large_case.h"
 
 namespace avdet {
 namespace {
 
 std::string Case() {
   static const std::string dir = [] {
-    const std::string d = (std::filesystem::temp_directory_path() / "avdet_bench_tables").string();
+    const std::string d = (::avdet::bench::BenchDataDir() / "avdet_bench_tables").string();
     std::filesystem::create_directories(d);
     std::mt19937 rng(3);
     std::uniform_real_distribution<double> u(0, 1);

@@ -15,17 +15,12 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-int Avdet(const std::string& args, std::string* out) {
-  return testing::RunCommand(std::string("'") + AVDET_BINARY + "' " + args, out);
-}
-
-// One tiny synthetic dataset for all tests here.
-const std::string& Dataset() { return testing::SharedSyntheticDataset(); }
+using testing::RunAvdet;
 
 TEST(HeuristicCommand, LabelsADatasetAndWritesItsOutputs) {
   testing::ScratchDir out;
   std::string text;
-  ASSERT_EQ(Avdet("heuristic --dataset '" + Dataset() + "/train' --out '" + out.path().string() + "'", &text), 0) << text;
+  ASSERT_EQ(RunAvdet("heuristic --dataset '" + testing::SharedSyntheticDataset() + "/train' --out '" + out.path().string() + "'", &text), 0) << text;
   EXPECT_THAT(text, HasSubstr("street01"));
   EXPECT_THAT(text, HasSubstr("all"));
   for (const char* f : {"heuristic.json", "street01.heuristic.csv", "street01.volume.png", "street02_handheld.volume.svg"}) {
@@ -43,38 +38,38 @@ TEST(HeuristicCommand, LabelsADatasetAndWritesItsOutputs) {
 
 TEST(HeuristicCommand, BadInputFailsWithTheFileNamed) {
   testing::ScratchDir dir;
-  const std::string frames = Dataset() + "/train/street01/eval/cam0_rectified";
+  const std::string frames = testing::SharedSyntheticDataset() + "/train/street01/eval/cam0_rectified";
   const std::string out = " --out '" + dir.path().string() + "/o'";
   const std::string not_audio = dir.Write("x.wav", "RIFF nonsense");
   std::string text;
-  EXPECT_NE(Avdet("heuristic --audio '" + not_audio + "' --frames '" + frames + "'" + out, &text), 0);
+  EXPECT_NE(RunAvdet("heuristic --audio '" + not_audio + "' --frames '" + frames + "'" + out, &text), 0);
   EXPECT_THAT(text, HasSubstr("x.wav"));
-  const std::string wav = Dataset() + "/train/street01.wav";
-  EXPECT_NE(Avdet("heuristic --audio '" + wav + "' --frames '" + frames + "' --channels 9" + out, &text), 0);
+  const std::string wav = testing::SharedSyntheticDataset() + "/train/street01.wav";
+  EXPECT_NE(RunAvdet("heuristic --audio '" + wav + "' --frames '" + frames + "' --channels 9" + out, &text), 0);
   EXPECT_THAT(text, HasSubstr("channel 9 is out of range"));
-  EXPECT_NE(Avdet("heuristic --audio '" + wav + "' --frames '" + frames + "' --window 100" + out, &text), 0);
+  EXPECT_NE(RunAvdet("heuristic --audio '" + wav + "' --frames '" + frames + "' --window 100" + out, &text), 0);
   EXPECT_THAT(text, HasSubstr("shorter than"));
-  EXPECT_NE(Avdet("heuristic --audio '" + wav + "' --frames '" + frames + "' --offset 500" + out, &text), 0);
+  EXPECT_NE(RunAvdet("heuristic --audio '" + wav + "' --frames '" + frames + "' --offset 500" + out, &text), 0);
   EXPECT_THAT(text, HasSubstr("outside the recording"));
   const std::string labels = dir.Write("labels.txt", "0 4\nfive six\n");
-  EXPECT_NE(Avdet("heuristic --audio '" + wav + "' --frames '" + frames + "' --labels '" + labels + "'" + out, &text), 0);
+  EXPECT_NE(RunAvdet("heuristic --audio '" + wav + "' --frames '" + frames + "' --labels '" + labels + "'" + out, &text), 0);
   EXPECT_THAT(text, HasSubstr("labels.txt: line 2"));
   testing::ScratchDir empty;
-  EXPECT_NE(Avdet("heuristic --dataset '" + empty.path().string() + "'" + out, &text), 0);
+  EXPECT_NE(RunAvdet("heuristic --dataset '" + empty.path().string() + "'" + out, &text), 0);
   EXPECT_THAT(text, HasSubstr("no <scene>.wav"));
 }
 
 TEST(NoiseCommand, WritesANoisyCopyAndRefusesToOverwriteItsInput) {
   testing::ScratchDir dir;
-  const std::string wav = Dataset() + "/train/street01.wav";
+  const std::string wav = testing::SharedSyntheticDataset() + "/train/street01.wav";
   const std::string noisy = (dir.path() / "noisy.wav").string();
   std::string text;
-  ASSERT_EQ(Avdet("noise '" + wav + "' '" + noisy + "' --snr 20 --seed 4", &text), 0) << text;
+  ASSERT_EQ(RunAvdet("noise '" + wav + "' '" + noisy + "' --snr 20 --seed 4", &text), 0) << text;
   EXPECT_THAT(text, HasSubstr("20 dB"));
   EXPECT_TRUE(fs::exists(noisy));
-  EXPECT_NE(Avdet("noise '" + noisy + "' '" + noisy + "' --snr 20", &text), 0);
+  EXPECT_NE(RunAvdet("noise '" + noisy + "' '" + noisy + "' --snr 20", &text), 0);
   EXPECT_THAT(text, HasSubstr("is an input of this command"));
-  EXPECT_NE(Avdet("noise '" + dir.Write("bad.wav", "no") + "' '" + noisy + "2' --snr 20", &text), 0);
+  EXPECT_NE(RunAvdet("noise '" + dir.Write("bad.wav", "no") + "' '" + noisy + "2' --snr 20", &text), 0);
   EXPECT_THAT(text, HasSubstr("bad.wav"));
   EXPECT_FALSE(fs::exists(noisy + "2"));
 }
@@ -84,7 +79,7 @@ TEST(SnrSweepCommand, WritesTheCurveAndScoresPredictionsPerSnr) {
   std::string text;
   // Predictions "trained at 40 dB": the ground truth itself, so AP@0.1 is
   // 1 up to pycocotools' epsilon.
-  const std::string gt = Dataset() + "/test/coco_gt.json";
+  const std::string gt = testing::SharedSyntheticDataset() + "/test/coco_gt.json";
   std::ifstream in(gt);
   const auto coco = nlohmann::json::parse(in);
   nlohmann::json preds = nlohmann::json::array();
@@ -92,7 +87,7 @@ TEST(SnrSweepCommand, WritesTheCurveAndScoresPredictionsPerSnr) {
     preds.push_back({{"image_id", a["image_id"]}, {"category_id", 1}, {"bbox", a["bbox"]}, {"score", 0.9}});
   }
   const std::string pred_path = out.Write("pred40.json", preds.dump());
-  ASSERT_EQ(Avdet("snr-sweep --dataset '" + Dataset() + "/train' --snr 0,40,none --seeds 2 --gt '" + gt +
+  ASSERT_EQ(RunAvdet("snr-sweep --dataset '" + testing::SharedSyntheticDataset() + "/train' --snr 0,40,none --seeds 2 --gt '" + gt +
                       "' --predictions 40='" + pred_path + "' --out '" + out.path().string() + "/sweep'",
                   &text),
             0)

@@ -15,18 +15,13 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-int Avdet(const std::string& args, std::string* out) {
-  return testing::RunCommand(std::string("'") + AVDET_BINARY + "' " + args, out);
-}
-
-// One tiny synthetic dataset for all tests here.
-const std::string& Dataset() { return testing::SharedSyntheticDataset(); }
+using testing::RunAvdet;
 
 TEST(ReproduceCommand, WritesTheWholeMainJobIntoOneFolder) {
   testing::ScratchDir dir;
   const std::string out = (dir.path() / "r").string();
   std::string text;
-  ASSERT_EQ(Avdet("reproduce --out '" + out + "' --resamples 100", &text), 0) << text;
+  ASSERT_EQ(RunAvdet("reproduce --out '" + out + "' --resamples 100", &text), 0) << text;
   for (const char* f : {"index.md", "table1/table.md", "table1/table.tex", "table1/table.json", "table1/pr_full_iou0.1.png",
                         "heuristic/heuristic.json", "snr/snr_curve.png", "snr/snr_curve.tex", "predictions/framediff.json",
                         "dataset/contact_sheet.png"}) {
@@ -45,7 +40,7 @@ TEST(TablesCommand, BadManifestFailsWithItsName) {
   testing::ScratchDir dir;
   std::string text;
   const std::string m = dir.Write("m.json", R"({"ground_truth": "nowhere.json", "rows": [{"name": "x", "predictions": "p.json"}]})");
-  EXPECT_NE(Avdet("tables --manifest '" + m + "' --out '" + dir.path().string() + "/t'", &text), 0);
+  EXPECT_NE(RunAvdet("tables --manifest '" + m + "' --out '" + dir.path().string() + "/t'", &text), 0);
   EXPECT_THAT(text, HasSubstr("nowhere.json"));
 }
 
