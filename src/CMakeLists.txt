@@ -15,6 +15,7 @@ add_library(avdet
   avdet/io/atomic_file.cc
   avdet/io/categories.cc
   avdet/io/coco_reader.cc
+  avdet/io/coco_writer.cc
   avdet/io/flo_file.cc
   avdet/io/ground_truth_reader.cc
   avdet/io/image_keys.cc

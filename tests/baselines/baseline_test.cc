@@ -391,7 +391,7 @@ TEST(DetectorFlow, DropsBoxesOnStaticVehicles) {
   const BaselineRun moving = RunBaseline(plan, options);
   ASSERT_EQ(moving.boxes[0].size(), 1u);
   EXPECT_EQ(moving.boxes[0][0].box.x, 115);
-  EXPECT_NE(ResultsJson(moving).find("\"image_id\":\"f_2\""), std::string::npos);
+  EXPECT_NE(ResultsJson(moving).find("{\"image_id\":\"f_2\",\"category_id\":1,\"bbox\":["), std::string::npos);
 }
 
 TEST(Detector, ExportedDetectionsThroughTheScorersReader) {

@@ -1,6 +1,5 @@
 #include "avdet/baselines/baseline.h"
 
-#include <nlohmann/json.hpp>
 #include <opencv2/videoio.hpp>
 
 #include <atomic>
@@ -295,15 +294,14 @@ BaselineRun RunBaseline(const FramePlan& plan, const BaselineOptions& options,
   return run;
 }
 
-std::string ResultsJson(const BaselineRun& run) {
-  nlohmann::json out = nlohmann::json::array();
+std::vector<CocoResult> CocoResults(const BaselineRun& run) {
+  std::vector<CocoResult> out;
   for (size_t i = 0; i < run.keys.size(); ++i) {
-    for (const Detection& d : run.boxes[i]) {
-      out.push_back({{"image_id", run.keys[i]}, {"category_id", 1},
-                     {"bbox", {d.box.x, d.box.y, d.box.w, d.box.h}}, {"score", d.score}});
-    }
+    for (const Detection& d : run.boxes[i]) out.push_back({run.keys[i], 1, d.box, d.score});
   }
-  return out.dump() + "\n";
+  return out;
 }
+
+std::string ResultsJson(const BaselineRun& run) { return CocoResultsJson(CocoResults(run)); }
 
 }  // namespace avdet::baselines

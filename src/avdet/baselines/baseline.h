@@ -14,6 +14,7 @@
 #include "avdet/baselines/frame_source.h"
 #include "avdet/baselines/framediff.h"
 #include "avdet/baselines/heatmap.h"
+#include "avdet/io/coco_writer.h"
 
 namespace avdet::baselines {
 
@@ -69,7 +70,9 @@ std::string BaselineParameterReference(bool markdown);
 // their plans include each sequence's first frame.
 bool NeedsPreviousFrame(BaselineKind kind);
 
-// COCO results JSON: [{"image_id": key, "category_id": 1, "bbox", "score"}].
+// The run as COCO results (io/coco_writer.h), every box of class 1, image
+// by image in the plan's order; ResultsJson is their JSON text.
+std::vector<CocoResult> CocoResults(const BaselineRun& run);
 std::string ResultsJson(const BaselineRun& run);
 
 }  // namespace avdet::baselines

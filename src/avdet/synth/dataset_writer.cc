@@ -14,6 +14,7 @@
 #include "avdet/core/output_error.h"
 #include "avdet/core/random.h"
 #include "avdet/io/atomic_file.h"
+#include "avdet/io/coco_writer.h"
 #include "avdet/io/output_files.h"
 #include "avdet/io/voc_writer.h"
 #include "avdet/synth/audio_synth.h"
@@ -56,7 +57,7 @@ struct SceneOutput {
   SceneSummary summary;
   Json coco_images = Json::array();
   Json coco_annotations = Json::array();  // image ids local to the scene, fixed up later
-  Json detections = Json::array();        // every visible vehicle, moving or parked
+  std::vector<CocoResult> detections;     // every visible vehicle, moving or parked
 };
 
 SceneOutput WriteScene(const DatasetOptions& options, const Scene& scene,
@@ -133,8 +134,7 @@ SceneOutput WriteScene(const DatasetOptions& options, const Scene& scene,
     for (const Box& b : ParkedVehiclesInFrame(scene, n)) seen.push_back(b);
     for (const Box& b : seen) {
       const double score = 0.6 + 0.35 * static_cast<double>(scores() >> 11) * 0x1.0p-53;
-      out.detections.push_back({{"image_id", name + "/" + stem}, {"category_id", 3},
-                                {"bbox", {b.x, b.y, b.w, b.h}}, {"score", score}});
+      out.detections.push_back({name + "/" + stem, 3, b, score});  // 3: COCO's "car"
     }
     ++out.summary.test_images;
   }
@@ -217,13 +217,13 @@ std::vector<SceneSummary> WriteDatasetInto(const DatasetOptions& options,
   for (std::thread& t : pool) t.join();
   if (failure) std::rethrow_exception(failure);
 
-  // COCO ground truth of the test split: ids numbered across scenes.
-  Json all_detections = Json::array();
+  // The ideal detector's COCO results, scene by scene.
+  std::vector<CocoResult> all_detections;
   for (const SceneOutput& o : outputs) {
-    for (const Json& d : o.detections) all_detections.push_back(d);
+    all_detections.insert(all_detections.end(), o.detections.begin(), o.detections.end());
   }
-  WriteFileAtomically((fs::path(options.out_dir) / "test" / "vehicle_detections.json").string(),
-                      all_detections.dump() + "\n");
+  WriteCocoResultsFile((fs::path(options.out_dir) / "test" / "vehicle_detections.json").string(), all_detections);
+  // COCO ground truth of the test split: ids numbered across scenes.
   Json images = Json::array(), annotations = Json::array();
   int64_t base = 1, annotation_id = 1;
   for (SceneOutput& o : outputs) {
