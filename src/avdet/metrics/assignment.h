@@ -8,6 +8,12 @@
 // which takes integer costs: each cost c becomes -llround(c * kScale), a
 // fixed-point resolution of 1 / kScale = 1e-6 cost units (pixels for CD),
 // and the rectangular problem is padded to a square one with zero costs.
+// When one side has k items and the other more than 2k, only the union of
+// each of the k items' k cheapest partners (at most k * k of them) goes to
+// the solver: some optimal assignment uses no other (were an item's partner
+// not among its k cheapest, one of those would be free and no dearer). So
+// a few predictions against thousands of boxes cost O(k^6) at worst, not
+// O(n^3); k and n both in the thousands remain O(n^3).
 // The assignment is optimal for the rounded costs; its true summed cost is
 // within min(rows, cols) * 1e-6 of the true optimum. Callers report sums
 // and means from the real costs of the pairs, never from the rounded ones.
