@@ -73,6 +73,27 @@ if(AVDET_FUZZ)
   add_subdirectory(fuzz)
 endif()
 
+# The Python package's extension module (python/), where Debian's
+# python3-dev and pybind11-dev are present. The interpreter is the system's
+# (/usr/bin/python3, whose numpy and pytest come from Debian) unless
+# Python3_EXECUTABLE names another.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the avdet package is built for")
+endif()
+find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
+find_package(pybind11 CONFIG QUIET)
+# Not under the sanitizers: an instrumented module cannot load into an
+# uninstrumented interpreter.
+if(Python3_FOUND AND pybind11_FOUND AND NOT AVDET_FUZZ AND NOT AVDET_SANITIZE)
+  set(AVDET_PYTHON_DEFAULT ON)
+else()
+  set(AVDET_PYTHON_DEFAULT OFF)
+endif()
+option(AVDET_PYTHON "Build the Python package's extension module (python/)" ${AVDET_PYTHON_DEFAULT})
+if(AVDET_PYTHON)
+  add_subdirectory(python)
+endif()
+
 # cmake --install: the libraries, their headers under include/avdet/, the
 # program and its media module, and a CMake package (find_package(avdet)).
 include(CMakePackageConfigHelpers)

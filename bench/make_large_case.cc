@@ -7,7 +7,7 @@
 #include "large_case.h"
 
 int main(int argc, char** argv) {
-  if (argc != 2 && argc != 5) {
+  if ((argc != 2 && argc != 5) || argv[1][0] == '-') {
     std::fprintf(stderr, "usage: %s DIR [IMAGES GT_BOXES PREDICTIONS]\n", argv[0]);
     return 2;
   }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <stdexcept>
 #include <thread>
 
 #include "avdet/core/matrix.h"
@@ -123,8 +124,23 @@ bool EvaluationOptions::IsValid(std::string* error) const {
   return true;
 }
 
+std::optional<BoxCountExcess> FindBoxCountExcess(const PredictionSet& preds, const GroundTruthSet& gt) {
+  for (size_t i = 0; i < gt.NumImages(); ++i) {
+    if (gt.BoxesOf(i).size() > kMaxBoxesPerImage) return BoxCountExcess{false, i, gt.BoxesOf(i).size()};
+    if (i < preds.NumImages() && preds.BoxesOf(i).size() > kMaxBoxesPerImage) {
+      return BoxCountExcess{true, i, preds.BoxesOf(i).size()};
+    }
+  }
+  return std::nullopt;
+}
+
 ImageEvaluations EvaluateImages(const PredictionSet& preds, const GroundTruthSet& gt,
                                 const EvaluationOptions& options) {
+  if (const std::optional<BoxCountExcess> e = FindBoxCountExcess(preds, gt)) {
+    throw std::length_error("image \"" + gt.images()[e->image].key + "\" holds " + std::to_string(e->count) +
+                            (e->predictions ? " predictions" : " ground-truth boxes") + "; at most " +
+                            std::to_string(kMaxBoxesPerImage) + " per image are evaluated");
+  }
   const size_t n = gt.NumImages();
   size_t threads = options.num_threads > 0 ? static_cast<size_t>(options.num_threads)
                                            : std::max(1u, std::thread::hardware_concurrency());

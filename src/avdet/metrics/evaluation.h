@@ -3,6 +3,7 @@
 // one combine step per split (AP per IoU threshold, CD).
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -72,6 +73,23 @@ struct ImageEvaluations {
   std::vector<uint32_t> num_gt, num_gt_ignored, num_predictions;
 };
 
+// The most ground-truth boxes, and the most predictions, one image may
+// hold. An image's IoU and centre-distance matrices grow with the product
+// of the two and CD's assignment with its cube; 10,000 is far above any
+// real image (COCO's densest hold a few hundred boxes) and keeps one image
+// under a gigabyte.
+inline constexpr size_t kMaxBoxesPerImage = 10000;
+
+// The first image holding more than kMaxBoxesPerImage ground-truth boxes or
+// predictions, if any.
+struct BoxCountExcess {
+  bool predictions = false;  // which side: predictions, else ground truth
+  size_t image = 0;          // index into gt.images()
+  size_t count = 0;
+};
+std::optional<BoxCountExcess> FindBoxCountExcess(const PredictionSet& preds, const GroundTruthSet& gt);
+
+// Throws std::length_error naming the image when FindBoxCountExcess finds one.
 ImageEvaluations EvaluateImages(const PredictionSet& preds, const GroundTruthSet& gt,
                                 const EvaluationOptions& options);
 

@@ -213,8 +213,8 @@ ScoreResult RunScore(const ScoreOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument(error);
   ScoreResult out;
-  out.gt = ReadGroundTruth(options.gt_path, options.gt_read);
-  const GroundTruthSet& gt = out.gt;
+  auto gt_set = std::make_shared<const GroundTruthSet>(ReadGroundTruth(options.gt_path, options.gt_read));
+  const GroundTruthSet& gt = *gt_set;
   out.notes = gt.notes;
   const bool select = !options.classes.empty() || options.per_class;
 
@@ -259,8 +259,37 @@ ScoreResult RunScore(const ScoreOptions& options) {
                            std::to_string(preds.num_read) + " predictions whose image is not in " +
                            options.gt_path);
   }
-  out.splits = options.splits_path.empty() ? std::vector<Split>{FullSplit()} : ReadSplits(options.splits_path);
+  std::vector<Split> splits = options.splits                ? *options.splits
+                              : options.splits_path.empty() ? std::vector<Split>{FullSplit()}
+                                                            : ReadSplits(options.splits_path);
+  ScoreResult scored = ScoreSets(std::move(gt_set), preds, std::move(splits), options,
+                                 names ? names->description : std::string("nothing"));
+  scored.num_predictions_read = out.num_predictions_read;
+  scored.num_predictions_dropped = out.num_predictions_dropped;
+  scored.warnings.insert(scored.warnings.begin(), out.warnings.begin(), out.warnings.end());
+  return scored;
+}
 
+ScoreResult ScoreSets(std::shared_ptr<const GroundTruthSet> gt_set, const PredictionSet& preds, std::vector<Split> splits,
+                      const ScoreOptions& options, const std::string& pred_naming) {
+  if (std::string error; !options.evaluation.IsValid(&error)) throw std::invalid_argument(error);
+  ScoreResult out;
+  if (!gt_set) throw std::invalid_argument("ScoreSets: no ground truth");
+  out.gt = std::move(gt_set);
+  const GroundTruthSet& gt = *out.gt;
+  out.notes = gt.notes;
+  out.num_gt_boxes = gt.NumBoxes();
+  out.num_predictions_read = preds.num_read;
+  out.num_predictions = preds.NumBoxes();
+  out.splits = std::move(splits);
+  if (const std::optional<BoxCountExcess> e = FindBoxCountExcess(preds, gt)) {
+    throw InputError(e->predictions ? options.pred_path : options.gt_path,
+                     "image \"" + PrintableText(gt.images()[e->image].key) + "\"",
+                     std::to_string(e->count) + (e->predictions ? " predictions" : " ground-truth boxes") +
+                         " in one image; expected at most " + std::to_string(kMaxBoxesPerImage) +
+                         " per image (the matching is quadratic, CD's assignment cubic, in their number)");
+  }
+  const bool select = !options.classes.empty() || options.per_class;
   EvaluationOptions evaluation = options.evaluation;
   if (!select) {
     if (preds.num_category_ids > 1) {
@@ -288,8 +317,7 @@ ScoreResult RunScore(const ScoreOptions& options) {
         throw InputError(options.gt_path, "",
                          "--classes: no ground-truth box or prediction has the class \"" + PrintableText(name) +
                              "\" (names compare exactly); the ground truth has: " + JoinNames(gt_names) +
-                             "; the predictions (" + options.pred_path + ", named by " +
-                             (names ? names->description : std::string("nothing")) + ") have: " +
+                             "; the predictions (" + options.pred_path + ", named by " + pred_naming + ") have: " +
                              JoinNames(pred_names));
       }
     }
@@ -349,6 +377,207 @@ ScoreResult RunScore(const ScoreOptions& options) {
     out.coco_summary =
         SummaryPerSplit(AccumulateCoco(preds, gt, out.splits, evaluation.labels, evaluation.num_threads));
   }
+  return out;
+}
+
+}  // namespace avdet
+
+namespace avdet {
+
+IncrementalScore::IncrementalScore(const ScoreOptions& options, std::vector<Split> splits)
+    : options_(options), splits_(std::move(splits)) {
+  if (std::string error; !options_.evaluation.IsValid(&error)) throw std::invalid_argument(error);
+  if (options_.coco_summary) {
+    throw std::invalid_argument("COCO's summary needs every prediction at once; score the whole set instead");
+  }
+  if (splits_.empty()) splits_.push_back(FullSplit());
+  options_.evaluation.num_threads = 1;
+  pooled_.images.matches = MatchTable(options_.evaluation.iou_thresholds.size());
+  GroundTruthSet nothing;
+  nothing.Assign({ImageInfo{}}, std::vector<std::vector<Detection>>(1));
+  PredictionSet none;
+  none.Assign(1, {}, {});
+  empty_ = Measure(nothing, none, LabelSelection{});
+}
+
+ImageEvaluations IncrementalScore::Measure(const GroundTruthSet& gt, const PredictionSet& preds,
+                                           const LabelSelection& labels) const {
+  EvaluationOptions e = options_.evaluation;
+  e.labels = labels;
+  return EvaluateImages(preds, gt, e);
+}
+
+void IncrementalScore::Extend(Track* track, const ImageEvaluations& image) const {
+  ImageEvaluations& all = track->images;
+  all.matches.Append(image.matches);
+  all.center_distance.insert(all.center_distance.end(), image.center_distance.begin(), image.center_distance.end());
+  all.num_gt.insert(all.num_gt.end(), image.num_gt.begin(), image.num_gt.end());
+  all.num_gt_ignored.insert(all.num_gt_ignored.end(), image.num_gt_ignored.begin(), image.num_gt_ignored.end());
+  all.num_predictions.insert(all.num_predictions.end(), image.num_predictions.begin(), image.num_predictions.end());
+}
+
+void IncrementalScore::Add(const ImageInfo& image, const std::vector<Detection>& gt,
+                           const std::vector<std::string>& gt_names, const std::vector<Detection>& preds,
+                           const std::vector<std::string>& pred_names) {
+  if (keys_.count(image.key)) {
+    throw std::invalid_argument("image \"" + PrintableText(image.key) + "\" was added before; add each image once");
+  }
+  auto check_labels = [](const std::vector<Detection>& boxes, const std::vector<std::string>& names,
+                         const char* what) {
+    for (const Detection& d : boxes) {
+      if (d.label != kNoLabel && (d.label < 0 || static_cast<size_t>(d.label) >= names.size())) {
+        throw std::invalid_argument(std::string(what) + " label " + std::to_string(d.label) + " has no name (" +
+                                    std::to_string(names.size()) + " names)");
+      }
+    }
+  };
+  check_labels(gt, gt_names, "a ground-truth");
+  check_labels(preds, pred_names, "a prediction's");
+  if (gt.size() > kMaxBoxesPerImage || preds.size() > kMaxBoxesPerImage) {
+    const bool p = preds.size() > kMaxBoxesPerImage;
+    throw InputError(p ? options_.pred_path : options_.gt_path, "image \"" + PrintableText(image.key) + "\"",
+                     std::to_string(p ? preds.size() : gt.size()) + (p ? " predictions" : " ground-truth boxes") +
+                         " in one image; expected at most " + std::to_string(kMaxBoxesPerImage) + " per image");
+  }
+  const bool select = !options_.classes.empty() || options_.per_class;
+  if (select) {
+    size_t unlabelled_gt = 0, unlabelled_preds = 0;
+    for (const Detection& d : gt) unlabelled_gt += d.label == kNoLabel;
+    for (const Detection& d : preds) unlabelled_preds += d.label == kNoLabel;
+    if (unlabelled_gt) {
+      throw InputError(options_.gt_path, image.key,
+                       std::to_string(unlabelled_gt) + " ground-truth box(es) have no class, which classes and "
+                                                       "per_class need");
+    }
+    if (unlabelled_preds) {
+      throw InputError(options_.pred_path, image.key,
+                       std::to_string(unlabelled_preds) + " prediction(s) have no class, which classes and "
+                                                          "per_class need");
+    }
+  }
+  ImageInfo info = image;
+  info.scene = SceneOfKey(info.key);
+  GroundTruthSet g;
+  g.Assign({info}, std::vector<std::vector<Detection>>{gt});
+  g.class_names = gt_names;
+  PredictionSet p;
+  p.class_names = pred_names;
+  const std::vector<uint32_t> image_of(preds.size(), 0);
+  std::vector<uint32_t> position(preds.size());
+  for (size_t k = 0; k < preds.size(); ++k) position[k] = static_cast<uint32_t>(num_predictions_ + k);
+  p.Assign(1, preds, image_of, position);
+
+  // The labels of one name on each side of this image.
+  auto labels_of = [&](const std::string& name) {
+    LabelSelection labels;
+    labels.active = true;
+    for (size_t l = 0; l < gt_names.size(); ++l) {
+      if (gt_names[l] == name) labels.gt_labels.push_back(static_cast<int32_t>(l));
+    }
+    for (size_t l = 0; l < pred_names.size(); ++l) {
+      if (pred_names[l] == name) labels.pred_labels.push_back(static_cast<int32_t>(l));
+    }
+    return labels;
+  };
+  std::set<std::string> names_here;
+  for (const Detection& d : gt) {
+    if (d.label == kNoLabel) continue;
+    seen_gt_names_.insert(gt_names[static_cast<size_t>(d.label)]);
+    names_here.insert(gt_names[static_cast<size_t>(d.label)]);
+  }
+  for (const Detection& d : preds) {
+    if (d.label == kNoLabel) continue;
+    seen_pred_names_.insert(pred_names[static_cast<size_t>(d.label)]);
+    names_here.insert(pred_names[static_cast<size_t>(d.label)]);
+  }
+  if (!options_.per_class) {
+    LabelSelection labels;
+    if (select) {
+      labels.active = true;
+      for (const std::string& name : options_.classes) {
+        const LabelSelection one = labels_of(name);
+        labels.gt_labels.insert(labels.gt_labels.end(), one.gt_labels.begin(), one.gt_labels.end());
+        labels.pred_labels.insert(labels.pred_labels.end(), one.pred_labels.begin(), one.pred_labels.end());
+      }
+    }
+    Extend(&pooled_, Measure(g, p, labels));
+  } else {
+    // Classes first seen here start with an empty record of every earlier image.
+    for (const std::string& name : names_here) {
+      if (classes_.count(name)) continue;
+      if (!options_.classes.empty() &&
+          std::find(options_.classes.begin(), options_.classes.end(), name) == options_.classes.end()) {
+        continue;
+      }
+      Track& track = classes_[name];
+      track.images.matches = MatchTable(options_.evaluation.iou_thresholds.size());
+      for (size_t i = 0; i < images_.size(); ++i) Extend(&track, empty_);
+    }
+    for (auto& [name, track] : classes_) Extend(&track, Measure(g, p, labels_of(name)));
+  }
+  keys_.insert(info.key);
+  images_.push_back(std::move(info));
+  num_gt_boxes_ += gt.size();
+  num_predictions_ += preds.size();
+}
+
+ScoreResult IncrementalScore::Result(const std::vector<std::string>& class_order) const {
+  ScoreResult out;
+  auto gt = std::make_shared<GroundTruthSet>();
+  gt->Assign(images_, std::vector<std::vector<Detection>>(images_.size()));
+  out.gt = gt;
+  out.num_gt_boxes = num_gt_boxes_;
+  out.num_predictions_read = num_predictions_;
+  out.num_predictions = num_predictions_;
+  out.splits = splits_;
+  for (const std::string& name : options_.classes) {
+    if (!seen_gt_names_.count(name) && !seen_pred_names_.count(name)) {
+      throw InputError(options_.gt_path, "",
+                       "classes: no ground-truth box or prediction has the class \"" + PrintableText(name) +
+                           "\" (names compare exactly)");
+    }
+  }
+  const EvaluationOptions& evaluation = options_.evaluation;
+  if (!options_.per_class) {
+    if (options_.classes.empty() && seen_pred_names_.size() > 1) {
+      out.warnings.push_back("the predictions carry " + std::to_string(seen_pred_names_.size()) +
+                             " classes, all pooled into one class with every ground-truth box; select "
+                             "classes or score each with per_class");
+    }
+    out.selection = options_.classes;
+    out.images = pooled_.images;
+    out.result = CombineSplits(out.images, *out.gt, out.splits, evaluation);
+    return out;
+  }
+  std::vector<std::string> selection = options_.classes;
+  if (selection.empty()) {
+    // Each side's names in class_order, then those it lacks in text order.
+    auto rank = [&](const std::string& name) {
+      const auto it = std::find(class_order.begin(), class_order.end(), name);
+      return static_cast<size_t>(it - class_order.begin());
+    };
+    auto ordered = [&](std::vector<std::string> names) {
+      std::stable_sort(names.begin(), names.end(),
+                       [&](const std::string& a, const std::string& b) { return rank(a) < rank(b); });
+      return names;
+    };
+    selection = ordered({seen_gt_names_.begin(), seen_gt_names_.end()});
+    std::vector<std::string> pred_only;
+    for (const std::string& name : seen_pred_names_) {
+      if (!seen_gt_names_.count(name)) pred_only.push_back(name);
+    }
+    for (const std::string& name : ordered(pred_only)) selection.push_back(name);
+  }
+  out.per_class = true;
+  out.selection = selection;
+  for (const std::string& name : selection) {
+    ClassScore c;
+    c.name = name;
+    c.images = classes_.at(name).images;  // every name seen has a track
+    c.result = CombineSplits(c.images, *out.gt, out.splits, evaluation);
+    out.classes.push_back(std::move(c));
+  }
+  out.result = MeanOverClasses(out.classes, evaluation, out.splits, &out.without_gt);
   return out;
 }
 

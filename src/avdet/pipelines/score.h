@@ -19,8 +19,13 @@
 // Prediction category ids are named by `pred_categories` (categories.h).
 #pragma once
 
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
 #include <string>
 #include <string_view>
+#include <unordered_set>
 #include <vector>
 
 #include "avdet/core/dataset.h"
@@ -42,6 +47,8 @@ struct ScoreOptions {
   std::string pred_path;
   // Splits file (JSON); empty: one split "full" of every image.
   std::string splits_path;
+  // Splits given in memory (the Python module); when set, splits_path is unused.
+  std::optional<std::vector<Split>> splits;
   // Names of prediction category ids: "gt", "coco", "coco80" or a
   // categories file; empty: "gt" for COCO ground truth, else "coco" (YOLO
   // predictions: the ground truth's YOLO names, else "coco80").
@@ -83,7 +90,10 @@ struct ScoreResult {
   std::vector<std::vector<std::string>> without_gt;
   // Per split, with coco_summary.
   std::vector<CocoSummary> coco_summary;
-  GroundTruthSet gt;
+  // The ground truth scored (shared with the caller of ScoreSets, never
+  // copied); IncrementalScore: the images only.
+  std::shared_ptr<const GroundTruthSet> gt;
+  size_t num_gt_boxes = 0;  // ground-truth boxes read
   std::vector<Split> splits;
   size_t num_predictions_read = 0;
   size_t num_predictions_dropped = 0;
@@ -94,6 +104,62 @@ struct ScoreResult {
 
 // Throws InputError for bad input, std::invalid_argument for bad options.
 ScoreResult RunScore(const ScoreOptions& options);
+
+// The scoring half of RunScore, on sets already in memory (preds built
+// against gt): class selection, evaluation per split, per class, COCO's
+// summary. The reading fields of `options` are unused; gt_path and
+// pred_path name the two inputs in messages, `pred_naming` says what named
+// the predictions' classes. Throws InputError (a class option the data
+// cannot satisfy) or std::invalid_argument (bad options).
+ScoreResult ScoreSets(std::shared_ptr<const GroundTruthSet> gt, const PredictionSet& preds, std::vector<Split> splits,
+                      const ScoreOptions& options, const std::string& pred_naming = "their class names");
+
+// Scoring image by image, for a validation loop that never holds every
+// prediction: Add each image once, read Result() at any point. Because
+// evaluation is per-image measurements then one combine step, Result()
+// equals ScoreSets on the images added, in the order added, each image's
+// predictions numbered after the previous images' (the file order that
+// breaks ties between equal scores). Classes are matched by name: each
+// Add names its own labels. Per-class runs list the classes as ScoreSets
+// does for sets whose class_names follow `class_order` (Result's
+// argument; names it lacks follow in text order): the ground truth's names,
+// then the names only predictions have. COCO's summary
+// needs every prediction at once and is refused here (use ScoreSets).
+class IncrementalScore {
+ public:
+  // Throws std::invalid_argument for invalid options or coco_summary.
+  IncrementalScore(const ScoreOptions& options, std::vector<Split> splits);
+
+  // One image: its ground truth and predictions, each Detection::label an
+  // index into the matching names (kNoLabel: no class). Throws
+  // std::invalid_argument for a key already added or a label out of range.
+  void Add(const ImageInfo& image, const std::vector<Detection>& gt, const std::vector<std::string>& gt_names,
+           const std::vector<Detection>& preds, const std::vector<std::string>& pred_names);
+
+  size_t NumImages() const { return images_.size(); }
+
+  // The figures so far; throws InputError as ScoreSets would (a class
+  // option no image satisfies).
+  ScoreResult Result(const std::vector<std::string>& class_order = {}) const;
+
+ private:
+  // One class's (or the pooled selection's) measurements, image by image.
+  struct Track {
+    ImageEvaluations images;
+  };
+  ImageEvaluations Measure(const GroundTruthSet& gt, const PredictionSet& preds, const LabelSelection& labels) const;
+  void Extend(Track* track, const ImageEvaluations& image) const;
+
+  ScoreOptions options_;
+  std::vector<Split> splits_;
+  std::vector<ImageInfo> images_;
+  std::unordered_set<std::string> keys_;
+  size_t num_gt_boxes_ = 0, num_predictions_ = 0;
+  Track pooled_;                            // no class option, or the selection pooled
+  std::map<std::string, Track> classes_;    // per_class: by name
+  std::set<std::string> seen_gt_names_, seen_pred_names_;
+  ImageEvaluations empty_;                  // one image with nothing, for classes first seen late
+};
 
 // IoU thresholds from text: a comma-separated list of numbers and ranges
 // "start:stop:step", a range being numpy's linspace(start, stop,

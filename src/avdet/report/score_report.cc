@@ -451,8 +451,8 @@ std::string RenderScore(const ScoreResult& run, const ScoreInputs& inputs, Repor
 }
 
 ScoreInputs InputsOf(const ScoreResult& run, const ScoreOptions& options) {
-  size_t boxes = run.gt.NumBoxes();
-  return ScoreInputs{options.gt_path,           options.pred_path, options.splits_path, run.gt.NumImages(),
+  size_t boxes = run.num_gt_boxes;
+  return ScoreInputs{options.gt_path,           options.pred_path, options.splits_path, run.gt->NumImages(),
                      boxes,                     run.num_predictions_read, run.num_predictions_dropped};
 }
 
@@ -463,8 +463,8 @@ void PerImageRows(const ScoreResult& run, const ImageEvaluations& images, const 
                   std::ostringstream* csv, Json* rows) {
   const auto& thresholds = run.result.options.iou_thresholds;
   const MatchTable& m = images.matches;
-  for (size_t i = 0; i < run.gt.NumImages(); ++i) {
-    const ImageInfo& info = run.gt.images()[i];
+  for (size_t i = 0; i < run.gt->NumImages(); ++i) {
+    const ImageInfo& info = run.gt->images()[i];
     std::string splits;
     Json split_list = Json::array();
     for (const Split& split : run.splits) {

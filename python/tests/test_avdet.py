@@ -1,0 +1,327 @@
+"""The Python package against the CLI: every conformance case, scored from
+files (avdet.score) and from arrays (avdet.evaluate), equals `avdet score
+--format json` bit for bit; the incremental evaluator equals the batch one;
+bad inputs raise with the file or row named.
+
+Run by CTest (Python.Pytest) with PYTHONPATH=<build>/python, AVDET_BINARY
+and AVDET_TEST_DATA_DIR set.
+"""
+
+import json
+import math
+import os
+import shutil
+import struct
+import subprocess
+import wave
+
+import numpy as np
+import pytest
+
+import avdet
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+DATA = os.environ.get("AVDET_TEST_DATA_DIR", os.path.join(ROOT, "tests", "data"))
+BINARY = os.environ.get("AVDET_BINARY", os.path.join(ROOT, "build", "avdet"))
+
+CONFORMANCE = sorted(
+    d for d in os.listdir(os.path.join(DATA, "conformance"))
+    if os.path.exists(os.path.join(DATA, "conformance", d, "expected.json"))
+)
+MULTICLASS = sorted(
+    d for d in os.listdir(os.path.join(DATA, "multiclass"))
+    if d.startswith("mc_") and os.path.exists(os.path.join(DATA, "multiclass", d, "expected.json"))
+)
+
+
+def cli_json(args, may_fail=False):
+    out = subprocess.run([BINARY, "score", "--format", "json", *args], capture_output=True, text=True)
+    if may_fail and out.returncode != 0:
+        return None
+    assert out.returncode == 0, out.stderr
+    return json.loads(out.stdout)
+
+
+def kwargs_of(args):
+    """`avdet score` options -> avdet.score keyword arguments."""
+    kw, i = {}, 0
+    names = {
+        "--iou": "iou", "--protocol": "protocol", "--pred-categories": "pred_categories",
+        "--yolo-names": "yolo_names", "--images": "images_dir", "--splits": "splits",
+        "--max-dets": "max_dets", "--cd-min-score": "cd_min_score",
+    }
+    while i < len(args):
+        a = args[i]
+        if a == "--classes":
+            kw["classes"] = args[i + 1].split(",")
+            i += 2
+        elif a == "--per-class":
+            kw["per_class"] = True
+            i += 1
+        elif a == "--coco-summary":
+            kw["coco_summary"] = True
+            i += 1
+        elif a == "--drop-unknown":
+            kw["drop_unknown"] = True
+            i += 1
+        elif a in names:
+            value = args[i + 1]
+            if a == "--max-dets":
+                value = int(value)
+            elif a == "--cd-min-score":
+                value = float(value)
+            kw[names[a]] = value
+            i += 2
+        else:
+            raise AssertionError(f"option {a} has no keyword here")
+    return kw
+
+
+def coco_arrays(gt_path, pred_path):
+    """A COCO ground truth and results file as flat arrays, images in id order."""
+    with open(gt_path) as f:
+        gt = json.load(f)
+    with open(pred_path) as f:
+        preds = json.load(f)
+    ids = sorted(image["id"] for image in gt["images"])
+    index = {i: k for k, i in enumerate(ids)}
+    names = {c["id"]: c["name"] for c in gt.get("categories", [])}
+    anns = gt["annotations"]
+    g = {
+        "image": np.array([index[a["image_id"]] for a in anns], dtype=np.int64),
+        "boxes": np.array([a["bbox"] for a in anns], dtype=np.float64).reshape(-1, 4),
+        "labels": np.array([a["category_id"] for a in anns], dtype=np.int64),
+        "iscrowd": np.array([a.get("iscrowd", 0) for a in anns], dtype=bool),
+    }
+    if anns and all("area" in a for a in anns):
+        g["area"] = np.array([a["area"] for a in anns], dtype=np.float64)
+    p = {
+        "image": np.array([index[d["image_id"]] for d in preds], dtype=np.int64),
+        "boxes": np.array([d["bbox"] for d in preds], dtype=np.float64).reshape(-1, 4),
+        "scores": np.array([d["score"] for d in preds], dtype=np.float64),
+        "labels": np.array([d.get("category_id", 1) for d in preds], dtype=np.int64),
+    }
+    return g, p, [str(i) for i in ids], names
+
+
+def splits_only(document):
+    """What two runs over different inputs (files, arrays) share."""
+    return {k: v for k, v in document.items() if k != "inputs"}
+
+
+@pytest.mark.parametrize("case", CONFORMANCE)
+@pytest.mark.parametrize("protocol", ["coco", "voc", "voc11"])
+def test_conformance_case_from_files_and_arrays(case, protocol):
+    d = os.path.join(DATA, "conformance", case)
+    gt, pred = os.path.join(d, "gt_coco.json"), os.path.join(d, "pred.json")
+    for min_score in (0.0, 0.5):
+        args = ["--gt", gt, "--pred", pred, "--protocol", protocol, "--cd-min-score", str(min_score)]
+        expected = cli_json(args)
+        from_files = avdet.score(gt, pred, protocol=protocol, cd_min_score=min_score)
+        assert from_files.to_dict() == expected
+        g, p, keys, names = coco_arrays(gt, pred)
+        from_arrays = avdet.evaluate(g, p, protocol=protocol, cd_min_score=min_score, images=keys,
+                                     class_names=names)
+        assert splits_only(from_arrays.to_dict()) == splits_only(expected)
+    # The reference evaluators' figures (pycocotools, VOC all-point / 11-point).
+    with open(os.path.join(d, "expected.json")) as f:
+        reference = json.load(f)
+    result = avdet.score(gt, pred, protocol=protocol)
+    for t, by in reference["by_iou"].items():
+        ap = result["full"]["AP@" + t]
+        key = "coco" if protocol == "coco" else protocol
+        assert ap == pytest.approx(by[key]["AP"], abs=1e-9)
+
+
+@pytest.mark.parametrize("case", CONFORMANCE)
+def test_conformance_voc_form(case):
+    d = os.path.join(DATA, "conformance", case)
+    if not os.path.isdir(os.path.join(d, "voc")):
+        pytest.skip("no VOC form")
+    gt, pred = os.path.join(d, "voc"), os.path.join(d, "pred_keys.json")
+    args = ["--gt", gt, "--pred", pred, "--protocol", "voc"]
+    assert avdet.score(gt, pred, protocol="voc").to_dict() == cli_json(args)
+
+
+@pytest.mark.parametrize("case", MULTICLASS)
+def test_multiclass_case(case):
+    d = os.path.join(DATA, "multiclass", case)
+    with open(os.path.join(d, "expected.json")) as f:
+        expected = json.load(f)
+    def resolved(args):  # file arguments are relative to the case
+        return [os.path.join(d, a) if os.path.exists(os.path.join(d, a)) else a for a in args]
+
+    compared_arrays = 0
+    for name, run in expected["results"].items():
+        run_args = resolved(run["args"])
+        for form in expected["ground_truth_forms"]:
+            form_args = resolved(form["args"])
+            gt, pred = os.path.join(d, form["gt"]), os.path.join(d, form["pred"])
+            args = ["--gt", gt, "--pred", pred, *form_args, *run_args]
+            reference = cli_json(args)
+            kw = kwargs_of(form_args + run_args)
+            assert avdet.score(gt, pred, **kw).to_dict() == reference, (name, form)
+        # From arrays, classes named by the ground truth's categories (the
+        # CLI's default for COCO ground truth).
+        if any(a == "--pred-categories" for a in run["args"]):
+            continue
+        gt, pred = os.path.join(d, "gt_coco.json"), os.path.join(d, "pred.json")
+        reference = cli_json(["--gt", gt, "--pred", pred, *run_args], may_fail=True)
+        if reference is None:
+            continue  # the case's own predictions files are other ones
+        kw = kwargs_of(run_args)
+        g, p, keys, names = coco_arrays(gt, pred)
+        if not set(p["labels"].tolist()) <= set(names):
+            continue  # predictions with ids the ground truth does not name
+        got = avdet.evaluate(g, p, images=keys, class_names=names, **kw).to_dict()
+        assert splits_only(got)["splits"] == reference["splits"], name
+        assert got["options"] == reference["options"]
+        compared_arrays += 1
+    print(f"{case}: {compared_arrays} of {len(expected['results'])} runs also compared from arrays")
+
+
+def per_image_mappings(g, p, keys):
+    gt = {k: {"boxes": g["boxes"][g["image"] == i], "labels": g["labels"][g["image"] == i],
+              "iscrowd": g["iscrowd"][g["image"] == i]} for i, k in enumerate(keys)}
+    preds = {k: {"boxes": p["boxes"][p["image"] == i], "scores": p["scores"][p["image"] == i],
+                 "labels": p["labels"][p["image"] == i]} for i, k in enumerate(keys)}
+    return gt, preds
+
+
+@pytest.mark.parametrize("case", CONFORMANCE + ["multiclass/mc_01_tiny", "multiclass/mc_07_ties"])
+@pytest.mark.parametrize("protocol", ["coco", "voc"])
+def test_incremental_equals_batch(case, protocol):
+    d = os.path.join(DATA, case if "/" in case else os.path.join("conformance", case))
+    g, p, keys, names = coco_arrays(os.path.join(d, "gt_coco.json"), os.path.join(d, "pred.json"))
+    gt, preds = per_image_mappings(g, p, keys)
+    for kw in ({}, {"per_class": True}, {"classes": [sorted(names.values())[0]]}):
+        batch = avdet.evaluate(gt, preds, protocol=protocol, class_names=names, **kw)
+        ev = avdet.Evaluator(protocol=protocol, class_names=names, **kw)
+        for k in keys:
+            ev.add(k, gt[k]["boxes"], preds[k]["boxes"], preds[k]["scores"], gt_labels=gt[k]["labels"],
+                   pred_labels=preds[k]["labels"], gt_iscrowd=gt[k]["iscrowd"])
+        assert len(ev) == len(keys)
+        assert ev.result().to_dict()["splits"] == batch.to_dict()["splits"], kw
+
+
+def test_flat_forms_agree_and_read_in_place():
+    rng = np.random.default_rng(5)
+    n_img = 40
+    g = np.column_stack([rng.integers(0, n_img, 120), rng.uniform(0, 500, (120, 2)), rng.uniform(5, 80, (120, 2))])
+    p = np.column_stack([rng.integers(0, n_img, 300), rng.uniform(0, 500, (300, 2)), rng.uniform(5, 80, (300, 2)),
+                         rng.uniform(0, 1, 300)])
+    matrix = avdet.evaluate(g, p, images=n_img)
+    columns = avdet.evaluate({"image": g[:, 0].astype(np.int64), "boxes": np.ascontiguousarray(g[:, 1:5])},
+                             {"image": p[:, 0].astype(np.int64), "boxes": np.ascontiguousarray(p[:, 1:5]),
+                              "scores": np.ascontiguousarray(p[:, 5])}, images=n_img)
+    assert matrix.to_dict() == columns.to_dict()
+    keys = [str(i) for i in range(n_img)]
+    mapping = avdet.evaluate({k: g[g[:, 0] == i, 1:5] for i, k in enumerate(keys)},
+                             {k: p[p[:, 0] == i, 1:6] for i, k in enumerate(keys)})
+    # The mapping orders predictions image by image; ties aside, the same figures.
+    assert mapping["full"]["AP@0.1"] == pytest.approx(matrix["full"]["AP@0.1"], abs=1e-12)
+    assert mapping["full"]["CD"] == matrix["full"]["CD"]
+    assert isinstance(matrix.curve("full", 0.1)["precision"], np.ndarray)
+    assert matrix.per_image["TP"].shape == (n_img, 3)
+
+
+def test_splits_by_scene_and_torch_style_inputs():
+    gt = {"street01/img_0": [[10, 10, 40, 40]], "street02_handheld/img_0": [[50, 50, 30, 30]]}
+    preds = {"street01/img_0": [[11, 11, 40, 40, 0.9]], "street02_handheld/img_0": [[0, 0, 5, 5, 0.8]]}
+    r = avdet.evaluate(gt, preds, splits={"full": ["*"], "dynamic": ["*handheld*"]})
+    assert r["full"]["images"] == 2 and r["dynamic"]["images"] == 1
+    assert r["dynamic"]["AP@0.1"] == 0.0
+    assert list(r) == ["full", "dynamic"]
+
+
+def test_heatmap_to_boxes_matches_the_cli_path(tmp_path):
+    heat = np.zeros((40, 120), dtype=np.float32)
+    heat[10:20, 30:50] = 0.9
+    heat[25:35, 90:100] = 0.7
+    heat[0:2, 0:2] = 0.4  # below the threshold
+    boxes, scores = avdet.heatmap_to_boxes(heat, (1200, 400))
+    assert boxes.shape == (2, 4)
+    order = np.argsort(boxes[:, 0])
+    # The heatmap is resized to the image (bilinear), so edges move by a pixel or two.
+    assert np.allclose(boxes[order][0], [300, 100, 200, 100], atol=3)
+    assert scores[order].tolist() == pytest.approx([0.9, 0.7], abs=1e-6)
+    as_uint8 = avdet.heatmap_to_boxes((heat * 255).round().astype(np.uint8), (1200, 400))
+    assert as_uint8[0].shape == (2, 4)
+    with pytest.raises(ValueError, match="2-D"):
+        avdet.heatmap_to_boxes(np.zeros((2, 2, 2)), (10, 10))
+    with pytest.raises(ValueError, match="float32"):
+        avdet.heatmap_to_boxes(np.zeros((2, 2), dtype=np.complex64), (10, 10))
+
+
+def write_wav(path, channels, rate=8000):
+    data = np.clip(np.stack(channels, axis=1), -1, 1)
+    pcm = (data * 32767).astype("<i2")
+    with wave.open(str(path), "wb") as w:
+        w.setnchannels(pcm.shape[1])
+        w.setsampwidth(2)
+        w.setframerate(rate)
+        w.writeframes(pcm.tobytes())
+
+
+def test_volume_heuristic(tmp_path):
+    rate = 8000
+    t = np.arange(rate * 10) / rate
+    loud = (np.abs(t - 5) < 1).astype(float)  # a vehicle passing at 5 s
+    signal = 0.01 * np.sin(2 * math.pi * 440 * t) + 0.5 * loud * np.sin(2 * math.pi * 200 * t)
+    wav = tmp_path / "rec.wav"
+    write_wav(wav, [signal, signal * 0.8], rate)
+    times = np.arange(0.5, 9.6, 0.5)
+    has_vehicle = np.abs(times - 5) < 1
+    r = avdet.volume_heuristic(wav, times, has_vehicle=has_vehicle)
+    assert len(r["labels"]) == len(times)
+    assert r["labels"][list(times).index(5.0)] == "positive"
+    assert r["precision"]["positive"] == 1.0
+    noisy = avdet.volume_heuristic(wav, times, snr_db=0, seed=3, has_vehicle=has_vehicle)
+    assert not np.array_equal(noisy["volume"], r["volume"])
+    again = avdet.volume_heuristic(wav, times, snr_db=0, seed=3, has_vehicle=has_vehicle)
+    assert np.array_equal(noisy["volume"], again["volume"])
+    with pytest.raises(ValueError, match="rec.wav"):
+        avdet.volume_heuristic(wav, [100.0])
+
+
+def test_read_sets_round_trip():
+    d = os.path.join(DATA, "multiclass", "mc_01_tiny")
+    gt = avdet.read_ground_truth(os.path.join(d, "gt_coco.json"))
+    preds = avdet.read_predictions(os.path.join(d, "pred.json"), gt)
+    assert len(gt) == 5 and set(gt.class_names) == {"car", "bus", "truck"}
+    assert len(preds) == 27
+    arrays = gt.arrays()
+    assert arrays["boxes"].shape == (gt.num_boxes(), 4)
+    r = avdet.evaluate(gt, preds, classes=["car"])
+    reference = cli_json(["--gt", os.path.join(d, "gt_coco.json"), "--pred", os.path.join(d, "pred.json"),
+                          "--classes", "car"])
+    assert r.to_dict()["splits"] == reference["splits"]
+
+
+def test_bad_inputs_raise_with_the_file_or_row_named(tmp_path):
+    bad = tmp_path / "pred.json"
+    bad.write_text('[{"image_id": 1, "bbox": [0, 0, 1], "score": 0.5}]')
+    gt = os.path.join(DATA, "conformance", CONFORMANCE[0], "gt_coco.json")
+    with pytest.raises(ValueError, match="pred.json"):
+        avdet.score(gt, bad)
+    out = subprocess.run([BINARY, "score", "--gt", gt, "--pred", str(bad)], capture_output=True, text=True)
+    with pytest.raises(ValueError) as e:
+        avdet.score(gt, bad)
+    assert str(e.value) in out.stderr
+    with pytest.raises(OSError):
+        avdet.score(gt, tmp_path / "missing.json")
+    with pytest.raises(ValueError, match="row 1"):
+        avdet.evaluate({"a": [[0, 0, 1, 1], [0, 0, -1, 1]]}, {"a": np.zeros((0, 5))})
+    with pytest.raises(ValueError, match="not in the ground truth"):
+        avdet.evaluate({"a": [[0, 0, 1, 1]]}, {"b": [[0, 0, 1, 1, 0.5]]})
+    with pytest.raises(ValueError, match="finite score"):
+        avdet.evaluate({"a": [[0, 0, 1, 1]]}, {"a": [[0, 0, 1, 1, float("nan")]]})
+    with pytest.raises(ValueError, match="protocol"):
+        avdet.evaluate({"a": [[0, 0, 1, 1]]}, {"a": [[0, 0, 1, 1, 0.5]]}, protocol="map")
+    with pytest.raises(ValueError, match="IoU|iou|threshold"):
+        avdet.evaluate({"a": [[0, 0, 1, 1]]}, {"a": [[0, 0, 1, 1, 0.5]]}, iou=[1.5])
+    ev = avdet.Evaluator()
+    ev.add("a", [[0, 0, 1, 1]], [[0, 0, 1, 1]], [0.5])
+    with pytest.raises(ValueError, match="added before"):
+        ev.add("a", [[0, 0, 1, 1]], [[0, 0, 1, 1]], [0.5])
