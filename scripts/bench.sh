@@ -65,6 +65,17 @@ for p in "${programs[@]}"; do
     --benchmark_out="$out/${p}_benchmark.json.tmp" --benchmark_out_format=json > "$out/${p}_benchmark.txt"
   mv "$out/${p}_benchmark.json.tmp" "$out/${p}_benchmark.json"
 done
+# The Python package against the CLI (bench/python/), where it is built:
+# the 50,000-image case in the full pass, 5,000 images in the short one.
+python=$(sed -n 's/^Python3_EXECUTABLE:FILEPATH=//p' "$build/CMakeCache.txt")
+if [ $# -eq 0 ] && [ -n "$python" ] && ls "$build"/python/avdet/_avdet*.so > /dev/null 2>&1; then
+  images=50000 repeat=15
+  [ "$mode" = quick ] && images=5000 repeat=5
+  echo "== bench/python/evaluate_benchmark.py ($images images)"
+  PYTHONPATH="$build/python" "$python" bench/python/evaluate_benchmark.py --build "$build" --images "$images" \
+    --repeat "$repeat" --out "$out/python_evaluate.json" | tee "$out/python_evaluate.txt" ||
+    echo "the Python benchmark failed (reported, not fatal)"
+fi
 echo "benchmarks: $mode pass in $(( $(date +%s) - start )) s"
 echo
 compare() {
@@ -97,5 +108,6 @@ else
 fi
 if [ "$mode" = full ]; then
   cp "$out"/*_benchmark.json results/bench/
+  [ -f "$out/python_evaluate.json" ] && cp "$out/python_evaluate.json" results/bench/
   echo "wrote results/bench/*_benchmark.json"
 fi

@@ -8,7 +8,8 @@ best and median of --repeat runs, one process, curves off (as the CLI's
 BM_Evaluate):
 
   evaluate(arrays)   avdet.evaluate on flat NumPy columns: conversion to the
-                     C++ sets, evaluation, the result document
+                     C++ sets, evaluation, the result document; "keys" also
+                     names the 50,000 images by a list of str
   evaluate(sets)     avdet.evaluate on the sets read_ground_truth and
                      read_predictions return: the CLI's evaluation stage
                      (ScoreSets) and the result document
@@ -48,7 +49,7 @@ def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--build", default=os.path.join(root, "build"))
     parser.add_argument("--images", type=int, default=50000)
-    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--repeat", type=int, default=15)
     parser.add_argument("--out", default=None)
     args = parser.parse_args()
 
@@ -57,36 +58,27 @@ def main():
     if not (os.path.exists(gt_path) and os.path.exists(pred_path)):
         subprocess.check_call([os.path.join(args.build, "bench", "make_large_case"), case, str(args.images),
                                str(2 * args.images), str(4 * args.images)])
-    with open(gt_path) as f:
-        gt = json.load(f)
-    with open(pred_path) as f:
-        preds = json.load(f)
-    ids = sorted(i["id"] for i in gt["images"])
-    index = {i: k for k, i in enumerate(ids)}
-    keys = [str(i) for i in ids]
-    anns = gt["annotations"]
-    g = {"image": np.array([index[a["image_id"]] for a in anns], dtype=np.int64),
-         "boxes": np.array([a["bbox"] for a in anns], dtype=np.float64),
-         "iscrowd": np.array([a.get("iscrowd", 0) for a in anns], dtype=bool),
-         "area": np.array([a["area"] for a in anns], dtype=np.float64)}
-    p = {"image": np.array([index[d["image_id"]] for d in preds], dtype=np.int64),
-         "boxes": np.array([d["bbox"] for d in preds], dtype=np.float64),
-         "scores": np.array([d["score"] for d in preds], dtype=np.float64)}
     gt_set = avdet.read_ground_truth(gt_path)
     pred_set = avdet.read_predictions(pred_path, gt_set)
+    # The same boxes as flat NumPy columns (image by image, file order within
+    # each), as a training loop holds them.
+    ga, pa = gt_set.arrays(), pred_set.arrays()
+    g = {"image": ga["image"], "boxes": ga["boxes"], "iscrowd": ga["iscrowd"]}
+    p = {"image": pa["image"], "boxes": pa["boxes"], "scores": pa["scores"]}
+    keys = gt_set.keys
+    num_gt, num_pred = len(g["image"]), len(p["image"])
 
     figures = {}
-    arrays = avdet.evaluate(g, p, images=keys, curves=False)
+    arrays = avdet.evaluate(g, p, curves=False)
     sets = avdet.evaluate(gt_set, pred_set, curves=False)
     assert arrays.to_dict()["splits"] == sets.to_dict()["splits"], "arrays and sets disagree"
-    figures["evaluate(arrays)"] = timed(lambda: avdet.evaluate(g, p, images=keys, curves=False), args.repeat)
+    figures["evaluate(arrays)"] = timed(lambda: avdet.evaluate(g, p, curves=False), args.repeat)
+    figures["evaluate(arrays, keys)"] = timed(lambda: avdet.evaluate(g, p, images=keys, curves=False), args.repeat)
     figures["evaluate(sets)"] = timed(lambda: avdet.evaluate(gt_set, pred_set, curves=False), args.repeat)
 
     per_image_gt = np.split(g["boxes"], np.searchsorted(g["image"], np.arange(1, len(keys))))
-    order = np.argsort(p["image"], kind="stable")
-    pi, pb, ps = p["image"][order], p["boxes"][order], p["scores"][order]
-    cuts = np.searchsorted(pi, np.arange(1, len(keys)))
-    per_image_boxes, per_image_scores = np.split(pb, cuts), np.split(ps, cuts)
+    cuts = np.searchsorted(p["image"], np.arange(1, len(keys)))
+    per_image_boxes, per_image_scores = np.split(p["boxes"], cuts), np.split(p["scores"], cuts)
 
     def incremental():
         ev = avdet.Evaluator(curves=False)
@@ -119,10 +111,10 @@ def main():
         figures["pycocotools"] = (recorded, recorded)
         pycocotools = "recorded in bench/peers.json (not importable here)"
 
-    print(f"{args.images} images, {len(anns)} ground-truth boxes, {len(preds)} predictions; best / median of "
+    print(f"{args.images} images, {num_gt} ground-truth boxes, {num_pred} predictions; best / median of "
           f"{args.repeat} (seconds)")
     for name, (best, median) in figures.items():
-        print(f"  {name:18s} {best:8.4f} {median:8.4f}")
+        print(f"  {name:22s} {best:8.4f} {median:8.4f}")
     ratio = figures["evaluate(arrays)"][1] / figures["evaluate(sets)"][1]
     print(f"  evaluate(arrays) / evaluate(sets) (the CLI's evaluation stage): {ratio:.2f}x")
     print(f"  pycocotools: {pycocotools}; evaluate(arrays) is "

@@ -509,11 +509,12 @@ def _sets(gt, predictions, images, class_names, drop_unknown):
             int(image.max()) if image.size else -1, int(pred_image.max()) if pred_image.size else -1
         )
         if images is None:
-            keys = [str(i) for i in range(largest + 1)]
+            keys = largest + 1  # the keys "0", "1", ... made by the module
         elif isinstance(images, (int, _np.integer)):
-            keys = [str(i) for i in range(int(images))]
+            keys = int(images)
         else:
-            keys = [str(k) for k in images]
+            keys = images if isinstance(images, list) and all(type(k) is str for k in images) else [
+                str(k) for k in images]
         built = _gt_set(keys, image, boxes, labels, crowd, ignore, area, class_names)
     return built, _predictions(predictions, built, class_names, drop_unknown)
 

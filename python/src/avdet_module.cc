@@ -187,26 +187,53 @@ std::vector<uint32_t> ImageIndices(const I64& image, size_t num_images, const st
   return out;
 }
 
-GroundTruthSet GroundTruthFromArrays(const std::vector<std::string>& keys, const I64& image, const F64& boxes,
+// Image keys: a sequence of str, or a count (the keys "0", "1", ...).
+std::vector<ImageInfo> ImagesFrom(const py::object& keys, const std::string& what) {
+  std::vector<ImageInfo> images;
+  if (py::isinstance<py::int_>(keys)) {
+    const int64_t n = keys.cast<int64_t>();
+    if (n < 0 || n > int64_t{UINT32_MAX}) throw std::invalid_argument(what + ": expected 0 to 2^32 - 1 images");
+    images.resize(static_cast<size_t>(n));
+    for (size_t i = 0; i < images.size(); ++i) images[i].key = std::to_string(i);
+    return images;
+  }
+  const py::sequence seq = keys.cast<py::sequence>();
+  if (seq.size() > UINT32_MAX) throw std::invalid_argument(what + ": more than 2^32 - 1 images");
+  images.resize(seq.size());
+  const bool list = py::isinstance<py::list>(keys);
+  for (size_t i = 0; i < images.size(); ++i) {
+    PyObject* item = list ? PyList_GET_ITEM(keys.ptr(), static_cast<Py_ssize_t>(i)) : nullptr;
+    Py_ssize_t size = 0;
+    const char* text = item && PyUnicode_Check(item) ? PyUnicode_AsUTF8AndSize(item, &size) : nullptr;
+    if (text) {
+      images[i].key.assign(text, static_cast<size_t>(size));
+    } else {
+      PyErr_Clear();
+      images[i].key = py::str(seq[i]).cast<std::string>();
+    }
+    images[i].scene = SceneOfKey(images[i].key);
+  }
+  return images;
+}
+
+GroundTruthSet GroundTruthFromArrays(const py::object& keys, const I64& image, const F64& boxes,
                                      const std::optional<I64>& labels, const std::optional<Bool>& crowd,
                                      const std::optional<Bool>& ignore, const std::optional<F64>& area,
                                      const std::vector<std::string>& class_names, const std::string& what) {
-  if (keys.size() > UINT32_MAX) throw std::invalid_argument(what + ": more than 2^32 - 1 images");
-  std::vector<ImageInfo> images(keys.size());
-  for (size_t i = 0; i < keys.size(); ++i) {
-    images[i].key = keys[i];
-    images[i].scene = SceneOfKey(keys[i]);
-  }
+  std::vector<ImageInfo> images = ImagesFrom(keys, what);
   const std::vector<Detection> flat = GtBoxes(boxes, labels, crowd, ignore, area, class_names.size(), what);
   RequireRows(image, static_cast<py::ssize_t>(flat.size()), 0, what + " image");
-  const std::vector<uint32_t> image_of = ImageIndices(image, keys.size(), what);
+  const std::vector<uint32_t> image_of = ImageIndices(image, images.size(), what);
+  std::vector<uint32_t> slot_source;
+  std::vector<uint32_t> offsets = GroupByImage(images.size(), image_of, &slot_source);
+  std::vector<Detection> grouped(flat.size());
+  for (size_t slot = 0; slot < grouped.size(); ++slot) grouped[slot] = flat[slot_source[slot]];
   GroundTruthSet gt;
   gt.path = what;
   gt.class_names = class_names;
-  gt.Assign(std::move(images), std::vector<std::vector<Detection>>(keys.size()));
-  gt.SetBoxes(flat, image_of);
+  gt.Assign(std::move(images), std::move(grouped), std::move(offsets));
   if (const auto dup = gt.FirstDuplicateKey()) {
-    throw InputError(what, "", "the image key \"" + PrintableText(keys[dup->second]) + "\" is listed twice");
+    throw InputError(what, "", "the image key \"" + PrintableText(gt.images()[dup->second].key) + "\" is listed twice");
   }
   return gt;
 }
