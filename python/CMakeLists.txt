@@ -24,7 +24,8 @@ add_dependencies(_avdet avdet_python_files)
 if(AVDET_BUILD_TESTS)
   # pytest over python/tests: the package against the CLI and the files.
   add_test(NAME Python.Pytest
-           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider --basetemp=${CMAKE_BINARY_DIR}/python-test-tmp
+                   ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   set_tests_properties(Python.Pytest PROPERTIES LABELS end-to-end
                        ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;AVDET_BINARY=$<TARGET_FILE:avdet_cli>;AVDET_TEST_DATA_DIR=${PROJECT_SOURCE_DIR}/tests/data")
   # pip wheel offline, installed into a fresh virtual environment.
