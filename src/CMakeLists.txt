@@ -65,6 +65,7 @@ add_library(avdet_media
   avdet/audio/snr_sweep.cc
   avdet/audio/volume.cc
   avdet/baselines/baseline.cc
+  avdet/baselines/bgsub.cc
   avdet/baselines/components.cc
   avdet/baselines/detector.cc
   avdet/baselines/flow.cc

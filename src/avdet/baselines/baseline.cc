@@ -20,7 +20,8 @@ constexpr EnumName<BaselineKind> kBaselineNames[] = {{BaselineKind::kFrameDiff, 
                                                      {BaselineKind::kFlow, "flow"},
                                                      {BaselineKind::kDetector, "detector"},
                                                      {BaselineKind::kDetectorFlow, "detector+flow"},
-                                                     {BaselineKind::kHeatmap, "heatmap"}};
+                                                     {BaselineKind::kHeatmap, "heatmap"},
+                                                     {BaselineKind::kBgSub, "bgsub"}};
 
 }  // namespace
 
@@ -58,6 +59,7 @@ std::vector<BoundParameter> BaselineOptions::Parameters() {
       Append(&out, std::span<const Parameter<BaselineOptions>>(kDetectorFlowParameters), *this);
       break;
     case BaselineKind::kHeatmap: Append(&out, HeatmapOptions::ParameterTable(), heatmap); break;
+    case BaselineKind::kBgSub: Append(&out, BgSubOptions::ParameterTable(), bgsub); break;
   }
   return out;
 }
@@ -108,6 +110,7 @@ bool BaselineOptions::IsValid(std::string* error) const {
       }
       return true;
     case BaselineKind::kHeatmap: return heatmap.IsValid(error);
+    case BaselineKind::kBgSub: return bgsub.IsValid(error);
   }
   return true;
 }
@@ -200,8 +203,63 @@ std::vector<Detection> RunPair(const BaselineOptions& o, const FramePair& pair, 
     }
     case BaselineKind::kHeatmap:
       return HeatmapBoxes(ReadHeatmap(FindHeatmap(o.heatmap.dir, pair.key)), current.size(), o.heatmap);
+    case BaselineKind::kBgSub: break;  // sequential: RunBackgroundSubtraction
   }
   return {};
+}
+
+// bgsub: the pairs in order, one model per sequence (a scene of the
+// dataset layout, or the whole directory or video), every frame of the
+// sequence fed in order: the pair's previous frame first when the model has
+// not seen it (the start of a sequence, or a gap between test images),
+// with the frames between them from the sequence's full listing.
+void RunBackgroundSubtraction(const FramePlan& plan, const BaselineOptions& o, BaselineRun* run,
+                              const std::function<void(size_t, size_t)>& progress) {
+  FrameCache cache(plan.video);
+  std::unique_ptr<BackgroundSubtraction> model;
+  std::string scene, last_fed, first_ref;
+  cv::Size size;  // the sequence's frame size
+  // Feeds one frame to the model, naming the frame when OpenCV refuses it
+  // (a frame of another size than the sequence's).
+  auto feed = [&](const std::string& ref, bool boxed, std::vector<Detection>* boxes) {
+    const cv::Mat frame = cache.Get(ref);
+    if (first_ref.empty()) {
+      first_ref = ref;
+      size = frame.size();
+    } else if (frame.size() != size) {
+      // OpenCV's models would silently start afresh.
+      throw InputError(ref, "", "is " + std::to_string(frame.cols) + " x " + std::to_string(frame.rows) +
+                                    " but the sequence's frames (" + first_ref + ") are " + std::to_string(size.width) +
+                                    " x " + std::to_string(size.height));
+    }
+    try {
+      if (boxed) {
+        *boxes = model->Apply(frame);
+      } else {
+        model->Learn(frame);
+      }
+    } catch (const cv::Exception& e) {
+      throw InputError(ref, "", "OpenCV cannot process this frame: " + e.err);
+    }
+    last_fed = ref;
+  };
+  const size_t n = plan.pairs.size();
+  for (size_t i = 0; i < n; ++i) {
+    const FramePair& pair = plan.pairs[i];
+    if (!model || pair.scene != scene) {
+      model = std::make_unique<BackgroundSubtraction>(o.bgsub);
+      scene = pair.scene;
+      last_fed.clear();
+      first_ref.clear();
+    }
+    for (const std::string& ref : pair.between_refs) {
+      if (ref != last_fed) feed(ref, false, nullptr);
+    }
+    if (!pair.previous_ref.empty() && pair.previous_ref != last_fed) feed(pair.previous_ref, false, nullptr);
+    run->keys[i] = pair.key;
+    feed(pair.current_ref, true, &run->boxes[i]);
+    if (progress && ((i + 1) % 8 == 0 || i + 1 == n)) progress(i + 1, n);
+  }
 }
 
 }  // namespace
@@ -233,6 +291,11 @@ BaselineRun RunBaseline(const FramePlan& plan, const BaselineOptions& options,
     keys.reserve(n);
     for (const FramePair& pair : plan.pairs) keys.push_back(pair.key);
     exported = ReadExportedDetections(options.detector, keys, warn);
+  }
+  if (options.kind == BaselineKind::kBgSub) {
+    RunBackgroundSubtraction(plan, options, &run, progress);
+    run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return run;
   }
   const size_t threads = plan.video.empty() ? std::min<size_t>(static_cast<size_t>(options.threads), std::max<size_t>(1, n)) : 1;
   std::atomic<size_t> done{0};

@@ -9,6 +9,7 @@
 #include <string_view>
 #include <vector>
 
+#include "avdet/baselines/bgsub.h"
 #include "avdet/baselines/detector.h"
 #include "avdet/baselines/flow.h"
 #include "avdet/baselines/frame_source.h"
@@ -18,7 +19,7 @@
 
 namespace avdet::baselines {
 
-enum class BaselineKind { kFrameDiff, kFlow, kDetector, kDetectorFlow, kHeatmap };
+enum class BaselineKind { kFrameDiff, kFlow, kDetector, kDetectorFlow, kHeatmap, kBgSub };
 std::string_view BaselineName(BaselineKind kind);
 std::optional<BaselineKind> BaselineFromName(std::string_view name);
 std::vector<std::string_view> BaselineNames();
@@ -29,13 +30,14 @@ struct BaselineOptions {
   FlowOptions flow;
   DetectorOptions detector;
   HeatmapOptions heatmap;
+  BgSubOptions bgsub;
   // detector+flow: keep a detector box when the mean flow magnitude inside
   // it is at least this many pixels (drops parked vehicles).
   double min_flow = 1.0;
   int threads = 1;  // worker threads, >= 1
 
   // The parameters of this kind's baseline, bound to these options (the
-  // tables of framediff.h, flow.h, detector.h, heatmap.h; detector+flow has
+  // tables of framediff.h, flow.h, detector.h, heatmap.h, bgsub.h; detector+flow has
   // the detector's, the flow's and min_flow): what --set and `avdet tune`
   // may set, in the order docs/baselines.md lists them.
   std::vector<BoundParameter> Parameters();

@@ -95,7 +95,7 @@ FramePlan PlanDirectory(const std::string& dir, const std::set<std::string>& onl
   FramePlan plan;
   for (size_t i = with_first ? 0 : 1; i < entries.size(); ++i) {
     if (!only.empty() && !only.count(entries[i].stem)) continue;
-    plan.pairs.push_back({entries[i].stem, i > 0 ? entries[i - 1].path : std::string(), entries[i].path, ""});
+    plan.pairs.push_back({entries[i].stem, i > 0 ? entries[i - 1].path : std::string(), entries[i].path, "", {}});
   }
   return plan;
 }
@@ -118,7 +118,7 @@ FramePlan PlanVideo(const std::string& path, const std::set<std::string>& only, 
   for (long long i = with_first ? 0 : 1; i < count; ++i) {
     const std::string key = std::to_string(i);
     if (!only.empty() && !only.count(key)) continue;
-    plan.pairs.push_back({key, i > 0 ? "#" + std::to_string(i - 1) : std::string(), "#" + key, ""});
+    plan.pairs.push_back({key, i > 0 ? "#" + std::to_string(i - 1) : std::string(), "#" + key, "", {}});
   }
   return plan;
 }
@@ -162,13 +162,15 @@ FramePlan PlanDataset(const std::string& dataset_dir, const std::set<std::string
       }
     }
     std::sort(tests.begin(), tests.end());
+    std::optional<long long> last_planned;  // number of the scene's previous planned image
     for (const auto& [number, path] : tests) {
       const std::string key = scene + "/" + path.stem().string();
       if (!only.empty() && !only.count(key)) continue;
       const auto it = frames.lower_bound(number);
       if (it == frames.begin()) {  // the recording's first frame: nothing to compare with
         if (with_first) {
-          plan.pairs.push_back({key, std::string(), path.string(), scene});
+          plan.pairs.push_back({key, std::string(), path.string(), scene, {}});
+          last_planned = number;
         } else {
           plan.skipped.push_back(key);
         }
@@ -180,7 +182,13 @@ FramePlan PlanDataset(const std::string& dataset_dir, const std::set<std::string
         throw InputError(prev->second.second, "", "its timestamp is later than the test image's " + path.string());
       }
       // The test image itself is the current frame: its pixels are the ones annotated.
-      plan.pairs.push_back({key, prev->second.second, path.string(), scene});
+      FramePair pair{key, prev->second.second, path.string(), scene, {}};
+      for (auto f = last_planned ? frames.upper_bound(*last_planned) : frames.begin();
+           f != frames.end() && f->first < prev->first; ++f) {
+        pair.between_refs.push_back(f->second.second);
+      }
+      plan.pairs.push_back(std::move(pair));
+      last_planned = number;
     }
   }
   if (plan.pairs.empty() && plan.skipped.empty()) throw InputError(dataset_dir, "", "no test image found under test/<scene>/");

@@ -36,6 +36,11 @@ struct FramePair {
   std::string previous_ref;  // path, or "#<frame number>" in a video
   std::string current_ref;
   std::string scene;         // "" outside the dataset layout
+  // Dataset layout: the frames of the full sequence after the scene's
+  // previous planned image and before previous_ref, in order (what a
+  // baseline with a model of the sequence, bgsub, learns from between
+  // scored images); empty elsewhere, where every frame is planned.
+  std::vector<std::string> between_refs;
 };
 
 struct FramePlan {

@@ -37,6 +37,8 @@ const BaselineRow kBaselineRows[] = {
     {"detector", "Pre-trained Detector", "Pre-trained Detector", baselines::BaselineKind::kDetector, false},
     {"detector+flow", "Pre-trained Detector + Flow", "Pre-trained Detector + Flow",
      baselines::BaselineKind::kDetectorFlow, false},
+    // Beyond the paper: the classical method a user would try next.
+    {"bgsub", "Background Subtraction (MOG2)", "", baselines::BaselineKind::kBgSub, false},
 };
 
 std::string IndexMarkdown(const ReproduceOptions& options, const PaperTable& table) {

@@ -1,0 +1,71 @@
+// The background-subtraction baseline (beyond the paper: the classical
+// method a user would try after frame differencing): OpenCV's
+// BackgroundSubtractorMOG2 (default) or KNN fed the frames of a sequence in
+// order, its foreground mask (shadows, when detected, counted as
+// background), a morphological opening then closing, connected components
+// and one box per component above a minimum area.
+//
+// Score: the component's area in thousands of full-resolution pixels, so
+// that across frames and scenes whole vehicles rank above specks of
+// swaying leaves (AP pools every image).
+//
+// State: the model learns from every frame it is given. A sequence starts
+// with a fresh model; the frames before the first scored one warm it up
+// (with frames from a directory or video every frame is given in order;
+// in the dataset layout the frames between two test images are fed too).
+// Boxes of the first `warmup` frames of a sequence are dropped: the model
+// has seen too little to tell foreground from background.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <opencv2/video/background_segm.hpp>
+
+#include <vector>
+
+#include "avdet/core/box.h"
+#include "avdet/core/parameters.h"
+
+namespace avdet::baselines {
+
+struct BgSubOptions {
+  bool knn = false;            // KNN instead of MOG2
+  int history = 200;           // frames the model remembers (OpenCV's history)
+  // MOG2: squared Mahalanobis distance for a pixel to match the model
+  // (varThreshold, OpenCV's 16); KNN: squared distance (dist2Threshold, 400).
+  // 0: the method's own default.
+  double model_threshold = 0;
+  bool shadows = false;        // detect shadows (marked, then dropped from the mask)
+  double learning_rate = -1;   // per frame in [0, 1]; -1: OpenCV's automatic 1 / min(frames, history)
+  int open = 3;                // opening kernel (pixels), drops specks
+  int close = 9;               // closing kernel (pixels), joins a vehicle's parts
+  int min_area = 100;          // pixels at full resolution
+  int warmup = 10;             // frames of a sequence whose boxes are dropped
+  // Work on the frames resized by this factor (INTER_AREA); kernels and the
+  // minimum area scale with it and boxes are scaled back.
+  double scale = 1.0;
+
+  // Every numeric field above, for --set and `avdet tune` (core/parameters.h).
+  static std::span<const Parameter<BgSubOptions>> ParameterTable();
+  bool IsValid(std::string* error) const;  // the table's ranges
+};
+
+// One sequence's background model.
+class BackgroundSubtraction {
+ public:
+  explicit BackgroundSubtraction(const BgSubOptions& options);
+  // Feeds a frame (8-bit BGR or grey); the boxes of its foreground, or none
+  // during the warm-up.
+  std::vector<Detection> Apply(const cv::Mat& frame);
+  // Feeds a frame without boxing it (frames between scored ones).
+  void Learn(const cv::Mat& frame);
+  int FramesSeen() const { return frames_; }
+
+ private:
+  cv::Mat Prepare(const cv::Mat& frame) const;
+
+  BgSubOptions options_;
+  cv::Ptr<cv::BackgroundSubtractor> model_;
+  int frames_ = 0;
+};
+
+}  // namespace avdet::baselines

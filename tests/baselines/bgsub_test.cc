@@ -1,0 +1,148 @@
+// The background-subtraction baseline: a moving block on a static scene,
+// its warm-up, its parameters, and real footage (300 frames of CDnet 2014's
+// highway) against the plain OpenCV MOG2 script a user would write.
+#include "avdet/baselines/bgsub.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/background_segm.hpp>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "avdet/baselines/baseline.h"
+#include "avdet/baselines/components.h"
+#include "avdet/baselines/frame_source.h"
+#include "avdet/core/error.h"
+#include "avdet/io/coco_reader.h"
+#include "avdet/metrics/evaluation.h"
+#include "test_util.h"
+
+namespace avdet::baselines {
+namespace {
+
+using ::testing::HasSubstr;
+
+// A static textured scene with a bright 60 x 30 block at x.
+cv::Mat Frame(int x) {
+  cv::Mat img(120, 320, CV_8UC3);
+  cv::RNG rng(3);
+  rng.fill(img, cv::RNG::UNIFORM, 60, 110);
+  cv::GaussianBlur(img, img, cv::Size(5, 5), 1.5);
+  if (x >= 0) cv::rectangle(img, cv::Rect(x, 40, 60, 30), cv::Scalar(230, 230, 230), cv::FILLED);
+  return img;
+}
+
+TEST(BgSub, BoxesTheMovingBlockAfterTheWarmUp) {
+  for (const bool knn : {false, true}) {
+    BgSubOptions options;
+    options.knn = knn;
+    options.warmup = 5;
+    BackgroundSubtraction model(options);
+    for (int i = 0; i < 5; ++i) EXPECT_TRUE(model.Apply(Frame(-1)).empty()) << "warm-up frame " << i;
+    for (int i = 0; i < 20; ++i) model.Learn(Frame(-1));
+    const std::vector<Detection> boxes = model.Apply(Frame(150));
+    ASSERT_EQ(boxes.size(), 1u) << (knn ? "KNN" : "MOG2");
+    EXPECT_NEAR(boxes[0].box.x, 150, 2);
+    EXPECT_NEAR(boxes[0].box.y, 40, 2);
+    EXPECT_NEAR(boxes[0].box.w, 60, 3);
+    EXPECT_NEAR(boxes[0].box.h, 30, 3);
+    EXPECT_NEAR(boxes[0].score, 60 * 30 / 1000.0, 0.2);  // area in thousands of pixels
+  }
+}
+
+TEST(BgSub, ParametersAreCheckedAndAFrameOfAnotherSizeIsNamed) {
+  BaselineOptions options;
+  options.kind = BaselineKind::kBgSub;
+  std::string error;
+  EXPECT_TRUE(options.Set("knn", 1, &error)) << error;
+  EXPECT_TRUE(options.bgsub.knn);
+  EXPECT_FALSE(options.Set("history", 0, &error));
+  EXPECT_THAT(error, HasSubstr("bgsub history"));
+  options.bgsub.learning_rate = -0.5;
+  EXPECT_FALSE(options.IsValid(&error));
+  EXPECT_THAT(error, HasSubstr("learning_rate"));
+  options.bgsub.learning_rate = -1;
+
+  const testing::ScratchDir dir;
+  for (int i = 0; i < 4; ++i) cv::imwrite((dir.path() / ("f" + std::to_string(i) + ".png")).string(), Frame(10 * i));
+  cv::Mat small;
+  cv::resize(Frame(50), small, cv::Size(160, 60));
+  cv::imwrite((dir.path() / "f4.png").string(), small);
+  try {
+    RunBaseline(PlanDirectory(dir.path().string()), options);
+    FAIL() << "a frame of another size went through";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("f4.png"));
+  }
+}
+
+// The plain OpenCV script of the real-footage reference figures
+// (tests/data/realdata/README.md): MOG2 (history 200, shadows off) on the
+// colour frames in order, a 3 x 3 opening, a 9 x 9 closing, components of
+// at least 100 pixels, scored by their area.
+std::vector<std::vector<Detection>> PlainMog2(const std::vector<std::string>& frames) {
+  cv::Ptr<cv::BackgroundSubtractorMOG2> mog2 = cv::createBackgroundSubtractorMOG2(200, 16, false);
+  std::vector<std::vector<Detection>> out;
+  for (const std::string& path : frames) {
+    cv::Mat mask;
+    mog2->apply(cv::imread(path), mask);
+    cv::morphologyEx(mask, mask, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
+    cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_RECT, {9, 9}));
+    cv::Mat labels, stats, centroids;
+    const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8);
+    std::vector<Detection> boxes;
+    for (int k = 1; k < n; ++k) {
+      const int area = stats.at<int>(k, cv::CC_STAT_AREA);
+      if (area < 100) continue;
+      boxes.push_back(Detection{Box{double(stats.at<int>(k, cv::CC_STAT_LEFT)), double(stats.at<int>(k, cv::CC_STAT_TOP)),
+                                    double(stats.at<int>(k, cv::CC_STAT_WIDTH)), double(stats.at<int>(k, cv::CC_STAT_HEIGHT))},
+                                double(area)});
+    }
+    out.push_back(boxes);
+  }
+  return out;
+}
+
+// AP@0.1 of per-frame boxes (keyed by frame stem) against the COCO ground truth.
+double Ap01(const GroundTruthSet& gt, const std::vector<std::string>& keys,
+            const std::vector<std::vector<Detection>>& boxes) {
+  std::vector<Detection> flat;
+  std::vector<uint32_t> image_of;
+  for (size_t i = 0; i < keys.size(); ++i) {
+    const std::optional<size_t> image = gt.FindByKey(keys[i]);
+    if (!image) continue;  // before the annotated range
+    for (const Detection& d : boxes[i]) {
+      flat.push_back(d);
+      image_of.push_back(static_cast<uint32_t>(*image));
+    }
+  }
+  PredictionSet preds;
+  preds.Assign(gt.NumImages(), flat, image_of);
+  EvaluationOptions options;
+  options.iou_thresholds = {0.1};
+  return *Evaluate(preds, gt, {FullSplit()}, options).splits[0].ap[0].ap;
+}
+
+TEST(BgSub, RealFootageAtLeastThePlainOpenCvScript) {
+  const std::string dir = testing::DataPath("realdata/cdnet_highway_300");
+  const GroundTruthSet gt = ReadCocoGroundTruth(dir + "/gt_coco.json");
+  BaselineOptions options;
+  options.kind = BaselineKind::kBgSub;
+  const FramePlan plan = PlanDirectory(dir + "/frames");
+  const BaselineRun run = RunBaseline(plan, options);
+  std::vector<std::string> frames = {plan.pairs.front().previous_ref}, keys = {"first"};
+  for (const FramePair& p : plan.pairs) frames.push_back(p.current_ref), keys.push_back(p.key);
+  const double plain = Ap01(gt, keys, PlainMog2(frames));
+  const double ours = Ap01(gt, run.keys, run.boxes);
+  std::cout << "AP@0.1 on 300 CDnet highway frames: bgsub " << ours << ", plain OpenCV MOG2 " << plain << "\n";
+  EXPECT_GT(plain, 0.5);  // the script works on this footage
+  EXPECT_GE(ours, plain - 1e-12);
+}
+
+}  // namespace
+}  // namespace avdet::baselines
