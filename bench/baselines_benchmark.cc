@@ -15,6 +15,7 @@
 #include <random>
 
 #include "avdet/baselines/baseline.h"
+#include "avdet/baselines/bgsub.h"
 #include "avdet/baselines/components.h"
 #include "avdet/baselines/heatmap.h"
 #include "avdet/synth/render.h"
@@ -158,6 +159,7 @@ BENCHMARK(BM_BaselineRun)
     ->Arg(static_cast<int>(BaselineKind::kFlow))
     ->Arg(static_cast<int>(BaselineKind::kDetector))
     ->Arg(static_cast<int>(BaselineKind::kDetectorFlow))
+    ->Arg(static_cast<int>(BaselineKind::kBgSub))
     ->ArgName("baseline")
     ->Unit(benchmark::kMillisecond);
 
@@ -193,6 +195,47 @@ void BM_ForegroundSequence(benchmark::State& state) {
   state.SetLabel(method == 0 ? "framediff" : method == 1 ? "opencv MOG2" : "opencv KNN");
 }
 BENCHMARK(BM_ForegroundSequence)->DenseRange(0, 2)->ArgName("method")->Unit(benchmark::kMillisecond);
+
+// bgsub over the same 20 decoded frames, at 1200 x 400 and resized to
+// 320 x 240, one core: avdet's whole step (model, morphology, components,
+// scores; method 0: MOG2, 1: KNN) against OpenCV's subtractor with the
+// same connected components and no morphology (2: MOG2, 3: KNN), history
+// 200 for all. The peers of bgsub (bench/peers.json).
+void BM_BgSubSequence(benchmark::State& state) {
+  const FramePlan plan = FirstFrames(20);
+  std::vector<cv::Mat> frames = {ReadFrame(plan.pairs[0].previous_ref)};
+  for (const FramePair& p : plan.pairs) frames.push_back(ReadFrame(p.current_ref));
+  if (state.range(1) == 320) {
+    for (cv::Mat& f : frames) cv::resize(f, f, cv::Size(320, 240), 0, 0, cv::INTER_AREA);
+  }
+  const int method = static_cast<int>(state.range(0));
+  BgSubOptions o;
+  o.knn = method % 2 == 1;
+  o.warmup = 0;
+  for (auto _ : state) {
+    size_t boxes = 0;
+    if (method < 2) {
+      BackgroundSubtraction model(o);
+      for (const cv::Mat& frame : frames) boxes += model.Apply(frame).size();
+    } else {
+      cv::Ptr<cv::BackgroundSubtractor> subtractor =
+          o.knn ? cv::Ptr<cv::BackgroundSubtractor>(cv::createBackgroundSubtractorKNN(200, 400, false))
+                : cv::Ptr<cv::BackgroundSubtractor>(cv::createBackgroundSubtractorMOG2(200, 16, false));
+      cv::Mat mask;
+      for (const cv::Mat& frame : frames) {
+        subtractor->apply(frame, mask);
+        boxes += ComponentsToBoxes(mask, mask, o.min_area).size();
+      }
+    }
+    benchmark::DoNotOptimize(boxes);
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(frames.size()));
+  state.SetLabel(std::string(method < 2 ? "avdet bgsub " : "opencv ") + (o.knn ? "KNN" : "MOG2"));
+}
+BENCHMARK(BM_BgSubSequence)
+    ->ArgsProduct({{0, 1, 2, 3}, {320, 1200}})
+    ->ArgNames({"method", "width"})
+    ->Unit(benchmark::kMillisecond);
 
 // A YOLOv5 output at 640 x 640 (25,200 candidates x 85), 40 of them cars
 // above the thresholds: the detector's decoding and non-maximum suppression
