@@ -329,6 +329,56 @@ TEST(FramePlan, DatasetPairsTestImagesWithTheirPredecessors) {
   }
 }
 
+TEST(FramePlan, TheGapIsInSecondsAtTheSourcesRate) {
+  // The dataset layout: 5 Hz, millisecond timestamps (13 digits).
+  testing::ScratchDir dir;
+  const fs::path seq = dir.path() / "train" / "s1" / "eval" / "cam0_rectified";
+  const fs::path test = dir.path() / "test" / "s1";
+  fs::create_directories(seq);
+  fs::create_directories(test);
+  auto stem = [](int n) { return "img_0000" + std::to_string(n) + "_" + std::to_string(1600000000000LL + 200 * n); };
+  for (int n = 0; n < 8; ++n) cv::imwrite((seq / (stem(n) + ".png")).string(), Scene(100 + n));
+  cv::imwrite((test / (stem(6) + ".png")).string(), Scene(106));
+  auto partner = [&](double gap_s, int gap_frames) {
+    FrameSource source;
+    source.dataset = dir.path().string();
+    source.gap_s = gap_s;
+    source.gap_frames = gap_frames;
+    const FramePlan plan = PlanFrames(source, false);
+    EXPECT_EQ(plan.pairs.size(), 1u);
+    return fs::path(plan.pairs[0].previous_ref).stem().string();
+  };
+  EXPECT_EQ(partner(0.1, 0), stem(5));  // the default: 0.2 s back is at least 0.1 s
+  EXPECT_EQ(partner(0, 0), stem(5));
+  EXPECT_EQ(partner(0.5, 0), stem(3));  // 0.6 s back: the latest at least 0.5 s back
+  EXPECT_EQ(partner(100, 0), stem(0));  // none far enough back: the earliest
+  EXPECT_EQ(partner(0.5, 2), stem(4));  // frames override seconds
+  // bgsub learns every frame before the test image.
+  FramePlan plan = PlanDataset(dir.path().string(), {}, false, 0.5);
+  EXPECT_EQ(plan.pairs[0].between_refs.size(), 6u);
+
+  // A directory: consecutive frames unless its rate is given.
+  testing::ScratchDir frames;
+  for (int i = 0; i < 10; ++i) cv::imwrite((frames.path() / ("f" + std::to_string(i) + ".png")).string(), Scene(100 + i));
+  FrameSource source;
+  source.frames = frames.path().string();
+  EXPECT_EQ(fs::path(PlanFrames(source, false).pairs[8].previous_ref).stem().string(), "f8");
+  source.fps = 30;  // 0.1 s: 3 frames
+  const FramePlan at30 = PlanFrames(source, false);
+  EXPECT_EQ(fs::path(at30.pairs[8].previous_ref).stem().string(), "f6");
+  EXPECT_EQ(fs::path(at30.pairs[0].previous_ref).stem().string(), "f0");  // the first frames: the earliest
+  source.fps = 25;  // 2.5 frames: the latest frame at least 0.1 s back is 3 back
+  EXPECT_EQ(fs::path(PlanFrames(source, false).pairs[8].previous_ref).stem().string(), "f6");
+  source.fps = 20;  // exactly 2 frames
+  EXPECT_EQ(fs::path(PlanFrames(source, false).pairs[8].previous_ref).stem().string(), "f7");
+  source.fps = 29.97;  // 2.997 frames: 3 back is 0.1001 s
+  EXPECT_EQ(fs::path(PlanFrames(source, false).pairs[8].previous_ref).stem().string(), "f6");
+  source.gap_s = -1;
+  std::string error;
+  EXPECT_FALSE(source.IsValid(&error));
+  EXPECT_THAT(error, ::testing::HasSubstr("--frame-gap"));
+}
+
 TEST(FramePlan, DirectoryOrderAndBadFrames) {
   testing::ScratchDir dir;
   cv::imwrite((dir.path() / "frame_10.png").string(), Scene(110));

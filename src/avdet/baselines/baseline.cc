@@ -255,7 +255,9 @@ void RunBackgroundSubtraction(const FramePlan& plan, const BaselineOptions& o, B
     for (const std::string& ref : pair.between_refs) {
       if (ref != last_fed) feed(ref, false, nullptr);
     }
-    if (!pair.previous_ref.empty() && pair.previous_ref != last_fed) feed(pair.previous_ref, false, nullptr);
+    if (pair.between_refs.empty() && !pair.previous_ref.empty() && pair.previous_ref != last_fed) {
+      feed(pair.previous_ref, false, nullptr);
+    }
     run->keys[i] = pair.key;
     feed(pair.current_ref, true, &run->boxes[i]);
     if (progress && ((i + 1) % 8 == 0 || i + 1 == n)) progress(i + 1, n);

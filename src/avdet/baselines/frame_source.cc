@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -22,6 +23,15 @@ namespace fs = std::filesystem;
 namespace {
 
 bool IsImage(const fs::path& p) { return IsFrameImage(p.string()); }
+
+// A video's frame rate as its container states it, 0 when it does not.
+double VideoFps(const std::string& path) {
+  OpenInputFile(path, "a video file", /*binary=*/true);
+  cv::VideoCapture capture(path);
+  if (!capture.isOpened()) throw InputError(path, "", "cannot open the video");
+  const double fps = capture.get(cv::CAP_PROP_FPS);
+  return std::isfinite(fps) && fps > 0 && fps <= 1e6 ? fps : 0.0;
+}
 
 // The last run of digits in a name, if any.
 std::optional<long long> LastNumber(const std::string& name) {
@@ -45,16 +55,33 @@ cv::Mat ReadFrame(const std::string& path) {
 bool FrameSource::IsValid(std::string* error) const {
   const int sources = !dataset.empty() + !frames.empty() + !video.empty();
   if (sources != 1) return Invalid(error, "give exactly one of --dataset, --frames, --video");
+  if (!(gap_s >= 0 && gap_s <= 3600)) return Invalid(error, "--frame-gap must lie in [0, 3600] seconds");
+  if (gap_frames < 0 || gap_frames > 1000000) return Invalid(error, "--frame-gap-frames must lie in [0, 1000000]");
+  if (!(fps == 0 || (fps > 0 && fps <= 1e6))) return Invalid(error, "--fps must be 0 (unknown) or lie in (0, 1e6]");
   return true;
+}
+
+int GapFrames(const FrameSource& source, double fps) {
+  if (source.gap_frames > 0) return source.gap_frames;
+  if (!(fps > 0)) return 1;
+  // The latest frame at least gap_s back: ceil, with a tolerance for rates
+  // like 29.97 whose products miss an integer by rounding.
+  const double frames = source.gap_s * fps;
+  return std::max(1, static_cast<int>(std::ceil(frames - 1e-6)));
 }
 
 FramePlan PlanFrames(const FrameSource& source, bool with_first) {
   std::string error;
   if (!source.IsValid(&error)) throw std::invalid_argument(error);
   // Every frame first, so that an `only` key that names none is an error.
-  FramePlan plan = !source.dataset.empty() ? PlanDataset(source.dataset, {}, with_first)
-                   : !source.frames.empty() ? PlanDirectory(source.frames, {}, with_first)
-                                            : PlanVideo(source.video, {}, with_first);
+  FramePlan plan;
+  if (!source.dataset.empty()) {
+    plan = PlanDataset(source.dataset, {}, with_first, source.gap_s, source.gap_frames);
+  } else if (!source.frames.empty()) {
+    plan = PlanDirectory(source.frames, {}, with_first, GapFrames(source, source.fps));
+  } else {
+    plan = PlanVideo(source.video, {}, with_first, GapFrames(source, source.fps > 0 ? source.fps : VideoFps(source.video)));
+  }
   if (source.only.empty()) return plan;
   std::set<std::string> planned;
   for (const FramePair& pair : plan.pairs) planned.insert(pair.key);
@@ -71,7 +98,7 @@ FramePlan PlanFrames(const FrameSource& source, bool with_first) {
   return plan;
 }
 
-FramePlan PlanDirectory(const std::string& dir, const std::set<std::string>& only, bool with_first) {
+FramePlan PlanDirectory(const std::string& dir, const std::set<std::string>& only, bool with_first, int gap) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw InputError(dir, "", "expected a directory of frames");
   struct Entry {
@@ -95,12 +122,13 @@ FramePlan PlanDirectory(const std::string& dir, const std::set<std::string>& onl
   FramePlan plan;
   for (size_t i = with_first ? 0 : 1; i < entries.size(); ++i) {
     if (!only.empty() && !only.count(entries[i].stem)) continue;
-    plan.pairs.push_back({entries[i].stem, i > 0 ? entries[i - 1].path : std::string(), entries[i].path, "", {}});
+    const size_t back = std::min(i, static_cast<size_t>(std::max(gap, 1)));  // the earliest frame for the first ones
+    plan.pairs.push_back({entries[i].stem, i > 0 ? entries[i - back].path : std::string(), entries[i].path, "", {}});
   }
   return plan;
 }
 
-FramePlan PlanVideo(const std::string& path, const std::set<std::string>& only, bool with_first) {
+FramePlan PlanVideo(const std::string& path, const std::set<std::string>& only, bool with_first, int gap) {
   // A missing path would otherwise be tried by every capture backend,
   // cameras included, before OpenCV gives up.
   OpenInputFile(path, "a video file", /*binary=*/true);
@@ -118,12 +146,14 @@ FramePlan PlanVideo(const std::string& path, const std::set<std::string>& only, 
   for (long long i = with_first ? 0 : 1; i < count; ++i) {
     const std::string key = std::to_string(i);
     if (!only.empty() && !only.count(key)) continue;
-    plan.pairs.push_back({key, i > 0 ? "#" + std::to_string(i - 1) : std::string(), "#" + key, "", {}});
+    const long long back = std::min<long long>(i, std::max(gap, 1));
+    plan.pairs.push_back({key, i > 0 ? "#" + std::to_string(i - back) : std::string(), "#" + key, "", {}});
   }
   return plan;
 }
 
-FramePlan PlanDataset(const std::string& dataset_dir, const std::set<std::string>& only, bool with_first) {
+FramePlan PlanDataset(const std::string& dataset_dir, const std::set<std::string>& only, bool with_first,
+                      double gap_s, int gap_frames) {
   const fs::path test = fs::path(dataset_dir) / "test";
   const fs::path train = fs::path(dataset_dir) / "train";
   std::error_code ec;
@@ -176,15 +206,25 @@ FramePlan PlanDataset(const std::string& dataset_dir, const std::set<std::string
         }
         continue;
       }
-      const auto prev = std::prev(it);
+      auto prev = std::prev(it);
       const auto name = ParseFrameName(path.stem().string());
       if (name && name->timestamp && prev->second.first && *prev->second.first > *name->timestamp) {
         throw InputError(prev->second.second, "", "its timestamp is later than the test image's " + path.string());
       }
+      // gap_s back by the timestamps: the latest earlier frame at least
+      // that far back, the earliest when none is.
+      for (int k = 1; k < gap_frames && prev != frames.begin(); ++k) --prev;
+      if (gap_frames <= 0 && gap_s > 0 && name && name->timestamp && prev->second.first) {
+        const double ticks = gap_s / SecondsPerTick(DetectTimestampUnit(*name->timestamp));
+        while (prev != frames.begin() && prev->second.first &&
+               static_cast<double>(*name->timestamp - *prev->second.first) < ticks) {
+          --prev;
+        }
+      }
       // The test image itself is the current frame: its pixels are the ones annotated.
       FramePair pair{key, prev->second.second, path.string(), scene, {}};
       for (auto f = last_planned ? frames.upper_bound(*last_planned) : frames.begin();
-           f != frames.end() && f->first < prev->first; ++f) {
+           f != frames.end() && f->first < number; ++f) {
         pair.between_refs.push_back(f->second.second);
       }
       plan.pairs.push_back(std::move(pair));

@@ -37,9 +37,10 @@ struct FramePair {
   std::string current_ref;
   std::string scene;         // "" outside the dataset layout
   // Dataset layout: the frames of the full sequence after the scene's
-  // previous planned image and before previous_ref, in order (what a
-  // baseline with a model of the sequence, bgsub, learns from between
-  // scored images); empty elsewhere, where every frame is planned.
+  // previous planned image and before this one, in order, previous_ref
+  // among them (what a baseline with a model of the sequence, bgsub,
+  // learns from between scored images); empty elsewhere, where every
+  // frame is planned.
   std::vector<std::string> between_refs;
 };
 
@@ -49,10 +50,16 @@ struct FramePlan {
   std::vector<std::string> skipped;  // test images without an earlier frame: no boxes
 };
 
-FramePlan PlanDirectory(const std::string& dir, const std::set<std::string>& only = {}, bool with_first = false);
-FramePlan PlanVideo(const std::string& path, const std::set<std::string>& only = {}, bool with_first = false);
+// `gap` frames back (directory, video); dataset: `gap_frames` frames back
+// when > 0, else `gap_s` seconds back by the names' timestamps (0 or no
+// timestamps: the predecessor).
+FramePlan PlanDirectory(const std::string& dir, const std::set<std::string>& only = {}, bool with_first = false,
+                        int gap = 1);
+FramePlan PlanVideo(const std::string& path, const std::set<std::string>& only = {}, bool with_first = false,
+                    int gap = 1);
 FramePlan PlanDataset(const std::string& dataset_dir, const std::set<std::string>& only = {},
-                      bool with_first = false);
+                      bool with_first = false, double gap_s = 0, int gap_frames = 0);
+
 
 // Where a command's frames come from: exactly one of the three sources,
 // and optionally only some keys.
@@ -61,9 +68,21 @@ struct FrameSource {
   std::string frames;             // a directory of frames (PlanDirectory)
   std::string video;              // a video file (PlanVideo)
   std::vector<std::string> only;  // only these keys; empty: every frame
+  // How far back each frame's partner lies, so that motion between the two
+  // is alike at any frame rate: `gap_s` seconds at the source's rate (a
+  // video's own, `fps` for a directory, the timestamps of the dataset
+  // layout), the latest frame at least that far back (the earliest frame
+  // when none is), never less than one frame; or, when `gap_frames` > 0,
+  // that many frames. A directory without `fps` pairs consecutive frames.
+  double gap_s = 0.1;  // seconds, [0, 3600]; 0: the previous frame
+  int gap_frames = 0;  // frames, [0, 1000000]; 0: from gap_s
+  double fps = 0;      // frames per second of a directory, 0 (unknown) or (0, 1e6]
 
-  bool IsValid(std::string* error) const;  // exactly one source
+  bool IsValid(std::string* error) const;  // exactly one source, the gap's ranges
 };
+
+// The gap in frames of `source` at `fps` frames per second (0: unknown).
+int GapFrames(const FrameSource& source, double fps);
 
 // The plan of `source`; `with_first` as above. A key in `only` that names
 // no frame of the source is an std::invalid_argument that shows a key.

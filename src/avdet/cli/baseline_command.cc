@@ -29,13 +29,21 @@ struct BaselineArgs {
 void AddBaselineOptions(CLI::App* cmd, BaselineArgs* a) {
   std::vector<std::string> names;
   for (auto n : BaselineNames()) names.emplace_back(n);
-  cmd->add_option("name", a->name, "baseline: framediff, flow, detector, detector+flow, heatmap")
+  std::string listed;
+  for (const std::string& n : names) listed += (listed.empty() ? "" : ", ") + n;
+  cmd->add_option("name", a->name, "baseline: " + listed)
       ->required()
       ->check(CLI::IsMember(names));
   cmd->add_option("--dataset", a->source.dataset, "a dataset in the published layout: its test images, each with the frame before it");
   cmd->add_option("--frames", a->source.frames, "a directory of frames, in the order of the numbers in their names");
   cmd->add_option("--video", a->source.video, "a video file (keys are frame numbers)");
   cmd->add_option("--only", a->source.only, "only these keys, comma separated")->delimiter(',');
+  cmd->add_option("--frame-gap", a->source.gap_s,
+                  "pair each frame with the latest one at least this many seconds back (the source's rate: a "
+                  "video's, --fps, the dataset's timestamps; 0: the previous frame)")
+      ->capture_default_str();
+  cmd->add_option("--frame-gap-frames", a->source.gap_frames, "pair each frame with the one this many frames back (overrides --frame-gap)");
+  cmd->add_option("--fps", a->source.fps, "--frames: the directory's frame rate (default: unknown, consecutive frames)");
   cmd->add_option("--threads", a->options.threads, "worker threads")->capture_default_str();
   cmd->add_option("--set", a->sets, "NAME=VALUE: a parameter of the baseline (see docs/baselines.md)");
   cmd->add_option("--flow-backend", a->flow_backend, "dis-ultrafast, dis-fast, dis-medium, farneback, tvl1 or flo")
