@@ -13,6 +13,7 @@ add_library(avdet
   avdet/core/parameters.cc
   avdet/core/split.cc
   avdet/io/atomic_file.cc
+  avdet/io/baseline_preset.cc
   avdet/io/categories.cc
   avdet/io/coco_reader.cc
   avdet/io/coco_writer.cc

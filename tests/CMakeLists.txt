@@ -59,6 +59,7 @@ avdet_add_test(core_test LABEL unit SOURCES
 avdet_add_test(io_test LABEL unit SOURCES
   io/coco_reader_test.cc
   io/coco_writer_test.cc
+  io/baseline_preset_test.cc
   io/categories_test.cc
   io/image_keys_test.cc
   io/voc_reader_test.cc

@@ -81,6 +81,19 @@ bool BaselineOptions::Set(const std::string& name, double value, std::string* er
   return true;
 }
 
+bool BaselineOptions::ApplyPreset(const BaselinePreset& preset, std::string* error) {
+  if (preset.baseline != BaselineName(kind)) {
+    return Invalid(error, preset.path + ": baseline: the preset is for " + preset.baseline + ", not " +
+                              std::string(BaselineName(kind)));
+  }
+  for (const auto& [name, value] : preset.parameters) {
+    std::string problem;
+    if (!Set(name, value, &problem)) return Invalid(error, preset.path + ": parameters." + name + ": " + problem);
+  }
+  if (std::string problem; !IsValid(&problem)) return Invalid(error, preset.path + ": " + problem);
+  return true;
+}
+
 std::string BaselineParameterReference(bool markdown) {
   std::string out;
   for (const std::string_view name : BaselineNames()) {

@@ -15,6 +15,7 @@
 #include "avdet/baselines/frame_source.h"
 #include "avdet/baselines/framediff.h"
 #include "avdet/baselines/heatmap.h"
+#include "avdet/io/baseline_preset.h"
 #include "avdet/io/coco_writer.h"
 
 namespace avdet::baselines {
@@ -45,6 +46,9 @@ struct BaselineOptions {
   // Sets parameter `name` after its type and range checks; false with the
   // problem in *error (an unknown name lists the baseline's parameters).
   bool Set(const std::string& name, double value, std::string* error);
+  // Sets every parameter of a preset (io/baseline_preset.h) of this kind;
+  // false with the problem, naming the preset's file, in *error.
+  bool ApplyPreset(const BaselinePreset& preset, std::string* error);
   // threads >= 1, and the kind's own options (their IsValid).
   bool IsValid(std::string* error) const;
 };

@@ -21,6 +21,7 @@ struct BaselineArgs {
   std::string name;
   FrameSource source;
   std::vector<std::string> sets;  // NAME=VALUE
+  std::string preset;             // a preset file, applied before the --set values
   BaselineOptions options;
   std::string flow_backend = "dis-medium";
   bool quiet = false;
@@ -45,6 +46,7 @@ void AddBaselineOptions(CLI::App* cmd, BaselineArgs* a) {
   cmd->add_option("--frame-gap-frames", a->source.gap_frames, "pair each frame with the one this many frames back (overrides --frame-gap)");
   cmd->add_option("--fps", a->source.fps, "--frames: the directory's frame rate (default: unknown, consecutive frames)");
   cmd->add_option("--threads", a->options.threads, "worker threads")->capture_default_str();
+  cmd->add_option("--preset", a->preset, "a preset file (avdet tune --preset-out): its parameters, before any --set");
   cmd->add_option("--set", a->sets, "NAME=VALUE: a parameter of the baseline (see docs/baselines.md)");
   cmd->add_option("--flow-backend", a->flow_backend, "dis-ultrafast, dis-fast, dis-medium, farneback, tvl1 or flo")
       ->capture_default_str();
@@ -76,6 +78,10 @@ BaselineOptions Options(const BaselineArgs& a) {
   const auto backend = FlowBackendFromName(a.flow_backend);
   if (!backend) throw std::invalid_argument("unknown flow backend " + a.flow_backend);
   o.flow.backend = *backend;
+  if (!a.preset.empty()) {
+    std::string problem;
+    if (!o.ApplyPreset(ReadBaselinePreset(a.preset), &problem)) throw std::invalid_argument("--preset " + problem);
+  }
   for (const std::string& s : a.sets) {
     const size_t eq = s.find('=');
     if (eq == std::string::npos) throw std::invalid_argument("--set expects NAME=VALUE, got " + s);
@@ -125,7 +131,7 @@ void RunBaselineCommand(const BaselineCommandArgs& a) {
 
 struct TuneArgs {
   BaselineArgs baseline;
-  std::string gt, splits, split = "full";
+  std::string gt, splits, tune_on, report_on, preset_out;
   std::vector<std::string> params;  // NAME=FROM:TO:STEP
 };
 
@@ -149,10 +155,12 @@ void RunTuneCommand(const TuneArgs& t) {
   for (const std::string& p : t.params) options.axes.push_back(ParseAxis(p));
   options.gt = t.gt;
   options.splits = t.splits;
-  options.split = t.split;
+  options.tune_on = t.tune_on;
+  options.report_on = t.report_on;
+  options.preset_out = t.preset_out;
   const TuneJobResult r = RunTuneJob(options);
-  std::printf("avdet tune %s on split \"%s\" (AP@0.1, coco), %zu points:\n", t.baseline.name.c_str(), t.split.c_str(),
-              r.points.size());
+  std::printf("avdet tune %s on %s (%zu images; AP@0.1, coco), %zu points:\n", t.baseline.name.c_str(),
+              r.tune_on.c_str(), r.tune_images, r.points.size());
   for (const TuneAxis& a : options.axes) std::printf("%12s", a.name.c_str());
   std::printf("%10s\n", "AP@0.1");
   for (const TunePoint& p : r.points) {
@@ -164,6 +172,13 @@ void RunTuneCommand(const TuneArgs& t) {
     std::printf(" --set %s=%g", options.axes[k].name.c_str(), r.points[r.best].values[k]);
   }
   std::printf("  (AP@0.1 %.4f)\n", r.points[r.best].ap);
+  const SplitResult& held = r.report.splits[0];
+  std::printf("held out, %s (%zu images):", r.report_on.c_str(), r.report_images);
+  for (const ApResult& ap : held.ap) {
+    std::printf(" AP@%g %s", ap.iou_threshold, ap.ap ? std::to_string(*ap.ap).substr(0, 6).c_str() : "n/a");
+  }
+  std::printf(" CD %s\n", held.center_distance.cd ? std::to_string(*held.center_distance.cd).c_str() : "n/a");
+  if (!t.preset_out.empty()) std::printf("preset written to %s (avdet baseline --preset)\n", t.preset_out.c_str());
 }
 
 }  // namespace
@@ -181,9 +196,14 @@ void AddBaselineCommands(CLI::App& app) {
     auto args = std::make_shared<TuneArgs>();
     CLI::App* cmd = app.add_subcommand("tune", "grid search of a baseline's parameters for the best AP@0.1");
     AddBaselineOptions(cmd, &args->baseline);
-    cmd->add_option("--gt", args->gt, "ground truth (default: the dataset's test split)");
+    cmd->add_option("--gt", args->gt, "ground truth (default: the dataset's test split; needed for --frames, --video)");
     cmd->add_option("--splits", args->splits, "splits file");
-    cmd->add_option("--split", args->split, "the split to maximise AP@0.1 on")->capture_default_str();
+    cmd->add_option("--tune-on", args->tune_on,
+                    "SPLIT or KEY,KEY...: the images the grid is scored on (default: the first half of the scored "
+                    "images)");
+    cmd->add_option("--report-on", args->report_on,
+                    "SPLIT or KEY,KEY...: the images the chosen point is reported on (default: the second half)");
+    cmd->add_option("--preset-out", args->preset_out, "write the chosen parameters as a preset file");
     cmd->add_option("--param", args->params, "NAME=FROM:TO:STEP, one per searched parameter")->required();
     cmd->footer(BaselineParameterReference(/*markdown=*/false));
     cmd->callback([args] { RunTuneCommand(*args); });

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <sstream>
 #include <stdexcept>
 
 #include "avdet/core/error.h"
@@ -64,8 +66,8 @@ std::vector<double> TuneAxis::Values() const {
 }
 
 bool TuneJobOptions::IsValid(std::string* error) const {
-  if (source.dataset.empty()) return Invalid(error, "tune runs on a dataset: give --dataset DIR");
   if (!source.IsValid(error)) return false;
+  if (source.dataset.empty() && gt.empty()) return Invalid(error, "tune on frames or a video needs --gt");
   if (axes.empty()) return Invalid(error, "give at least one --param NAME=FROM:TO:STEP");
   for (const TuneAxis& axis : axes) {
     if (!std::isfinite(axis.from) || !std::isfinite(axis.to) || !std::isfinite(axis.step)) {
@@ -88,6 +90,73 @@ bool TuneJobOptions::IsValid(std::string* error) const {
   return baseline.IsValid(error);
 }
 
+namespace {
+
+// The ground truth of some images only, in the order given.
+GroundTruthSet Subset(const GroundTruthSet& gt, const std::vector<size_t>& images) {
+  std::vector<ImageInfo> infos;
+  std::vector<std::vector<Detection>> boxes;
+  for (size_t i : images) {
+    infos.push_back(gt.images()[i]);
+    boxes.emplace_back(gt.BoxesOf(i).begin(), gt.BoxesOf(i).end());
+  }
+  GroundTruthSet out;
+  out.Assign(std::move(infos), boxes);
+  return out;
+}
+
+// A run's boxes as predictions of `gt` (frames without ground truth dropped).
+PredictionSet PredictionsOf(const BaselineRun& run, const GroundTruthSet& gt) {
+  std::vector<Detection> boxes;
+  std::vector<uint32_t> image_of;
+  for (size_t i = 0; i < run.keys.size(); ++i) {
+    const auto image = gt.FindByKey(run.keys[i]);
+    if (!image) continue;
+    for (const Detection& d : run.boxes[i]) {
+      boxes.push_back(d);
+      image_of.push_back(static_cast<uint32_t>(*image));
+    }
+  }
+  PredictionSet preds;
+  preds.Assign(gt.NumImages(), boxes, image_of);
+  return preds;
+}
+
+// The images of one part: a split's, listed keys, or a half of `scored`.
+std::vector<size_t> Part(const std::string& spec, bool first_half, const std::vector<size_t>& scored,
+                         const GroundTruthSet& gt, const std::vector<Split>& splits, const char* option,
+                         std::string* description) {
+  std::vector<size_t> out;
+  if (spec.empty()) {
+    const size_t half = scored.size() / 2;
+    out.assign(first_half ? scored.begin() : scored.begin() + static_cast<std::ptrdiff_t>(half),
+               first_half ? scored.begin() + static_cast<std::ptrdiff_t>(half) : scored.end());
+    *description = std::string(first_half ? "the first" : "the second") + " half of the scored images";
+    return out;
+  }
+  for (const Split& split : splits) {
+    if (split.name != spec) continue;
+    for (size_t i : scored) {
+      if (split.Contains(gt.images()[i])) out.push_back(i);
+    }
+    *description = "split \"" + spec + "\"";
+    return out;
+  }
+  std::stringstream keys(spec);
+  for (std::string key; std::getline(keys, key, ',');) {
+    const auto image = gt.FindByKey(key);
+    if (!image) {
+      throw std::invalid_argument(std::string(option) + ": \"" + key + "\" is neither a split of the splits file nor "
+                                  "an image key of the ground truth");
+    }
+    out.push_back(*image);
+  }
+  *description = std::to_string(out.size()) + " listed image(s)";
+  return out;
+}
+
+}  // namespace
+
 TuneJobResult RunTuneJob(const TuneJobOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument(error);
@@ -95,14 +164,31 @@ TuneJobResult RunTuneJob(const TuneJobOptions& options) {
   for (const TuneAxis& axis : options.axes) values.push_back(axis.Values());
   const GroundTruthSet gt = ReadGroundTruth(options.gt.empty() ? options.source.dataset + "/test" : options.gt);
   const std::vector<Split> splits = options.splits.empty() ? std::vector<Split>{FullSplit()} : ReadSplits(options.splits);
-  const auto chosen = std::find_if(splits.begin(), splits.end(), [&](const Split& s) { return s.name == options.split; });
-  if (chosen == splits.end()) throw std::invalid_argument("no split named " + options.split);
-  const Split split = *chosen;
   const FramePlan plan = PlanFrames(options.source, !baselines::NeedsPreviousFrame(options.baseline.kind));
+  if (!options.preset_out.empty()) {
+    RefuseOutputOverInput(options.preset_out, {options.gt, options.splits, options.source.video},
+                          {{options.source.frames, kFrameImageExtensions},
+                           {options.source.dataset, kFrameImageExtensions}});
+  }
+  // The scored images: those of the plan with ground truth, in plan order.
+  std::vector<size_t> scored;
+  for (const FramePair& pair : plan.pairs) {
+    if (const auto image = gt.FindByKey(pair.key)) scored.push_back(*image);
+  }
+  TuneJobResult result;
+  const std::vector<size_t> tune_part = Part(options.tune_on, true, scored, gt, splits, "--tune-on", &result.tune_on);
+  const std::vector<size_t> report_part =
+      Part(options.report_on, false, scored, gt, splits, "--report-on", &result.report_on);
+  if (tune_part.empty()) throw std::invalid_argument("--tune-on: " + result.tune_on + " holds no scored image");
+  if (report_part.empty()) throw std::invalid_argument("--report-on: " + result.report_on + " holds no scored image");
+  result.tune_images = tune_part.size();
+  result.report_images = report_part.size();
+  const GroundTruthSet tune_gt = Subset(gt, tune_part), report_gt = Subset(gt, report_part);
   EvaluationOptions eval;
   eval.iou_thresholds = {0.1};
   eval.keep_curves = false;
-  TuneJobResult result;
+  BaselineRun best_run;
+  baselines::BaselineOptions best_options = options.baseline;
   std::vector<size_t> index(values.size(), 0);
   for (;;) {
     baselines::BaselineOptions b = options.baseline;
@@ -111,22 +197,14 @@ TuneJobResult RunTuneJob(const TuneJobOptions& options) {
       point.values.push_back(values[k][index[k]]);
       if (!b.Set(options.axes[k].name, point.values.back(), &error)) throw std::invalid_argument(error);
     }
-    const BaselineRun run = RunBaseline(plan, b);
-    std::vector<Detection> boxes;
-    std::vector<uint32_t> image_of;
-    for (size_t i = 0; i < run.keys.size(); ++i) {
-      const auto image = gt.FindByKey(run.keys[i]);
-      if (!image) continue;
-      for (const Detection& d : run.boxes[i]) {
-        boxes.push_back(d);
-        image_of.push_back(static_cast<uint32_t>(*image));
-      }
-    }
-    PredictionSet preds;
-    preds.Assign(gt.NumImages(), boxes, image_of);
-    const EvaluationResult r = Evaluate(preds, gt, {split}, eval);
+    BaselineRun run = RunBaseline(plan, b);
+    const EvaluationResult r = Evaluate(PredictionsOf(run, tune_gt), tune_gt, {FullSplit()}, eval);
     point.ap = r.splits[0].ap[0].ap.value_or(0.0);
-    if (point.ap > (result.points.empty() ? -1.0 : result.points[result.best].ap)) result.best = result.points.size();
+    if (result.points.empty() || point.ap > result.points[result.best].ap) {
+      result.best = result.points.size();
+      best_run = std::move(run);
+      best_options = b;
+    }
     result.points.push_back(std::move(point));
     size_t k = 0;
     for (; k < values.size(); ++k) {
@@ -135,6 +213,23 @@ TuneJobResult RunTuneJob(const TuneJobOptions& options) {
     }
     if (k == values.size()) break;
   }
+  EvaluationOptions report_eval;
+  report_eval.keep_curves = false;
+  result.report = Evaluate(PredictionsOf(best_run, report_gt), report_gt, {Split{"report", {"*"}}}, report_eval);
+  result.preset.baseline = std::string(baselines::BaselineName(options.baseline.kind));
+  for (const BoundParameter& p : best_options.Parameters()) result.preset.parameters.emplace_back(std::string(p.spec->name), p.Get());
+  result.preset.tuned_text = {{"tune_on", result.tune_on}, {"report_on", result.report_on}};
+  const SplitResult& s = result.report.splits[0];
+  result.preset.tuned_numbers = {{"tune_images", static_cast<double>(result.tune_images)},
+                                 {"tune_AP@0.1", result.points[result.best].ap},
+                                 {"report_images", static_cast<double>(result.report_images)}};
+  for (const ApResult& ap : s.ap) {
+    char key[32];
+    std::snprintf(key, sizeof(key), "report_AP@%g", ap.iou_threshold);
+    result.preset.tuned_numbers.emplace_back(key, ap.ap);
+  }
+  result.preset.tuned_numbers.emplace_back("report_CD", s.center_distance.cd);
+  if (!options.preset_out.empty()) WriteFileAtomically(options.preset_out, BaselinePresetJson(result.preset));
   return result;
 }
 

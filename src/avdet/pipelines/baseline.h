@@ -6,7 +6,9 @@
 // kinds it reads from its input folders).
 //
 // RunTuneJob: a grid search of a baseline's parameters for the best AP@0.1
-// (coco) on one split of a dataset's test images. Each axis is
+// (coco) on one part of the scored images, the chosen point then reported
+// on another part (AP@0.1/0.2/0.3 and CD), so that its figures are not
+// those it was chosen on. Each axis is
 // from, from + step, ... up to `to` (with a tolerance of 1e-9 steps), at most
 // kMaxTuneValues values; every point of the grid is a full run, its values
 // set with BaselineOptions::Set (so types and ranges are those of --set).
@@ -18,6 +20,7 @@
 #include <vector>
 
 #include "avdet/baselines/baseline.h"
+#include "avdet/metrics/evaluation.h"
 
 namespace avdet {
 
@@ -51,15 +54,21 @@ struct TuneAxis {
 };
 
 struct TuneJobOptions {
-  baselines::FrameSource source;       // a dataset (its test images are scored)
+  baselines::FrameSource source;       // frames, a video or a dataset
   baselines::BaselineOptions baseline; // the point every axis starts from
   std::vector<TuneAxis> axes;
-  std::string gt;      // ground truth; empty: the dataset's test split
-  std::string splits;  // a splits file; empty: one split "full"
-  std::string split = "full";  // the split whose AP@0.1 is maximised
+  std::string gt;      // ground truth; empty: the dataset's test split (needed for frames and videos)
+  std::string splits;  // a splits file, for split names in tune_on / report_on
+  // The images the grid is scored on, and those the chosen point is
+  // reported on: a split of `splits` by name, or image keys separated by
+  // commas. Empty: the scored images (those with ground truth) in the
+  // plan's order, the first half for tune_on, the second for report_on.
+  std::string tune_on, report_on;
+  std::string preset_out;  // non-empty: the chosen point as a preset file (written atomically)
 
-  // A dataset source, one axis or more, each finite with from <= to, step > 0,
-  // at most kMaxTuneValues values, naming a parameter of the baseline.
+  // A source (frames and videos with gt), one axis or more, each finite
+  // with from <= to, step > 0, at most kMaxTuneValues values, naming a
+  // parameter of the baseline.
   bool IsValid(std::string* error) const;
 };
 
@@ -71,6 +80,11 @@ struct TunePoint {
 struct TuneJobResult {
   std::vector<TunePoint> points;  // the grid, the first axis fastest
   size_t best = 0;                // index into points
+  std::string tune_on, report_on;  // what each part was, in words
+  size_t tune_images = 0, report_images = 0;
+  // The chosen point on the report part: AP@0.1, 0.2, 0.3 and CD (split "report").
+  EvaluationResult report;
+  BaselinePreset preset;  // the chosen point, every parameter of the baseline
 };
 
 TuneJobResult RunTuneJob(const TuneJobOptions& options);
