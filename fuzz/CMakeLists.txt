@@ -31,6 +31,7 @@ avdet_add_fuzzer(detections avdet::media)
 avdet_add_fuzzer(frame avdet::media)
 avdet_add_fuzzer(manifest_paths avdet::media)
 avdet_add_fuzzer(heuristic_labels avdet::media)
+avdet_add_fuzzer(preset avdet::media)
 # The subcommands themselves, compiled in (no module to load).
 avdet_add_fuzzer(cli_options avdet::media CLI11::CLI11)
 target_sources(cli_options_fuzzer PRIVATE

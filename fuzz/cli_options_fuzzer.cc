@@ -191,6 +191,8 @@ void MakeTemplates() {
   // A recording, alone and in a train layout.
   WriteRecording(d + "/recording/recording.wav", d + "/recording/cam0_rectified", d + "/recording/labels.txt");
   WriteRecording(d + "/train/rec.wav", d + "/train/rec/eval/cam0_rectified", d + "/train/rec/eval/labels.txt");
+  // A preset for framediff, the template's baseline.
+  Put(d + "/preset.json", "{\"avdet_preset\": 1, \"baseline\": \"framediff\", \"parameters\": {\"close\": 9}}\n");
   // A folder no command may replace (not written by avdet).
   Put(d + "/foreign/keep.txt", "not an avdet output\n");
   // A manifest over the dataset's test split, one row from heatmaps.
@@ -217,13 +219,16 @@ void MakeTemplates() {
   const std::vector<Option> baseline = {
       {"", "framediff"}, {"--threads", "1"}, Off("--set", "threshold=25"), {"--flow-backend", "dis-ultrafast"},
       Flag("--camera-motion"), Off("--classes", "car,truck"), Off("--pred-categories", "coco"),
-      Off("--input-size", "640"), Off("--heatmaps", d + "/heatmaps"), Flag("--quiet")};
+      Off("--input-size", "640"), Off("--heatmaps", d + "/heatmaps"), Flag("--quiet"), Off("--frame-gap", "0.1"),
+      Off("--frame-gap-frames", "2"), Off("--preset", d + "/preset.json")};
   std::vector<Option> on_frames = baseline;
+  on_frames.push_back(Off("--fps", "30"));
   on_frames.push_back({"--only", frames_key});
   std::vector<Option> on_dataset = baseline;
   on_dataset.insert(on_dataset.end(), {{"--only", dataset_key}, {"--detections", d + "/dataset/test/vehicle_detections.json"}});
   std::vector<Option> tune = on_dataset;
-  tune.insert(tune.end(), {{"--param", "threshold=20:30:10"}, {"--split", "full"}, {"--splits", d + "/splits.json"}});
+  tune.insert(tune.end(), {{"--param", "threshold=20:30:10"}, {"--tune-on", "full"}, {"--report-on", "full"},
+                           {"--splits", d + "/splits.json"}, {"--preset-out", out + "/preset.json"}});
   const std::vector<Option> tables = {
       Flag("--compare-published"), Off("--published", d + "/published-results.json"),
       {"--resamples", "5"}, {"--seed", "1"}, Off("--compare", "Frame differencing,AV-Det"),

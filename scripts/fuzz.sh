@@ -4,7 +4,7 @@
 # from tests/data/. Usage: scripts/fuzz.sh [SECONDS] [TARGET ...]
 #   TARGET: voc_xml coco_gt coco_results splits manifest published labels
 #           frame_name image_size yolo categories flo npy audio detections
-#           frame manifest_paths heuristic_labels cli_options (default: all)
+#           frame manifest_paths heuristic_labels preset cli_options (default: all)
 # The corpora grow in build-fuzz/corpus/<target>/ from run to run. A crash,
 # a sanitizer report, a leak, a timeout (10 s per input) or memory beyond
 # 2 GB is saved as build-fuzz/findings/<target>-<kind>-<hash> and the
@@ -14,7 +14,7 @@ cd "$(dirname "$0")/.."
 seconds=${1:-60}
 shift || true
 all=(voc_xml coco_gt coco_results splits manifest published labels frame_name image_size yolo categories flo npy audio
-  detections frame manifest_paths heuristic_labels cli_options)
+  detections frame manifest_paths heuristic_labels preset cli_options)
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=("${all[@]}")
 build=build-fuzz
@@ -33,6 +33,7 @@ seeds() {
     coco_results) find tests/data -name 'pred*.json' | grep -v /bad/ ;;
     splits) echo tests/data/samples/splits.json; echo results/splits/freiburg.json ;;
     manifest) echo tests/data/samples/manifest.json ;;
+    preset) echo tests/data/samples/preset.json ;;
     published) echo tests/data/samples/published-results.json ;;
     labels) echo tests/data/samples/labels.txt ;;
     frame_name) ;;  # written below
