@@ -36,7 +36,9 @@ TEST(TuneJob, EveryPointScoresAsTheBaselineJobWithItsParameters) {
   t.source.dataset = Dataset();
   t.baseline.kind = baselines::BaselineKind::kFrameDiff;
   t.axes = {{"threshold", 10, 40, 15}, {"close", 5, 25, 20}};
+  t.tune_on = "full";  // every test image, as the baseline job's output is scored
   const TuneJobResult r = RunTuneJob(t);
+  EXPECT_EQ(r.report_on, "the second half of the scored images");
   ASSERT_EQ(r.points.size(), 6u);  // 3 x 2, the first axis fastest
   EXPECT_EQ(r.points[1].values, (std::vector<double>{25, 5}));
   EXPECT_EQ(r.points[3].values, (std::vector<double>{10, 25}));
@@ -55,6 +57,17 @@ TEST(TuneJob, EveryPointScoresAsTheBaselineJobWithItsParameters) {
   }
   EXPECT_EQ(r.points[r.best].ap, best);
   for (size_t i = 0; i < r.best; ++i) EXPECT_LT(r.points[i].ap, best);  // the first best
+  // The held-out half is reported with every figure; the preset holds the
+  // chosen point.
+  ASSERT_EQ(r.report.splits.size(), 1u);
+  EXPECT_EQ(r.report.splits[0].ap.size(), 3u);
+  EXPECT_GT(r.report_images, 0u);
+  EXPECT_EQ(r.preset.baseline, "framediff");
+  baselines::BaselineOptions chosen;
+  std::string error;
+  ASSERT_TRUE(chosen.ApplyPreset(r.preset, &error)) << error;
+  EXPECT_EQ(chosen.framediff.threshold, r.points[r.best].values[0]);
+  EXPECT_EQ(chosen.framediff.close, r.points[r.best].values[1]);
 }
 
 TEST(TuneJob, OptionsAreCheckedBeforeAnythingRuns) {
@@ -80,7 +93,7 @@ TEST(TuneJob, OptionsAreCheckedBeforeAnythingRuns) {
   t.source.dataset.clear();
   t.source.frames = Dataset();
   EXPECT_FALSE(t.IsValid(&error));
-  EXPECT_THAT(error, HasSubstr("tune runs on a dataset"));
+  EXPECT_THAT(error, HasSubstr("needs --gt"));
 }
 
 TEST(HeuristicJob, ResultAndFilesAgree) {

@@ -122,7 +122,8 @@ PredictionSet PredictionsOf(const BaselineRun& run, const GroundTruthSet& gt) {
   return preds;
 }
 
-// The images of one part: a split's, listed keys, or a half of `scored`.
+// The images of one part: a split's (every image of the ground truth in
+// it, as `avdet score` counts them), listed keys, or a half of `scored`.
 std::vector<size_t> Part(const std::string& spec, bool first_half, const std::vector<size_t>& scored,
                          const GroundTruthSet& gt, const std::vector<Split>& splits, const char* option,
                          std::string* description) {
@@ -136,7 +137,7 @@ std::vector<size_t> Part(const std::string& spec, bool first_half, const std::ve
   }
   for (const Split& split : splits) {
     if (split.name != spec) continue;
-    for (size_t i : scored) {
+    for (size_t i = 0; i < gt.NumImages(); ++i) {
       if (split.Contains(gt.images()[i])) out.push_back(i);
     }
     *description = "split \"" + spec + "\"";
@@ -179,8 +180,8 @@ TuneJobResult RunTuneJob(const TuneJobOptions& options) {
   const std::vector<size_t> tune_part = Part(options.tune_on, true, scored, gt, splits, "--tune-on", &result.tune_on);
   const std::vector<size_t> report_part =
       Part(options.report_on, false, scored, gt, splits, "--report-on", &result.report_on);
-  if (tune_part.empty()) throw std::invalid_argument("--tune-on: " + result.tune_on + " holds no scored image");
-  if (report_part.empty()) throw std::invalid_argument("--report-on: " + result.report_on + " holds no scored image");
+  if (tune_part.empty()) throw std::invalid_argument("--tune-on: " + result.tune_on + " holds no image");
+  if (report_part.empty()) throw std::invalid_argument("--report-on: " + result.report_on + " holds no image");
   result.tune_images = tune_part.size();
   result.report_images = report_part.size();
   const GroundTruthSet tune_gt = Subset(gt, tune_part), report_gt = Subset(gt, report_part);

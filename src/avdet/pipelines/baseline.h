@@ -60,9 +60,11 @@ struct TuneJobOptions {
   std::string gt;      // ground truth; empty: the dataset's test split (needed for frames and videos)
   std::string splits;  // a splits file, for split names in tune_on / report_on
   // The images the grid is scored on, and those the chosen point is
-  // reported on: a split of `splits` by name, or image keys separated by
-  // commas. Empty: the scored images (those with ground truth) in the
-  // plan's order, the first half for tune_on, the second for report_on.
+  // reported on: a split of `splits` by name (every ground-truth image in
+  // it, as `avdet score` counts them), or image keys separated by commas.
+  // Empty: the images with ground truth that the plan boxes (test images
+  // without a partner frame left out), in the plan's order, the first half
+  // for tune_on, the second for report_on.
   std::string tune_on, report_on;
   std::string preset_out;  // non-empty: the chosen point as a preset file (written atomically)
 
