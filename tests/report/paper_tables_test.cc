@@ -109,5 +109,19 @@ TEST(PaperTables, IdenticalImagesGiveAZeroWidthIntervalAndFormatsAgree) {
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 3 * 4);
 }
 
+// A row name holding quotes and commas stays one CSV field (RFC 4180).
+TEST(PaperTables, CsvQuotesNamesAsRfc4180Does) {
+  testing::ScratchDir dir;
+  IdenticalImages(dir, 3);
+  SamePredictions(dir, "p.json", 3, 5);
+  dir.Write("manifest.json", R"({"ground_truth": "gt.json", "table": "teacher",
+      "rows": [{"name": "Mine, \"tuned\"", "group": "baseline", "predictions": "p.json"}]})");
+  TableOptions options;
+  options.bootstrap.resamples = 10;
+  const PaperTable table = BuildPaperTable(ReadManifest((dir.path() / "manifest.json").string()), options);
+  const std::string csv = RenderPaperTableCsv(table);
+  EXPECT_NE(csv.find("\n\"Mine, \"\"tuned\"\"\",baseline,full,AP@0.1,"), std::string::npos) << csv;
+}
+
 }  // namespace
 }  // namespace avdet

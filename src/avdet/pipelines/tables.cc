@@ -11,6 +11,7 @@
 #include "avdet/io/atomic_file.h"
 #include "avdet/io/ground_truth_reader.h"
 #include "avdet/io/output_files.h"
+#include "avdet/report/csv.h"
 #include "avdet/report/plot.h"
 #include "avdet/report/score_report.h"
 
@@ -65,7 +66,7 @@ void WriteCurves(const PaperTable& table, const std::string& out, const std::vec
         PlotSeries s{row.name, ap.curve.recall, ap.curve.precision, colors[k % 6][0], colors[k % 6][1], colors[k % 6][2], 0};
         ++k;
         for (size_t i = 0; i < ap.curve.recall.size(); ++i) {
-          csv << '"' << row.name << "\"," << ap.curve.recall[i] << "," << ap.curve.precision[i] << "," << ap.curve.score[i] << "\n";
+          csv << CsvQuoted(row.name) << "," << ap.curve.recall[i] << "," << ap.curve.precision[i] << "," << ap.curve.score[i] << "\n";
         }
         plot.series.push_back(s);
       }

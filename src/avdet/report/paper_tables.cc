@@ -15,6 +15,7 @@
 #include "avdet/io/ground_truth_reader.h"
 #include "avdet/io/json_document.h"
 #include "avdet/io/splits_reader.h"
+#include "avdet/report/csv.h"
 #include "avdet/report/published_results.h"
 #include "avdet/report/score_report.h"
 
@@ -317,7 +318,7 @@ std::string RenderPaperTableCsv(const PaperTable& t) {
     for (const auto& s : t.splits) {
       for (const auto& m : t.metrics) {
         const Cell& c = row.cells.at(s + "/" + m);
-        out << '"' << row.name << "\"," << row.group << "," << s << "," << m << ","
+        out << CsvQuoted(row.name) << "," << row.group << "," << s << "," << m << ","
             << (c.value ? Number(*c.value, "AP@") : "") << "," << (c.interval ? Number(c.interval->low, "AP@") : "") << ","
             << (c.interval ? Number(c.interval->high, "AP@") : "") << "," << (c.published ? Number(*c.published, "AP@") : "") << "\n";
       }

@@ -9,6 +9,7 @@
 #include "avdet/core/enum_names.h"
 #include "avdet/core/error.h"
 #include "avdet/metrics/coco_summary.h"
+#include "avdet/report/csv.h"
 
 namespace avdet {
 namespace {
@@ -112,17 +113,6 @@ Json CdJson(const CenterDistanceResult& cd) {
   j["images_pred_only"] = cd.images_pred_only;
   j["pairs"] = cd.pairs;
   return j;
-}
-
-// A CSV field, quoted when it holds a comma, a quote or a line break.
-std::string CsvField(const std::string& text) {
-  if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
-  std::string out = "\"";
-  for (char c : text) {
-    if (c == '"') out += '"';
-    out += c;
-  }
-  return out + "\"";
 }
 
 // A table cell: Markdown escapes its pipes; neither keeps a line break.
