@@ -228,7 +228,7 @@ void MakeTemplates() {
   on_dataset.insert(on_dataset.end(), {{"--only", dataset_key}, {"--detections", d + "/dataset/test/vehicle_detections.json"}});
   std::vector<Option> tune = on_dataset;
   tune.insert(tune.end(), {{"--param", "threshold=20:30:10"}, {"--tune-on", "full"}, {"--report-on", "full"},
-                           {"--splits", d + "/splits.json"}, {"--preset-out", out + "/preset.json"}});
+                           {"--splits", d + "/splits.json"}, {"--preset-out", out + "/preset.json", true, out + "/preset.{}"}});
   const std::vector<Option> tables = {
       Flag("--compare-published"), Off("--published", d + "/published-results.json"),
       {"--resamples", "5"}, {"--seed", "1"}, Off("--compare", "Frame differencing,AV-Det"),
