@@ -106,8 +106,10 @@ avdet_add_test(media_io_test LABEL unit SOURCES
   report/plot_test.cc)
 target_link_libraries(media_io_test PRIVATE avdet::media PNG::PNG)
 avdet_add_test(baselines_test LABEL end-to-end SOURCES
+  baselines/ap_of_run.cc
   baselines/baseline_test.cc
-  baselines/bgsub_test.cc)
+  baselines/bgsub_test.cc
+  baselines/resample_test.cc)
 target_link_libraries(baselines_test PRIVATE avdet::media)
 # bench/compare_benchmarks, the comparison scripts/bench.sh prints.
 if(AVDET_BUILD_BENCHMARKS)

@@ -517,7 +517,7 @@ TEST(BaselineParameters, SetChecksTypeAndRangeAndNamesTheParameters) {
   EXPECT_FALSE(o.Set("threshold", HUGE_VAL, &error));
   EXPECT_FALSE(o.Set("magnitude", 1, &error));
   EXPECT_EQ(error, "framediff has no parameter \"magnitude\"; its parameters are threshold, blur, close, open, "
-                   "min_area, mass, scale");
+                   "min_area, mass, scale, ref_height");
   // detector+flow: the detector's, the flow's and its own.
   o.kind = BaselineKind::kDetectorFlow;
   EXPECT_TRUE(o.Set("confidence", 0.5, &error));

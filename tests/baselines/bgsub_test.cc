@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/background_segm.hpp>
 
+#include <cmath>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -20,6 +21,7 @@
 #include "avdet/core/error.h"
 #include "avdet/io/coco_reader.h"
 #include "avdet/metrics/evaluation.h"
+#include "ap_of_run.h"
 #include "test_util.h"
 
 namespace avdet::baselines {
@@ -51,8 +53,67 @@ TEST(BgSub, BoxesTheMovingBlockAfterTheWarmUp) {
     EXPECT_NEAR(boxes[0].box.y, 40, 2);
     EXPECT_NEAR(boxes[0].box.w, 60, 3);
     EXPECT_NEAR(boxes[0].box.h, 30, 3);
-    EXPECT_NEAR(boxes[0].score, 60 * 30 / 1000.0, 0.2);  // area in thousands of pixels
+    // Area in thousands of reference pixels: the 120-row frame is 0.3 of the
+    // 400-row reference height.
+    EXPECT_NEAR(boxes[0].score, 60 * 30 / (0.3 * 0.3) / 1000.0, 2);
   }
+}
+
+// A shaking camera: a textured scene shifted by a few pixels each frame
+// (frame 40 jolts further than the model has seen), the block at x in
+// scene coordinates.
+double ShakeX(int i) { return i == 40 ? 34 : 20 + 6 * std::sin(0.9 * i); }
+double ShakeY(int i) { return i == 40 ? 10 : 20 + 4 * std::cos(1.3 * i); }
+cv::Mat ShakenFrame(int i, int x) {
+  cv::Mat scene(160, 360, CV_8UC3);
+  cv::RNG rng(5);
+  rng.fill(scene, cv::RNG::UNIFORM, 40, 200);
+  cv::GaussianBlur(scene, scene, cv::Size(7, 7), 2);
+  // Strong edges, which a shift turns into foreground.
+  for (int k = 0; k < 24; ++k) {
+    cv::rectangle(scene, cv::Rect(rng.uniform(0, 340), rng.uniform(0, 140), 16, 16),
+                  cv::Scalar(rng.uniform(0, 255), rng.uniform(0, 255), rng.uniform(0, 255)), cv::FILLED);
+  }
+  if (x >= 0) cv::rectangle(scene, cv::Rect(x + 20, 60, 60, 30), cv::Scalar(240, 240, 240), cv::FILLED);
+  const double dx = ShakeX(i), dy = ShakeY(i);
+  const cv::Matx23d shift(1, 0, -dx, 0, 1, -dy);
+  cv::Mat frame;
+  cv::warpAffine(scene, frame, shift, cv::Size(320, 120), cv::INTER_LINEAR);
+  return frame;
+}
+
+TEST(BgSub, CameraMotionCompensationKeepsTheBackgroundStill) {
+  auto boxes_after_shaking = [](bool compensate) {
+    BgSubOptions options;
+    options.compensate_camera = compensate;
+    options.warmup = 0;
+    BackgroundSubtraction model(options);
+    for (int i = 0; i < 40; ++i) model.Learn(ShakenFrame(i, -1));
+    return model.Apply(ShakenFrame(40, 150));
+  };
+  const std::vector<Detection> shaken = boxes_after_shaking(false);
+  const std::vector<Detection> compensated = boxes_after_shaking(true);
+  // Uncompensated, the shifted texture's edges are foreground: the block
+  // is lost among them or merged with them. Compensated, it is the one box
+  // but for slivers of a pixel or two along edges (sub-pixel registration).
+  const auto only_the_block = [](const std::vector<Detection>& boxes) {
+    int blocks = 0;
+    for (const Detection& d : boxes) {
+      if (d.box.w * d.box.h > 40) ++blocks;
+    }
+    return blocks == 1 && boxes[0].box.w < 80 && boxes[0].box.h < 45;
+  };
+  EXPECT_FALSE(only_the_block(shaken)) << shaken.size() << " boxes, the first " << shaken[0].box.w << " x "
+                                       << shaken[0].box.h;
+  std::string listed;
+  for (const Detection& d : compensated) {
+    listed += " (" + std::to_string(d.box.x) + ", " + std::to_string(d.box.y) + ", " + std::to_string(d.box.w) + " x " +
+              std::to_string(d.box.h) + ")";
+  }
+  ASSERT_TRUE(only_the_block(compensated)) << compensated.size() << " boxes:" << listed;
+  // Where the block is in this frame: scene x + 20 - dx.
+  EXPECT_NEAR(compensated[0].box.x, 170 - ShakeX(40), 3);
+  EXPECT_NEAR(compensated[0].box.y, 60 - ShakeY(40), 3);
 }
 
 TEST(BgSub, ParametersAreCheckedAndAFrameOfAnotherSizeIsNamed) {
@@ -108,26 +169,6 @@ std::vector<std::vector<Detection>> PlainMog2(const std::vector<std::string>& fr
   return out;
 }
 
-// AP@0.1 of per-frame boxes (keyed by frame stem) against the COCO ground truth.
-double Ap01(const GroundTruthSet& gt, const std::vector<std::string>& keys,
-            const std::vector<std::vector<Detection>>& boxes) {
-  std::vector<Detection> flat;
-  std::vector<uint32_t> image_of;
-  for (size_t i = 0; i < keys.size(); ++i) {
-    const std::optional<size_t> image = gt.FindByKey(keys[i]);
-    if (!image) continue;  // before the annotated range
-    for (const Detection& d : boxes[i]) {
-      flat.push_back(d);
-      image_of.push_back(static_cast<uint32_t>(*image));
-    }
-  }
-  PredictionSet preds;
-  preds.Assign(gt.NumImages(), flat, image_of);
-  EvaluationOptions options;
-  options.iou_thresholds = {0.1};
-  return *Evaluate(preds, gt, {FullSplit()}, options).splits[0].ap[0].ap;
-}
-
 TEST(BgSub, RealFootageAtLeastThePlainOpenCvScript) {
   const std::string dir = testing::DataPath("realdata/cdnet_highway_300");
   const GroundTruthSet gt = ReadCocoGroundTruth(dir + "/gt_coco.json");
@@ -137,8 +178,8 @@ TEST(BgSub, RealFootageAtLeastThePlainOpenCvScript) {
   const BaselineRun run = RunBaseline(plan, options);
   std::vector<std::string> frames = {plan.pairs.front().previous_ref}, keys = {"first"};
   for (const FramePair& p : plan.pairs) frames.push_back(p.current_ref), keys.push_back(p.key);
-  const double plain = Ap01(gt, keys, PlainMog2(frames));
-  const double ours = Ap01(gt, run.keys, run.boxes);
+  const double plain = testing::ApOfRun(gt, keys, PlainMog2(frames));
+  const double ours = testing::ApOfRun(gt, run.keys, run.boxes);
   std::cout << "AP@0.1 on 300 CDnet highway frames: bgsub " << ours << ", plain OpenCV MOG2 " << plain << "\n";
   EXPECT_GT(plain, 0.5);  // the script works on this footage
   EXPECT_GE(ours, plain - 1e-12);

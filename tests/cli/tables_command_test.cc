@@ -24,7 +24,7 @@ TEST(ReproduceCommand, WritesTheWholeMainJobIntoOneFolder) {
   ASSERT_EQ(RunAvdet("reproduce --out '" + out + "' --resamples 100", &text), 0) << text;
   for (const char* f : {"index.md", "table1/table.md", "table1/table.tex", "table1/table.json", "table1/pr_full_iou0.1.png",
                         "heuristic/heuristic.json", "snr/snr_curve.png", "snr/snr_curve.tex", "predictions/framediff.json",
-                        "predictions/bgsub.json",
+                        "predictions/bgsub.json", "predictions/bgsub+camera-motion.json",
                         "dataset/contact_sheet.png"}) {
     EXPECT_TRUE(fs::exists(fs::path(out) / f)) << f;
   }
@@ -33,7 +33,7 @@ TEST(ReproduceCommand, WritesTheWholeMainJobIntoOneFolder) {
   EXPECT_THAT(text, HasSubstr("volume heuristic precision"));
   std::ifstream in(fs::path(out) / "table1" / "table.json");
   const auto j = nlohmann::json::parse(in);
-  EXPECT_EQ(j["rows"].size(), 11u);  // 5 baselines, background subtraction, 5 AV-Det rows
+  EXPECT_EQ(j["rows"].size(), 12u);  // 5 baselines, background subtraction with and without camera motion, 5 AV-Det rows
   EXPECT_EQ(j["rows"][0]["splits"]["full"]["AP@0.1"]["published"].get<double>(), 0.3921);
 }
 

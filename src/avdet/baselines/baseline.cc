@@ -34,7 +34,7 @@ std::vector<std::string_view> BaselineNames() { return NamesOf(kBaselineNames); 
 namespace {
 
 constexpr Parameter<BaselineOptions> kDetectorFlowParameters[] = {
-    {{"min_flow", ParameterType::kReal, 0, 1e4, false, "pixels per frame",
+    {{"min_flow", ParameterType::kReal, 0, 1e4, false, "ref. pixels per pair",
       "mean flow magnitude inside a detector box needed to keep it (drops parked vehicles)"},
      &BaselineOptions::min_flow},
 };
@@ -168,8 +168,8 @@ class FrameCache {
 // pair's previous frame.
 struct Prepared {
   std::string ref;
-  cv::Mat image;
-  cv::Mat Get(const std::string& r, const cv::Mat& frame, const FrameDiffOptions& o) {
+  FrameDiffFrame image;
+  FrameDiffFrame Get(const std::string& r, const cv::Mat& frame, const FrameDiffOptions& o) {
     if (r != ref) {
       image = FrameDiffPrepare(frame, o);
       ref = r;
@@ -195,7 +195,7 @@ std::vector<Detection> RunPair(const BaselineOptions& o, const FramePair& pair, 
                                const cv::Mat& current, Detector* detector, Prepared* prepared) {
   switch (o.kind) {
     case BaselineKind::kFrameDiff: {
-      const cv::Mat a = prepared->Get(pair.previous_ref, previous, o.framediff);
+      const FrameDiffFrame a = prepared->Get(pair.previous_ref, previous, o.framediff);
       return FrameDiffBoxesPrepared(a, prepared->Get(pair.current_ref, current, o.framediff), o.framediff);
     }
     case BaselineKind::kFlow:
@@ -203,6 +203,7 @@ std::vector<Detection> RunPair(const BaselineOptions& o, const FramePair& pair, 
     case BaselineKind::kDetector: return detector->Detect(current, pair.key);
     case BaselineKind::kDetectorFlow: {
       const cv::Mat magnitude = FlowMagnitude(PairFlow(o, pair, previous, current), o.flow);
+      const double min_flow_units = FrameUnits::ForFrame(magnitude.rows, o.flow.ref_height, 1).frame;
       std::vector<Detection> kept;
       for (const Detection& d : detector->Detect(current, pair.key)) {
         const cv::Rect r = cv::Rect(static_cast<int>(std::floor(d.box.x)), static_cast<int>(std::floor(d.box.y)),
@@ -210,7 +211,7 @@ std::vector<Detection> RunPair(const BaselineOptions& o, const FramePair& pair, 
                                     std::max(1, static_cast<int>(std::ceil(d.box.h)))) &
                            cv::Rect(0, 0, magnitude.cols, magnitude.rows);
         if (r.area() == 0) continue;
-        if (cv::mean(magnitude(r))[0] >= o.min_flow) kept.push_back(d);
+        if (cv::mean(magnitude(r))[0] >= o.min_flow * min_flow_units) kept.push_back(d);
       }
       return kept;
     }

@@ -33,7 +33,8 @@ struct BaselineOptions {
   HeatmapOptions heatmap;
   BgSubOptions bgsub;
   // detector+flow: keep a detector box when the mean flow magnitude inside
-  // it is at least this many pixels (drops parked vehicles).
+  // it is at least this many pixels (drops parked vehicles); reference
+  // pixels at the flow's ref_height, like the flow's own sizes.
   double min_flow = 1.0;
   int threads = 1;  // worker threads, >= 1
 

@@ -1,7 +1,9 @@
 #include "avdet/baselines/bgsub.h"
 
 #include <opencv2/imgproc.hpp>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/video/background_segm.hpp>
+#include <opencv2/video/tracking.hpp>
 
 #include <cmath>
 
@@ -24,22 +26,18 @@ constexpr P kParameters[] = {
     {{"shadows", T::kBoolean, 0, 1, false, "", "detect shadows and drop them from the mask"}, &BgSubOptions::shadows},
     {{"learning_rate", T::kReal, -1, 1, false, "per frame", "model update rate (-1: automatic)"},
      &BgSubOptions::learning_rate},
-    {{"open", T::kInteger, 0, kMaxKernelPixels, false, "pixels", "opening kernel, drops specks"}, &BgSubOptions::open},
-    {{"close", T::kInteger, 0, kMaxKernelPixels, false, "pixels", "closing kernel, joins a vehicle's parts"},
+    {{"open", T::kInteger, 0, kMaxKernelPixels, false, "ref. pixels", "opening kernel, drops specks"}, &BgSubOptions::open},
+    {{"close", T::kInteger, 0, kMaxKernelPixels, false, "ref. pixels", "closing kernel, joins a vehicle's parts"},
      &BgSubOptions::close},
-    {{"min_area", T::kInteger, 1, 1e9, false, "pixels", "smallest component kept"}, &BgSubOptions::min_area},
+    {{"min_area", T::kInteger, 1, 1e9, false, "ref. pixels", "smallest component kept"}, &BgSubOptions::min_area},
     {{"warmup", T::kInteger, 0, 1e6, false, "frames", "frames of a sequence whose boxes are dropped"},
      &BgSubOptions::warmup},
-    {{"scale", T::kReal, 0, 1, true, "", "working scale of the frames (kernels and min_area scale with it)"},
+    {{"scale", T::kReal, 0, 1, true, "", "working scale, a share of ref_height (kernels and min_area scale with it)"},
      &BgSubOptions::scale},
+    {{"ref_height", T::kReal, 0, kMaxRefHeight, false, "pixels",
+      "frame height the sizes are stated for (they scale with the frame's; 0: the frame's own pixels)"},
+     &BgSubOptions::ref_height},
 };
-
-// An odd kernel size for `size` pixels at `scale` (0 stays 0).
-int Scaled(int size, double scale) {
-  if (size <= 0) return 0;
-  const int s = std::max(1, static_cast<int>(std::lround(size * scale)));
-  return s % 2 ? s : s + 1;
-}
 
 }  // namespace
 
@@ -67,36 +65,95 @@ BackgroundSubtraction::BackgroundSubtraction(const BgSubOptions& options) : opti
   }
 }
 
-cv::Mat BackgroundSubtraction::Prepare(const cv::Mat& frame) const {
-  if (options_.scale >= 1) return frame;
-  cv::Mat small;
-  cv::resize(frame, small, ScaledSize(frame.size(), options_.scale), 0, 0, cv::INTER_AREA);
-  return small;
+namespace {
+
+// The homography from `current` to `previous` (grey frames of one size):
+// corners of `previous` tracked into `current` by pyramidal Lucas-Kanade,
+// fitted by RANSAC; the identity when too few corners track.
+cv::Matx33d CurrentToPrevious(const cv::Mat& previous, const cv::Mat& current) {
+  std::vector<cv::Point2f> from, to;
+  cv::goodFeaturesToTrack(previous, from, 400, 0.01, 8);
+  if (from.size() < 8) return cv::Matx33d::eye();
+  std::vector<unsigned char> found;
+  std::vector<float> error;
+  cv::calcOpticalFlowPyrLK(previous, current, from, to, found, error);
+  std::vector<cv::Point2f> a, b;
+  for (size_t i = 0; i < from.size(); ++i) {
+    if (found[i]) a.push_back(to[i]), b.push_back(from[i]);
+  }
+  if (a.size() < 8) return cv::Matx33d::eye();
+  const cv::Mat h = cv::findHomography(a, b, cv::RANSAC, 1.5, cv::noArray(), 2000, 0.995);
+  if (h.empty()) return cv::Matx33d::eye();
+  // A motion below half a pixel at every corner of the frame is taken as
+  // none: products of such small errors would drift over a long sequence
+  // from a camera that does not move.
+  const cv::Matx33d m(h);
+  double largest = 0;
+  for (const cv::Point2d c : {cv::Point2d(0, 0), cv::Point2d(previous.cols, 0), cv::Point2d(0, previous.rows),
+                              cv::Point2d(previous.cols, previous.rows)}) {
+    const cv::Vec3d p = m * cv::Vec3d(c.x, c.y, 1);
+    largest = std::max(largest, std::hypot(p[0] / p[2] - c.x, p[1] / p[2] - c.y));
+  }
+  return largest < 0.5 ? cv::Matx33d::eye() : m;
 }
 
-void BackgroundSubtraction::Learn(const cv::Mat& frame) {
-  cv::Mat mask;
-  model_->apply(Prepare(frame), mask, options_.learning_rate);
-  ++frames_;
+}  // namespace
+
+cv::Mat BackgroundSubtraction::Prepare(const cv::Mat& frame, cv::Mat* coverage) {
+  // The units of the sequence's first frame (every frame has its size).
+  if (frames_ == 0) units_ = FrameUnits::ForFrame(frame.rows, options_.ref_height, options_.scale);
+  cv::Mat small = frame;
+  if (units_.resize < 1) cv::resize(frame, small, ScaledSize(frame.size(), units_.resize), 0, 0, cv::INTER_AREA);
+  if (!options_.compensate_camera) return small;
+  cv::Mat gray;
+  if (small.channels() == 3) cv::cvtColor(small, gray, cv::COLOR_BGR2GRAY);
+  else gray = small;
+  if (frames_ == 0) to_first_ = cv::Matx33d::eye();
+  else to_first_ = to_first_ * CurrentToPrevious(previous_gray_, gray);
+  previous_gray_ = gray;
+  cv::Mat warped;
+  cv::warpPerspective(small, warped, cv::Mat(to_first_), small.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  const cv::Mat ones(small.size(), CV_8U, cv::Scalar(255));
+  cv::warpPerspective(ones, *coverage, cv::Mat(to_first_), small.size(), cv::INTER_NEAREST, cv::BORDER_CONSTANT,
+                      cv::Scalar(0));
+  // A margin inside the covered part: interpolation and the replicated
+  // border are not the scene.
+  cv::erode(*coverage, *coverage, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(9, 9)));
+  return warped;
 }
+
+// The model's foreground of `frame` in the frame's own coordinates (at the
+// working scale), after it learnt from it.
+cv::Mat BackgroundSubtraction::Foreground(const cv::Mat& frame) {
+  cv::Mat coverage, mask;
+  model_->apply(Prepare(frame, &coverage), mask, options_.learning_rate);
+  ++frames_;
+  if (!options_.compensate_camera) return mask;
+  mask.setTo(0, coverage == 0);
+  cv::Mat back;
+  cv::warpPerspective(mask, back, cv::Mat(to_first_), mask.size(), cv::INTER_NEAREST | cv::WARP_INVERSE_MAP,
+                      cv::BORDER_CONSTANT, cv::Scalar(0));
+  return back;
+}
+
+void BackgroundSubtraction::Learn(const cv::Mat& frame) { Foreground(frame); }
 
 std::vector<Detection> BackgroundSubtraction::Apply(const cv::Mat& frame) {
-  cv::Mat mask;
-  model_->apply(Prepare(frame), mask, options_.learning_rate);
-  ++frames_;
+  cv::Mat mask = Foreground(frame);
   if (frames_ <= options_.warmup) return {};
   // Shadows are marked 127: background here.
   cv::threshold(mask, mask, 200, 255, cv::THRESH_BINARY);
-  const double s = options_.scale;
-  if (const int open = Scaled(options_.open, s); open > 1) {
+  const double s = units_.work;
+  if (const int open = units_.Kernel(options_.open); open > 1) {
     cv::morphologyEx(mask, mask, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(open, open)));
   }
-  if (const int close = Scaled(options_.close, s); close > 1) {
+  if (const int close = units_.Kernel(options_.close); close > 1) {
     cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(close, close)));
   }
-  const int min_area = std::max(1, static_cast<int>(std::lround(options_.min_area * s * s)));
-  std::vector<Detection> boxes = ComponentsToBoxes(mask, mask, min_area, ComponentScore::kSum, 1.0 / s);
-  // The summed mask (255 per pixel) counts working-scale pixels: 1 / s^2 each.
+  std::vector<Detection> boxes =
+      ComponentsToBoxes(mask, mask, units_.Area(options_.min_area), ComponentScore::kSum, 1.0 / units_.resize);
+  // The summed mask (255 per pixel) counts working-scale pixels: 1 / s^2
+  // reference pixels each.
   for (Detection& d : boxes) d.score /= 255.0 * 1000.0 * s * s;
   return boxes;
 }

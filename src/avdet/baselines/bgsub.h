@@ -5,9 +5,13 @@
 // background), a morphological opening then closing, connected components
 // and one box per component above a minimum area.
 //
-// Score: the component's area in thousands of full-resolution pixels, so
+// Score: the component's area in thousands of reference-frame pixels, so
 // that across frames and scenes whole vehicles rank above specks of
 // swaying leaves (AP pools every image).
+//
+// Sizes (open, close, min_area, scale) are in pixels of a frame
+// `ref_height` high and carry over to any frame size (FrameUnits in
+// components.h).
 //
 // State: the model learns from every frame it is given. A sequence starts
 // with a fresh model; the frames before the first scored one warm it up
@@ -15,6 +19,15 @@
 // in the dataset layout the frames between two test images are fed too).
 // Boxes of the first `warmup` frames of a sequence are dropped: the model
 // has seen too little to tell foreground from background.
+//
+// Camera motion (compensate_camera, `--camera-motion`): each frame is
+// warped onto the sequence's first frame by a homography, the product of
+// frame-to-frame homographies fitted by RANSAC to corners tracked with
+// pyramidal Lucas-Kanade (at the working scale); the model sees the
+// warped frames, and the foreground is warped back, cleared where the
+// frame did not cover the first one. Meant for a handheld camera that
+// shakes about one view; a camera that pans away leaves the first view and
+// its frames are then mostly uncovered.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -22,6 +35,7 @@
 
 #include <vector>
 
+#include "avdet/baselines/components.h"
 #include "avdet/core/box.h"
 #include "avdet/core/parameters.h"
 
@@ -36,13 +50,18 @@ struct BgSubOptions {
   double model_threshold = 0;
   bool shadows = false;        // detect shadows (marked, then dropped from the mask)
   double learning_rate = -1;   // per frame in [0, 1]; -1: OpenCV's automatic 1 / min(frames, history)
-  int open = 3;                // opening kernel (pixels), drops specks
-  int close = 9;               // closing kernel (pixels), joins a vehicle's parts
-  int min_area = 100;          // pixels at full resolution
+  int open = 3;                // opening kernel (reference pixels), drops specks
+  int close = 9;               // closing kernel (reference pixels), joins a vehicle's parts
+  int min_area = 100;          // reference pixels
   int warmup = 10;             // frames of a sequence whose boxes are dropped
-  // Work on the frames resized by this factor (INTER_AREA); kernels and the
-  // minimum area scale with it and boxes are scaled back.
+  bool compensate_camera = false;  // warp frames onto the sequence's first (above)
+  // Work on the frames resized to this share of the reference height
+  // (INTER_AREA, never enlarged); kernels and the minimum area scale with
+  // it and boxes are scaled back.
   double scale = 1.0;
+  // The frame height the sizes above are stated for (pixels); 0: they are
+  // the frame's own pixels and `scale` resizes the frame itself.
+  double ref_height = kDefaultRefHeight;
 
   // Every numeric field above, for --set and `avdet tune` (core/parameters.h).
   static std::span<const Parameter<BgSubOptions>> ParameterTable();
@@ -61,9 +80,15 @@ class BackgroundSubtraction {
   int FramesSeen() const { return frames_; }
 
  private:
-  cv::Mat Prepare(const cv::Mat& frame) const;
+  // The frame at the working scale, warped onto the first when
+  // compensating; *coverage (compensating only) is where it covers it.
+  cv::Mat Prepare(const cv::Mat& frame, cv::Mat* coverage);
+  cv::Mat Foreground(const cv::Mat& frame);
 
   BgSubOptions options_;
+  FrameUnits units_;  // of the sequence's first frame
+  cv::Mat previous_gray_;   // compensating: the last frame, unwarped
+  cv::Matx33d to_first_ = cv::Matx33d::eye();  // compensating: last frame -> first frame
   cv::Ptr<cv::BackgroundSubtractor> model_;
   int frames_ = 0;
 };

@@ -3,6 +3,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <cmath>
 
 namespace avdet::baselines {
 namespace {
@@ -62,5 +63,21 @@ cv::Size ScaledSize(cv::Size size, double s) {
   return {std::max(1, static_cast<int>(std::lround(size.width * s))),
           std::max(1, static_cast<int>(std::lround(size.height * s)))};
 }
+
+FrameUnits FrameUnits::ForFrame(int height, double ref_height, double scale) {
+  FrameUnits u;
+  u.frame = ref_height > 0 ? height / ref_height : 1.0;
+  u.resize = std::min(1.0, scale / u.frame);
+  u.work = u.frame * u.resize;
+  return u;
+}
+
+int FrameUnits::Kernel(int size) const {
+  if (size <= 0) return 0;
+  const int s = std::max(1, static_cast<int>(std::lround(size * work)));
+  return s % 2 ? s : s + 1;
+}
+
+int FrameUnits::Area(int area) const { return std::max(1, static_cast<int>(std::lround(area * work * work))); }
 
 }  // namespace avdet::baselines

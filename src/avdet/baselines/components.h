@@ -24,4 +24,33 @@ std::vector<Detection> ComponentsToBoxes(const cv::Mat& mask, const cv::Mat& str
 // at a small working scale still has one).
 cv::Size ScaledSize(cv::Size size, double s);
 
+// Sizes that carry over between frame sizes. A baseline's size parameters
+// (kernels, minimum areas, magnitudes in pixels, its working scale) are
+// stated for a frame `ref_height` pixels high (400 by default: the paper's
+// 1200 x 400 frames); on a frame H pixels high a length of L reference
+// pixels is L * H / ref_height frame pixels and an area A is A * (H /
+// ref_height)^2. With ref_height 0 they are the frame's own pixels.
+//
+// A working scale `scale` (the share of the reference height at which the
+// baseline works) resizes a frame H high to scale * ref_height rows, never
+// up: scale' = min(1, scale * ref_height / H).
+struct FrameUnits {
+  double frame = 1;  // frame pixels per reference pixel (H / ref_height)
+  double resize = 1; // working pixels per frame pixel (scale', <= 1)
+  double work = 1;   // working pixels per reference pixel (frame * resize)
+
+  // For a frame `height` pixels high.
+  static FrameUnits ForFrame(int height, double ref_height, double scale);
+
+  // An odd kernel at the working scale for `size` reference pixels (0 stays
+  // 0, at least 1 otherwise).
+  int Kernel(int size) const;
+  // An area in working pixels for `area` reference pixels, at least 1.
+  int Area(int area) const;
+};
+
+// The largest ref_height a parameter may ask for, in pixels.
+inline constexpr double kMaxRefHeight = 1e5;
+inline constexpr double kDefaultRefHeight = 400;
+
 }  // namespace avdet::baselines

@@ -34,16 +34,22 @@ namespace {
 using P = Parameter<FlowOptions>;
 using T = ParameterType;
 constexpr P kParameters[] = {
-    {{"magnitude", T::kReal, 0, 1e4, false, "pixels per frame", "flow magnitude a pixel needs to count as moving"},
+    {{"magnitude", T::kReal, 0, 1e4, false, "ref. pixels per pair", "flow magnitude a pixel needs to count as moving"},
      &FlowOptions::magnitude},
-    {{"close", T::kInteger, 0, kMaxKernelPixels, false, "pixels", "closing kernel, joins a vehicle's parts"},
+    {{"close", T::kInteger, 0, kMaxKernelPixels, false, "ref. pixels", "closing kernel, joins a vehicle's parts"},
      &FlowOptions::close},
-    {{"min_area", T::kInteger, 1, 1e9, false, "pixels", "smallest component kept"}, &FlowOptions::min_area},
+    {{"min_area", T::kInteger, 1, 1e9, false, "ref. pixels", "smallest component kept"}, &FlowOptions::min_area},
     {{"mass", T::kBoolean, 0, 1, false, "", "score by summed (1) or mean (0) magnitude"}, &FlowOptions::mass},
-    {{"box_scale", T::kReal, 0, 1, true, "", "scale of the magnitude image that is thresholded and labelled"},
+    {{"box_scale", T::kReal, 0, 1, true, "", "scale, a share of ref_height, of the magnitude image that is thresholded and labelled"},
      &FlowOptions::box_scale},
-    {{"ransac_threshold", T::kReal, 0, 1e4, true, "pixels", "RANSAC reprojection threshold of the camera-motion homography"},
+    {{"ransac_threshold", T::kReal, 0, 1e4, true, "ref. pixels", "RANSAC reprojection threshold of the camera-motion homography"},
      &FlowOptions::ransac_threshold},
+    {{"ref_height", T::kReal, 0, kMaxRefHeight, false, "pixels",
+      "frame height the sizes are stated for (they scale with the frame's; 0: the frame's own pixels)"},
+     &FlowOptions::ref_height},
+    {{"flow_scale", T::kReal, 0, 4, true, "",
+      "the flow is computed at this share of ref_height (enlarged or reduced; none when ref_height is 0)"},
+     &FlowOptions::flow_scale},
 };
 
 }  // namespace
@@ -64,6 +70,17 @@ cv::Mat ComputeFlow(const cv::Mat& previous, const cv::Mat& current, const FlowO
   cv::Mat a, b, flow;
   cv::cvtColor(previous, a, cv::COLOR_BGR2GRAY);
   cv::cvtColor(current, b, cv::COLOR_BGR2GRAY);
+  // The flow is computed at flow_scale * ref_height rows, so that a method
+  // with fixed patch sizes and pyramid (DIS) sees the same detail at any
+  // frame size; it is resized back and its vectors carried to frame pixels.
+  const double r = options.ref_height > 0 ? options.flow_scale * options.ref_height / a.rows : 1.0;
+  const bool resized = std::abs(r - 1) > 1e-9;
+  if (resized) {
+    const cv::Size work = ScaledSize(a.size(), r);
+    const int interpolation = r < 1 ? cv::INTER_AREA : cv::INTER_LINEAR;
+    cv::resize(a, a, work, 0, 0, interpolation);
+    cv::resize(b, b, work, 0, 0, interpolation);
+  }
   switch (options.backend) {
     case FlowBackend::kDisUltrafast:
     case FlowBackend::kDisFast:
@@ -88,6 +105,17 @@ cv::Mat ComputeFlow(const cv::Mat& previous, const cv::Mat& current, const FlowO
     }
     case FlowBackend::kFloFiles:
       throw std::logic_error("flo files are read by key, not computed");
+  }
+  if (resized) {
+    cv::Mat back;
+    cv::resize(flow, back, previous.size(), 0, 0, cv::INTER_LINEAR);
+    const double sx = static_cast<double>(previous.cols) / flow.cols, sy = static_cast<double>(previous.rows) / flow.rows;
+    cv::Mat parts[2];
+    cv::split(back, parts);
+    parts[0] *= sx;
+    parts[1] *= sy;
+    cv::merge(parts, 2, back);
+    return back;
   }
   return flow;
 }
@@ -141,7 +169,8 @@ cv::Mat RemoveCameraMotion(const cv::Mat& flow, double ransac_threshold) {
 }
 
 cv::Mat FlowMagnitude(const cv::Mat& flow, const FlowOptions& options) {
-  const cv::Mat f = options.compensate_camera ? RemoveCameraMotion(flow, options.ransac_threshold) : flow;
+  const double k = FrameUnits::ForFrame(flow.rows, options.ref_height, 1).frame;
+  const cv::Mat f = options.compensate_camera ? RemoveCameraMotion(flow, options.ransac_threshold * k) : flow;
   cv::Mat parts[2], magnitude;
   cv::split(f, parts);
   cv::magnitude(parts[0], parts[1], magnitude);
@@ -149,22 +178,23 @@ cv::Mat FlowMagnitude(const cv::Mat& flow, const FlowOptions& options) {
 }
 
 std::vector<Detection> FlowBoxes(const cv::Mat& magnitude, const FlowOptions& options) {
-  const double s = options.box_scale;
+  const FrameUnits u = FrameUnits::ForFrame(magnitude.rows, options.ref_height, options.box_scale);
   cv::Mat small = magnitude;
-  if (s < 1) cv::resize(magnitude, small, ScaledSize(magnitude.size(), s), 0, 0, cv::INTER_AREA);
+  if (u.resize < 1) cv::resize(magnitude, small, ScaledSize(magnitude.size(), u.resize), 0, 0, cv::INTER_AREA);
   cv::Mat mask;
-  cv::threshold(small, mask, options.magnitude, 255, cv::THRESH_BINARY);
+  // Magnitudes are in frame pixels: the threshold is carried to them.
+  cv::threshold(small, mask, options.magnitude * u.frame, 255, cv::THRESH_BINARY);
   mask.convertTo(mask, CV_8U);
-  const int close = options.close > 0 ? std::max(1, static_cast<int>(std::lround(options.close * s))) | 1 : 0;
-  if (close > 1) {
+  if (const int close = u.Kernel(options.close); close > 1) {
     cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(close, close)));
   }
-  const int min_area = std::max(1, static_cast<int>(std::lround(options.min_area * s * s)));
   std::vector<Detection> boxes =
-      ComponentsToBoxes(mask, small, min_area, options.mass ? ComponentScore::kSum : ComponentScore::kMean, 1.0 / s);
-  if (options.mass) {
-    for (Detection& d : boxes) d.score /= 1000.0 * s * s;  // full-resolution pixels
-  }
+      ComponentsToBoxes(mask, small, u.Area(options.min_area),
+                        options.mass ? ComponentScore::kSum : ComponentScore::kMean, 1.0 / u.resize);
+  // In reference units: magnitudes over u.frame, each working pixel
+  // 1 / u.work^2 reference pixels.
+  const double unit = options.mass ? 1000.0 * u.work * u.work * u.frame : u.frame;
+  for (Detection& d : boxes) d.score /= unit;
   return boxes;
 }
 

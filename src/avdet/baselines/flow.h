@@ -13,9 +13,15 @@
 // against the background.
 //
 // Score (`mass`, default): the component's summed flow magnitude in
-// thousands of pixel-pixels (sum / 1000, at full resolution), so large
-// coherent movers rank above small flow errors; or (`mass = 0`) its mean
-// flow magnitude in pixels.
+// thousands of pixel-pixels (sum / 1000, magnitudes and areas in
+// reference-frame pixels, components.h), so large coherent movers rank
+// above small flow errors at any frame size; or (`mass = 0`) its mean flow
+// magnitude in reference pixels.
+//
+// Sizes (magnitude, close, min_area, box_scale, ransac_threshold) are in
+// pixels of a frame `ref_height` high and carry over to any frame size
+// (FrameUnits in components.h): on 320 x 240 frames the threshold of 1.7
+// pixels is 1.02 frame pixels.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -25,6 +31,7 @@
 #include <string_view>
 #include <vector>
 
+#include "avdet/baselines/components.h"
 #include "avdet/core/box.h"
 #include "avdet/core/parameters.h"
 
@@ -37,15 +44,27 @@ std::optional<FlowBackend> FlowBackendFromName(std::string_view name);
 struct FlowOptions {
   FlowBackend backend = FlowBackend::kDisMedium;  // chosen by AP on the synthetic dataset
   std::string flo_dir;           // kFloFiles: <flo_dir>/<key>.flo (keys may hold '/')
-  double magnitude = 2.0;        // pixels per frame
-  int close = 9;                 // closing kernel (pixels)
-  int min_area = 150;            // pixels
-  // The magnitude is resized by this factor (INTER_AREA) before it is
-  // thresholded and labelled; boxes fall on a grid of 1 / box_scale pixels.
+  // Reference pixels per frame pair. 1.7 was chosen by AP on the synthetic
+  // dataset (1.5-2.0 within 0.003 of each other there) and 320 x 240 footage
+  // (results/baselines/real-footage.md).
+  double magnitude = 1.7;
+  int close = 9;                 // closing kernel (reference pixels)
+  int min_area = 150;            // reference pixels
+  // The magnitude is resized to this share of the reference height
+  // (INTER_AREA, never enlarged) before it is thresholded and labelled;
+  // boxes fall on a grid of frame pixels per working pixel.
   double box_scale = 0.5;
   bool mass = true;              // score by summed (true) or mean (false) magnitude
   bool compensate_camera = false;
-  double ransac_threshold = 1.0; // pixels, for the camera-motion homography
+  double ransac_threshold = 1.0; // reference pixels, for the camera-motion homography
+  // The frame height the sizes above are stated for (pixels); 0: they are
+  // the frame's own pixels.
+  double ref_height = kDefaultRefHeight;
+  // The flow is computed on the frames resized to flow_scale * ref_height
+  // rows (reduced or enlarged; not with ref_height 0) and carried back to
+  // frame pixels: DIS's patches and pyramid are fixed in pixels, so the
+  // flow of one scene would otherwise change with the frame size.
+  double flow_scale = 1.0;
 
   // The numeric fields, for --set and `avdet tune` (core/parameters.h).
   static std::span<const Parameter<FlowOptions>> ParameterTable();

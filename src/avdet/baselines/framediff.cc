@@ -15,16 +15,19 @@ using T = ParameterType;
 constexpr P kParameters[] = {
     {{"threshold", T::kReal, 0, 255, false, "grey levels", "absolute difference a pixel needs to count as moving"},
      &FrameDiffOptions::threshold},
-    {{"blur", T::kInteger, 0, 255, false, "pixels", "Gaussian blur kernel before differencing (0 or odd; 0: none)"},
+    {{"blur", T::kInteger, 0, 255, false, "ref. pixels", "Gaussian blur kernel before differencing (0 or odd; 0: none)"},
      &FrameDiffOptions::blur},
-    {{"close", T::kInteger, 0, kMaxKernelPixels, false, "pixels", "closing kernel, joins a vehicle's parts"},
+    {{"close", T::kInteger, 0, kMaxKernelPixels, false, "ref. pixels", "closing kernel, joins a vehicle's parts"},
      &FrameDiffOptions::close},
-    {{"open", T::kInteger, 0, kMaxKernelPixels, false, "pixels", "opening kernel, drops specks"},
+    {{"open", T::kInteger, 0, kMaxKernelPixels, false, "ref. pixels", "opening kernel, drops specks"},
      &FrameDiffOptions::open},
-    {{"min_area", T::kInteger, 1, 1e9, false, "pixels", "smallest component kept"}, &FrameDiffOptions::min_area},
+    {{"min_area", T::kInteger, 1, 1e9, false, "ref. pixels", "smallest component kept"}, &FrameDiffOptions::min_area},
     {{"mass", T::kBoolean, 0, 1, false, "", "score by summed (1) or mean (0) difference"}, &FrameDiffOptions::mass},
-    {{"scale", T::kReal, 0, 1, true, "", "working scale of the frames (kernels and min_area scale with it)"},
+    {{"scale", T::kReal, 0, 1, true, "", "working scale, a share of ref_height (kernels and min_area scale with it)"},
      &FrameDiffOptions::scale},
+    {{"ref_height", T::kReal, 0, kMaxRefHeight, false, "pixels",
+      "frame height the sizes are stated for (they scale with the frame's; 0: the frame's own pixels)"},
+     &FrameDiffOptions::ref_height},
 };
 
 }  // namespace
@@ -41,13 +44,6 @@ bool FrameDiffOptions::IsValid(std::string* error) const {
 
 namespace {
 
-// An odd kernel size for `size` pixels at `scale` (0 stays 0).
-int Scaled(int size, double scale) {
-  if (size <= 0) return 0;
-  const int s = std::max(1, static_cast<int>(std::lround(size * scale)));
-  return s % 2 ? s : s + 1;
-}
-
 cv::Mat Gray(const cv::Mat& bgr, int blur, double scale) {
   cv::Mat gray;
   if (bgr.channels() == 3) cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
@@ -59,10 +55,11 @@ cv::Mat Gray(const cv::Mat& bgr, int blur, double scale) {
 
 }  // namespace
 
-cv::Mat FrameDiffPrepare(const cv::Mat& frame, const FrameDiffOptions& options) {
-  const double s = options.scale;
-  const int blur = s < 1 ? (Scaled(options.blur, s) > 1 ? Scaled(options.blur, s) : 0) : options.blur;
-  return Gray(frame, blur, s);
+FrameDiffFrame FrameDiffPrepare(const cv::Mat& frame, const FrameDiffOptions& options) {
+  const FrameUnits u = FrameUnits::ForFrame(frame.rows, options.ref_height, options.scale);
+  const int kernel = u.Kernel(options.blur);
+  const int blur = u.work == 1 ? options.blur : (kernel > 1 ? kernel : 0);
+  return {Gray(frame, blur, u.resize), u};
 }
 
 std::vector<Detection> FrameDiffBoxes(const cv::Mat& previous, const cv::Mat& current,
@@ -70,22 +67,23 @@ std::vector<Detection> FrameDiffBoxes(const cv::Mat& previous, const cv::Mat& cu
   return FrameDiffBoxesPrepared(FrameDiffPrepare(previous, options), FrameDiffPrepare(current, options), options);
 }
 
-std::vector<Detection> FrameDiffBoxesPrepared(const cv::Mat& previous, const cv::Mat& current,
+std::vector<Detection> FrameDiffBoxesPrepared(const FrameDiffFrame& previous, const FrameDiffFrame& current,
                                               const FrameDiffOptions& options) {
-  const double s = options.scale;
+  const FrameUnits& u = current.units;
+  const double s = u.work;
   cv::Mat diff, mask;
-  cv::absdiff(previous, current, diff);
+  cv::absdiff(previous.gray, current.gray, diff);
   cv::threshold(diff, mask, options.threshold, 255, cv::THRESH_BINARY);
-  if (const int close = Scaled(options.close, s); close > 0) {
+  if (const int close = u.Kernel(options.close); close > 0) {
     cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(close, close)));
   }
-  if (const int open = Scaled(options.open, s); open > 1) {
+  if (const int open = u.Kernel(options.open); open > 1) {
     cv::morphologyEx(mask, mask, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(open, open)));
   }
-  const int min_area = std::max(1, static_cast<int>(std::lround(options.min_area * s * s)));
-  std::vector<Detection> boxes =
-      ComponentsToBoxes(mask, diff, min_area, options.mass ? ComponentScore::kSum : ComponentScore::kMean, 1.0 / s);
-  // The summed difference counts full-resolution pixels: 1 / s^2 each.
+  std::vector<Detection> boxes = ComponentsToBoxes(mask, diff, u.Area(options.min_area),
+                                                   options.mass ? ComponentScore::kSum : ComponentScore::kMean,
+                                                   1.0 / u.resize);
+  // The summed difference counts reference-frame pixels: 1 / s^2 each.
   for (Detection& d : boxes) d.score /= options.mass ? 255.0 * 1000.0 * s * s : 255.0;
   return boxes;
 }

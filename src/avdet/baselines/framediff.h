@@ -2,9 +2,14 @@
 // difference of consecutive frames, a threshold, morphological closing and
 // opening, connected components, one box per component above a minimum
 // area. Score (`mass`, default): the component's summed absolute
-// difference in thousands of fully changed pixels (sum / 255 / 1000), so
-// large moving regions rank above small flickers; or (`mass = 0`) its mean
-// absolute difference divided by 255, in [0, 1].
+// difference in thousands of fully changed reference-frame pixels (sum /
+// 255 / 1000, each pixel counted at the reference height, components.h), so
+// large moving regions rank above small flickers at any frame size; or
+// (`mass = 0`) its mean absolute difference divided by 255, in [0, 1].
+//
+// Sizes (blur, close, open, min_area, scale) are in pixels of a frame
+// `ref_height` high and carry over to any frame size (FrameUnits in
+// components.h): on 320 x 240 frames the 25-pixel closing is 15 pixels.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -12,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "avdet/baselines/components.h"
 #include "avdet/core/box.h"
 #include "avdet/core/parameters.h"
 
@@ -20,16 +26,20 @@ namespace avdet::baselines {
 struct FrameDiffOptions {
   double threshold = 25;  // grey levels (0-255) of absolute difference; tuned on the synthetic static scenes
   int blur = 5;           // Gaussian blur kernel before differencing (odd; 0: none), against sensor noise
-  int close = 25;         // closing kernel (pixels), joins a vehicle's parts
-  int open = 3;           // opening kernel (pixels), drops specks
-  int min_area = 150;     // pixels
+  int close = 25;         // closing kernel (reference pixels), joins a vehicle's parts
+  int open = 3;           // opening kernel (reference pixels), drops specks
+  int min_area = 150;     // reference pixels
   bool mass = true;       // score by summed (true) or mean (false) difference
-  // Work on the frames resized by this factor (INTER_AREA); kernels and the
-  // minimum area scale with it and boxes are scaled back, so their corners
-  // fall on a grid of 1 / scale pixels. The default, 0.25, scores the same
+  // Work on the frames resized to this share of the reference height
+  // (INTER_AREA; never enlarged); kernels and the minimum area scale with it
+  // and boxes are scaled back, so their corners fall on a grid of frame
+  // pixels per working pixel. The default, 0.25 (100 rows), scores the same
   // AP on the synthetic static scenes as full resolution (0.9835 at IoU 0.1,
   // 0.2 and 0.3) at four times the speed (results/baselines/).
   double scale = 0.25;
+  // The frame height the sizes above are stated for (pixels); 0: they are
+  // the frame's own pixels and `scale` resizes the frame itself.
+  double ref_height = kDefaultRefHeight;
 
   // Every numeric field above, for --set and `avdet tune` (core/parameters.h).
   static std::span<const Parameter<FrameDiffOptions>> ParameterTable();
@@ -41,9 +51,14 @@ std::vector<Detection> FrameDiffBoxes(const cv::Mat& previous, const cv::Mat& cu
                                       const FrameDiffOptions& options);
 
 // The same in two steps, so that a sequence prepares each frame once:
-// grayscale, resized by `scale`, blurred.
-cv::Mat FrameDiffPrepare(const cv::Mat& frame, const FrameDiffOptions& options);
-std::vector<Detection> FrameDiffBoxesPrepared(const cv::Mat& previous, const cv::Mat& current,
+// grayscale, resized to the working scale, blurred, with its units. The
+// two frames of a pair must be of one size.
+struct FrameDiffFrame {
+  cv::Mat gray;
+  FrameUnits units;
+};
+FrameDiffFrame FrameDiffPrepare(const cv::Mat& frame, const FrameDiffOptions& options);
+std::vector<Detection> FrameDiffBoxesPrepared(const FrameDiffFrame& previous, const FrameDiffFrame& current,
                                               const FrameDiffOptions& options);
 
 }  // namespace avdet::baselines

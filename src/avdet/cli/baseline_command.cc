@@ -52,7 +52,8 @@ void AddBaselineOptions(CLI::App* cmd, BaselineArgs* a) {
       ->capture_default_str();
   cmd->add_option("--flo-dir", a->options.flow.flo_dir, "directory of precomputed <key>.flo files (flow backend flo)");
   cmd->add_flag("--camera-motion", a->options.flow.compensate_camera,
-                "remove camera motion (a RANSAC homography fitted to the flow) before thresholding");
+                "remove camera motion: flow, a RANSAC homography fitted to the flow, subtracted before "
+                "thresholding; bgsub, each frame warped onto the sequence's first by tracked corners");
   cmd->add_option("--model", a->options.detector.model, "detector: a YOLO ONNX model");
   cmd->add_option("--detections", a->options.detector.detections,
                   "detector: exported detections (COCO results JSON; image_id a frame key, its stem, or an "
@@ -78,6 +79,7 @@ BaselineOptions Options(const BaselineArgs& a) {
   const auto backend = FlowBackendFromName(a.flow_backend);
   if (!backend) throw std::invalid_argument("unknown flow backend " + a.flow_backend);
   o.flow.backend = *backend;
+  o.bgsub.compensate_camera = o.flow.compensate_camera;  // --camera-motion serves both
   if (!a.preset.empty()) {
     std::string problem;
     if (!o.ApplyPreset(ReadBaselinePreset(a.preset), &problem)) throw std::invalid_argument("--preset " + problem);

@@ -39,6 +39,7 @@ const BaselineRow kBaselineRows[] = {
      baselines::BaselineKind::kDetectorFlow, false},
     // Beyond the paper: the classical method a user would try next.
     {"bgsub", "Background Subtraction (MOG2)", "", baselines::BaselineKind::kBgSub, false},
+    {"bgsub+camera-motion", "Background Subtraction (MOG2) + camera motion", "", baselines::BaselineKind::kBgSub, true},
 };
 
 std::string IndexMarkdown(const ReproduceOptions& options, const PaperTable& table) {
@@ -125,6 +126,7 @@ ReproduceResult RunReproduce(const ReproduceOptions& options, const std::functio
     b.kind = r.kind;
     b.threads = threads;
     b.flow.compensate_camera = r.camera_motion;
+    b.bgsub.compensate_camera = r.camera_motion;
     b.detector.detections = d.out_dir + "/test/vehicle_detections.json";
     const std::string file = r.name + ".json";
     WriteFileAtomically((fs::path(prediction_folder.work()) / file).string(),
