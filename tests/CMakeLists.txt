@@ -108,9 +108,17 @@ target_link_libraries(media_io_test PRIVATE avdet::media PNG::PNG)
 avdet_add_test(baselines_test LABEL end-to-end SOURCES
   baselines/ap_of_run.cc
   baselines/baseline_test.cc
-  baselines/bgsub_test.cc
-  baselines/resample_test.cc)
+  baselines/bgsub_test.cc)
 target_link_libraries(baselines_test PRIVATE avdet::media)
+# Figures on five renderings of one sequence (about a minute of baselines);
+# its code paths run under the sanitizers in baselines_test, so the
+# instrumented suite leaves it out.
+if(NOT AVDET_SANITIZE)
+  avdet_add_test(baselines_resample_test LABEL end-to-end SOURCES
+    baselines/ap_of_run.cc
+    baselines/resample_test.cc)
+  target_link_libraries(baselines_resample_test PRIVATE avdet::media)
+endif()
 # bench/compare_benchmarks, the comparison scripts/bench.sh prints.
 if(AVDET_BUILD_BENCHMARKS)
   avdet_add_test(bench_test LABEL unit SOURCES
