@@ -195,12 +195,14 @@ void MakeTemplates() {
   Put(d + "/preset.json", "{\"avdet_preset\": 1, \"baseline\": \"framediff\", \"parameters\": {\"close\": 9}}\n");
   // A folder no command may replace (not written by avdet).
   Put(d + "/foreign/keep.txt", "not an avdet output\n");
-  // A manifest over the dataset's test split, one row from heatmaps.
+  // A manifest over the dataset's test split, rows from predictions and a
+  // baseline row run on the dataset with the preset.
   Put(d + "/dataset_manifest.json",
       "{\"ground_truth\": \"dataset/test\", \"splits\": \"splits.json\", \"table\": \"student\","
       " \"rows\": [{\"name\": \"Detections\", \"group\": \"baseline\", \"predictions\": \"dataset/test/vehicle_detections.json\"},"
       " {\"name\": \"Oracle\", \"group\": \"oracle\", \"predictions\": {\"full\": \"dataset/test/vehicle_detections.json\"}},"
-      " {\"name\": \"AV-Det 6-channel\", \"published\": \"AV-Det 6-channel\"}]}\n");
+      " {\"name\": \"Frame differencing\", \"group\": \"baseline\", \"baseline\": \"framediff\", \"preset\": \"preset.json\"},"
+      " {\"name\": \"AV-Det 6-channel\", \"published\": \"AV-Det 6-channel\"}], \"frames\": {\"dataset\": \"dataset\"}}\n");
 
   const std::vector<Option> score = {
       {"--iou", "0.1,0.2"}, {"--protocol", "coco"}, {"--format", "json"}, Off("--classes", "vehicle"),
@@ -232,7 +234,7 @@ void MakeTemplates() {
   const std::vector<Option> tables = {
       Flag("--compare-published"), Off("--published", d + "/published-results.json"),
       {"--resamples", "5"}, {"--seed", "1"}, Off("--compare", "Frame differencing,AV-Det"),
-      {"--protocol", "coco"}, {"--cd-min-score", "0.5"}, Off("--curve-rows", "AV-Det")};
+      {"--protocol", "coco"}, {"--cd-min-score", "0.5"}, Off("--curve-rows", "AV-Det"), {"--threads", "1"}};
 
   g_templates = {
       {{"score", "--gt", d + "/gt_coco.json", "--pred", d + "/pred.json", "--out", out + "/report"}, score},

@@ -18,7 +18,21 @@ TEST(Manifest, ErrorsNameTheField) {
   for (const auto& [text, where] : {std::pair{R"({"rows": []})", "ground_truth"},
                                     {R"({"ground_truth": "x", "rows": [{"name": "a", "group": "teacher"}]})", "rows[0].group"},
                                     {R"({"ground_truth": "x", "rows": [{"name": "a", "predictions": 3}]})", "rows[0].predictions"},
-                                    {R"({"ground_truth": "x", "table": "big", "rows": []})", "table"}}) {
+                                    {R"({"ground_truth": "x", "table": "big", "rows": []})", "table"},
+                                    {R"({"ground_truth": "x", "rows": [{"name": "a", "baseline": "framediff"}]})",
+                                     "rows[0].baseline"},  // no frames
+                                    {R"({"ground_truth": "x", "rows": [{"name": "a", "baseline": "flow",
+                                         "predictions": "p.json"}], "frames": {"frames": "f"}})",
+                                     "rows[0]"},
+                                    {R"({"ground_truth": "x", "rows": [{"name": "a", "preset": "p.json"}]})",
+                                     "rows[0].preset"},
+                                    {R"({"ground_truth": "x", "rows": [{"name": "a", "baseline": "bgsub",
+                                         "camera_motion": 1}], "frames": {"frames": "f"}})",
+                                     "rows[0].camera_motion"},
+                                    {R"({"ground_truth": "x", "rows": [], "frames": {"frames": "f", "video": "v"}})",
+                                     "frames"},
+                                    {R"({"ground_truth": "x", "rows": [], "frames": {"frames": "f", "fps": -3}})",
+                                     "frames.fps"}}) {
     try {
       ReadManifest(dir.Write("m.json", text));
       ADD_FAILURE() << text;
@@ -38,6 +52,14 @@ TEST(Manifest, PathsAreRelativeToTheManifestAndMetricsAreChecked) {
   EXPECT_EQ(m.splits_file, "/abs/splits.json");
   EXPECT_EQ(m.rows[0].predictions.at("full"), (dir.path() / "p/a.json").string());
   EXPECT_EQ(m.rows[1].heatmaps, (dir.path() / "h").string());
+  const Manifest b = ReadManifest(dir.Write("b.json", R"({"ground_truth": "gt.json",
+      "rows": [{"name": "tuned", "baseline": "framediff", "preset": "fd.json", "camera_motion": true}],
+      "frames": {"frames": "seq", "fps": 30}})"));
+  EXPECT_EQ(b.rows[0].baseline, "framediff");
+  EXPECT_EQ(b.rows[0].preset, (dir.path() / "fd.json").string());
+  EXPECT_TRUE(b.rows[0].camera_motion);
+  EXPECT_EQ(b.frames.frames, (dir.path() / "seq").string());
+  EXPECT_EQ(b.frames.fps, 30);
   EXPECT_EQ(m.metrics, (std::vector<std::string>{"AP@0.25", "CD"}));
   EXPECT_EQ(ManifestApThreshold("AP@0.25"), 0.25);
   EXPECT_FALSE(ManifestApThreshold("AP@0.1abc"));

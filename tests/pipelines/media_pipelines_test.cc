@@ -14,6 +14,8 @@
 #include "avdet/pipelines/baseline.h"
 #include "avdet/pipelines/heuristic.h"
 #include "avdet/pipelines/snr_sweep.h"
+#include "avdet/pipelines/tables.h"
+#include "avdet/core/error.h"
 #include "test_util.h"
 
 namespace avdet {
@@ -24,11 +26,16 @@ using ::testing::HasSubstr;
 
 const std::string& Dataset() { return testing::SharedSyntheticDataset(); }
 
+// Predictions of frames the ground truth does not list are dropped (the
+// tables do so too).
 double ApAt01(const std::string& predictions, const std::string& gt_path) {
   const GroundTruthSet gt = ReadGroundTruth(gt_path);
   EvaluationOptions eval;
   eval.iou_thresholds = {0.1};
-  return Evaluate(ReadCocoResults(predictions, gt), gt, {FullSplit()}, eval).splits[0].ap[0].ap.value_or(0);
+  return Evaluate(ReadCocoResults(predictions, gt, ResultsReadOptions{true}), gt, {FullSplit()}, eval)
+      .splits[0]
+      .ap[0]
+      .ap.value_or(0);
 }
 
 TEST(TuneJob, EveryPointScoresAsTheBaselineJobWithItsParameters) {
@@ -68,6 +75,57 @@ TEST(TuneJob, EveryPointScoresAsTheBaselineJobWithItsParameters) {
   ASSERT_TRUE(chosen.ApplyPreset(r.preset, &error)) << error;
   EXPECT_EQ(chosen.framediff.threshold, r.points[r.best].values[0]);
   EXPECT_EQ(chosen.framediff.close, r.points[r.best].values[1]);
+}
+
+// A manifest's baseline rows run the baseline on its frames with the row's
+// preset: the table's figure equals the baseline job's output scored alone.
+TEST(TablesJob, BaselineRowsRunWithTheirPresets) {
+  const std::string data = testing::DataPath("realdata/cdnet_highway_300");
+  testing::ScratchDir dir;
+  dir.Write("fd.json", R"({"avdet_preset": 1, "baseline": "framediff", "parameters": {"threshold": 35, "close": 15}})");
+  const std::string manifest = dir.Write("m.json", R"({"ground_truth": ")" + data + R"(/gt_coco.json",
+      "rows": [{"name": "framediff", "group": "baseline", "baseline": "framediff"},
+               {"name": "framediff tuned", "group": "baseline", "baseline": "framediff", "preset": "fd.json"}],
+      "frames": {"frames": ")" + data + R"(/frames"}})");
+  TablesJobOptions t;
+  t.manifest = manifest;
+  t.out = (dir.path() / "tables").string();
+  t.curves = false;
+  t.table.bootstrap.resamples = 10;
+  t.table.evaluation.iou_thresholds = {0.1};
+  const PaperTable table = RunTablesJob(t);
+  ASSERT_EQ(table.rows.size(), 2u);
+  std::vector<double> expected;
+  for (const bool tuned : {false, true}) {
+    BaselineJobOptions b;
+    b.source.frames = data + "/frames";
+    b.baseline.kind = baselines::BaselineKind::kFrameDiff;
+    if (tuned) {
+      ASSERT_TRUE(b.baseline.Set("threshold", 35, nullptr));
+      ASSERT_TRUE(b.baseline.Set("close", 15, nullptr));
+    }
+    b.out = (dir.path() / (tuned ? "tuned.json" : "default.json")).string();
+    RunBaselineJob(b);
+    expected.push_back(ApAt01(b.out, data + "/gt_coco.json"));
+  }
+  for (size_t r = 0; r < 2; ++r) {
+    const ApResult& ap = table.rows[r].evaluation.at("full").splits[0].ap[0];
+    EXPECT_DOUBLE_EQ(ap.ap.value_or(-1), expected[r]) << table.rows[r].name;
+  }
+  EXPECT_NE(expected[0], expected[1]);  // the preset changed the run
+  EXPECT_TRUE(fs::exists(fs::path(t.out) / "framediff_tuned.baseline.json"));
+  // A baseline that does not exist is named with the row.
+  const std::string bad = dir.Write("bad.json", R"({"ground_truth": ")" + data + R"(/gt_coco.json",
+      "rows": [{"name": "x", "baseline": "mystery"}], "frames": {"frames": ")" + data + R"(/frames"}})");
+  t.manifest = bad;
+  t.out = (dir.path() / "bad").string();
+  try {
+    RunTablesJob(t);
+    ADD_FAILURE() << "an unknown baseline went through";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("rows[0].baseline"));
+  }
+  EXPECT_FALSE(fs::exists(t.out));
 }
 
 TEST(TuneJob, OptionsAreCheckedBeforeAnythingRuns) {

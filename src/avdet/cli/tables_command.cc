@@ -86,6 +86,9 @@ void AddTablesCommands(CLI::App& app) {
     cmd->add_option("--protocol", a->protocol, "coco, voc or voc11")->check(CLI::IsMember({"coco", "voc", "voc11"}))->capture_default_str();
     cmd->add_option("--cd-min-score", o.table.evaluation.center_distance.min_score, "CD uses predictions with score >= this")->capture_default_str();
     cmd->add_option("--curve-rows", o.curve_rows, "rows drawn in the PR curves, comma separated (default: all)")->delimiter(',');
+    cmd->add_option("--threads", o.threads, "worker threads of the manifest's baseline rows")
+        ->check(CLI::Range(1, 1024))
+        ->capture_default_str();
     cmd->callback([a] { RunTables(*a); });
   }
   {

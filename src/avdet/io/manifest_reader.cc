@@ -99,7 +99,40 @@ Manifest ReadManifest(const std::string& path) {
       }
     }
     row.heatmaps = Resolve(path, StringMember(r, "heatmaps", path, at));
+    row.baseline = StringMember(r, "baseline", path, at);
+    row.preset = Resolve(path, StringMember(r, "preset", path, at));
+    if (r.contains("camera_motion")) {
+      if (!r["camera_motion"].is_boolean()) fail(at + ".camera_motion", "expected true or false");
+      row.camera_motion = r["camera_motion"].get<bool>();
+    }
+    if (!row.baseline.empty() && (!row.predictions.empty() || !row.heatmaps.empty())) {
+      fail(at, "expected a baseline row or predictions (heatmaps), not both");
+    }
+    if (row.baseline.empty() && (!row.preset.empty() || row.camera_motion)) {
+      fail(at + (row.preset.empty() ? ".camera_motion" : ".preset"), "belongs to a baseline row (\"baseline\": NAME)");
+    }
     m.rows.push_back(row);
+  }
+  if (j.contains("frames")) {
+    const Json& f = j["frames"];
+    if (!f.is_object()) fail("frames", "expected {\"dataset\" | \"frames\" | \"video\": path, \"fps\": n}");
+    m.frames.dataset = Resolve(path, StringMember(f, "dataset", path, "frames"));
+    m.frames.frames = Resolve(path, StringMember(f, "frames", path, "frames"));
+    m.frames.video = Resolve(path, StringMember(f, "video", path, "frames"));
+    if (!m.frames.dataset.empty() + !m.frames.frames.empty() + !m.frames.video.empty() != 1) {
+      fail("frames", "expected exactly one of dataset, frames and video");
+    }
+    if (f.contains("fps")) {
+      if (!f["fps"].is_number() || !(f["fps"].get<double>() > 0 && f["fps"].get<double>() <= 1e6)) {
+        fail("frames.fps", "expected a frame rate in (0, 1000000]");
+      }
+      m.frames.fps = f["fps"].get<double>();
+    }
+  }
+  for (size_t i = 0; i < m.rows.size(); ++i) {
+    if (!m.rows[i].baseline.empty() && m.frames.dataset.empty() && m.frames.frames.empty() && m.frames.video.empty()) {
+      fail("rows[" + std::to_string(i) + "].baseline", "a baseline row needs the manifest's \"frames\"");
+    }
   }
   return m;
 }

@@ -10,9 +10,16 @@
 //              "published": "AV-Det 6-channel",               optional
 //              "predictions": "pred.json"                     one file for every split,
 //                         | {"full": "a.json", "dynamic": "b.json"},  or one per split
-//              "heatmaps": "heatmaps/"}]}                     or AV-Det heatmaps
+//              "heatmaps": "heatmaps/"                        or AV-Det heatmaps,
+//              "baseline": "framediff", "preset": "fd.json",  or a baseline run here
+//              "camera_motion": true}],                       (preset, camera_motion optional)
+//    "frames": {"dataset": "DIR" | "frames": "DIR" | "video": "FILE",
+//               "fps": 30}}                 where baseline rows find their frames
 // Groups: baseline, oracle, self-supervised, student. A row without
-// predictions is listed as "not provided".
+// predictions is listed as "not provided". Predictions win over heatmaps
+// in one row; a baseline row has neither and needs "frames". The
+// baseline's name and its preset are checked by the tables job
+// (pipelines/tables.h).
 // Metrics are "CD" or "AP@t" with t, all of the text after "@", a number in
 // (0, 1]. Throws InputError naming the file and the JSON path.
 #pragma once
@@ -30,6 +37,18 @@ struct ManifestRow {
   std::string published;                           // row name in the published table
   std::map<std::string, std::string> predictions;  // split -> file; "*": every split
   std::string heatmaps;                            // a directory, converted by the caller
+  std::string baseline;                            // a baseline's name, run by the caller
+  std::string preset;                              // its preset file (io/baseline_preset.h); "" none
+  bool camera_motion = false;                      // its --camera-motion
+};
+
+// Where a manifest's baseline rows find their frames: one of the three
+// (baselines/frame_source.h reads them), and a directory's frame rate.
+struct ManifestFrames {
+  std::string dataset;  // the published layout
+  std::string frames;   // a directory of images
+  std::string video;    // a video file
+  double fps = 0;       // frames per second of a directory, 0: unknown
 };
 
 struct Manifest {
@@ -40,6 +59,7 @@ struct Manifest {
   std::vector<std::string> splits;   // columns; default: every split of the splits file
   std::vector<std::string> metrics;  // default: AP@0.1, AP@0.2, AP@0.3, CD (teacher) / AP@0.1, AP@0.2, CD
   std::vector<ManifestRow> rows;
+  ManifestFrames frames;
 };
 
 // Throws InputError naming the file and JSON path.

@@ -9,6 +9,7 @@
 #include "avdet/baselines/baseline.h"
 #include "avdet/core/error.h"
 #include "avdet/io/atomic_file.h"
+#include "avdet/io/baseline_preset.h"
 #include "avdet/io/ground_truth_reader.h"
 #include "avdet/io/output_files.h"
 #include "avdet/report/csv.h"
@@ -19,6 +20,14 @@ namespace avdet {
 namespace {
 
 namespace fs = std::filesystem;
+
+std::string FileStem(const std::string& row_name) {
+  std::string name = row_name;
+  for (char& c : name) {
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  }
+  return name;
+}
 
 // Heatmap rows become predictions files in `out`, at the ground truth's image sizes.
 void ConvertHeatmaps(Manifest* manifest, const std::string& out) {
@@ -36,11 +45,40 @@ void ConvertHeatmaps(Manifest* manifest, const std::string& out) {
       run.boxes.push_back(baselines::HeatmapBoxes(baselines::ReadHeatmap(baselines::FindHeatmap(row.heatmaps, image.key)),
                                                   cv::Size(image.width, image.height), options));
     }
-    std::string name = row.name;
-    for (char& c : name) {
-      if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+    const std::string path = (fs::path(out) / (FileStem(row.name) + ".heatmap_boxes.json")).string();
+    WriteFileAtomically(path, baselines::ResultsJson(run));
+    row.predictions["*"] = path;
+  }
+}
+
+// Baseline rows are run on the manifest's frames (with their preset and
+// camera motion) into predictions files in `out`.
+void RunBaselineRows(Manifest* manifest, const std::string& out, int threads) {
+  for (size_t i = 0; i < manifest->rows.size(); ++i) {
+    ManifestRow& row = manifest->rows[i];
+    if (row.baseline.empty()) continue;
+    const std::string at = "rows[" + std::to_string(i) + "]";
+    const auto kind = baselines::BaselineFromName(row.baseline);
+    if (!kind) throw InputError(manifest->path, at + ".baseline", "unknown baseline \"" + PrintableText(row.baseline) + "\"");
+    baselines::BaselineOptions options;
+    options.kind = *kind;
+    options.threads = threads;
+    options.flow.compensate_camera = row.camera_motion;
+    options.bgsub.compensate_camera = row.camera_motion;
+    if (!row.preset.empty()) {
+      std::string problem;
+      if (!options.ApplyPreset(ReadBaselinePreset(row.preset), &problem)) {
+        throw InputError(manifest->path, at + ".preset", problem);
+      }
     }
-    const std::string path = (fs::path(out) / (name + ".heatmap_boxes.json")).string();
+    baselines::FrameSource source;
+    source.dataset = manifest->frames.dataset;
+    source.frames = manifest->frames.frames;
+    source.video = manifest->frames.video;
+    source.fps = manifest->frames.fps;
+    const baselines::BaselineRun run =
+        baselines::RunBaseline(baselines::PlanFrames(source, !baselines::NeedsPreviousFrame(*kind)), options);
+    const std::string path = (fs::path(out) / (FileStem(row.name) + ".baseline.json")).string();
     WriteFileAtomically(path, baselines::ResultsJson(run));
     row.predictions["*"] = path;
   }
@@ -84,6 +122,7 @@ void WriteCurves(const PaperTable& table, const std::string& out, const std::vec
 bool TablesJobOptions::IsValid(std::string* error) const {
   if (manifest.empty()) return Invalid(error, "a manifest is required");
   if (out.empty()) return Invalid(error, "an output folder is required");
+  if (threads < 1 || threads > 1024) return Invalid(error, "threads: expected 1 to 1024");
   return table.IsValid(error);
 }
 
@@ -92,12 +131,17 @@ std::vector<std::string> ManifestInputs(const Manifest& manifest) {
   for (const ManifestRow& row : manifest.rows) {
     for (const auto& [split, file] : row.predictions) inputs.push_back(file);
     inputs.push_back(row.heatmaps);
+    inputs.push_back(row.preset);
+  }
+  for (const std::string* p : {&manifest.frames.dataset, &manifest.frames.frames, &manifest.frames.video}) {
+    inputs.push_back(*p);
   }
   return inputs;
 }
 
 PaperTable WriteTableFiles(Manifest manifest, const TablesJobOptions& options, const std::string& dir) {
   ConvertHeatmaps(&manifest, dir);
+  RunBaselineRows(&manifest, dir, options.threads);
   const PaperTable table = BuildPaperTable(manifest, options.table);
   const fs::path out(dir);
   WriteFileAtomically((out / "table.md").string(), RenderPaperTableMarkdown(table));

@@ -6,6 +6,9 @@
 //   <row>.heatmap_boxes.json   the boxes of each row given as heatmaps,
 //                              from the paper's post-processing at the
 //                              ground truth's image sizes
+//   <row>.baseline.json        the boxes of each baseline row, the baseline
+//                              run on the manifest's frames with the row's
+//                              preset
 // The folder replaces `out` only when complete; `out` is never one of the
 // manifest's inputs.
 #pragma once
@@ -23,6 +26,7 @@ struct TablesJobOptions {
   TableOptions table;    // bootstrap, evaluation, published figures, row pairs
   bool curves = true;    // write the precision-recall curves
   std::vector<std::string> curve_rows;  // the rows drawn; empty: every row with predictions
+  int threads = 1;       // worker threads of the baseline rows, 1..1024
 
   bool IsValid(std::string* error) const;
 };
