@@ -7,12 +7,14 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include <algorithm>
 #include <cstring>
 #include <iostream>
 #include <filesystem>
 #include <fstream>
 
 #include "avdet/baselines/baseline.h"
+#include "avdet/baselines/components.h"
 #include "avdet/baselines/detector.h"
 #include "avdet/baselines/flow.h"
 #include "avdet/baselines/frame_source.h"
@@ -40,6 +42,27 @@ cv::Mat Scene(int block_x, int shift_background = 0) {
   for (int x = 0; x < 100; ++x) block.col(x).setTo((x / 8) % 2 ? cv::Scalar(250, 250, 250) : cv::Scalar(140, 140, 140));
   block.copyTo(img(cv::Rect(block_x, 80, 100, 40)));
   return img;
+}
+
+// Two blobs fused by a thin bridge are cut apart at the bridge; one blob
+// (a long box) is left whole.
+TEST(Components, FusedBlobsAreCutAlongTheirValley) {
+  cv::Mat mask = cv::Mat::zeros(60, 160, CV_8U);
+  cv::rectangle(mask, cv::Rect(10, 10, 40, 40), cv::Scalar(255), cv::FILLED);
+  cv::rectangle(mask, cv::Rect(90, 15, 50, 35), cv::Scalar(255), cv::FILLED);
+  cv::rectangle(mask, cv::Rect(50, 25, 40, 6), cv::Scalar(255), cv::FILLED);  // the bridge
+  EXPECT_EQ(ComponentsToBoxes(mask, mask, 10).size(), 1u);
+  std::vector<Detection> parts = ComponentsToBoxes(SplitAlongValleys(mask, 0.5), mask, 10);
+  ASSERT_EQ(parts.size(), 2u);
+  std::sort(parts.begin(), parts.end(), [](const Detection& a, const Detection& b) { return a.box.x < b.box.x; });
+  EXPECT_EQ(parts[0].box.x, 10);
+  EXPECT_NEAR(parts[0].box.w, 60, 21);  // the bridge goes to its nearer blob
+  EXPECT_NEAR(parts[1].box.x + parts[1].box.w, 140, 1);
+  EXPECT_NEAR(parts[1].box.y, 15, 1);
+  cv::Mat bar = cv::Mat::zeros(60, 160, CV_8U);
+  cv::rectangle(bar, cv::Rect(10, 20, 140, 20), cv::Scalar(255), cv::FILLED);
+  EXPECT_EQ(ComponentsToBoxes(SplitAlongValleys(bar, 0.5), bar, 10).size(), 1u);
+  EXPECT_EQ(cv::countNonZero(SplitAlongValleys(mask, 0) != mask), 0);
 }
 
 TEST(FrameDiff, BoxesTheMovingBlockByTheUnionOfItsPositions) {
@@ -517,7 +540,7 @@ TEST(BaselineParameters, SetChecksTypeAndRangeAndNamesTheParameters) {
   EXPECT_FALSE(o.Set("threshold", HUGE_VAL, &error));
   EXPECT_FALSE(o.Set("magnitude", 1, &error));
   EXPECT_EQ(error, "framediff has no parameter \"magnitude\"; its parameters are threshold, blur, close, open, "
-                   "min_area, mass, scale, ref_height");
+                   "min_area, mass, scale, ref_height, split");
   // detector+flow: the detector's, the flow's and its own.
   o.kind = BaselineKind::kDetectorFlow;
   EXPECT_TRUE(o.Set("confidence", 0.5, &error));

@@ -37,6 +37,9 @@ constexpr P kParameters[] = {
     {{"ref_height", T::kReal, 0, kMaxRefHeight, false, "pixels",
       "frame height the sizes are stated for (they scale with the frame's; 0: the frame's own pixels)"},
      &BgSubOptions::ref_height},
+    {{"split", T::kReal, 0, 0.95, false, "",
+      "cut fused components along their valleys: seeds where the distance transform reaches this share of its peak (0: off)"},
+     &BgSubOptions::split},
 };
 
 }  // namespace
@@ -150,6 +153,7 @@ std::vector<Detection> BackgroundSubtraction::Apply(const cv::Mat& frame) {
   if (const int close = units_.Kernel(options_.close); close > 1) {
     cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(close, close)));
   }
+  mask = SplitAlongValleys(mask, options_.split);
   std::vector<Detection> boxes =
       ComponentsToBoxes(mask, mask, units_.Area(options_.min_area), ComponentScore::kSum, 1.0 / units_.resize);
   // The summed mask (255 per pixel) counts working-scale pixels: 1 / s^2

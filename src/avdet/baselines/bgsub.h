@@ -62,6 +62,9 @@ struct BgSubOptions {
   // The frame height the sizes above are stated for (pixels); 0: they are
   // the frame's own pixels and `scale` resizes the frame itself.
   double ref_height = kDefaultRefHeight;
+  // Fused neighbours (components.h SplitAlongValleys): cores at this share
+  // of a component's deepest point seed the parts it is cut into; 0: off.
+  double split = 0;
 
   // Every numeric field above, for --set and `avdet tune` (core/parameters.h).
   static std::span<const Parameter<BgSubOptions>> ParameterTable();

@@ -59,6 +59,57 @@ std::vector<Detection> ComponentsToBoxes(const cv::Mat& mask, const cv::Mat& str
   return out;
 }
 
+cv::Mat SplitAlongValleys(const cv::Mat& mask, double depth) {
+  if (depth <= 0) return mask;
+  cv::Mat binary = mask != 0;
+  cv::Mat dist;
+  cv::distanceTransform(binary, dist, cv::DIST_L2, 3);
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(binary, labels, stats, centroids, 8, CV_32S);
+  std::vector<float> peak(n, 0);
+  for (int y = 0; y < dist.rows; ++y) {
+    const float* d = dist.ptr<float>(y);
+    const int* l = labels.ptr<int>(y);
+    for (int x = 0; x < dist.cols; ++x) peak[l[x]] = std::max(peak[l[x]], d[x]);
+  }
+  // Markers (zero in `seeds`): the cores of each component, deeper than
+  // `depth` of its deepest point; every pixel goes to its nearest core.
+  cv::Mat seeds(mask.size(), CV_8U, cv::Scalar(255));
+  for (int y = 0; y < dist.rows; ++y) {
+    const float* d = dist.ptr<float>(y);
+    const int* l = labels.ptr<int>(y);
+    uchar* s = seeds.ptr<uchar>(y);
+    for (int x = 0; x < dist.cols; ++x) {
+      if (l[x] > 0 && d[x] >= depth * peak[l[x]]) s[x] = 0;
+    }
+  }
+  cv::Mat unused, nearest;
+  cv::distanceTransform(seeds, unused, nearest, cv::DIST_L2, 5, cv::DIST_LABEL_CCOMP);
+  // A cut where two cores' regions meet inside the mask: a pixel whose
+  // right, lower or diagonal neighbour belongs to another core is cleared,
+  // so that no 8-connected path crosses.
+  cv::Mat out = binary.clone();
+  for (int y = 0; y < out.rows; ++y) {
+    const int* c = nearest.ptr<int>(y);
+    const int* below = y + 1 < out.rows ? nearest.ptr<int>(y + 1) : nullptr;
+    const uchar* b = binary.ptr<uchar>(y);
+    const uchar* b_below = y + 1 < out.rows ? binary.ptr<uchar>(y + 1) : nullptr;
+    uchar* o = out.ptr<uchar>(y);
+    for (int x = 0; x < out.cols; ++x) {
+      if (!b[x]) continue;
+      bool cut = x + 1 < out.cols && b[x + 1] && c[x + 1] != c[x];
+      if (below) {
+        for (int dx = -1; dx <= 1 && !cut; ++dx) {
+          const int xx = x + dx;
+          cut = xx >= 0 && xx < out.cols && b_below[xx] && below[xx] != c[x];
+        }
+      }
+      if (cut) o[x] = 0;
+    }
+  }
+  return out;
+}
+
 cv::Size ScaledSize(cv::Size size, double s) {
   return {std::max(1, static_cast<int>(std::lround(size.width * s))),
           std::max(1, static_cast<int>(std::lround(size.height * s)))};

@@ -20,6 +20,14 @@ enum class ComponentScore { kMean, kSum, kMax };
 std::vector<Detection> ComponentsToBoxes(const cv::Mat& mask, const cv::Mat& strength, int min_area,
                                          ComponentScore score = ComponentScore::kMean, double scale = 1.0);
 
+// Components that join several blobs (adjacent vehicles fused by the
+// closing) cut apart along their valleys: the cores of each component,
+// where its distance transform reaches `depth` (in (0, 1)) of its maximum,
+// are seeds, every pixel goes to its nearest seed, and a one-pixel cut
+// separates the seeds' regions. A component with one core is unchanged;
+// depth 0 returns the mask as it is.
+cv::Mat SplitAlongValleys(const cv::Mat& mask, double depth);
+
 // `size` scaled by `s`, at least one pixel each way (a frame of a few pixels
 // at a small working scale still has one).
 cv::Size ScaledSize(cv::Size size, double s);

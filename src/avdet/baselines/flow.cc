@@ -50,6 +50,9 @@ constexpr P kParameters[] = {
     {{"flow_scale", T::kReal, 0, 4, true, "",
       "the flow is computed at this share of ref_height (enlarged or reduced; none when ref_height is 0)"},
      &FlowOptions::flow_scale},
+    {{"split", T::kReal, 0, 0.95, false, "",
+      "cut fused components along their valleys: seeds where the distance transform reaches this share of its peak (0: off)"},
+     &FlowOptions::split},
 };
 
 }  // namespace
@@ -188,6 +191,7 @@ std::vector<Detection> FlowBoxes(const cv::Mat& magnitude, const FlowOptions& op
   if (const int close = u.Kernel(options.close); close > 1) {
     cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(close, close)));
   }
+  mask = SplitAlongValleys(mask, options.split);
   std::vector<Detection> boxes =
       ComponentsToBoxes(mask, small, u.Area(options.min_area),
                         options.mass ? ComponentScore::kSum : ComponentScore::kMean, 1.0 / u.resize);

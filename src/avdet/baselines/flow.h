@@ -65,6 +65,9 @@ struct FlowOptions {
   // frame pixels: DIS's patches and pyramid are fixed in pixels, so the
   // flow of one scene would otherwise change with the frame size.
   double flow_scale = 1.0;
+  // Fused neighbours (components.h SplitAlongValleys): cores at this share
+  // of a component's deepest point seed the parts it is cut into; 0: off.
+  double split = 0;
 
   // The numeric fields, for --set and `avdet tune` (core/parameters.h).
   static std::span<const Parameter<FlowOptions>> ParameterTable();

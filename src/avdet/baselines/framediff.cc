@@ -28,6 +28,9 @@ constexpr P kParameters[] = {
     {{"ref_height", T::kReal, 0, kMaxRefHeight, false, "pixels",
       "frame height the sizes are stated for (they scale with the frame's; 0: the frame's own pixels)"},
      &FrameDiffOptions::ref_height},
+    {{"split", T::kReal, 0, 0.95, false, "",
+      "cut fused components along their valleys: seeds where the distance transform reaches this share of its peak (0: off)"},
+     &FrameDiffOptions::split},
 };
 
 }  // namespace
@@ -80,6 +83,7 @@ std::vector<Detection> FrameDiffBoxesPrepared(const FrameDiffFrame& previous, co
   if (const int open = u.Kernel(options.open); open > 1) {
     cv::morphologyEx(mask, mask, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(open, open)));
   }
+  mask = SplitAlongValleys(mask, options.split);
   std::vector<Detection> boxes = ComponentsToBoxes(mask, diff, u.Area(options.min_area),
                                                    options.mass ? ComponentScore::kSum : ComponentScore::kMean,
                                                    1.0 / u.resize);
