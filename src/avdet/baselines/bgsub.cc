@@ -34,12 +34,8 @@ constexpr P kParameters[] = {
      &BgSubOptions::warmup},
     {{"scale", T::kReal, 0, 1, true, "", "working scale, a share of ref_height (kernels and min_area scale with it)"},
      &BgSubOptions::scale},
-    {{"ref_height", T::kReal, 0, kMaxRefHeight, false, "pixels",
-      "frame height the sizes are stated for (they scale with the frame's; 0: the frame's own pixels)"},
-     &BgSubOptions::ref_height},
-    {{"split", T::kReal, 0, 0.95, false, "",
-      "cut fused components along their valleys: seeds where the distance transform reaches this share of its peak (0: off)"},
-     &BgSubOptions::split},
+    {kRefHeightSpec, &BgSubOptions::ref_height},
+    {kSplitSpec, &BgSubOptions::split},
 };
 
 }  // namespace

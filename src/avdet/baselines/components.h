@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "avdet/core/box.h"
+#include "avdet/core/parameters.h"
 
 namespace avdet::baselines {
 
@@ -60,5 +61,14 @@ struct FrameUnits {
 // The largest ref_height a parameter may ask for, in pixels.
 inline constexpr double kMaxRefHeight = 1e5;
 inline constexpr double kDefaultRefHeight = 400;
+
+// The parameter-table rows the size-aware baselines share (core/parameters.h).
+inline constexpr ParameterSpec kRefHeightSpec = {
+    "ref_height", ParameterType::kReal, 0, kMaxRefHeight, false, "pixels",
+    "frame height the sizes are stated for (they scale with the frame's; 0: the frame's own pixels)"};
+inline constexpr ParameterSpec kSplitSpec = {
+    "split", ParameterType::kReal, 0, 0.95, false, "",
+    "cut fused components along their valleys: seeds where the distance transform reaches this share of its peak "
+    "(0: off)"};
 
 }  // namespace avdet::baselines

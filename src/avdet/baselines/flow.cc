@@ -44,15 +44,11 @@ constexpr P kParameters[] = {
      &FlowOptions::box_scale},
     {{"ransac_threshold", T::kReal, 0, 1e4, true, "ref. pixels", "RANSAC reprojection threshold of the camera-motion homography"},
      &FlowOptions::ransac_threshold},
-    {{"ref_height", T::kReal, 0, kMaxRefHeight, false, "pixels",
-      "frame height the sizes are stated for (they scale with the frame's; 0: the frame's own pixels)"},
-     &FlowOptions::ref_height},
+    {kRefHeightSpec, &FlowOptions::ref_height},
     {{"flow_scale", T::kReal, 0, 4, true, "",
       "the flow is computed at this share of ref_height (enlarged or reduced; none when ref_height is 0)"},
      &FlowOptions::flow_scale},
-    {{"split", T::kReal, 0, 0.95, false, "",
-      "cut fused components along their valleys: seeds where the distance transform reaches this share of its peak (0: off)"},
-     &FlowOptions::split},
+    {kSplitSpec, &FlowOptions::split},
 };
 
 }  // namespace

@@ -25,12 +25,8 @@ constexpr P kParameters[] = {
     {{"mass", T::kBoolean, 0, 1, false, "", "score by summed (1) or mean (0) difference"}, &FrameDiffOptions::mass},
     {{"scale", T::kReal, 0, 1, true, "", "working scale, a share of ref_height (kernels and min_area scale with it)"},
      &FrameDiffOptions::scale},
-    {{"ref_height", T::kReal, 0, kMaxRefHeight, false, "pixels",
-      "frame height the sizes are stated for (they scale with the frame's; 0: the frame's own pixels)"},
-     &FrameDiffOptions::ref_height},
-    {{"split", T::kReal, 0, 0.95, false, "",
-      "cut fused components along their valleys: seeds where the distance transform reaches this share of its peak (0: off)"},
-     &FrameDiffOptions::split},
+    {kRefHeightSpec, &FrameDiffOptions::ref_height},
+    {kSplitSpec, &FrameDiffOptions::split},
 };
 
 }  // namespace
