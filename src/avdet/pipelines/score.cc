@@ -63,6 +63,15 @@ std::vector<int32_t> LabelsOf(const std::vector<std::pair<std::string, std::vect
   return {};
 }
 
+// The labels whose class name is `name` (every label, used or not).
+std::vector<int32_t> LabelsNamed(const std::vector<std::string>& class_names, const std::string& name) {
+  std::vector<int32_t> out;
+  for (size_t l = 0; l < class_names.size(); ++l) {
+    if (class_names[l] == name) out.push_back(static_cast<int32_t>(l));
+  }
+  return out;
+}
+
 // COCO's summary of each split from its accumulation (one class, or one
 // pooled selection).
 std::vector<CocoSummary> SummaryPerSplit(const std::vector<CocoAccumulation>& accumulation) {
@@ -439,22 +448,6 @@ void IncrementalScore::Add(const ImageInfo& image, const std::vector<Detection>&
                      std::to_string(p ? preds.size() : gt.size()) + (p ? " predictions" : " ground-truth boxes") +
                          " in one image; expected at most " + std::to_string(kMaxBoxesPerImage) + " per image");
   }
-  const bool select = !options_.classes.empty() || options_.per_class;
-  if (select) {
-    size_t unlabelled_gt = 0, unlabelled_preds = 0;
-    for (const Detection& d : gt) unlabelled_gt += d.label == kNoLabel;
-    for (const Detection& d : preds) unlabelled_preds += d.label == kNoLabel;
-    if (unlabelled_gt) {
-      throw InputError(options_.gt_path, image.key,
-                       std::to_string(unlabelled_gt) + " ground-truth box(es) have no class, which classes and "
-                                                       "per_class need");
-    }
-    if (unlabelled_preds) {
-      throw InputError(options_.pred_path, image.key,
-                       std::to_string(unlabelled_preds) + " prediction(s) have no class, which classes and "
-                                                          "per_class need");
-    }
-  }
   ImageInfo info = image;
   info.scene = SceneOfKey(info.key);
   GroundTruthSet g;
@@ -466,17 +459,24 @@ void IncrementalScore::Add(const ImageInfo& image, const std::vector<Detection>&
   std::vector<uint32_t> position(preds.size());
   for (size_t k = 0; k < preds.size(); ++k) position[k] = static_cast<uint32_t>(num_predictions_ + k);
   p.Assign(1, preds, image_of, position);
+  const bool select = !options_.classes.empty() || options_.per_class;
+  if (select) {
+    if (const size_t n = CountUnlabelled(g)) {
+      throw InputError(options_.gt_path, image.key,
+                       std::to_string(n) + " ground-truth box(es) have no class, which classes and per_class need");
+    }
+    if (const size_t n = CountUnlabelled(p)) {
+      throw InputError(options_.pred_path, image.key,
+                       std::to_string(n) + " prediction(s) have no class, which classes and per_class need");
+    }
+  }
 
   // The labels of one name on each side of this image.
   auto labels_of = [&](const std::string& name) {
     LabelSelection labels;
     labels.active = true;
-    for (size_t l = 0; l < gt_names.size(); ++l) {
-      if (gt_names[l] == name) labels.gt_labels.push_back(static_cast<int32_t>(l));
-    }
-    for (size_t l = 0; l < pred_names.size(); ++l) {
-      if (pred_names[l] == name) labels.pred_labels.push_back(static_cast<int32_t>(l));
-    }
+    labels.gt_labels = LabelsNamed(gt_names, name);
+    labels.pred_labels = LabelsNamed(pred_names, name);
     return labels;
   };
   std::set<std::string> names_here;
