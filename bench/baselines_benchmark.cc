@@ -163,15 +163,21 @@ BENCHMARK(BM_BaselineRun)
     ->ArgName("baseline")
     ->Unit(benchmark::kMillisecond);
 
+// The first n + 1 frames of the benchmark sequence, decoded.
+std::vector<cv::Mat> DecodedFrames(int n) {
+  const FramePlan plan = FirstFrames(n);
+  std::vector<cv::Mat> frames = {ReadFrame(plan.pairs[0].previous_ref)};
+  for (const FramePair& p : plan.pairs) frames.push_back(ReadFrame(p.current_ref));
+  return frames;
+}
+
 // Moving regions over the same 20 decoded frames at full resolution:
 // framediff on each pair (its working scale set to 1), against OpenCV's
 // background subtractors fed frame by frame, their masks boxed by the same
 // connected components (method 0: framediff, 1: MOG2, 2: KNN). The peers of
 // framediff (bench/peers.json).
 void BM_ForegroundSequence(benchmark::State& state) {
-  const FramePlan plan = FirstFrames(20);
-  std::vector<cv::Mat> frames = {ReadFrame(plan.pairs[0].previous_ref)};
-  for (const FramePair& p : plan.pairs) frames.push_back(ReadFrame(p.current_ref));
+  std::vector<cv::Mat> frames = DecodedFrames(20);
   const int method = static_cast<int>(state.range(0));
   FrameDiffOptions o;
   o.scale = 1.0;
@@ -202,9 +208,7 @@ BENCHMARK(BM_ForegroundSequence)->DenseRange(0, 2)->ArgName("method")->Unit(benc
 // same connected components and no morphology (2: MOG2, 3: KNN), history
 // 200 for all. The peers of bgsub (bench/peers.json).
 void BM_BgSubSequence(benchmark::State& state) {
-  const FramePlan plan = FirstFrames(20);
-  std::vector<cv::Mat> frames = {ReadFrame(plan.pairs[0].previous_ref)};
-  for (const FramePair& p : plan.pairs) frames.push_back(ReadFrame(p.current_ref));
+  std::vector<cv::Mat> frames = DecodedFrames(20);
   if (state.range(1) == 320) {
     for (cv::Mat& f : frames) cv::resize(f, f, cv::Size(320, 240), 0, 0, cv::INTER_AREA);
   }

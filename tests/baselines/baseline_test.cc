@@ -315,12 +315,21 @@ TEST(Detector, RunsATinyOnnxModelThroughOpenCvDnn) {
 
 // ---- frame plans, detector+flow ------------------------------------------
 
-TEST(FramePlan, DatasetPairsTestImagesWithTheirPredecessors) {
-  testing::ScratchDir dir;
-  const fs::path seq = dir.path() / "train" / "s1" / "eval" / "cam0_rectified";
-  const fs::path test = dir.path() / "test" / "s1";
+// An empty dataset layout of one scene, s1, under `root`: the folders of
+// its full sequence and of its test images.
+std::pair<fs::path, fs::path> MakeLayout(const fs::path& root) {
+  const fs::path seq = root / "train" / "s1" / "eval" / "cam0_rectified";
+  const fs::path test = root / "test" / "s1";
   fs::create_directories(seq);
   fs::create_directories(test);
+  return {seq, test};
+}
+
+TEST(FramePlan, DatasetPairsTestImagesWithTheirPredecessors) {
+  testing::ScratchDir dir;
+  const std::pair<fs::path, fs::path> layout = MakeLayout(dir.path());
+  const fs::path& seq = layout.first;
+  const fs::path& test = layout.second;
   for (int n : {0, 1, 2, 4, 5}) {
     cv::imwrite((seq / ("img_0000" + std::to_string(n) + "_" + std::to_string(1000 + 200 * n) + ".jpg")).string(), Scene(100 + n));
   }
@@ -355,10 +364,9 @@ TEST(FramePlan, DatasetPairsTestImagesWithTheirPredecessors) {
 TEST(FramePlan, TheGapIsInSecondsAtTheSourcesRate) {
   // The dataset layout: 5 Hz, millisecond timestamps (13 digits).
   testing::ScratchDir dir;
-  const fs::path seq = dir.path() / "train" / "s1" / "eval" / "cam0_rectified";
-  const fs::path test = dir.path() / "test" / "s1";
-  fs::create_directories(seq);
-  fs::create_directories(test);
+  const std::pair<fs::path, fs::path> layout = MakeLayout(dir.path());
+  const fs::path& seq = layout.first;
+  const fs::path& test = layout.second;
   auto stem = [](int n) { return "img_0000" + std::to_string(n) + "_" + std::to_string(1600000000000LL + 200 * n); };
   for (int n = 0; n < 8; ++n) cv::imwrite((seq / (stem(n) + ".png")).string(), Scene(100 + n));
   cv::imwrite((test / (stem(6) + ".png")).string(), Scene(106));
