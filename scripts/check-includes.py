@@ -20,7 +20,7 @@ RULES = {
     "metrics": ({"core", "metrics"}, set(), {"dlib"}),
     "io": ({"core", "io"}, {"nlohmann"},
            {"pugixml.hpp", "yaml-cpp", "jpeglib.h", "jerror.h", "png.h", "libexif", "sndfile.h"} | POSIX),
-    "audio": ({"core", "io", "audio"}, set(), set()),
+    "audio": ({"core", "io", "audio"}, {"opencv2"}, set()),
     "baselines": ({"core", "io", "baselines"}, {"opencv2"}, {"nlohmann"}),
     "synth": ({"core", "io", "synth"}, {"opencv2"}, {"nlohmann"}),
     "report": ({"core", "io", "metrics", "report", "pipelines"}, {"nlohmann"}, {"plplot"} | POSIX),

@@ -64,6 +64,7 @@ add_library(avdet_media
   avdet/audio/heuristic.cc
   avdet/audio/noise.cc
   avdet/audio/snr_sweep.cc
+  avdet/audio/spectrogram.cc
   avdet/audio/volume.cc
   avdet/baselines/baseline.cc
   avdet/baselines/bgsub.cc
@@ -77,6 +78,7 @@ add_library(avdet_media
   avdet/io/image_decode.cc
   avdet/pipelines/baseline.cc
   avdet/pipelines/heuristic.cc
+  avdet/pipelines/spectrograms.cc
   avdet/pipelines/reproduce.cc
   avdet/pipelines/snr_sweep.cc
   avdet/pipelines/tables.cc

@@ -1,6 +1,7 @@
-// avdet heuristic, avdet noise, avdet snr-sweep: the paper's volume
-// heuristic, white noise at a given SNR, and Fig. 4's SNR sweep. The jobs
-// are pipelines/heuristic.h and pipelines/snr_sweep.h.
+// avdet heuristic, avdet noise, avdet snr-sweep, avdet spectrograms: the
+// paper's volume heuristic, white noise at a given SNR, Fig. 4's SNR sweep
+// and the per-image spectrograms. The jobs are pipelines/heuristic.h,
+// pipelines/snr_sweep.h and pipelines/spectrograms.h.
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -9,6 +10,7 @@
 #include "avdet/cli/commands.h"
 #include "avdet/pipelines/heuristic.h"
 #include "avdet/pipelines/snr_sweep.h"
+#include "avdet/pipelines/spectrograms.h"
 #include "avdet/report/heuristic_report.h"
 
 namespace avdet::cli {
@@ -141,9 +143,58 @@ void RunSweepCommand(const SweepArgs& args) {
   std::printf("wrote %s (snr_sweep.csv, snr_sweep.json, snr_curve.png/.svg/.tex)\n", args.out.c_str());
 }
 
+// ------------------------------------------------------------- spectrograms
+
+struct SpectrogramArgs {
+  SpectrogramJobOptions options;
+  std::string timestamp_unit = "auto";
+  bool quiet = false;
+};
+
+void RunSpectrogramCommand(const SpectrogramArgs& args) {
+  SpectrogramJobOptions options = args.options;
+  options.times.unit = *TimestampUnitFromName(args.timestamp_unit);
+  auto progress = [&](size_t done, size_t total) {
+    if (!args.quiet) std::fprintf(stderr, "\rspectrograms: %zu / %zu images", done, total);
+    if (!args.quiet && done == total) std::fprintf(stderr, "\n");
+  };
+  const SpectrogramJobResult r = RunSpectrogramJob(options, progress);
+  std::printf("wrote %zu files for %zu images of %zu recording(s) into %zu folders (<scene>/eval/spec<k>-%.1f%s)\n",
+              r.files, r.images, r.recordings, r.folders.size(), options.spectrogram.window_s,
+              options.wav ? ", wav<k>" : "");
+}
+
 }  // namespace
 
 void AddAudioCommands(CLI::App& app) {
+  {
+    auto args = std::make_shared<SpectrogramArgs>();
+    SpectrogramJobOptions& o = args->options;
+    CLI::App* cmd = app.add_subcommand("spectrograms", "per-image spectrogram and waveform snippets in the published layout");
+    cmd->add_option("--dataset", o.dataset, "a dataset in the train layout: <scene>.wav, <scene>/eval/cam0_rectified")
+        ->required();
+    cmd->add_option("--window", o.spectrogram.window_s, "seconds of audio per image, centred on its time")
+        ->check(FiniteIn(1e-3, 60))
+        ->capture_default_str();
+    cmd->add_option("--bins", o.spectrogram.frequency_bins, "frequency bins (rows)")->capture_default_str();
+    cmd->add_option("--frames", o.spectrogram.time_frames, "time frames (columns)")->capture_default_str();
+    cmd->add_option("--fft", o.spectrogram.fft_size, "samples per frame (Hann window; even)")->capture_default_str();
+    cmd->add_option("--floor-db", o.spectrogram.floor_db, "the level mapped to 0 (0 dB maps to 65535)")
+        ->check(FiniteIn(-400, -1e-3))
+        ->capture_default_str();
+    cmd->add_option("--channels", o.channels, "0-based microphones (default: all)")->delimiter(',');
+    cmd->add_option("--timestamp-unit", args->timestamp_unit, "unit of the name's timestamp: auto, s, ms, us, ns")
+        ->check(CLI::IsMember({"auto", "s", "ms", "us", "ns"}))
+        ->capture_default_str();
+    cmd->add_option("--fps", o.times.frame_rate, "image times from the numbers at this frame rate instead of the timestamps")
+        ->check(FiniteIn(1e-3, 1e6));
+    cmd->add_option("--offset", o.times.offset_s, "seconds from the recording's start to the first image (or image 0)")
+        ->check(FiniteIn(-1e7, 1e7))
+        ->capture_default_str();
+    cmd->add_flag("!--no-wav", o.wav, "write the spectrograms only");
+    cmd->add_flag("--quiet", args->quiet, "no progress line");
+    cmd->callback([args] { RunSpectrogramCommand(*args); });
+  }
   {
     auto args = std::make_shared<HeuristicArgs>();
     CLI::App* cmd = app.add_subcommand("heuristic", "label image/audio pairs by loudness (Positive, Negative, Inconclusive)");

@@ -18,7 +18,7 @@ void AddScoreCommand(CLI::App& app);
 
 // In the media module (OpenCV, libsndfile), loaded only for its commands.
 void AddSynthCommand(CLI::App& app);
-void AddAudioCommands(CLI::App& app);     // heuristic, noise, snr-sweep
+void AddAudioCommands(CLI::App& app);     // heuristic, noise, snr-sweep, spectrograms
 void AddBaselineCommands(CLI::App& app);  // baseline, tune
 void AddTablesCommands(CLI::App& app);    // tables, reproduce
 
@@ -61,7 +61,7 @@ inline CLI::Validator Seed() {
 }
 
 // The media module's commands, by name.
-inline constexpr const char* kMediaCommands[] = {"synth", "heuristic", "noise", "snr-sweep",
-                                                 "baseline", "tune", "tables", "reproduce"};
+inline constexpr const char* kMediaCommands[] = {"synth",    "heuristic", "noise",  "snr-sweep", "spectrograms",
+                                                 "baseline", "tune",      "tables", "reproduce"};
 
 }  // namespace avdet::cli

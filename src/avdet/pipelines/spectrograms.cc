@@ -1,0 +1,138 @@
+#include "avdet/pipelines/spectrograms.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <stdexcept>
+
+#include "avdet/audio/heuristic.h"
+#include "avdet/core/error.h"
+#include "avdet/io/audio_file.h"
+#include "avdet/io/output_files.h"
+
+namespace avdet {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The snippet of `frames` frames starting at `start` (which may lie before
+// the recording or run past its end: zeros there), interleaved.
+std::vector<float> ReadSnippet(AudioReader& reader, int64_t start, int64_t frames) {
+  const int c = reader.channels();
+  std::vector<float> out(static_cast<size_t>(frames) * c, 0.f);
+  const int64_t from = std::max<int64_t>(start, 0);
+  const int64_t to = std::min<int64_t>(start + frames, reader.frames());
+  if (to <= from) return out;
+  reader.Seek(from);
+  int64_t done = 0;
+  float* at = out.data() + static_cast<size_t>(from - start) * c;
+  while (done < to - from) {
+    const int64_t n = reader.Read(at + static_cast<size_t>(done) * c, to - from - done);
+    if (n <= 0) break;
+    done += n;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string SnippetFolderName(const std::string& kind, int channel, double window_s) {
+  char window[32];
+  std::snprintf(window, sizeof window, "%.1f", window_s);
+  return kind + std::to_string(channel) + "-" + window;
+}
+
+bool SpectrogramJobOptions::IsValid(std::string* error) const {
+  if (dataset.empty()) return Invalid(error, "a dataset in the train layout is required (--dataset)");
+  for (const int k : channels) {
+    if (k < 0 || k >= kMaxChannels) return Invalid(error, "channel " + std::to_string(k) + ": expected 0 to 255");
+  }
+  return spectrogram.IsValid(error) && times.IsValid(error);
+}
+
+SpectrogramJobResult RunSpectrogramJob(const SpectrogramJobOptions& options,
+                                       const std::function<void(size_t, size_t)>& progress) {
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument(error);
+  const std::vector<RecordingInput> recordings = FindRecordings(options.dataset);
+  // Every input is checked before anything is written.
+  struct Planned {
+    RecordingInput input;
+    std::vector<Frame> frames;
+    std::vector<double> times;
+    std::vector<int> channels;
+  };
+  std::vector<Planned> plan;
+  size_t total = 0;
+  for (const RecordingInput& r : recordings) {
+    Planned p{r, ListFrames(r.frames_dir), {}, options.channels};
+    p.times = FrameTimes(p.frames, options.times, r.frames_dir);
+    AudioReader reader(r.audio_path);
+    if (p.channels.empty()) {
+      for (int k = 0; k < reader.channels(); ++k) p.channels.push_back(k);
+    }
+    for (const int k : p.channels) {
+      if (k >= reader.channels()) {
+        throw InputError(r.audio_path, "", "has " + std::to_string(reader.channels()) + " channel(s); channel " +
+                                               std::to_string(k) + " was asked for");
+      }
+    }
+    const fs::path eval = fs::path(r.frames_dir).parent_path();
+    for (const int k : p.channels) {
+      RefuseForeignFolder((eval / SnippetFolderName("spec", k, options.spectrogram.window_s)).string());
+      if (options.wav) RefuseForeignFolder((eval / SnippetFolderName("wav", k, options.spectrogram.window_s)).string());
+    }
+    total += p.frames.size();
+    plan.push_back(std::move(p));
+  }
+  SpectrogramJobResult result;
+  size_t done = 0;
+  for (const Planned& p : plan) {
+    AudioReader reader(p.input.audio_path);
+    const fs::path eval = fs::path(p.input.frames_dir).parent_path();
+    std::vector<std::unique_ptr<OutputFolder>> spec, wav;
+    for (const int k : p.channels) {
+      spec.push_back(std::make_unique<OutputFolder>(
+          (eval / SnippetFolderName("spec", k, options.spectrogram.window_s)).string(), "spectrograms"));
+      if (options.wav) {
+        wav.push_back(std::make_unique<OutputFolder>(
+            (eval / SnippetFolderName("wav", k, options.spectrogram.window_s)).string(), "spectrograms"));
+      }
+    }
+    const int rate = reader.sample_rate(), c = reader.channels();
+    const int64_t n = SnippetFrames(options.spectrogram, rate);
+    std::vector<float> mono(static_cast<size_t>(n));
+    for (size_t i = 0; i < p.frames.size(); ++i) {
+      const int64_t start = static_cast<int64_t>(std::llround(p.times[i] * rate)) - n / 2;
+      const std::vector<float> snippet = ReadSnippet(reader, start, n);
+      for (size_t j = 0; j < p.channels.size(); ++j) {
+        for (int64_t s = 0; s < n; ++s) mono[static_cast<size_t>(s)] = snippet[static_cast<size_t>(s) * c + p.channels[j]];
+        const std::string png = (fs::path(spec[j]->work()) / (p.frames[i].stem + ".png")).string();
+        WriteSpectrogramPng(png, SpectrogramImage(mono, options.spectrogram));
+        ++result.files;
+        if (options.wav) {
+          AudioWriter writer((fs::path(wav[j]->work()) / (p.frames[i].stem + ".wav")).string(),
+                             AudioFormat{rate, 1, SampleEncoding::kFloat32}, n);
+          writer.Write(mono.data(), n);
+          writer.Close();
+          ++result.files;
+        }
+      }
+      ++done;
+      if (progress && (done % 32 == 0 || done == total)) progress(done, total);
+    }
+    for (auto& f : spec) {
+      f->Commit();
+      result.folders.push_back(f->path());
+    }
+    for (auto& f : wav) {
+      f->Commit();
+      result.folders.push_back(f->path());
+    }
+    ++result.recordings;
+    result.images += p.frames.size();
+  }
+  return result;
+}
+
+}  // namespace avdet
