@@ -24,6 +24,19 @@ struct AudioInputArgs {
   std::string timestamp_unit = "auto";
 };
 
+// How image times are read: the names' timestamps (their unit), or the
+// numbers at a frame rate; an offset.
+void AddFrameTimeOptions(CLI::App* cmd, FrameTimeOptions* times, std::string* timestamp_unit) {
+  cmd->add_option("--timestamp-unit", *timestamp_unit, "unit of the name's timestamp: auto, s, ms, us, ns")
+      ->check(CLI::IsMember({"auto", "s", "ms", "us", "ns"}))
+      ->capture_default_str();
+  cmd->add_option("--fps", times->frame_rate, "image times from the numbers at this frame rate instead of the timestamps")
+      ->check(FiniteIn(1e-3, 1e6));
+  cmd->add_option("--offset", times->offset_s, "seconds from the recording's start to the first image (or image 0)")
+      ->check(FiniteIn(-1e7, 1e7))
+      ->capture_default_str();
+}
+
 void AddAudioInputOptions(CLI::App* cmd, AudioInputArgs* a) {
   AudioInputOptions& o = a->options;
   cmd->add_option("--dataset", o.dataset, "a dataset in the train layout: <scene>.wav, <scene>/eval/cam0_rectified, labels.txt");
@@ -40,14 +53,7 @@ void AddAudioInputOptions(CLI::App* cmd, AudioInputArgs* a) {
       ->check(CLI::IsMember({"rms", "mean-abs", "peak"}))
       ->capture_default_str();
   cmd->add_option("--channels", o.volume.channels, "0-based channels to average (default: all)")->delimiter(',');
-  cmd->add_option("--timestamp-unit", a->timestamp_unit, "unit of the name's timestamp: auto, s, ms, us, ns")
-      ->check(CLI::IsMember({"auto", "s", "ms", "us", "ns"}))
-      ->capture_default_str();
-  cmd->add_option("--fps", o.times.frame_rate, "image times from the numbers at this frame rate instead of the timestamps")
-      ->check(FiniteIn(1e-3, 1e6));
-  cmd->add_option("--offset", o.times.offset_s, "seconds from the recording's start to the first image (or image 0)")
-      ->check(FiniteIn(-1e7, 1e7))
-      ->capture_default_str();
+  AddFrameTimeOptions(cmd, &o.times, &a->timestamp_unit);
   cmd->add_option("--positive", o.heuristic.positive_fraction, "the loudest share labelled Positive")->capture_default_str();
   cmd->add_option("--negative", o.heuristic.negative_fraction, "the quietest share labelled Negative")->capture_default_str();
 }
@@ -183,14 +189,7 @@ void AddAudioCommands(CLI::App& app) {
         ->check(FiniteIn(-400, -1e-3))
         ->capture_default_str();
     cmd->add_option("--channels", o.channels, "0-based microphones (default: all)")->delimiter(',');
-    cmd->add_option("--timestamp-unit", args->timestamp_unit, "unit of the name's timestamp: auto, s, ms, us, ns")
-        ->check(CLI::IsMember({"auto", "s", "ms", "us", "ns"}))
-        ->capture_default_str();
-    cmd->add_option("--fps", o.times.frame_rate, "image times from the numbers at this frame rate instead of the timestamps")
-        ->check(FiniteIn(1e-3, 1e6));
-    cmd->add_option("--offset", o.times.offset_s, "seconds from the recording's start to the first image (or image 0)")
-        ->check(FiniteIn(-1e7, 1e7))
-        ->capture_default_str();
+    AddFrameTimeOptions(cmd, &o.times, &args->timestamp_unit);
     cmd->add_flag("!--no-wav", o.wav, "write the spectrograms only");
     cmd->add_flag("--quiet", args->quiet, "no progress line");
     cmd->callback([args] { RunSpectrogramCommand(*args); });
