@@ -96,6 +96,21 @@ TEST(Flow, DisTracksTheBlockAndCameraMotionIsRemoved) {
   EXPECT_GT(residual.at<float>(100, 170), 8.0);  // the block: 15 px against the background
 }
 
+// Flow is computed at 400 rows, enlarging low frames, but never past
+// kMaxFlowWorkPixels: a strip of 12 rows would otherwise grow to 400 x
+// 666,667 pixels.
+TEST(Flow, ALowStripIsNotEnlargedPastTheBound) {
+  cv::Mat a(12, 20000, CV_8UC3), b;
+  cv::RNG rng(4);
+  rng.fill(a, cv::RNG::UNIFORM, 0, 255);
+  cv::GaussianBlur(a, a, cv::Size(5, 5), 1.5);
+  const cv::Matx23d shift(1, 0, 2, 0, 1, 0);
+  cv::warpAffine(a, b, shift, a.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
+  const cv::Mat flow = ComputeFlow(a, b, FlowOptions{});
+  ASSERT_EQ(flow.size(), a.size());
+  ASSERT_EQ(flow.type(), CV_32FC2);
+}
+
 TEST(Flow, FloFilesRoundTripAndCorruptOnesFail) {
   testing::ScratchDir dir;
   cv::Mat flow(3, 4, CV_32FC2, cv::Scalar(1.5f, -2.0f));

@@ -72,7 +72,11 @@ cv::Mat ComputeFlow(const cv::Mat& previous, const cv::Mat& current, const FlowO
   // The flow is computed at flow_scale * ref_height rows, so that a method
   // with fixed patch sizes and pyramid (DIS) sees the same detail at any
   // frame size; it is resized back and its vectors carried to frame pixels.
-  const double r = options.ref_height > 0 ? options.flow_scale * options.ref_height / a.rows : 1.0;
+  double r = options.ref_height > 0 ? options.flow_scale * options.ref_height / a.rows : 1.0;
+  // Enlarging is bounded: a long, low frame (a strip of a few rows) would
+  // otherwise grow past any memory.
+  const double pixels = static_cast<double>(a.rows) * a.cols;
+  if (r > 1 && pixels * r * r > kMaxFlowWorkPixels) r = std::max(1.0, std::sqrt(kMaxFlowWorkPixels / pixels));
   const bool resized = std::abs(r - 1) > 1e-9;
   if (resized) {
     const cv::Size work = ScaledSize(a.size(), r);

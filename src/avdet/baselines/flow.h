@@ -37,6 +37,10 @@
 
 namespace avdet::baselines {
 
+// The most pixels a frame is enlarged to for its flow (four 1200 x 400
+// frames' worth).
+inline constexpr double kMaxFlowWorkPixels = 4 * 1200 * 400;
+
 enum class FlowBackend { kDisUltrafast, kDisFast, kDisMedium, kFarneback, kTvl1, kFloFiles };
 std::string_view FlowBackendName(FlowBackend backend);
 std::optional<FlowBackend> FlowBackendFromName(std::string_view name);
@@ -61,9 +65,10 @@ struct FlowOptions {
   // the frame's own pixels.
   double ref_height = kDefaultRefHeight;
   // The flow is computed on the frames resized to flow_scale * ref_height
-  // rows (reduced or enlarged; not with ref_height 0) and carried back to
-  // frame pixels: DIS's patches and pyramid are fixed in pixels, so the
-  // flow of one scene would otherwise change with the frame size.
+  // rows (reduced or enlarged, but never enlarged past kMaxFlowWorkPixels;
+  // not with ref_height 0) and carried back to frame pixels: DIS's patches
+  // and pyramid are fixed in pixels, so the flow of one scene would
+  // otherwise change with the frame size.
   double flow_scale = 1.0;
   // Fused neighbours (components.h SplitAlongValleys): cores at this share
   // of a component's deepest point seed the parts it is cut into; 0: off.
