@@ -93,7 +93,8 @@ cv::Matx33d CurrentToPrevious(const cv::Mat& previous, const cv::Mat& current) {
     const cv::Vec3d p = m * cv::Vec3d(c.x, c.y, 1);
     largest = std::max(largest, std::hypot(p[0] / p[2] - c.x, p[1] / p[2] - c.y));
   }
-  return largest < 0.5 ? cv::Matx33d::eye() : m;
+  // A degenerate fit (a corner sent to infinity) is no motion estimate.
+  return !std::isfinite(largest) || largest < 0.5 ? cv::Matx33d::eye() : m;
 }
 
 }  // namespace
