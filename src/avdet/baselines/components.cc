@@ -64,8 +64,8 @@ cv::Mat SplitAlongValleys(const cv::Mat& mask, double depth) {
   cv::Mat binary = mask != 0;
   cv::Mat dist;
   cv::distanceTransform(binary, dist, cv::DIST_L2, 3);
-  cv::Mat labels, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(binary, labels, stats, centroids, 8, CV_32S);
+  cv::Mat labels;
+  const int n = cv::connectedComponents(binary, labels, 8, CV_32S);
   std::vector<float> peak(n, 0);
   for (int y = 0; y < dist.rows; ++y) {
     const float* d = dist.ptr<float>(y);

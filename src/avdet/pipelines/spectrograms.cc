@@ -61,6 +61,7 @@ SpectrogramJobResult RunSpectrogramJob(const SpectrogramJobOptions& options,
     std::vector<Frame> frames;
     std::vector<double> times;
     std::vector<int> channels;
+    std::vector<std::string> spec_dirs, wav_dirs;  // parallel to channels (wav_dirs empty without wav)
   };
   std::vector<Planned> plan;
   size_t total = 0;
@@ -79,8 +80,11 @@ SpectrogramJobResult RunSpectrogramJob(const SpectrogramJobOptions& options,
     }
     const fs::path eval = fs::path(r.frames_dir).parent_path();
     for (const int k : p.channels) {
-      RefuseForeignFolder((eval / SnippetFolderName("spec", k, options.spectrogram.window_s)).string());
-      if (options.wav) RefuseForeignFolder((eval / SnippetFolderName("wav", k, options.spectrogram.window_s)).string());
+      p.spec_dirs.push_back((eval / SnippetFolderName("spec", k, options.spectrogram.window_s)).string());
+      if (options.wav) p.wav_dirs.push_back((eval / SnippetFolderName("wav", k, options.spectrogram.window_s)).string());
+    }
+    for (const std::vector<std::string>* dirs : {&p.spec_dirs, &p.wav_dirs}) {
+      for (const std::string& d : *dirs) RefuseForeignFolder(d);
     }
     total += p.frames.size();
     plan.push_back(std::move(p));
@@ -89,16 +93,9 @@ SpectrogramJobResult RunSpectrogramJob(const SpectrogramJobOptions& options,
   size_t done = 0;
   for (const Planned& p : plan) {
     AudioReader reader(p.input.audio_path);
-    const fs::path eval = fs::path(p.input.frames_dir).parent_path();
     std::vector<std::unique_ptr<OutputFolder>> spec, wav;
-    for (const int k : p.channels) {
-      spec.push_back(std::make_unique<OutputFolder>(
-          (eval / SnippetFolderName("spec", k, options.spectrogram.window_s)).string(), "spectrograms"));
-      if (options.wav) {
-        wav.push_back(std::make_unique<OutputFolder>(
-            (eval / SnippetFolderName("wav", k, options.spectrogram.window_s)).string(), "spectrograms"));
-      }
-    }
+    for (const std::string& d : p.spec_dirs) spec.push_back(std::make_unique<OutputFolder>(d, "spectrograms"));
+    for (const std::string& d : p.wav_dirs) wav.push_back(std::make_unique<OutputFolder>(d, "spectrograms"));
     const int rate = reader.sample_rate(), c = reader.channels();
     const int64_t n = SnippetFrames(options.spectrogram, rate);
     std::vector<float> mono(static_cast<size_t>(n));

@@ -52,10 +52,12 @@ void ConvertHeatmaps(Manifest* manifest, const std::string& out) {
 }
 
 // Baseline rows are run on the manifest's frames (with their preset and
-// camera motion) into predictions files in `out`.
+// camera motion) into predictions files in `out`. Every row's baseline and
+// preset are checked before the first one runs.
 void RunBaselineRows(Manifest* manifest, const std::string& out, int threads) {
+  std::vector<std::pair<size_t, baselines::BaselineOptions>> runs;
   for (size_t i = 0; i < manifest->rows.size(); ++i) {
-    ManifestRow& row = manifest->rows[i];
+    const ManifestRow& row = manifest->rows[i];
     if (row.baseline.empty()) continue;
     const std::string at = "rows[" + std::to_string(i) + "]";
     const auto kind = baselines::BaselineFromName(row.baseline);
@@ -71,13 +73,17 @@ void RunBaselineRows(Manifest* manifest, const std::string& out, int threads) {
         throw InputError(manifest->path, at + ".preset", problem);
       }
     }
-    baselines::FrameSource source;
-    source.dataset = manifest->frames.dataset;
-    source.frames = manifest->frames.frames;
-    source.video = manifest->frames.video;
-    source.fps = manifest->frames.fps;
+    runs.emplace_back(i, options);
+  }
+  baselines::FrameSource source;
+  source.dataset = manifest->frames.dataset;
+  source.frames = manifest->frames.frames;
+  source.video = manifest->frames.video;
+  source.fps = manifest->frames.fps;
+  for (const auto& [i, options] : runs) {
+    ManifestRow& row = manifest->rows[i];
     const baselines::BaselineRun run =
-        baselines::RunBaseline(baselines::PlanFrames(source, !baselines::NeedsPreviousFrame(*kind)), options);
+        baselines::RunBaseline(baselines::PlanFrames(source, !baselines::NeedsPreviousFrame(options.kind)), options);
     const std::string path = (fs::path(out) / (FileStem(row.name) + ".baseline.json")).string();
     WriteFileAtomically(path, baselines::ResultsJson(run));
     row.predictions["*"] = path;
@@ -140,8 +146,8 @@ std::vector<std::string> ManifestInputs(const Manifest& manifest) {
 }
 
 PaperTable WriteTableFiles(Manifest manifest, const TablesJobOptions& options, const std::string& dir) {
-  ConvertHeatmaps(&manifest, dir);
   RunBaselineRows(&manifest, dir, options.threads);
+  ConvertHeatmaps(&manifest, dir);
   const PaperTable table = BuildPaperTable(manifest, options.table);
   const fs::path out(dir);
   WriteFileAtomically((out / "table.md").string(), RenderPaperTableMarkdown(table));
