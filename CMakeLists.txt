@@ -57,6 +57,27 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)  # the media module links the static lib
 
 include(cmake/avdetDependencies.cmake)
 
+# The reference models (src/avdet/models/, `avdet train` and `avdet
+# predict`) need libtorch (Debian's libtorch-dev, CPU): built where it is
+# found, and left out of the instrumented builds (libtorch is not
+# instrumented, and its tests would double the sanitizer run's time).
+if(NOT AVDET_SANITIZE AND NOT AVDET_FUZZ)
+  find_package(Torch QUIET)
+endif()
+if(Torch_FOUND)
+  set(AVDET_MODELS_DEFAULT ON)
+else()
+  set(AVDET_MODELS_DEFAULT OFF)
+endif()
+option(AVDET_MODELS "Build the reference models (libtorch)" ${AVDET_MODELS_DEFAULT})
+if(AVDET_MODELS AND NOT Torch_FOUND)
+  find_package(Torch REQUIRED)
+endif()
+if(AVDET_MODELS)
+  # libtorch's headers are its own: included as system headers (no warnings from them).
+  get_target_property(AVDET_TORCH_INCLUDES torch INTERFACE_INCLUDE_DIRECTORIES)
+endif()
+
 include(GNUInstallDirs)
 add_subdirectory(src)
 

@@ -24,9 +24,11 @@ RULES = {
     "baselines": ({"core", "io", "baselines"}, {"opencv2"}, {"nlohmann"}),
     "synth": ({"core", "io", "synth"}, {"opencv2"}, {"nlohmann"}),
     "report": ({"core", "io", "metrics", "report", "pipelines"}, {"nlohmann"}, {"plplot"} | POSIX),
-    "pipelines": ({"core", "io", "metrics", "report", "pipelines", "audio", "baselines", "synth"}, set(), set()),
-    "cli": ({"core", "io", "metrics", "report", "pipelines", "audio", "baselines", "synth", "cli"}, {"CLI"},
-            POSIX),
+    "pipelines": ({"core", "io", "metrics", "report", "pipelines", "audio", "baselines", "synth", "models"},
+                  set(), {"nlohmann"}),
+    "models": ({"core", "io", "audio", "baselines", "models"}, {"opencv2"}, {"nlohmann"}),
+    "cli": ({"core", "io", "metrics", "report", "pipelines", "audio", "baselines", "synth", "models", "cli"},
+            {"CLI"}, POSIX),
 }
 
 # Outside headers a layer allows in these files only (paths relative to
@@ -38,6 +40,8 @@ ONLY_IN = {
     ("io", "simdjson.h"): {"io/json_input.h", "io/json_input.cc", "io/mapped_file.h", "io/mapped_file.cc",
                            "io/coco_reader.cc", "io/yolo_predictions.cc"},
     ("report", "plplot"): {"report/plot.cc"},
+    # libtorch: the networks' internal header and the models' own .cc files.
+    ("models", "torch"): {"models/teacher_net.h", "models/teacher.cc"},
 }
 
 INCLUDE = re.compile(r'^\s*#\s*include\s*([<"])([^>"]+)[>"]')

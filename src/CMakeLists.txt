@@ -27,6 +27,7 @@ add_library(avdet
   avdet/io/json_document.cc
   avdet/io/json_input.cc
   avdet/io/npy_reader.cc
+  avdet/io/npy_writer.cc
   avdet/io/manifest_reader.cc
   avdet/io/mapped_file.cc
   avdet/io/output_files.cc
@@ -64,6 +65,7 @@ add_library(avdet_media
   avdet/audio/heuristic.cc
   avdet/audio/noise.cc
   avdet/audio/snr_sweep.cc
+  avdet/audio/snippets.cc
   avdet/audio/spectrogram.cc
   avdet/audio/volume.cc
   avdet/baselines/baseline.cc
@@ -130,3 +132,27 @@ set_target_properties(avdet_media_commands PROPERTIES LIBRARY_OUTPUT_DIRECTORY $
 target_link_libraries(avdet_media_commands PRIVATE avdet_media CLI11::CLI11)
 target_precompile_headers(avdet_media_commands PRIVATE <CLI/CLI.hpp>)
 add_dependencies(avdet_cli avdet_media_commands)
+
+# The reference models (libtorch), their jobs and their commands' module,
+# loaded only for `avdet train` and `avdet predict`.
+if(AVDET_MODELS)
+  add_library(avdet_models
+    avdet/models/pairs.cc
+    avdet/models/teacher.cc
+    avdet/pipelines/models.cc
+  )
+  add_library(avdet::models ALIAS avdet_models)
+  set_target_properties(avdet_models PROPERTIES EXPORT_NAME models)
+  target_link_libraries(avdet_models PUBLIC avdet_media PRIVATE torch OpenCV::imgproc OpenCV::imgcodecs Threads::Threads)
+  target_include_directories(avdet_models SYSTEM PRIVATE ${AVDET_TORCH_INCLUDES})
+  target_precompile_headers(avdet_models PRIVATE <torch/torch.h>)
+
+  add_library(avdet_model_commands MODULE avdet/cli/model_commands.cc)
+  set_target_properties(avdet_model_commands PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}
+                        CXX_VISIBILITY_PRESET hidden)
+  set_source_files_properties(avdet/cli/model_commands.cc PROPERTIES COMPILE_OPTIONS -O1)
+  target_link_libraries(avdet_model_commands PRIVATE avdet_models CLI11::CLI11)
+  target_precompile_headers(avdet_model_commands PRIVATE <CLI/CLI.hpp>)
+  add_dependencies(avdet_cli avdet_model_commands)
+  install(TARGETS avdet_model_commands LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/avdet)
+endif()

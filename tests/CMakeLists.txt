@@ -35,14 +35,17 @@ add_test(NAME Fixture.SyntheticDataset.Cleanup COMMAND ${CMAKE_COMMAND} -E rm -r
 set_tests_properties(Fixture.SyntheticDataset.Cleanup PROPERTIES FIXTURES_CLEANUP synthetic_dataset LABELS end-to-end)
 
 # One test program per source concern; tests mirror src/.
-#   avdet_add_test(NAME LABEL unit|end-to-end [DATASET] SOURCES ...)
+#   avdet_add_test(NAME LABEL unit|end-to-end [DATASET] [NO_PCH] SOURCES ...)
 # unit: no process, no dataset (ctest -L unit); end-to-end: runs the
 # program or the media jobs. DATASET: needs the shared synthetic dataset.
+# NO_PCH: without the shared GoogleTest header (libtorch's flags differ).
 function(avdet_add_test name)
-  cmake_parse_arguments(ARG "DATASET" "LABEL" "SOURCES" ${ARGN})
+  cmake_parse_arguments(ARG "DATASET;NO_PCH" "LABEL" "SOURCES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE avdet_test_util GTest::gtest_main)
-  target_precompile_headers(${name} REUSE_FROM avdet_test_util)
+  if(NOT ARG_NO_PCH)
+    target_precompile_headers(${name} REUSE_FROM avdet_test_util)
+  endif()
   set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE OFF)
   set(properties LABELS ${ARG_LABEL})
   if(ARG_DATASET)
@@ -119,6 +122,17 @@ if(NOT AVDET_SANITIZE)
     baselines/ap_of_run.cc
     baselines/resample_test.cc)
   target_link_libraries(baselines_resample_test PRIVATE avdet::media)
+endif()
+# The reference models (libtorch), where they are built.
+if(AVDET_MODELS)
+  avdet_add_test(models_unit_test LABEL unit NO_PCH SOURCES
+    models/teacher_test.cc)
+  avdet_add_test(models_test LABEL end-to-end DATASET NO_PCH SOURCES
+    models/models_pipeline_test.cc)
+  foreach(t models_unit_test models_test)
+    target_link_libraries(${t} PRIVATE avdet::models torch)
+    target_include_directories(${t} SYSTEM PRIVATE ${AVDET_TORCH_INCLUDES})
+  endforeach()
 endif()
 # bench/compare_benchmarks, the comparison scripts/bench.sh prints.
 if(AVDET_BUILD_BENCHMARKS)

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include <numbers>
 #include "avdet/core/error.h"
@@ -76,6 +77,12 @@ void WriteSpectrogramPng(const std::string& path, const cv::Mat& image) {
 
 double SpectrogramLevelDb(uint16_t value, const SpectrogramOptions& options) {
   return options.floor_db + value / 65535.0 * -options.floor_db;
+}
+
+std::string SnippetFolderName(const std::string& kind, int channel, double window_s) {
+  char window[32];
+  std::snprintf(window, sizeof window, "%.1f", window_s);
+  return kind + std::to_string(channel) + "-" + window;
 }
 
 }  // namespace avdet

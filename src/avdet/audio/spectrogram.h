@@ -50,6 +50,10 @@ cv::Mat SpectrogramImage(const std::vector<float>& snippet, const SpectrogramOpt
 // `path` when it cannot.
 void WriteSpectrogramPng(const std::string& path, const cv::Mat& image);
 
+// The folder name of channel k's spectrograms ("spec") or snippets ("wav")
+// in the published layout: <kind><k>-<window_s with one decimal>, "spec0-1.0".
+std::string SnippetFolderName(const std::string& kind, int channel, double window_s);
+
 // The level in dB that a pixel value stands for (the inverse of the map).
 double SpectrogramLevelDb(uint16_t value, const SpectrogramOptions& options);
 

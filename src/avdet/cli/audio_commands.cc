@@ -24,19 +24,6 @@ struct AudioInputArgs {
   std::string timestamp_unit = "auto";
 };
 
-// How image times are read: the names' timestamps (their unit), or the
-// numbers at a frame rate; an offset.
-void AddFrameTimeOptions(CLI::App* cmd, FrameTimeOptions* times, std::string* timestamp_unit) {
-  cmd->add_option("--timestamp-unit", *timestamp_unit, "unit of the name's timestamp: auto, s, ms, us, ns")
-      ->check(CLI::IsMember({"auto", "s", "ms", "us", "ns"}))
-      ->capture_default_str();
-  cmd->add_option("--fps", times->frame_rate, "image times from the numbers at this frame rate instead of the timestamps")
-      ->check(FiniteIn(1e-3, 1e6));
-  cmd->add_option("--offset", times->offset_s, "seconds from the recording's start to the first image (or image 0)")
-      ->check(FiniteIn(-1e7, 1e7))
-      ->capture_default_str();
-}
-
 void AddAudioInputOptions(CLI::App* cmd, AudioInputArgs* a) {
   AudioInputOptions& o = a->options;
   cmd->add_option("--dataset", o.dataset, "a dataset in the train layout: <scene>.wav, <scene>/eval/cam0_rectified, labels.txt");

@@ -11,6 +11,8 @@
 #include <string>
 #include <system_error>
 
+#include "avdet/io/image_sequence.h"
+
 namespace avdet::cli {
 
 // Built into the avdet program.
@@ -21,6 +23,9 @@ void AddSynthCommand(CLI::App& app);
 void AddAudioCommands(CLI::App& app);     // heuristic, noise, snr-sweep, spectrograms
 void AddBaselineCommands(CLI::App& app);  // baseline, tune
 void AddTablesCommands(CLI::App& app);    // tables, reproduce
+
+// In the models module (libtorch), loaded only for its commands.
+void AddModelCommands(CLI::App& app);     // train, predict
 
 // A validator for a number option: finite and within [lo, hi] ("nan",
 // "inf" and 1e308 are refused with the option's name and the range).
@@ -60,8 +65,23 @@ inline CLI::Validator Seed() {
       "UINT64");
 }
 
+// How image times are read: the names' timestamps (their unit), or the
+// numbers at a frame rate; an offset.
+inline void AddFrameTimeOptions(CLI::App* cmd, FrameTimeOptions* times, std::string* timestamp_unit) {
+  cmd->add_option("--timestamp-unit", *timestamp_unit, "unit of the name's timestamp: auto, s, ms, us, ns")
+      ->check(CLI::IsMember({"auto", "s", "ms", "us", "ns"}))
+      ->capture_default_str();
+  cmd->add_option("--fps", times->frame_rate, "image times from the numbers at this frame rate instead of the timestamps")
+      ->check(FiniteIn(1e-3, 1e6));
+  cmd->add_option("--offset", times->offset_s, "seconds from the recording's start to the first image (or image 0)")
+      ->check(FiniteIn(-1e7, 1e7))
+      ->capture_default_str();
+}
+
 // The media module's commands, by name.
 inline constexpr const char* kMediaCommands[] = {"synth",    "heuristic", "noise",  "snr-sweep", "spectrograms",
                                                  "baseline", "tune",      "tables", "reproduce"};
+// The models module's commands, by name.
+inline constexpr const char* kModelCommands[] = {"train", "predict"};
 
 }  // namespace avdet::cli

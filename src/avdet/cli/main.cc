@@ -1,9 +1,11 @@
 // avdet: evaluate and benchmark moving-vehicle detectors.
 //
 // The commands that need OpenCV or libsndfile live in a module,
-// libavdet_media_commands.so beside the program, loaded only when one of
-// them (or the full help) is asked for, so that `avdet score` starts
-// without loading those libraries.
+// libavdet_media_commands.so beside the program, and those that need
+// libtorch in another, libavdet_model_commands.so (built where libtorch is
+// found); each is loaded only when one of its commands (or the full help)
+// is asked for, so that `avdet score` starts without loading those
+// libraries.
 //
 // Exit status: 0 on success; 1 when a run fails (malformed or missing input,
 // an option value out of range, an output that cannot be written), with one
@@ -31,31 +33,33 @@ std::string FirstCommand(int argc, char** argv) {
   return "";
 }
 
-bool IsMediaCommand(const std::string& name) {
-  for (const char* command : avdet::cli::kMediaCommands) {
+template <size_t N>
+bool IsOneOf(const std::string& name, const char* const (&commands)[N]) {
+  for (const char* command : commands) {
     if (name == command) return true;
   }
   return false;
 }
 
-// Loads the media module and registers its commands; returns false (with a
-// message in *error) when it cannot be loaded.
-bool AddMediaCommands(CLI::App& app, std::string* error) {
+// Loads the module `file` and registers its commands through its function
+// `entry`; returns false (with a message in *error) when it cannot be
+// loaded.
+bool AddModuleCommands(CLI::App& app, const std::string& file, const std::string& entry, std::string* error) {
   std::error_code ec;
   const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
   const std::filesystem::path dir = ec ? std::filesystem::path(".") : exe.parent_path();
   std::string tried;
   for (const std::filesystem::path& candidate :
-       {dir / "libavdet_media_commands.so", dir / AVDET_INSTALLED_MODULE_DIR / "libavdet_media_commands.so"}) {
+       {dir / file, dir / AVDET_INSTALLED_MODULE_DIR / file}) {
     void* handle = dlopen(candidate.c_str(), RTLD_NOW | RTLD_LOCAL);
     if (!handle) {
       tried += std::string("\n  ") + dlerror();
       continue;
     }
     using AddFn = void (*)(CLI::App*);
-    auto add = reinterpret_cast<AddFn>(dlsym(handle, "avdet_add_media_commands"));
+    auto add = reinterpret_cast<AddFn>(dlsym(handle, entry.c_str()));
     if (!add) {
-      *error = candidate.string() + " has no avdet_add_media_commands";
+      *error = candidate.string() + " has no " + entry;
       return false;
     }
     // The module's temporaries join the program's, for the interrupt handler.
@@ -67,7 +71,7 @@ bool AddMediaCommands(CLI::App& app, std::string* error) {
     add(&app);
     return true;
   }
-  *error = "cannot load the media commands module:" + tried;
+  *error = "cannot load the commands module " + file + ":" + tried;
   return false;
 }
 
@@ -82,10 +86,20 @@ int main(int argc, char** argv) {
   // The closed table of subcommands: built in, then the media module's.
   avdet::cli::AddScoreCommand(app);
   const std::string command = FirstCommand(argc, argv);
-  if (command.empty() || IsMediaCommand(command)) {
+  if (command.empty() || IsOneOf(command, avdet::cli::kMediaCommands)) {
     std::string error;
-    if (!AddMediaCommands(app, &error) && !command.empty()) {
+    if (!AddModuleCommands(app, "libavdet_media_commands.so", "avdet_add_media_commands", &error) &&
+        !command.empty()) {
       std::cerr << "avdet: error: " << error << "\n";
+      return 1;
+    }
+  }
+  if (command.empty() || IsOneOf(command, avdet::cli::kModelCommands)) {
+    std::string error;
+    if (!AddModuleCommands(app, "libavdet_model_commands.so", "avdet_add_model_commands", &error) &&
+        !command.empty()) {
+      std::cerr << "avdet: error: " << error << " (the reference models need libtorch: scripts/install-deps.sh, "
+                   "then rebuild)\n";
       return 1;
     }
   }

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "avdet/audio/heuristic.h"
+#include "avdet/audio/snippets.h"
 #include "avdet/core/error.h"
 #include "avdet/io/audio_file.h"
 #include "avdet/io/output_files.h"
@@ -15,32 +16,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The snippet of `frames` frames starting at `start` (which may lie before
-// the recording or run past its end: zeros there), interleaved.
-std::vector<float> ReadSnippet(AudioReader& reader, int64_t start, int64_t frames) {
-  const int c = reader.channels();
-  std::vector<float> out(static_cast<size_t>(frames) * c, 0.f);
-  const int64_t from = std::max<int64_t>(start, 0);
-  const int64_t to = std::min<int64_t>(start + frames, reader.frames());
-  if (to <= from) return out;
-  reader.Seek(from);
-  int64_t done = 0;
-  float* at = out.data() + static_cast<size_t>(from - start) * c;
-  while (done < to - from) {
-    const int64_t n = reader.Read(at + static_cast<size_t>(done) * c, to - from - done);
-    if (n <= 0) break;
-    done += n;
-  }
-  return out;
-}
-
 }  // namespace
-
-std::string SnippetFolderName(const std::string& kind, int channel, double window_s) {
-  char window[32];
-  std::snprintf(window, sizeof window, "%.1f", window_s);
-  return kind + std::to_string(channel) + "-" + window;
-}
 
 bool SpectrogramJobOptions::IsValid(std::string* error) const {
   if (dataset.empty()) return Invalid(error, "a dataset in the train layout is required (--dataset)");
@@ -96,14 +72,13 @@ SpectrogramJobResult RunSpectrogramJob(const SpectrogramJobOptions& options,
     std::vector<std::unique_ptr<OutputFolder>> spec, wav;
     for (const std::string& d : p.spec_dirs) spec.push_back(std::make_unique<OutputFolder>(d, "spectrograms"));
     for (const std::string& d : p.wav_dirs) wav.push_back(std::make_unique<OutputFolder>(d, "spectrograms"));
-    const int rate = reader.sample_rate(), c = reader.channels();
+    const int rate = reader.sample_rate();
+    const size_t c = static_cast<size_t>(reader.channels());
     const int64_t n = SnippetFrames(options.spectrogram, rate);
     std::vector<float> mono(static_cast<size_t>(n));
-    for (size_t i = 0; i < p.frames.size(); ++i) {
-      const int64_t start = static_cast<int64_t>(std::llround(p.times[i] * rate)) - n / 2;
-      const std::vector<float> snippet = ReadSnippet(reader, start, n);
+    ForEachSnippet(reader, p.times, n, nullptr, [&](size_t i, const std::vector<float>& snippet) {
       for (size_t j = 0; j < p.channels.size(); ++j) {
-        for (int64_t s = 0; s < n; ++s) mono[static_cast<size_t>(s)] = snippet[static_cast<size_t>(s) * c + p.channels[j]];
+        for (int64_t s = 0; s < n; ++s) mono[static_cast<size_t>(s)] = snippet[static_cast<size_t>(s) * c + static_cast<size_t>(p.channels[j])];
         const std::string png = (fs::path(spec[j]->work()) / (p.frames[i].stem + ".png")).string();
         WriteSpectrogramPng(png, SpectrogramImage(mono, options.spectrogram));
         ++result.files;
@@ -117,7 +92,7 @@ SpectrogramJobResult RunSpectrogramJob(const SpectrogramJobOptions& options,
       }
       ++done;
       if (progress && (done % 32 == 0 || done == total)) progress(done, total);
-    }
+    });
     for (auto& f : spec) {
       f->Commit();
       result.folders.push_back(f->path());

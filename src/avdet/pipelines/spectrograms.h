@@ -46,7 +46,4 @@ struct SpectrogramJobResult {
 SpectrogramJobResult RunSpectrogramJob(const SpectrogramJobOptions& options,
                                        const std::function<void(size_t, size_t)>& progress = {});
 
-// The folder name of channel k's spectrograms ("spec") or snippets ("wav").
-std::string SnippetFolderName(const std::string& kind, int channel, double window_s);
-
 }  // namespace avdet

@@ -1,0 +1,146 @@
+// avdet train teacher, avdet predict teacher: the reference AV-Det teacher
+// (docs/models.md). The jobs are pipelines/models.h; this module links
+// libtorch and is loaded only for these commands.
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+
+#include "avdet/cli/commands.h"
+#include "avdet/io/output_files.h"
+#include "avdet/pipelines/models.h"
+
+namespace avdet::cli {
+namespace {
+
+// --channels 1|2|4|6 or --microphones LIST into the input's channel list.
+void ResolveChannels(int count, const std::vector<int>& microphones, models::InputOptions* input) {
+  if (!microphones.empty()) {
+    if (count != 0) throw std::invalid_argument("give --channels or --microphones, not both");
+    input->channels = microphones;
+  } else if (count != 0) {
+    input->channels = models::ChannelsForCount(count);
+  }
+}
+
+void AddInputOptions(CLI::App* cmd, models::InputOptions* in, int* count, std::vector<int>* microphones,
+                     std::optional<double>* snr) {
+  cmd->add_option("--channels", *count, "microphones: 1 {0}, 2 {0,3}, 4 {0,1,3,4} or 6 {0..5} (default 6)")
+      ->check(CLI::IsMember({1, 2, 4, 6}));
+  cmd->add_option("--microphones", *microphones, "0-based microphones instead of --channels")->delimiter(',');
+  cmd->add_option("--snr", *snr, "white noise on the audio at this SNR in dB (the `avdet noise` definition)")
+      ->check(FiniteIn(-200, 400));
+  cmd->add_option("--noise-seed", in->noise_seed, "seed of the noise")->check(Seed())->capture_default_str();
+}
+
+struct TrainTeacherArgs {
+  TrainTeacherOptions options;
+  int channels = 0;
+  std::vector<int> microphones;
+  std::optional<double> snr;
+  std::string timestamp_unit = "auto";
+  bool quiet = false;
+};
+
+void RunTrainTeacherCommand(const TrainTeacherArgs& args) {
+  TrainTeacherOptions options = args.options;
+  ResolveChannels(args.channels, args.microphones, &options.pairs.input);
+  options.pairs.input.snr_db = args.snr;
+  options.pairs.times.unit = *TimestampUnitFromName(args.timestamp_unit);
+  auto progress = [&](const models::EpochProgress& p) {
+    if (!args.quiet) {
+      std::fprintf(stderr, "epoch %d / %d: loss %.4f, %.0f samples/s\n", p.epoch, p.epochs, p.loss, p.samples_per_s);
+    }
+  };
+  const TrainTeacherResult r = TrainTeacher(options, progress);
+  std::printf("wrote %s: a teacher trained on %zu pairs (%d Positive, %zu Negative), final loss %.4f\n",
+              options.out.c_str(), r.pairs, r.positives, r.pairs - static_cast<size_t>(r.positives), r.loss);
+}
+
+struct PredictTeacherArgs {
+  PredictTeacherOptions options;
+  int channels = 0;
+  std::vector<int> microphones;
+  std::optional<double> snr;
+  std::string timestamp_unit = "auto";
+};
+
+void RunPredictTeacherCommand(const PredictTeacherArgs& args) {
+  PredictTeacherOptions options = args.options;
+  models::InputOptions probe;
+  probe.channels.clear();
+  ResolveChannels(args.channels, args.microphones, &probe);
+  options.channels = probe.channels;
+  options.snr_db = args.snr;
+  options.times.unit = *TimestampUnitFromName(args.timestamp_unit);
+  const PredictTeacherResult r = PredictTeacher(options);
+  std::printf("wrote %zu heatmaps into %s (<scene>/<image>.npy; boxes: avdet baseline heatmap --heatmaps %s)\n",
+              r.heatmaps, r.folder.c_str(), r.folder.c_str());
+}
+
+}  // namespace
+
+void AddModelCommands(CLI::App& app) {
+  CLI::App* train = app.add_subcommand("train", "train a reference model (docs/models.md)");
+  train->require_subcommand(1);
+  {
+    auto args = std::make_shared<TrainTeacherArgs>();
+    TrainTeacherOptions& o = args->options;
+    CLI::App* cmd = train->add_subcommand("teacher", "AV-Det: image and audio encoders on Positive and Negative pairs");
+    cmd->add_option("--dataset", o.pairs.dataset, "a dataset root (train/, test/) or a train directory")->required();
+    cmd->add_option("--out", o.out, "the model file to write")->required();
+    AddInputOptions(cmd, &o.pairs.input, &args->channels, &args->microphones, &args->snr);
+    cmd->add_flag("--oracle", o.pairs.oracle, "label the pairs from labels.txt instead of the volume heuristic");
+    cmd->add_option("--positive", o.pairs.heuristic.positive_fraction, "the loudest share labelled Positive")
+        ->capture_default_str();
+    cmd->add_option("--negative", o.pairs.heuristic.negative_fraction, "the quietest share labelled Negative")
+        ->capture_default_str();
+    cmd->add_option("--epochs", o.train.epochs, "passes over the pairs")->capture_default_str();
+    cmd->add_option("--batch", o.train.batch_size, "pairs per step")->capture_default_str();
+    cmd->add_option("--lr", o.train.learning_rate, "Adam's learning rate")->capture_default_str();
+    cmd->add_option("--seed", o.train.seed, "seed of the weights and the batch order")->check(Seed())->capture_default_str();
+    cmd->add_option("--threads", o.train.threads, "libtorch threads (0: one per core)")->capture_default_str();
+    cmd->add_flag("!--no-cross-negatives", o.train.cross_negatives,
+                  "eq. (2) on the dataset's pairs only (no Positive audio over Negative images)");
+    cmd->add_option("--embedding", o.embedding, "the feature space's dimension")->capture_default_str();
+    cmd->add_option("--image-width", o.pairs.input.image_width, "the image encoder's input width")->capture_default_str();
+    cmd->add_option("--image-height", o.pairs.input.image_height, "its height")->capture_default_str();
+    cmd->add_option("--spec-bins", o.pairs.input.spec_bins, "spectrogram rows the audio encoder reads")->capture_default_str();
+    cmd->add_option("--spec-frames", o.pairs.input.spec_frames, "spectrogram columns")->capture_default_str();
+    AddFrameTimeOptions(cmd, &o.pairs.times, &args->timestamp_unit);
+    cmd->add_flag("--quiet", args->quiet, "no progress lines");
+    cmd->callback([args] { RunTrainTeacherCommand(*args); });
+  }
+  CLI::App* predict = app.add_subcommand("predict", "run a reference model on a dataset's test images");
+  predict->require_subcommand(1);
+  {
+    auto args = std::make_shared<PredictTeacherArgs>();
+    PredictTeacherOptions& o = args->options;
+    CLI::App* cmd = predict->add_subcommand("teacher", "one heatmap per test image, <out>/<scene>/<image>.npy");
+    cmd->add_option("--model", o.model, "a model file of `avdet train teacher`")->required();
+    cmd->add_option("--dataset", o.dataset, "a dataset root (train/ with the audio, test/)")->required();
+    cmd->add_option("--out", o.out, "the heatmap folder to write")->required();
+    cmd->add_option("--channels", args->channels, "check the model was trained on these microphones (1, 2, 4, 6)")
+        ->check(CLI::IsMember({1, 2, 4, 6}));
+    cmd->add_option("--microphones", args->microphones, "check the model's microphones")->delimiter(',');
+    cmd->add_option("--snr", args->snr, "noise on the test audio (default: the model's training SNR)")
+        ->check(FiniteIn(-200, 400));
+    cmd->add_option("--only", o.only, "only these test keys (<scene>/<image>)")->delimiter(',');
+    cmd->add_option("--threads", o.threads, "libtorch threads (0: one per core)")->capture_default_str();
+    AddFrameTimeOptions(cmd, &o.times, &args->timestamp_unit);
+    cmd->callback([args] { RunPredictTeacherCommand(*args); });
+  }
+}
+
+}  // namespace avdet::cli
+
+// Temporaries of this module's commands go to the program's registry.
+extern "C" __attribute__((visibility("default"))) void avdet_use_temporary_registry(
+    const avdet::TemporaryRegistryHooks* hooks) {
+  avdet::UseTemporaryRegistry(*hooks);
+}
+
+// The entry point avdet's main looks up in this module.
+extern "C" __attribute__((visibility("default"))) void avdet_add_model_commands(CLI::App* app) {
+  avdet::cli::AddModelCommands(*app);
+}

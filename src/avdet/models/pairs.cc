@@ -1,0 +1,294 @@
+#include "avdet/models/pairs.h"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <stdexcept>
+
+#include "avdet/audio/noise.h"
+#include "avdet/audio/snippets.h"
+#include "avdet/baselines/frame_source.h"
+#include "avdet/core/error.h"
+#include "avdet/core/random.h"
+#include "avdet/io/labels_reader.h"
+
+namespace avdet::models {
+namespace {
+
+namespace fs = std::filesystem;
+
+bool InRange(int v, int lo, int hi) { return v >= lo && v <= hi; }
+
+// The train directory and the test directory ("" without one) of `dataset`.
+void Locate(const std::string& dataset, std::string* train, std::string* test) {
+  std::error_code ec;
+  if (!fs::is_directory(dataset, ec)) {
+    throw InputError(dataset, "", "expected a dataset directory (train/ and test/, or <scene>.wav with <scene>/eval/)");
+  }
+  if (fs::is_directory(fs::path(dataset) / "train", ec)) {
+    *train = (fs::path(dataset) / "train").string();
+    *test = fs::is_directory(fs::path(dataset) / "test", ec) ? (fs::path(dataset) / "test").string() : "";
+  } else {
+    *train = dataset;
+    *test = "";
+  }
+}
+
+// The test images of `scene` by stem (none when there is no such folder).
+std::map<std::string, std::string> TestStems(const std::string& test, const std::string& scene) {
+  std::map<std::string, std::string> out;
+  std::error_code ec;
+  const fs::path dir = fs::path(test) / scene;
+  if (test.empty() || !fs::is_directory(dir, ec)) return out;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    if (e.is_regular_file() && IsFrameImage(e.path().string())) out[e.path().stem().string()] = e.path().string();
+  }
+  return out;
+}
+
+void AppendImage(const std::string& path, const InputOptions& in, std::vector<float>* out) {
+  const cv::Mat bgr = baselines::ReadFrame(path);
+  cv::Mat small;
+  cv::resize(bgr, small, cv::Size(in.image_width, in.image_height), 0, 0, cv::INTER_AREA);
+  const size_t plane = static_cast<size_t>(in.image_width) * in.image_height;
+  const size_t at = out->size();
+  out->resize(at + 3 * plane);
+  for (int y = 0; y < small.rows; ++y) {
+    const cv::Vec3b* row = small.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < small.cols; ++x) {
+      const size_t i = static_cast<size_t>(y) * in.image_width + x;
+      for (int c = 0; c < 3; ++c) {  // RGB from BGR
+        (*out)[at + static_cast<size_t>(c) * plane + i] = (row[x][2 - c] / 255.f - 0.5f) / 0.25f;
+      }
+    }
+  }
+}
+
+void AppendSpectrogram(const cv::Mat& spec16, const InputOptions& in, std::vector<float>* out) {
+  cv::Mat f, small;
+  spec16.convertTo(f, CV_32F, 1.0 / 65535.0);
+  cv::resize(f, small, cv::Size(in.spec_frames, in.spec_bins), 0, 0, cv::INTER_AREA);
+  for (int y = 0; y < small.rows; ++y) {
+    const float* row = small.ptr<float>(y);
+    out->insert(out->end(), row, row + small.cols);
+  }
+}
+
+cv::Mat ReadSnippetPng(const std::string& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) {
+    throw InputError(path, "", "missing spectrogram snippet (write them with `avdet spectrograms --dataset` or "
+                               "`avdet synth --spectrograms`)");
+  }
+  const cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
+  if (m.empty() || m.channels() != 1 || (m.depth() != CV_16U && m.depth() != CV_8U)) {
+    throw InputError(path, "", "expected a grey 8- or 16-bit PNG spectrogram");
+  }
+  if (m.rows > kMaxSpectrogramSide || m.cols > kMaxSpectrogramSide) {
+    throw InputError(path, "", "a spectrogram larger than " + std::to_string(kMaxSpectrogramSide) + " per side");
+  }
+  if (m.depth() == CV_8U) {
+    cv::Mat w;
+    m.convertTo(w, CV_16U, 257.0);
+    return w;
+  }
+  return m;
+}
+
+// Appends the spectra of `frames[selected[j]]` (in order) of one recording.
+void AppendSpectra(const RecordingInput& rec, size_t rec_index, const std::vector<Frame>& frames,
+                   const std::vector<double>& times, const std::vector<size_t>& selected, const InputOptions& in,
+                   std::vector<float>* out) {
+  const SpectrogramOptions sopt;
+  if (!in.snr_db) {
+    const fs::path eval = fs::path(rec.frames_dir).parent_path();
+    for (const size_t i : selected) {
+      for (const int k : in.channels) {
+        const fs::path png = eval / SnippetFolderName("spec", k, sopt.window_s) / (frames[i].stem + ".png");
+        AppendSpectrogram(ReadSnippetPng(png.string()), in, out);
+      }
+    }
+    return;
+  }
+  AudioReader reader(rec.audio_path);
+  for (const int k : in.channels) {
+    if (k >= reader.channels()) {
+      throw InputError(rec.audio_path, "", "has " + std::to_string(reader.channels()) + " channel(s); channel " +
+                                               std::to_string(k) + " was asked for");
+    }
+  }
+  NoiseSpec noise;
+  for (const double p : ChannelPower(reader)) noise.sigma.push_back(NoiseSigma(p, *in.snr_db));
+  noise.seed = DeriveSeed(in.noise_seed, rec_index);
+  std::vector<double> centres;
+  for (const size_t i : selected) centres.push_back(times[i]);
+  const size_t c = static_cast<size_t>(reader.channels());
+  const int64_t n = SnippetFrames(sopt, reader.sample_rate());
+  const size_t per = in.channels.size() * static_cast<size_t>(in.spec_bins) * in.spec_frames;
+  const size_t at = out->size();
+  out->resize(at + selected.size() * per);
+  std::vector<float> mono(static_cast<size_t>(n)), one;
+  ForEachSnippet(reader, centres, n, &noise, [&](size_t j, const std::vector<float>& snippet) {
+    one.clear();
+    for (const int k : in.channels) {
+      for (int64_t s = 0; s < n; ++s) mono[static_cast<size_t>(s)] = snippet[static_cast<size_t>(s) * c + static_cast<size_t>(k)];
+      AppendSpectrogram(SpectrogramImage(mono, sopt), in, &one);
+    }
+    std::copy(one.begin(), one.end(), out->begin() + static_cast<std::ptrdiff_t>(at + j * per));
+  });
+}
+
+}  // namespace
+
+bool InputOptions::IsValid(std::string* error) const {
+  if (channels.empty() || channels.size() > 16) return Invalid(error, "channels: expected 1 to 16 microphones");
+  for (size_t i = 0; i < channels.size(); ++i) {
+    if (channels[i] < 0 || channels[i] >= kMaxChannels) {
+      return Invalid(error, "channel " + std::to_string(channels[i]) + ": expected 0 to " + std::to_string(kMaxChannels - 1));
+    }
+    for (size_t j = 0; j < i; ++j) {
+      if (channels[j] == channels[i]) return Invalid(error, "channel " + std::to_string(channels[i]) + " is named twice");
+    }
+  }
+  if (!InRange(image_width, 8, kMaxModelSide) || !InRange(image_height, 8, kMaxModelSide)) {
+    return Invalid(error, "image size: expected 8 to " + std::to_string(kMaxModelSide) + " pixels per side");
+  }
+  if (!InRange(spec_bins, 4, kMaxModelSide) || !InRange(spec_frames, 4, kMaxModelSide)) {
+    return Invalid(error, "spectrogram size: expected 4 to " + std::to_string(kMaxModelSide) + " per side");
+  }
+  if (snr_db && !(*snr_db >= kMinSnrDb && *snr_db <= kMaxSnrDb)) {
+    return Invalid(error, "snr: expected " + std::to_string(static_cast<int>(kMinSnrDb)) + " to " +
+                              std::to_string(static_cast<int>(kMaxSnrDb)) + " dB");
+  }
+  return true;
+}
+
+bool PairSetOptions::IsValid(std::string* error) const {
+  if (dataset.empty()) return Invalid(error, "a dataset is required (--dataset)");
+  return input.IsValid(error) && times.IsValid(error) && volume.IsValid(error) && heuristic.IsValid(error);
+}
+
+int PairSet::positives() const { return static_cast<int>(std::count(labels.begin(), labels.end(), 1)); }
+
+std::vector<int> ChannelsForCount(int count) {
+  switch (count) {
+    case 1: return {0};
+    case 2: return {0, 3};
+    case 4: return {0, 1, 3, 4};
+    case 6: return {0, 1, 2, 3, 4, 5};
+    default: return {};
+  }
+}
+
+PairSet LoadTrainingPairs(const PairSetOptions& options) {
+  if (std::string error; !options.IsValid(&error)) throw std::invalid_argument(error);
+  std::string train, test;
+  Locate(options.dataset, &train, &test);
+  const std::vector<RecordingInput> recordings = FindRecordings(train);
+  PairSet set;
+  set.input = options.input;
+  for (size_t r = 0; r < recordings.size(); ++r) {
+    const RecordingInput& rec = recordings[r];
+    const std::vector<Frame> frames = ListFrames(rec.frames_dir);
+    const std::vector<double> times = FrameTimes(frames, options.times, rec.frames_dir);
+    std::vector<int> label(frames.size(), -1);  // -1: not a training pair
+    if (options.oracle) {
+      if (rec.labels_path.empty()) {
+        throw InputError((fs::path(rec.frames_dir).parent_path() / "labels.txt").string(), "",
+                         "missing: --oracle labels the pairs from labels.txt");
+      }
+      const std::vector<bool> has = ReadLabels(rec.labels_path, frames.size(), rec.labels_base);
+      for (size_t i = 0; i < frames.size(); ++i) label[i] = has[i] ? 1 : 0;
+    } else {
+      NoiseSpec noise;
+      if (options.input.snr_db) {
+        AudioReader reader(rec.audio_path);
+        for (const double p : ChannelPower(reader)) noise.sigma.push_back(NoiseSigma(p, *options.input.snr_db));
+        noise.seed = DeriveSeed(options.input.noise_seed, r);
+      }
+      RecordingInput unlabelled = rec;
+      unlabelled.labels_path.clear();
+      const RecordingHeuristic h = RunHeuristic(unlabelled, options.times, options.volume, options.heuristic,
+                                                options.input.snr_db ? &noise : nullptr);
+      for (size_t i = 0; i < frames.size(); ++i) {
+        const HeuristicLabel l = h.classification.labels[i];
+        label[i] = l == HeuristicLabel::kPositive ? 1 : l == HeuristicLabel::kNegative ? 0 : -1;
+      }
+    }
+    const std::map<std::string, std::string> held_out = TestStems(test, rec.name);
+    std::vector<size_t> selected;
+    for (size_t i = 0; i < frames.size(); ++i) {
+      if (label[i] >= 0 && !held_out.count(frames[i].stem)) selected.push_back(i);
+    }
+    for (const size_t i : selected) {
+      set.keys.push_back(rec.name + "/" + frames[i].stem);
+      set.labels.push_back(label[i]);
+      AppendImage(frames[i].path, options.input, &set.images);
+    }
+    AppendSpectra(rec, r, frames, times, selected, options.input, &set.spectra);
+    set.recordings.push_back(rec.name);
+  }
+  const int pos = set.positives();
+  if (pos == 0 || pos == static_cast<int>(set.size())) {
+    throw InputError(options.dataset, "", std::string("has no ") + (pos == 0 ? "Positive" : "Negative") +
+                                              " training pair (" + std::to_string(set.size()) +
+                                              " pair(s)): the loss needs both");
+  }
+  return set;
+}
+
+PairSet LoadTestInputs(const std::string& dataset, const InputOptions& input, const FrameTimeOptions& times,
+                       const std::vector<std::string>& only) {
+  if (std::string error; !input.IsValid(&error) || !times.IsValid(&error)) throw std::invalid_argument(error);
+  std::string train, test;
+  Locate(dataset, &train, &test);
+  if (test.empty()) throw InputError(dataset, "", "expected a dataset root with train/ and test/");
+  const std::set<std::string> wanted(only.begin(), only.end());
+  const std::vector<RecordingInput> recordings = FindRecordings(train);
+  PairSet set;
+  set.input = input;
+  for (size_t r = 0; r < recordings.size(); ++r) {
+    const RecordingInput& rec = recordings[r];
+    const std::map<std::string, std::string> stems = TestStems(test, rec.name);
+    if (stems.empty()) continue;
+    const std::vector<Frame> frames = ListFrames(rec.frames_dir);
+    const std::vector<double> t = FrameTimes(frames, times, rec.frames_dir);
+    std::map<std::string, size_t> by_stem;
+    for (size_t i = 0; i < frames.size(); ++i) by_stem[frames[i].stem] = i;
+    std::vector<size_t> selected;
+    for (const auto& entry : stems) {
+      const std::string& stem = entry.first;
+      const std::string key = rec.name + "/" + stem;
+      if (!wanted.empty() && !wanted.count(key)) continue;
+      const auto it = by_stem.find(stem);
+      if (it == by_stem.end()) {
+        throw InputError((fs::path(test) / rec.name / stem).string(), "",
+                         "a test image without its frame in " + rec.frames_dir + " (whose audio it needs)");
+      }
+      selected.push_back(it->second);
+    }
+    std::sort(selected.begin(), selected.end());
+    for (const size_t i : selected) {
+      // The test image itself (its pixels are the ones the boxes are drawn on).
+      set.keys.push_back(rec.name + "/" + frames[i].stem);
+      AppendImage(stems.at(frames[i].stem), input, &set.images);
+    }
+    AppendSpectra(rec, r, frames, t, selected, input, &set.spectra);
+    set.recordings.push_back(rec.name);
+  }
+  if (!wanted.empty() && set.size() != wanted.size()) {
+    for (const std::string& k : wanted) {
+      if (std::find(set.keys.begin(), set.keys.end(), k) == set.keys.end()) {
+        throw std::invalid_argument("no test image has the key \"" + k + "\"");
+      }
+    }
+  }
+  if (set.size() == 0) throw InputError(test, "", "holds no test image of a recording in " + train);
+  return set;
+}
+
+}  // namespace avdet::models

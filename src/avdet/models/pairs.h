@@ -1,0 +1,101 @@
+// The inputs of the reference models: image / spectrogram pairs of a
+// dataset in the published layout, decoded and resized once, in memory,
+// without libtorch.
+//
+// Dataset: either the dataset's root (train/ and test/ beside each other,
+// as published and as `avdet synth` writes it) or a train directory alone
+// (<scene>.wav, <scene>/eval/cam0_rectified, labels.txt). Training pairs are
+// the train frames of every recording, less the frames that are test images
+// (same scene and file stem under test/), labelled
+//   - by the volume heuristic (audio/heuristic.h): Positive and Negative
+//     pairs, Inconclusive left out (Sec. III-B);
+//   - or, with `oracle`, by labels.txt: every frame, Positive where a moving
+//     vehicle is present (the paper's Oracle row).
+// Inputs of one pair:
+//   - the image, resized (area averaging) to image_width x image_height,
+//     RGB, values (v / 255 - 0.5) / 0.25, planar (3 x H x W);
+//   - per chosen microphone k, the 16-bit spectrogram snippet
+//     <scene>/eval/spec<k>-1.0/<stem>.png (audio/spectrogram.h: 512 x 128,
+//     row 0 the highest frequency), resized (area averaging) to
+//     spec_bins x spec_frames and scaled to [0, 1] (value / 65535); planar
+//     (channels x bins x frames). With `snr_db`, the snippets are instead
+//     computed from <scene>.wav with white noise at that SNR (the `avdet
+//     noise` definition: per channel sigma from the recording's power,
+//     seeded per recording), and the heuristic labels too are measured on
+//     the noisy audio (Sec. V-D).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "avdet/audio/heuristic.h"
+#include "avdet/audio/spectrogram.h"
+#include "avdet/audio/volume.h"
+#include "avdet/io/image_sequence.h"
+
+namespace avdet::models {
+
+// The most pixels a model input may have per image or per spectrogram
+// channel (so that a command line cannot ask for an allocation of any size).
+inline constexpr int kMaxModelSide = 2048;
+
+// How inputs are built: shared by the teacher and the student.
+struct InputOptions {
+  std::vector<int> channels = {0, 1, 2, 3, 4, 5};  // microphones (0-based), 1..16 of them, distinct
+  int image_width = 150;    // pixels, 8..kMaxModelSide
+  int image_height = 50;    // pixels, 8..kMaxModelSide
+  int spec_bins = 64;       // spectrogram rows after resizing, 4..kMaxModelSide
+  int spec_frames = 32;     // spectrogram columns after resizing, 4..kMaxModelSide
+  std::optional<double> snr_db;  // white noise at this SNR; none: the published snippets
+  uint64_t noise_seed = 0;       // of the noise (per recording r: DeriveSeed(noise_seed, r))
+
+  bool IsValid(std::string* error) const;
+};
+
+struct PairSetOptions {
+  std::string dataset;         // root or train directory (above)
+  InputOptions input;
+  bool oracle = false;         // labels.txt instead of the heuristic
+  FrameTimeOptions times;      // the images' times (their names' timestamps by default)
+  VolumeOptions volume;        // the heuristic's volume
+  HeuristicOptions heuristic;  // its shares (15% / 15%)
+
+  bool IsValid(std::string* error) const;
+};
+
+// Pairs in memory, planar float32.
+struct PairSet {
+  InputOptions input;
+  std::vector<std::string> keys;  // "<scene>/<stem>"
+  std::vector<float> images;      // keys.size() x 3 x image_height x image_width
+  std::vector<float> spectra;     // keys.size() x channels x spec_bins x spec_frames
+  std::vector<int> labels;        // 1 Positive, 0 Negative (training sets only)
+  std::vector<std::string> recordings;  // the recordings read
+
+  size_t size() const { return keys.size(); }
+  size_t image_floats() const { return 3 * static_cast<size_t>(input.image_width) * input.image_height; }
+  size_t spec_floats() const {
+    return input.channels.size() * static_cast<size_t>(input.spec_bins) * input.spec_frames;
+  }
+  int positives() const;
+};
+
+// The training pairs. Throws InputError naming the file for bad input
+// (a missing snippet names it and the command that writes it; a dataset
+// without a Positive or without a Negative pair names the dataset) and
+// std::invalid_argument for invalid options.
+PairSet LoadTrainingPairs(const PairSetOptions& options);
+
+// The test images of a dataset root (test/<scene>/img_*.jpg) with their
+// spectrograms (the train frame of the same stem), in key order; `only`
+// restricts them to some keys (empty: every test image).
+PairSet LoadTestInputs(const std::string& dataset, const InputOptions& input, const FrameTimeOptions& times = {},
+                       const std::vector<std::string>& only = {});
+
+// The channel lists the paper's 1-, 2-, 4- and 6-channel variants use
+// (docs/models.md): {0}, {0, 3}, {0, 1, 3, 4}, {0, ..., 5}; others: none.
+std::vector<int> ChannelsForCount(int count);
+
+}  // namespace avdet::models

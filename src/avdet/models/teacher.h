@@ -1,0 +1,89 @@
+// The reference AV-Det teacher (Sec. III-A): trained on Positive and
+// Negative image / spectrogram pairs (models/pairs.h), it predicts a
+// heatmap per image, which `avdet baseline heatmap` and the tables turn
+// into boxes with the paper's post-processing (clip at 0.5, connected
+// regions). The networks are in models/teacher_net.h (libtorch stays out of
+// this header).
+//
+// Training: Adam (learning rate `learning_rate`), mini-batches of
+// `batch_size` pairs drawn without replacement in an order shuffled each
+// epoch (core/random.h, seeded), eq. (2) as the loss. Seeded: the same seed,
+// data and thread count give the same weights.
+//
+// Model file: a libtorch archive (torch::serialize) holding the weights,
+// "avdet.kind" = "teacher" and "avdet.metadata", a JSON document with the
+// input options, the training options and the dataset trained on.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "avdet/models/pairs.h"
+
+namespace avdet::models {
+
+struct TrainOptions {
+  int epochs = 40;             // passes over the pairs, 1..10000
+  int batch_size = 16;         // pairs per step (before the cross Negatives), 1..4096
+  double learning_rate = 1e-3; // Adam's, (0, 1]
+  uint64_t seed = 1;           // of the initial weights and the batch order
+  int threads = 0;             // libtorch's intra-op threads; 0: one per hardware thread (at most 64)
+  // Each Positive pair's audio also paired with a Negative pair's image of
+  // the same batch, as one more Negative pair (docs/models.md: without
+  // them eq. (2) is minimised by the audio alone).
+  bool cross_negatives = true;
+
+  bool IsValid(std::string* error) const;
+};
+
+struct EpochProgress {
+  int epoch = 0;          // 1-based
+  int epochs = 0;
+  double loss = 0;        // the epoch's mean loss
+  double samples_per_s = 0;
+};
+
+// The thread count `threads` stands for (0: hardware threads, at most 64).
+int ResolveThreads(int threads);
+
+class Teacher {
+ public:
+  // An untrained teacher for `input` with a `embedding`-dimensional
+  // feature space (1..1024), weights drawn from `seed`.
+  Teacher(const InputOptions& input, int embedding, uint64_t seed);
+  ~Teacher();
+  Teacher(Teacher&&) noexcept;
+  Teacher& operator=(Teacher&&) noexcept;
+
+  // Trains on `pairs` (their input options must match this teacher's);
+  // `progress` (may be empty) after each epoch. Returns the last epoch's
+  // mean loss.
+  double Train(const PairSet& pairs, const TrainOptions& options,
+               const std::function<void(const EpochProgress&)>& progress = {});
+
+  // The heatmap P (probabilities, CV_32F, h x w cells) of every pair.
+  std::vector<cv::Mat> Heatmaps(const PairSet& inputs, int threads = 0) const;
+
+  // Writes the model file atomically, with `metadata` (a JSON object) as
+  // "avdet.metadata"; throws OutputError.
+  void Save(const std::string& path, const std::string& metadata) const;
+  // Reads a model file; throws InputError naming it when it is not a
+  // teacher written by Save.
+  static Teacher Load(const std::string& path);
+
+  const InputOptions& input() const;
+  int embedding() const;
+  const std::string& metadata() const;  // as saved ("{}" before)
+
+ private:
+  struct Impl;
+  explicit Teacher(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace avdet::models

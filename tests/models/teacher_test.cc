@@ -1,0 +1,188 @@
+// The teacher's networks, loss and model file (models/teacher_net.h,
+// models/teacher.h).
+#include "avdet/models/teacher.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "avdet/core/error.h"
+#include "avdet/models/teacher_net.h"
+#include "test_util.h"
+
+namespace avdet::models {
+namespace {
+
+TEST(TeacherNet, MapsImagesAndSpectraToOneDistancePerCell) {
+  torch::manual_seed(3);
+  TeacherNet net(6, 64);
+  const torch::Tensor images = torch::randn({2, 3, 50, 150});
+  const torch::Tensor spectra = torch::rand({2, 6, 64, 32});
+  const torch::Tensor d = net->Distances(images, spectra);
+  // Three stride-2 convolutions: ceil(50 / 8) x ceil(150 / 8).
+  ASSERT_EQ(d.dim(), 3);
+  EXPECT_EQ(d.size(0), 2);
+  EXPECT_EQ(d.size(1), 7);
+  EXPECT_EQ(d.size(2), 19);
+  EXPECT_GE(d.min().item<float>(), 0.f);
+  // The audio encoder reads any number of microphones and any spectrogram size.
+  TeacherNet one(1, 16);
+  EXPECT_EQ(one->Distances(torch::randn({1, 3, 40, 64}), torch::rand({1, 1, 32, 16})).sizes(),
+            torch::IntArrayRef({1, 5, 8}));
+}
+
+TEST(TeacherNet, TheDistanceIsTheSquaredEuclideanOneOfEachUnitCellVectorToTheUnitAudioVector) {
+  torch::manual_seed(5);
+  TeacherNet net(2, 8);
+  const torch::Tensor images = torch::randn({1, 3, 16, 24});
+  const torch::Tensor spectra = torch::rand({1, 2, 8, 8});
+  const torch::Tensor f = net->ImageFeatures(images);
+  const torch::Tensor a = net->AudioFeatures(spectra);
+  const torch::Tensor f_norm = f.pow(2).sum(1).sqrt(), a_norm = a.pow(2).sum(1).sqrt();
+  const torch::Tensor d = net->Distances(images, spectra);
+  for (int m = 0; m < d.size(1); ++m) {
+    for (int n = 0; n < d.size(2); ++n) {
+      double expected = 0;
+      for (int c = 0; c < 8; ++c) {
+        const double diff = f[0][c][m][n].item<double>() / f_norm[0][m][n].item<double>() -
+                            a[0][c].item<double>() / a_norm[0].item<double>();
+        expected += diff * diff;
+      }
+      EXPECT_NEAR(d[0][m][n].item<double>(), expected, 1e-5) << m << "," << n;
+      EXPECT_LE(d[0][m][n].item<double>(), 4 + 1e-5);
+    }
+  }
+}
+
+TEST(TeacherNet, EveryWeightGetsAGradient) {
+  torch::manual_seed(7);
+  TeacherNet net(4, 32);
+  const torch::Tensor logits = net->Logits(torch::randn({4, 3, 50, 150}), torch::rand({4, 4, 64, 32}));
+  TeacherLoss(logits, torch::tensor({1, 0, 1, 0})).backward();
+  for (const auto& p : net->named_parameters()) {
+    ASSERT_TRUE(p.value().grad().defined()) << p.key();
+    EXPECT_GT(p.value().grad().abs().sum().item<double>(), 0.0) << p.key();
+  }
+}
+
+TEST(TeacherNet, TheHeatmapIsALearnedSigmoidOfTheNegatedDistance) {
+  TeacherNet net(1, 4);
+  // Initially b = 2 and the scale exp(g) = 1: P = sigmoid(2 - D), 0.5 at
+  // the distance of orthogonal unit vectors.
+  const torch::Tensor d = torch::tensor({0.0, 2.0, 4.0}).reshape({1, 1, 3});
+  const torch::Tensor p = torch::sigmoid(net->LogitsFromDistances(d));
+  EXPECT_NEAR(p[0][0][0].item<double>(), 1 / (1 + std::exp(-2.0)), 1e-6);
+  EXPECT_NEAR(p[0][0][1].item<double>(), 0.5, 1e-6);
+  EXPECT_NEAR(p[0][0][2].item<double>(), 1 / (1 + std::exp(2.0)), 1e-6);
+  {
+    torch::NoGradGuard no_grad;
+    net->bias.fill_(2.0);
+    net->log_scale.fill_(std::log(0.5));
+  }
+  // P = sigmoid(2 - 0.5 D): 0.5 at D = 4, falling with the distance.
+  const torch::Tensor q = torch::sigmoid(net->LogitsFromDistances(torch::tensor({4.0, 5.0}).reshape({1, 1, 2})));
+  EXPECT_NEAR(q[0][0][0].item<double>(), 0.5, 1e-6);
+  EXPECT_LT(q[0][0][1].item<double>(), 0.5);
+}
+
+TEST(TeacherLoss, IsEquationTwoOnAHandComputedBatch) {
+  // Two Positive and one Negative pair, heatmaps of 1 x 2 cells given as
+  // logits; max P of each: sigmoid(0.5), sigmoid(-1), sigmoid(2).
+  const torch::Tensor logits = torch::tensor({0.5, -3.0, -1.0, -2.0, 2.0, 0.0}).reshape({3, 1, 2});
+  const torch::Tensor labels = torch::tensor({1, 1, 0});
+  auto sig = [](double z) { return 1 / (1 + std::exp(-z)); };
+  const double expected = -(std::log(sig(0.5)) + std::log(sig(-1.0)) + std::log(1 - sig(2.0))) / 3;
+  EXPECT_NEAR(TeacherLoss(logits, labels).item<double>(), expected, 1e-6);
+  // A confident, right batch costs almost nothing; the same batch labelled
+  // the other way round costs much more.
+  const torch::Tensor right = torch::tensor({20.0, -20.0}).reshape({2, 1, 1});
+  EXPECT_LT(TeacherLoss(right, torch::tensor({1, 0})).item<double>(), 1e-6);
+  EXPECT_GT(TeacherLoss(right, torch::tensor({0, 1})).item<double>(), 19.0);
+}
+
+PairSet TinyPairs(int n) {
+  PairSet set;
+  set.input.channels = {0, 3};
+  set.input.image_width = 32;
+  set.input.image_height = 16;
+  set.input.spec_bins = 8;
+  set.input.spec_frames = 8;
+  torch::manual_seed(11);
+  for (int i = 0; i < n; ++i) {
+    set.keys.push_back("s/img_" + std::to_string(i));
+    set.labels.push_back(i % 2);
+    const torch::Tensor image = torch::randn({static_cast<int64_t>(set.image_floats())});
+    const torch::Tensor spec = torch::rand({static_cast<int64_t>(set.spec_floats())}) + 0.5 * (i % 2);
+    set.images.insert(set.images.end(), image.data_ptr<float>(), image.data_ptr<float>() + image.numel());
+    set.spectra.insert(set.spectra.end(), spec.data_ptr<float>(), spec.data_ptr<float>() + spec.numel());
+  }
+  return set;
+}
+
+TEST(Teacher, TrainingIsSeededAndASavedModelPredictsTheSameHeatmaps) {
+  const PairSet pairs = TinyPairs(12);
+  TrainOptions train;
+  train.epochs = 3;
+  train.batch_size = 4;
+  train.threads = 1;
+  Teacher a(pairs.input, 8, train.seed), b(pairs.input, 8, train.seed);
+  const double loss_a = a.Train(pairs, train), loss_b = b.Train(pairs, train);
+  EXPECT_EQ(loss_a, loss_b);
+  const std::vector<cv::Mat> ha = a.Heatmaps(pairs, 1), hb = b.Heatmaps(pairs, 1);
+  ASSERT_EQ(ha.size(), pairs.size());
+  EXPECT_EQ(ha[0].rows, 2);
+  EXPECT_EQ(ha[0].cols, 4);
+  for (size_t i = 0; i < ha.size(); ++i) EXPECT_EQ(cv::norm(ha[i], hb[i], cv::NORM_INF), 0.0) << i;
+
+  testing::ScratchDir dir;
+  const std::string path = (dir.path() / "teacher.pt").string();
+  a.Save(path, R"({"note":"test"})");
+  const Teacher loaded = Teacher::Load(path);
+  EXPECT_EQ(loaded.metadata(), R"({"note":"test"})");
+  EXPECT_EQ(loaded.input().channels, pairs.input.channels);
+  EXPECT_EQ(loaded.embedding(), 8);
+  const std::vector<cv::Mat> hl = loaded.Heatmaps(pairs, 1);
+  for (size_t i = 0; i < ha.size(); ++i) EXPECT_EQ(cv::norm(ha[i], hl[i], cv::NORM_INF), 0.0) << i;
+  // Another seed, other weights.
+  train.seed = 2;
+  Teacher c(pairs.input, 8, train.seed);
+  c.Train(pairs, train);
+  EXPECT_GT(cv::norm(ha[0], c.Heatmaps(pairs, 1)[0], cv::NORM_INF), 0.0);
+}
+
+TEST(Teacher, AFileThatIsNotAModelIsAnInputErrorNamingIt) {
+  testing::ScratchDir dir;
+  for (const std::string& content : {std::string("not a model"), std::string("PK\x03\x04 broken zip", 17)}) {
+    const std::string path = dir.Write("m.pt", content);
+    try {
+      Teacher::Load(path);
+      FAIL() << "loaded " << content;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("not an avdet teacher model"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_THROW(Teacher::Load((dir.path() / "absent.pt").string()), InputError);
+}
+
+TEST(Teacher, OptionsAreCheckedBeforeTraining) {
+  const PairSet pairs = TinyPairs(4);
+  Teacher t(pairs.input, 8, 1);
+  TrainOptions bad;
+  bad.epochs = 0;
+  EXPECT_THROW(t.Train(pairs, bad), std::invalid_argument);
+  PairSet other = pairs;
+  other.input.channels = {0};
+  EXPECT_THROW(t.Train(other, TrainOptions{}), std::invalid_argument);
+  InputOptions in;
+  in.image_width = 100000;
+  EXPECT_THROW(Teacher(in, 8, 1), std::invalid_argument);
+  std::string error;
+  EXPECT_FALSE(in.IsValid(&error));
+  EXPECT_NE(error.find("image size"), std::string::npos);
+  EXPECT_FALSE(in.IsValid(nullptr));
+}
+
+}  // namespace
+}  // namespace avdet::models
