@@ -23,6 +23,12 @@ target_link_libraries(tables_benchmark PRIVATE avdet::avdet avdet_bench_case ben
 add_executable(metrics_benchmark metrics_benchmark.cc)
 target_link_libraries(metrics_benchmark PRIVATE avdet::avdet avdet_bench_case benchmark::benchmark)
 
+# The reference models (libtorch), where they are built.
+if(AVDET_MODELS)
+  add_executable(models_benchmark models_benchmark.cc)
+  target_link_libraries(models_benchmark PRIVATE avdet::models benchmark::benchmark)
+endif()
+
 # The whole program, spawned: built after it.
 add_executable(process_benchmark process_benchmark.cc)
 target_link_libraries(process_benchmark PRIVATE avdet_bench_case benchmark::benchmark)

@@ -7,7 +7,7 @@
 #   scripts/bench.sh --quick  the short pass of CI: small sizes, 3 repetitions
 #                             of at least 0.05 s; writes build/bench-quick/
 #   scripts/bench.sh [--quick] PROGRAM ...   only these (score metrics process
-#                             tables synth audio baselines)
+#                             tables synth audio baselines models)
 #
 # A figure more than BENCH_THRESHOLD (default 1.5) times slower than the
 # committed one is marked and listed at the end; timing never fails the run.
@@ -25,6 +25,10 @@ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release > /dev/null
 cmake --build "$build" -j"$(nproc)" > /dev/null
 
 all=(score metrics process tables synth audio baselines)
+# The reference models, where libtorch was found.
+if [ -x "$build/bench/models_benchmark" ]; then all+=(models); fi
+# libtorch spreads its work over its own threads; OpenBLAS's are off, as in the program.
+export OPENBLAS_NUM_THREADS=${OPENBLAS_NUM_THREADS:-1}
 programs=("${all[@]}")
 if [ $# -gt 0 ]; then
   programs=()
@@ -46,6 +50,7 @@ declare -A quick_filter=(
   [synth]='-BM_WriteDemoDataset'
   [audio]='-minutes:70'
   [baselines]='-scale_percent:100|BM_FrameDiffRun|BM_DecodeJpegSequence|BM_FrameDiffSteps'
+  [models]='threads:1'
 )
 if [ "$mode" = quick ]; then
   out=$build/bench-quick

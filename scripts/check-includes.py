@@ -41,7 +41,8 @@ ONLY_IN = {
                            "io/coco_reader.cc", "io/yolo_predictions.cc"},
     ("report", "plplot"): {"report/plot.cc"},
     # libtorch: the networks' internal header and the models' own .cc files.
-    ("models", "torch"): {"models/teacher_net.h", "models/teacher.cc"},
+    ("models", "torch"): {"models/teacher_net.h", "models/teacher.cc", "models/student_net.h", "models/student.cc",
+                          "models/torch_util.h", "models/torch_util.cc"},
 }
 
 INCLUDE = re.compile(r'^\s*#\s*include\s*([<"])([^>"]+)[>"]')

@@ -15,4 +15,4 @@ DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recomme
   libyaml-cpp-dev libjpeg62-turbo-dev libpng-dev libexif-dev \
   python3-dev pybind11-dev python3-numpy python3-pytest python3-pip python3-setuptools python3-wheel python3-venv \
   clang libclang-rt-14-dev \
-  libtorch-dev
+  libtorch-dev libopenblas0-pthread

@@ -138,12 +138,15 @@ add_dependencies(avdet_cli avdet_media_commands)
 if(AVDET_MODELS)
   add_library(avdet_models
     avdet/models/pairs.cc
+    avdet/models/student.cc
     avdet/models/teacher.cc
+    avdet/models/torch_util.cc
     avdet/pipelines/models.cc
   )
   add_library(avdet::models ALIAS avdet_models)
   set_target_properties(avdet_models PROPERTIES EXPORT_NAME models)
-  target_link_libraries(avdet_models PUBLIC avdet_media PRIVATE torch OpenCV::imgproc OpenCV::imgcodecs Threads::Threads)
+  target_link_libraries(avdet_models PUBLIC avdet_media PRIVATE torch OpenCV::imgproc OpenCV::imgcodecs OpenCV::dnn
+                        Threads::Threads)
   target_include_directories(avdet_models SYSTEM PRIVATE ${AVDET_TORCH_INCLUDES})
   target_precompile_headers(avdet_models PRIVATE <torch/torch.h>)
 

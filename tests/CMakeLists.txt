@@ -35,12 +35,12 @@ add_test(NAME Fixture.SyntheticDataset.Cleanup COMMAND ${CMAKE_COMMAND} -E rm -r
 set_tests_properties(Fixture.SyntheticDataset.Cleanup PROPERTIES FIXTURES_CLEANUP synthetic_dataset LABELS end-to-end)
 
 # One test program per source concern; tests mirror src/.
-#   avdet_add_test(NAME LABEL unit|end-to-end [DATASET] [NO_PCH] SOURCES ...)
+#   avdet_add_test(NAME LABEL unit|end-to-end [DATASET] [NO_PCH] [ENV VAR=VALUE] SOURCES ...)
 # unit: no process, no dataset (ctest -L unit); end-to-end: runs the
 # program or the media jobs. DATASET: needs the shared synthetic dataset.
 # NO_PCH: without the shared GoogleTest header (libtorch's flags differ).
 function(avdet_add_test name)
-  cmake_parse_arguments(ARG "DATASET;NO_PCH" "LABEL" "SOURCES" ${ARGN})
+  cmake_parse_arguments(ARG "DATASET;NO_PCH" "LABEL;ENV" "SOURCES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE avdet_test_util GTest::gtest_main)
   if(NOT ARG_NO_PCH)
@@ -50,6 +50,10 @@ function(avdet_add_test name)
   set(properties LABELS ${ARG_LABEL})
   if(ARG_DATASET)
     list(APPEND properties FIXTURES_REQUIRED synthetic_dataset ENVIRONMENT AVDET_TEST_DATASET=${AVDET_TEST_DATASET})
+  endif()
+  if(ARG_ENV)  # one variable (a list would be split by the discovery's own list handling)
+    string(REPLACE "=" "=set:" modification "${ARG_ENV}")
+    list(APPEND properties ENVIRONMENT_MODIFICATION "${modification}")
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
 endfunction()
@@ -95,6 +99,12 @@ avdet_add_test(cli_test LABEL end-to-end DATASET SOURCES
   cli/score_command_test.cc
   cli/score_classes_test.cc
   cli/output_safety_test.cc)
+# The bad-input cases of the reference models run where they are built.
+if(AVDET_MODELS)
+  target_compile_definitions(cli_test PRIVATE AVDET_WITH_MODELS=1)
+else()
+  target_compile_definitions(cli_test PRIVATE AVDET_WITH_MODELS=0)
+endif()
 avdet_add_test(synth_test LABEL end-to-end SOURCES
   synth/synth_test.cc)
 target_link_libraries(synth_test PRIVATE avdet::media)
@@ -125,9 +135,11 @@ if(NOT AVDET_SANITIZE)
 endif()
 # The reference models (libtorch), where they are built.
 if(AVDET_MODELS)
-  avdet_add_test(models_unit_test LABEL unit NO_PCH SOURCES
+  # OpenBLAS's own threads off, as the program sets them (cli/main.cc).
+  avdet_add_test(models_unit_test LABEL unit NO_PCH ENV OPENBLAS_NUM_THREADS=1 SOURCES
+    models/student_test.cc
     models/teacher_test.cc)
-  avdet_add_test(models_test LABEL end-to-end DATASET NO_PCH SOURCES
+  avdet_add_test(models_test LABEL end-to-end DATASET NO_PCH ENV OPENBLAS_NUM_THREADS=1 SOURCES
     models/models_pipeline_test.cc)
   foreach(t models_unit_test models_test)
     target_link_libraries(${t} PRIVATE avdet::models torch)

@@ -27,6 +27,7 @@ struct BadCase {
   std::vector<std::string> args;
   int exit = 1;
   std::vector<std::string> message;
+  bool needs_models = false;  // "needs": "models": the libtorch module must be built
 };
 
 std::vector<BadCase> LoadCases() {
@@ -35,7 +36,8 @@ std::vector<BadCase> LoadCases() {
   std::vector<BadCase> cases;
   for (const auto& c : doc.at("cases")) {
     cases.push_back({c.at("name").get<std::string>(), c.at("args").get<std::vector<std::string>>(),
-                     c.at("exit").get<int>(), c.at("message").get<std::vector<std::string>>()});
+                     c.at("exit").get<int>(), c.at("message").get<std::vector<std::string>>(),
+                     c.value("needs", "") == "models"});
   }
   return cases;
 }
@@ -72,6 +74,7 @@ class BadInput : public ::testing::TestWithParam<BadCase> {};
 
 TEST_P(BadInput, FailsWithItsMessageAndWritesNothing) {
   const BadCase& c = GetParam();
+  if (c.needs_models && !AVDET_WITH_MODELS) GTEST_SKIP() << "the reference models (libtorch) are not built";
   const testing::ScratchDir out;
   std::string command = Quote(AVDET_BINARY);
   for (const std::string& arg : c.args) {

@@ -145,6 +145,41 @@ TEST(TeacherJobs, ATinyTeacherLightsTheMovingVehicles) {
   InsideOutside(predict.dataset, predict.out, &inside, &outside);
   EXPECT_GT(inside, outside + 0.05) << "inside " << inside << ", outside " << outside;
 
+  // The student learns from the teacher's boxes on the training frames.
+  PredictTeacherOptions on_train = predict;
+  on_train.out.clear();
+  on_train.train_frames = true;
+  on_train.boxes = (dir.path() / "teacher_boxes.json").string();
+  const PredictTeacherResult boxes = PredictTeacher(on_train);
+  EXPECT_GT(boxes.boxes, 0u);
+  TrainStudentOptions student;
+  student.dataset = train.pairs.dataset;
+  student.teacher_boxes = on_train.boxes;
+  student.train.epochs = 5;
+  student.out = (dir.path() / "student.pt").string();
+  const TrainStudentResult s = TrainStudent(student);
+  EXPECT_GT(s.frames, 200u);
+  EXPECT_EQ(s.boxes, boxes.boxes);
+  PredictStudentOptions run;
+  run.model = student.out;
+  run.dataset = student.dataset;
+  run.out = (dir.path() / "student.json").string();
+  const PredictStudentResult r = PredictStudent(run);
+  EXPECT_EQ(r.images, gt.NumImages());
+  EXPECT_GT(r.boxes, 0u);
+  EXPECT_NE(testing::ReadFileBytes(run.out).find("\"image_id\""), std::string::npos);
+  // Teacher boxes of images the dataset lacks name the file and the image.
+  const std::string stray = dir.Write("stray.json", R"([{"image_id": "nowhere/img_1", "category_id": 1, "bbox": [1, 2, 3, 4], "score": 0.9}])");
+  student.teacher_boxes = stray;
+  const std::string unknown = Message([&] { TrainStudent(student); });
+  EXPECT_NE(unknown.find(stray), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find("nowhere/img_1"), std::string::npos) << unknown;
+  // A student model is not a teacher.
+  predict.model = student.out;
+  EXPECT_NE(Message([&] { PredictTeacher(predict); }).find("a student model, where a teacher model was expected"),
+            std::string::npos);
+  predict.model = train.out;
+
   // Channels other than the model's are refused, naming the model.
   predict.channels = {0};
   const std::string m = Message([&] { PredictTeacher(predict); });

@@ -14,6 +14,7 @@
 #include <CLI/CLI.hpp>
 #include <dlfcn.h>
 
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <filesystem>
@@ -95,6 +96,10 @@ int main(int argc, char** argv) {
     }
   }
   if (command.empty() || IsOneOf(command, avdet::cli::kModelCommands)) {
+    // libtorch spreads its work over its own threads (--threads); OpenBLAS
+    // threads of its own inside them would oversubscribe the cores (the
+    // student trains 2.4x slower). A user's setting is kept.
+    setenv("OPENBLAS_NUM_THREADS", "1", /*overwrite=*/0);
     std::string error;
     if (!AddModuleCommands(app, "libavdet_model_commands.so", "avdet_add_model_commands", &error) &&
         !command.empty()) {

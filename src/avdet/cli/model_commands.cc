@@ -74,8 +74,68 @@ void RunPredictTeacherCommand(const PredictTeacherArgs& args) {
   options.snr_db = args.snr;
   options.times.unit = *TimestampUnitFromName(args.timestamp_unit);
   const PredictTeacherResult r = PredictTeacher(options);
-  std::printf("wrote %zu heatmaps into %s (<scene>/<image>.npy; boxes: avdet baseline heatmap --heatmaps %s)\n",
-              r.heatmaps, r.folder.c_str(), r.folder.c_str());
+  if (!r.folder.empty()) {
+    std::printf("wrote %zu heatmaps into %s (<scene>/<image>.npy; boxes: avdet baseline heatmap --heatmaps %s)\n",
+                r.heatmaps, r.folder.c_str(), r.folder.c_str());
+  }
+  if (!options.boxes.empty()) {
+    std::printf("wrote %s: %zu boxes on %zu %s\n", options.boxes.c_str(), r.boxes, r.heatmaps,
+                options.train_frames ? "training frames" : "test images");
+  }
+}
+
+struct TrainStudentArgs {
+  TrainStudentOptions options;
+  int channels = 0;
+  std::vector<int> microphones;
+  std::optional<double> snr;
+  std::string input = "audio";
+  std::string timestamp_unit = "auto";
+  bool quiet = false;
+};
+
+void RunTrainStudentCommand(const TrainStudentArgs& args) {
+  TrainStudentOptions options = args.options;
+  ResolveChannels(args.channels, args.microphones, &options.input);
+  options.input.snr_db = args.snr;
+  options.student.input = args.input == "image" ? models::StudentInput::kImage : models::StudentInput::kAudio;
+  options.times.unit = *TimestampUnitFromName(args.timestamp_unit);
+  auto progress = [&](const models::EpochProgress& p) {
+    if (!args.quiet) {
+      std::fprintf(stderr, "epoch %d / %d: loss %.4f, %.0f samples/s\n", p.epoch, p.epochs, p.loss, p.samples_per_s);
+    }
+  };
+  const TrainStudentResult r = TrainStudent(options, progress);
+  std::printf("wrote %s: a student trained on %zu frames (%zu with teacher boxes, %zu boxes), final loss %.4f\n",
+              options.out.c_str(), r.frames, r.frames_with_boxes, r.boxes, r.loss);
+}
+
+struct PredictStudentArgs {
+  PredictStudentOptions options;
+  int channels = 0;
+  std::vector<int> microphones;
+  std::optional<double> snr;
+  std::string timestamp_unit = "auto";
+};
+
+void RunPredictStudentCommand(const PredictStudentArgs& args) {
+  PredictStudentOptions options = args.options;
+  models::InputOptions probe;
+  probe.channels.clear();
+  ResolveChannels(args.channels, args.microphones, &probe);
+  options.channels = probe.channels;
+  options.snr_db = args.snr;
+  options.times.unit = *TimestampUnitFromName(args.timestamp_unit);
+  const PredictStudentResult r = PredictStudent(options);
+  std::printf("wrote %s: %zu boxes on %zu test images (COCO results)\n", options.out.c_str(), r.boxes, r.images);
+}
+
+void AddTrainOptions(CLI::App* cmd, models::TrainOptions* t) {
+  cmd->add_option("--epochs", t->epochs, "passes over the training frames")->capture_default_str();
+  cmd->add_option("--batch", t->batch_size, "frames per step")->capture_default_str();
+  cmd->add_option("--lr", t->learning_rate, "Adam's learning rate")->capture_default_str();
+  cmd->add_option("--seed", t->seed, "seed of the weights and the batch order")->check(Seed())->capture_default_str();
+  cmd->add_option("--threads", t->threads, "libtorch threads (0: one per core)")->capture_default_str();
 }
 
 }  // namespace
@@ -119,7 +179,11 @@ void AddModelCommands(CLI::App& app) {
     CLI::App* cmd = predict->add_subcommand("teacher", "one heatmap per test image, <out>/<scene>/<image>.npy");
     cmd->add_option("--model", o.model, "a model file of `avdet train teacher`")->required();
     cmd->add_option("--dataset", o.dataset, "a dataset root (train/ with the audio, test/)")->required();
-    cmd->add_option("--out", o.out, "the heatmap folder to write")->required();
+    cmd->add_option("--out", o.out, "the heatmap folder to write");
+    cmd->add_option("--boxes", o.boxes, "also (or only) the heatmaps' boxes as COCO results (the paper's post-processing)");
+    cmd->add_flag("--train-frames", o.train_frames,
+                  "every training frame instead of the test images (the student's targets, with --boxes)");
+    cmd->add_option("--threshold", o.heatmap.threshold, "the boxes' heatmap threshold")->check(FiniteIn(0, 1))->capture_default_str();
     cmd->add_option("--channels", args->channels, "check the model was trained on these microphones (1, 2, 4, 6)")
         ->check(CLI::IsMember({1, 2, 4, 6}));
     cmd->add_option("--microphones", args->microphones, "check the model's microphones")->delimiter(',');
@@ -129,6 +193,49 @@ void AddModelCommands(CLI::App& app) {
     cmd->add_option("--threads", o.threads, "libtorch threads (0: one per core)")->capture_default_str();
     AddFrameTimeOptions(cmd, &o.times, &args->timestamp_unit);
     cmd->callback([args] { RunPredictTeacherCommand(*args); });
+  }
+  {
+    auto args = std::make_shared<TrainStudentArgs>();
+    TrainStudentOptions& o = args->options;
+    CLI::App* cmd = train->add_subcommand("student", "a detector on the spectrograms (or the image), from the teacher's boxes");
+    cmd->add_option("--dataset", o.dataset, "a dataset root (train/, test/) or a train directory")->required();
+    cmd->add_option("--teacher-boxes", o.teacher_boxes,
+                    "COCO results for the training frames (avdet predict teacher --train-frames --boxes)")
+        ->required();
+    cmd->add_option("--out", o.out, "the model file to write")->required();
+    cmd->add_option("--input", args->input, "what the student reads: audio (the spectrograms) or image")
+        ->check(CLI::IsMember({"audio", "image"}))
+        ->capture_default_str();
+    AddInputOptions(cmd, &o.input, &args->channels, &args->microphones, &args->snr);
+    AddTrainOptions(cmd, &o.train);
+    cmd->add_option("--grid-rows", o.student.grid_rows, "cells over the image's height")->capture_default_str();
+    cmd->add_option("--grid-cols", o.student.grid_cols, "cells over its width")->capture_default_str();
+    cmd->add_option("--spec-bins", o.input.spec_bins, "spectrogram rows the encoder reads")->capture_default_str();
+    cmd->add_option("--spec-frames", o.input.spec_frames, "spectrogram columns")->capture_default_str();
+    AddFrameTimeOptions(cmd, &o.times, &args->timestamp_unit);
+    cmd->add_flag("--quiet", args->quiet, "no progress lines");
+    cmd->callback([args] { RunTrainStudentCommand(*args); });
+  }
+  {
+    auto args = std::make_shared<PredictStudentArgs>();
+    PredictStudentOptions& o = args->options;
+    CLI::App* cmd = predict->add_subcommand("student", "COCO results for the test images");
+    cmd->add_option("--model", o.model, "a model file of `avdet train student`")->required();
+    cmd->add_option("--dataset", o.dataset, "a dataset root (train/ with the audio, test/)")->required();
+    cmd->add_option("--out", o.out, "the COCO results file to write")->required();
+    cmd->add_option("--channels", args->channels, "check the model was trained on these microphones (1, 2, 4, 6)")
+        ->check(CLI::IsMember({1, 2, 4, 6}));
+    cmd->add_option("--microphones", args->microphones, "check the model's microphones")->delimiter(',');
+    cmd->add_option("--snr", args->snr, "noise on the test audio (default: the model's training SNR)")
+        ->check(FiniteIn(-200, 400));
+    cmd->add_option("--min-score", o.predict.min_score, "the lowest box score kept")->check(FiniteIn(0, 1))->capture_default_str();
+    cmd->add_option("--nms-iou", o.predict.nms_iou, "boxes overlapping a better one beyond this IoU are dropped")
+        ->check(FiniteIn(1e-6, 1))
+        ->capture_default_str();
+    cmd->add_option("--only", o.only, "only these test keys (<scene>/<image>)")->delimiter(',');
+    cmd->add_option("--threads", o.threads, "libtorch threads (0: one per core)")->capture_default_str();
+    AddFrameTimeOptions(cmd, &o.times, &args->timestamp_unit);
+    cmd->callback([args] { RunPredictStudentCommand(*args); });
   }
 }
 

@@ -14,6 +14,7 @@
 #include "avdet/baselines/frame_source.h"
 #include "avdet/core/error.h"
 #include "avdet/core/random.h"
+#include "avdet/io/image_size.h"
 #include "avdet/io/labels_reader.h"
 
 namespace avdet::models {
@@ -50,8 +51,16 @@ std::map<std::string, std::string> TestStems(const std::string& test, const std:
   return out;
 }
 
-void AppendImage(const std::string& path, const InputOptions& in, std::vector<float>* out) {
+void AppendImage(const std::string& path, const InputOptions& in, std::vector<float>* out, PairSet* set) {
+  if (!out) {  // the size alone, from the file's header
+    const ImageSize size = ReadImageSize(path);
+    set->widths.push_back(size.width);
+    set->heights.push_back(size.height);
+    return;
+  }
   const cv::Mat bgr = baselines::ReadFrame(path);
+  set->widths.push_back(bgr.cols);
+  set->heights.push_back(bgr.rows);
   cv::Mat small;
   cv::resize(bgr, small, cv::Size(in.image_width, in.image_height), 0, 0, cv::INTER_AREA);
   const size_t plane = static_cast<size_t>(in.image_width) * in.image_height;
@@ -196,7 +205,9 @@ PairSet LoadTrainingPairs(const PairSetOptions& options) {
     const std::vector<Frame> frames = ListFrames(rec.frames_dir);
     const std::vector<double> times = FrameTimes(frames, options.times, rec.frames_dir);
     std::vector<int> label(frames.size(), -1);  // -1: not a training pair
-    if (options.oracle) {
+    if (options.all_frames) {
+      std::fill(label.begin(), label.end(), 2);  // every frame, no label
+    } else if (options.oracle) {
       if (rec.labels_path.empty()) {
         throw InputError((fs::path(rec.frames_dir).parent_path() / "labels.txt").string(), "",
                          "missing: --oracle labels the pairs from labels.txt");
@@ -226,14 +237,16 @@ PairSet LoadTrainingPairs(const PairSetOptions& options) {
     }
     for (const size_t i : selected) {
       set.keys.push_back(rec.name + "/" + frames[i].stem);
-      set.labels.push_back(label[i]);
-      AppendImage(frames[i].path, options.input, &set.images);
+      if (!options.all_frames) set.labels.push_back(label[i]);
+      AppendImage(frames[i].path, options.input, options.with_images ? &set.images : nullptr, &set);
     }
-    AppendSpectra(rec, r, frames, times, selected, options.input, &set.spectra);
+    if (options.with_spectra) AppendSpectra(rec, r, frames, times, selected, options.input, &set.spectra);
     set.recordings.push_back(rec.name);
   }
   const int pos = set.positives();
-  if (pos == 0 || pos == static_cast<int>(set.size())) {
+  if (options.all_frames) {
+    if (set.size() == 0) throw InputError(options.dataset, "", "holds no training frame");
+  } else if (pos == 0 || pos == static_cast<int>(set.size())) {
     throw InputError(options.dataset, "", std::string("has no ") + (pos == 0 ? "Positive" : "Negative") +
                                               " training pair (" + std::to_string(set.size()) +
                                               " pair(s)): the loss needs both");
@@ -275,7 +288,7 @@ PairSet LoadTestInputs(const std::string& dataset, const InputOptions& input, co
     for (const size_t i : selected) {
       // The test image itself (its pixels are the ones the boxes are drawn on).
       set.keys.push_back(rec.name + "/" + frames[i].stem);
-      AppendImage(stems.at(frames[i].stem), input, &set.images);
+      AppendImage(stems.at(frames[i].stem), input, &set.images, &set);
     }
     AppendSpectra(rec, r, frames, t, selected, input, &set.spectra);
     set.recordings.push_back(rec.name);

@@ -54,10 +54,14 @@ struct InputOptions {
   bool IsValid(std::string* error) const;
 };
 
+// Which frames a training set holds.
 struct PairSetOptions {
   std::string dataset;         // root or train directory (above)
   InputOptions input;
   bool oracle = false;         // labels.txt instead of the heuristic
+  bool all_frames = false;     // every frame, unlabelled (overrides oracle)
+  bool with_images = true;     // decode the images (false: `images` stays empty)
+  bool with_spectra = true;    // read the spectrograms (false: `spectra` stays empty)
   FrameTimeOptions times;      // the images' times (their names' timestamps by default)
   VolumeOptions volume;        // the heuristic's volume
   HeuristicOptions heuristic;  // its shares (15% / 15%)
@@ -71,7 +75,8 @@ struct PairSet {
   std::vector<std::string> keys;  // "<scene>/<stem>"
   std::vector<float> images;      // keys.size() x 3 x image_height x image_width
   std::vector<float> spectra;     // keys.size() x channels x spec_bins x spec_frames
-  std::vector<int> labels;        // 1 Positive, 0 Negative (training sets only)
+  std::vector<int> labels;        // 1 Positive, 0 Negative (labelled training sets only)
+  std::vector<int> widths, heights;  // each image's own size in pixels
   std::vector<std::string> recordings;  // the recordings read
 
   size_t size() const { return keys.size(); }
@@ -82,7 +87,7 @@ struct PairSet {
   int positives() const;
 };
 
-// The training pairs. Throws InputError naming the file for bad input
+// The training pairs (or, with all_frames, every training frame). Throws InputError naming the file for bad input
 // (a missing snippet names it and the command that writes it; a dataset
 // without a Positive or without a Negative pair names the dataset) and
 // std::invalid_argument for invalid options.

@@ -1,7 +1,5 @@
 #include "avdet/models/teacher.h"
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
@@ -13,50 +11,10 @@
 #include "avdet/core/error.h"
 #include "avdet/core/output_error.h"
 #include "avdet/core/random.h"
-#include "avdet/io/atomic_file.h"
 #include "avdet/models/teacher_net.h"
+#include "avdet/models/torch_util.h"
 
 namespace avdet::models {
-
-namespace {
-
-constexpr const char* kKindKey = "avdet.kind";
-constexpr const char* kInputKey = "avdet.input";
-constexpr const char* kMetadataKey = "avdet.metadata";
-
-// Runs `fn` with libtorch on `threads` intra-op threads, then restores the count.
-class TorchThreads {
- public:
-  explicit TorchThreads(int threads) : before_(torch::get_num_threads()) { torch::set_num_threads(threads); }
-  ~TorchThreads() { torch::set_num_threads(before_); }
-
- private:
-  int before_;
-};
-
-nlohmann::json InputJson(const InputOptions& in, int embedding) {
-  nlohmann::json j;
-  j["channels"] = in.channels;
-  j["image_width"] = in.image_width;
-  j["image_height"] = in.image_height;
-  j["spec_bins"] = in.spec_bins;
-  j["spec_frames"] = in.spec_frames;
-  j["snr_db"] = in.snr_db ? nlohmann::json(*in.snr_db) : nlohmann::json(nullptr);
-  j["noise_seed"] = in.noise_seed;
-  j["embedding"] = embedding;
-  return j;
-}
-
-// The tensor N x ... of rows [from, to) of a planar float block of `per` floats each.
-torch::Tensor Rows(const std::vector<float>& data, size_t per, const std::vector<size_t>& rows,
-                   std::vector<int64_t> shape) {
-  torch::Tensor t = torch::empty(shape, torch::kFloat32);
-  float* out = t.data_ptr<float>();
-  for (size_t i = 0; i < rows.size(); ++i) std::copy_n(data.data() + rows[i] * per, per, out + i * per);
-  return t;
-}
-
-}  // namespace
 
 TeacherNetImpl::TeacherNetImpl(int audio_channels, int embedding) {
   namespace nn = torch::nn;
@@ -238,71 +196,19 @@ std::vector<cv::Mat> Teacher::Heatmaps(const PairSet& inputs, int threads) const
 }
 
 void Teacher::Save(const std::string& path, const std::string& metadata) const {
-  torch::serialize::OutputArchive archive;
-  for (const auto& p : impl_->net->named_parameters()) archive.write(p.key(), p.value());
-  for (const auto& b : impl_->net->named_buffers()) archive.write(b.key(), b.value(), /*is_buffer=*/true);
-  archive.write(kKindKey, c10::IValue(std::string("teacher")));
-  archive.write(kInputKey, c10::IValue(InputJson(impl_->input, impl_->embedding).dump()));
-  archive.write(kMetadataKey, c10::IValue(metadata));
-  std::ostringstream bytes;
-  archive.save_to(bytes);
-  WriteFileAtomically(path, bytes.str());
+  SaveModel(path, *impl_->net, "teacher", InputJson(impl_->input, {{"embedding", impl_->embedding}}), metadata);
   impl_->metadata = metadata;
 }
 
 Teacher Teacher::Load(const std::string& path) {
-  const std::string kNotOne = "not an avdet teacher model (write one with `avdet train teacher`)";
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, "", "cannot open: no such model file");
-  torch::serialize::InputArchive archive;
-  c10::IValue kind, input, metadata;
-  try {
-    archive.load_from(path);
-    if (!archive.try_read(kKindKey, kind) || !kind.isString() || kind.toStringRef() != "teacher") {
-      throw InputError(path, "", kNotOne);
-    }
-    if (!archive.try_read(kInputKey, input) || !input.isString() || !archive.try_read(kMetadataKey, metadata) ||
-        !metadata.isString()) {
-      throw InputError(path, "", kNotOne + ": its options are missing");
-    }
-  } catch (const c10::Error&) {
-    throw InputError(path, "", kNotOne);
-  }
-  InputOptions in;
-  int embedding = 0;
-  try {
-    const nlohmann::json j = nlohmann::json::parse(input.toStringRef());
-    in.channels = j.at("channels").get<std::vector<int>>();
-    in.image_width = j.at("image_width").get<int>();
-    in.image_height = j.at("image_height").get<int>();
-    in.spec_bins = j.at("spec_bins").get<int>();
-    in.spec_frames = j.at("spec_frames").get<int>();
-    if (!j.at("snr_db").is_null()) in.snr_db = j.at("snr_db").get<double>();
-    in.noise_seed = j.at("noise_seed").get<uint64_t>();
-    embedding = j.at("embedding").get<int>();
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path, kInputKey, std::string("malformed options: ") + e.what());
-  }
-  if (std::string error; !in.IsValid(&error) || embedding < 1 || embedding > 1024) {
-    throw InputError(path, kInputKey, "options out of range: " + (error.empty() ? "embedding" : error));
-  }
+  ModelFile file = OpenModel(path, "teacher");
+  std::map<std::string, int> extra = {{"embedding", 0}};
+  const InputOptions in = ParseInputJson(file.input_json, path, &extra);
+  const int embedding = extra["embedding"];
+  if (embedding < 1 || embedding > 1024) throw InputError(path, "avdet.input", "embedding out of range");
   Teacher t(in, embedding, 0);
-  try {
-    torch::NoGradGuard no_grad;
-    auto restore = [&](const std::string& key, torch::Tensor value) {
-      torch::Tensor stored;
-      if (!archive.try_read(key, stored) || !stored.sizes().equals(value.sizes()) ||
-          stored.scalar_type() != value.scalar_type()) {
-        throw InputError(path, key, "missing or of the wrong shape");
-      }
-      value.copy_(stored);
-    };
-    for (auto& p : t.impl_->net->named_parameters()) restore(p.key(), p.value());
-    for (auto& b : t.impl_->net->named_buffers()) restore(b.key(), b.value());
-  } catch (const c10::Error&) {
-    throw InputError(path, "", kNotOne + ": its weights cannot be read");
-  }
-  t.impl_->metadata = metadata.toStringRef();
+  RestoreModel(file, *t.impl_->net, path);
+  t.impl_->metadata = file.metadata;
   t.impl_->net->eval();
   return t;
 }

@@ -48,6 +48,10 @@ struct EpochProgress {
   double samples_per_s = 0;
 };
 
+// The kind of the avdet model file at `path`: "teacher" or "student";
+// throws InputError naming it when it is not an avdet model.
+std::string ModelKind(const std::string& path);
+
 // The thread count `threads` stands for (0: hardware threads, at most 64).
 int ResolveThreads(int threads);
 

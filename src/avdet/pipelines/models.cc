@@ -7,6 +7,8 @@
 
 #include "avdet/core/error.h"
 #include "avdet/io/atomic_file.h"
+#include "avdet/io/coco_reader.h"
+#include "avdet/io/coco_writer.h"
 #include "avdet/io/npy_writer.h"
 #include "avdet/io/output_files.h"
 
@@ -15,16 +17,54 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// `out` may be replaced: absent, or an avdet teacher model.
+// `out` may be replaced: absent, or an avdet model of either kind.
 void RefuseForeignModel(const std::string& out) {
   std::error_code ec;
   if (!fs::exists(out, ec)) return;
   if (fs::is_directory(out, ec)) throw InputError(out, "", "is a folder; --out names the model file to write");
   try {
-    (void)models::Teacher::Load(out);
+    (void)models::ModelKind(out);
   } catch (const InputError&) {
     throw InputError(out, "", "exists and is not an avdet model: not replaced (remove it or choose another --out)");
   }
+}
+
+std::string List(const std::vector<int>& v) {
+  std::string s;
+  for (const int k : v) s += (s.empty() ? "" : ",") + std::to_string(k);
+  return s;
+}
+
+void CheckChannels(const std::string& model, const std::vector<int>& trained, const std::vector<int>& asked) {
+  if (!asked.empty() && asked != trained) {
+    throw InputError(model, "", "was trained on microphones " + List(trained) + ", not " + List(asked) + " as asked");
+  }
+}
+
+// A ground-truth set of the frames' keys and sizes (no boxes), for reading results against.
+GroundTruthSet FrameSet(const models::PairSet& frames) {
+  std::vector<ImageInfo> images;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    ImageInfo info;
+    info.key = frames.keys[i];
+    info.scene = SceneOfKey(info.key);
+    info.width = frames.widths[i];
+    info.height = frames.heights[i];
+    images.push_back(info);
+  }
+  GroundTruthSet gt;
+  gt.Assign(std::move(images), std::vector<std::vector<Detection>>(frames.size()));
+  return gt;
+}
+
+void WriteResults(const std::string& path, const models::PairSet& frames,
+                  const std::vector<std::vector<Detection>>& boxes, size_t* count) {
+  std::vector<CocoResult> results;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    for (const Detection& d : boxes[i]) results.push_back({frames.keys[i], 1, d.box, d.score});
+  }
+  *count = results.size();
+  WriteCocoResultsFile(path, results);
 }
 
 }  // namespace
@@ -73,40 +113,144 @@ TrainTeacherResult TrainTeacher(const TrainTeacherOptions& options,
 bool PredictTeacherOptions::IsValid(std::string* error) const {
   if (model.empty()) return Invalid(error, "a model file is required (--model)");
   if (dataset.empty()) return Invalid(error, "a dataset is required (--dataset)");
-  if (out.empty()) return Invalid(error, "a heatmap folder to write is required (--out)");
+  if (out.empty() && boxes.empty()) return Invalid(error, "a heatmap folder (--out) or a boxes file (--boxes) to write is required");
   if (threads < 0 || threads > 64) return Invalid(error, "threads: expected 0 to 64");
   models::InputOptions probe;
   if (!channels.empty()) probe.channels = channels;
   probe.snr_db = snr_db;
-  return probe.IsValid(error) && times.IsValid(error);
+  baselines::HeatmapOptions post = heatmap;
+  post.dir = "(in memory)";  // the heatmaps are the model's, not files
+  return probe.IsValid(error) && post.IsValid(error) && times.IsValid(error);
 }
 
 PredictTeacherResult PredictTeacher(const PredictTeacherOptions& options) {
   if (std::string error; !options.IsValid(&error)) throw std::invalid_argument(error);
-  RefuseOutputOverInput(options.out, {options.model, options.dataset});
+  if (!options.out.empty()) RefuseOutputOverInput(options.out, {options.model, options.dataset});
+  if (!options.boxes.empty()) RefuseOutputOverInput(options.boxes, {options.model, options.dataset});
   const models::Teacher teacher = models::Teacher::Load(options.model);
   models::InputOptions input = teacher.input();
-  if (!options.channels.empty() && options.channels != input.channels) {
-    auto list = [](const std::vector<int>& v) {
-      std::string s;
-      for (const int k : v) s += (s.empty() ? "" : ",") + std::to_string(k);
-      return s;
-    };
-    throw InputError(options.model, "", "was trained on microphones " + list(input.channels) + ", not " +
-                                            list(options.channels) + " as asked");
-  }
+  CheckChannels(options.model, input.channels, options.channels);
   if (options.snr_db) input.snr_db = options.snr_db;
-  RefuseForeignFolder(options.out);
-  const models::PairSet inputs = models::LoadTestInputs(options.dataset, input, options.times, options.only);
-  const std::vector<cv::Mat> maps = teacher.Heatmaps(inputs, options.threads);
-  OutputFolder folder(options.out, "predict teacher");
-  for (size_t i = 0; i < maps.size(); ++i) {
-    const fs::path file = fs::path(folder.work()) / (inputs.keys[i] + ".npy");
-    fs::create_directories(file.parent_path());
-    WriteFileAtomically(file.string(), NpyFloat32(maps[i].rows, maps[i].cols, maps[i].ptr<float>()));
+  if (!options.out.empty()) RefuseForeignFolder(options.out);
+  models::PairSet inputs;
+  if (options.train_frames) {
+    models::PairSetOptions o;
+    o.dataset = options.dataset;
+    o.input = input;
+    o.all_frames = true;
+    o.times = options.times;
+    inputs = models::LoadTrainingPairs(o);
+  } else {
+    inputs = models::LoadTestInputs(options.dataset, input, options.times, options.only);
   }
-  folder.Commit();
-  return {maps.size(), folder.path()};
+  const std::vector<cv::Mat> maps = teacher.Heatmaps(inputs, options.threads);
+  PredictTeacherResult result;
+  result.heatmaps = maps.size();
+  if (!options.boxes.empty()) {
+    std::vector<std::vector<Detection>> boxes(maps.size());
+    for (size_t i = 0; i < maps.size(); ++i) {
+      boxes[i] = baselines::HeatmapBoxes(maps[i], cv::Size(inputs.widths[i], inputs.heights[i]), options.heatmap);
+    }
+    WriteResults(options.boxes, inputs, boxes, &result.boxes);
+  }
+  if (!options.out.empty()) {
+    OutputFolder folder(options.out, "predict teacher");
+    for (size_t i = 0; i < maps.size(); ++i) {
+      const fs::path file = fs::path(folder.work()) / (inputs.keys[i] + ".npy");
+      fs::create_directories(file.parent_path());
+      WriteFileAtomically(file.string(), NpyFloat32(maps[i].rows, maps[i].cols, maps[i].ptr<float>()));
+    }
+    folder.Commit();
+    result.folder = folder.path();
+  }
+  return result;
+}
+
+bool TrainStudentOptions::IsValid(std::string* error) const {
+  if (dataset.empty()) return Invalid(error, "a dataset is required (--dataset)");
+  if (teacher_boxes.empty()) return Invalid(error, "the teacher's boxes on the training frames are required (--teacher-boxes)");
+  if (out.empty()) return Invalid(error, "a model file to write is required (--out)");
+  return input.IsValid(error) && student.IsValid(error) && train.IsValid(error) && times.IsValid(error);
+}
+
+TrainStudentResult TrainStudent(const TrainStudentOptions& options,
+                                const std::function<void(const models::EpochProgress&)>& progress) {
+  if (std::string error; !options.IsValid(&error)) throw std::invalid_argument(error);
+  RefuseOutputOverInput(options.out, {options.dataset, options.teacher_boxes});
+  RefuseForeignModel(options.out);
+  const bool image = options.student.input == models::StudentInput::kImage;
+  models::PairSetOptions o;
+  o.dataset = options.dataset;
+  o.input = options.input;
+  o.all_frames = true;
+  o.with_images = image;
+  o.with_spectra = !image;
+  o.times = options.times;
+  const models::PairSet frames = models::LoadTrainingPairs(o);
+  // The teacher's boxes, by the frames' keys (an image the frames lack is an error).
+  const GroundTruthSet keys = FrameSet(frames);
+  const PredictionSet teacher = ReadCocoResults(options.teacher_boxes, keys);
+  std::vector<std::vector<Box>> boxes(frames.size());
+  TrainStudentResult result;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    for (const Detection& d : teacher.BoxesOf(i)) boxes[i].push_back(d.box);
+    result.boxes += boxes[i].size();
+    result.frames_with_boxes += boxes[i].empty() ? 0 : 1;
+  }
+  if (result.boxes == 0) {
+    throw InputError(options.teacher_boxes, "", "holds no box for the training frames of " + options.dataset +
+                                                    " (expected `avdet predict teacher --train-frames --boxes`)");
+  }
+  models::Student student(options.input, options.student, options.train.seed);
+  result.frames = frames.size();
+  result.loss = student.Train(frames, boxes, options.train, progress);
+  nlohmann::json meta;
+  meta["kind"] = "student";
+  meta["input"] = image ? "image" : "audio";
+  meta["dataset"] = fs::absolute(options.dataset).lexically_normal().string();
+  meta["recordings"] = frames.recordings;
+  meta["teacher_boxes"] = fs::absolute(options.teacher_boxes).lexically_normal().string();
+  meta["frames"] = result.frames;
+  meta["frames_with_boxes"] = result.frames_with_boxes;
+  meta["boxes"] = result.boxes;
+  meta["channels"] = options.input.channels;
+  meta["snr_db"] = options.input.snr_db ? nlohmann::json(*options.input.snr_db) : nlohmann::json(nullptr);
+  meta["grid"] = {options.student.grid_rows, options.student.grid_cols};
+  meta["train"] = {{"epochs", options.train.epochs},
+                   {"batch_size", options.train.batch_size},
+                   {"learning_rate", options.train.learning_rate},
+                   {"seed", options.train.seed},
+                   {"threads", models::ResolveThreads(options.train.threads)}};
+  meta["final_loss"] = result.loss;
+  result.metadata = meta.dump();
+  student.Save(options.out, result.metadata);
+  return result;
+}
+
+bool PredictStudentOptions::IsValid(std::string* error) const {
+  if (model.empty()) return Invalid(error, "a model file is required (--model)");
+  if (dataset.empty()) return Invalid(error, "a dataset is required (--dataset)");
+  if (out.empty()) return Invalid(error, "a results file to write is required (--out)");
+  if (threads < 0 || threads > 64) return Invalid(error, "threads: expected 0 to 64");
+  models::InputOptions probe;
+  if (!channels.empty()) probe.channels = channels;
+  probe.snr_db = snr_db;
+  return probe.IsValid(error) && predict.IsValid(error) && times.IsValid(error);
+}
+
+PredictStudentResult PredictStudent(const PredictStudentOptions& options) {
+  if (std::string error; !options.IsValid(&error)) throw std::invalid_argument(error);
+  RefuseOutputOverInput(options.out, {options.model, options.dataset});
+  const models::Student student = models::Student::Load(options.model);
+  models::InputOptions input = student.input();
+  CheckChannels(options.model, input.channels, options.channels);
+  if (options.snr_db) input.snr_db = options.snr_db;
+  const models::PairSet inputs = models::LoadTestInputs(options.dataset, input, options.times, options.only);
+  const std::vector<std::vector<Detection>> boxes = student.Predict(inputs, options.predict, options.threads);
+  PredictStudentResult result;
+  result.images = inputs.size();
+  WriteResults(options.out, inputs, boxes, &result.boxes);
+  return result;
 }
 
 }  // namespace avdet

@@ -5,7 +5,12 @@
 //   - PredictTeacher: one heatmap per test image, <out>/<scene>/<stem>.npy
 //     (float32 probabilities, the teacher's h x w cells), the files
 //     `avdet baseline heatmap --heatmaps OUT` and the tables manifest's
-//     "heatmaps" read.
+//     "heatmaps" read; or, on the training frames, the boxes of those
+//     heatmaps (the paper's post-processing) as COCO results, the student's
+//     targets;
+//   - TrainStudent: every training frame with the teacher's boxes, a
+//     student trained on them (models/student.h), one model file;
+//   - PredictStudent: COCO results for the test images.
 // Outputs are written atomically: the model file through a temporary
 // beside it, the heatmap folder in a temporary sibling (io/output_files.h).
 // A model file is replaced only when it is an avdet model; the heatmap
@@ -17,7 +22,9 @@
 #include <string>
 #include <vector>
 
+#include "avdet/baselines/heatmap.h"
 #include "avdet/models/pairs.h"
+#include "avdet/models/student.h"
 #include "avdet/models/teacher.h"
 
 namespace avdet {
@@ -45,8 +52,11 @@ TrainTeacherResult TrainTeacher(const TrainTeacherOptions& options,
 
 struct PredictTeacherOptions {
   std::string model;      // a file TrainTeacher wrote
-  std::string dataset;    // a dataset root (train/ and test/)
-  std::string out;        // the heatmap folder
+  std::string dataset;    // a dataset root (train/ and test/); a train directory with train_frames
+  std::string out;        // the heatmap folder ("" with `boxes`: none)
+  std::string boxes;      // COCO results of the heatmaps' boxes ("": none); one of out, boxes
+  bool train_frames = false;  // every training frame (models/pairs.h) instead of the test images
+  baselines::HeatmapOptions heatmap;  // the boxes' post-processing (its dir is unused)
   std::vector<int> channels;     // when set: must be the model's microphones
   std::optional<double> snr_db;  // noise on the test audio; none: the model's own (none when trained clean)
   FrameTimeOptions times;        // the images' times
@@ -58,9 +68,54 @@ struct PredictTeacherOptions {
 
 struct PredictTeacherResult {
   size_t heatmaps = 0;
-  std::string folder;
+  size_t boxes = 0;
+  std::string folder;  // "" without out
 };
 
 PredictTeacherResult PredictTeacher(const PredictTeacherOptions& options);
+
+struct TrainStudentOptions {
+  std::string dataset;        // a dataset root or train directory
+  models::InputOptions input; // microphones and sizes (the image's with the image input)
+  models::StudentOptions student;
+  models::TrainOptions train{.epochs = 60, .batch_size = 32};  // (cross_negatives unused)
+  std::string teacher_boxes;  // COCO results for the training frames (PredictTeacher with train_frames)
+  FrameTimeOptions times;
+  std::string out;            // the model file
+
+  bool IsValid(std::string* error) const;
+};
+
+struct TrainStudentResult {
+  size_t frames = 0;
+  size_t frames_with_boxes = 0;
+  size_t boxes = 0;
+  double loss = 0;
+  std::string metadata;
+};
+
+TrainStudentResult TrainStudent(const TrainStudentOptions& options,
+                                const std::function<void(const models::EpochProgress&)>& progress = {});
+
+struct PredictStudentOptions {
+  std::string model;    // a file TrainStudent wrote
+  std::string dataset;  // a dataset root
+  std::string out;      // COCO results JSON
+  std::vector<int> channels;     // when set: must be the model's microphones
+  std::optional<double> snr_db;  // noise on the test audio; none: the model's own
+  models::StudentPredictOptions predict;
+  FrameTimeOptions times;
+  std::vector<std::string> only;
+  int threads = 0;
+
+  bool IsValid(std::string* error) const;
+};
+
+struct PredictStudentResult {
+  size_t images = 0;
+  size_t boxes = 0;
+};
+
+PredictStudentResult PredictStudent(const PredictStudentOptions& options);
 
 }  // namespace avdet
