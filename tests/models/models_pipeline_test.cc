@@ -90,6 +90,11 @@ TEST(TrainingPairs, NameWhatIsMissing) {
   const std::string no_negative = Message([&] { models::LoadTrainingPairs(o); });
   EXPECT_NE(no_negative.find("no Negative training pair"), std::string::npos) << no_negative;
   o.heuristic = {};
+  // Input sizes that would need more memory than a set may hold are refused first.
+  o.input.image_width = o.input.image_height = o.input.spec_bins = o.input.spec_frames = models::kMaxModelSide;
+  const std::string huge = Message([&] { models::LoadTrainingPairs(o); });
+  EXPECT_NE(huge.find("more than the 4 GiB held in memory"), std::string::npos) << huge;
+  o.input = {};
   o.input.channels = {0, 9};
   const std::string channel = Message([&] { models::LoadTrainingPairs(o); });
   EXPECT_NE(channel.find("spec9-1.0"), std::string::npos) << channel;

@@ -87,6 +87,18 @@ void AppendSpectrogram(const cv::Mat& spec16, const InputOptions& in, std::vecto
   }
 }
 
+// Throws InputError naming `dataset` when `count` more inputs of `set`'s
+// sizes would pass kMaxPairFloats.
+void CheckRoom(const PairSet& set, size_t count, bool images, bool spectra, const std::string& dataset) {
+  const size_t per = (images ? set.image_floats() : 0) + (spectra ? set.spec_floats() : 0);
+  const size_t have = set.images.size() + set.spectra.size();
+  if (per > 0 && (count > (kMaxPairFloats - std::min(have, kMaxPairFloats)) / per)) {
+    throw InputError(dataset, "", std::to_string(set.size() + count) + " inputs of " + std::to_string(per) +
+                                      " floats each need more than the 4 GiB held in memory (use smaller input "
+                                      "sizes or fewer frames)");
+  }
+}
+
 cv::Mat ReadSnippetPng(const std::string& path) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) {
@@ -235,6 +247,7 @@ PairSet LoadTrainingPairs(const PairSetOptions& options) {
     for (size_t i = 0; i < frames.size(); ++i) {
       if (label[i] >= 0 && !held_out.count(frames[i].stem)) selected.push_back(i);
     }
+    CheckRoom(set, selected.size(), options.with_images, options.with_spectra, options.dataset);
     for (const size_t i : selected) {
       set.keys.push_back(rec.name + "/" + frames[i].stem);
       if (!options.all_frames) set.labels.push_back(label[i]);
@@ -285,6 +298,7 @@ PairSet LoadTestInputs(const std::string& dataset, const InputOptions& input, co
       selected.push_back(it->second);
     }
     std::sort(selected.begin(), selected.end());
+    CheckRoom(set, selected.size(), true, true, dataset);
     for (const size_t i : selected) {
       // The test image itself (its pixels are the ones the boxes are drawn on).
       set.keys.push_back(rec.name + "/" + frames[i].stem);

@@ -41,6 +41,10 @@ namespace avdet::models {
 // channel (so that a command line cannot ask for an allocation of any size).
 inline constexpr int kMaxModelSide = 2048;
 
+// The most input floats a set may hold in memory (4 GiB): a dataset and
+// input sizes that need more are refused before the memory is taken.
+inline constexpr size_t kMaxPairFloats = size_t{1} << 30;
+
 // How inputs are built: shared by the teacher and the student.
 struct InputOptions {
   std::vector<int> channels = {0, 1, 2, 3, 4, 5};  // microphones (0-based), 1..16 of them, distinct
