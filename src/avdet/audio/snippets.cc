@@ -58,14 +58,7 @@ void ForEachSnippet(AudioReader& reader, const std::vector<double>& centres_s, i
     while (read_pos < std::min(to, frames)) {
       const int64_t n = reader.Read(block.data(), std::min(kBlock, frames - read_pos));
       if (n <= 0) throw InputError(reader.path(), "frame " + std::to_string(read_pos), "read failed");
-      if (gauss) {
-        for (int64_t s = 0; s < n; ++s) {
-          for (int k = 0; k < c; ++k) {
-            block[static_cast<size_t>(s * c + k)] +=
-                static_cast<float>(noise->sigma[static_cast<size_t>(k)] * gauss->Next());
-          }
-        }
-      }
+      if (gauss) AddNoise(*noise, *gauss, block.data(), n, c);
       // Frames before the first snippet's start are not kept.
       const int64_t keep_from = std::max<int64_t>(0, std::min<int64_t>(n, from - read_pos));
       if (buffer.empty()) buffer_start = read_pos + keep_from;

@@ -99,6 +99,14 @@ void AccumulateRun(const float* x, int64_t frames, int channels, const std::vect
 
 }  // namespace
 
+void AddNoise(const NoiseSpec& noise, Gaussian& gauss, float* block, int64_t frames, int channels) {
+  for (int64_t i = 0; i < frames; ++i) {
+    for (int c = 0; c < channels; ++c) {
+      block[static_cast<size_t>(i * channels + c)] += static_cast<float>(noise.sigma[static_cast<size_t>(c)] * gauss.Next());
+    }
+  }
+}
+
 VolumeResult WindowVolumes(AudioReader& reader, const std::vector<double>& centres_s,
                            const VolumeOptions& options, const NoiseSpec* noise,
                            const std::vector<std::string>* names) {
@@ -164,14 +172,7 @@ VolumeResult WindowVolumes(AudioReader& reader, const std::vector<double>& centr
   for (int64_t pos = 0; pos < frames;) {
     const int64_t n = reader.Read(block.data(), std::min(options.block_frames, frames - pos));
     if (n <= 0) throw InputError(reader.path(), "frame " + std::to_string(pos), "read failed");
-    if (gauss) {
-      for (int64_t i = 0; i < n; ++i) {
-        for (int c = 0; c < channels; ++c) {
-          block[static_cast<size_t>(i * channels + c)] +=
-              static_cast<float>(noise->sigma[static_cast<size_t>(c)] * gauss->Next());
-        }
-      }
-    }
+    if (gauss) AddNoise(*noise, *gauss, block.data(), n, channels);
     for (int64_t i = 0; i < n;) {
       // The run of samples up to the next boundary, and its segment (none
       // before the first boundary and after the last).

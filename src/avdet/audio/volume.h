@@ -18,6 +18,7 @@
 #include <string_view>
 #include <vector>
 
+#include "avdet/core/random.h"
 #include "avdet/io/audio_file.h"
 
 namespace avdet {
@@ -47,6 +48,12 @@ struct NoiseSpec {
   std::vector<double> sigma;  // per file channel (all channels)
   uint64_t seed = 0;
 };
+
+// Adds the noise of `frames` interleaved frames of `channels` channels to
+// `block`, drawing from `gauss` (seeded with noise.seed once per
+// recording) frame by frame, channel by channel: the one order every
+// reader of a noisy recording draws in, so that they all see the same noise.
+void AddNoise(const NoiseSpec& noise, Gaussian& gauss, float* block, int64_t frames, int channels);
 
 struct VolumeResult {
   std::vector<double> volume;   // V per window, in the order given

@@ -120,12 +120,24 @@ cv::Mat ReadSnippetPng(const std::string& path) {
   return m;
 }
 
-// Appends the spectra of `frames[selected[j]]` (in order) of one recording.
-void AppendSpectra(const RecordingInput& rec, size_t rec_index, const std::vector<Frame>& frames,
+// The noise of recording `rec_index` at the input's SNR (none without one):
+// per channel sigma from the recording's power, the seed derived per recording.
+std::optional<NoiseSpec> RecordingNoise(const RecordingInput& rec, size_t rec_index, const InputOptions& in) {
+  if (!in.snr_db) return std::nullopt;
+  AudioReader reader(rec.audio_path);
+  NoiseSpec noise;
+  for (const double p : ChannelPower(reader)) noise.sigma.push_back(NoiseSigma(p, *in.snr_db));
+  noise.seed = DeriveSeed(in.noise_seed, rec_index);
+  return noise;
+}
+
+// Appends the spectra of `frames[selected[j]]` (in order) of one recording:
+// the published snippets, or with `noise` computed from the noisy recording.
+void AppendSpectra(const RecordingInput& rec, const std::optional<NoiseSpec>& noise, const std::vector<Frame>& frames,
                    const std::vector<double>& times, const std::vector<size_t>& selected, const InputOptions& in,
                    std::vector<float>* out) {
   const SpectrogramOptions sopt;
-  if (!in.snr_db) {
+  if (!noise) {
     const fs::path eval = fs::path(rec.frames_dir).parent_path();
     for (const size_t i : selected) {
       for (const int k : in.channels) {
@@ -142,9 +154,6 @@ void AppendSpectra(const RecordingInput& rec, size_t rec_index, const std::vecto
                                                std::to_string(k) + " was asked for");
     }
   }
-  NoiseSpec noise;
-  for (const double p : ChannelPower(reader)) noise.sigma.push_back(NoiseSigma(p, *in.snr_db));
-  noise.seed = DeriveSeed(in.noise_seed, rec_index);
   std::vector<double> centres;
   for (const size_t i : selected) centres.push_back(times[i]);
   const size_t c = static_cast<size_t>(reader.channels());
@@ -153,7 +162,7 @@ void AppendSpectra(const RecordingInput& rec, size_t rec_index, const std::vecto
   const size_t at = out->size();
   out->resize(at + selected.size() * per);
   std::vector<float> mono(static_cast<size_t>(n)), one;
-  ForEachSnippet(reader, centres, n, &noise, [&](size_t j, const std::vector<float>& snippet) {
+  ForEachSnippet(reader, centres, n, &*noise, [&](size_t j, const std::vector<float>& snippet) {
     one.clear();
     for (const int k : in.channels) {
       for (int64_t s = 0; s < n; ++s) mono[static_cast<size_t>(s)] = snippet[static_cast<size_t>(s) * c + static_cast<size_t>(k)];
@@ -216,6 +225,7 @@ PairSet LoadTrainingPairs(const PairSetOptions& options) {
     const RecordingInput& rec = recordings[r];
     const std::vector<Frame> frames = ListFrames(rec.frames_dir);
     const std::vector<double> times = FrameTimes(frames, options.times, rec.frames_dir);
+    const std::optional<NoiseSpec> noise = RecordingNoise(rec, r, options.input);
     std::vector<int> label(frames.size(), -1);  // -1: not a training pair
     if (options.all_frames) {
       std::fill(label.begin(), label.end(), 2);  // every frame, no label
@@ -227,16 +237,10 @@ PairSet LoadTrainingPairs(const PairSetOptions& options) {
       const std::vector<bool> has = ReadLabels(rec.labels_path, frames.size(), rec.labels_base);
       for (size_t i = 0; i < frames.size(); ++i) label[i] = has[i] ? 1 : 0;
     } else {
-      NoiseSpec noise;
-      if (options.input.snr_db) {
-        AudioReader reader(rec.audio_path);
-        for (const double p : ChannelPower(reader)) noise.sigma.push_back(NoiseSigma(p, *options.input.snr_db));
-        noise.seed = DeriveSeed(options.input.noise_seed, r);
-      }
       RecordingInput unlabelled = rec;
       unlabelled.labels_path.clear();
       const RecordingHeuristic h = RunHeuristic(unlabelled, options.times, options.volume, options.heuristic,
-                                                options.input.snr_db ? &noise : nullptr);
+                                                noise ? &*noise : nullptr);
       for (size_t i = 0; i < frames.size(); ++i) {
         const HeuristicLabel l = h.classification.labels[i];
         label[i] = l == HeuristicLabel::kPositive ? 1 : l == HeuristicLabel::kNegative ? 0 : -1;
@@ -253,7 +257,7 @@ PairSet LoadTrainingPairs(const PairSetOptions& options) {
       if (!options.all_frames) set.labels.push_back(label[i]);
       AppendImage(frames[i].path, options.input, options.with_images ? &set.images : nullptr, &set);
     }
-    if (options.with_spectra) AppendSpectra(rec, r, frames, times, selected, options.input, &set.spectra);
+    if (options.with_spectra) AppendSpectra(rec, noise, frames, times, selected, options.input, &set.spectra);
     set.recordings.push_back(rec.name);
   }
   const int pos = set.positives();
@@ -304,7 +308,7 @@ PairSet LoadTestInputs(const std::string& dataset, const InputOptions& input, co
       set.keys.push_back(rec.name + "/" + frames[i].stem);
       AppendImage(stems.at(frames[i].stem), input, &set.images, &set);
     }
-    AppendSpectra(rec, r, frames, t, selected, input, &set.spectra);
+    AppendSpectra(rec, RecordingNoise(rec, r, input), frames, t, selected, input, &set.spectra);
     set.recordings.push_back(rec.name);
   }
   if (!wanted.empty() && set.size() != wanted.size()) {
