@@ -2,6 +2,7 @@
 // (docs/models.md). The jobs are pipelines/models.h; this module links
 // libtorch and is loaded only for these commands.
 #include <cstdio>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -23,56 +24,75 @@ void ResolveChannels(int count, const std::vector<int>& microphones, models::Inp
   }
 }
 
-void AddInputOptions(CLI::App* cmd, models::InputOptions* in, int* count, std::vector<int>* microphones,
-                     std::optional<double>* snr) {
-  cmd->add_option("--channels", *count, "microphones: 1 {0}, 2 {0,3}, 4 {0,1,3,4} or 6 {0..5} (default 6)")
-      ->check(CLI::IsMember({1, 2, 4, 6}));
-  cmd->add_option("--microphones", *microphones, "0-based microphones instead of --channels")->delimiter(',');
-  cmd->add_option("--snr", *snr, "white noise on the audio at this SNR in dB (the `avdet noise` definition)")
-      ->check(FiniteIn(-200, 400));
-  cmd->add_option("--noise-seed", in->noise_seed, "seed of the noise")->check(Seed())->capture_default_str();
-}
-
-struct TrainTeacherArgs {
-  TrainTeacherOptions options;
+// What a model command's line says about the inputs, before it fills the
+// Options: the microphones (a count or a list), the SNR, the timestamps' unit.
+struct InputArgs {
   int channels = 0;
   std::vector<int> microphones;
   std::optional<double> snr;
   std::string timestamp_unit = "auto";
+};
+
+// The microphones asked for; empty when none were named.
+std::vector<int> AskedMicrophones(const InputArgs& a) {
+  models::InputOptions asked;
+  asked.channels.clear();
+  ResolveChannels(a.channels, a.microphones, &asked);
+  return asked.channels;
+}
+
+// Training: the microphones to train on, the noise.
+void AddInputOptions(CLI::App* cmd, models::InputOptions* in, InputArgs* a) {
+  cmd->add_option("--channels", a->channels, "microphones: 1 {0}, 2 {0,3}, 4 {0,1,3,4} or 6 {0..5} (default 6)")
+      ->check(CLI::IsMember({1, 2, 4, 6}));
+  cmd->add_option("--microphones", a->microphones, "0-based microphones instead of --channels")->delimiter(',');
+  cmd->add_option("--snr", a->snr, "white noise on the audio at this SNR in dB (the `avdet noise` definition)")
+      ->check(FiniteIn(-200, 400));
+  cmd->add_option("--noise-seed", in->noise_seed, "seed of the noise")->check(Seed())->capture_default_str();
+}
+
+// Prediction: the microphones the model must have been trained on, the noise.
+void AddCheckOptions(CLI::App* cmd, InputArgs* a) {
+  cmd->add_option("--channels", a->channels, "check the model was trained on these microphones (1, 2, 4, 6)")
+      ->check(CLI::IsMember({1, 2, 4, 6}));
+  cmd->add_option("--microphones", a->microphones, "check the model's microphones")->delimiter(',');
+  cmd->add_option("--snr", a->snr, "noise on the test audio (default: the model's training SNR)")
+      ->check(FiniteIn(-200, 400));
+}
+
+// One progress line per epoch on stderr, unless quiet.
+std::function<void(const models::EpochProgress&)> EpochLines(bool quiet) {
+  return [quiet](const models::EpochProgress& p) {
+    if (!quiet) std::fprintf(stderr, "epoch %d / %d: loss %.4f, %.0f samples/s\n", p.epoch, p.epochs, p.loss, p.samples_per_s);
+  };
+}
+
+struct TrainTeacherArgs {
+  TrainTeacherOptions options;
+  InputArgs input;
   bool quiet = false;
 };
 
 void RunTrainTeacherCommand(const TrainTeacherArgs& args) {
   TrainTeacherOptions options = args.options;
-  ResolveChannels(args.channels, args.microphones, &options.pairs.input);
-  options.pairs.input.snr_db = args.snr;
-  options.pairs.times.unit = *TimestampUnitFromName(args.timestamp_unit);
-  auto progress = [&](const models::EpochProgress& p) {
-    if (!args.quiet) {
-      std::fprintf(stderr, "epoch %d / %d: loss %.4f, %.0f samples/s\n", p.epoch, p.epochs, p.loss, p.samples_per_s);
-    }
-  };
-  const TrainTeacherResult r = TrainTeacher(options, progress);
+  ResolveChannels(args.input.channels, args.input.microphones, &options.pairs.input);
+  options.pairs.input.snr_db = args.input.snr;
+  options.pairs.times.unit = *TimestampUnitFromName(args.input.timestamp_unit);
+  const TrainTeacherResult r = TrainTeacher(options, EpochLines(args.quiet));
   std::printf("wrote %s: a teacher trained on %zu pairs (%d Positive, %zu Negative), final loss %.4f\n",
               options.out.c_str(), r.pairs, r.positives, r.pairs - static_cast<size_t>(r.positives), r.loss);
 }
 
 struct PredictTeacherArgs {
   PredictTeacherOptions options;
-  int channels = 0;
-  std::vector<int> microphones;
-  std::optional<double> snr;
-  std::string timestamp_unit = "auto";
+  InputArgs input;
 };
 
 void RunPredictTeacherCommand(const PredictTeacherArgs& args) {
   PredictTeacherOptions options = args.options;
-  models::InputOptions probe;
-  probe.channels.clear();
-  ResolveChannels(args.channels, args.microphones, &probe);
-  options.channels = probe.channels;
-  options.snr_db = args.snr;
-  options.times.unit = *TimestampUnitFromName(args.timestamp_unit);
+  options.channels = AskedMicrophones(args.input);
+  options.snr_db = args.input.snr;
+  options.times.unit = *TimestampUnitFromName(args.input.timestamp_unit);
   const PredictTeacherResult r = PredictTeacher(options);
   if (!r.folder.empty()) {
     std::printf("wrote %zu heatmaps into %s (<scene>/<image>.npy; boxes: avdet baseline heatmap --heatmaps %s)\n",
@@ -86,46 +106,32 @@ void RunPredictTeacherCommand(const PredictTeacherArgs& args) {
 
 struct TrainStudentArgs {
   TrainStudentOptions options;
-  int channels = 0;
-  std::vector<int> microphones;
-  std::optional<double> snr;
-  std::string input = "audio";
-  std::string timestamp_unit = "auto";
+  InputArgs input;
+  std::string reads = "audio";
   bool quiet = false;
 };
 
 void RunTrainStudentCommand(const TrainStudentArgs& args) {
   TrainStudentOptions options = args.options;
-  ResolveChannels(args.channels, args.microphones, &options.input);
-  options.input.snr_db = args.snr;
-  options.student.input = args.input == "image" ? models::StudentInput::kImage : models::StudentInput::kAudio;
-  options.times.unit = *TimestampUnitFromName(args.timestamp_unit);
-  auto progress = [&](const models::EpochProgress& p) {
-    if (!args.quiet) {
-      std::fprintf(stderr, "epoch %d / %d: loss %.4f, %.0f samples/s\n", p.epoch, p.epochs, p.loss, p.samples_per_s);
-    }
-  };
-  const TrainStudentResult r = TrainStudent(options, progress);
+  ResolveChannels(args.input.channels, args.input.microphones, &options.input);
+  options.input.snr_db = args.input.snr;
+  options.student.input = args.reads == "image" ? models::StudentInput::kImage : models::StudentInput::kAudio;
+  options.times.unit = *TimestampUnitFromName(args.input.timestamp_unit);
+  const TrainStudentResult r = TrainStudent(options, EpochLines(args.quiet));
   std::printf("wrote %s: a student trained on %zu frames (%zu with teacher boxes, %zu boxes), final loss %.4f\n",
               options.out.c_str(), r.frames, r.frames_with_boxes, r.boxes, r.loss);
 }
 
 struct PredictStudentArgs {
   PredictStudentOptions options;
-  int channels = 0;
-  std::vector<int> microphones;
-  std::optional<double> snr;
-  std::string timestamp_unit = "auto";
+  InputArgs input;
 };
 
 void RunPredictStudentCommand(const PredictStudentArgs& args) {
   PredictStudentOptions options = args.options;
-  models::InputOptions probe;
-  probe.channels.clear();
-  ResolveChannels(args.channels, args.microphones, &probe);
-  options.channels = probe.channels;
-  options.snr_db = args.snr;
-  options.times.unit = *TimestampUnitFromName(args.timestamp_unit);
+  options.channels = AskedMicrophones(args.input);
+  options.snr_db = args.input.snr;
+  options.times.unit = *TimestampUnitFromName(args.input.timestamp_unit);
   const PredictStudentResult r = PredictStudent(options);
   std::printf("wrote %s: %zu boxes on %zu test images (COCO results)\n", options.out.c_str(), r.boxes, r.images);
 }
@@ -149,7 +155,7 @@ void AddModelCommands(CLI::App& app) {
     CLI::App* cmd = train->add_subcommand("teacher", "AV-Det: image and audio encoders on Positive and Negative pairs");
     cmd->add_option("--dataset", o.pairs.dataset, "a dataset root (train/, test/) or a train directory")->required();
     cmd->add_option("--out", o.out, "the model file to write")->required();
-    AddInputOptions(cmd, &o.pairs.input, &args->channels, &args->microphones, &args->snr);
+    AddInputOptions(cmd, &o.pairs.input, &args->input);
     cmd->add_flag("--oracle", o.pairs.oracle, "label the pairs from labels.txt instead of the volume heuristic");
     cmd->add_option("--positive", o.pairs.heuristic.positive_fraction, "the loudest share labelled Positive")
         ->capture_default_str();
@@ -167,7 +173,7 @@ void AddModelCommands(CLI::App& app) {
     cmd->add_option("--image-height", o.pairs.input.image_height, "its height")->capture_default_str();
     cmd->add_option("--spec-bins", o.pairs.input.spec_bins, "spectrogram rows the audio encoder reads")->capture_default_str();
     cmd->add_option("--spec-frames", o.pairs.input.spec_frames, "spectrogram columns")->capture_default_str();
-    AddFrameTimeOptions(cmd, &o.pairs.times, &args->timestamp_unit);
+    AddFrameTimeOptions(cmd, &o.pairs.times, &args->input.timestamp_unit);
     cmd->add_flag("--quiet", args->quiet, "no progress lines");
     cmd->callback([args] { RunTrainTeacherCommand(*args); });
   }
@@ -184,14 +190,10 @@ void AddModelCommands(CLI::App& app) {
     cmd->add_flag("--train-frames", o.train_frames,
                   "every training frame instead of the test images (the student's targets, with --boxes)");
     cmd->add_option("--threshold", o.heatmap.threshold, "the boxes' heatmap threshold")->check(FiniteIn(0, 1))->capture_default_str();
-    cmd->add_option("--channels", args->channels, "check the model was trained on these microphones (1, 2, 4, 6)")
-        ->check(CLI::IsMember({1, 2, 4, 6}));
-    cmd->add_option("--microphones", args->microphones, "check the model's microphones")->delimiter(',');
-    cmd->add_option("--snr", args->snr, "noise on the test audio (default: the model's training SNR)")
-        ->check(FiniteIn(-200, 400));
+    AddCheckOptions(cmd, &args->input);
     cmd->add_option("--only", o.only, "only these test keys (<scene>/<image>)")->delimiter(',');
     cmd->add_option("--threads", o.threads, "libtorch threads (0: one per core)")->capture_default_str();
-    AddFrameTimeOptions(cmd, &o.times, &args->timestamp_unit);
+    AddFrameTimeOptions(cmd, &o.times, &args->input.timestamp_unit);
     cmd->callback([args] { RunPredictTeacherCommand(*args); });
   }
   {
@@ -203,16 +205,16 @@ void AddModelCommands(CLI::App& app) {
                     "COCO results for the training frames (avdet predict teacher --train-frames --boxes)")
         ->required();
     cmd->add_option("--out", o.out, "the model file to write")->required();
-    cmd->add_option("--input", args->input, "what the student reads: audio (the spectrograms) or image")
+    cmd->add_option("--input", args->reads, "what the student reads: audio (the spectrograms) or image")
         ->check(CLI::IsMember({"audio", "image"}))
         ->capture_default_str();
-    AddInputOptions(cmd, &o.input, &args->channels, &args->microphones, &args->snr);
+    AddInputOptions(cmd, &o.input, &args->input);
     AddTrainOptions(cmd, &o.train);
     cmd->add_option("--grid-rows", o.student.grid_rows, "cells over the image's height")->capture_default_str();
     cmd->add_option("--grid-cols", o.student.grid_cols, "cells over its width")->capture_default_str();
     cmd->add_option("--spec-bins", o.input.spec_bins, "spectrogram rows the encoder reads")->capture_default_str();
     cmd->add_option("--spec-frames", o.input.spec_frames, "spectrogram columns")->capture_default_str();
-    AddFrameTimeOptions(cmd, &o.times, &args->timestamp_unit);
+    AddFrameTimeOptions(cmd, &o.times, &args->input.timestamp_unit);
     cmd->add_flag("--quiet", args->quiet, "no progress lines");
     cmd->callback([args] { RunTrainStudentCommand(*args); });
   }
@@ -223,18 +225,14 @@ void AddModelCommands(CLI::App& app) {
     cmd->add_option("--model", o.model, "a model file of `avdet train student`")->required();
     cmd->add_option("--dataset", o.dataset, "a dataset root (train/ with the audio, test/)")->required();
     cmd->add_option("--out", o.out, "the COCO results file to write")->required();
-    cmd->add_option("--channels", args->channels, "check the model was trained on these microphones (1, 2, 4, 6)")
-        ->check(CLI::IsMember({1, 2, 4, 6}));
-    cmd->add_option("--microphones", args->microphones, "check the model's microphones")->delimiter(',');
-    cmd->add_option("--snr", args->snr, "noise on the test audio (default: the model's training SNR)")
-        ->check(FiniteIn(-200, 400));
+    AddCheckOptions(cmd, &args->input);
     cmd->add_option("--min-score", o.predict.min_score, "the lowest box score kept")->check(FiniteIn(0, 1))->capture_default_str();
     cmd->add_option("--nms-iou", o.predict.nms_iou, "boxes overlapping a better one beyond this IoU are dropped")
         ->check(FiniteIn(1e-6, 1))
         ->capture_default_str();
     cmd->add_option("--only", o.only, "only these test keys (<scene>/<image>)")->delimiter(',');
     cmd->add_option("--threads", o.threads, "libtorch threads (0: one per core)")->capture_default_str();
-    AddFrameTimeOptions(cmd, &o.times, &args->timestamp_unit);
+    AddFrameTimeOptions(cmd, &o.times, &args->input.timestamp_unit);
     cmd->callback([args] { RunPredictStudentCommand(*args); });
   }
 }

@@ -41,6 +41,21 @@ void CheckChannels(const std::string& model, const std::vector<int>& trained, co
   }
 }
 
+// What a prediction job's options share: a model, a dataset, an output
+// (`missing_output` says what is missing, nullptr when there is one), the
+// threads, and the microphones and SNR asked for.
+bool ValidPrediction(const std::string& model, const std::string& dataset, const char* missing_output, int threads,
+                     const std::vector<int>& channels, std::optional<double> snr_db, std::string* error) {
+  if (model.empty()) return Invalid(error, "a model file is required (--model)");
+  if (dataset.empty()) return Invalid(error, "a dataset is required (--dataset)");
+  if (missing_output) return Invalid(error, missing_output);
+  if (threads < 0 || threads > 64) return Invalid(error, "threads: expected 0 to 64");
+  models::InputOptions probe;
+  if (!channels.empty()) probe.channels = channels;
+  probe.snr_db = snr_db;
+  return probe.IsValid(error);
+}
+
 // A ground-truth set of the frames' keys and sizes (no boxes), for reading results against.
 GroundTruthSet FrameSet(const models::PairSet& frames) {
   std::vector<ImageInfo> images;
@@ -111,16 +126,14 @@ TrainTeacherResult TrainTeacher(const TrainTeacherOptions& options,
 }
 
 bool PredictTeacherOptions::IsValid(std::string* error) const {
-  if (model.empty()) return Invalid(error, "a model file is required (--model)");
-  if (dataset.empty()) return Invalid(error, "a dataset is required (--dataset)");
-  if (out.empty() && boxes.empty()) return Invalid(error, "a heatmap folder (--out) or a boxes file (--boxes) to write is required");
-  if (threads < 0 || threads > 64) return Invalid(error, "threads: expected 0 to 64");
-  models::InputOptions probe;
-  if (!channels.empty()) probe.channels = channels;
-  probe.snr_db = snr_db;
   baselines::HeatmapOptions post = heatmap;
   post.dir = "(in memory)";  // the heatmaps are the model's, not files
-  return probe.IsValid(error) && post.IsValid(error) && times.IsValid(error);
+  return ValidPrediction(model, dataset,
+                         out.empty() && boxes.empty()
+                             ? "a heatmap folder (--out) or a boxes file (--boxes) to write is required"
+                             : nullptr,
+                         threads, channels, snr_db, error) &&
+         post.IsValid(error) && times.IsValid(error);
 }
 
 PredictTeacherResult PredictTeacher(const PredictTeacherOptions& options) {
@@ -228,14 +241,9 @@ TrainStudentResult TrainStudent(const TrainStudentOptions& options,
 }
 
 bool PredictStudentOptions::IsValid(std::string* error) const {
-  if (model.empty()) return Invalid(error, "a model file is required (--model)");
-  if (dataset.empty()) return Invalid(error, "a dataset is required (--dataset)");
-  if (out.empty()) return Invalid(error, "a results file to write is required (--out)");
-  if (threads < 0 || threads > 64) return Invalid(error, "threads: expected 0 to 64");
-  models::InputOptions probe;
-  if (!channels.empty()) probe.channels = channels;
-  probe.snr_db = snr_db;
-  return probe.IsValid(error) && predict.IsValid(error) && times.IsValid(error);
+  return ValidPrediction(model, dataset, out.empty() ? "a results file to write is required (--out)" : nullptr, threads,
+                         channels, snr_db, error) &&
+         predict.IsValid(error) && times.IsValid(error);
 }
 
 PredictStudentResult PredictStudent(const PredictStudentOptions& options) {

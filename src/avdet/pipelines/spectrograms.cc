@@ -42,7 +42,7 @@ SpectrogramJobResult RunSpectrogramJob(const SpectrogramJobOptions& options,
   std::vector<Planned> plan;
   size_t total = 0;
   for (const RecordingInput& r : recordings) {
-    Planned p{r, ListFrames(r.frames_dir), {}, options.channels};
+    Planned p{r, ListFrames(r.frames_dir), {}, options.channels, {}, {}};
     p.times = FrameTimes(p.frames, options.times, r.frames_dir);
     AudioReader reader(r.audio_path);
     if (p.channels.empty()) {
