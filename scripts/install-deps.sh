@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages avdet builds and tests with (clang and its
-# runtime for the libFuzzer targets of scripts/fuzz.sh).
+# runtime for the libFuzzer targets of scripts/fuzz.sh; LaTeX and poppler to
+# compile and look at the .tex files it writes, scripts/check-latex.sh).
 set -euo pipefail
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
@@ -15,4 +16,5 @@ DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recomme
   libyaml-cpp-dev libjpeg62-turbo-dev libpng-dev libexif-dev \
   python3-dev pybind11-dev python3-numpy python3-pytest python3-pip python3-setuptools python3-wheel python3-venv \
   clang libclang-rt-14-dev \
-  libtorch-dev libopenblas0-pthread
+  libtorch-dev libopenblas0-pthread \
+  texlive-latex-recommended texlive-pictures poppler-utils

@@ -142,6 +142,7 @@ if(AVDET_MODELS)
     avdet/models/teacher.cc
     avdet/models/torch_util.cc
     avdet/pipelines/models.cc
+    avdet/pipelines/reproduce_models.cc
   )
   add_library(avdet::models ALIAS avdet_models)
   set_target_properties(avdet_models PROPERTIES EXPORT_NAME models)

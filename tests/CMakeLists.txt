@@ -140,7 +140,8 @@ if(AVDET_MODELS)
     models/student_test.cc
     models/teacher_test.cc)
   avdet_add_test(models_test LABEL end-to-end DATASET NO_PCH ENV OPENBLAS_NUM_THREADS=1 SOURCES
-    models/models_pipeline_test.cc)
+    models/models_pipeline_test.cc
+    pipelines/reproduce_models_test.cc)
   foreach(t models_unit_test models_test)
     target_link_libraries(${t} PRIVATE avdet::models torch)
     target_include_directories(${t} SYSTEM PRIVATE ${AVDET_TORCH_INCLUDES})

@@ -17,24 +17,62 @@ using ::testing::HasSubstr;
 
 using testing::RunAvdet;
 
+// The whole job, with the reference models (where they are built) trained
+// for an epoch or two: every row of both tables and Fig. 4's AP@0.1 points.
 TEST(ReproduceCommand, WritesTheWholeMainJobIntoOneFolder) {
   testing::ScratchDir dir;
   const std::string out = (dir.path() / "r").string();
   std::string text;
-  ASSERT_EQ(RunAvdet("reproduce --out '" + out + "' --resamples 100", &text), 0) << text;
+  ASSERT_EQ(RunAvdet("reproduce --out '" + out +
+                         "' --resamples 100 --teacher-epochs 2 --oracle-epochs 1 --student-epochs 2 "
+                         "--image-student-epochs 1",
+                     &text),
+            0)
+      << text;
   for (const char* f : {"index.md", "table1/table.md", "table1/table.tex", "table1/table.json", "table1/pr_full_iou0.1.png",
-                        "heuristic/heuristic.json", "snr/snr_curve.png", "snr/snr_curve.tex", "predictions/framediff.json",
-                        "predictions/bgsub.json", "predictions/bgsub+camera-motion.json",
+                        "table2/table.md", "table2/table.tex", "table2/table.json",
+                        "heuristic/heuristic.json", "snr/snr_curve.png", "snr/snr_curve.tex", "snr/snr_sweep.json",
+                        "predictions/framediff.json", "predictions/bgsub.json", "predictions/bgsub+camera-motion.json",
                         "dataset/contact_sheet.png"}) {
     EXPECT_TRUE(fs::exists(fs::path(out) / f)) << f;
   }
   EXPECT_THAT(text, HasSubstr("Frame Differencing"));
-  EXPECT_THAT(text, HasSubstr("not provided"));
   EXPECT_THAT(text, HasSubstr("volume heuristic precision"));
-  std::ifstream in(fs::path(out) / "table1" / "table.json");
-  const auto j = nlohmann::json::parse(in);
-  EXPECT_EQ(j["rows"].size(), 12u);  // 5 baselines, background subtraction with and without camera motion, 5 AV-Det rows
-  EXPECT_EQ(j["rows"][0]["splits"]["full"]["AP@0.1"]["published"].get<double>(), 0.3921);
+  const auto read = [&](const char* file) {
+    std::ifstream in(fs::path(out) / file);
+    return nlohmann::json::parse(in);
+  };
+  const auto t1 = read("table1/table.json");
+  ASSERT_EQ(t1["rows"].size(), 12u);  // 5 baselines, background subtraction with and without camera motion, 5 AV-Det rows
+  EXPECT_EQ(t1["rows"][0]["splits"]["full"]["AP@0.1"]["published"].get<double>(), 0.3921);
+  const auto t2 = read("table2/table.json");
+  ASSERT_EQ(t2["rows"].size(), 5u);
+  const auto sweep = read("snr/snr_sweep.json");
+  std::string index = testing::ReadFileBytes((fs::path(out) / "index.md").string());
+  if (AVDET_WITH_MODELS) {
+    for (size_t r = 7; r < 12; ++r) EXPECT_TRUE(t1["rows"][r]["provided"].get<bool>()) << t1["rows"][r]["name"];
+    for (size_t r = 0; r < 5; ++r) EXPECT_TRUE(t2["rows"][r]["provided"].get<bool>()) << t2["rows"][r]["name"];
+    EXPECT_TRUE(fs::exists(fs::path(out) / "models" / "teacher-6ch.pt"));
+    EXPECT_TRUE(fs::exists(fs::path(out) / "models" / "heatmaps" / "teacher-6ch-oracle"));
+    EXPECT_THAT(index, HasSubstr("## The reference models"));
+    EXPECT_THAT(index, HasSubstr("student-rgb.pt"));
+    int with_ap = 0;  // 0, 40, 80 dB and clean
+    for (const auto& p : sweep["points"]) with_ap += p["ap_at_0.1"].is_number();
+    EXPECT_EQ(with_ap, 4);
+  } else {
+    EXPECT_THAT(text, HasSubstr("not provided"));
+    EXPECT_THAT(index, HasSubstr("not built here"));
+  }
+  // Every .tex the job wrote compiles as a paper includes it, and both
+  // tables fit a two-column table* (where pdflatex is installed).
+  std::string latex;
+  const int rc = testing::RunCommand(
+      testing::Quote(std::string(AVDET_SOURCE_DIR) + "/scripts/check-latex.sh") + " " + testing::Quote(out), &latex);
+  if (rc == 77) GTEST_SKIP() << latex;
+  EXPECT_EQ(rc, 0) << latex;
+  EXPECT_THAT(latex, HasSubstr("table1/table.tex compiles"));
+  EXPECT_THAT(latex, HasSubstr("table2/table.tex compiles"));
+  EXPECT_THAT(latex, HasSubstr("snr/snr_curve.tex compiles"));
 }
 
 TEST(TablesCommand, BadManifestFailsWithItsName) {

@@ -74,6 +74,29 @@ TEST(TrainingPairs, AreTheHeuristicsPositiveAndNegativeFramesLessTheTestImages) 
   EXPECT_GT(n.size(), 0u);
 }
 
+TEST(TrainingPairs, SpectraFromTheRecordingEqualThePublishedSnippets) {
+  models::PairSetOptions o;
+  o.dataset = DatasetWithSnippets();
+  const models::PairSet published = models::LoadTrainingPairs(o);
+  o.dataset = testing::SharedSyntheticDataset();  // no snippets there
+  o.input.spectra_from_audio = true;
+  const models::PairSet computed = models::LoadTrainingPairs(o);
+  ASSERT_EQ(computed.keys, published.keys);
+  EXPECT_EQ(computed.labels, published.labels);
+  EXPECT_TRUE(computed.spectra == published.spectra);
+  EXPECT_TRUE(computed.images == published.images);
+  // A channel subset holds the same planes as a set loaded for those channels.
+  models::PairSetOptions two = o;
+  two.input.channels = {3, 0};
+  const models::PairSet loaded = models::LoadTrainingPairs(two);
+  const models::PairSet selected = models::SelectChannels(computed, {3, 0});
+  EXPECT_EQ(selected.input.channels, (std::vector<int>{3, 0}));
+  EXPECT_EQ(selected.keys, loaded.keys);
+  EXPECT_TRUE(selected.spectra == loaded.spectra);
+  EXPECT_TRUE(selected.images == computed.images);
+  EXPECT_THROW(models::SelectChannels(models::SelectChannels(computed, {0}), {3}), std::invalid_argument);
+}
+
 TEST(TrainingPairs, NameWhatIsMissing) {
   models::PairSetOptions o;
   o.dataset = testing::SharedSyntheticDataset();  // no snippets

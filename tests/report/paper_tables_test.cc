@@ -97,14 +97,27 @@ TEST(PaperTables, IdenticalImagesGiveAZeroWidthIntervalAndFormatsAgree) {
   // LaTeX: a booktabs tabular with one row per manifest row, the best bold,
   // balanced braces.
   const std::string tex = RenderPaperTableLatex(table);
-  EXPECT_NE(tex.find("\\begin{tabular}{lcccc}"), std::string::npos);
+  EXPECT_NE(tex.find("\\begin{tabular}{@{}>{\\raggedright\\arraybackslash}p{3.2cm}cccc@{}}"), std::string::npos);
   EXPECT_NE(tex.find("\\toprule"), std::string::npos);
   EXPECT_NE(tex.find("\\bottomrule"), std::string::npos);
   EXPECT_NE(tex.find("\\mathbf{"), std::string::npos);
   EXPECT_EQ(std::count(tex.begin(), tex.end(), '{'), std::count(tex.begin(), tex.end(), '}'));
-  const std::regex row_end("\\\\\\\\\\n");
-  const auto lines = std::distance(std::sregex_iterator(tex.begin(), tex.end(), row_end), std::sregex_iterator());
-  EXPECT_EQ(lines, 2 + 3);  // two header rows, three body rows
+  const std::regex row_end("\\\\\\\\(\\[2pt\\])?\\n");
+  const auto count = [&](const std::string& text, const std::regex& re) {
+    return std::distance(std::sregex_iterator(text.begin(), text.end(), re), std::sregex_iterator());
+  };
+  EXPECT_EQ(count(tex, row_end), 2 + 3);  // two header rows, three body rows
+  // Intervals: below each value by default (stacked in the cell), beside it, or none.
+  const std::regex interval("\\{\\\\scriptsize\\[");
+  EXPECT_EQ(count(tex, std::regex("\\\\begin\\{tabular\\}\\[t\\]")), count(tex, interval));
+  EXPECT_GT(count(tex, interval), 0);
+  const std::string beside = RenderPaperTableLatex(table, IntervalPlacement::kBeside);
+  EXPECT_EQ(count(beside, interval), count(tex, interval));
+  EXPECT_EQ(count(beside, std::regex("\\\\begin\\{tabular\\}\\[t\\]")), 0);
+  EXPECT_EQ(count(beside, row_end), 2 + 3);
+  const std::string none = RenderPaperTableLatex(table, IntervalPlacement::kNone);
+  EXPECT_EQ(count(none, interval), 0);
+  EXPECT_EQ(count(none, row_end), 2 + 3);
   const std::string csv = RenderPaperTableCsv(table);
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 3 * 4);
 }

@@ -7,13 +7,26 @@
 
 #include <charconv>
 #include <cstdint>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <system_error>
 
 #include "avdet/io/image_sequence.h"
 
+namespace avdet {
+struct ModelStageRequest;
+struct ModelStageResult;
+}  // namespace avdet
+
 namespace avdet::cli {
+
+// The main job's reference models (pipelines/reproduce_models.h): exported
+// by the models module as avdet_reproduce_models and handed by the program
+// to the media module (avdet_use_model_stage), whose `reproduce` calls it.
+using ModelStageFn = void (*)(const ModelStageRequest* request,
+                              const std::function<void(const std::string&)>* progress, ModelStageResult* result);
+void UseModelStage(ModelStageFn stage);
 
 // Built into the avdet program.
 void AddScoreCommand(CLI::App& app);

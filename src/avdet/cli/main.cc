@@ -42,39 +42,51 @@ bool IsOneOf(const std::string& name, const char* const (&commands)[N]) {
   return false;
 }
 
-// Loads the module `file` and registers its commands through its function
-// `entry`; returns false (with a message in *error) when it cannot be
-// loaded.
-bool AddModuleCommands(CLI::App& app, const std::string& file, const std::string& entry, std::string* error) {
+// Opens the module `file` beside the program (or where it is installed),
+// its temporaries joined to the program's for the interrupt handler;
+// nullptr (with a message in *error) when it cannot be loaded.
+void* OpenModule(const std::string& file, std::string* error) {
   std::error_code ec;
   const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
   const std::filesystem::path dir = ec ? std::filesystem::path(".") : exe.parent_path();
   std::string tried;
-  for (const std::filesystem::path& candidate :
-       {dir / file, dir / AVDET_INSTALLED_MODULE_DIR / file}) {
+  for (const std::filesystem::path& candidate : {dir / file, dir / AVDET_INSTALLED_MODULE_DIR / file}) {
     void* handle = dlopen(candidate.c_str(), RTLD_NOW | RTLD_LOCAL);
     if (!handle) {
       tried += std::string("\n  ") + dlerror();
       continue;
     }
-    using AddFn = void (*)(CLI::App*);
-    auto add = reinterpret_cast<AddFn>(dlsym(handle, entry.c_str()));
-    if (!add) {
-      *error = candidate.string() + " has no " + entry;
-      return false;
-    }
-    // The module's temporaries join the program's, for the interrupt handler.
     using UseFn = void (*)(const avdet::TemporaryRegistryHooks*);
     if (auto use = reinterpret_cast<UseFn>(dlsym(handle, "avdet_use_temporary_registry"))) {
       const avdet::TemporaryRegistryHooks hooks = avdet::ThisTemporaryRegistry();
       use(&hooks);
     }
-    add(&app);
-    return true;
+    return handle;
   }
   *error = "cannot load the commands module " + file + ":" + tried;
-  return false;
+  return nullptr;
 }
+
+// Loads the module `file` and registers its commands through its function
+// `entry`; returns its handle, or nullptr (with a message in *error) when
+// it cannot be loaded.
+void* AddModuleCommands(CLI::App& app, const std::string& file, const std::string& entry, std::string* error) {
+  void* handle = OpenModule(file, error);
+  if (!handle) return nullptr;
+  using AddFn = void (*)(CLI::App*);
+  auto add = reinterpret_cast<AddFn>(dlsym(handle, entry.c_str()));
+  if (!add) {
+    *error = file + " has no " + entry;
+    return nullptr;
+  }
+  add(&app);
+  return handle;
+}
+
+// libtorch spreads its work over its own threads (--threads); OpenBLAS
+// threads of its own inside them would oversubscribe the cores (the
+// student trains 2.4x slower). A user's setting is kept.
+void KeepOpenBlasSerial() { setenv("OPENBLAS_NUM_THREADS", "1", /*overwrite=*/0); }
 
 }  // namespace
 
@@ -87,19 +99,30 @@ int main(int argc, char** argv) {
   // The closed table of subcommands: built in, then the media module's.
   avdet::cli::AddScoreCommand(app);
   const std::string command = FirstCommand(argc, argv);
+  // The main job trains the reference models where their module is built
+  // (without it, its AV-Det rows come from --row alone).
+  void* model_stage = nullptr;
+  if (command == "reproduce") {
+    KeepOpenBlasSerial();
+    std::string unused;
+    if (void* models = OpenModule("libavdet_model_commands.so", &unused)) {
+      model_stage = dlsym(models, "avdet_reproduce_models");
+    }
+  }
   if (command.empty() || IsOneOf(command, avdet::cli::kMediaCommands)) {
     std::string error;
-    if (!AddModuleCommands(app, "libavdet_media_commands.so", "avdet_add_media_commands", &error) &&
-        !command.empty()) {
+    void* media = AddModuleCommands(app, "libavdet_media_commands.so", "avdet_add_media_commands", &error);
+    if (!media && !command.empty()) {
       std::cerr << "avdet: error: " << error << "\n";
       return 1;
     }
+    using UseStageFn = void (*)(void*);
+    if (media && model_stage) {
+      if (auto use = reinterpret_cast<UseStageFn>(dlsym(media, "avdet_use_model_stage"))) use(model_stage);
+    }
   }
   if (command.empty() || IsOneOf(command, avdet::cli::kModelCommands)) {
-    // libtorch spreads its work over its own threads (--threads); OpenBLAS
-    // threads of its own inside them would oversubscribe the cores (the
-    // student trains 2.4x slower). A user's setting is kept.
-    setenv("OPENBLAS_NUM_THREADS", "1", /*overwrite=*/0);
+    KeepOpenBlasSerial();
     std::string error;
     if (!AddModuleCommands(app, "libavdet_model_commands.so", "avdet_add_model_commands", &error) &&
         !command.empty()) {

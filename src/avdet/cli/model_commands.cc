@@ -10,6 +10,7 @@
 #include "avdet/cli/commands.h"
 #include "avdet/io/output_files.h"
 #include "avdet/pipelines/models.h"
+#include "avdet/pipelines/reproduce_models.h"
 
 namespace avdet::cli {
 namespace {
@@ -243,6 +244,13 @@ void AddModelCommands(CLI::App& app) {
 extern "C" __attribute__((visibility("default"))) void avdet_use_temporary_registry(
     const avdet::TemporaryRegistryHooks* hooks) {
   avdet::UseTemporaryRegistry(*hooks);
+}
+
+// The main job's reference models, for the media module's `reproduce`.
+extern "C" __attribute__((visibility("default"))) void avdet_reproduce_models(
+    const avdet::ModelStageRequest* request, const std::function<void(const std::string&)>* progress,
+    avdet::ModelStageResult* result) {
+  *result = avdet::RunReproduceModels(*request, *progress);
 }
 
 // The entry point avdet's main looks up in this module.

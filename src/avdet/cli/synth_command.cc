@@ -6,6 +6,7 @@
 
 #include "avdet/cli/commands.h"
 #include "avdet/io/output_files.h"
+#include "avdet/pipelines/spectrograms.h"
 #include "avdet/synth/dataset_writer.h"
 
 namespace avdet::cli {
@@ -15,6 +16,8 @@ struct SynthArgs {
   synth::DatasetOptions options;
   std::string encoding = "pcm16";
   bool quiet = false;
+  bool spectrograms = false;    // the published per-image snippets too
+  SpectrogramJobOptions snippets;
 };
 
 void RunSynth(const SynthArgs& args) {
@@ -28,7 +31,8 @@ void RunSynth(const SynthArgs& args) {
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::fprintf(stderr, "avdet synth [%6.1f s] %s\n", s, line.c_str());
   };
-  const auto scenes = synth::WriteSyntheticDataset(options, progress);
+  const auto scenes = args.spectrograms ? WriteSyntheticDatasetWithSnippets(options, args.snippets, progress)
+                                        : synth::WriteSyntheticDataset(options, progress);
   std::printf("wrote %s: %zu scenes\n", options.out_dir.c_str(), scenes.size());
   for (const auto& s : scenes) {
     std::printf("  %-18s %s  %4d frames (%d with a moving vehicle), %d vehicles, %d test images, %d boxes%s\n",
@@ -63,6 +67,9 @@ void AddSynthCommand(CLI::App& app) {
   cmd->add_option("--threads", args->options.threads, "threads (0: one per core)")
       ->capture_default_str();
   cmd->add_flag("--quiet", args->quiet, "no progress lines");
+  cmd->add_flag("--spectrograms", args->spectrograms,
+                "also the published per-image snippets (as `avdet spectrograms` writes them into train/)");
+  cmd->add_flag("!--no-snippet-wav", args->snippets.wav, "with --spectrograms: the spectrogram PNGs only");
   cmd->callback([args] { RunSynth(*args); });
 }
 
@@ -73,6 +80,11 @@ void AddSynthCommand(CLI::App& app) {
 extern "C" __attribute__((visibility("default"))) void avdet_use_temporary_registry(
     const avdet::TemporaryRegistryHooks* hooks) {
   avdet::UseTemporaryRegistry(*hooks);
+}
+
+// The models module's stage for `reproduce`, where it is built.
+extern "C" __attribute__((visibility("default"))) void avdet_use_model_stage(void* stage) {
+  avdet::cli::UseModelStage(reinterpret_cast<avdet::cli::ModelStageFn>(stage));
 }
 
 // The entry point avdet's main looks up in this module.

@@ -137,7 +137,7 @@ void AppendSpectra(const RecordingInput& rec, const std::optional<NoiseSpec>& no
                    const std::vector<double>& times, const std::vector<size_t>& selected, const InputOptions& in,
                    std::vector<float>* out) {
   const SpectrogramOptions sopt;
-  if (!noise) {
+  if (!noise && !in.spectra_from_audio) {
     const fs::path eval = fs::path(rec.frames_dir).parent_path();
     for (const size_t i : selected) {
       for (const int k : in.channels) {
@@ -162,7 +162,7 @@ void AppendSpectra(const RecordingInput& rec, const std::optional<NoiseSpec>& no
   const size_t at = out->size();
   out->resize(at + selected.size() * per);
   std::vector<float> mono(static_cast<size_t>(n)), one;
-  ForEachSnippet(reader, centres, n, &*noise, [&](size_t j, const std::vector<float>& snippet) {
+  ForEachSnippet(reader, centres, n, noise ? &*noise : nullptr, [&](size_t j, const std::vector<float>& snippet) {
     one.clear();
     for (const int k : in.channels) {
       for (int64_t s = 0; s < n; ++s) mono[static_cast<size_t>(s)] = snippet[static_cast<size_t>(s) * c + static_cast<size_t>(k)];
@@ -203,6 +203,38 @@ bool PairSetOptions::IsValid(std::string* error) const {
 }
 
 int PairSet::positives() const { return static_cast<int>(std::count(labels.begin(), labels.end(), 1)); }
+
+PairSet SelectChannels(const PairSet& set, const std::vector<int>& channels) {
+  std::vector<size_t> from;
+  for (const int k : channels) {
+    const auto it = std::find(set.input.channels.begin(), set.input.channels.end(), k);
+    if (it == set.input.channels.end()) {
+      throw std::invalid_argument("channel " + std::to_string(k) + " is not among the set's microphones");
+    }
+    from.push_back(static_cast<size_t>(it - set.input.channels.begin()));
+  }
+  PairSet out;
+  out.input = set.input;
+  out.input.channels = channels;
+  out.keys = set.keys;
+  out.images = set.images;
+  out.labels = set.labels;
+  out.widths = set.widths;
+  out.heights = set.heights;
+  out.recordings = set.recordings;
+  if (set.spectra.empty()) return out;
+  const size_t plane = static_cast<size_t>(set.input.spec_bins) * set.input.spec_frames;
+  const size_t per_in = set.input.channels.size() * plane;
+  out.spectra.assign(set.size() * channels.size() * plane, 0.0f);
+  for (size_t i = 0; i < set.size(); ++i) {
+    for (size_t c = 0; c < from.size(); ++c) {
+      const auto src = set.spectra.begin() + static_cast<std::ptrdiff_t>(i * per_in + from[c] * plane);
+      std::copy(src, src + static_cast<std::ptrdiff_t>(plane),
+                out.spectra.begin() + static_cast<std::ptrdiff_t>((i * channels.size() + c) * plane));
+    }
+  }
+  return out;
+}
 
 std::vector<int> ChannelsForCount(int count) {
   switch (count) {

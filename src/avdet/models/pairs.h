@@ -22,7 +22,9 @@
 //     computed from <scene>.wav with white noise at that SNR (the `avdet
 //     noise` definition: per channel sigma from the recording's power,
 //     seeded per recording), and the heuristic labels too are measured on
-//     the noisy audio (Sec. V-D).
+//     the noisy audio (Sec. V-D). With `spectra_from_audio` (and no SNR)
+//     they are computed from <scene>.wav without noise: the values of the
+//     snippets `avdet spectrograms` writes, without writing them.
 #pragma once
 
 #include <cstdint>
@@ -53,6 +55,7 @@ struct InputOptions {
   int spec_bins = 64;       // spectrogram rows after resizing, 4..kMaxModelSide
   int spec_frames = 32;     // spectrogram columns after resizing, 4..kMaxModelSide
   std::optional<double> snr_db;  // white noise at this SNR; none: the published snippets
+  bool spectra_from_audio = false;  // compute the snippets from the recording (implied by snr_db)
   uint64_t noise_seed = 0;       // of the noise (per recording r: DeriveSeed(noise_seed, r))
 
   bool IsValid(std::string* error) const;
@@ -102,6 +105,11 @@ PairSet LoadTrainingPairs(const PairSetOptions& options);
 // restricts them to some keys (empty: every test image).
 PairSet LoadTestInputs(const std::string& dataset, const InputOptions& input, const FrameTimeOptions& times = {},
                        const std::vector<std::string>& only = {});
+
+// `set` with only the spectrogram channels of `channels` (each one of
+// set.input.channels), in that order; keys, images and labels kept.
+// Throws std::invalid_argument when a channel is not in the set.
+PairSet SelectChannels(const PairSet& set, const std::vector<int>& channels);
 
 // The channel lists the paper's 1-, 2-, 4- and 6-channel variants use
 // (docs/models.md): {0}, {0, 3}, {0, 1, 3, 4}, {0, ..., 5}; others: none.

@@ -72,17 +72,80 @@ GroundTruthSet FrameSet(const models::PairSet& frames) {
   return gt;
 }
 
-void WriteResults(const std::string& path, const models::PairSet& frames,
-                  const std::vector<std::vector<Detection>>& boxes, size_t* count) {
+}  // namespace
+
+size_t WriteResultsFile(const std::string& path, const models::PairSet& frames,
+                        const std::vector<std::vector<Detection>>& boxes) {
   std::vector<CocoResult> results;
   for (size_t i = 0; i < frames.size(); ++i) {
     for (const Detection& d : boxes[i]) results.push_back({frames.keys[i], 1, d.box, d.score});
   }
-  *count = results.size();
   WriteCocoResultsFile(path, results);
+  return results.size();
 }
 
-}  // namespace
+void WriteHeatmapFiles(const std::string& dir, const models::PairSet& inputs, const std::vector<cv::Mat>& maps) {
+  for (size_t i = 0; i < maps.size(); ++i) {
+    const fs::path file = fs::path(dir) / (inputs.keys[i] + ".npy");
+    fs::create_directories(file.parent_path());
+    WriteFileAtomically(file.string(), NpyFloat32(maps[i].rows, maps[i].cols, maps[i].ptr<float>()));
+  }
+}
+
+std::vector<std::vector<Detection>> HeatmapBoxesOf(const std::vector<cv::Mat>& maps, const models::PairSet& inputs,
+                                                   const baselines::HeatmapOptions& options) {
+  std::vector<std::vector<Detection>> boxes(maps.size());
+  for (size_t i = 0; i < maps.size(); ++i) {
+    boxes[i] = baselines::HeatmapBoxes(maps[i], cv::Size(inputs.widths[i], inputs.heights[i]), options);
+  }
+  return boxes;
+}
+
+std::string TeacherMetadata(const TrainTeacherOptions& options, const models::PairSet& pairs, double loss) {
+  nlohmann::json meta;
+  meta["kind"] = "teacher";
+  meta["dataset"] = fs::absolute(options.pairs.dataset).lexically_normal().string();
+  meta["recordings"] = pairs.recordings;
+  meta["labels"] = options.pairs.oracle ? "oracle (labels.txt)" : "volume heuristic";
+  meta["heuristic"] = {{"positive_fraction", options.pairs.heuristic.positive_fraction},
+                       {"negative_fraction", options.pairs.heuristic.negative_fraction}};
+  meta["pairs"] = pairs.size();
+  meta["positives"] = pairs.positives();
+  meta["channels"] = options.pairs.input.channels;
+  meta["snr_db"] = options.pairs.input.snr_db ? nlohmann::json(*options.pairs.input.snr_db) : nlohmann::json(nullptr);
+  meta["embedding"] = options.embedding;
+  meta["train"] = {{"epochs", options.train.epochs},
+                   {"batch_size", options.train.batch_size},
+                   {"learning_rate", options.train.learning_rate},
+                   {"seed", options.train.seed},
+                   {"threads", models::ResolveThreads(options.train.threads)},
+                   {"cross_negatives", options.train.cross_negatives}};
+  meta["final_loss"] = loss;
+  return meta.dump();
+}
+
+std::string StudentMetadata(const TrainStudentOptions& options, const models::PairSet& frames,
+                            const TrainStudentResult& result) {
+  nlohmann::json meta;
+  meta["kind"] = "student";
+  meta["input"] = options.student.input == models::StudentInput::kImage ? "image" : "audio";
+  meta["dataset"] = fs::absolute(options.dataset).lexically_normal().string();
+  meta["recordings"] = frames.recordings;
+  meta["teacher_boxes"] = fs::absolute(options.teacher_boxes).lexically_normal().string();
+  meta["frames"] = result.frames;
+  meta["frames_with_boxes"] = result.frames_with_boxes;
+  meta["boxes"] = result.boxes;
+  meta["channels"] = options.input.channels;
+  meta["snr_db"] = options.input.snr_db ? nlohmann::json(*options.input.snr_db) : nlohmann::json(nullptr);
+  meta["grid"] = {options.student.grid_rows, options.student.grid_cols};
+  meta["train"] = {{"epochs", options.train.epochs},
+                   {"batch_size", options.train.batch_size},
+                   {"learning_rate", options.train.learning_rate},
+                   {"seed", options.train.seed},
+                   {"threads", models::ResolveThreads(options.train.threads)}};
+  meta["final_loss"] = result.loss;
+  return meta.dump();
+}
 
 bool TrainTeacherOptions::IsValid(std::string* error) const {
   if (out.empty()) return Invalid(error, "a model file to write is required (--out)");
@@ -101,26 +164,7 @@ TrainTeacherResult TrainTeacher(const TrainTeacherOptions& options,
   result.pairs = pairs.size();
   result.positives = pairs.positives();
   result.loss = teacher.Train(pairs, options.train, progress);
-  nlohmann::json meta;
-  meta["kind"] = "teacher";
-  meta["dataset"] = fs::absolute(options.pairs.dataset).lexically_normal().string();
-  meta["recordings"] = pairs.recordings;
-  meta["labels"] = options.pairs.oracle ? "oracle (labels.txt)" : "volume heuristic";
-  meta["heuristic"] = {{"positive_fraction", options.pairs.heuristic.positive_fraction},
-                       {"negative_fraction", options.pairs.heuristic.negative_fraction}};
-  meta["pairs"] = pairs.size();
-  meta["positives"] = result.positives;
-  meta["channels"] = options.pairs.input.channels;
-  meta["snr_db"] = options.pairs.input.snr_db ? nlohmann::json(*options.pairs.input.snr_db) : nlohmann::json(nullptr);
-  meta["embedding"] = options.embedding;
-  meta["train"] = {{"epochs", options.train.epochs},
-                   {"batch_size", options.train.batch_size},
-                   {"learning_rate", options.train.learning_rate},
-                   {"seed", options.train.seed},
-                   {"threads", models::ResolveThreads(options.train.threads)},
-                   {"cross_negatives", options.train.cross_negatives}};
-  meta["final_loss"] = result.loss;
-  result.metadata = meta.dump();
+  result.metadata = TeacherMetadata(options, pairs, result.loss);
   teacher.Save(options.out, result.metadata);
   return result;
 }
@@ -160,19 +204,11 @@ PredictTeacherResult PredictTeacher(const PredictTeacherOptions& options) {
   PredictTeacherResult result;
   result.heatmaps = maps.size();
   if (!options.boxes.empty()) {
-    std::vector<std::vector<Detection>> boxes(maps.size());
-    for (size_t i = 0; i < maps.size(); ++i) {
-      boxes[i] = baselines::HeatmapBoxes(maps[i], cv::Size(inputs.widths[i], inputs.heights[i]), options.heatmap);
-    }
-    WriteResults(options.boxes, inputs, boxes, &result.boxes);
+    result.boxes = WriteResultsFile(options.boxes, inputs, HeatmapBoxesOf(maps, inputs, options.heatmap));
   }
   if (!options.out.empty()) {
     OutputFolder folder(options.out, "predict teacher");
-    for (size_t i = 0; i < maps.size(); ++i) {
-      const fs::path file = fs::path(folder.work()) / (inputs.keys[i] + ".npy");
-      fs::create_directories(file.parent_path());
-      WriteFileAtomically(file.string(), NpyFloat32(maps[i].rows, maps[i].cols, maps[i].ptr<float>()));
-    }
+    WriteHeatmapFiles(folder.work(), inputs, maps);
     folder.Commit();
     result.folder = folder.path();
   }
@@ -217,25 +253,7 @@ TrainStudentResult TrainStudent(const TrainStudentOptions& options,
   models::Student student(options.input, options.student, options.train.seed);
   result.frames = frames.size();
   result.loss = student.Train(frames, boxes, options.train, progress);
-  nlohmann::json meta;
-  meta["kind"] = "student";
-  meta["input"] = image ? "image" : "audio";
-  meta["dataset"] = fs::absolute(options.dataset).lexically_normal().string();
-  meta["recordings"] = frames.recordings;
-  meta["teacher_boxes"] = fs::absolute(options.teacher_boxes).lexically_normal().string();
-  meta["frames"] = result.frames;
-  meta["frames_with_boxes"] = result.frames_with_boxes;
-  meta["boxes"] = result.boxes;
-  meta["channels"] = options.input.channels;
-  meta["snr_db"] = options.input.snr_db ? nlohmann::json(*options.input.snr_db) : nlohmann::json(nullptr);
-  meta["grid"] = {options.student.grid_rows, options.student.grid_cols};
-  meta["train"] = {{"epochs", options.train.epochs},
-                   {"batch_size", options.train.batch_size},
-                   {"learning_rate", options.train.learning_rate},
-                   {"seed", options.train.seed},
-                   {"threads", models::ResolveThreads(options.train.threads)}};
-  meta["final_loss"] = result.loss;
-  result.metadata = meta.dump();
+  result.metadata = StudentMetadata(options, frames, result);
   student.Save(options.out, result.metadata);
   return result;
 }
@@ -257,7 +275,7 @@ PredictStudentResult PredictStudent(const PredictStudentOptions& options) {
   const std::vector<std::vector<Detection>> boxes = student.Predict(inputs, options.predict, options.threads);
   PredictStudentResult result;
   result.images = inputs.size();
-  WriteResults(options.out, inputs, boxes, &result.boxes);
+  result.boxes = WriteResultsFile(options.out, inputs, boxes);
   return result;
 }
 

@@ -118,4 +118,20 @@ struct PredictStudentResult {
 
 PredictStudentResult PredictStudent(const PredictStudentOptions& options);
 
+// What the jobs write, shared with the main job (pipelines/reproduce_models.h):
+// COCO results of boxes per input (returns their count); the heatmaps as
+// <dir>/<key>.npy; the paper's post-processing of heatmaps at each input's
+// image size.
+size_t WriteResultsFile(const std::string& path, const models::PairSet& frames,
+                        const std::vector<std::vector<Detection>>& boxes);
+void WriteHeatmapFiles(const std::string& dir, const models::PairSet& inputs, const std::vector<cv::Mat>& maps);
+std::vector<std::vector<Detection>> HeatmapBoxesOf(const std::vector<cv::Mat>& maps, const models::PairSet& inputs,
+                                                   const baselines::HeatmapOptions& options);
+
+// The metadata JSON a model file records (what TrainTeacher and
+// TrainStudent write; shared with the main job, which trains in memory).
+std::string TeacherMetadata(const TrainTeacherOptions& options, const models::PairSet& pairs, double loss);
+std::string StudentMetadata(const TrainStudentOptions& options, const models::PairSet& frames,
+                            const TrainStudentResult& result);
+
 }  // namespace avdet

@@ -2,7 +2,11 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <atomic>
 #include <fstream>
+#include <future>
+#include <mutex>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -42,33 +46,62 @@ const BaselineRow kBaselineRows[] = {
     {"bgsub+camera-motion", "Background Subtraction (MOG2) + camera motion", "", baselines::BaselineKind::kBgSub, true},
 };
 
-std::string IndexMarkdown(const ReproduceOptions& options, const PaperTable& table) {
+std::string IndexMarkdown(const ReproduceOptions& options, const ReproduceResult& result, bool models_built) {
   std::ostringstream index;
   index << "# avdet reproduce\n\nSynthetic dataset (seed " << options.seed << "): `dataset/` (contact sheet: "
-        << "[dataset/contact_sheet.png](dataset/contact_sheet.png)).\n\n"
-        << "## Table I: baselines on the synthetic dataset, beside the paper\n\n"
-        << RenderPaperTableMarkdown(table) << "\n"
-        << "Also as [LaTeX](table1/table.tex), [CSV](table1/table.csv), [JSON](table1/table.json). "
-        << "AV-Det rows are not provided unless `--row NAME=FILE` gives their predictions on `dataset/test`.\n\n"
-        << "Precision-recall curves: ";
-  for (const std::string& s : table.splits) {
-    for (double iou : table.evaluation.iou_thresholds) {
-      const std::string f = "table1/pr_" + s + "_iou" + FormatThreshold(iou) + ".png";
-      index << "[" << s << " @" << FormatThreshold(iou) << "](" << f << ") ";
-    }
+        << "[dataset/contact_sheet.png](dataset/contact_sheet.png)).\n\n";
+  if (!result.models.empty()) {
+    index << "## The reference models\n\nIn `models/` (docs/models.md), trained on `dataset/train`"
+          << (options.quick ? " (`--quick`: the 6-channel teacher and student only)" : "") << ":\n\n";
+    for (const std::string& line : result.models) index << "- " << line << "\n";
+    index << "\n";
+  } else if (!options.models) {
+    index << "The reference models were not trained (`--no-models`).\n\n";
+  } else if (!models_built) {
+    index << "The reference models are not built here (they need libtorch: `scripts/install-deps.sh`, then rebuild).\n\n";
   }
-  index << "\n\n## The volume heuristic\n\n[heuristic/heuristic.json](heuristic/heuristic.json), per-recording "
+  const auto curves = [&](const PaperTable& table, const std::string& dir) {
+    index << "Precision-recall curves: ";
+    for (const std::string& s : table.splits) {
+      for (double iou : table.evaluation.iou_thresholds) {
+        const std::string f = dir + "/pr_" + s + "_iou" + FormatThreshold(iou) + ".png";
+        index << "[" << s << " @" << FormatThreshold(iou) << "](" << f << ") ";
+      }
+    }
+    index << "\n\n";
+  };
+  index << "## Table I: the teacher and the baselines on the synthetic dataset, beside the paper\n\n"
+        << RenderPaperTableMarkdown(result.table) << "\n"
+        << "Also as [LaTeX](table1/table.tex), [CSV](table1/table.csv), [JSON](table1/table.json). "
+        << "`--row NAME=FILE` replaces a row with predictions on `dataset/test`.\n\n";
+  curves(result.table, "table1");
+  index << "## Table II: the students\n\n" << RenderPaperTableMarkdown(result.students) << "\n"
+        << "Also as [LaTeX](table2/table.tex), [CSV](table2/table.csv), [JSON](table2/table.json).\n\n";
+  curves(result.students, "table2");
+  index << "## The volume heuristic\n\n[heuristic/heuristic.json](heuristic/heuristic.json), per-recording "
         << "volume plots in `heuristic/` (Fig. 3).\n\n## Fig. 4: the SNR sweep\n\n"
         << "![SNR curve](snr/snr_curve.png)\n\n[CSV](snr/snr_sweep.csv), [JSON](snr/snr_sweep.json), "
         << "[pgfplots](snr/snr_curve.tex).\n\n## Predictions\n\n";
-  for (const BaselineRow& r : kBaselineRows) index << "- " << r.label << ": `predictions/" << r.name << ".json`\n";
+  for (const auto& [label, file] : result.predictions) {
+    index << "- " << label << ": `" << fs::relative(file, options.out).string() << "`\n";
+  }
   return index.str();
 }
 
 }  // namespace
 
+bool ModelEpochs::IsValid(std::string* error) const {
+  for (const auto& [name, value] : {std::pair<const char*, int>{"teacher", teacher}, {"oracle", oracle},
+                                    {"student", student}, {"quick student", quick_student},
+                                    {"image student", image_student}}) {
+    if (value < 1 || value > 10000) return Invalid(error, std::string(name) + " epochs: expected 1 to 10000");
+  }
+  return true;
+}
+
 bool ReproduceOptions::IsValid(std::string* error) const {
   if (out.empty()) return Invalid(error, "an output folder is required");
+  if (!epochs.IsValid(error)) return false;
   if (threads < 0) return Invalid(error, "--threads must be >= 0 (0: one per core)");
   if (resamples < 1 || resamples > kMaxResamples) {
     return Invalid(error, "--resamples must lie in [1, " + std::to_string(kMaxResamples) + "]");
@@ -76,10 +109,12 @@ bool ReproduceOptions::IsValid(std::string* error) const {
   for (const auto& row : rows) {
     const std::string& name = row.first;
     const std::string& file = row.second;
-    if (std::find_if(std::begin(kAvDetRows), std::end(kAvDetRows), [&](const char* n) { return name == n; }) ==
-        std::end(kAvDetRows)) {
+    const auto named = [&](const char* n) { return name == n; };
+    if (std::none_of(std::begin(kAvDetRows), std::end(kAvDetRows), named) &&
+        std::none_of(std::begin(kStudentRows), std::end(kStudentRows), named)) {
       std::string names;
       for (const char* n : kAvDetRows) names += std::string(names.empty() ? "" : ", ") + n;
+      for (const char* n : kStudentRows) names += std::string(", ") + n;
       return Invalid(error, "--row: no row is named \"" + name + "\"; the rows are " + names);
     }
     if (file.empty()) return Invalid(error, "--row " + name + ": no predictions file");
@@ -87,8 +122,11 @@ bool ReproduceOptions::IsValid(std::string* error) const {
   return true;
 }
 
-ReproduceResult RunReproduce(const ReproduceOptions& options, const std::function<void(const std::string&)>& progress) {
+ReproduceResult RunReproduce(const ReproduceOptions& options, const std::function<void(const std::string&)>& progress,
+                             const ModelStage& models) {
+  std::mutex progress_mutex;  // the models report from their own threads
   const auto step = [&](const std::string& what) {
+    std::lock_guard<std::mutex> lock(progress_mutex);
     if (progress) progress(what);
   };
   // Every option is checked before anything is written.
@@ -117,7 +155,37 @@ ReproduceResult RunReproduce(const ReproduceOptions& options, const std::functio
   d.threads = threads;
   // Replaces an earlier avdet dataset there, and nothing else (synth's OutputFolder).
   synth::WriteSyntheticDataset(d, [&](const std::string& line) { step("  " + line); });
-  // 2. Every baseline.
+  // 2. The reference models, trained while the baselines run (each on its
+  // own threads; the models' figures do not depend on what runs beside them).
+  std::atomic<bool> stop_models{false};
+  std::optional<OutputFolder> model_folder;
+  std::future<ModelStageResult> training;
+  if (options.models && models) {
+    step(options.quick ? "the reference models (quick: the 6-channel teacher and student), beside the baselines"
+                       : "the reference models, beside the baselines");
+    model_folder.emplace((out / "models").string(), "reproduce");
+    ModelStageRequest request;
+    request.dataset = d.out_dir;
+    request.out = model_folder->work();
+    request.quick = options.quick;
+    request.threads = threads;
+    request.seed = options.seed;
+    request.epochs = options.epochs;
+    request.stop = &stop_models;
+    training = std::async(std::launch::async, [&, request] {
+      return models(request, [&](const std::string& line) { step("  " + line); });
+    });
+  }
+  // Should a baseline fail, the models stop at their next epoch.
+  struct StopOnExit {
+    std::atomic<bool>* stop;
+    std::future<ModelStageResult>* training;
+    ~StopOnExit() {
+      stop->store(true);
+      if (training->valid()) training->wait();
+    }
+  } stop_on_exit{&stop_models, &training};
+  // 3. Every baseline.
   const baselines::FramePlan plan = baselines::PlanDataset(d.out_dir);
   OutputFolder prediction_folder((out / "predictions").string(), "reproduce");
   for (const BaselineRow& r : kBaselineRows) {
@@ -134,7 +202,18 @@ ReproduceResult RunReproduce(const ReproduceOptions& options, const std::functio
     result.predictions.emplace_back(r.label, (fs::path(prediction_folder.path()) / file).string());
   }
   prediction_folder.Commit();
-  // 3. Table I.
+  // The models' files.
+  ModelStageResult trained;
+  std::string models_dir;
+  if (training.valid()) {
+    trained = training.get();
+    step("the reference models: done");
+    model_folder->Commit();
+    models_dir = model_folder->path();
+  }
+  const auto in_models = [&](const std::string& file) { return (fs::path(models_dir) / file).string(); };
+  result.models = trained.models;
+  // 4. Table I.
   step("Table I with bootstrap intervals");
   const std::string splits = (out / "splits.json").string();
   WriteFileAtomically(splits, SplitsJson(ParseSplits(FreiburgSplitsJson(), "results/splits/freiburg.json")));
@@ -144,24 +223,62 @@ ReproduceResult RunReproduce(const ReproduceOptions& options, const std::functio
   manifest.splits_file = splits;
   for (size_t i = 0; i < std::size(kBaselineRows); ++i) {
     const BaselineRow& r = kBaselineRows[i];
-    manifest.rows.push_back({r.label, "baseline", r.published, {{"*", result.predictions[i].second}}, ""});
-  }
-  for (const char* name : kAvDetRows) {
-    ManifestRow row{name, std::string(name).find("Oracle") != std::string::npos ? "oracle" : "self-supervised", name, {}, ""};
-    for (const auto& [row_name, file] : options.rows) {
-      if (row_name == name) row.predictions["*"] = file;
-    }
+    ManifestRow row;
+    row.name = r.label;
+    row.group = "baseline";
+    row.published = r.published;
+    row.predictions["*"] = result.predictions[i].second;
     manifest.rows.push_back(row);
+  }
+  // A model's row, replaced by the user's predictions where given.
+  const auto model_row = [&](const char* name, const char* group,
+                             const std::vector<std::pair<std::string, std::string>>& from_models, bool heatmaps) {
+    ManifestRow row;
+    row.name = row.published = name;
+    row.group = group;
+    for (const auto& [row_name, file] : from_models) {
+      if (row_name != name) continue;
+      if (heatmaps) row.heatmaps = in_models(file);
+      else row.predictions["*"] = in_models(file);
+    }
+    for (const auto& [row_name, file] : options.rows) {
+      if (row_name == name) {
+        row.predictions["*"] = file;
+        row.heatmaps.clear();
+      }
+    }
+    return row;
+  };
+  for (const char* name : kAvDetRows) {
+    manifest.rows.push_back(model_row(name, std::string(name).find("Oracle") != std::string::npos ? "oracle" : "self-supervised",
+                                      trained.teachers, true));
   }
   TablesJobOptions t;
   t.table.compare_published = true;
   t.table.bootstrap.resamples = options.resamples;
   t.table.bootstrap.seed = options.seed;
-  t.table.pairs = {{"Pre-trained Detector + Flow", "Pre-trained Detector"}, {"Optical Flow + camera motion", "Optical Flow"}};
+  t.table.pairs = {{"Pre-trained Detector + Flow", "Pre-trained Detector"},
+                   {"Optical Flow + camera motion", "Optical Flow"},
+                   // The paper's findings (docs/models.md).
+                   {"AV-Det 6-channel", "Frame Differencing"},
+                   {"AV-Det 6-channel", "Optical Flow"},
+                   {"AV-Det 6-channel", "AV-Det 1-channel"}};
   OutputFolder table_folder((out / "table1").string(), "reproduce");
   result.table = WriteTableFiles(manifest, t, table_folder.work());
   table_folder.Commit();
-  // 4. The heuristic and the SNR sweep on the training recordings.
+  // 5. Table II: the students.
+  step("Table II with bootstrap intervals");
+  Manifest students = manifest;
+  students.path = (out / "manifest_students.json").string();
+  students.table = "student";
+  students.rows.clear();
+  for (const char* name : kStudentRows) students.rows.push_back(model_row(name, "student", trained.students, false));
+  TablesJobOptions t2 = t;
+  t2.table.pairs = {{"Student 6-channel", "Student 1-channel"}};
+  OutputFolder students_folder((out / "table2").string(), "reproduce");
+  result.students = WriteTableFiles(students, t2, students_folder.work());
+  students_folder.Commit();
+  // 6. The heuristic and the SNR sweep on the training recordings, with the models' AP@0.1.
   step("the volume heuristic");
   HeuristicJobOptions h;
   h.input.dataset = d.out_dir + "/train";
@@ -170,12 +287,14 @@ ReproduceResult RunReproduce(const ReproduceOptions& options, const std::functio
   step("the SNR sweep (Fig. 4)");
   SnrSweepJobOptions s;
   s.input.dataset = d.out_dir + "/train";
-  s.sweep.seeds = 3;
+  s.sweep.seeds = options.quick ? 1 : 3;
+  for (const auto& [snr, file] : trained.snr) s.predictions.emplace_back(snr, in_models(file));
+  s.gt = manifest.ground_truth;
   s.out = (out / "snr").string();
   result.sweep = RunSnrSweepJob(s);
-  // 5. The index.
+  // 7. The index.
   result.index = (out / "index.md").string();
-  WriteFileAtomically(result.index, IndexMarkdown(options, result.table));
+  WriteFileAtomically(result.index, IndexMarkdown(options, result, static_cast<bool>(models)));
   step("done: " + result.index);
   return result;
 }

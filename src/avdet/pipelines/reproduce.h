@@ -1,20 +1,29 @@
 // The main job (`avdet reproduce`): the synthetic dataset, every baseline,
-// Table I with bootstrap intervals beside the paper's figures, the volume
-// heuristic and the SNR sweep, linked from one index; into one folder:
+// the reference models (where libtorch is found), Tables I and II with
+// bootstrap intervals beside the paper's figures, the volume heuristic and
+// the SNR sweep with the models' AP@0.1, linked from one index; into one
+// folder:
 //   dataset/      the synthetic dataset (synth/dataset_writer.h)
 //   predictions/  <baseline>.json, COCO results of each baseline on dataset/test
+//   models/       the reference models, their heatmaps and boxes
+//                 (pipelines/reproduce_models.h)
 //   splits.json   the paper's splits (results/splits/freiburg.json)
-//   table1/       the tables job (pipelines/tables.h)
+//   table1/       Table I, the tables job (pipelines/tables.h)
+//   table2/       Table II, the students (with the models or --row)
 //   heuristic/    the heuristic job on dataset/train (pipelines/heuristic.h)
-//   snr/          the SNR sweep on dataset/train, 3 seeds (pipelines/snr_sweep.h)
-//   index.md      links to all of it, and Table I in Markdown
+//   snr/          the SNR sweep on dataset/train, 3 seeds (1 with quick), and
+//                 the 6-channel teacher's AP@0.1 at 0, 40, 80 dB and clean
+//                 (pipelines/snr_sweep.h)
+//   index.md      links to all of it, and the tables in Markdown
 // `out` must be new, empty or an earlier avdet output (never anything
-// else); each part is replaced whole as it is done. AV-Det rows are filled
-// only from `rows`.
+// else); each part is replaced whole as it is done. A row given in `rows`
+// replaces the model's.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -29,14 +38,58 @@ namespace avdet {
 inline constexpr const char* kAvDetRows[] = {"AV-Det 6-channel Oracle", "AV-Det 1-channel", "AV-Det 2-channel",
                                              "AV-Det 4-channel", "AV-Det 6-channel"};
 
+// Table II's student rows, in order.
+inline constexpr const char* kStudentRows[] = {"Student 1-channel", "Student 2-channel", "Student 4-channel",
+                                               "Student 6-channel", "Student RGB Image"};
+
+// The reference models' epochs (docs/models.md: chosen by measurement on
+// the default dataset).
+struct ModelEpochs {
+  int teacher = 40;        // the teachers on the heuristic's pairs, the Fig. 4 teachers too
+  int oracle = 12;         // the Oracle: 808 pairs against 245, so about the steps of 40
+  int student = 60;        // the students on spectrograms
+  int quick_student = 30;  // the 6-channel student with quick (within the 2 minutes quick is for)
+  int image_student = 30;  // the RGB image student
+
+  bool IsValid(std::string* error) const;  // each 1..10000
+};
+
+// The reference models' part of the job (pipelines/reproduce_models.h, in
+// avdet::models where libtorch is found): what it is asked and what it
+// gives back. Paths in the result are relative to `out`.
+struct ModelStageRequest {
+  std::string dataset;  // the synthetic dataset's root
+  std::string out;      // an existing folder to write into
+  bool quick = false;   // only the 6-channel teacher and student
+  int threads = 1;      // models trained at once, each on one libtorch thread
+  uint64_t seed = 1;    // of every model's weights and batch order
+  ModelEpochs epochs;
+  std::vector<double> snr_db = {0.0, 40.0, 80.0};  // Fig. 4's SNRs, a teacher trained at each (not with quick)
+  const std::atomic<bool>* stop = nullptr;  // when set: stop at the next epoch (the job failed elsewhere)
+};
+
+struct ModelStageResult {
+  std::vector<std::pair<std::string, std::string>> teachers;  // (Table I row, heatmap folder)
+  std::vector<std::pair<std::string, std::string>> students;  // (Table II row, COCO results)
+  // (SNR trained and tested at, none: clean; COCO results of the 6-channel teacher's boxes)
+  std::vector<std::pair<std::optional<double>, std::string>> snr;
+  std::vector<std::string> models;  // one line per model: its file, inputs, epochs, loss, seconds
+};
+
+using ModelStage =
+    std::function<ModelStageResult(const ModelStageRequest&, const std::function<void(const std::string&)>&)>;
+
 struct ReproduceOptions {
   std::string out = "out/reproduce";  // the folder to write
   uint64_t seed = 1;                  // of the dataset and the bootstrap
-  // (row name, COCO results file): predictions of an AV-Det row (one of
-  // kAvDetRows) on the synthetic test split.
+  // (row name, COCO results file): predictions of an AV-Det or student row
+  // (one of kAvDetRows, kStudentRows) on the synthetic test split.
   std::vector<std::pair<std::string, std::string>> rows;
   int threads = 0;        // 0: one per hardware thread
   int resamples = 1000;   // bootstrap resamples, 1..kMaxResamples
+  bool quick = false;     // the models: only the 6-channel teacher and student; the SNR sweep: one noise seed
+  bool models = true;     // train the reference models where they are built (false: AV-Det rows from `rows` only)
+  ModelEpochs epochs;     // theirs
 
   // Row names known and their files readable, threads >= 0, resamples in range.
   bool IsValid(std::string* error) const;
@@ -44,15 +97,20 @@ struct ReproduceOptions {
 
 struct ReproduceResult {
   PaperTable table;             // Table I
+  PaperTable students;          // Table II
+  std::vector<std::string> models;  // the reference models trained: one line each (none without them)
   HeuristicJobResult heuristic;
   SnrSweepJobResult sweep;
   std::string index;            // the path of index.md
   std::vector<std::pair<std::string, std::string>> predictions;  // (baseline label, file under out)
 };
 
-// Runs the job; `progress` (may be empty) receives one line per step.
-// Every option is checked before anything is written.
+// Runs the job; `progress` (may be empty) receives one line per step;
+// `models` (may be empty: the models are not built) trains the reference
+// models when options.models is set. Every option is checked before
+// anything is written.
 ReproduceResult RunReproduce(const ReproduceOptions& options,
-                             const std::function<void(const std::string&)>& progress = {});
+                             const std::function<void(const std::string&)>& progress = {},
+                             const ModelStage& models = {});
 
 }  // namespace avdet

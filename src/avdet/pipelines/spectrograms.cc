@@ -107,4 +107,21 @@ SpectrogramJobResult RunSpectrogramJob(const SpectrogramJobOptions& options,
   return result;
 }
 
+std::vector<synth::SceneSummary> WriteSyntheticDatasetWithSnippets(
+    const synth::DatasetOptions& dataset, const SpectrogramJobOptions& snippets,
+    const std::function<void(const std::string&)>& progress) {
+  SpectrogramJobOptions probe = snippets;
+  probe.dataset = dataset.out_dir;
+  if (std::string error; !probe.IsValid(&error)) throw std::invalid_argument(error);
+  return synth::WriteSyntheticDataset(dataset, progress, [&](const std::string& root) {
+    SpectrogramJobOptions o = snippets;
+    o.dataset = (fs::path(root) / "train").string();
+    const SpectrogramJobResult r = RunSpectrogramJob(o);
+    if (progress) {
+      progress("spectrogram snippets written: " + std::to_string(r.files) + " files for " + std::to_string(r.images) +
+               " images");
+    }
+  });
+}
+
 }  // namespace avdet

@@ -20,6 +20,7 @@
 
 #include "avdet/audio/spectrogram.h"
 #include "avdet/io/image_sequence.h"
+#include "avdet/synth/dataset_writer.h"
 
 namespace avdet {
 
@@ -45,5 +46,12 @@ struct SpectrogramJobResult {
 // `progress(done, total)` counts images over all recordings (may be empty).
 SpectrogramJobResult RunSpectrogramJob(const SpectrogramJobOptions& options,
                                        const std::function<void(size_t, size_t)>& progress = {});
+
+// `avdet synth --spectrograms`: the synthetic dataset with the snippets of
+// `snippets` (its dataset is ignored: the new dataset's train/), written
+// whole before the dataset is put in place.
+std::vector<synth::SceneSummary> WriteSyntheticDatasetWithSnippets(
+    const synth::DatasetOptions& dataset, const SpectrogramJobOptions& snippets,
+    const std::function<void(const std::string&)>& progress = {});
 
 }  // namespace avdet

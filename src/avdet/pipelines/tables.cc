@@ -100,14 +100,17 @@ void WriteCurves(const PaperTable& table, const std::string& out, const std::vec
       plot.y_label = "Precision";
       std::ostringstream csv;
       csv << "approach,recall,precision,score\n";
-      const int colors[6][3] = {{220, 0, 0}, {0, 0, 220}, {0, 150, 0}, {200, 120, 0}, {120, 0, 160}, {0, 150, 150}};
+      // Ten distinct colours (matplotlib's tab10), then the same with dashes.
+      const int colors[10][3] = {{31, 119, 180}, {255, 127, 14}, {44, 160, 44}, {214, 39, 40}, {148, 103, 189},
+                                 {140, 86, 75},  {227, 119, 194}, {127, 127, 127}, {188, 189, 34}, {23, 190, 207}};
       int k = 0;
       for (const auto& row : table.rows) {
         if (!only.empty() && std::find(only.begin(), only.end(), row.name) == only.end()) continue;
         const auto it = row.evaluation.find(split);
         if (it == row.evaluation.end()) continue;
         const ApResult& ap = it->second.splits[0].ap[t];
-        PlotSeries s{row.name, ap.curve.recall, ap.curve.precision, colors[k % 6][0], colors[k % 6][1], colors[k % 6][2], 0};
+        PlotSeries s{row.name, ap.curve.recall, ap.curve.precision, colors[k % 10][0], colors[k % 10][1], colors[k % 10][2], 0};
+        s.style = 1 + (k / 10) % 8;
         ++k;
         for (size_t i = 0; i < ap.curve.recall.size(); ++i) {
           csv << CsvQuoted(row.name) << "," << ap.curve.recall[i] << "," << ap.curve.precision[i] << "," << ap.curve.score[i] << "\n";
@@ -151,7 +154,7 @@ PaperTable WriteTableFiles(Manifest manifest, const TablesJobOptions& options, c
   const PaperTable table = BuildPaperTable(manifest, options.table);
   const fs::path out(dir);
   WriteFileAtomically((out / "table.md").string(), RenderPaperTableMarkdown(table));
-  WriteFileAtomically((out / "table.tex").string(), RenderPaperTableLatex(table));
+  WriteFileAtomically((out / "table.tex").string(), RenderPaperTableLatex(table, options.latex_intervals));
   WriteFileAtomically((out / "table.csv").string(), RenderPaperTableCsv(table));
   WriteFileAtomically((out / "table.json").string(), PaperTableJson(table).dump(1) + "\n");
   if (options.curves) WriteCurves(table, dir, options.curve_rows);

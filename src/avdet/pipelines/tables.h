@@ -27,6 +27,7 @@ struct TablesJobOptions {
   bool curves = true;    // write the precision-recall curves
   std::vector<std::string> curve_rows;  // the rows drawn; empty: every row with predictions
   int threads = 1;       // worker threads of the baseline rows, 1..1024
+  IntervalPlacement latex_intervals = IntervalPlacement::kBelow;  // table.tex's intervals
 
   bool IsValid(std::string* error) const;
 };

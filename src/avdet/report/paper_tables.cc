@@ -268,7 +268,7 @@ std::string RenderPaperTableMarkdown(const PaperTable& t) {
   return out.str();
 }
 
-std::string RenderPaperTableLatex(const PaperTable& t) {
+std::string RenderPaperTableLatex(const PaperTable& t, IntervalPlacement intervals) {
   const Best best = FindBest(t);
   auto escape = [](std::string s) {
     std::string out;
@@ -278,10 +278,22 @@ std::string RenderPaperTableLatex(const PaperTable& t) {
     }
     return out;
   };
+  // Intervals on a line of their own are shorter: AP with two decimals,
+  // CD with three significant digits.
+  auto bound = [&](double v, const std::string& m) {
+    if (intervals == IntervalPlacement::kBeside) return Number(v, m);
+    char buf[32];
+    std::snprintf(buf, sizeof(buf), m == "CD" ? "%.3g" : "%.2f", v);
+    return std::string(buf);
+  };
+  const size_t columns = t.splits.size() * t.metrics.size();
   std::ostringstream out;
-  out << "% Requires \\usepackage{booktabs}\n\\begin{tabular}{l";
-  for (size_t k = 0; k < t.splits.size() * t.metrics.size(); ++k) out << "c";
-  out << "}\n\\toprule\n";
+  out << "% Requires \\usepackage{booktabs,array}. Intervals: " << NameOf(kIntervalPlacementNames, intervals)
+      << (intervals == IntervalPlacement::kBelow ? " (sized for a two-column table*, 516 pt)" : "") << ".\n"
+      << "{\\footnotesize\\setlength{\\tabcolsep}{3pt}%\n"
+      << "\\begin{tabular}{@{}>{\\raggedright\\arraybackslash}p{3.2cm}";
+  for (size_t k = 0; k < columns; ++k) out << "c";
+  out << "@{}}\n\\toprule\n";
   out << "Approach";
   for (const auto& s : t.splits) out << " & \\multicolumn{" << t.metrics.size() << "}{c}{" << escape(s) << "}";
   out << " \\\\\n";
@@ -298,16 +310,29 @@ std::string RenderPaperTableLatex(const PaperTable& t) {
     for (const auto& s : t.splits) {
       for (const auto& m : t.metrics) {
         const Cell& c = row.cells.at(s + "/" + m);
-        std::string v = !row.provided ? "--" : c.value ? "$" + Number(*c.value, m) + "$" : "n/a";
-        if (c.value && *c.value == best.all.at(s + "/" + m)) v = "$\\mathbf{" + Number(*c.value, m) + "}$";
-        else if (c.value && row.group == "self-supervised" && *c.value == best.self_supervised.at(s + "/" + m)) v = "$\\mathit{" + Number(*c.value, m) + "}$";
-        if (c.interval) v += "\\,{\\scriptsize[" + Number(c.interval->low, m) + ", " + Number(c.interval->high, m) + "]}";
+        // (appended piecewise: GCC 12 warns falsely on `"$" + temporary + "$"`)
+        const auto math = [](const char* open, const std::string& body, const char* close) {
+          std::string text(open);
+          text.append(body).append(close);
+          return text;
+        };
+        std::string v = !row.provided ? "--" : c.value ? math("$", Number(*c.value, m), "$") : "n/a";
+        if (c.value && *c.value == best.all.at(s + "/" + m)) v = math("$\\mathbf{", Number(*c.value, m), "}$");
+        else if (c.value && row.group == "self-supervised" && *c.value == best.self_supervised.at(s + "/" + m)) v = math("$\\mathit{", Number(*c.value, m), "}$");
+        const std::string interval =
+            c.interval ? "{\\scriptsize[" + bound(c.interval->low, m) + ", " + bound(c.interval->high, m) + "]}" : "";
+        if (intervals == IntervalPlacement::kBeside && c.interval) v += "\\," + interval;
+        // Below: the value and its interval stacked in the cell, top-aligned
+        // with the row's name (which may wrap).
+        if (intervals == IntervalPlacement::kBelow && c.interval) {
+          v = "\\begin{tabular}[t]{@{}c@{}}" + v + "\\\\" + interval + "\\end{tabular}";
+        }
         out << " & " << v;
       }
     }
-    out << " \\\\\n";
+    out << " \\\\" << (intervals == IntervalPlacement::kBelow && row.provided ? "[2pt]" : "") << "\n";
   }
-  out << "\\bottomrule\n\\end{tabular}\n";
+  out << "\\bottomrule\n\\end{tabular}}\n";
   return out.str();
 }
 

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "avdet/core/enum_names.h"
 #include "avdet/io/manifest_reader.h"
 #include "avdet/io/published_results_reader.h"
 #include "avdet/metrics/bootstrap.h"
@@ -59,7 +60,17 @@ struct TableOptions {
 PaperTable BuildPaperTable(const Manifest& manifest, const TableOptions& options);
 
 std::string RenderPaperTableMarkdown(const PaperTable& table);
-std::string RenderPaperTableLatex(const PaperTable& table);
+// Where the LaTeX table puts each cell's bootstrap interval: on a line of
+// its own below the row's values (the default: Table I with intervals fits
+// a two-column IEEEtran `table*`, 516 pt), beside each value (wider: for a
+// one-column page in landscape), or nowhere.
+enum class IntervalPlacement { kBelow, kBeside, kNone };
+inline constexpr EnumName<IntervalPlacement> kIntervalPlacementNames[] = {
+    {IntervalPlacement::kBelow, "below"}, {IntervalPlacement::kBeside, "beside"}, {IntervalPlacement::kNone, "none"}};
+
+// A booktabs tabular, at \footnotesize with 3 pt column gaps and the row
+// names in a 3.2 cm ragged column (needs \usepackage{booktabs,array}).
+std::string RenderPaperTableLatex(const PaperTable& table, IntervalPlacement intervals = IntervalPlacement::kBelow);
 std::string RenderPaperTableCsv(const PaperTable& table);
 nlohmann::ordered_json PaperTableJson(const PaperTable& table);
 

@@ -4,11 +4,13 @@
 #include <plplot/plplot.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <mutex>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 namespace avdet {
 namespace {
@@ -29,18 +31,30 @@ void Draw(const PlotSpec& spec, const char* device, const std::string& path) {
     plinit();
     plcol0(1);
     plschr(0, 0.9);
-    plenv(spec.x_min, spec.x_max, spec.y_min, spec.y_max, 0, 2);  // axes with a grid
+    // The axes on the left; the legend beside them on the right, outside
+    // the curves, its width from the longest name.
+    size_t longest = 0;
+    for (const PlotSeries& s : spec.series) longest = std::max(longest, s.name.size());
+    const bool legend = spec.legend && !spec.series.empty();
+    const double legend_share =
+        legend ? std::min(0.45, 0.06 + 0.0095 * static_cast<double>(longest) * 1000.0 / spec.width) : 0.0;
+    pladv(0);
+    plvpor(0.08, 0.97 - legend_share, 0.14, 0.9);
+    plwind(spec.x_min, spec.x_max, spec.y_min, spec.y_max);
+    plbox("bcnstg", 0, 0, "bcnstvg", 0, 0);  // axes with a grid
     pllab(spec.x_label.c_str(), spec.y_label.c_str(), spec.title.c_str());
     int index = 2;
     for (const PlotSeries& s : spec.series) {
       plscol0(index, s.red, s.green, s.blue);
       plcol0(index);
       plwidth(2.0);
+      pllsty(s.style);
       const PLINT n = static_cast<PLINT>(s.x.size());
       if (s.line && n > 1) plline(n, s.x.data(), s.y.data());
       if (s.marker && n > 0) plpoin(n, s.x.data(), s.y.data(), s.marker);
       ++index;
     }
+    pllsty(1);
     plcol0(1);
     plwidth(1.5);
     for (const PlotHLine& h : spec.hlines) {
@@ -51,15 +65,28 @@ void Draw(const PlotSpec& spec, const char* device, const std::string& path) {
                h.label.c_str());
       }
     }
-    if (spec.legend && !spec.series.empty()) {
-      // One line of text per series in its colour, bottom left inside the axes.
-      double y = spec.y_min + (0.06 + 0.08 * static_cast<double>(spec.series.size() - 1)) * (spec.y_max - spec.y_min);
-      int i = 2;
-      for (const PlotSeries& s : spec.series) {
-        plcol0(i++);
-        plptex(spec.x_min + 0.02 * (spec.x_max - spec.x_min), y, 1, 0, 0.0, s.name.c_str());
-        y -= 0.08 * (spec.y_max - spec.y_min);
+    if (legend) {
+      const PLINT n = static_cast<PLINT>(spec.series.size());
+      std::vector<PLINT> opts(n), colours(n), styles(n), numbers(n, 1);
+      std::vector<PLFLT> widths(n, 2.0), scales(n, 1.0);
+      std::vector<std::string> symbols(n);
+      std::vector<const char*> texts(n), symbol_ptrs(n);
+      for (PLINT i = 0; i < n; ++i) {
+        const PlotSeries& s = spec.series[static_cast<size_t>(i)];
+        opts[i] = (s.line ? PL_LEGEND_LINE : 0) | (s.marker ? PL_LEGEND_SYMBOL : 0);
+        colours[i] = i + 2;
+        styles[i] = s.style;
+        texts[i] = s.name.c_str();
+        // The marker's glyph (plpoin's codes: 2 +, 4 o, 5 x; others a dot).
+        symbols[i] = s.marker == 2 ? "+" : s.marker == 4 ? "○" : s.marker == 5 ? "×" : "•";
+        symbol_ptrs[i] = symbols[i].c_str();
       }
+      PLFLT width = 0, height = 0;
+      pllegend(&width, &height, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
+               PL_POSITION_RIGHT | PL_POSITION_OUTSIDE | PL_POSITION_VIEWPORT, 0.015, 0.0, 0.05, 0, 1, 1, 0, 0, n,
+               opts.data(), 0.6, 0.75, 1.6, 0.0, colours.data(), texts.data(), nullptr, nullptr, nullptr, nullptr,
+               colours.data(), styles.data(), widths.data(), colours.data(), scales.data(), numbers.data(),
+               symbol_ptrs.data());
     }
     plend1();
   }
@@ -86,11 +113,15 @@ std::string PgfplotsCode(const PlotSpec& spec) {
       << "  ymin=" << spec.y_min << ", ymax=" << spec.y_max << ",\n"
       << "  xlabel={" << spec.x_label << "},\n  ylabel={" << spec.y_label << "},\n"
       << "  xmajorgrids=true, ymajorgrids=true,\n  height=4cm, width=8cm,\n"
-      << "  legend style={at={(1.0,0.34)},anchor=north east,nodes=right},\n]\n";
-  const char* colors[] = {"red", "blue", "black", "teal", "orange"};
-  int i = 0;
+      // The legend beside the axes, never over the curves or the labels.
+      << "  legend style={at={(1.03,1)},anchor=north west,font=\\footnotesize,cells={anchor=west}},\n]\n";
   for (const PlotSeries& s : spec.series) {
-    out << "\\addplot[" << (s.marker ? "mark=x," : "mark=none,") << colors[i++ % 5] << "]\n  coordinates{\n";
+    // Each series in its own colour (and line style), as in the PNG.
+    const char* dashes[] = {"solid", "solid", "dashed", "dotted", "dashdotted", "densely dashed", "loosely dotted",
+                            "densely dotted", "loosely dashed"};
+    const char* mark = !s.marker ? "mark=none," : s.marker == 5 ? "mark=x," : s.marker == 2 ? "mark=+," : s.marker == 4 ? "mark=o," : "mark=*,";
+    out << "\\addplot[" << mark << "color={rgb,255:red," << s.red << ";green,"
+        << s.green << ";blue," << s.blue << "}," << dashes[std::clamp(s.style, 1, 8)] << "]\n  coordinates{\n";
     for (size_t k = 0; k < s.x.size(); ++k) out << "    (" << s.x[k] << "," << s.y[k] << ")\n";
     out << "};\n\\addlegendentry{" << s.name << "}\n";
   }

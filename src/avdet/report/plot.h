@@ -13,6 +13,7 @@ struct PlotSeries {
   int red = 0, green = 0, blue = 255;
   int marker = 0;  // PLplot symbol code; 0: line only
   bool line = true;
+  int style = 1;   // line style: 1 solid, 2..8 PLplot's dashes (pllsty), the same in pgfplots
 };
 
 struct PlotHLine {
@@ -28,7 +29,7 @@ struct PlotSpec {
   std::vector<PlotSeries> series;
   std::vector<PlotHLine> hlines;
   int width = 1000, height = 400;  // pixels of the PNG
-  bool legend = true;
+  bool legend = true;  // beside the axes, on the right (never over the curves)
 };
 
 // Writes `png` and `svg` (either may be empty) atomically.

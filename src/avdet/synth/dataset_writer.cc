@@ -299,7 +299,8 @@ std::vector<SceneSummary> WriteDatasetInto(const DatasetOptions& options,
 }  // namespace
 
 std::vector<SceneSummary> WriteSyntheticDataset(const DatasetOptions& options,
-                                                const std::function<void(const std::string&)>& progress) {
+                                                const std::function<void(const std::string&)>& progress,
+                                                const std::function<void(const std::string&)>& complete) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument(error);
   // Written whole into a temporary folder, then moved into place: an
@@ -309,6 +310,7 @@ std::vector<SceneSummary> WriteSyntheticDataset(const DatasetOptions& options,
   DatasetOptions into = options;
   into.out_dir = folder.work();
   std::vector<SceneSummary> result = WriteDatasetInto(into, progress);
+  if (complete) complete(folder.work());
   folder.Commit();
   return result;
 }

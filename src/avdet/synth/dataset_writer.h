@@ -54,9 +54,13 @@ struct SceneSummary {
   int64_t clipped_samples = 0;
 };
 
-// Writes the dataset; `progress` (may be empty) receives one line per step.
+// Writes the dataset; `progress` (may be empty) receives one line per step;
+// `complete` (may be empty) runs on the whole dataset in its temporary
+// folder (its root, as an argument) before that is put in place, to add
+// files that belong to it (pipelines/spectrograms.h: the snippets).
 std::vector<SceneSummary> WriteSyntheticDataset(const DatasetOptions& options,
-                                                const std::function<void(const std::string&)>& progress = {});
+                                                const std::function<void(const std::string&)>& progress = {},
+                                                const std::function<void(const std::string&)>& complete = {});
 
 // Scene k's options under `options` (its name, seed, duration, dynamics).
 SceneOptions SceneOptionsFor(const DatasetOptions& options, int k);

@@ -1,0 +1,296 @@
+#include "avdet/pipelines/reproduce_models.h"
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <deque>
+#include <exception>
+#include <filesystem>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+
+#include "avdet/pipelines/models.h"
+
+namespace avdet {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A value made once, by whichever job asks first (the others wait for it).
+template <typename T>
+class Shared {
+ public:
+  explicit Shared(std::function<T()> make) : make_(std::move(make)) {}
+  const T& Get() {
+    std::call_once(once_, [&] { value_ = make_(); });
+    return value_;
+  }
+
+ private:
+  std::once_flag once_;
+  std::function<T()> make_;
+  T value_;
+};
+
+// Jobs run by a fixed number of workers; a job may queue more. The first
+// failure stops what has not started and is rethrown by Run.
+class JobQueue {
+ public:
+  void Push(std::function<void()> job) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      jobs_.push_back(std::move(job));
+    }
+    wake_.notify_all();
+  }
+
+  bool failed() const { return failed_.load(); }
+
+  void Run(int workers) {
+    std::vector<std::thread> threads;
+    for (int w = 0; w < workers; ++w) threads.emplace_back([this] { Work(); });
+    for (std::thread& t : threads) t.join();
+    if (error_) std::rethrow_exception(error_);
+  }
+
+ private:
+  void Work() {
+    for (;;) {
+      std::function<void()> job;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        wake_.wait(lock, [&] { return failed_ || !jobs_.empty() || running_ == 0; });
+        if (failed_ || jobs_.empty()) return;
+        job = std::move(jobs_.front());
+        jobs_.pop_front();
+        ++running_;
+      }
+      try {
+        job();
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (!error_) error_ = std::current_exception();
+        failed_ = true;
+      }
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        --running_;
+      }
+      wake_.notify_all();
+    }
+  }
+
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<std::function<void()>> jobs_;
+  int running_ = 0;
+  std::atomic<bool> failed_{false};
+  std::exception_ptr error_;
+};
+
+std::string Seconds(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f s", s);
+  return buf;
+}
+
+std::string Loss(double loss) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4f", loss);
+  return buf;
+}
+
+// The model behind each row of the tables (kAvDetRows, kStudentRows).
+const std::pair<const char*, const char*> kTeacherIds[] = {{"AV-Det 6-channel Oracle", "teacher-6ch-oracle"},
+                                                           {"AV-Det 1-channel", "teacher-1ch"},
+                                                           {"AV-Det 2-channel", "teacher-2ch"},
+                                                           {"AV-Det 4-channel", "teacher-4ch"},
+                                                           {"AV-Det 6-channel", "teacher-6ch"}};
+const std::pair<const char*, const char*> kStudentIds[] = {{"Student 1-channel", "student-1ch"},
+                                                           {"Student 2-channel", "student-2ch"},
+                                                           {"Student 4-channel", "student-4ch"},
+                                                           {"Student 6-channel", "student-6ch"},
+                                                           {"Student RGB Image", "student-rgb"}};
+
+std::string ChannelsId(int count) { return std::to_string(count) + "ch"; }
+
+}  // namespace
+
+ModelStageResult RunReproduceModels(const ModelStageRequest& request,
+                                    const std::function<void(const std::string&)>& progress) {
+  if (request.dataset.empty() || request.out.empty()) throw std::invalid_argument("a dataset and a folder are required");
+  if (request.threads < 1 || request.threads > 64) throw std::invalid_argument("threads: expected 1 to 64");
+  if (std::string error; !request.epochs.IsValid(&error)) throw std::invalid_argument(error);
+  const fs::path out(request.out);
+  std::mutex report_mutex;
+  ModelStageResult result;
+  const auto say = [&](const std::string& line) {
+    std::lock_guard<std::mutex> lock(report_mutex);
+    if (progress) progress(line);
+  };
+  const auto record = [&](const std::string& line) {
+    std::lock_guard<std::mutex> lock(report_mutex);
+    result.models.push_back(line);
+    if (progress) progress(line);
+  };
+  JobQueue queue;
+  // A job's epochs stop at the first failure elsewhere.
+  const auto epochs_check = [&](const models::EpochProgress&) {
+    if (queue.failed()) throw std::runtime_error("stopped: another model failed");
+    if (request.stop && request.stop->load()) throw std::runtime_error("stopped: the main job failed");
+  };
+
+  models::InputOptions all;  // six microphones, spectrograms from the recordings
+  all.spectra_from_audio = true;
+  const auto pairs_options = [&](const models::InputOptions& input, bool oracle) {
+    models::PairSetOptions o;
+    o.dataset = request.dataset;
+    o.input = input;
+    o.oracle = oracle;
+    return o;
+  };
+  Shared<models::PairSet> heuristic([&] { return models::LoadTrainingPairs(pairs_options(all, false)); });
+  // The Oracle's pairs are every training frame: the students' frames too.
+  Shared<models::PairSet> frames([&] { return models::LoadTrainingPairs(pairs_options(all, true)); });
+  Shared<models::PairSet> test([&] { return models::LoadTestInputs(request.dataset, all); });
+
+  models::TrainOptions teacher_train;  // the defaults, one thread
+  teacher_train.seed = request.seed;
+  teacher_train.threads = 1;
+
+  // One teacher: trained, saved, its heatmaps of the test images written
+  // (and with `boxes`, their boxes); returns it for the students' targets.
+  const auto train_teacher = [&](const std::string& id, const models::PairSet& pairs, const models::PairSet& inputs,
+                                 bool oracle, int epochs, bool boxes) {
+    const auto start = std::chrono::steady_clock::now();
+    say(id + ": training on " + std::to_string(pairs.size()) + " pairs, " + std::to_string(epochs) + " epochs");
+    models::TrainOptions t = teacher_train;
+    t.epochs = epochs;
+    TrainTeacherOptions meta;
+    meta.pairs = pairs_options(pairs.input, oracle);
+    meta.train = t;
+    meta.out = (out / (id + ".pt")).string();
+    models::Teacher teacher(pairs.input, meta.embedding, t.seed);
+    const double loss = teacher.Train(pairs, t, epochs_check);
+    teacher.Save(meta.out, TeacherMetadata(meta, pairs, loss));
+    const std::vector<cv::Mat> maps = teacher.Heatmaps(inputs, 1);
+    WriteHeatmapFiles((out / "heatmaps" / id).string(), inputs, maps);
+    if (boxes) WriteResultsFile((out / (id + ".boxes.json")).string(), inputs, HeatmapBoxesOf(maps, inputs, {}));
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    record(id + ".pt: " + std::to_string(pairs.size()) + " pairs (" + std::to_string(pairs.positives()) +
+           " Positive), " + std::to_string(epochs) + " epochs, final loss " + Loss(loss) + ", " + Seconds(s));
+    return teacher;
+  };
+
+  // One student on the teacher's boxes of every training frame.
+  std::vector<std::vector<Box>> targets;  // written once, before any student job is queued
+  const std::string targets_file = "teacher-6ch.train_boxes.json";
+  const auto train_student = [&](const std::string& id, const models::PairSet& set, const models::PairSet& inputs,
+                                 models::StudentInput kind, int epochs) {
+    const auto start = std::chrono::steady_clock::now();
+    say(id + ": training on " + std::to_string(set.size()) + " frames, " + std::to_string(epochs) + " epochs");
+    TrainStudentOptions meta;
+    meta.dataset = request.dataset;
+    meta.input = set.input;
+    meta.student.input = kind;
+    meta.train.epochs = epochs;
+    meta.train.seed = request.seed;
+    meta.train.threads = 1;
+    meta.teacher_boxes = (out / targets_file).string();
+    meta.out = (out / (id + ".pt")).string();
+    models::Student student(set.input, meta.student, meta.train.seed);
+    TrainStudentResult r;
+    r.frames = set.size();
+    for (const auto& b : targets) {
+      r.boxes += b.size();
+      r.frames_with_boxes += b.empty() ? 0 : 1;
+    }
+    r.loss = student.Train(set, targets, meta.train, epochs_check);
+    student.Save(meta.out, StudentMetadata(meta, set, r));
+    WriteResultsFile((out / (id + ".results.json")).string(), inputs, student.Predict(inputs, {}, 1));
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    record(id + ".pt: " + std::to_string(set.size()) + " frames (" + std::to_string(r.frames_with_boxes) +
+           " with the teacher's " + std::to_string(r.boxes) + " boxes), " + std::to_string(epochs) +
+           " epochs, final loss " + Loss(r.loss) + ", " + Seconds(s));
+  };
+
+  const std::vector<int> counts = request.quick ? std::vector<int>{6} : std::vector<int>{6, 1, 2, 4};
+  const auto queue_students = [&] {
+    // The longest first (the image student), so that no worker idles at the end.
+    if (!request.quick) {
+      queue.Push([&] {
+        train_student("student-rgb", frames.Get(), test.Get(), models::StudentInput::kImage, request.epochs.image_student);
+      });
+    }
+    for (const int k : counts) {
+      queue.Push([&, k] {
+        const std::vector<int> channels = models::ChannelsForCount(k);
+        train_student("student-" + ChannelsId(k), models::SelectChannels(frames.Get(), channels),
+                      models::SelectChannels(test.Get(), channels), models::StudentInput::kAudio,
+                      request.quick ? request.epochs.quick_student : request.epochs.student);
+      });
+    }
+  };
+  // The 6-channel teacher first: the students wait for its boxes.
+  queue.Push([&] {
+    const models::Teacher teacher =
+        train_teacher("teacher-6ch", heuristic.Get(), test.Get(), false, request.epochs.teacher, true);
+    const models::PairSet& f = frames.Get();
+    const std::vector<cv::Mat> maps = teacher.Heatmaps(f, 1);
+    const std::vector<std::vector<Detection>> boxes = HeatmapBoxesOf(maps, f, {});
+    WriteResultsFile((out / targets_file).string(), f, boxes);
+    targets.assign(boxes.size(), {});
+    for (size_t i = 0; i < boxes.size(); ++i) {
+      for (const Detection& d : boxes[i]) targets[i].push_back(d.box);
+    }
+    queue_students();
+  });
+  // The training frames and the test images load beside the first teacher.
+  queue.Push([&] {
+    (void)frames.Get();
+    (void)test.Get();
+  });
+  if (!request.quick) {
+    queue.Push([&] { train_teacher("teacher-6ch-oracle", frames.Get(), test.Get(), true, request.epochs.oracle, false); });
+    for (const int k : {1, 2, 4}) {
+      queue.Push([&, k] {
+        const std::vector<int> channels = models::ChannelsForCount(k);
+        train_teacher("teacher-" + ChannelsId(k), models::SelectChannels(heuristic.Get(), channels),
+                      models::SelectChannels(test.Get(), channels), false, request.epochs.teacher, false);
+      });
+    }
+    for (const double snr : request.snr_db) {
+      queue.Push([&, snr] {
+        models::InputOptions noisy = all;
+        noisy.snr_db = snr;
+        noisy.noise_seed = request.seed;
+        char id[64];
+        std::snprintf(id, sizeof id, "teacher-6ch-snr%g", snr);
+        train_teacher(id, models::LoadTrainingPairs(pairs_options(noisy, false)),
+                      models::LoadTestInputs(request.dataset, noisy), false, request.epochs.teacher, true);
+      });
+    }
+  }
+  queue.Run(request.threads);
+
+  // The rows, in the tables' order.
+  for (const auto& [row, id] : kTeacherIds) {
+    if (fs::exists(out / "heatmaps" / id)) result.teachers.emplace_back(row, std::string("heatmaps/") + id);
+  }
+  for (const auto& [row, id] : kStudentIds) {
+    if (fs::exists(out / (std::string(id) + ".results.json"))) result.students.emplace_back(row, std::string(id) + ".results.json");
+  }
+  if (!request.quick) {
+    for (const double snr : request.snr_db) {
+      char id[64];
+      std::snprintf(id, sizeof id, "teacher-6ch-snr%g.boxes.json", snr);
+      result.snr.emplace_back(snr, id);
+    }
+  }
+  result.snr.emplace_back(std::nullopt, "teacher-6ch.boxes.json");
+  return result;
+}
+
+}  // namespace avdet
