@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Installs the dependencies, builds avdet and runs the main job: `avdet
-# reproduce`, which generates the synthetic dataset, runs every baseline,
-# scores them into Table I with bootstrap intervals beside the paper's
-# figures, runs the volume heuristic and the SNR sweep, and links it all
-# from out/reproduce/index.md.
+# reproduce`, which generates the synthetic dataset, trains the reference
+# models beside every baseline, scores them into Tables I and II with
+# bootstrap intervals beside the paper's figures, runs the volume heuristic
+# and the SNR sweep with the models' AP@0.1, and links it all from
+# out/reproduce/index.md (7.5 minutes on 2 cores).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh

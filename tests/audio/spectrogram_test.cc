@@ -123,5 +123,39 @@ TEST(SpectrogramJob, WritesThePublishedLayoutAndRefusesForeignFolders) {
   }
 }
 
+// `avdet synth --spectrograms`: the dataset arrives with its snippets, one
+// per image, channel and kind, or not at all.
+TEST(SpectrogramJob, TheSyntheticDatasetCanCarryItsSnippets) {
+  testing::ScratchDir dir;
+  synth::DatasetOptions d;
+  d.out_dir = (dir.path() / "ds").string();
+  d.scenes = 1;
+  d.dynamic_scenes = 0;
+  d.minutes = 0.1;
+  SpectrogramJobOptions snippets;
+  snippets.wav = false;
+  snippets.channels = {0, 5};
+  std::vector<std::string> lines;
+  const auto scenes = WriteSyntheticDatasetWithSnippets(d, snippets, [&](const std::string& l) { lines.push_back(l); });
+  ASSERT_EQ(scenes.size(), 1u);
+  const fs::path eval = fs::path(d.out_dir) / "train" / scenes[0].name / "eval";
+  size_t frames = 0;
+  for (const auto& e : fs::directory_iterator(eval / "cam0_rectified")) frames += e.is_regular_file();
+  EXPECT_EQ(static_cast<int>(frames), scenes[0].frames);
+  for (const char* folder : {"spec0-1.0", "spec5-1.0"}) {
+    size_t pngs = 0;
+    for (const auto& e : fs::directory_iterator(eval / folder)) pngs += e.path().extension() == ".png";
+    EXPECT_EQ(pngs, frames) << folder;
+  }
+  EXPECT_FALSE(fs::exists(eval / "spec1-1.0"));
+  EXPECT_FALSE(fs::exists(eval / "wav0-1.0"));
+  EXPECT_NE(lines.back().find("spectrogram snippets written"), std::string::npos);
+  // Invalid snippet options are refused before anything is written.
+  snippets.channels = {-1};
+  d.out_dir = (dir.path() / "other").string();
+  EXPECT_THROW(WriteSyntheticDatasetWithSnippets(d, snippets), std::invalid_argument);
+  EXPECT_FALSE(fs::exists(d.out_dir));
+}
+
 }  // namespace
 }  // namespace avdet

@@ -217,21 +217,25 @@ ModelStageResult RunReproduceModels(const ModelStageRequest& request,
   };
 
   const std::vector<int> counts = request.quick ? std::vector<int>{6} : std::vector<int>{6, 1, 2, 4};
+  // The students after the teachers, the longest first (measured: queued
+  // ahead of the waiting teachers, the job took 8 min 21 s instead of 7 min
+  // 33 s here).
   const auto queue_students = [&] {
-    // The longest first (the image student), so that no worker idles at the end.
+    std::vector<std::function<void()>> jobs;
     if (!request.quick) {
-      queue.Push([&] {
+      jobs.push_back([&] {
         train_student("student-rgb", frames.Get(), test.Get(), models::StudentInput::kImage, request.epochs.image_student);
       });
     }
     for (const int k : counts) {
-      queue.Push([&, k] {
+      jobs.push_back([&, k] {
         const std::vector<int> channels = models::ChannelsForCount(k);
         train_student("student-" + ChannelsId(k), models::SelectChannels(frames.Get(), channels),
                       models::SelectChannels(test.Get(), channels), models::StudentInput::kAudio,
                       request.quick ? request.epochs.quick_student : request.epochs.student);
       });
     }
+    for (auto& job : jobs) queue.Push(std::move(job));
   };
   // The 6-channel teacher first: the students wait for its boxes.
   queue.Push([&] {
