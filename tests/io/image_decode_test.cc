@@ -267,6 +267,29 @@ TEST(DecodeImageTest, SizeIsCheckedBeforeDecoding) {
   EXPECT_NO_THROW(DecodeQuietly(Sample("dash_000.png"), ImageDecodeMode::kColor, 307200));
 }
 
+// Only JPEG, PNG, BMP and TIFF reach a decoder: a file that looks like
+// DICOM to OpenCV (GDCM aborted the process on this one, a fuzzer's find)
+// is refused by its first bytes; BMP and TIFF still decode.
+TEST(DecodeImageTest, OnlyTheFourFrameFormatsReachADecoder) {
+  testing::ScratchDir dir;
+  std::string dicom(128, '\0');
+  dicom += "DICM";
+  dicom += std::string("\x02\0\x10\0UI\x14\0", 8);
+  const std::string fake = dir.Write("frame", dicom);
+  const std::string m = ErrorOf(fake);
+  EXPECT_NE(m.find("not a JPEG, PNG, BMP or TIFF image (it starts with bytes 00 00 00 00)"), std::string::npos) << m;
+  const std::string png_like = dir.Write("frame2", std::string("\x89PNN10__cxxabiv1", 18) + std::string(110, '\0') + "DICM");
+  EXPECT_NE(ErrorOf(png_like).find("it starts with bytes 89 50 4e 4e"), std::string::npos);
+  const cv::Mat grey(6, 5, CV_8UC1, cv::Scalar(77));
+  for (const char* name : {"a.bmp", "a.tiff"}) {
+    const std::string path = (dir.path() / name).string();
+    ASSERT_TRUE(cv::imwrite(path, grey));
+    const cv::Mat back = DecodeImage(path, ImageDecodeMode::kUnchanged, kLimit);
+    EXPECT_EQ(back.size(), grey.size()) << name;
+    EXPECT_EQ(back.at<uchar>(2, 3), 77) << name;
+  }
+}
+
 TEST(DecodeImageTest, WhatIsNotAFileIsRefused) {
   testing::ScratchDir dir;
   EXPECT_THROW(DecodeImage(dir.path().string(), ImageDecodeMode::kColor, kLimit), InputError);

@@ -297,7 +297,23 @@ cv::Mat DecodePng(const std::string& path, FILE* file, ImageDecodeMode mode, int
   return image;
 }
 
-// ---- everything else ----
+// ---- BMP and TIFF ----
+
+bool IsBmpOrTiff(const unsigned char* head, size_t got) {
+  if (got >= 2 && head[0] == 'B' && head[1] == 'M') return true;
+  if (got >= 4 && head[0] == 'I' && head[1] == 'I' && head[2] == 42 && head[3] == 0) return true;
+  return got >= 4 && head[0] == 'M' && head[1] == 'M' && head[2] == 0 && head[3] == 42;
+}
+
+std::string FirstBytes(const unsigned char* head, size_t got) {
+  std::string text;
+  char buf[8];
+  for (size_t i = 0; i < got && i < 4; ++i) {
+    std::snprintf(buf, sizeof buf, "%s%02x", i ? " " : "", head[i]);
+    text += buf;
+  }
+  return text;
+}
 
 cv::Mat Fallback(const std::string& path, ImageDecodeMode mode) {
   std::vector<uchar> bytes;
@@ -319,9 +335,10 @@ cv::Mat Fallback(const std::string& path, ImageDecodeMode mode) {
 
 cv::Mat DecodeImage(const std::string& path, ImageDecodeMode mode, int64_t max_pixels) {
   unsigned char head[8] = {};
+  size_t got = 0;
   {
     File file(path);
-    const size_t got = std::fread(head, 1, sizeof head, file.get());
+    got = std::fread(head, 1, sizeof head, file.get());
     if (got == 0) throw InputError(path, "", "empty file; expected an image");
     std::rewind(file.get());
     if (got >= 3 && head[0] == 0xFF && head[1] == 0xD8 && head[2] == 0xFF) {
@@ -331,6 +348,9 @@ cv::Mat DecodeImage(const std::string& path, ImageDecodeMode mode, int64_t max_p
   }
   // A .jpg or .png that is neither: ReadImageSize's message says what it starts with.
   if (IsSupportedImageExtension(std::filesystem::path(path).extension().string())) ReadImageSize(path);
+  if (!IsBmpOrTiff(head, got)) {
+    throw InputError(path, "", "not a JPEG, PNG, BMP or TIFF image (it starts with bytes " + FirstBytes(head, got) + ")");
+  }
   cv::Mat image = Fallback(path, mode);
   CheckPixels(path, static_cast<unsigned long>(image.cols), static_cast<unsigned long>(image.rows), max_pixels);
   return image;

@@ -26,10 +26,14 @@
 //     IMREAD_COLOR (16-bit samples keep their high byte, palettes and grey
 //     expanded, alpha dropped); kUnchanged: the samples as stored (1 to 4
 //     channels, 8 or 16 bits, BGR(A) order), as IMREAD_UNCHANGED.
-//   Other types (BMP, TIFF): cv::imdecode, a cv::Exception or an empty
-//     result becoming an InputError; the size is checked after decoding
-//     (OpenCV's own limit, OPENCV_IO_MAX_IMAGE_PIXELS, 2^30 by default,
-//     bounds the allocation).
+//   BMP and TIFF (by their signatures, "BM", "II*\0", "MM\0*"):
+//     cv::imdecode, a cv::Exception or an empty result becoming an
+//     InputError; the size is checked after decoding (OpenCV's own limit,
+//     OPENCV_IO_MAX_IMAGE_PIXELS, 2^30 by default, bounds the allocation).
+//   Anything else is an InputError naming its first bytes: OpenCV's other
+//     decoders (DICOM through GDCM, which aborts the process on some
+//     malformed files, EXR, HDR, ...) are never reached, as no camera frame
+//     is in those formats.
 //
 // JPEG and PNG sizes are checked against `max_pixels` from the header,
 // before the pixels are allocated. A file that does not start with the signature of its type
