@@ -277,9 +277,9 @@ TEST(DecodeImageTest, OnlyTheFourFrameFormatsReachADecoder) {
   dicom += std::string("\x02\0\x10\0UI\x14\0", 8);
   const std::string fake = dir.Write("frame", dicom);
   const std::string m = ErrorOf(fake);
-  EXPECT_NE(m.find("not a JPEG, PNG, BMP or TIFF image (it starts with bytes 00 00 00 00)"), std::string::npos) << m;
-  const std::string png_like = dir.Write("frame2", std::string("\x89PNN10__cxxabiv1", 18) + std::string(110, '\0') + "DICM");
-  EXPECT_NE(ErrorOf(png_like).find("it starts with bytes 89 50 4e 4e"), std::string::npos);
+  EXPECT_NE(m.find("not a JPEG, PNG, BMP or TIFF image (it starts with 0x00 0x00 0x00 0x00)"), std::string::npos) << m;
+  const std::string png_like = dir.Write("frame2", std::string("\x89PNN10__cxxabiv1") + std::string(110, '\0') + "DICM");
+  EXPECT_NE(ErrorOf(png_like).find("it starts with 0x89 0x50 0x4e 0x4e)"), std::string::npos);
   const cv::Mat grey(6, 5, CV_8UC1, cv::Scalar(77));
   for (const char* name : {"a.bmp", "a.tiff"}) {
     const std::string path = (dir.path() / name).string();

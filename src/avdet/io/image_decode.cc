@@ -2,6 +2,7 @@
 
 // clang-format off
 #include <cstddef>
+#include <algorithm>
 #include <cstdio>  // jpeglib.h needs FILE and size_t first
 #include <jpeglib.h>
 #include <jerror.h>
@@ -305,15 +306,6 @@ bool IsBmpOrTiff(const unsigned char* head, size_t got) {
   return got >= 4 && head[0] == 'M' && head[1] == 'M' && head[2] == 0 && head[3] == 42;
 }
 
-std::string FirstBytes(const unsigned char* head, size_t got) {
-  std::string text;
-  char buf[8];
-  for (size_t i = 0; i < got && i < 4; ++i) {
-    std::snprintf(buf, sizeof buf, "%s%02x", i ? " " : "", head[i]);
-    text += buf;
-  }
-  return text;
-}
 
 cv::Mat Fallback(const std::string& path, ImageDecodeMode mode) {
   std::vector<uchar> bytes;
@@ -349,7 +341,7 @@ cv::Mat DecodeImage(const std::string& path, ImageDecodeMode mode, int64_t max_p
   // A .jpg or .png that is neither: ReadImageSize's message says what it starts with.
   if (IsSupportedImageExtension(std::filesystem::path(path).extension().string())) ReadImageSize(path);
   if (!IsBmpOrTiff(head, got)) {
-    throw InputError(path, "", "not a JPEG, PNG, BMP or TIFF image (it starts with bytes " + FirstBytes(head, got) + ")");
+    throw InputError(path, "", "not a JPEG, PNG, BMP or TIFF image (it starts with " + HexBytes(head, std::min<size_t>(got, 4)) + ")");
   }
   cv::Mat image = Fallback(path, mode);
   CheckPixels(path, static_cast<unsigned long>(image.cols), static_cast<unsigned long>(image.rows), max_pixels);

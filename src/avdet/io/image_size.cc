@@ -298,6 +298,9 @@ std::string LowerExtension(const std::string& path) {
   return ext;
 }
 
+
+}  // namespace
+
 std::string HexBytes(const unsigned char* data, size_t size) {
   static constexpr char kHex[] = "0123456789abcdef";
   std::string out;
@@ -309,8 +312,6 @@ std::string HexBytes(const unsigned char* data, size_t size) {
   }
   return out;
 }
-
-}  // namespace
 
 bool IsSupportedImageExtension(const std::string& extension) {
   const std::string ext = LowerExtension("x" + extension);

@@ -49,6 +49,9 @@ bool IsSupportedImageExtension(const std::string& extension);
 // The size of the image at `path`; throws InputError (see above).
 ImageSize ReadImageSize(const std::string& path);
 
+// `size` bytes as "0x89 0x50 ...", for messages that say what a file starts with.
+std::string HexBytes(const unsigned char* data, size_t size);
+
 // The EXIF orientation (IFD0 tag 274, 1..8) of an APP1 payload that starts
 // with "Exif\0\0", read with libexif; 1 when the tag is absent, the block
 // unreadable or the value outside 1..8.

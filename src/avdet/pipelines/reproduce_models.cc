@@ -116,6 +116,13 @@ const std::pair<const char*, const char*> kStudentIds[] = {{"Student 1-channel",
 
 std::string ChannelsId(int count) { return std::to_string(count) + "ch"; }
 
+// The Fig. 4 teacher trained at `snr` dB.
+std::string SnrTeacherId(double snr) {
+  char id[64];
+  std::snprintf(id, sizeof id, "teacher-6ch-snr%g", snr);
+  return id;
+}
+
 }  // namespace
 
 ModelStageResult RunReproduceModels(const ModelStageRequest& request,
@@ -186,6 +193,7 @@ ModelStageResult RunReproduceModels(const ModelStageRequest& request,
 
   // One student on the teacher's boxes of every training frame.
   std::vector<std::vector<Box>> targets;  // written once, before any student job is queued
+  TrainStudentResult counts_of_targets;   // their frames and boxes, counted then
   const std::string targets_file = "teacher-6ch.train_boxes.json";
   const auto train_student = [&](const std::string& id, const models::PairSet& set, const models::PairSet& inputs,
                                  models::StudentInput kind, int epochs) {
@@ -201,12 +209,7 @@ ModelStageResult RunReproduceModels(const ModelStageRequest& request,
     meta.teacher_boxes = (out / targets_file).string();
     meta.out = (out / (id + ".pt")).string();
     models::Student student(set.input, meta.student, meta.train.seed);
-    TrainStudentResult r;
-    r.frames = set.size();
-    for (const auto& b : targets) {
-      r.boxes += b.size();
-      r.frames_with_boxes += b.empty() ? 0 : 1;
-    }
+    TrainStudentResult r = counts_of_targets;
     r.loss = student.Train(set, targets, meta.train, epochs_check);
     student.Save(meta.out, StudentMetadata(meta, set, r));
     WriteResultsFile((out / (id + ".results.json")).string(), inputs, student.Predict(inputs, {}, 1));
@@ -248,7 +251,10 @@ ModelStageResult RunReproduceModels(const ModelStageRequest& request,
     targets.assign(boxes.size(), {});
     for (size_t i = 0; i < boxes.size(); ++i) {
       for (const Detection& d : boxes[i]) targets[i].push_back(d.box);
+      counts_of_targets.boxes += boxes[i].size();
+      counts_of_targets.frames_with_boxes += boxes[i].empty() ? 0 : 1;
     }
+    counts_of_targets.frames = f.size();
     queue_students();
   });
   // The training frames and the test images load beside the first teacher.
@@ -270,9 +276,7 @@ ModelStageResult RunReproduceModels(const ModelStageRequest& request,
         models::InputOptions noisy = all;
         noisy.snr_db = snr;
         noisy.noise_seed = request.seed;
-        char id[64];
-        std::snprintf(id, sizeof id, "teacher-6ch-snr%g", snr);
-        train_teacher(id, models::LoadTrainingPairs(pairs_options(noisy, false)),
+        train_teacher(SnrTeacherId(snr), models::LoadTrainingPairs(pairs_options(noisy, false)),
                       models::LoadTestInputs(request.dataset, noisy), false, request.epochs.teacher, true);
       });
     }
@@ -287,11 +291,7 @@ ModelStageResult RunReproduceModels(const ModelStageRequest& request,
     if (fs::exists(out / (std::string(id) + ".results.json"))) result.students.emplace_back(row, std::string(id) + ".results.json");
   }
   if (!request.quick) {
-    for (const double snr : request.snr_db) {
-      char id[64];
-      std::snprintf(id, sizeof id, "teacher-6ch-snr%g.boxes.json", snr);
-      result.snr.emplace_back(snr, id);
-    }
+    for (const double snr : request.snr_db) result.snr.emplace_back(snr, SnrTeacherId(snr) + ".boxes.json");
   }
   result.snr.emplace_back(std::nullopt, "teacher-6ch.boxes.json");
   return result;
