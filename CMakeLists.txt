@@ -37,6 +37,21 @@ endif()
 if(AVDET_NATIVE)
   add_compile_options(-march=native)
 endif()
+# Each target's sources compiled in batches of 8 as one translation unit:
+# the headers they share are parsed once per batch (a clean build in about
+# half the compile time). Off for an edit-compile loop that rebuilds one file.
+option(AVDET_UNITY_BUILD "Compile each target's sources in batches (CMake's unity build)" ON)
+set(CMAKE_UNITY_BUILD ${AVDET_UNITY_BUILD})
+# lld where the compiler can use it (scripts/install-deps.sh installs it):
+# the test, benchmark and module links take a fraction of GNU ld's time.
+option(AVDET_LLD "Link with lld when it is installed" ON)
+if(AVDET_LLD)
+  include(CheckLinkerFlag)
+  check_linker_flag(CXX -fuse-ld=lld AVDET_HAVE_LLD)
+  if(AVDET_HAVE_LLD)
+    add_link_options(-fuse-ld=lld)
+  endif()
+endif()
 # No fused multiply-add contraction: IoU and AP agree bit for bit with the
 # reference evaluators only when every operation rounds as written.
 add_compile_options(-Wall -Wextra -Wpedantic -ffp-contract=off)

@@ -38,3 +38,5 @@ add_dependencies(process_benchmark avdet_cli)
 # Compares a benchmark pass with the committed figures (scripts/bench.sh).
 add_executable(compare_benchmarks compare_benchmarks.cc)
 target_link_libraries(compare_benchmarks PRIVATE nlohmann_json::nlohmann_json CLI11::CLI11)
+# A tool, not a measurement: compiled for compile time (22 s at -O3, 9 at -O1).
+target_compile_options(compare_benchmarks PRIVATE -O1)

@@ -5,7 +5,10 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 CONFIG REQUIRED)
 
 set(AVDET_PYTHON_PACKAGE_DIR ${CMAKE_BINARY_DIR}/python/avdet)
-pybind11_add_module(_avdet src/avdet_module.cc)
+# NO_EXTRAS: without pybind11's link-time optimization, whose GCC objects lld
+# (the project's linker where installed) cannot read; the module's one file
+# only binds the library, which is compiled without it.
+pybind11_add_module(_avdet NO_EXTRAS src/avdet_module.cc)
 target_link_libraries(_avdet PRIVATE avdet::avdet avdet::media)
 set_target_properties(_avdet PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${AVDET_PYTHON_PACKAGE_DIR})
 

@@ -13,6 +13,7 @@
 # committed one is marked and listed at the end; timing never fails the run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source scripts/build-env.sh
 mode=full
 if [ "${1:-}" = "--quick" ]; then
   mode=quick

@@ -11,6 +11,7 @@
 # script exits 1; make each one a case of tests/data/bad/ once fixed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source scripts/build-env.sh
 seconds=${1:-60}
 shift || true
 all=(voc_xml coco_gt coco_results splits manifest published labels frame_name image_size yolo categories flo npy audio

@@ -7,7 +7,7 @@ SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 $SUDO apt-get update -qq
 DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends \
-  cmake make g++ pkgconf \
+  cmake make ninja-build lld g++ pkgconf \
   nlohmann-json3-dev libsimdjson-dev libpugixml-dev libdlib-dev libcli11-dev \
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libsndfile1-dev \
   libplplot-dev plplot-driver-cairo \

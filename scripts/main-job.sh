@@ -7,6 +7,7 @@
 # out/reproduce/index.md (7.5 minutes on 2 cores).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source scripts/build-env.sh
 scripts/install-deps.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j"$(nproc)"

@@ -7,6 +7,7 @@
 #                                fails the run
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source scripts/build-env.sh
 if [ "${1:-}" = "--sanitize" ]; then
   build=build-asan
   cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \

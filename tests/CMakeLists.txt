@@ -142,6 +142,8 @@ if(AVDET_MODELS)
   avdet_add_test(models_test LABEL end-to-end DATASET NO_PCH ENV OPENBLAS_NUM_THREADS=1 SOURCES
     models/models_pipeline_test.cc
     pipelines/reproduce_models_test.cc)
+  # One translation unit: libtorch's headers parsed once for both files.
+  set_target_properties(models_unit_test PROPERTIES UNITY_BUILD ON)
   foreach(t models_unit_test models_test)
     target_link_libraries(${t} PRIVATE avdet::models torch)
     target_include_directories(${t} SYSTEM PRIVATE ${AVDET_TORCH_INCLUDES})

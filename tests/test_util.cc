@@ -7,8 +7,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <random>
 #include <sstream>
+
+#include <gtest/gtest.h>
 
 namespace avdet::testing {
 
@@ -46,7 +49,23 @@ int RunCommand(const std::string& command, std::string* output) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-std::string Quote(const std::string& text) { return "'" + text + "'"; }
+std::string Quote(const std::string& text) {
+  std::string quoted = "'";
+  for (const char c : text) {
+    if (c == '\'') {
+      quoted += "'\\''";
+    } else {
+      quoted += c;
+    }
+  }
+  return quoted + "'";
+}
+
+size_t KeyIndex(const GroundTruthSet& gt, const std::string& key) {
+  const std::optional<size_t> i = gt.FindByKey(key);
+  EXPECT_TRUE(i.has_value()) << "image key " << key;
+  return i.value_or(0);
+}
 
 int RunAvdet(const std::string& args, std::string* output) {
   return RunCommand(Quote(AVDET_BINARY) + " " + args, output);

@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <string>
 
+#include "avdet/core/dataset.h"
+
 namespace avdet::testing {
 
 // tests/data/<relative>
@@ -25,7 +27,7 @@ class ScratchDir {
 // Runs a shell command; returns its exit status and fills stdout+stderr.
 int RunCommand(const std::string& command, std::string* output);
 
-// `text` in single quotes, for a shell command line.
+// `text` as one shell word: in single quotes, its own quotes escaped.
 std::string Quote(const std::string& text);
 
 // Runs the avdet program with `args` (quoted as needed); returns its exit
@@ -41,5 +43,10 @@ const std::string& SharedSyntheticDataset();
 
 // The bytes of a file; "" when it cannot be read.
 std::string ReadFileBytes(const std::string& path);
+inline std::string ReadFile(const std::filesystem::path& path) { return ReadFileBytes(path.string()); }
+
+// The index of the image with `key` in `gt` (a test failure and 0 when none
+// has it).
+size_t KeyIndex(const GroundTruthSet& gt, const std::string& key);
 
 }  // namespace avdet::testing

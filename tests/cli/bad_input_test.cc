@@ -49,7 +49,7 @@ std::string Replace(std::string s, const std::string& from, const std::string& t
   return s;
 }
 
-std::string Quote(const std::string& s) { return "'" + Replace(s, "'", "'\\''") + "'"; }
+using testing::Quote;
 
 // Regular files under `dir`, recursively (directories a command made and
 // left empty are not output).

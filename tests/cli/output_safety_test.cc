@@ -21,9 +21,9 @@ using testing::ScratchDir;
 
 using testing::Quote;
 
-const auto& Avdet = testing::RunAvdet;
+using testing::RunAvdet;
 
-std::string ReadFile(const std::filesystem::path& path) { return testing::ReadFileBytes(path.string()); }
+using testing::ReadFile;
 
 std::string Sample(const std::string& name) { return testing::DataPath("samples/" + name); }
 
@@ -40,7 +40,7 @@ std::vector<std::string> Temporaries(const fs::path& dir) {
 std::string Synth(const fs::path& where, int scenes) {
   std::string output;
   const std::string path = where.string();
-  EXPECT_EQ(Avdet("synth --out " + Quote(path) + " --scenes " + std::to_string(scenes) +
+  EXPECT_EQ(RunAvdet("synth --out " + Quote(path) + " --scenes " + std::to_string(scenes) +
                       " --dynamic 0 --minutes 0.1 --seed 3 --quiet",
                   &output),
             0)
@@ -54,7 +54,7 @@ TEST(OutputSafety, ScoreNeverWritesOverItsInput) {
   fs::copy_file(Sample("pred.json"), pred);
   const std::string before = ReadFile(pred);
   std::string output;
-  EXPECT_EQ(Avdet("score --gt " + Quote(Sample("gt_coco.json")) + " --pred " + Quote(pred.string()) + " --out " +
+  EXPECT_EQ(RunAvdet("score --gt " + Quote(Sample("gt_coco.json")) + " --pred " + Quote(pred.string()) + " --out " +
                       Quote(pred.string()),
                   &output),
             1);
@@ -63,7 +63,7 @@ TEST(OutputSafety, ScoreNeverWritesOverItsInput) {
   fs::create_symlink(pred, dir.path() / "link.json");
   fs::create_hard_link(pred, dir.path() / "hard.json");
   for (const char* alias : {"link.json", "hard.json"}) {
-    EXPECT_EQ(Avdet("score --gt " + Quote(Sample("gt_coco.json")) + " --pred " + Quote(pred.string()) + " --out " +
+    EXPECT_EQ(RunAvdet("score --gt " + Quote(Sample("gt_coco.json")) + " --pred " + Quote(pred.string()) + " --out " +
                         Quote((dir.path() / alias).string()),
                     &output),
               1)
@@ -80,7 +80,7 @@ TEST(OutputSafety, BaselineNeverWritesOverAFrameOrItsDetections) {
   for (const auto& e : fs::directory_iterator(frames)) {
     const std::string frame = e.path().string();
     const std::string before = ReadFile(frame);
-    EXPECT_EQ(Avdet("baseline framediff --frames " + Quote(frames.string()) + " --quiet --out " + Quote(frame), &output),
+    EXPECT_EQ(RunAvdet("baseline framediff --frames " + Quote(frames.string()) + " --quiet --out " + Quote(frame), &output),
               1);
     EXPECT_THAT(output, HasSubstr("avdet: error: " + frame));
     EXPECT_EQ(ReadFile(frame), before);
@@ -89,7 +89,7 @@ TEST(OutputSafety, BaselineNeverWritesOverAFrameOrItsDetections) {
   const fs::path det = dir.path() / "d.json";
   fs::copy_file(Sample("detections.json"), det);
   const std::string before = ReadFile(det);
-  EXPECT_EQ(Avdet("baseline detector --frames " + Quote(frames.string()) + " --detections " + Quote(det.string()) +
+  EXPECT_EQ(RunAvdet("baseline detector --frames " + Quote(frames.string()) + " --detections " + Quote(det.string()) +
                       " --quiet --out " + Quote(det.string()),
                   &output),
             1);
@@ -101,15 +101,15 @@ TEST(OutputSafety, ReproduceChecksItsOptionsAndNeverDeletesWhatItDidNotWrite) {
   fs::create_directories(dir.path() / "x" / "dataset");
   std::ofstream(dir.path() / "x" / "dataset" / "precious.txt") << "keep";
   std::string output;
-  EXPECT_EQ(Avdet("reproduce --out " + Quote((dir.path() / "x").string()) + " --resamples 0", &output), 1);
+  EXPECT_EQ(RunAvdet("reproduce --out " + Quote((dir.path() / "x").string()) + " --resamples 0", &output), 1);
   EXPECT_THAT(output, HasSubstr("--resamples"));
-  EXPECT_EQ(Avdet("reproduce --out " + Quote((dir.path() / "x").string()) + " --row foo", &output), 1);
+  EXPECT_EQ(RunAvdet("reproduce --out " + Quote((dir.path() / "x").string()) + " --row foo", &output), 1);
   EXPECT_THAT(output, HasSubstr("NAME=FILE"));
-  EXPECT_EQ(Avdet("reproduce --out " + Quote((dir.path() / "x").string()) + " --row Nope=f.json", &output), 1);
+  EXPECT_EQ(RunAvdet("reproduce --out " + Quote((dir.path() / "x").string()) + " --row Nope=f.json", &output), 1);
   EXPECT_THAT(output, HasSubstr("no row is named \"Nope\""));
-  EXPECT_EQ(Avdet("reproduce --out " + Quote((dir.path() / "x").string()) + " --threads -1", &output), 1);
+  EXPECT_EQ(RunAvdet("reproduce --out " + Quote((dir.path() / "x").string()) + " --threads -1", &output), 1);
   // Valid options, a folder avdet did not write: refused, untouched.
-  EXPECT_EQ(Avdet("reproduce --out " + Quote((dir.path() / "x").string()), &output), 1);
+  EXPECT_EQ(RunAvdet("reproduce --out " + Quote((dir.path() / "x").string()), &output), 1);
   EXPECT_THAT(output, HasSubstr("was not written by avdet"));
   EXPECT_EQ(ReadFile(dir.path() / "x" / "dataset" / "precious.txt"), "keep");
 }
@@ -127,7 +127,7 @@ TEST(OutputSafety, SynthReplacesOnlyItsOwnFolderAndLeavesNoStaleScenes) {
   fs::create_directories(dir.path() / "mine");
   std::ofstream(dir.path() / "mine" / "notes.txt") << "mine";
   std::string output;
-  EXPECT_EQ(Avdet("synth --out " + Quote((dir.path() / "mine").string()) + " --scenes 1 --minutes 0.1 --quiet", &output),
+  EXPECT_EQ(RunAvdet("synth --out " + Quote((dir.path() / "mine").string()) + " --scenes 1 --minutes 0.1 --quiet", &output),
             1);
   EXPECT_THAT(output, HasSubstr("was not written by avdet"));
   EXPECT_EQ(ReadFile(dir.path() / "mine" / "notes.txt"), "mine");
@@ -138,11 +138,11 @@ TEST(OutputSafety, AFailedHeuristicLeavesTheEarlierOutputAsItWas) {
   const std::string ds = Synth(dir.path() / "ds", 2);
   const fs::path out = dir.path() / "h";
   std::string output;
-  ASSERT_EQ(Avdet("heuristic --dataset " + Quote(ds + "/train") + " --out " + Quote(out.string()), &output), 0) << output;
+  ASSERT_EQ(RunAvdet("heuristic --dataset " + Quote(ds + "/train") + " --out " + Quote(out.string()), &output), 0) << output;
   const std::string before = ReadFile(out / "heuristic.json");
   // The second recording breaks: the run fails after the first one is done.
   std::ofstream(ds + "/train/street02.wav", std::ios::trunc) << "not audio";
-  EXPECT_EQ(Avdet("heuristic --dataset " + Quote(ds + "/train") + " --out " + Quote(out.string()), &output), 1);
+  EXPECT_EQ(RunAvdet("heuristic --dataset " + Quote(ds + "/train") + " --out " + Quote(out.string()), &output), 1);
   EXPECT_EQ(ReadFile(out / "heuristic.json"), before);
   EXPECT_TRUE(Temporaries(dir.path()).empty());
 }
@@ -177,11 +177,11 @@ TEST(OutputSafety, FileModesFollowTheUmaskOrTheReplacedFile) {
 
 TEST(OutputSafety, DevicesAreRefusedBeforeTheyAreRead) {
   std::string output;
-  EXPECT_EQ(Avdet("score --gt " + Quote(Sample("gt_coco.json")) + " --pred /dev/zero", &output), 1);
+  EXPECT_EQ(RunAvdet("score --gt " + Quote(Sample("gt_coco.json")) + " --pred /dev/zero", &output), 1);
   EXPECT_THAT(output, HasSubstr("/dev/zero: is a device"));
-  EXPECT_EQ(Avdet("score --gt /dev/zero --pred " + Quote(Sample("pred.json")), &output), 1);
+  EXPECT_EQ(RunAvdet("score --gt /dev/zero --pred " + Quote(Sample("pred.json")), &output), 1);
   EXPECT_THAT(output, HasSubstr("/dev/zero"));
-  EXPECT_EQ(Avdet("score --gt " + Quote(Sample("gt_coco.json")) + " --pred /dev/urandom", &output), 1);
+  EXPECT_EQ(RunAvdet("score --gt " + Quote(Sample("gt_coco.json")) + " --pred /dev/urandom", &output), 1);
 }
 
 // Inputs and options that once made avdet allocate gigabytes fail with their

@@ -24,11 +24,11 @@ using testing::ScratchDir;
 
 using testing::Quote;
 
-const auto& Avdet = testing::RunAvdet;
+using testing::RunAvdet;
 
 std::string Mc(const std::string& relative) { return Quote(testing::DataPath("multiclass/" + relative)); }
 
-std::string ReadFile(const std::filesystem::path& path) { return testing::ReadFileBytes(path.string()); }
+using testing::ReadFile;
 
 TEST(ScoreClasses, ErrorsOfTheConformanceCases) {
   size_t checked = 0;
@@ -46,7 +46,7 @@ TEST(ScoreClasses, ErrorsOfTheConformanceCases) {
                          " --out " + Quote(out);
       for (const auto& a : e["args"]) args += " " + Quote(a.get<std::string>());
       std::string output;
-      EXPECT_EQ(Avdet(args, &output), e["exit_code"].get<int>()) << output;
+      EXPECT_EQ(RunAvdet(args, &output), e["exit_code"].get<int>()) << output;
       EXPECT_THAT(output, ::testing::StartsWith("avdet: error: "));
       EXPECT_EQ(std::count(output.begin(), output.end(), '\n'), 1) << output;
       for (const auto& m : e["message_contains"]) EXPECT_THAT(output, HasSubstr(m.get<std::string>()));
@@ -59,7 +59,7 @@ TEST(ScoreClasses, ErrorsOfTheConformanceCases) {
 
 TEST(ScoreClasses, ClassErrorListsTheNamesOfEachSide) {
   std::string output;
-  ASSERT_EQ(Avdet("score --gt " + Mc("mc_03_pred_only_class/gt_coco.json") + " --pred " +
+  ASSERT_EQ(RunAvdet("score --gt " + Mc("mc_03_pred_only_class/gt_coco.json") + " --pred " +
                       Mc("mc_03_pred_only_class/pred.json") + " --classes Car",
                   &output),
             1);
@@ -70,14 +70,14 @@ TEST(ScoreClasses, ClassErrorListsTheNamesOfEachSide) {
 
 TEST(ScoreClasses, WarnsWhenSeveralCategoryIdsArePooled) {
   std::string output;
-  ASSERT_EQ(Avdet("score --gt " + Mc("mc_01_tiny/gt_coco.json") + " --pred " + Mc("mc_01_tiny/pred.json"), &output),
+  ASSERT_EQ(RunAvdet("score --gt " + Mc("mc_01_tiny/gt_coco.json") + " --pred " + Mc("mc_01_tiny/pred.json"), &output),
             0)
       << output;
   EXPECT_THAT(output, HasSubstr("avdet: warning: the predictions carry"));
   EXPECT_THAT(output, HasSubstr("--classes"));
   EXPECT_THAT(output, HasSubstr("--per-class"));
   output.clear();
-  ASSERT_EQ(Avdet("score --gt " + Mc("mc_01_tiny/gt_coco.json") + " --pred " + Mc("mc_01_tiny/pred.json") +
+  ASSERT_EQ(RunAvdet("score --gt " + Mc("mc_01_tiny/gt_coco.json") + " --pred " + Mc("mc_01_tiny/pred.json") +
                       " --classes car,bus,truck",
                   &output),
             0);
@@ -90,7 +90,7 @@ TEST(ScoreClasses, GroundTruthCategoriesRefuseForeignIdsAndSuggestCoco) {
   const std::string out = (dir.path() / "r.txt").string();
   std::string output;
   // mc_08's ground truth numbers car, bus, truck 1, 2, 3; pred.json has COCO ids.
-  ASSERT_EQ(Avdet("score --gt " + Mc("mc_08_pred_categories/gt_coco.json") + " --pred " +
+  ASSERT_EQ(RunAvdet("score --gt " + Mc("mc_08_pred_categories/gt_coco.json") + " --pred " +
                       Mc("mc_08_pred_categories/pred.json") + " --classes car --out " + Quote(out),
                   &output),
             1);
@@ -104,7 +104,7 @@ TEST(ScoreClasses, DropUnknownThatDropsEveryPredictionFails) {
   std::string output;
   // key_02's predictions name images 1..15; mc_01's ground truth has ids 1..5 only: string
   // keys of another case match nothing.
-  ASSERT_EQ(Avdet("score --gt " + Mc("mc_01_tiny/gt_coco.json") + " --pred " + Mc("key_01_paths/pred_keys.json") +
+  ASSERT_EQ(RunAvdet("score --gt " + Mc("mc_01_tiny/gt_coco.json") + " --pred " + Mc("key_01_paths/pred_keys.json") +
                       " --drop-unknown",
                   &output),
             1);
@@ -114,7 +114,7 @@ TEST(ScoreClasses, DropUnknownThatDropsEveryPredictionFails) {
 
 TEST(ScoreClasses, RangeThresholdsAndTheirKeys) {
   std::string output;
-  ASSERT_EQ(Avdet("score --gt " + Mc("mc_01_tiny/gt_coco.json") + " --pred " + Mc("mc_01_tiny/pred.json") +
+  ASSERT_EQ(RunAvdet("score --gt " + Mc("mc_01_tiny/gt_coco.json") + " --pred " + Mc("mc_01_tiny/pred.json") +
                       " --classes car,bus,truck --iou 0.5:0.95:0.05 --format json",
                   &output),
             0);
@@ -124,12 +124,12 @@ TEST(ScoreClasses, RangeThresholdsAndTheirKeys) {
   EXPECT_TRUE(full.contains("AP@0.95"));
   EXPECT_EQ(j["options"]["iou_thresholds"][8].get<double>(), 0.8999999999999999);
   std::string dup;
-  EXPECT_EQ(Avdet("score --gt " + Mc("mc_01_tiny/gt_coco.json") + " --pred " + Mc("mc_01_tiny/pred.json") +
+  EXPECT_EQ(RunAvdet("score --gt " + Mc("mc_01_tiny/gt_coco.json") + " --pred " + Mc("mc_01_tiny/pred.json") +
                       " --iou 0.5,0.5",
                   &dup),
             1);
   EXPECT_THAT(dup, HasSubstr("--iou"));
-  EXPECT_EQ(Avdet("score --gt " + Mc("mc_01_tiny/gt_coco.json") + " --pred " + Mc("mc_01_tiny/pred.json") +
+  EXPECT_EQ(RunAvdet("score --gt " + Mc("mc_01_tiny/gt_coco.json") + " --pred " + Mc("mc_01_tiny/pred.json") +
                       " --iou 0.5:abc:0.1",
                   &dup),
             1);
@@ -139,18 +139,18 @@ TEST(ScoreClasses, CurvesAtTheProtocolsPoints) {
   const std::string base = "score --gt " + Mc("mc_07_ties/gt_coco.json") + " --pred " + Mc("mc_07_ties/pred.json") +
                            " --classes car,bus,truck --format json";
   std::string output;
-  ASSERT_EQ(Avdet(base, &output), 0);
+  ASSERT_EQ(RunAvdet(base, &output), 0);
   json j = json::parse(output);
   const json& curve = j["splits"]["full"]["details"]["ap"]["0.1"]["curve"];
   EXPECT_EQ(curve["recall"].size(), 101u);
   EXPECT_EQ(curve["precision"].size(), 101u);
   output.clear();
-  ASSERT_EQ(Avdet(base + " --full-curves", &output), 0);
+  ASSERT_EQ(RunAvdet(base + " --full-curves", &output), 0);
   j = json::parse(output);
   const json& detail = j["splits"]["full"]["details"]["ap"]["0.1"];
   EXPECT_EQ(detail["curve"]["recall"].size(), detail["TP"].get<size_t>() + detail["FP"].get<size_t>());
   output.clear();
-  ASSERT_EQ(Avdet(base + " --protocol voc", &output), 0);
+  ASSERT_EQ(RunAvdet(base + " --protocol voc", &output), 0);
   j = json::parse(output);
   const json& voc = j["splits"]["full"]["details"]["ap"]["0.1"];
   EXPECT_EQ(voc["curve"]["recall"].size(), voc["TP"].get<size_t>());  // one point per true positive
@@ -161,7 +161,7 @@ TEST(ScoreClasses, PerImageFile) {
   const std::string csv = (dir.path() / "images.csv").string();
   const std::string report = (dir.path() / "report.json").string();
   std::string output;
-  ASSERT_EQ(Avdet("score --gt " + Mc("mc_04_gt_only_class/gt_coco.json") + " --pred " +
+  ASSERT_EQ(RunAvdet("score --gt " + Mc("mc_04_gt_only_class/gt_coco.json") + " --pred " +
                       Mc("mc_04_gt_only_class/pred.json") + " --classes car,bus,truck --format json --out " +
                       Quote(report) + " --per-image " + Quote(csv),
                   &output),
@@ -189,7 +189,7 @@ TEST(ScoreClasses, PerImageFile) {
   EXPECT_EQ(fp, j["splits"]["full"]["details"]["ap"]["0.1"]["FP"].get<int64_t>());
   // JSON by extension, one entry per image and class in a per-class run.
   const std::string per_image_json = (dir.path() / "images.json").string();
-  ASSERT_EQ(Avdet("score --gt " + Mc("mc_04_gt_only_class/gt_coco.json") + " --pred " +
+  ASSERT_EQ(RunAvdet("score --gt " + Mc("mc_04_gt_only_class/gt_coco.json") + " --pred " +
                       Mc("mc_04_gt_only_class/pred.json") + " --per-class --classes car,bus --per-image " +
                       Quote(per_image_json),
                   &output),
@@ -205,7 +205,7 @@ TEST(ScoreClasses, YoloPredictionDirectory) {
   const ScratchDir dir;
   const std::string yolo = testing::DataPath("multiclass/mc_01_tiny/yolo");
   std::string output;
-  ASSERT_EQ(Avdet("score --gt " + Quote(yolo + "/labels/test") + " --yolo-names " + Quote(yolo + "/classes.txt") +
+  ASSERT_EQ(RunAvdet("score --gt " + Quote(yolo + "/labels/test") + " --yolo-names " + Quote(yolo + "/classes.txt") +
                       " --pred " + Mc("mc_01_tiny/pred_keys.json") + " --classes car,bus,truck --format json",
                   &output),
             0)
@@ -244,7 +244,7 @@ TEST(ScoreClasses, YoloPredictionDirectory) {
   fs::create_directories(dir.path() / "pred");
   for (const auto& [stem, text] : files) dir.Write("pred/" + stem + ".txt", text);
   output.clear();
-  ASSERT_EQ(Avdet("score --gt " + Quote(yolo + "/labels/test") + " --yolo-names " + Quote(yolo + "/classes.txt") +
+  ASSERT_EQ(RunAvdet("score --gt " + Quote(yolo + "/labels/test") + " --yolo-names " + Quote(yolo + "/classes.txt") +
                       " --pred " + Quote((dir.path() / "pred").string()) + " --classes car,bus,truck --format json",
                   &output),
             0)
@@ -258,7 +258,7 @@ TEST(ScoreClasses, YoloPredictionDirectory) {
 
 TEST(ScoreClasses, HelpNamesTheNewOptions) {
   std::string output;
-  ASSERT_EQ(Avdet("score --help", &output), 0);
+  ASSERT_EQ(RunAvdet("score --help", &output), 0);
   for (const char* option : {"--classes", "--per-class", "--pred-categories", "--coco-summary", "--per-image",
                              "--yolo-names", "--images", "--full-curves", "0.5:0.95:0.05"}) {
     EXPECT_THAT(output, HasSubstr(option));

@@ -25,9 +25,9 @@ using testing::ScratchDir;
 
 using testing::Quote;
 
-const auto& Avdet = testing::RunAvdet;
+using testing::RunAvdet;
 
-std::string ReadFile(const std::filesystem::path& path) { return testing::ReadFileBytes(path.string()); }
+using testing::ReadFile;
 
 json ReadJson(const std::string& path) { return json::parse(ReadFile(path)); }
 
@@ -42,7 +42,7 @@ std::string Case01() {
 
 TEST(ScoreCommand, TableOnCase01) {
   std::string out;
-  ASSERT_EQ(Avdet(Case01(), &out), 0) << out;
+  ASSERT_EQ(RunAvdet(Case01(), &out), 0) << out;
   EXPECT_THAT(out, HasSubstr("AP@0.1"));
   EXPECT_THAT(out, HasSubstr("AP@0.3"));
   EXPECT_THAT(out, HasSubstr("protocol coco"));
@@ -54,7 +54,7 @@ TEST(ScoreCommand, TableOnCase01) {
 TEST(ScoreCommand, JsonFormat) {
   const json expected = ReadJson(Case("expected.json"));
   std::string out;
-  ASSERT_EQ(Avdet(Case01() + " --format json", &out), 0) << out;
+  ASSERT_EQ(RunAvdet(Case01() + " --format json", &out), 0) << out;
   json report;
   ASSERT_NO_THROW(report = json::parse(out)) << out;
   EXPECT_EQ(report["protocol"], "coco");
@@ -73,7 +73,7 @@ TEST(ScoreCommand, JsonFormat) {
 TEST(ScoreCommand, OptionsReachTheEvaluation) {
   const json expected = ReadJson(Case("expected.json"));
   std::string out;
-  ASSERT_EQ(Avdet(Case01() + " --format json --protocol voc11 --iou 0.3,0.1 --cd-min-score 0",
+  ASSERT_EQ(RunAvdet(Case01() + " --format json --protocol voc11 --iou 0.3,0.1 --cd-min-score 0",
                   &out),
             0)
       << out;
@@ -92,7 +92,7 @@ TEST(ScoreCommand, OptionsReachTheEvaluation) {
 TEST(ScoreCommand, VocGroundTruthDirectory) {
   const json expected = ReadJson(Case("expected.json"));
   std::string out;
-  ASSERT_EQ(Avdet("score --gt " + Quote(Case("voc")) + " --pred " + Quote(Case("pred_keys.json")) +
+  ASSERT_EQ(RunAvdet("score --gt " + Quote(Case("voc")) + " --pred " + Quote(Case("pred_keys.json")) +
                       " --format json --protocol voc",
                   &out),
             0)
@@ -106,7 +106,7 @@ TEST(ScoreCommand, OutWritesTheFile) {
   const ScratchDir dir;
   const std::string path = (dir.path() / "report.json").string();
   std::string out;
-  ASSERT_EQ(Avdet(Case01() + " --format json --out " + Quote(path), &out), 0) << out;
+  ASSERT_EQ(RunAvdet(Case01() + " --format json --out " + Quote(path), &out), 0) << out;
   EXPECT_THAT(out, Not(HasSubstr("AP@0.1")));  // the report went to the file
   ASSERT_TRUE(fs::exists(path));
   json report;
@@ -115,7 +115,7 @@ TEST(ScoreCommand, OutWritesTheFile) {
 
   // Replaces an existing file, and only it.
   const std::string csv = dir.Write("report.csv", "old content\n");
-  ASSERT_EQ(Avdet(Case01() + " --format csv --out " + Quote(csv), &out), 0) << out;
+  ASSERT_EQ(RunAvdet(Case01() + " --format csv --out " + Quote(csv), &out), 0) << out;
   EXPECT_THAT(ReadFile(csv), ::testing::StartsWith("protocol,split,"));
   size_t entries = 0;
   for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir.path())) ++entries;
@@ -131,14 +131,14 @@ TEST(ScoreCommand, BadInputFailsAndWritesNothing) {
   const std::string args = "score --gt " + Quote(Case("gt_coco.json")) + " --pred " +
                            Quote(pred) + " --out " + Quote(report);
   std::string out;
-  EXPECT_NE(Avdet(args, &out), 0) << out;
+  EXPECT_NE(RunAvdet(args, &out), 0) << out;
   EXPECT_THAT(out, HasSubstr("broken_pred.json"));
   EXPECT_THAT(out, HasSubstr("line"));
   EXPECT_FALSE(fs::exists(report));
 
   // An existing report stays as it was.
   dir.Write("report.json", "previous report\n");
-  EXPECT_NE(Avdet(args, &out), 0) << out;
+  EXPECT_NE(RunAvdet(args, &out), 0) << out;
   EXPECT_EQ(ReadFile(report), "previous report\n");
 }
 
@@ -147,7 +147,7 @@ TEST(ScoreCommand, BadValueNamesTheJsonPath) {
   const std::string pred =
       dir.Write("pred.json", R"([{"image_id": 1, "bbox": [1, 2, 3, 4], "score": "high"}])");
   std::string out;
-  EXPECT_NE(Avdet("score --gt " + Quote(Case("gt_coco.json")) + " --pred " + Quote(pred), &out), 0);
+  EXPECT_NE(RunAvdet("score --gt " + Quote(Case("gt_coco.json")) + " --pred " + Quote(pred), &out), 0);
   EXPECT_THAT(out, HasSubstr(pred));
   EXPECT_THAT(out, HasSubstr("[0].score"));
 }
@@ -162,11 +162,11 @@ TEST(ScoreCommand, UnknownImageFailsUnlessDropped) {
   const std::string args =
       "score --gt " + Quote(Case("gt_coco.json")) + " --pred " + Quote(pred);
   std::string out;
-  EXPECT_NE(Avdet(args, &out), 0) << out;
+  EXPECT_NE(RunAvdet(args, &out), 0) << out;
   EXPECT_THAT(out, HasSubstr("image id 99"));
   EXPECT_THAT(out, HasSubstr("pred.json"));
 
-  ASSERT_EQ(Avdet(args + " --drop-unknown", &out), 0) << out;
+  ASSERT_EQ(RunAvdet(args + " --drop-unknown", &out), 0) << out;
   EXPECT_THAT(out, HasSubstr("warning"));
   EXPECT_THAT(out, HasSubstr("dropped 1 of 2"));
   EXPECT_THAT(out, HasSubstr("AP@0.1"));
@@ -174,19 +174,19 @@ TEST(ScoreCommand, UnknownImageFailsUnlessDropped) {
 
 TEST(ScoreCommand, BogusProtocolFails) {
   std::string out;
-  EXPECT_NE(Avdet(Case01() + " --protocol bogus", &out), 0) << out;
+  EXPECT_NE(RunAvdet(Case01() + " --protocol bogus", &out), 0) << out;
   EXPECT_THAT(out, HasSubstr("bogus"));
   EXPECT_THAT(out, Not(HasSubstr("AP@0.1")));
 }
 
 TEST(ScoreCommand, MissingInputsFail) {
   std::string out;
-  EXPECT_NE(Avdet("score --pred " + Quote(Case("pred.json")), &out), 0) << out;
+  EXPECT_NE(RunAvdet("score --pred " + Quote(Case("pred.json")), &out), 0) << out;
   const ScratchDir dir;
   const std::string absent = (dir.path() / "absent_gt.json").string();
-  EXPECT_NE(Avdet("score --gt " + Quote(absent) + " --pred " + Quote(Case("pred.json")), &out), 0);
+  EXPECT_NE(RunAvdet("score --gt " + Quote(absent) + " --pred " + Quote(Case("pred.json")), &out), 0);
   EXPECT_THAT(out, HasSubstr("absent_gt.json"));
-  EXPECT_NE(Avdet(Case01() + " --splits " + Quote((dir.path() / "no_splits.json").string()), &out),
+  EXPECT_NE(RunAvdet(Case01() + " --splits " + Quote((dir.path() / "no_splits.json").string()), &out),
             0);
   EXPECT_THAT(out, HasSubstr("no_splits.json"));
 }
@@ -217,7 +217,7 @@ class ScoreSplits : public ::testing::Test {
 TEST_F(ScoreSplits, PatternsSelectScenes) {
   const std::string report = (dir_.path() / "report.json").string();
   std::string out;
-  ASSERT_EQ(Avdet("score --gt " + Quote(gt_) + " --pred " + Quote(pred_) + " --splits " +
+  ASSERT_EQ(RunAvdet("score --gt " + Quote(gt_) + " --pred " + Quote(pred_) + " --splits " +
                       Quote(splits_) + " --format json --out " + Quote(report),
                   &out),
             0)
@@ -259,7 +259,7 @@ TEST_F(ScoreSplits, PatternsSelectScenes) {
 
 TEST_F(ScoreSplits, TableListsEverySplit) {
   std::string out;
-  ASSERT_EQ(Avdet("score --gt " + Quote(gt_) + " --pred " + Quote(pred_) + " --splits " +
+  ASSERT_EQ(RunAvdet("score --gt " + Quote(gt_) + " --pred " + Quote(pred_) + " --splits " +
                       Quote(splits_) + " --cd-min-score 0.85",
                   &out),
             0)
@@ -274,7 +274,7 @@ TEST_F(ScoreSplits, TableListsEverySplit) {
 TEST_F(ScoreSplits, BadSplitsFileFails) {
   const std::string bad = dir_.Write("bad_splits.json", R"({"splits": {"dynamic": []}})");
   std::string out;
-  EXPECT_NE(Avdet("score --gt " + Quote(gt_) + " --pred " + Quote(pred_) + " --splits " +
+  EXPECT_NE(RunAvdet("score --gt " + Quote(gt_) + " --pred " + Quote(pred_) + " --splits " +
                       Quote(bad),
                   &out),
             0);

@@ -77,11 +77,7 @@ size_t IdIndex(const GroundTruthSet& gt, int64_t id) {
   return i.value_or(0);
 }
 
-size_t KeyIndex(const GroundTruthSet& gt, const std::string& key) {
-  const std::optional<size_t> i = gt.FindByKey(key);
-  EXPECT_TRUE(i.has_value()) << "image key " << key;
-  return i.value_or(0);
-}
+using testing::KeyIndex;
 
 size_t IndexOf(const GroundTruthSet& gt, const std::string& key) { return KeyIndex(gt, key); }
 

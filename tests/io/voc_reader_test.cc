@@ -26,11 +26,7 @@ std::vector<Detection> Boxes(const GroundTruthSet& gt, size_t image) {
   return {boxes.begin(), boxes.end()};
 }
 
-size_t KeyIndex(const GroundTruthSet& gt, const std::string& key) {
-  const std::optional<size_t> i = gt.FindByKey(key);
-  EXPECT_TRUE(i.has_value()) << "image key " << key;
-  return i.value_or(0);
-}
+using testing::KeyIndex;
 
 struct Object {
   std::string name;

@@ -83,11 +83,15 @@ TEST(Bootstrap, WeightsEqualImagesRepeatedAsOftenAsDrawn) {
       for (size_t t = 0; t < options.iou_thresholds.size(); ++t) {
         const std::optional<double> weighted = WeightedAveragePrecision(images.matches, pooled, weights, t, protocol);
         ASSERT_EQ(weighted.has_value(), plain.splits[0].ap[t].ap.has_value());
-        if (weighted) EXPECT_NEAR(*weighted, *plain.splits[0].ap[t].ap, 1e-12) << ProtocolName(protocol) << " " << t;
+        if (weighted) {
+          EXPECT_NEAR(*weighted, *plain.splits[0].ap[t].ap, 1e-12) << ProtocolName(protocol) << " " << t;
+        }
       }
       const std::optional<double> cd = WeightedCenterDistance(images.center_distance, weights);
       ASSERT_EQ(cd.has_value(), plain.splits[0].center_distance.cd.has_value());
-      if (cd) EXPECT_NEAR(*cd, *plain.splits[0].center_distance.cd, 1e-9);
+      if (cd) {
+        EXPECT_NEAR(*cd, *plain.splits[0].center_distance.cd, 1e-9);
+      }
     }
   }
 }

@@ -82,8 +82,12 @@ void ExpectFigures(const json& expected, const json& actual, const std::string& 
   for (auto it = expected.begin(); it != expected.end(); ++it) {
     if (it.key().rfind("AP@", 0) == 0) ExpectFigure(it.value(), actual[it.key()], what + " " + it.key());
   }
-  if (expected.contains("gt_boxes")) EXPECT_EQ(actual["gt_boxes"], expected["gt_boxes"]) << what;
-  if (expected.contains("predictions")) EXPECT_EQ(actual["predictions"], expected["predictions"]) << what;
+  if (expected.contains("gt_boxes")) {
+    EXPECT_EQ(actual["gt_boxes"], expected["gt_boxes"]) << what;
+  }
+  if (expected.contains("predictions")) {
+    EXPECT_EQ(actual["predictions"], expected["predictions"]) << what;
+  }
   if (expected.contains("coco_summary")) {
     ASSERT_TRUE(actual.contains("coco_summary")) << what;
     for (auto it = expected["coco_summary"].begin(); it != expected["coco_summary"].end(); ++it) {

@@ -14,9 +14,9 @@ namespace avdet::baselines {
 
 namespace {
 
-using P = Parameter<BgSubOptions>;
+using BgSubParameter = Parameter<BgSubOptions>;
 using T = ParameterType;
-constexpr P kParameters[] = {
+constexpr BgSubParameter kBgSubParameters[] = {
     {{"knn", T::kBoolean, 0, 1, false, "", "KNN (1) instead of MOG2 (0)"}, &BgSubOptions::knn},
     {{"history", T::kInteger, 1, 1e6, false, "frames", "frames the background model remembers"},
      &BgSubOptions::history},
@@ -40,7 +40,7 @@ constexpr P kParameters[] = {
 
 }  // namespace
 
-std::span<const Parameter<BgSubOptions>> BgSubOptions::ParameterTable() { return kParameters; }
+std::span<const Parameter<BgSubOptions>> BgSubOptions::ParameterTable() { return kBgSubParameters; }
 
 bool BgSubOptions::IsValid(std::string* error) const {
   for (const BoundParameter& p : Bind(ParameterTable(), *this)) {

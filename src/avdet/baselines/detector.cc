@@ -73,9 +73,9 @@ std::shared_ptr<const ExportedDetections> ReadExportedDetections(
 
 namespace {
 
-using P = Parameter<DetectorOptions>;
+using DetectorParameter = Parameter<DetectorOptions>;
 using T = ParameterType;
-constexpr P kParameters[] = {
+constexpr DetectorParameter kDetectorParameters[] = {
     {{"confidence", T::kReal, 0, 1, false, "", "boxes need a score of at least this (model and exported detections)"},
      &DetectorOptions::confidence},
     {{"nms_iou", T::kReal, 0, 1, true, "", "model: non-maximum suppression IoU per class"}, &DetectorOptions::nms_iou},
@@ -83,7 +83,7 @@ constexpr P kParameters[] = {
 
 }  // namespace
 
-std::span<const Parameter<DetectorOptions>> DetectorOptions::ParameterTable() { return kParameters; }
+std::span<const Parameter<DetectorOptions>> DetectorOptions::ParameterTable() { return kDetectorParameters; }
 
 bool DetectorOptions::IsValid(std::string* error) const {
   if (model.empty() == detections.empty()) {

@@ -31,9 +31,9 @@ std::optional<FlowBackend> FlowBackendFromName(std::string_view name) { return V
 
 namespace {
 
-using P = Parameter<FlowOptions>;
+using FlowParameter = Parameter<FlowOptions>;
 using T = ParameterType;
-constexpr P kParameters[] = {
+constexpr FlowParameter kFlowParameters[] = {
     {{"magnitude", T::kReal, 0, 1e4, false, "ref. pixels per pair", "flow magnitude a pixel needs to count as moving"},
      &FlowOptions::magnitude},
     {{"close", T::kInteger, 0, kMaxKernelPixels, false, "ref. pixels", "closing kernel, joins a vehicle's parts"},
@@ -53,7 +53,7 @@ constexpr P kParameters[] = {
 
 }  // namespace
 
-std::span<const Parameter<FlowOptions>> FlowOptions::ParameterTable() { return kParameters; }
+std::span<const Parameter<FlowOptions>> FlowOptions::ParameterTable() { return kFlowParameters; }
 
 bool FlowOptions::IsValid(std::string* error) const {
   for (const BoundParameter& p : Bind(ParameterTable(), *this)) {

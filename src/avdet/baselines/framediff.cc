@@ -10,9 +10,9 @@ namespace avdet::baselines {
 
 namespace {
 
-using P = Parameter<FrameDiffOptions>;
+using FrameDiffParameter = Parameter<FrameDiffOptions>;
 using T = ParameterType;
-constexpr P kParameters[] = {
+constexpr FrameDiffParameter kFrameDiffParameters[] = {
     {{"threshold", T::kReal, 0, 255, false, "grey levels", "absolute difference a pixel needs to count as moving"},
      &FrameDiffOptions::threshold},
     {{"blur", T::kInteger, 0, 255, false, "ref. pixels", "Gaussian blur kernel before differencing (0 or odd; 0: none)"},
@@ -31,7 +31,7 @@ constexpr P kParameters[] = {
 
 }  // namespace
 
-std::span<const Parameter<FrameDiffOptions>> FrameDiffOptions::ParameterTable() { return kParameters; }
+std::span<const Parameter<FrameDiffOptions>> FrameDiffOptions::ParameterTable() { return kFrameDiffParameters; }
 
 bool FrameDiffOptions::IsValid(std::string* error) const {
   for (const BoundParameter& p : Bind(ParameterTable(), *this)) {

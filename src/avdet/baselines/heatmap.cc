@@ -15,9 +15,9 @@ namespace avdet::baselines {
 
 namespace {
 
-using P = Parameter<HeatmapOptions>;
+using HeatmapParameter = Parameter<HeatmapOptions>;
 using T = ParameterType;
-constexpr P kParameters[] = {
+constexpr HeatmapParameter kHeatmapParameters[] = {
     {{"threshold", T::kReal, 0, 1, false, "", "heatmap value a pixel needs (the paper clips at 0.5)"},
      &HeatmapOptions::threshold},
     {{"min_area", T::kInteger, 1, 1e9, false, "pixels", "smallest region kept, at image resolution"},
@@ -26,7 +26,7 @@ constexpr P kParameters[] = {
 
 }  // namespace
 
-std::span<const Parameter<HeatmapOptions>> HeatmapOptions::ParameterTable() { return kParameters; }
+std::span<const Parameter<HeatmapOptions>> HeatmapOptions::ParameterTable() { return kHeatmapParameters; }
 
 bool HeatmapOptions::IsValid(std::string* error) const {
   if (dir.empty()) return Invalid(error, "the heatmap baseline needs --heatmaps DIR");

@@ -40,7 +40,14 @@ double BoundParameter::Get() const {
 
 std::string DescribeRange(const ParameterSpec& spec) {
   if (spec.type == ParameterType::kBoolean) return "0 or 1";
-  return (spec.min_exclusive ? "(" : "[") + Number(spec.min) + ", " + Number(spec.max) + "]";
+  // Appended piece by piece: GCC 12 warns (-Wrestrict, wrongly) on a
+  // literal + string&& here.
+  std::string range(spec.min_exclusive ? "(" : "[");
+  range += Number(spec.min);
+  range += ", ";
+  range += Number(spec.max);
+  range += "]";
+  return range;
 }
 
 std::string AssignParameter(const BoundParameter& parameter, double value) {
@@ -86,7 +93,10 @@ std::string ParameterTableMarkdown(const std::vector<BoundParameter>& parameters
 std::string ParameterHelp(const std::vector<BoundParameter>& parameters) {
   std::string out;
   for (const BoundParameter& p : parameters) {
-    std::string line = "  " + std::string(p.spec->name) + "=" + Number(p.Get());
+    std::string line = "  ";
+    line += p.spec->name;
+    line += "=";
+    line += Number(p.Get());
     if (line.size() < 24) line.resize(24, ' ');
     else line += ' ';
     out += line + (p.spec->type == ParameterType::kInteger ? "integer " : "") + DescribeRange(*p.spec);

@@ -17,12 +17,6 @@ namespace avdet {
 
 namespace fs = std::filesystem;
 
-namespace {
-
-std::string SnrText(const std::optional<double>& snr) { return snr ? std::to_string(*snr) : "none"; }
-
-}  // namespace
-
 bool SnrSweepJobOptions::IsValid(std::string* error) const {
   if (out.empty()) return Invalid(error, "an output folder is required");
   if (!input.IsValid(error) || !sweep.IsValid(error)) return false;

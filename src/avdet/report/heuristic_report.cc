@@ -35,10 +35,11 @@ std::string Format(const char* format, Args... args) {
   return out;
 }
 
-std::string SnrText(const std::optional<double>& snr) { return snr ? std::to_string(*snr) : "none"; }
-std::string Cell(const std::optional<double>& v) { return v ? std::to_string(*v) : ""; }
+std::string OptionalCell(const std::optional<double>& v) { return v ? std::to_string(*v) : ""; }
 
 }  // namespace
+
+std::string SnrText(const std::optional<double>& snr_db) { return snr_db ? std::to_string(*snr_db) : "none"; }
 
 std::string HeuristicCsv(const RecordingHeuristic& r) {
   std::string csv = "image,time_s,volume,volume_ratio,label\n";
@@ -117,8 +118,9 @@ std::string SnrSweepCsv(const SnrSweepJobResult& result) {
   std::string csv = "snr_db,seeds,precision_mean,precision_std,positive_mean,negative_mean,ap_at_0.1\n";
   for (size_t i = 0; i < result.points.size(); ++i) {
     const SweepPoint& p = result.points[i];
-    csv += SnrText(p.snr_db) + "," + std::to_string(p.per_seed.size()) + "," + Cell(p.mean) + "," + Cell(p.stddev) +
-           "," + Cell(p.positive_mean) + "," + Cell(p.negative_mean) + "," + Cell(result.ap[i]) + "\n";
+    csv += SnrText(p.snr_db) + "," + std::to_string(p.per_seed.size()) + "," + OptionalCell(p.mean) + "," + OptionalCell(p.stddev) +
+           "," + OptionalCell(p.positive_mean) + "," + OptionalCell(p.negative_mean) + "," +
+           OptionalCell(result.ap[i]) + "\n";
   }
   return csv;
 }

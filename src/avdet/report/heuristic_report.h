@@ -19,6 +19,7 @@
 //   the figures with every seed's precision.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "avdet/pipelines/heuristic.h"
@@ -37,6 +38,9 @@ std::string HeuristicJson(const HeuristicJobResult& result, const AudioInputOpti
 std::string RenderHeuristicTable(const HeuristicJobResult& result);
 
 std::string SnrSweepCsv(const SnrSweepJobResult& result);
+// An SNR as the sweep's files and messages name it: std::to_string of the
+// decibels, "none" for the run without noise.
+std::string SnrText(const std::optional<double>& snr_db);
 std::string SnrSweepJson(const SnrSweepJobResult& result, const SnrSweepJobOptions& options);
 // Fig. 4: the heuristic's precision (and AP@0.1 where given) over the SNR.
 PlotSpec SnrCurvePlot(const SnrSweepJobResult& result);

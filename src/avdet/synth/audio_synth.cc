@@ -14,7 +14,6 @@
 namespace avdet::synth {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 constexpr int kGeometryStep = 32;
 constexpr size_t kRing = 1 << 17;  // 2.97 s of source signal at 44.1 kHz
 
@@ -23,7 +22,7 @@ using Noise = avdet::Gaussian;
 // A one-pole low-pass filter.
 struct OnePole {
   double a = 0, y = 0;
-  OnePole(double cutoff_hz, double rate) : a(std::exp(-2 * kPi * cutoff_hz / rate)) {}
+  OnePole(double cutoff_hz, double rate) : a(std::exp(-2 * std::numbers::pi * cutoff_hz / rate)) {}
   double operator()(double x) { return y = (1 - a) * x + a * y; }
 };
 
@@ -112,7 +111,7 @@ AudioSynthesizer::AudioSynthesizer(const Scene& scene, const AudioOptions& optio
         State& st = *state;
         if (!st.started || (++st.count & 1023) == 0) {  // exact phases now and then
           for (int k = 0; k < 8; ++k) {
-            const double w = 2 * kPi * (k + 1) * f0 / rate;
+            const double w = 2 * std::numbers::pi * (k + 1) * f0 / rate;
             st.phasor[k] = std::polar(1.0, w * static_cast<double>(j) + 0.7 * k);
             st.step[k] = std::polar(1.0, w);
           }
@@ -148,7 +147,7 @@ AudioSynthesizer::AudioSynthesizer(const Scene& scene, const AudioOptions& optio
       src->generate = [state, loud, tone, t0, t1, rate](int64_t j) {
         const double t = static_cast<double>(j) / rate;
         const double envelope = std::clamp(std::min(t - t0, t1 - t) / 0.3, 0.0, 1.0);
-        const double buzz = std::sin(2 * kPi * tone * t) + 0.5 * std::sin(4 * kPi * tone * t);
+        const double buzz = std::sin(2 * std::numbers::pi * tone * t) + 0.5 * std::sin(4 * std::numbers::pi * tone * t);
         return loud * envelope * (0.5 * buzz + 0.8 * state->low(state->noise.Next()));
       };
       sources_.push_back(std::move(src));

@@ -4,14 +4,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <string>
 
 #include "avdet/synth/camera.h"
 
 namespace avdet::synth {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 cv::Scalar Bgr(const cv::Vec3b& c) { return cv::Scalar(c[0], c[1], c[2]); }
 
@@ -192,7 +191,7 @@ cv::Mat FrameRenderer::Render(int frame) const {
     const double ground = s.camera_height;
     FillFace(img, s, pose, tree->x - 0.2, tree->x + 0.2, ground - tree->trunk_height - 0.5, ground,
              tree->z, cv::Scalar(40, 60, 80));
-    const double sway = tree->sway_amplitude * std::sin(2 * kPi * tree->sway_frequency * t + tree->sway_phase);
+    const double sway = tree->sway_amplitude * std::sin(2 * std::numbers::pi * tree->sway_frequency * t + tree->sway_phase);
     const double top = ground - tree->trunk_height - tree->radius;
     FillDisc(img, s, pose, cv::Vec3d(tree->x + sway, top, tree->z), tree->radius, Bgr(tree->color));
     FillDisc(img, s, pose, cv::Vec3d(tree->x + 0.5 * tree->radius + 1.4 * sway, top - 0.3 * tree->radius, tree->z - 0.1),
@@ -206,7 +205,7 @@ cv::Mat FrameRenderer::Render(int frame) const {
     if (t < p.start_time || t > p.EndTime(p.z * 1.2)) continue;
     const double x = p.start_x + p.speed * (t - p.start_time);
     const double g = s.camera_height;
-    const double swing = 0.15 * std::sin(2 * kPi * 1.8 * (t - p.start_time));
+    const double swing = 0.15 * std::sin(2 * std::numbers::pi * 1.8 * (t - p.start_time));
     FillFace(img, s, pose, x - 0.09 + swing, x + 0.02 + swing, g - 0.85, g, p.z, cv::Scalar(60, 50, 50));
     FillFace(img, s, pose, x - 0.02 - swing, x + 0.09 - swing, g - 0.85, g, p.z, cv::Scalar(60, 50, 50));
     FillFace(img, s, pose, x - 0.22, x + 0.22, g - 1.5, g - 0.8, p.z, cv::Scalar(40, 90, 170));

@@ -16,8 +16,6 @@
 namespace avdet::synth {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
 using Random = UniformRandom;
 
 cv::Vec3b RandomColor(Random& rng) {
@@ -69,7 +67,7 @@ Pose Scene::PoseAt(double t) const {
   Pose pose;
   if (!shake.enabled) return pose;
   auto wave = [t](const double a[2], const double f[2], const double p[2]) {
-    return a[0] * std::sin(2 * kPi * f[0] * t + p[0]) + a[1] * std::sin(2 * kPi * f[1] * t + p[1]);
+    return a[0] * std::sin(2 * std::numbers::pi * f[0] * t + p[0]) + a[1] * std::sin(2 * std::numbers::pi * f[1] * t + p[1]);
   };
   for (int i = 0; i < 3; ++i) {
     pose.position[i] = wave(shake.translation_amplitude[i], shake.translation_frequency[i],
@@ -85,7 +83,7 @@ Pose Scene::PoseAt(double t) const {
 cv::Vec3d Scene::MicrophoneAt(int m, double t) const {
   cv::Vec3d local = array_offset;
   if (m < 6) {
-    const double angle = m * kPi / 3.0;
+    const double angle = m * std::numbers::pi / 3.0;
     local += cv::Vec3d(array_radius * std::cos(angle), 0, array_radius * std::sin(angle));
   }
   const Pose pose = PoseAt(t);
@@ -183,7 +181,7 @@ Scene GenerateScene(const SceneOptions& options) {
     tree.trunk_height = rng.Uniform(1.5, 3.0);
     tree.sway_amplitude = rng.Uniform(0.03, 0.12);
     tree.sway_frequency = rng.Uniform(0.2, 0.6);
-    tree.sway_phase = rng.Uniform(0, 2 * kPi);
+    tree.sway_phase = rng.Uniform(0, 2 * std::numbers::pi);
     tree.color = cv::Vec3b(static_cast<uchar>(rng.Int(20, 60)), static_cast<uchar>(rng.Int(90, 150)),
                            static_cast<uchar>(rng.Int(20, 60)));
     scene.trees.push_back(tree);
@@ -214,7 +212,7 @@ Scene GenerateScene(const SceneOptions& options) {
   if (options.dynamic) {
     Shake& s = scene.shake;
     s.enabled = true;
-    const double deg = kPi / 180.0;
+    const double deg = std::numbers::pi / 180.0;
     const double rotation_limit[3] = {7 * deg, 4 * deg, 3 * deg};  // yaw, pitch, roll
     for (int i = 0; i < 3; ++i) {
       s.translation_amplitude[i][0] = rng.Uniform(0.02, 0.05);
@@ -226,8 +224,8 @@ Scene GenerateScene(const SceneOptions& options) {
       s.rotation_frequency[i][0] = rng.Uniform(0.1, 0.5);
       s.rotation_frequency[i][1] = rng.Uniform(0.7, 1.4);
       for (int k = 0; k < 2; ++k) {
-        s.translation_phase[i][k] = rng.Uniform(0, 2 * kPi);
-        s.rotation_phase[i][k] = rng.Uniform(0, 2 * kPi);
+        s.translation_phase[i][k] = rng.Uniform(0, 2 * std::numbers::pi);
+        s.rotation_phase[i][k] = rng.Uniform(0, 2 * std::numbers::pi);
       }
     }
   }
