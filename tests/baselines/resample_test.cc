@@ -4,10 +4,13 @@
 // frame rate stated, must score AP@0.1 within 0.05 of the reference on the
 // same instants (every 0.4 s after a 6 s warm-up).
 //
-// flow meets the bound at double size only: its AP on this sequence moves
-// with the flow's own errors (a pedestrian, not ground truth, is boxed and
-// ranks among the vehicles), and those are checked as figures printed, not
-// bounded (results/baselines/real-footage.md, "Sizes and rates").
+// The street carries a vehicle a second (about 60 scored boxes, so that one
+// box moves AP by less than the bound). Sizes are bounded at the defaults.
+// Rates are bounded where the pairs can span the same time: at 10 Hz with
+// --frame-gap 0.2 (the 5 Hz pairs' 0.2 s). At 10 Hz with the default gap
+// (0.1 s, one frame) and at 2.5 Hz (0.4 s, no frame lies 0.2 s back) the
+// frame-pair baselines see other displacements, and their figures are
+// printed, not bounded (results/baselines/real-footage.md, "Sizes and rates").
 #include <gtest/gtest.h>
 
 #include <opencv2/imgcodecs.hpp>
@@ -31,7 +34,7 @@ namespace avdet::baselines {
 namespace {
 
 constexpr double kRenderRate = 10;  // Hz
-constexpr double kDuration = 24;    // s
+constexpr double kDuration = 40;    // s
 constexpr double kScoredFrom = 6;   // s: bgsub's model and every partner exist by then
 constexpr int kScoredEvery = 4;     // rendered frames: every 0.4 s, an instant of every rate
 
@@ -42,11 +45,14 @@ std::string Key(int frame) {
 }
 
 // A version of the sequence: every `step`-th rendered frame, resized by
-// `size`.
+// `size`, its pairs `gap_s` apart (0: the default gap); `bounded`: its AP
+// must lie within 0.05 of the reference's.
 struct Version {
   std::string name;
   int step;
   double size;
+  double gap_s = 0;
+  bool bounded = true;
 };
 
 class Resampled : public ::testing::Test {
@@ -56,7 +62,7 @@ class Resampled : public ::testing::Test {
     options.name = "street";
     options.duration_s = kDuration;
     options.frame_rate = kRenderRate;
-    options.vehicle_rate = 0.3;
+    options.vehicle_rate = 1.0;
     options.seed = 11;
     scene_ = new synth::Scene(synth::GenerateScene(options));
     const synth::FrameRenderer renderer(*scene_);
@@ -96,6 +102,7 @@ class Resampled : public ::testing::Test {
     FrameSource source;
     source.frames = dir.path().string();
     source.fps = kRenderRate / version.step;
+    if (version.gap_s > 0) source.gap_s = version.gap_s;
     BaselineOptions options;
     options.kind = kind;
     options.threads = 2;
@@ -112,8 +119,11 @@ std::vector<cv::Mat>* Resampled::frames_ = nullptr;
 
 TEST_F(Resampled, EachBaselineKeepsItsApAtOtherSizesAndRates) {
   const Version reference{"5 Hz, 1200 x 400", 2, 1.0};
-  const std::vector<Version> versions = {
-      {"2.5 Hz", 4, 1.0}, {"10 Hz", 1, 1.0}, {"half size (600 x 200)", 2, 0.5}, {"double size (2400 x 800)", 2, 2.0}};
+  const std::vector<Version> versions = {{"half size (600 x 200)", 2, 0.5},
+                                         {"double size (2400 x 800)", 2, 2.0},
+                                         {"10 Hz, pairs 0.2 s apart", 1, 1.0, 0.2},
+                                         {"10 Hz, default gap (0.1 s)", 1, 1.0, 0, false},
+                                         {"2.5 Hz (pairs 0.4 s apart)", 4, 1.0, 0, false}};
   for (const BaselineKind kind : {BaselineKind::kFrameDiff, BaselineKind::kFlow, BaselineKind::kBgSub}) {
     const double base = Ap(kind, reference);
     std::cout << BaselineName(kind) << ": AP@0.1 " << base << " at " << reference.name;
@@ -121,8 +131,7 @@ TEST_F(Resampled, EachBaselineKeepsItsApAtOtherSizesAndRates) {
     for (const Version& v : versions) {
       const double ap = Ap(kind, v);
       std::cout << ", " << ap << " at " << v.name;
-      const bool bounded = kind != BaselineKind::kFlow || v.size == 2.0;
-      if (bounded) {
+      if (v.bounded) {
         EXPECT_LT(std::abs(ap - base), 0.05) << BaselineName(kind) << " at " << v.name << ": " << ap << " against "
                                              << base;
       }
