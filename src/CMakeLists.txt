@@ -149,9 +149,10 @@ if(AVDET_MODELS)
   target_link_libraries(avdet_models PUBLIC avdet_media PRIVATE torch OpenCV::imgproc OpenCV::imgcodecs OpenCV::dnn
                         Threads::Threads)
   target_include_directories(avdet_models SYSTEM PRIVATE ${AVDET_TORCH_INCLUDES})
-  # The three files that include libtorch's headers are compiled as one
-  # (they are parsed once: 21 s of 26 for each file alone); the others never
-  # see them (a precompiled <torch/torch.h> made each of them 2-3 times slower).
+  # The three files that include libtorch's headers are compiled as one unit
+  # (35 s, where the precompiled header and the three files took 90 s), in a
+  # unity build or not; the others never see them (a precompiled
+  # <torch/torch.h> made each of them 2-3 times slower).
   set_target_properties(avdet_models PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
   set_source_files_properties(avdet/models/student.cc avdet/models/teacher.cc avdet/models/torch_util.cc
                               TARGET_DIRECTORY avdet_models PROPERTIES UNITY_GROUP torch)
