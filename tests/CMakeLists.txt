@@ -162,6 +162,10 @@ find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   add_test(NAME Architecture.IncludesFollowTheLayerRules
            COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check-includes.py ${PROJECT_SOURCE_DIR}/src/avdet)
+  # In a unity build a name private to one file must not repeat in another
+  # file of its target (it would fail to compile or, worse, overload).
+  add_test(NAME Architecture.UnityBuildPrivateNamesAreDistinct
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check-unity-names.py ${CMAKE_BINARY_DIR})
 endif()
 
 # cmake --install and find_package(avdet) from another project (not under

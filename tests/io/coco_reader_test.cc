@@ -44,7 +44,7 @@ constexpr const char* kGroundTruth = R"({
 
 // Runs `read`, expecting an InputError whose file is `file`, whose
 // position is `where`, and whose message names both and holds `expected`.
-void ExpectInputError(const std::function<void()>& read, const std::string& file,
+void ExpectCocoError(const std::function<void()>& read, const std::string& file,
                       const std::string& where, const std::string& expected) {
   try {
     read();
@@ -61,7 +61,7 @@ void ExpectInputError(const std::function<void()>& read, const std::string& file
 
 // Views of the sets as plain vectors, for comparisons.
 template <class Set>
-std::vector<Detection> Boxes(const Set& set, size_t image) {
+std::vector<Detection> CocoBoxes(const Set& set, size_t image) {
   const auto boxes = set.BoxesOf(image);
   return {boxes.begin(), boxes.end()};
 }
@@ -114,26 +114,26 @@ TEST(CocoGroundTruth, ImagesSortedByIdAndBoxesFollowTheirImage) {
   EXPECT_EQ(IdIndex(gt, 30), 3u);
   EXPECT_EQ(KeyIndex(gt, "top"), 1u);
 
-  EXPECT_TRUE(Boxes(gt, 0).empty());  // id 7 has no annotation
-  ASSERT_EQ(Boxes(gt, 1).size(), 1u);
-  EXPECT_EQ(Boxes(gt, 1)[0].box, (Box{5.5, 6, 7, 8.25}));
-  ASSERT_EQ(Boxes(gt, 2).size(), 1u);
-  EXPECT_EQ(Boxes(gt, 2)[0].box, (Box{0, 0, 2, 2}));
+  EXPECT_TRUE(CocoBoxes(gt, 0).empty());  // id 7 has no annotation
+  ASSERT_EQ(CocoBoxes(gt, 1).size(), 1u);
+  EXPECT_EQ(CocoBoxes(gt, 1)[0].box, (Box{5.5, 6, 7, 8.25}));
+  ASSERT_EQ(CocoBoxes(gt, 2).size(), 1u);
+  EXPECT_EQ(CocoBoxes(gt, 2)[0].box, (Box{0, 0, 2, 2}));
   // Id 30: annotations 1 and 3, in file order; a zero-size box is legal.
-  ASSERT_EQ(Boxes(gt, 3).size(), 2u);
-  EXPECT_EQ(Boxes(gt, 3)[0].box, (Box{1, 2, 3, 4}));
-  EXPECT_EQ(Boxes(gt, 3)[1].box, (Box{10, 20, 0, 0}));
+  ASSERT_EQ(CocoBoxes(gt, 3).size(), 2u);
+  EXPECT_EQ(CocoBoxes(gt, 3)[0].box, (Box{1, 2, 3, 4}));
+  EXPECT_EQ(CocoBoxes(gt, 3)[1].box, (Box{10, 20, 0, 0}));
   EXPECT_EQ(gt.NumBoxes(), 4u);
 }
 
 TEST(CocoGroundTruth, IsCrowdMakesAnIgnoredCrowdRegion) {
   const ScratchDir dir;
   const GroundTruthSet gt = ReadCocoGroundTruth(dir.Write("gt.json", kGroundTruth));
-  const Detection crowd = Boxes(gt, IndexOf(gt, "top")).at(0);  // iscrowd 1
+  const Detection crowd = CocoBoxes(gt, IndexOf(gt, "top")).at(0);  // iscrowd 1
   EXPECT_TRUE(crowd.ignore);
   EXPECT_TRUE(crowd.crowd);
   EXPECT_EQ(crowd.score, 1.0);
-  const auto& scene = Boxes(gt, IndexOf(gt, "sceneA/img_000012_1620000000123"));
+  const auto& scene = CocoBoxes(gt, IndexOf(gt, "sceneA/img_000012_1620000000123"));
   ASSERT_EQ(scene.size(), 2u);
   EXPECT_FALSE(scene[0].ignore);  // iscrowd 0
   EXPECT_FALSE(scene[0].crowd);
@@ -148,11 +148,11 @@ TEST(CocoGroundTruth, EveryAnnotationKeepsItsCategoryAsALabel) {
   EXPECT_EQ(gt.NumBoxes(), 4u);
   ASSERT_EQ(gt.class_names, (std::vector<std::string>{"car", "person", "truck"}));
   ASSERT_EQ(gt.coco_categories.size(), 3u);
-  const auto& scene = Boxes(gt, IndexOf(gt, "sceneA/img_000012_1620000000123"));
+  const auto& scene = CocoBoxes(gt, IndexOf(gt, "sceneA/img_000012_1620000000123"));
   ASSERT_EQ(scene.size(), 2u);
   EXPECT_EQ(gt.class_names[scene[0].label], "car");
   EXPECT_EQ(gt.class_names[scene[1].label], "truck");
-  EXPECT_EQ(gt.class_names[Boxes(gt, IndexOf(gt, "top")).at(0).label], "person");
+  EXPECT_EQ(gt.class_names[CocoBoxes(gt, IndexOf(gt, "top")).at(0).label], "person");
   EXPECT_EQ(scene[0].area, -1.0);  // no area member: w x h is used
 }
 
@@ -170,7 +170,7 @@ TEST(CocoGroundTruth, AreaMemberAndUnknownCategory) {
   const std::string bad = dir.Write("bad.json", R"({"images": [{"id": 1}],
     "annotations": [{"image_id": 1, "category_id": 5, "bbox": [0, 0, 1, 1]}],
     "categories": [{"id": 1, "name": "car"}]})");
-  ExpectInputError([&] { ReadCocoGroundTruth(bad); }, bad, "annotations[0].category_id", "not listed");
+  ExpectCocoError([&] { ReadCocoGroundTruth(bad); }, bad, "annotations[0].category_id", "not listed");
 }
 
 // Results against the ground truth above.
@@ -194,12 +194,12 @@ TEST_F(CocoResults, IntegerIdsNameCocoImageIds) {
   EXPECT_EQ(p.NumBoxes(), 3u);
   ASSERT_EQ(p.NumImages(), gt_.images().size());
   const size_t i30 = IdIndex(gt_, 30), i7 = IdIndex(gt_, 7);
-  ASSERT_EQ(Boxes(p, i30).size(), 2u);
-  EXPECT_EQ(Boxes(p, i30)[0], (Detection{Box{1, 2, 3, 4}, 0.9}));
-  EXPECT_EQ(Boxes(p, i30)[1], (Detection{Box{4, 3, 2, 1}, 0.5}));
+  ASSERT_EQ(CocoBoxes(p, i30).size(), 2u);
+  EXPECT_EQ(CocoBoxes(p, i30)[0], (Detection{Box{1, 2, 3, 4}, 0.9}));
+  EXPECT_EQ(CocoBoxes(p, i30)[1], (Detection{Box{4, 3, 2, 1}, 0.5}));
   EXPECT_EQ(FileOrder(p, i30), (std::vector<uint32_t>{0, 2}));
-  ASSERT_EQ(Boxes(p, i7).size(), 1u);
-  EXPECT_EQ(Boxes(p, i7)[0], (Detection{Box{0, 0, 1, 1}, 0.25}));
+  ASSERT_EQ(CocoBoxes(p, i7).size(), 1u);
+  EXPECT_EQ(CocoBoxes(p, i7)[0], (Detection{Box{0, 0, 1, 1}, 0.25}));
   EXPECT_EQ(FileOrder(p, i7), (std::vector<uint32_t>{1}));
 }
 
@@ -212,17 +212,17 @@ TEST_F(CocoResults, StringIdsNameKeysWithOrWithoutExtension) {
     {"image_id": "7", "bbox": [5, 5, 5, 5], "score": 0.5}
   ])"), gt_);
   EXPECT_EQ(p.num_read, 5u);
-  const auto& scene = Boxes(p, IdIndex(gt_, 30));
+  const auto& scene = CocoBoxes(p, IdIndex(gt_, 30));
   ASSERT_EQ(scene.size(), 2u);
   EXPECT_EQ(scene[0].box, (Box{1, 1, 1, 1}));
   EXPECT_EQ(scene[1].box, (Box{2, 2, 2, 2}));
-  const auto& top = Boxes(p, IdIndex(gt_, 10));
+  const auto& top = CocoBoxes(p, IdIndex(gt_, 10));
   ASSERT_EQ(top.size(), 2u);
   EXPECT_EQ(top[0].score, 0.3);
   EXPECT_EQ(top[1].score, 0.4);
   // The image without file_name is keyed by its id's text.
-  ASSERT_EQ(Boxes(p, IdIndex(gt_, 7)).size(), 1u);
-  EXPECT_EQ(Boxes(p, IdIndex(gt_, 7))[0].score, 0.5);
+  ASSERT_EQ(CocoBoxes(p, IdIndex(gt_, 7)).size(), 1u);
+  EXPECT_EQ(CocoBoxes(p, IdIndex(gt_, 7))[0].score, 0.5);
 }
 
 TEST_F(CocoResults, StringKeysResolveAgainstVocStyleGroundTruth) {
@@ -238,13 +238,13 @@ TEST_F(CocoResults, StringKeysResolveAgainstVocStyleGroundTruth) {
     {"image_id": "sceneA/img_000012_1620000000123.png", "bbox": [0, 0, 2, 2], "score": 1}
   ])"), gt);
   ASSERT_EQ(p.NumImages(), 2u);
-  ASSERT_EQ(Boxes(p, 0).size(), 1u);
-  EXPECT_EQ(Boxes(p, 0)[0].box, (Box{0, 0, 2, 2}));
+  ASSERT_EQ(CocoBoxes(p, 0).size(), 1u);
+  EXPECT_EQ(CocoBoxes(p, 0)[0].box, (Box{0, 0, 2, 2}));
   EXPECT_EQ(FileOrder(p, 0), (std::vector<uint32_t>{1}));
-  ASSERT_EQ(Boxes(p, 1).size(), 1u);
-  EXPECT_EQ(Boxes(p, 1)[0].box, (Box{0, 0, 1, 1}));
+  ASSERT_EQ(CocoBoxes(p, 1).size(), 1u);
+  EXPECT_EQ(CocoBoxes(p, 1)[0].box, (Box{0, 0, 1, 1}));
   // An integer id cannot name an image of a source without ids.
-  ExpectInputError([&] { ReadCocoResults(Write(R"([{"image_id": 1, "bbox": [0, 0, 1, 1],
+  ExpectCocoError([&] { ReadCocoResults(Write(R"([{"image_id": 1, "bbox": [0, 0, 1, 1],
                                                     "score": 1}])"), gt); },
                    (dir_.path() / "pred.json").string(), "[0].image_id", "image id 1");
 }
@@ -256,7 +256,7 @@ TEST_F(CocoResults, DropUnknownImagesCountsWhatItDrops) {
     {"image_id": "nowhere/img_1", "bbox": [0, 0, 1, 1], "score": 0.7},
     {"image_id": 10, "bbox": [1, 1, 1, 1], "score": 0.6}
   ])");
-  ExpectInputError([&] { ReadCocoResults(path, gt_); }, path, "[1].image_id",
+  ExpectCocoError([&] { ReadCocoResults(path, gt_); }, path, "[1].image_id",
                    "image id 99 is not in the ground truth");
   const PredictionSet p = ReadCocoResults(path, gt_, ResultsReadOptions{true});
   EXPECT_EQ(p.num_read, 4u);
@@ -313,65 +313,65 @@ TEST_F(CocoResults, NanLiteralIsRejected) {
 TEST_F(CocoResults, MissingRequiredFields) {
   const std::string ok = R"({"image_id": 10, "bbox": [0, 0, 1, 1], "score": 0.5})";
   std::string path = Write("[" + ok + R"(, {"bbox": [0, 0, 1, 1], "score": 0.5}])");
-  ExpectInputError([&] { ReadCocoResults(path, gt_); }, path, "[1]",
+  ExpectCocoError([&] { ReadCocoResults(path, gt_); }, path, "[1]",
                    "missing required field \"image_id\"");
   path = Write("[" + ok + R"(, {"image_id": 10, "score": 0.5}])");
-  ExpectInputError([&] { ReadCocoResults(path, gt_); }, path, "[1]",
+  ExpectCocoError([&] { ReadCocoResults(path, gt_); }, path, "[1]",
                    "missing required field \"bbox\"");
   path = Write("[" + ok + R"(, {"image_id": 10, "bbox": [0, 0, 1, 1]}])");
-  ExpectInputError([&] { ReadCocoResults(path, gt_); }, path, "[1]",
+  ExpectCocoError([&] { ReadCocoResults(path, gt_); }, path, "[1]",
                    "missing required field \"score\"");
 }
 
 TEST_F(CocoResults, WrongTypes) {
   std::string path = Write(R"([{"image_id": 10, "bbox": [0, 0, 1, 1], "score": "0.5"}])");
-  ExpectInputError([&] { ReadCocoResults(path, gt_); }, path, "[0].score",
+  ExpectCocoError([&] { ReadCocoResults(path, gt_); }, path, "[0].score",
                    "expected a number, found a string");
   path = Write(R"([{"image_id": 10, "bbox": [0, 0, "1", 1], "score": 0.5}])");
-  ExpectInputError([&] { ReadCocoResults(path, gt_); }, path, "[0].bbox[2]",
+  ExpectCocoError([&] { ReadCocoResults(path, gt_); }, path, "[0].bbox[2]",
                    "expected a number, found a string");
   path = Write(R"([{"image_id": null, "bbox": [0, 0, 1, 1], "score": 0.5}])");
-  ExpectInputError([&] { ReadCocoResults(path, gt_); }, path, "[0].image_id",
+  ExpectCocoError([&] { ReadCocoResults(path, gt_); }, path, "[0].image_id",
                    "expected an integer id or a string key");
   path = Write(R"([{"image_id": 10, "bbox": [0, 0, 1, 1], "score": 0.5}, 3])");
-  ExpectInputError([&] { ReadCocoResults(path, gt_); }, path, "[1]", "expected an object");
+  ExpectCocoError([&] { ReadCocoResults(path, gt_); }, path, "[1]", "expected an object");
 }
 
 TEST_F(CocoResults, BadBoxes) {
   const std::string ok = R"({"image_id": 10, "bbox": [0, 0, 1, 1], "score": 0.5})";
   std::string path = Write("[" + ok + R"(, {"image_id": 10, "bbox": [0, 0, 1], "score": 0.5}])");
-  ExpectInputError([&] { ReadCocoResults(path, gt_); }, path, "[1].bbox",
+  ExpectCocoError([&] { ReadCocoResults(path, gt_); }, path, "[1].bbox",
                    "(4 numbers), found 3 element");
   path = Write("[" + ok + R"(, {"image_id": 10, "bbox": [0, 0, -1, 1], "score": 0.5}])");
-  ExpectInputError([&] { ReadCocoResults(path, gt_); }, path, "[1].bbox[2]",
+  ExpectCocoError([&] { ReadCocoResults(path, gt_); }, path, "[1].bbox[2]",
                    "expected a width >= 0");
   path = Write("[" + ok + R"(, {"image_id": 10, "bbox": [0, 0, 1, -0.5], "score": 0.5}])");
-  ExpectInputError([&] { ReadCocoResults(path, gt_); }, path, "[1].bbox[3]",
+  ExpectCocoError([&] { ReadCocoResults(path, gt_); }, path, "[1].bbox[3]",
                    "expected a height >= 0");
   path = Write(R"([{"image_id": 10, "bbox": {"x": 0}, "score": 0.5}])");
-  ExpectInputError([&] { ReadCocoResults(path, gt_); }, path, "[0].bbox",
+  ExpectCocoError([&] { ReadCocoResults(path, gt_); }, path, "[0].bbox",
                    "expected an array, found an object");
 }
 
 TEST_F(CocoResults, UnknownImagesFailWithoutTheDropOption) {
   std::string path = Write(R"([{"image_id": 11, "bbox": [0, 0, 1, 1], "score": 0.5}])");
-  ExpectInputError([&] { ReadCocoResults(path, gt_); }, path, "[0].image_id",
+  ExpectCocoError([&] { ReadCocoResults(path, gt_); }, path, "[0].image_id",
                    "image id 11 is not in the ground truth");
   path = Write(R"([{"image_id": "sceneB/img_000013_1620000000123", "bbox": [0, 0, 1, 1],
                     "score": 0.5}])");
-  ExpectInputError([&] { ReadCocoResults(path, gt_); }, path, "[0].image_id",
+  ExpectCocoError([&] { ReadCocoResults(path, gt_); }, path, "[0].image_id",
                    "image key \"sceneB/img_000013_1620000000123\" is not in the ground truth");
 }
 
 TEST_F(CocoResults, RootMustBeAnArray) {
   const std::string path = Write(R"({"image_id": 10, "bbox": [0, 0, 1, 1], "score": 0.5})");
-  ExpectInputError([&] { ReadCocoResults(path, gt_); }, path, "$", "expected an array");
+  ExpectCocoError([&] { ReadCocoResults(path, gt_); }, path, "$", "expected an array");
 }
 
 TEST(CocoGroundTruthErrors, RootMustBeAnObject) {
   const ScratchDir dir;
   const std::string path = dir.Write("gt.json", R"([{"id": 1}])");
-  ExpectInputError([&] { ReadCocoGroundTruth(path); }, path, "$", "expected an object");
+  ExpectCocoError([&] { ReadCocoGroundTruth(path); }, path, "$", "expected an object");
 }
 
 TEST(CocoGroundTruthErrors, DuplicatedImageId) {
@@ -379,7 +379,7 @@ TEST(CocoGroundTruthErrors, DuplicatedImageId) {
   const std::string path = dir.Write(
       "gt.json", R"({"images": [{"id": 1, "file_name": "a.jpg"}, {"id": 1, "file_name": "b.jpg"}],
                      "annotations": []})");
-  ExpectInputError([&] { ReadCocoGroundTruth(path); }, path, "images[1].id",
+  ExpectCocoError([&] { ReadCocoGroundTruth(path); }, path, "images[1].id",
                    "duplicated image id 1");
 }
 
@@ -388,34 +388,34 @@ TEST(CocoGroundTruthErrors, AnnotationNamingAnUnknownImage) {
   const std::string path = dir.Write(
       "gt.json", R"({"images": [{"id": 1}],
                      "annotations": [{"image_id": 2, "bbox": [0, 0, 1, 1]}]})");
-  ExpectInputError([&] { ReadCocoGroundTruth(path); }, path, "annotations[0].image_id",
+  ExpectCocoError([&] { ReadCocoGroundTruth(path); }, path, "annotations[0].image_id",
                    "image id 2 is not listed in \"images\"");
 }
 
 TEST(CocoGroundTruthErrors, MissingAndMistypedFields) {
   const ScratchDir dir;
   std::string path = dir.Write("gt.json", R"({"annotations": []})");
-  ExpectInputError([&] { ReadCocoGroundTruth(path); }, path, "$",
+  ExpectCocoError([&] { ReadCocoGroundTruth(path); }, path, "$",
                    "missing required field \"images\"");
   path = dir.Write("gt.json", R"({"images": [{"id": 1}]})");
-  ExpectInputError([&] { ReadCocoGroundTruth(path); }, path, "$",
+  ExpectCocoError([&] { ReadCocoGroundTruth(path); }, path, "$",
                    "missing required field \"annotations\"");
   path = dir.Write("gt.json", R"({"images": [{"id": 1}], "annotations": [{"bbox": [0, 0, 1, 1]}]})");
-  ExpectInputError([&] { ReadCocoGroundTruth(path); }, path, "annotations[0]",
+  ExpectCocoError([&] { ReadCocoGroundTruth(path); }, path, "annotations[0]",
                    "missing required field \"image_id\"");
   path = dir.Write("gt.json", R"({"images": [{"id": 1}], "annotations": [{"image_id": 1}]})");
-  ExpectInputError([&] { ReadCocoGroundTruth(path); }, path, "annotations[0]",
+  ExpectCocoError([&] { ReadCocoGroundTruth(path); }, path, "annotations[0]",
                    "missing required field \"bbox\"");
   path = dir.Write("gt.json", R"({"images": [{"id": "1"}], "annotations": []})");
-  ExpectInputError([&] { ReadCocoGroundTruth(path); }, path, "images[0].id",
+  ExpectCocoError([&] { ReadCocoGroundTruth(path); }, path, "images[0].id",
                    "expected an integer, found a string");
   path = dir.Write("gt.json", R"({"images": [{"id": 1}],
       "annotations": [{"image_id": 1, "bbox": [0, 0, 1, 1], "iscrowd": 2}]})");
-  ExpectInputError([&] { ReadCocoGroundTruth(path); }, path, "annotations[0].iscrowd",
+  ExpectCocoError([&] { ReadCocoGroundTruth(path); }, path, "annotations[0].iscrowd",
                    "expected 0 or 1");
   path = dir.Write("gt.json", R"({"images": [{"id": 1}],
       "annotations": [{"image_id": 1, "bbox": [0, 0, -2, 1]}]})");
-  ExpectInputError([&] { ReadCocoGroundTruth(path); }, path, "annotations[0].bbox[2]",
+  ExpectCocoError([&] { ReadCocoGroundTruth(path); }, path, "annotations[0].bbox[2]",
                    "expected a width >= 0");
 }
 

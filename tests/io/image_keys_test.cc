@@ -15,7 +15,7 @@ namespace {
 
 using ::testing::HasSubstr;
 
-GroundTruthSet Keys(const std::vector<std::string>& keys, bool with_ids) {
+GroundTruthSet WithKeys(const std::vector<std::string>& keys, bool with_ids) {
   std::vector<ImageInfo> images;
   for (size_t k = 0; k < keys.size(); ++k) {
     ImageInfo info;
@@ -39,14 +39,14 @@ TEST(KeyParts, StemAndExtension) {
 }
 
 TEST(ImageKeyResolver, IdsFirstThenNothingElseForCocoGroundTruth) {
-  const GroundTruthSet gt = Keys({"./data/00001", "./data/00002"}, true);
+  const GroundTruthSet gt = WithKeys({"./data/00001", "./data/00002"}, true);
   const ImageKeyResolver r(gt);
   EXPECT_EQ(r.ById(2, "p.json", "[0]"), 1u);
   EXPECT_FALSE(r.ById(7, "p.json", "[0]").has_value());  // ids are authoritative
 }
 
 TEST(ImageKeyResolver, ExactKeyThenFileNameThenStem) {
-  const GroundTruthSet gt = Keys({"./data/vid_4_1000", "data/train/vid_4_1020", "sceneA/img_1_5"}, true);
+  const GroundTruthSet gt = WithKeys({"./data/vid_4_1000", "data/train/vid_4_1020", "sceneA/img_1_5"}, true);
   const ImageKeyResolver r(gt);
   EXPECT_EQ(r.ByKey("sceneA/img_1_5", "p", ""), 2u);          // exact
   EXPECT_EQ(r.ByKey("./data/vid_4_1000.jpg", "p", ""), 0u);   // file_name as written
@@ -57,7 +57,7 @@ TEST(ImageKeyResolver, ExactKeyThenFileNameThenStem) {
 }
 
 TEST(ImageKeyResolver, AmbiguousStemNamesTheCandidates) {
-  const GroundTruthSet gt = Keys({"a/img_1", "b/img_1", "c/img_2"}, false);
+  const GroundTruthSet gt = WithKeys({"a/img_1", "b/img_1", "c/img_2"}, false);
   const ImageKeyResolver r(gt);
   EXPECT_EQ(r.ByKey("a/img_1", "p", ""), 0u);  // the exact key is not ambiguous
   EXPECT_EQ(r.ByKey("img_2", "p", ""), 2u);
@@ -72,12 +72,12 @@ TEST(ImageKeyResolver, AmbiguousStemNamesTheCandidates) {
 }
 
 TEST(ImageKeyResolver, NumericStemsForGroundTruthWithoutIds) {
-  const GroundTruthSet gt = Keys({"00001", "00002", "scene/00010", "x12"}, false);
+  const GroundTruthSet gt = WithKeys({"00001", "00002", "scene/00010", "x12"}, false);
   const ImageKeyResolver r(gt);
   EXPECT_EQ(r.ById(1, "p", ""), 0u);   // int("00001"), as Ultralytics writes it
   EXPECT_EQ(r.ById(10, "p", ""), 2u);  // the stem of a key in a folder
   EXPECT_FALSE(r.ById(12, "p", "").has_value());
-  const GroundTruthSet twice = Keys({"a/007", "b/7"}, false);
+  const GroundTruthSet twice = WithKeys({"a/007", "b/7"}, false);
   EXPECT_THROW(ImageKeyResolver(twice).ById(7, "p", ""), InputError);
 }
 
@@ -100,7 +100,7 @@ TEST(ImageKeyResolver, RepeatedFileNameRefusesStringKeysOnly) {
 
 TEST(UltralyticsResults, FileNameMemberFindsTheImage) {
   const testing::ScratchDir dir;
-  const GroundTruthSet gt = Keys({"sceneA/img_1_5", "sceneA/img_2_6"}, false);
+  const GroundTruthSet gt = WithKeys({"sceneA/img_1_5", "sceneA/img_2_6"}, false);
   const std::string path = dir.Write("pred.json", R"([
       {"image_id": 99, "file_name": "/runs/val/img_2_6.jpg", "bbox": [0, 0, 1, 1], "score": 0.5}])");
   const PredictionSet preds = ReadCocoResults(path, gt);

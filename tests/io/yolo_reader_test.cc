@@ -46,7 +46,7 @@ std::string ReadBytes(const std::string& path) {
 
 // Runs `read`, expecting an InputError whose file is `file` and position
 // `where`, and whose message names both and holds every `expected` text.
-void ExpectInputError(const std::function<void()>& read, const std::string& file, const std::string& where,
+void ExpectYoloError(const std::function<void()>& read, const std::string& file, const std::string& where,
                       const std::vector<std::string>& expected) {
   try {
     read();
@@ -61,12 +61,12 @@ void ExpectInputError(const std::function<void()>& read, const std::string& file
   }
 }
 
-std::vector<Detection> Boxes(const GroundTruthSet& gt, size_t image) {
+std::vector<Detection> YoloBoxes(const GroundTruthSet& gt, size_t image) {
   const auto boxes = gt.BoxesOf(image);
   return {boxes.begin(), boxes.end()};
 }
 
-std::vector<std::string> Keys(const GroundTruthSet& gt) {
+std::vector<std::string> KeysOf(const GroundTruthSet& gt) {
   std::vector<std::string> keys;
   for (const ImageInfo& info : gt.images()) keys.push_back(info.key);
   return keys;
@@ -211,35 +211,35 @@ TEST(ImageSizeTest, HeaderOnlyPngAndSizeLimit) {
   ScratchDir dir;
   EXPECT_EQ(ReadImageSize(dir.Write("ok.png", PngHeader(3000, 2))), (ImageSize{3000, 2}));
   const std::string huge = dir.Write("huge.png", PngHeader(2000000, 10));
-  ExpectInputError([&] { ReadImageSize(huge); }, huge, "", {"width 2000000", "1000000"});
+  ExpectYoloError([&] { ReadImageSize(huge); }, huge, "", {"width 2000000", "1000000"});
 }
 
 TEST(ImageSizeTest, Errors) {
   ScratchDir dir;
   const std::string bmp = dir.Write("a.bmp", "BM");
-  ExpectInputError([&] { ReadImageSize(bmp); }, bmp, "", {".jpg", ".jpeg", ".png"});
+  ExpectYoloError([&] { ReadImageSize(bmp); }, bmp, "", {".jpg", ".jpeg", ".png"});
   const std::string jpeg = ReadBytes(SampleImage("dash_013.jpg"));
   const std::string truncated = dir.Write("cut.jpg", jpeg.substr(0, 100));
-  ExpectInputError([&] { ReadImageSize(truncated); }, truncated, "", {"JPEG", "truncated"});
+  ExpectYoloError([&] { ReadImageSize(truncated); }, truncated, "", {"JPEG", "truncated"});
   const std::string png = ReadBytes(SampleImage("dash_000.png"));
   const std::string cut_png = dir.Write("cut.png", png.substr(0, 20));
-  ExpectInputError([&] { ReadImageSize(cut_png); }, cut_png, "", {"PNG", "truncated"});
+  ExpectYoloError([&] { ReadImageSize(cut_png); }, cut_png, "", {"PNG", "truncated"});
   std::string bad_crc = png;
   bad_crc[20] ^= 0x40;  // inside IHDR's data
   const std::string crc = dir.Write("crc.png", bad_crc);
-  ExpectInputError([&] { ReadImageSize(crc); }, crc, "", {"PNG", "CRC"});
+  ExpectYoloError([&] { ReadImageSize(crc); }, crc, "", {"PNG", "CRC"});
   const std::string text = dir.Write("text.png", "hello world");
-  ExpectInputError([&] { ReadImageSize(text); }, text, "byte 0", {"neither a JPEG nor a PNG", "0x68"});
+  ExpectYoloError([&] { ReadImageSize(text); }, text, "byte 0", {"neither a JPEG nor a PNG", "0x68"});
   const std::string empty = dir.Write("empty.jpg", "");
-  ExpectInputError([&] { ReadImageSize(empty); }, empty, "", {"empty"});
+  ExpectYoloError([&] { ReadImageSize(empty); }, empty, "", {"empty"});
   // A JPEG start without a frame header: libjpeg's own message.
   const std::string no_frame = dir.Write("noframe.jpg", std::string("\xFF\xD8\xFF\xD9", 4));
-  ExpectInputError([&] { ReadImageSize(no_frame); }, no_frame, "", {"JPEG"});
+  ExpectYoloError([&] { ReadImageSize(no_frame); }, no_frame, "", {"JPEG"});
   fs::create_directories(dir.path() / "folder.png");
   const std::string folder = (dir.path() / "folder.png").string();
-  ExpectInputError([&] { ReadImageSize(folder); }, folder, "", {"directory"});
+  ExpectYoloError([&] { ReadImageSize(folder); }, folder, "", {"directory"});
   const std::string missing = (dir.path() / "missing.png").string();
-  ExpectInputError([&] { ReadImageSize(missing); }, missing, "", {"cannot open"});
+  ExpectYoloError([&] { ReadImageSize(missing); }, missing, "", {"cannot open"});
 }
 
 // ---- labels ----
@@ -268,14 +268,14 @@ TEST_F(YoloDataset, NormalisedBoxesBecomePixelsOnTheImagesOwnSize) {
   const GroundTruthSet gt = ReadYoloLabels(LabelsDir());
   EXPECT_EQ(gt.source, GroundTruthSource::kYolo);
   EXPECT_EQ(gt.path, LabelsDir());
-  ASSERT_THAT(Keys(gt), ElementsAre("a", "b"));
+  ASSERT_THAT(KeysOf(gt), ElementsAre("a", "b"));
   EXPECT_EQ(gt.images()[0].width, 640);
   EXPECT_EQ(gt.images()[0].height, 480);
   EXPECT_EQ(gt.images()[0].scene, "");
   EXPECT_FALSE(gt.images()[0].id.has_value());
   EXPECT_EQ(gt.images()[1].width, 1280);
   EXPECT_EQ(gt.images()[1].height, 720);
-  const std::vector<Detection> a = Boxes(gt, 0);
+  const std::vector<Detection> a = YoloBoxes(gt, 0);
   ASSERT_EQ(a.size(), 2u);
   EXPECT_DOUBLE_EQ(a[0].box.x, 240);
   EXPECT_DOUBLE_EQ(a[0].box.y, 120);
@@ -291,7 +291,7 @@ TEST_F(YoloDataset, NormalisedBoxesBecomePixelsOnTheImagesOwnSize) {
   EXPECT_DOUBLE_EQ(a[1].box.w, 128);
   EXPECT_DOUBLE_EQ(a[1].box.h, 192);
   EXPECT_EQ(a[1].label, 2);
-  const std::vector<Detection> b = Boxes(gt, 1);
+  const std::vector<Detection> b = YoloBoxes(gt, 1);
   ASSERT_EQ(b.size(), 2u);
   EXPECT_EQ(b[0].box, (Box{0, 0, 1280, 720}));
   EXPECT_EQ(b[1].box, (Box{0, 360, 640, 360}));
@@ -326,7 +326,7 @@ TEST_F(YoloDataset, ImagesInByteOrderOfStemsAnyExtensionCase) {
   dir_.Write("data/labels/test/notes.md", "x");
   fs::create_directories(dir_.path() / "data/labels/test/sub.txt");
   const GroundTruthSet gt = ReadYoloLabels(LabelsDir());
-  EXPECT_THAT(Keys(gt), ElementsAre("B", "a", "a10", "a9", "b", "unlabelled", "vid_4_580", "vid_4_60"));
+  EXPECT_THAT(KeysOf(gt), ElementsAre("B", "a", "a10", "a9", "b", "unlabelled", "vid_4_580", "vid_4_60"));
   EXPECT_EQ(gt.images()[4].width, 1280);
   EXPECT_EQ(gt.FindByKey("a9").value_or(99), 3u);
   EXPECT_TRUE(gt.BoxesOf(*gt.FindByKey("unlabelled")).empty());
@@ -337,12 +337,12 @@ TEST_F(YoloDataset, ImagesDirectoryOption) {
   fs::create_directories(dir_.path() / "pictures");
   fs::copy_file(SampleImage("dash_000.png"), dir_.path() / "pictures/x.png");
   const std::string labels = (dir_.path() / "flat").string();
-  ExpectInputError([&] { ReadYoloLabels(labels); }, labels, "", {"labels", "images"});
+  ExpectYoloError([&] { ReadYoloLabels(labels); }, labels, "", {"labels", "images"});
   YoloReadOptions options;
   options.images_dir = (dir_.path() / "pictures").string();
   const GroundTruthSet gt = ReadYoloLabels(labels, options);
   ASSERT_EQ(gt.NumImages(), 1u);
-  EXPECT_EQ(Boxes(gt, 0)[0].box, (Box{160, 120, 320, 240}));
+  EXPECT_EQ(YoloBoxes(gt, 0)[0].box, (Box{160, 120, 320, 240}));
 }
 
 TEST(YoloImagesDirTest, LastLabelsComponentBecomesImages) {
@@ -357,19 +357,19 @@ TEST(YoloImagesDirTest, LastLabelsComponentBecomesImages) {
 TEST_F(YoloDataset, MissingOrAmbiguousImage) {
   const std::string label = Label("lost", "0 0.5 0.5 0.1 0.1\n");
   Image("other.png", "dash_000.png");
-  ExpectInputError([&] { ReadYoloLabels(LabelsDir()); }, label, "", {"no image lost.jpg", ImagesDir()});
+  ExpectYoloError([&] { ReadYoloLabels(LabelsDir()); }, label, "", {"no image lost.jpg", ImagesDir()});
   Image("lost.png", "dash_000.png");
   Image("lost.JPG", "dash_013.jpg");
-  ExpectInputError([&] { ReadYoloLabels(LabelsDir()); }, label, "", {"lost.JPG", "lost.png", "two images"});
+  ExpectYoloError([&] { ReadYoloLabels(LabelsDir()); }, label, "", {"lost.JPG", "lost.png", "two images"});
 }
 
 TEST_F(YoloDataset, MissingDirectories) {
   const std::string labels = LabelsDir();
-  ExpectInputError([&] { ReadYoloLabels(labels); }, labels, "", {"expected a directory"});
+  ExpectYoloError([&] { ReadYoloLabels(labels); }, labels, "", {"expected a directory"});
   fs::create_directories(labels);
-  ExpectInputError([&] { ReadYoloLabels(labels); }, labels, "", {"no .txt label file"});
+  ExpectYoloError([&] { ReadYoloLabels(labels); }, labels, "", {"no .txt label file"});
   Label("a", "");
-  ExpectInputError([&] { ReadYoloLabels(labels); }, ImagesDir(), "", {"expected the directory of the images"});
+  ExpectYoloError([&] { ReadYoloLabels(labels); }, ImagesDir(), "", {"expected the directory of the images"});
 }
 
 TEST_F(YoloDataset, EveryKindOfBadLineNamesTheFileAndLine) {
@@ -401,7 +401,7 @@ TEST_F(YoloDataset, EveryKindOfBadLineNamesTheFileAndLine) {
   };
   for (const Case& c : cases) {
     const std::string label = Label("a", good + "\n" + c.line + "\n" + good);
-    ExpectInputError([&] { ReadYoloLabels(LabelsDir()); }, label, "line 3", c.expected);
+    ExpectYoloError([&] { ReadYoloLabels(LabelsDir()); }, label, "line 3", c.expected);
   }
 }
 
@@ -410,9 +410,9 @@ TEST_F(YoloDataset, RoundingSlackAndNumberForms) {
   Label("a", "0 1.0000000005 -5e-10 +0.5 1e0\n0 0 0 1e-400 0\n");
   const GroundTruthSet gt = ReadYoloLabels(LabelsDir());
   ASSERT_EQ(gt.NumBoxes(), 2u);
-  EXPECT_DOUBLE_EQ(Boxes(gt, 0)[0].box.w, 320);
-  EXPECT_DOUBLE_EQ(Boxes(gt, 0)[0].box.h, 480);
-  EXPECT_EQ(Boxes(gt, 0)[1].box, (Box{0, 0, 0, 0}));
+  EXPECT_DOUBLE_EQ(YoloBoxes(gt, 0)[0].box.w, 320);
+  EXPECT_DOUBLE_EQ(YoloBoxes(gt, 0)[0].box.h, 480);
+  EXPECT_EQ(YoloBoxes(gt, 0)[1].box, (Box{0, 0, 0, 0}));
 }
 
 TEST_F(YoloDataset, ClassOutsideTheNames) {
@@ -420,12 +420,12 @@ TEST_F(YoloDataset, ClassOutsideTheNames) {
   const std::string label = Label("a", "1 0.5 0.5 0.1 0.1\n3 0.5 0.5 0.1 0.1\n");
   YoloReadOptions options;
   options.names_path = dir_.Write("data/classes.txt", "car\nbus\ntruck\n");
-  ExpectInputError([&] { ReadYoloLabels(LabelsDir(), options); }, label, "line 2",
+  ExpectYoloError([&] { ReadYoloLabels(LabelsDir(), options); }, label, "line 2",
                    {"class 3 has no name", options.names_path, "3 names"});
   Label("a", "1 0.5 0.5 0.1 0.1\n");
   const GroundTruthSet gt = ReadYoloLabels(LabelsDir(), options);
   EXPECT_THAT(gt.class_names, ElementsAre("car", "bus", "truck"));  // every name, with boxes or not
-  EXPECT_EQ(Boxes(gt, 0)[0].label, 1);
+  EXPECT_EQ(YoloBoxes(gt, 0)[0].label, 1);
 }
 
 TEST_F(YoloDataset, RepeatedRowsAreKeptWithANote) {
@@ -445,13 +445,13 @@ TEST_F(YoloDataset, HugeAndNonRegularLabelFilesAreRefused) {
   Image("a.png", "dash_000.png");
   const std::string label = Label("a", "");
   fs::resize_file(label, static_cast<uintmax_t>(kMaxYoloTextFileBytes) + 1);  // sparse
-  ExpectInputError([&] { ReadYoloLabels(LabelsDir()); }, label, "", {"bytes", "67108864"});
+  ExpectYoloError([&] { ReadYoloLabels(LabelsDir()); }, label, "", {"bytes", "67108864"});
   fs::remove(label);
   fs::create_symlink(ImagesDir(), label);  // a link to a directory: not read
   const std::string names = (dir_.path() / "data").string();
   YoloReadOptions options;
   options.names_path = names;
-  ExpectInputError([&] { ReadYoloLabels(LabelsDir(), options); }, names, "", {"directory"});
+  ExpectYoloError([&] { ReadYoloLabels(LabelsDir(), options); }, names, "", {"directory"});
 }
 
 TEST_F(YoloDataset, ManyFilesReadInParallelReportTheFirstBadOneInOrder) {
@@ -469,8 +469,8 @@ TEST_F(YoloDataset, ManyFilesReadInParallelReportTheFirstBadOneInOrder) {
     char stem[16];
     std::snprintf(stem, sizeof stem, "img_%04zu", i);
     ASSERT_EQ(gt.images()[i].key, stem);
-    ASSERT_EQ(Boxes(gt, i)[1].box, (Box{0, 0, 50, 25}));
-    ASSERT_EQ(Boxes(gt, i)[1].label, 1);
+    ASSERT_EQ(YoloBoxes(gt, i)[1].box, (Box{0, 0, 50, 25}));
+    ASSERT_EQ(YoloBoxes(gt, i)[1].label, 1);
   }
   // Three bad files: whichever thread meets which first, the error is the
   // one a reading in order meets first.
@@ -478,11 +478,11 @@ TEST_F(YoloDataset, ManyFilesReadInParallelReportTheFirstBadOneInOrder) {
     Label("img_0590", "0 0.5 0.5 0.5\n");
     Label("img_0333", "0 0.5 0.5 0.5 0.5\n0 0.5 0.5 0.5 2\n");
     const std::string first = Label("img_0201", "\n\n0 0.5 0.5 0.5 x\n");
-    ExpectInputError([&] { ReadYoloLabels(LabelsDir()); }, first, "line 3", {"h must be a number"});
+    ExpectYoloError([&] { ReadYoloLabels(LabelsDir()); }, first, "line 3", {"h must be a number"});
     fs::remove(dir_.path() / "data/images/test/img_0201.png");
     fs::remove(dir_.path() / "data/images/test/img_0333.png");
     Label("img_0201", "0 0.5 0.5 0.5 0.5\n");
-    ExpectInputError([&] { ReadYoloLabels(LabelsDir()); }, (fs::path(LabelsDir()) / "img_0201.txt").string(), "",
+    ExpectYoloError([&] { ReadYoloLabels(LabelsDir()); }, (fs::path(LabelsDir()) / "img_0201.txt").string(), "",
                      {"no image img_0201"});
     dir_.Write("data/images/test/img_0201.png", png);
     dir_.Write("data/images/test/img_0333.png", png);
@@ -512,21 +512,21 @@ TEST(YoloNamesTest, DataYamlWithAMap) {
 TEST(YoloNamesTest, DataYamlErrors) {
   ScratchDir dir;
   const std::string gap = dir.Write("gap.yaml", "names:\n  0: car\n  2: truck\n  4: bus\n");
-  ExpectInputError([&] { ReadYoloNames(gap); }, gap, "line 2", {"0..4", "missing 1, 3"});
+  ExpectYoloError([&] { ReadYoloNames(gap); }, gap, "line 2", {"0..4", "missing 1, 3"});
   const std::string twice = dir.Write("twice.yaml", "names:\n  0: car\n  1: bus\n  0: truck\n");
-  ExpectInputError([&] { ReadYoloNames(twice); }, twice, "line 4", {"index 0 appears twice"});
+  ExpectYoloError([&] { ReadYoloNames(twice); }, twice, "line 4", {"index 0 appears twice"});
   const std::string key = dir.Write("key.yaml", "names:\n  0: car\n  one: bus\n");
-  ExpectInputError([&] { ReadYoloNames(key); }, key, "line 3", {"class indices", "\"one\""});
+  ExpectYoloError([&] { ReadYoloNames(key); }, key, "line 3", {"class indices", "\"one\""});
   const std::string none = dir.Write("none.yaml", "path: .\nnc: 3\n");
-  ExpectInputError([&] { ReadYoloNames(none); }, none, "", {"no names: entry"});
+  ExpectYoloError([&] { ReadYoloNames(none); }, none, "", {"no names: entry"});
   const std::string scalar = dir.Write("scalar.yaml", "names: car\n");
-  ExpectInputError([&] { ReadYoloNames(scalar); }, scalar, "line 1", {"a list or a map"});
+  ExpectYoloError([&] { ReadYoloNames(scalar); }, scalar, "line 1", {"a list or a map"});
   const std::string nested = dir.Write("nested.yaml", "names:\n  - car\n  - [bus]\n");
-  ExpectInputError([&] { ReadYoloNames(nested); }, nested, "line 3", {"names[1] must be a name"});
+  ExpectYoloError([&] { ReadYoloNames(nested); }, nested, "line 3", {"names[1] must be a name"});
   const std::string nc = dir.Write("nc.yaml", "nc: 3\nnames: [car, bus]\n");
-  ExpectInputError([&] { ReadYoloNames(nc); }, nc, "line 1", {"nc:", "2 names"});
+  ExpectYoloError([&] { ReadYoloNames(nc); }, nc, "line 1", {"nc:", "2 names"});
   const std::string empty = dir.Write("empty.yaml", "names: []\n");
-  ExpectInputError([&] { ReadYoloNames(empty); }, empty, "line 1", {"no name"});
+  ExpectYoloError([&] { ReadYoloNames(empty); }, empty, "line 1", {"no name"});
   const std::string broken = dir.Write("broken.yaml", "names:\n  - car\n  - [bus\n");
   try {
     ReadYoloNames(broken);
@@ -537,7 +537,7 @@ TEST(YoloNamesTest, DataYamlErrors) {
     EXPECT_THAT(e.what(), HasSubstr("malformed YAML"));
   }
   const std::string list = dir.Write("list.yaml", "- a\n- b\n");
-  ExpectInputError([&] { ReadYoloNames(list); }, list, "line 1", {"mapping"});
+  ExpectYoloError([&] { ReadYoloNames(list); }, list, "line 1", {"mapping"});
 }
 
 TEST(YoloNamesTest, ClassesTxt) {
@@ -547,9 +547,9 @@ TEST(YoloNamesTest, ClassesTxt) {
               ElementsAre("truck", "car", "bus"));
   EXPECT_THAT(ReadYoloNames(dir.Write("names", "traffic light")), ElementsAre("traffic light"));
   const std::string gap = dir.Write("gap.txt", "truck\n\ncar\n");
-  ExpectInputError([&] { ReadYoloNames(gap); }, gap, "line 2", {"empty class name (class 1)"});
+  ExpectYoloError([&] { ReadYoloNames(gap); }, gap, "line 2", {"empty class name (class 1)"});
   const std::string empty = dir.Write("empty.txt", "\n\n");
-  ExpectInputError([&] { ReadYoloNames(empty); }, empty, "", {"no class name"});
+  ExpectYoloError([&] { ReadYoloNames(empty); }, empty, "", {"no class name"});
 }
 
 // ---- predictions ----
@@ -586,16 +586,16 @@ TEST(YoloPredictionsTest, RowsInStemAndFileOrder) {
 TEST(YoloPredictionsTest, BadLines) {
   ScratchDir dir;
   const std::string path = dir.Write("a.txt", "0 0.5 0.5 0.1 0.1 0.9\n0 0.5 0.5 0.1 0.1\n");
-  ExpectInputError([&] { ReadYoloPredictionDirectory(dir.path().string(), nullptr); }, path, "line 2",
+  ExpectYoloError([&] { ReadYoloPredictionDirectory(dir.path().string(), nullptr); }, path, "line 2",
                    {"expected 6 fields", "save_conf"});
   dir.Write("a.txt", "0 0.5 0.5 0.1 0.1 1.5\n");
-  ExpectInputError([&] { ReadYoloPredictionDirectory(dir.path().string(), nullptr); }, path, "line 1",
+  ExpectYoloError([&] { ReadYoloPredictionDirectory(dir.path().string(), nullptr); }, path, "line 1",
                    {"conf must lie in [0, 1]"});
   dir.Write("a.txt", "x 0.5 0.5 0.1 0.1 0.5\n");
-  ExpectInputError([&] { ReadYoloPredictionDirectory(dir.path().string(), nullptr); }, path, "line 1",
+  ExpectYoloError([&] { ReadYoloPredictionDirectory(dir.path().string(), nullptr); }, path, "line 1",
                    {"class must be"});
   const std::string missing = (dir.path() / "nope").string();
-  ExpectInputError([&] { ReadYoloPredictionDirectory(missing, nullptr); }, missing, "", {"expected a directory"});
+  ExpectYoloError([&] { ReadYoloPredictionDirectory(missing, nullptr); }, missing, "", {"expected a directory"});
 }
 
 TEST(YoloPredictionsTest, ManyFilesKeepStemAndRowOrder) {
@@ -656,7 +656,7 @@ void ExpectSameAsCoco(const std::string& case_name) {
     EXPECT_EQ(gt.images()[*i].width, image["width"].get<int>());
     EXPECT_EQ(gt.images()[*i].height, image["height"].get<int>());
     const std::vector<nlohmann::json>& expected = annotations[image["id"].get<int64_t>()];
-    const std::vector<Detection> got = Boxes(gt, *i);
+    const std::vector<Detection> got = YoloBoxes(gt, *i);
     ASSERT_EQ(got.size(), expected.size());
     for (size_t k = 0; k < got.size(); ++k) {
       const auto& bbox = expected[k]["bbox"];

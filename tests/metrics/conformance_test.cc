@@ -19,7 +19,7 @@ namespace {
 
 using nlohmann::json;
 
-json ReadJson(const std::string& path) {
+json ReadCaseJson(const std::string& path) {
   std::ifstream in(path);
   return json::parse(in);
 }
@@ -66,7 +66,7 @@ void ExpectAp(const json& expected, const std::optional<double>& actual, double 
 }
 
 // Every folder of tests/data/conformance with an expected.json, by name.
-std::vector<std::string> Cases() {
+std::vector<std::string> ConformanceCases() {
   std::vector<std::string> cases;
   for (const auto& entry : std::filesystem::directory_iterator(testing::DataPath("conformance"))) {
     if (entry.is_directory() && std::filesystem::exists(entry.path() / "expected.json")) {
@@ -81,7 +81,7 @@ class ConformanceCase : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(ConformanceCase, AgreesWithReferenceEvaluators) {
   const std::string dir = testing::DataPath("conformance/" + GetParam());
-  const json expected = ReadJson(dir + "/expected.json");
+  const json expected = ReadCaseJson(dir + "/expected.json");
   const std::vector<double> thresholds = {0.1, 0.2, 0.3};
 
   for (const Source& s : LoadSources(dir)) {
@@ -124,17 +124,17 @@ TEST_P(ConformanceCase, AgreesWithReferenceEvaluators) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Cases, ConformanceCase, ::testing::ValuesIn(Cases()),
+INSTANTIATE_TEST_SUITE_P(Cases, ConformanceCase, ::testing::ValuesIn(ConformanceCases()),
                          [](const ::testing::TestParamInfo<std::string>& info) { return info.param; });
 
 // The 21 cases copied from ../shared/conformance, and any added since.
-TEST(ConformanceCases, AllAreDiscovered) { EXPECT_GE(Cases().size(), 21u); }
+TEST(ConformanceCases, AllAreDiscovered) { EXPECT_GE(ConformanceCases().size(), 21u); }
 
 // The published sample of review_object_detection_metrics: VOC semantics at
 // four thresholds, and pycocotools on the same data.
 TEST(PublishedSample, PadillaSampleAgrees) {
   const std::string dir = testing::DataPath("published/padilla_sample");
-  const json expected = ReadJson(dir + "/expected.json");
+  const json expected = ReadCaseJson(dir + "/expected.json");
   const std::vector<double> thresholds = {0.1, 0.3, 0.5, 0.75};
   const std::vector<std::string> names = {"0.1", "0.3", "0.5", "0.75"};
   for (const Source& s : LoadSources(dir)) {

@@ -22,12 +22,12 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-json ReadJson(const std::string& path) {
+json ReadMulticlassJson(const std::string& path) {
   std::ifstream in(path);
   return json::parse(in);
 }
 
-std::vector<std::string> Cases() {
+std::vector<std::string> MulticlassCases() {
   std::vector<std::string> names;
   for (const auto& entry : fs::directory_iterator(testing::DataPath("multiclass"))) {
     if (fs::exists(entry.path() / "expected.json")) names.push_back(entry.path().filename().string());
@@ -100,7 +100,7 @@ class MulticlassCase : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(MulticlassCase, AgreesWithPycocotools) {
   const std::string dir = testing::DataPath("multiclass/" + GetParam());
-  const json expected = ReadJson(dir + "/expected.json");
+  const json expected = ReadMulticlassJson(dir + "/expected.json");
   ASSERT_FALSE(expected["ground_truth_forms"].empty());
   for (const json& form : expected["ground_truth_forms"]) {
     for (auto entry = expected["results"].begin(); entry != expected["results"].end(); ++entry) {
@@ -141,10 +141,10 @@ TEST_P(MulticlassCase, AgreesWithPycocotools) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Cases, MulticlassCase, ::testing::ValuesIn(Cases()),
+INSTANTIATE_TEST_SUITE_P(Cases, MulticlassCase, ::testing::ValuesIn(MulticlassCases()),
                          [](const auto& info) { return info.param; });
 
-TEST(MulticlassCases, AllAreDiscovered) { EXPECT_GE(Cases().size(), 13u); }
+TEST(MulticlassCases, AllAreDiscovered) { EXPECT_GE(MulticlassCases().size(), 13u); }
 
 }  // namespace
 }  // namespace avdet

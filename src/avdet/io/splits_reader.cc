@@ -59,7 +59,10 @@ std::vector<Split> SplitsOf(const nlohmann::ordered_json& doc, const std::string
   return splits;
 }
 
-std::string Quoted(const std::string& text) { return nlohmann::json(text).dump(); }
+// `text` as a JSON string; bytes that are not UTF-8 become U+FFFD.
+std::string JsonQuoted(const std::string& text) {
+  return nlohmann::json(text).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
 
 }  // namespace
 
@@ -82,9 +85,9 @@ std::vector<Split> ParseSplits(std::string_view text, const std::string& name) {
 std::string SplitsJson(const std::vector<Split>& splits) {
   std::string out = "{\"splits\": {";
   for (size_t i = 0; i < splits.size(); ++i) {
-    out += (i ? ", " : "") + Quoted(splits[i].name) + ": [";
+    out += (i ? ", " : "") + JsonQuoted(splits[i].name) + ": [";
     for (size_t k = 0; k < splits[i].scene_patterns.size(); ++k) {
-      out += (k ? ", " : "") + Quoted(splits[i].scene_patterns[k]);
+      out += (k ? ", " : "") + JsonQuoted(splits[i].scene_patterns[k]);
     }
     out += "]";
   }

@@ -195,7 +195,7 @@ PaperTable BuildPaperTable(const Manifest& manifest, const TableOptions& options
 
 namespace {
 
-std::string Number(double v, const std::string& metric) {
+std::string MetricText(double v, const std::string& metric) {
   char buf[32];
   std::snprintf(buf, sizeof(buf), metric == "CD" ? "%.2f" : "%.4f", v);
   return buf;
@@ -241,13 +241,13 @@ std::string RenderPaperTableMarkdown(const PaperTable& t) {
     for (const auto& s : t.splits) {
       for (const auto& m : t.metrics) {
         const Cell& c = row.cells.at(s + "/" + m);
-        std::string text = !row.provided ? "not provided" : c.value ? Number(*c.value, m) : "n/a";
+        std::string text = !row.provided ? "not provided" : c.value ? MetricText(*c.value, m) : "n/a";
         if (c.value && best.all.count(s + "/" + m) && *c.value == best.all.at(s + "/" + m)) text = "**" + text + "**";
         else if (c.value && row.group == "self-supervised" && *c.value == best.self_supervised.at(s + "/" + m)) text = "*" + text + "*";
-        if (c.interval) text += " [" + Number(c.interval->low, m) + ", " + Number(c.interval->high, m) + "]";
+        if (c.interval) text += " [" + MetricText(c.interval->low, m) + ", " + MetricText(c.interval->high, m) + "]";
         if (c.published) {
-          text += " (paper " + Number(*c.published, m);
-          if (c.value) text += ", Δ " + std::string(*c.value >= *c.published ? "+" : "") + Number(*c.value - *c.published, m);
+          text += " (paper " + MetricText(*c.published, m);
+          if (c.value) text += ", Δ " + std::string(*c.value >= *c.published ? "+" : "") + MetricText(*c.value - *c.published, m);
           text += ")";
         }
         out << " " << text << " |";
@@ -262,7 +262,7 @@ std::string RenderPaperTableMarkdown(const PaperTable& t) {
   if (!t.comparisons.empty()) {
     out << "\n| A | B | split | metric | P(A better than B) |\n|---|---|---|---|---|\n";
     for (const auto& c : t.comparisons) {
-      out << "| " << c.a << " | " << c.b << " | " << c.split << " | " << c.metric << " | " << Number(c.a_better, "AP") << " |\n";
+      out << "| " << c.a << " | " << c.b << " | " << c.split << " | " << c.metric << " | " << MetricText(c.a_better, "AP") << " |\n";
     }
   }
   return out.str();
@@ -281,7 +281,7 @@ std::string RenderPaperTableLatex(const PaperTable& t, IntervalPlacement interva
   // Intervals on a line of their own are shorter: AP with two decimals,
   // CD with three significant digits.
   auto bound = [&](double v, const std::string& m) {
-    if (intervals == IntervalPlacement::kBeside) return Number(v, m);
+    if (intervals == IntervalPlacement::kBeside) return MetricText(v, m);
     char buf[32];
     std::snprintf(buf, sizeof(buf), m == "CD" ? "%.3g" : "%.2f", v);
     return std::string(buf);
@@ -316,9 +316,9 @@ std::string RenderPaperTableLatex(const PaperTable& t, IntervalPlacement interva
           text.append(body).append(close);
           return text;
         };
-        std::string v = !row.provided ? "--" : c.value ? math("$", Number(*c.value, m), "$") : "n/a";
-        if (c.value && *c.value == best.all.at(s + "/" + m)) v = math("$\\mathbf{", Number(*c.value, m), "}$");
-        else if (c.value && row.group == "self-supervised" && *c.value == best.self_supervised.at(s + "/" + m)) v = math("$\\mathit{", Number(*c.value, m), "}$");
+        std::string v = !row.provided ? "--" : c.value ? math("$", MetricText(*c.value, m), "$") : "n/a";
+        if (c.value && *c.value == best.all.at(s + "/" + m)) v = math("$\\mathbf{", MetricText(*c.value, m), "}$");
+        else if (c.value && row.group == "self-supervised" && *c.value == best.self_supervised.at(s + "/" + m)) v = math("$\\mathit{", MetricText(*c.value, m), "}$");
         const std::string interval =
             c.interval ? "{\\scriptsize[" + bound(c.interval->low, m) + ", " + bound(c.interval->high, m) + "]}" : "";
         if (intervals == IntervalPlacement::kBeside && c.interval) v += "\\," + interval;
@@ -344,8 +344,8 @@ std::string RenderPaperTableCsv(const PaperTable& t) {
       for (const auto& m : t.metrics) {
         const Cell& c = row.cells.at(s + "/" + m);
         out << CsvQuoted(row.name) << "," << row.group << "," << s << "," << m << ","
-            << (c.value ? Number(*c.value, "AP@") : "") << "," << (c.interval ? Number(c.interval->low, "AP@") : "") << ","
-            << (c.interval ? Number(c.interval->high, "AP@") : "") << "," << (c.published ? Number(*c.published, "AP@") : "") << "\n";
+            << (c.value ? MetricText(*c.value, "AP@") : "") << "," << (c.interval ? MetricText(c.interval->low, "AP@") : "") << ","
+            << (c.interval ? MetricText(c.interval->high, "AP@") : "") << "," << (c.published ? MetricText(*c.published, "AP@") : "") << "\n";
       }
     }
   }

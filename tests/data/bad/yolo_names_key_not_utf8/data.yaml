@@ -1,0 +1,2 @@
+names:
+  carêÏ: car
