@@ -7,7 +7,7 @@ list(JOIN AVDET_SHARED_DATASET_ARGS " " AVDET_SHARED_DATASET_ARGS_TEXT)
 # What the test programs share: fixtures' paths, scratch folders, running
 # the avdet program.
 add_library(avdet_test_util STATIC test_util.cc)
-target_link_libraries(avdet_test_util PUBLIC avdet::avdet GTest::gmock GTest::gtest)
+target_link_libraries(avdet_test_util PUBLIC avdet::avdet nlohmann_json::nlohmann_json GTest::gmock GTest::gtest)
 target_include_directories(avdet_test_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(avdet_test_util PUBLIC
   AVDET_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"

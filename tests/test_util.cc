@@ -61,6 +61,11 @@ std::string Quote(const std::string& text) {
   return quoted + "'";
 }
 
+nlohmann::json ReadJsonFile(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
 size_t KeyIndex(const GroundTruthSet& gt, const std::string& key) {
   const std::optional<size_t> i = gt.FindByKey(key);
   EXPECT_TRUE(i.has_value()) << "image key " << key;

@@ -1,8 +1,12 @@
 // Helpers shared by the tests: paths of fixtures and scratch files.
 #pragma once
 
+#include <nlohmann/json.hpp>
+
+#include <cstddef>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "avdet/core/dataset.h"
 
@@ -44,6 +48,17 @@ const std::string& SharedSyntheticDataset();
 // The bytes of a file; "" when it cannot be read.
 std::string ReadFileBytes(const std::string& path);
 inline std::string ReadFile(const std::filesystem::path& path) { return ReadFileBytes(path.string()); }
+
+// A JSON file, parsed (throws nlohmann's parse_error when it is not JSON).
+nlohmann::json ReadJsonFile(const std::string& path);
+
+// A set's boxes of `image` (GroundTruthSet or PredictionSet) as a plain
+// vector, for comparisons.
+template <class Set>
+std::vector<Detection> BoxesOf(const Set& set, size_t image) {
+  const auto boxes = set.BoxesOf(image);
+  return {boxes.begin(), boxes.end()};
+}
 
 // The index of the image with `key` in `gt` (a test failure and 0 when none
 // has it).

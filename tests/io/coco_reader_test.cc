@@ -59,12 +59,7 @@ void ExpectCocoError(const std::function<void()>& read, const std::string& file,
   }
 }
 
-// Views of the sets as plain vectors, for comparisons.
-template <class Set>
-std::vector<Detection> CocoBoxes(const Set& set, size_t image) {
-  const auto boxes = set.BoxesOf(image);
-  return {boxes.begin(), boxes.end()};
-}
+using testing::BoxesOf;
 
 std::vector<uint32_t> FileOrder(const PredictionSet& p, size_t image) {
   const auto order = p.FileOrderOf(image);
@@ -114,26 +109,26 @@ TEST(CocoGroundTruth, ImagesSortedByIdAndBoxesFollowTheirImage) {
   EXPECT_EQ(IdIndex(gt, 30), 3u);
   EXPECT_EQ(KeyIndex(gt, "top"), 1u);
 
-  EXPECT_TRUE(CocoBoxes(gt, 0).empty());  // id 7 has no annotation
-  ASSERT_EQ(CocoBoxes(gt, 1).size(), 1u);
-  EXPECT_EQ(CocoBoxes(gt, 1)[0].box, (Box{5.5, 6, 7, 8.25}));
-  ASSERT_EQ(CocoBoxes(gt, 2).size(), 1u);
-  EXPECT_EQ(CocoBoxes(gt, 2)[0].box, (Box{0, 0, 2, 2}));
+  EXPECT_TRUE(BoxesOf(gt, 0).empty());  // id 7 has no annotation
+  ASSERT_EQ(BoxesOf(gt, 1).size(), 1u);
+  EXPECT_EQ(BoxesOf(gt, 1)[0].box, (Box{5.5, 6, 7, 8.25}));
+  ASSERT_EQ(BoxesOf(gt, 2).size(), 1u);
+  EXPECT_EQ(BoxesOf(gt, 2)[0].box, (Box{0, 0, 2, 2}));
   // Id 30: annotations 1 and 3, in file order; a zero-size box is legal.
-  ASSERT_EQ(CocoBoxes(gt, 3).size(), 2u);
-  EXPECT_EQ(CocoBoxes(gt, 3)[0].box, (Box{1, 2, 3, 4}));
-  EXPECT_EQ(CocoBoxes(gt, 3)[1].box, (Box{10, 20, 0, 0}));
+  ASSERT_EQ(BoxesOf(gt, 3).size(), 2u);
+  EXPECT_EQ(BoxesOf(gt, 3)[0].box, (Box{1, 2, 3, 4}));
+  EXPECT_EQ(BoxesOf(gt, 3)[1].box, (Box{10, 20, 0, 0}));
   EXPECT_EQ(gt.NumBoxes(), 4u);
 }
 
 TEST(CocoGroundTruth, IsCrowdMakesAnIgnoredCrowdRegion) {
   const ScratchDir dir;
   const GroundTruthSet gt = ReadCocoGroundTruth(dir.Write("gt.json", kGroundTruth));
-  const Detection crowd = CocoBoxes(gt, IndexOf(gt, "top")).at(0);  // iscrowd 1
+  const Detection crowd = BoxesOf(gt, IndexOf(gt, "top")).at(0);  // iscrowd 1
   EXPECT_TRUE(crowd.ignore);
   EXPECT_TRUE(crowd.crowd);
   EXPECT_EQ(crowd.score, 1.0);
-  const auto& scene = CocoBoxes(gt, IndexOf(gt, "sceneA/img_000012_1620000000123"));
+  const auto& scene = BoxesOf(gt, IndexOf(gt, "sceneA/img_000012_1620000000123"));
   ASSERT_EQ(scene.size(), 2u);
   EXPECT_FALSE(scene[0].ignore);  // iscrowd 0
   EXPECT_FALSE(scene[0].crowd);
@@ -148,11 +143,11 @@ TEST(CocoGroundTruth, EveryAnnotationKeepsItsCategoryAsALabel) {
   EXPECT_EQ(gt.NumBoxes(), 4u);
   ASSERT_EQ(gt.class_names, (std::vector<std::string>{"car", "person", "truck"}));
   ASSERT_EQ(gt.coco_categories.size(), 3u);
-  const auto& scene = CocoBoxes(gt, IndexOf(gt, "sceneA/img_000012_1620000000123"));
+  const auto& scene = BoxesOf(gt, IndexOf(gt, "sceneA/img_000012_1620000000123"));
   ASSERT_EQ(scene.size(), 2u);
   EXPECT_EQ(gt.class_names[scene[0].label], "car");
   EXPECT_EQ(gt.class_names[scene[1].label], "truck");
-  EXPECT_EQ(gt.class_names[CocoBoxes(gt, IndexOf(gt, "top")).at(0).label], "person");
+  EXPECT_EQ(gt.class_names[BoxesOf(gt, IndexOf(gt, "top")).at(0).label], "person");
   EXPECT_EQ(scene[0].area, -1.0);  // no area member: w x h is used
 }
 
@@ -194,12 +189,12 @@ TEST_F(CocoResults, IntegerIdsNameCocoImageIds) {
   EXPECT_EQ(p.NumBoxes(), 3u);
   ASSERT_EQ(p.NumImages(), gt_.images().size());
   const size_t i30 = IdIndex(gt_, 30), i7 = IdIndex(gt_, 7);
-  ASSERT_EQ(CocoBoxes(p, i30).size(), 2u);
-  EXPECT_EQ(CocoBoxes(p, i30)[0], (Detection{Box{1, 2, 3, 4}, 0.9}));
-  EXPECT_EQ(CocoBoxes(p, i30)[1], (Detection{Box{4, 3, 2, 1}, 0.5}));
+  ASSERT_EQ(BoxesOf(p, i30).size(), 2u);
+  EXPECT_EQ(BoxesOf(p, i30)[0], (Detection{Box{1, 2, 3, 4}, 0.9}));
+  EXPECT_EQ(BoxesOf(p, i30)[1], (Detection{Box{4, 3, 2, 1}, 0.5}));
   EXPECT_EQ(FileOrder(p, i30), (std::vector<uint32_t>{0, 2}));
-  ASSERT_EQ(CocoBoxes(p, i7).size(), 1u);
-  EXPECT_EQ(CocoBoxes(p, i7)[0], (Detection{Box{0, 0, 1, 1}, 0.25}));
+  ASSERT_EQ(BoxesOf(p, i7).size(), 1u);
+  EXPECT_EQ(BoxesOf(p, i7)[0], (Detection{Box{0, 0, 1, 1}, 0.25}));
   EXPECT_EQ(FileOrder(p, i7), (std::vector<uint32_t>{1}));
 }
 
@@ -212,17 +207,17 @@ TEST_F(CocoResults, StringIdsNameKeysWithOrWithoutExtension) {
     {"image_id": "7", "bbox": [5, 5, 5, 5], "score": 0.5}
   ])"), gt_);
   EXPECT_EQ(p.num_read, 5u);
-  const auto& scene = CocoBoxes(p, IdIndex(gt_, 30));
+  const auto& scene = BoxesOf(p, IdIndex(gt_, 30));
   ASSERT_EQ(scene.size(), 2u);
   EXPECT_EQ(scene[0].box, (Box{1, 1, 1, 1}));
   EXPECT_EQ(scene[1].box, (Box{2, 2, 2, 2}));
-  const auto& top = CocoBoxes(p, IdIndex(gt_, 10));
+  const auto& top = BoxesOf(p, IdIndex(gt_, 10));
   ASSERT_EQ(top.size(), 2u);
   EXPECT_EQ(top[0].score, 0.3);
   EXPECT_EQ(top[1].score, 0.4);
   // The image without file_name is keyed by its id's text.
-  ASSERT_EQ(CocoBoxes(p, IdIndex(gt_, 7)).size(), 1u);
-  EXPECT_EQ(CocoBoxes(p, IdIndex(gt_, 7))[0].score, 0.5);
+  ASSERT_EQ(BoxesOf(p, IdIndex(gt_, 7)).size(), 1u);
+  EXPECT_EQ(BoxesOf(p, IdIndex(gt_, 7))[0].score, 0.5);
 }
 
 TEST_F(CocoResults, StringKeysResolveAgainstVocStyleGroundTruth) {
@@ -238,11 +233,11 @@ TEST_F(CocoResults, StringKeysResolveAgainstVocStyleGroundTruth) {
     {"image_id": "sceneA/img_000012_1620000000123.png", "bbox": [0, 0, 2, 2], "score": 1}
   ])"), gt);
   ASSERT_EQ(p.NumImages(), 2u);
-  ASSERT_EQ(CocoBoxes(p, 0).size(), 1u);
-  EXPECT_EQ(CocoBoxes(p, 0)[0].box, (Box{0, 0, 2, 2}));
+  ASSERT_EQ(BoxesOf(p, 0).size(), 1u);
+  EXPECT_EQ(BoxesOf(p, 0)[0].box, (Box{0, 0, 2, 2}));
   EXPECT_EQ(FileOrder(p, 0), (std::vector<uint32_t>{1}));
-  ASSERT_EQ(CocoBoxes(p, 1).size(), 1u);
-  EXPECT_EQ(CocoBoxes(p, 1)[0].box, (Box{0, 0, 1, 1}));
+  ASSERT_EQ(BoxesOf(p, 1).size(), 1u);
+  EXPECT_EQ(BoxesOf(p, 1)[0].box, (Box{0, 0, 1, 1}));
   // An integer id cannot name an image of a source without ids.
   ExpectCocoError([&] { ReadCocoResults(Write(R"([{"image_id": 1, "bbox": [0, 0, 1, 1],
                                                     "score": 1}])"), gt); },

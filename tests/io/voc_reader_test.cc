@@ -21,10 +21,7 @@ using ::testing::HasSubstr;
 using testing::ScratchDir;
 
 // A set's boxes of one image as a plain vector, for comparisons.
-std::vector<Detection> VocBoxes(const GroundTruthSet& gt, size_t image) {
-  const auto boxes = gt.BoxesOf(image);
-  return {boxes.begin(), boxes.end()};
-}
+using testing::BoxesOf;
 
 using testing::KeyIndex;
 
@@ -118,7 +115,7 @@ TEST_F(VocTree, KeysAreRelativePathsWithoutExtension) {
 TEST_F(VocTree, CoordinatesAreReadAsGivenAndDifficultIsIgnored) {
   const GroundTruthSet gt = ReadVocDirectory(dir_.path().string());
   ASSERT_EQ(gt.NumImages(), 4u);
-  const auto& a = VocBoxes(gt, 0);
+  const auto& a = BoxesOf(gt, 0);
   ASSERT_EQ(a.size(), 3u);
   // x = xmin, y = ymin, w = xmax - xmin, h = ymax - ymin; no +1.
   EXPECT_EQ(a[0].box, (Box{10.5, 20, 100, 50}));
@@ -130,9 +127,9 @@ TEST_F(VocTree, CoordinatesAreReadAsGivenAndDifficultIsIgnored) {
   EXPECT_EQ(a[2].box, (Box{300, 400, 0, 50}));
   EXPECT_TRUE(a[2].ignore);
   EXPECT_FALSE(a[2].crowd);
-  ASSERT_EQ(VocBoxes(gt, 1).size(), 1u);
-  EXPECT_EQ(VocBoxes(gt, 1)[0].box, (Box{100, 200, 50, 60}));
-  EXPECT_TRUE(VocBoxes(gt, 2).empty());
+  ASSERT_EQ(BoxesOf(gt, 1).size(), 1u);
+  EXPECT_EQ(BoxesOf(gt, 1)[0].box, (Box{100, 200, 50, 60}));
+  EXPECT_TRUE(BoxesOf(gt, 2).empty());
   EXPECT_EQ(gt.NumBoxes(), 5u);
 }
 
@@ -140,11 +137,11 @@ TEST_F(VocTree, EveryObjectKeepsItsNameAsALabel) {
   const GroundTruthSet gt = ReadVocDirectory(dir_.path().string());
   // Names in order of first occurrence, files in key order.
   ASSERT_EQ(gt.class_names, (std::vector<std::string>{"car", "pedestrian", "truck", "van"}));
-  ASSERT_EQ(VocBoxes(gt, 0).size(), 3u);
-  EXPECT_EQ(gt.class_names[VocBoxes(gt, 0)[0].label], "car");
-  EXPECT_EQ(gt.class_names[VocBoxes(gt, 0)[1].label], "pedestrian");
-  EXPECT_EQ(gt.class_names[VocBoxes(gt, 0)[2].label], "truck");
-  EXPECT_EQ(gt.class_names[VocBoxes(gt, 3)[0].label], "van");
+  ASSERT_EQ(BoxesOf(gt, 0).size(), 3u);
+  EXPECT_EQ(gt.class_names[BoxesOf(gt, 0)[0].label], "car");
+  EXPECT_EQ(gt.class_names[BoxesOf(gt, 0)[1].label], "pedestrian");
+  EXPECT_EQ(gt.class_names[BoxesOf(gt, 0)[2].label], "truck");
+  EXPECT_EQ(gt.class_names[BoxesOf(gt, 3)[0].label], "van");
 }
 
 TEST(VocFile, ReadsOneFileUnderTheGivenKey) {
@@ -195,16 +192,16 @@ TEST(VocAndCoco, SameBoxesFromBothSources) {
     const size_t j = KeyIndex(coco, key);
     EXPECT_EQ(voc.images()[i].width, coco.images()[j].width);
     EXPECT_EQ(voc.images()[i].height, coco.images()[j].height);
-    ASSERT_EQ(VocBoxes(voc, i).size(), VocBoxes(coco, j).size());
-    for (size_t k = 0; k < VocBoxes(voc, i).size(); ++k) {
-      EXPECT_EQ(VocBoxes(voc, i)[k].box, VocBoxes(coco, j)[k].box);
-      EXPECT_EQ(voc.class_names.at(VocBoxes(voc, i)[k].label), coco.class_names.at(VocBoxes(coco, j)[k].label));
+    ASSERT_EQ(BoxesOf(voc, i).size(), BoxesOf(coco, j).size());
+    for (size_t k = 0; k < BoxesOf(voc, i).size(); ++k) {
+      EXPECT_EQ(BoxesOf(voc, i)[k].box, BoxesOf(coco, j)[k].box);
+      EXPECT_EQ(voc.class_names.at(BoxesOf(voc, i)[k].label), coco.class_names.at(BoxesOf(coco, j)[k].label));
     }
   }
   // One spot check by hand: annotation 1, image 2, bbox [733, 5, 273, 200],
   // is <xmin>733 <ymin>5 <xmax>1006 <ymax>205 in voc/000002.xml.
-  ASSERT_FALSE(VocBoxes(voc, KeyIndex(voc, "000002")).empty());
-  EXPECT_EQ(VocBoxes(voc, KeyIndex(voc, "000002"))[0].box, (Box{733, 5, 273, 200}));
+  ASSERT_FALSE(BoxesOf(voc, KeyIndex(voc, "000002")).empty());
+  EXPECT_EQ(BoxesOf(voc, KeyIndex(voc, "000002"))[0].box, (Box{733, 5, 273, 200}));
 }
 
 // ---- Bad input: InputError naming the file and the line. ----

@@ -61,10 +61,7 @@ void ExpectYoloError(const std::function<void()>& read, const std::string& file,
   }
 }
 
-std::vector<Detection> YoloBoxes(const GroundTruthSet& gt, size_t image) {
-  const auto boxes = gt.BoxesOf(image);
-  return {boxes.begin(), boxes.end()};
-}
+using testing::BoxesOf;
 
 std::vector<std::string> KeysOf(const GroundTruthSet& gt) {
   std::vector<std::string> keys;
@@ -275,7 +272,7 @@ TEST_F(YoloDataset, NormalisedBoxesBecomePixelsOnTheImagesOwnSize) {
   EXPECT_FALSE(gt.images()[0].id.has_value());
   EXPECT_EQ(gt.images()[1].width, 1280);
   EXPECT_EQ(gt.images()[1].height, 720);
-  const std::vector<Detection> a = YoloBoxes(gt, 0);
+  const std::vector<Detection> a = BoxesOf(gt, 0);
   ASSERT_EQ(a.size(), 2u);
   EXPECT_DOUBLE_EQ(a[0].box.x, 240);
   EXPECT_DOUBLE_EQ(a[0].box.y, 120);
@@ -291,7 +288,7 @@ TEST_F(YoloDataset, NormalisedBoxesBecomePixelsOnTheImagesOwnSize) {
   EXPECT_DOUBLE_EQ(a[1].box.w, 128);
   EXPECT_DOUBLE_EQ(a[1].box.h, 192);
   EXPECT_EQ(a[1].label, 2);
-  const std::vector<Detection> b = YoloBoxes(gt, 1);
+  const std::vector<Detection> b = BoxesOf(gt, 1);
   ASSERT_EQ(b.size(), 2u);
   EXPECT_EQ(b[0].box, (Box{0, 0, 1280, 720}));
   EXPECT_EQ(b[1].box, (Box{0, 360, 640, 360}));
@@ -342,7 +339,7 @@ TEST_F(YoloDataset, ImagesDirectoryOption) {
   options.images_dir = (dir_.path() / "pictures").string();
   const GroundTruthSet gt = ReadYoloLabels(labels, options);
   ASSERT_EQ(gt.NumImages(), 1u);
-  EXPECT_EQ(YoloBoxes(gt, 0)[0].box, (Box{160, 120, 320, 240}));
+  EXPECT_EQ(BoxesOf(gt, 0)[0].box, (Box{160, 120, 320, 240}));
 }
 
 TEST(YoloImagesDirTest, LastLabelsComponentBecomesImages) {
@@ -410,9 +407,9 @@ TEST_F(YoloDataset, RoundingSlackAndNumberForms) {
   Label("a", "0 1.0000000005 -5e-10 +0.5 1e0\n0 0 0 1e-400 0\n");
   const GroundTruthSet gt = ReadYoloLabels(LabelsDir());
   ASSERT_EQ(gt.NumBoxes(), 2u);
-  EXPECT_DOUBLE_EQ(YoloBoxes(gt, 0)[0].box.w, 320);
-  EXPECT_DOUBLE_EQ(YoloBoxes(gt, 0)[0].box.h, 480);
-  EXPECT_EQ(YoloBoxes(gt, 0)[1].box, (Box{0, 0, 0, 0}));
+  EXPECT_DOUBLE_EQ(BoxesOf(gt, 0)[0].box.w, 320);
+  EXPECT_DOUBLE_EQ(BoxesOf(gt, 0)[0].box.h, 480);
+  EXPECT_EQ(BoxesOf(gt, 0)[1].box, (Box{0, 0, 0, 0}));
 }
 
 TEST_F(YoloDataset, ClassOutsideTheNames) {
@@ -425,7 +422,7 @@ TEST_F(YoloDataset, ClassOutsideTheNames) {
   Label("a", "1 0.5 0.5 0.1 0.1\n");
   const GroundTruthSet gt = ReadYoloLabels(LabelsDir(), options);
   EXPECT_THAT(gt.class_names, ElementsAre("car", "bus", "truck"));  // every name, with boxes or not
-  EXPECT_EQ(YoloBoxes(gt, 0)[0].label, 1);
+  EXPECT_EQ(BoxesOf(gt, 0)[0].label, 1);
 }
 
 TEST_F(YoloDataset, RepeatedRowsAreKeptWithANote) {
@@ -469,8 +466,8 @@ TEST_F(YoloDataset, ManyFilesReadInParallelReportTheFirstBadOneInOrder) {
     char stem[16];
     std::snprintf(stem, sizeof stem, "img_%04zu", i);
     ASSERT_EQ(gt.images()[i].key, stem);
-    ASSERT_EQ(YoloBoxes(gt, i)[1].box, (Box{0, 0, 50, 25}));
-    ASSERT_EQ(YoloBoxes(gt, i)[1].label, 1);
+    ASSERT_EQ(BoxesOf(gt, i)[1].box, (Box{0, 0, 50, 25}));
+    ASSERT_EQ(BoxesOf(gt, i)[1].label, 1);
   }
   // Three bad files: whichever thread meets which first, the error is the
   // one a reading in order meets first.
@@ -656,7 +653,7 @@ void ExpectSameAsCoco(const std::string& case_name) {
     EXPECT_EQ(gt.images()[*i].width, image["width"].get<int>());
     EXPECT_EQ(gt.images()[*i].height, image["height"].get<int>());
     const std::vector<nlohmann::json>& expected = annotations[image["id"].get<int64_t>()];
-    const std::vector<Detection> got = YoloBoxes(gt, *i);
+    const std::vector<Detection> got = BoxesOf(gt, *i);
     ASSERT_EQ(got.size(), expected.size());
     for (size_t k = 0; k < got.size(); ++k) {
       const auto& bbox = expected[k]["bbox"];

@@ -7,7 +7,6 @@
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
-#include <fstream>
 
 #include "avdet/io/coco_reader.h"
 #include "avdet/io/voc_reader.h"
@@ -19,10 +18,6 @@ namespace {
 
 using nlohmann::json;
 
-json ReadCaseJson(const std::string& path) {
-  std::ifstream in(path);
-  return json::parse(in);
-}
 
 struct Source {
   std::string name;
@@ -81,7 +76,7 @@ class ConformanceCase : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(ConformanceCase, AgreesWithReferenceEvaluators) {
   const std::string dir = testing::DataPath("conformance/" + GetParam());
-  const json expected = ReadCaseJson(dir + "/expected.json");
+  const json expected = testing::ReadJsonFile(dir + "/expected.json");
   const std::vector<double> thresholds = {0.1, 0.2, 0.3};
 
   for (const Source& s : LoadSources(dir)) {
@@ -134,7 +129,7 @@ TEST(ConformanceCases, AllAreDiscovered) { EXPECT_GE(ConformanceCases().size(), 
 // four thresholds, and pycocotools on the same data.
 TEST(PublishedSample, PadillaSampleAgrees) {
   const std::string dir = testing::DataPath("published/padilla_sample");
-  const json expected = ReadCaseJson(dir + "/expected.json");
+  const json expected = testing::ReadJsonFile(dir + "/expected.json");
   const std::vector<double> thresholds = {0.1, 0.3, 0.5, 0.75};
   const std::vector<std::string> names = {"0.1", "0.3", "0.5", "0.75"};
   for (const Source& s : LoadSources(dir)) {

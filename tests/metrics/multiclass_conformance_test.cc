@@ -10,7 +10,6 @@
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
-#include <fstream>
 
 #include "avdet/pipelines/score.h"
 #include "avdet/report/score_report.h"
@@ -22,10 +21,6 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-json ReadMulticlassJson(const std::string& path) {
-  std::ifstream in(path);
-  return json::parse(in);
-}
 
 std::vector<std::string> MulticlassCases() {
   std::vector<std::string> names;
@@ -100,7 +95,7 @@ class MulticlassCase : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(MulticlassCase, AgreesWithPycocotools) {
   const std::string dir = testing::DataPath("multiclass/" + GetParam());
-  const json expected = ReadMulticlassJson(dir + "/expected.json");
+  const json expected = testing::ReadJsonFile(dir + "/expected.json");
   ASSERT_FALSE(expected["ground_truth_forms"].empty());
   for (const json& form : expected["ground_truth_forms"]) {
     for (auto entry = expected["results"].begin(); entry != expected["results"].end(); ++entry) {

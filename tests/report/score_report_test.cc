@@ -9,7 +9,6 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -25,10 +24,6 @@ using nlohmann::json;
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
-json ReadJson(const std::string& path) {
-  std::ifstream in(path);
-  return json::parse(in);
-}
 
 struct Scored {
   json expected;
@@ -48,7 +43,7 @@ Scored Score(const std::string& name, const std::vector<Split>& splits,
   options.iou_thresholds = {0.1, 0.2, 0.3};
   options.center_distance.min_score = 0.5;
   Scored s;
-  s.expected = ReadJson(dir + "/expected.json");
+  s.expected = testing::ReadJsonFile(dir + "/expected.json");
   s.result = Evaluate(preds, gt, splits, options);
   s.inputs = ScoreInputs{gt.path,        preds.path, "",
                          gt.NumImages(), gt.NumBoxes(), preds.num_read,

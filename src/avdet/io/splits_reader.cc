@@ -59,10 +59,7 @@ std::vector<Split> SplitsOf(const nlohmann::ordered_json& doc, const std::string
   return splits;
 }
 
-// `text` as a JSON string; bytes that are not UTF-8 become U+FFFD.
-std::string JsonQuoted(const std::string& text) {
-  return nlohmann::json(text).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-}
+std::string JsonQuoted(const std::string& text) { return nlohmann::json(text).dump(); }
 
 }  // namespace
 
