@@ -410,12 +410,8 @@ Predictions ReadPredictionsFile(const std::string& path, const GroundTruthSet& g
   Predictions out;
   std::error_code ec;
   const bool yolo = std::filesystem::is_directory(path, ec);
-  CategoryNames names;
-  if (yolo && pred_categories.empty()) {
-    names = gt.source == GroundTruthSource::kYolo ? CategoriesFromClassNames(gt) : Coco80Categories();
-  } else {
-    names = PredCategoriesFromSpec(pred_categories, gt);
-  }
+  const CategoryNames names = PredCategoriesFromSpec(
+      pred_categories, gt, yolo ? PredictionFileKind::kYoloFiles : PredictionFileKind::kCocoResults);
   out.naming = names.description;
   out.set = yolo ? ReadYoloPredictions(path, gt, YoloPredictionReadOptions{drop_unknown, &names})
                  : ReadCocoResults(path, gt, ResultsReadOptions{drop_unknown, &names});

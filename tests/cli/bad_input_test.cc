@@ -80,6 +80,7 @@ TEST_P(BadInput, FailsWithItsMessageAndWritesNothing) {
   for (const std::string& arg : c.args) {
     std::string a = Replace(arg, "{bad}", testing::DataPath("bad"));
     a = Replace(a, "{samples}", testing::DataPath("samples"));
+    a = Replace(a, "{multiclass}", testing::DataPath("multiclass"));
     a = Replace(a, "{out}", out.path().string());
     command += " " + Quote(a);
   }

@@ -44,7 +44,10 @@ TEST(ScoreClasses, ErrorsOfTheConformanceCases) {
       std::string args = "score --gt " + Quote((entry.path() / e["gt"].get<std::string>()).string()) +
                          " --pred " + Quote((entry.path() / e["pred"].get<std::string>()).string()) +
                          " --out " + Quote(out);
-      for (const auto& a : e["args"]) args += " " + Quote(a.get<std::string>());
+      for (const auto& a : e["args"]) {  // a file argument is relative to the case
+        const fs::path file = entry.path() / a.get<std::string>();
+        args += " " + Quote(fs::exists(file) ? file.string() : a.get<std::string>());
+      }
       std::string output;
       EXPECT_EQ(RunAvdet(args, &output), e["exit_code"].get<int>()) << output;
       EXPECT_THAT(output, ::testing::StartsWith("avdet: error: "));
@@ -98,6 +101,43 @@ TEST(ScoreClasses, GroundTruthCategoriesRefuseForeignIdsAndSuggestCoco) {
   EXPECT_THAT(output, HasSubstr("category_id: category id"));
   EXPECT_THAT(output, HasSubstr("--pred-categories coco"));
   EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(ScoreClasses, YoloIdsDefaultToUltralyticsWithANote) {
+  // Against YOLO labels a results file's ids are 1-based class indices
+  // (current Ultralytics); the run says which reading it took.
+  std::string output;
+  ASSERT_EQ(RunAvdet("score --gt " + Mc("mc_11_yolo_ids/yolo/labels/test") + " --yolo-names " +
+                      Mc("mc_11_yolo_ids/yolo/data.yaml") + " --pred " + Mc("mc_11_yolo_ids/pred_ultralytics.json") +
+                      " --classes car --format json",
+                  &output),
+            0)
+      << output;
+  EXPECT_THAT(output, HasSubstr("avdet: note: category ids read as the 1-based class indices (ultralytics)"));
+  EXPECT_THAT(output, Not(HasSubstr("warning")));
+}
+
+TEST(ScoreClasses, WarnsWhenTheIdsGiveASelectedClassNoPrediction) {
+  // COCO ids read as 0-based COCO indices: 3 becomes motorcycle, and car,
+  // which the ground truth has 57 boxes of, gets no prediction.
+  std::string output;
+  ASSERT_EQ(RunAvdet("score --gt " + Mc("mc_11_yolo_ids/yolo/labels/test") + " --yolo-names " +
+                      Mc("mc_11_yolo_ids/yolo/data.yaml") + " --pred " + Mc("mc_11_yolo_ids/pred_keys.json") +
+                      " --pred-categories coco80 --classes car,bus",
+                  &output),
+            0)
+      << output;
+  EXPECT_THAT(output, HasSubstr("avdet: warning: no prediction is of class \"car\" as the contiguous COCO class "
+                                "indices (0..79) name the ids, while the ground truth has 57 boxes of it"));
+  EXPECT_THAT(output, HasSubstr("no prediction is of class \"bus\""));
+  output.clear();
+  ASSERT_EQ(RunAvdet("score --gt " + Mc("mc_11_yolo_ids/yolo/labels/test") + " --yolo-names " +
+                      Mc("mc_11_yolo_ids/yolo/data.yaml") + " --pred " + Mc("mc_11_yolo_ids/pred_keys.json") +
+                      " --pred-categories coco --classes car,bus",
+                  &output),
+            0)
+      << output;
+  EXPECT_THAT(output, Not(HasSubstr("warning")));
 }
 
 TEST(ScoreClasses, DropUnknownThatDropsEveryPredictionFails) {
@@ -206,7 +246,7 @@ TEST(ScoreClasses, YoloPredictionDirectory) {
   const std::string yolo = testing::DataPath("multiclass/mc_01_tiny/yolo");
   std::string output;
   ASSERT_EQ(RunAvdet("score --gt " + Quote(yolo + "/labels/test") + " --yolo-names " + Quote(yolo + "/classes.txt") +
-                      " --pred " + Mc("mc_01_tiny/pred_keys.json") + " --classes car,bus,truck --format json",
+                      " --pred " + Mc("mc_01_tiny/pred_keys.json") + " --pred-categories coco --classes car,bus,truck --format json",
                   &output),
             0)
       << output;

@@ -60,5 +60,72 @@ TEST(Categories, DefaultsFollowTheGroundTruth) {
   EXPECT_THROW(PredCategoriesFromSpec("gt", voc), InputError);  // VOC has no category ids
 }
 
+GroundTruthSet YoloGroundTruth(std::vector<std::string> names) {
+  GroundTruthSet gt;
+  gt.source = GroundTruthSource::kYolo;
+  gt.path = "labels/test";
+  gt.class_names = std::move(names);
+  return gt;
+}
+
+TEST(Categories, ClassIndexSources) {
+  const GroundTruthSet yolo = YoloGroundTruth({"car", "bus", "truck"});
+  const CategoryNames ultralytics = PredCategoriesFromSpec("ultralytics", yolo);
+  EXPECT_EQ(ultralytics.NameOf(1), "car");
+  EXPECT_EQ(ultralytics.NameOf(3), "truck");
+  EXPECT_FALSE(ultralytics.NameOf(0).has_value());
+  EXPECT_FALSE(ultralytics.NameOf(4).has_value());
+  const CategoryNames yolov5 = PredCategoriesFromSpec("yolov5", yolo);
+  EXPECT_EQ(yolov5.NameOf(0), "car");
+  EXPECT_EQ(yolov5.NameOf(2), "truck");
+  EXPECT_FALSE(yolov5.NameOf(3).has_value());
+  // The defaults against YOLO labels: a results file as current Ultralytics
+  // writes it, prediction files by their 0-based class column.
+  EXPECT_EQ(PredCategoriesFromSpec("", yolo).spec, "ultralytics");
+  EXPECT_EQ(PredCategoriesFromSpec("", yolo, PredictionFileKind::kYoloFiles).spec, "yolov5");
+  GroundTruthSet voc;
+  voc.source = GroundTruthSource::kVoc;
+  EXPECT_EQ(PredCategoriesFromSpec("", voc, PredictionFileKind::kYoloFiles).spec, "coco80");
+  // Names from a file, for ground truth without YOLO names.
+  const testing::ScratchDir dir;
+  const std::string names = dir.Write("classes.txt", "car\nbus\n");
+  const CategoryNames from_file = PredCategoriesFromSpec("ultralytics:" + names, voc);
+  EXPECT_EQ(from_file.NameOf(2), "bus");
+  EXPECT_EQ(from_file.spec, "ultralytics:" + names);
+  EXPECT_EQ(PredCategoriesFromSpec("yolov5:" + names, voc).NameOf(0), "car");
+  try {
+    PredCategoriesFromSpec("ultralytics", voc);
+    ADD_FAILURE() << "expected an error";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("ultralytics:FILE"));
+  }
+}
+
+TEST(Categories, FitHintNamesTheSourcesThatKnowEveryId) {
+  const GroundTruthSet yolo = YoloGroundTruth(std::vector<std::string>(80, "x"));
+  const CategoryNames taken = PredCategoriesFromSpec("ultralytics", yolo);
+  const std::vector<CategoryNames> candidates = CandidateCategories(yolo, taken);
+  // The taken source is never a candidate.
+  for (const CategoryNames& c : candidates) EXPECT_NE(c.spec, "ultralytics");
+  // 0 is no 1-based index, 12 no COCO id: the 0-based sources fit.
+  EXPECT_EQ(CategoryFitHint({0, 12, 75}, candidates),
+            "the file's 3 category ids (0..75) fit: yolov5, coco80 (pass --pred-categories yolov5, or another of them); not coco: 0 is "
+            "no COCO detection id");
+  // Several, and the reasons of the others.
+  EXPECT_EQ(CategoryFitHint({1, 3, 8}, candidates),
+            "the file's 3 category ids (1..8) fit: yolov5, coco, coco80 (pass --pred-categories yolov5, or another of them)");
+  // Exactly one.
+  EXPECT_EQ(CategoryFitHint({0, 79, 79}, CandidateCategories(yolo, PredCategoriesFromSpec("yolov5", yolo))),
+            "the file's 2 category ids (0..79) fit: coco80 (pass --pred-categories coco80); not ultralytics: 0 is no "
+            "1-based class index, not coco: 0 is no COCO detection id");
+  // None.
+  const std::string none = CategoryFitHint({-1, 5}, candidates);
+  EXPECT_THAT(none, ::testing::HasSubstr("fit none of the known sources"));
+  EXPECT_THAT(none, ::testing::HasSubstr("not yolov5: -1 is no 0-based class index"));
+  EXPECT_THAT(none, ::testing::HasSubstr("not coco80: -1 is outside 0..79"));
+  const std::string past = CategoryFitHint({200}, candidates);
+  EXPECT_THAT(past, ::testing::HasSubstr("not yolov5: 200 is past the last of its 80 names (id 79)"));
+}
+
 }  // namespace
 }  // namespace avdet

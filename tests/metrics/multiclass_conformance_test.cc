@@ -53,7 +53,15 @@ ScoreOptions OptionsFor(const std::string& dir, const json& form, const json& ar
       o.coco_summary = true;
     } else if (flag == "--pred-categories") {
       const std::string v = value();
-      o.pred_categories = v == "gt" || v == "coco" || v == "coco80" ? v : dir + "/" + v;
+      const bool named = v == "gt" || v == "coco" || v == "coco80" || v == "ultralytics" || v == "yolov5";
+      const size_t colon = v.find(':');
+      if (named) {
+        o.pred_categories = v;
+      } else if (colon != std::string::npos && (v.substr(0, colon) == "ultralytics" || v.substr(0, colon) == "yolov5")) {
+        o.pred_categories = v.substr(0, colon + 1) + dir + "/" + v.substr(colon + 1);
+      } else {
+        o.pred_categories = dir + "/" + v;
+      }
     } else if (flag == "--yolo-names") {
       o.gt_read.yolo_names = dir + "/" + value();
     } else {
@@ -139,7 +147,7 @@ TEST_P(MulticlassCase, AgreesWithPycocotools) {
 INSTANTIATE_TEST_SUITE_P(Cases, MulticlassCase, ::testing::ValuesIn(MulticlassCases()),
                          [](const auto& info) { return info.param; });
 
-TEST(MulticlassCases, AllAreDiscovered) { EXPECT_GE(MulticlassCases().size(), 13u); }
+TEST(MulticlassCases, AllAreDiscovered) { EXPECT_GE(MulticlassCases().size(), 14u); }
 
 }  // namespace
 }  // namespace avdet

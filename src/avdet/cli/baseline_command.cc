@@ -63,8 +63,8 @@ void AddBaselineOptions(CLI::App* cmd, BaselineArgs* a) {
                   "every class)")
       ->delimiter(',');
   cmd->add_option("--pred-categories", a->options.detector.pred_categories,
-                  "detector: names of the exported category ids: coco (1..90), coco80 (0..79) or a categories "
-                  "file")
+                  "detector: names of the exported category ids: coco (1..90), coco80 (0..79), "
+                  "ultralytics:NAMES (1..n into a data.yaml's names), yolov5:NAMES (0..n-1) or a categories file")
       ->capture_default_str();
   cmd->add_option("--input-size", a->options.detector.input_size, "detector: model input size")->capture_default_str();
   cmd->add_option("--heatmaps", a->options.heatmap.dir, "heatmap: directory of <key>.{npy,png,tiff}");

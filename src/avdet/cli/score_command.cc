@@ -129,8 +129,10 @@ void AddScoreCommand(CLI::App& app) {
                 "pycocotools per category, and their mean");
   cmd->add_option("--pred-categories", o.pred_categories,
                   "names of the predictions' category_id: gt (the ground truth's COCO categories; "
-                  "default for COCO ground truth), coco (COCO ids 1..90; default otherwise), coco80 "
-                  "(0..79), or a JSON file with a COCO categories list");
+                  "default for COCO ground truth), ultralytics (ids 1..n into the YOLO names; default for "
+                  "YOLO ground truth), yolov5 (0..n-1 into them; default for YOLO prediction files), coco "
+                  "(COCO ids 1..90; default for VOC), coco80 (0..79), ultralytics:NAMES or yolov5:NAMES (a "
+                  "data.yaml or classes.txt, for any ground truth), or a JSON file with a COCO categories list");
   cmd->add_flag("--coco-summary", o.coco_summary,
                 "also the twelve figures of COCOeval.summarize() (AP, AP50, AP75, APs/m/l, AR1/10/100, "
                 "ARs/m/l)");

@@ -4,6 +4,7 @@
 
 #include "avdet/core/error.h"
 #include "avdet/io/json_document.h"
+#include "avdet/io/yolo_reader.h"
 
 namespace avdet {
 namespace {
@@ -61,6 +62,13 @@ std::optional<int32_t> CategoryLabels::ForId(int64_t id) {
   }
   by_id_.emplace(id, label);
   return label;
+}
+
+std::vector<int64_t> CategoryLabels::KnownIds() const {
+  std::vector<int64_t> ids;
+  ids.reserve(by_id_.size());
+  for (const auto& entry : by_id_) ids.push_back(entry.first);
+  return ids;
 }
 
 int32_t CategoryLabels::ForName(std::string_view name) {
@@ -136,12 +144,130 @@ CategoryNames GroundTruthCategories(const GroundTruthSet& gt) {
   return names;
 }
 
-CategoryNames PredCategoriesFromSpec(std::string_view spec, const GroundTruthSet& gt) {
-  if (spec.empty()) spec = gt.source == GroundTruthSource::kCoco ? "gt" : "coco";
-  if (spec == "gt") return GroundTruthCategories(gt);
-  if (spec == "coco") return CocoDetectionCategories();
-  if (spec == "coco80") return Coco80Categories();
-  return ReadCategoriesFile(std::string(spec));
+CategoryNames ClassIndexCategories(const std::vector<std::string>& names, int64_t first_id, std::string spec,
+                                   std::string names_source) {
+  CategoryNames n;
+  n.description = std::string(first_id == 1 ? "the 1-based" : "the 0-based") + " class indices (" + spec +
+                  ") into the " + std::to_string(names.size()) + " names of " + names_source;
+  n.spec = std::move(spec);
+  n.categories.reserve(names.size());
+  for (size_t k = 0; k < names.size(); ++k) n.categories.emplace_back(static_cast<int64_t>(k) + first_id, names[k]);
+  return n;
+}
+
+std::string DefaultPredCategorySpec(const GroundTruthSet& gt, PredictionFileKind kind) {
+  const bool yolo = gt.source == GroundTruthSource::kYolo;
+  if (kind == PredictionFileKind::kYoloFiles) return yolo ? "yolov5" : "coco80";
+  if (gt.source == GroundTruthSource::kCoco) return "gt";
+  return yolo ? "ultralytics" : "coco";
+}
+
+namespace {
+
+// "ultralytics" or "yolov5", with or without ":FILE"; nullopt otherwise.
+struct ClassIndexSpec {
+  int64_t first_id = 0;
+  std::string name;   // "ultralytics" or "yolov5"
+  std::string names;  // the file, empty: the ground truth's YOLO names
+};
+
+std::optional<ClassIndexSpec> ParseClassIndexSpec(std::string_view spec) {
+  for (const auto& [name, first] : {std::pair<std::string_view, int64_t>{"ultralytics", 1}, {"yolov5", 0}}) {
+    if (spec == name) return ClassIndexSpec{first, std::string(name), ""};
+    if (spec.size() > name.size() + 1 && spec.substr(0, name.size()) == name && spec[name.size()] == ':') {
+      return ClassIndexSpec{first, std::string(name), std::string(spec.substr(name.size() + 1))};
+    }
+  }
+  return std::nullopt;
+}
+
+CategoryNames ClassIndexFromSpec(const ClassIndexSpec& s, const GroundTruthSet& gt) {
+  if (!s.names.empty()) return ClassIndexCategories(ReadYoloNames(s.names), s.first_id, s.name + ":" + s.names, s.names);
+  if (gt.source != GroundTruthSource::kYolo) {
+    throw InputError(gt.path, "",
+                     "--pred-categories " + s.name + " reads ids as class indices into YOLO names, and this ground "
+                     "truth has none; name them: --pred-categories " + s.name + ":FILE (a data.yaml or classes.txt)");
+  }
+  return ClassIndexCategories(gt.class_names, s.first_id, s.name, "the YOLO ground truth " + gt.path);
+}
+
+}  // namespace
+
+CategoryNames PredCategoriesFromSpec(std::string_view spec, const GroundTruthSet& gt, PredictionFileKind kind) {
+  std::string taken(spec);
+  if (taken.empty()) taken = DefaultPredCategorySpec(gt, kind);
+  if (taken == "gt") return GroundTruthCategories(gt);
+  if (taken == "coco") return CocoDetectionCategories();
+  if (taken == "coco80") return Coco80Categories();
+  if (const auto s = ParseClassIndexSpec(taken)) return ClassIndexFromSpec(*s, gt);
+  return ReadCategoriesFile(taken);
+}
+
+std::vector<CategoryNames> CandidateCategories(const GroundTruthSet& gt, const CategoryNames& taken) {
+  std::vector<CategoryNames> out;
+  const auto add = [&](CategoryNames n) {
+    if (n.spec != taken.spec) out.push_back(std::move(n));
+  };
+  if (!gt.coco_categories.empty()) add(GroundTruthCategories(gt));
+  // Class-index sources on the names at hand: the taken source's file, or
+  // the YOLO ground truth's names.
+  const std::optional<ClassIndexSpec> taken_index = ParseClassIndexSpec(taken.spec);
+  for (const auto& [name, first] : {std::pair<const char*, int64_t>{"ultralytics", 1}, {"yolov5", 0}}) {
+    if (taken_index && !taken_index->names.empty()) {
+      std::vector<std::string> names;
+      for (const auto& entry : taken.categories) names.push_back(entry.second);
+      add(ClassIndexCategories(names, first, std::string(name) + ":" + taken_index->names, taken_index->names));
+    } else if (gt.source == GroundTruthSource::kYolo) {
+      add(ClassIndexCategories(gt.class_names, first, name, "the YOLO ground truth " + gt.path));
+    }
+  }
+  add(CocoDetectionCategories());
+  add(Coco80Categories());
+  return out;
+}
+
+std::string CategoryFitHint(std::vector<int64_t> ids, const std::vector<CategoryNames>& candidates) {
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  if (ids.empty()) return "";
+  std::string fit, unfit, first_fit;
+  size_t fits = 0;
+  for (const CategoryNames& c : candidates) {
+    std::optional<int64_t> missing;
+    for (const int64_t id : ids) {
+      if (!c.NameOf(id)) {
+        missing = id;
+        break;
+      }
+    }
+    if (!missing) {
+      fit += (fit.empty() ? "" : ", ") + c.spec;
+      if (fits++ == 0) first_fit = c.spec;
+      continue;
+    }
+    std::string why;
+    const std::optional<ClassIndexSpec> index = ParseClassIndexSpec(c.spec);
+    if (index && *missing < index->first_id) {
+      why = std::to_string(*missing) + " is no " + (index->first_id == 1 ? "1" : "0") + "-based class index";
+    } else if (index) {
+      why = std::to_string(*missing) + " is past the last of its " + std::to_string(c.categories.size()) +
+            " names (id " + std::to_string(static_cast<int64_t>(c.categories.size()) - 1 + index->first_id) + ")";
+    } else if (c.spec == "coco") {
+      why = std::to_string(*missing) + " is no COCO detection id";
+    } else if (c.spec == "coco80") {
+      why = std::to_string(*missing) + " is outside 0..79";
+    } else {
+      why = std::to_string(*missing) + " is not among its ids";
+    }
+    unfit += (unfit.empty() ? "" : ", ") + std::string("not ") + c.spec + ": " + why;
+  }
+  std::string out = "the file's " + std::to_string(ids.size()) + " category id" + (ids.size() == 1 ? "" : "s") + " (" +
+                    std::to_string(ids.front()) + ".." + std::to_string(ids.back()) + ") ";
+  out += fit.empty() ? "fit none of the known sources; pass --pred-categories FILE, a COCO categories list, "
+                       "or ultralytics:NAMES / yolov5:NAMES with the model's data.yaml"
+                     : "fit: " + fit + " (pass --pred-categories " + first_fit + (fits > 1 ? ", or another of them)" : ")");
+  if (!unfit.empty()) out += "; " + unfit;
+  return out;
 }
 
 }  // namespace avdet

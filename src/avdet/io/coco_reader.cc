@@ -100,6 +100,26 @@ Box ReadCocoBox(JsonInput& input, od::value value, const JsonPath& where) {
   return Box{v[0], v[1], v[2], v[3]};
 }
 
+// The distinct category ids of a results file, as far as it reads: for the
+// message of an unknown id, which names the sources that know them all.
+std::vector<int64_t> ResultsCategoryIds(const std::string& path) {
+  std::vector<int64_t> ids;
+  try {
+    JsonInput input(path);
+    const JsonPath root;
+    ForEachElement(input, input.RootArray(), root, [&](od::value e, const JsonPath& where) {
+      ForEachMember(input, input.Object(e, where), where, [&](std::string_view k, od::value v, const JsonPath& w) {
+        if (k == "category_id") ids.push_back(input.Integer(v, w));
+      });
+    });
+  } catch (const InputError&) {
+    // The reading stops at the fault; the ids before it are the ones known.
+  }
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  return ids;
+}
+
 }  // namespace
 
 GroundTruthSet ReadCocoGroundTruth(const std::string& path) {
@@ -326,11 +346,12 @@ PredictionSet ReadCocoResults(const std::string& path, const GroundTruthSet& gt,
     if (category) {
       const std::optional<int32_t> label = labels.ForId(*category);
       if (!label) {
-        std::string hint;
-        if (options.categories->spec == "gt") hint = "; for a COCO-pretrained detector pass --pred-categories coco";
+        std::vector<int64_t> ids = ResultsCategoryIds(path);
+        ids.push_back(*category);
+        const std::string hint = CategoryFitHint(ids, CandidateCategories(gt, *options.categories));
         input.Fail(where.Field("category_id"),
                    "category id " + std::to_string(*category) + " is not among " + options.categories->description +
-                       " (ids: " + options.categories->ListIds() + ")" + hint);
+                       " (ids: " + options.categories->ListIds() + ")" + (hint.empty() ? "" : "; " + hint));
       }
       d.label = *label;
     }

@@ -6,16 +6,6 @@
 
 namespace avdet {
 
-CategoryNames CategoriesFromClassNames(const GroundTruthSet& gt) {
-  CategoryNames names;
-  names.description = "the class names of " + gt.path;
-  names.spec = "gt";
-  for (size_t k = 0; k < gt.class_names.size(); ++k) {
-    names.categories.emplace_back(static_cast<int64_t>(k), gt.class_names[k]);
-  }
-  return names;
-}
-
 PredictionSet ReadYoloPredictions(const std::string& dir, const GroundTruthSet& gt,
                                   const YoloPredictionReadOptions& options) {
   const std::vector<YoloPrediction> rows = ReadYoloPredictionDirectory(dir);

@@ -27,8 +27,4 @@ struct YoloPredictionReadOptions {
 PredictionSet ReadYoloPredictions(const std::string& dir, const GroundTruthSet& gt,
                                   const YoloPredictionReadOptions& options = {});
 
-// The ground truth's own class names on ids 0..n-1, for YOLO predictions
-// scored against YOLO labels of the same names file.
-CategoryNames CategoriesFromClassNames(const GroundTruthSet& gt);
-
 }  // namespace avdet

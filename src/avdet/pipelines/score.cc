@@ -218,6 +218,38 @@ bool ScoreOptions::IsValid(std::string* error) const {
   return evaluation.IsValid(error);
 }
 
+namespace {
+
+// A warning for each selected class that the ground truth has boxes of and
+// no prediction is named as: the ids are likely read by the wrong source.
+void WarnUnpredictedClasses(const GroundTruthSet& gt, const PredictionSet& preds,
+                            const std::vector<std::string>& classes, const CategoryNames& names,
+                            std::vector<std::string>* warnings) {
+  for (const std::string& name : classes) {
+    const auto label_of = [&](const std::vector<std::string>& class_names) -> int32_t {
+      const auto it = std::find(class_names.begin(), class_names.end(), name);
+      return it == class_names.end() ? kNoLabel : static_cast<int32_t>(it - class_names.begin());
+    };
+    const int32_t gt_label = label_of(gt.class_names), pred_label = label_of(preds.class_names);
+    if (gt_label == kNoLabel) continue;
+    size_t gt_boxes = 0;
+    bool predicted = false;
+    for (size_t i = 0; i < gt.NumImages(); ++i) {
+      for (const Detection& d : gt.BoxesOf(i)) gt_boxes += d.label == gt_label;
+    }
+    for (size_t i = 0; i < preds.NumImages() && !predicted && pred_label != kNoLabel; ++i) {
+      for (const Detection& d : preds.BoxesOf(i)) predicted = predicted || d.label == pred_label;
+    }
+    if (gt_boxes > 0 && !predicted) {
+      warnings->push_back("no prediction is of class \"" + PrintableText(name) + "\" as " + names.description +
+                          " name the ids, while the ground truth has " + std::to_string(gt_boxes) + " box" +
+                          (gt_boxes == 1 ? "" : "es") + " of it; check --pred-categories (docs/formats.md, Classes)");
+    }
+  }
+}
+
+}  // namespace
+
 ScoreResult RunScore(const ScoreOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument(error);
@@ -243,10 +275,13 @@ ScoreResult RunScore(const ScoreOptions& options) {
     }
   }
   if (select || !options.pred_categories.empty()) {
-    if (yolo_predictions && options.pred_categories.empty()) {
-      categories = gt.source == GroundTruthSource::kYolo ? CategoriesFromClassNames(gt) : Coco80Categories();
-    } else {
-      categories = PredCategoriesFromSpec(options.pred_categories, gt);
+    const PredictionFileKind kind =
+        yolo_predictions ? PredictionFileKind::kYoloFiles : PredictionFileKind::kCocoResults;
+    categories = PredCategoriesFromSpec(options.pred_categories, gt, kind);
+    if (options.pred_categories.empty() && categories->spec == "ultralytics") {
+      out.notes.push_back("category ids read as " + categories->description +
+                          " (what Ultralytics val save_json writes for a dataset of its own); pass --pred-categories "
+                          "yolov5 for 0-based ids, coco for COCO ids");
     }
   }
   const CategoryNames* names = categories ? &*categories : nullptr;
@@ -271,11 +306,14 @@ ScoreResult RunScore(const ScoreOptions& options) {
   std::vector<Split> splits = options.splits                ? *options.splits
                               : options.splits_path.empty() ? std::vector<Split>{FullSplit()}
                                                             : ReadSplits(options.splits_path);
+  if (names) WarnUnpredictedClasses(gt, preds, options.classes, *names, &out.warnings);
   ScoreResult scored = ScoreSets(std::move(gt_set), preds, std::move(splits), options,
                                  names ? names->description : std::string("nothing"));
   scored.num_predictions_read = out.num_predictions_read;
   scored.num_predictions_dropped = out.num_predictions_dropped;
   scored.warnings.insert(scored.warnings.begin(), out.warnings.begin(), out.warnings.end());
+  scored.notes.insert(scored.notes.end(), out.notes.begin() + static_cast<std::ptrdiff_t>(gt.notes.size()),
+                      out.notes.end());
   return scored;
 }
 
