@@ -623,8 +623,11 @@ def score(
         (yolo_names: its data.yaml / names file; images_dir: its images).
     pred_path: COCO results JSON (Ultralytics, detectron2, ...) or a directory
         of YOLO prediction files.
-    pred_categories: names of the predictions' category ids: "gt", "coco",
-        "coco80" or a categories file (default as the CLI's --pred-categories).
+    pred_categories: names of the predictions' category ids: "gt",
+        "ultralytics", "yolov5", "coco", "coco80", "ultralytics:NAMES",
+        "yolov5:NAMES" or a categories file (default as the CLI's
+        --pred-categories: "ultralytics" for a results file against YOLO
+        labels).
     The other options are evaluate()'s; classes are names here. The result
     equals the CLI's JSON for the same options, bit for bit.
     """
