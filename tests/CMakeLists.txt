@@ -35,12 +35,15 @@ add_test(NAME Fixture.SyntheticDataset.Cleanup COMMAND ${CMAKE_COMMAND} -E rm -r
 set_tests_properties(Fixture.SyntheticDataset.Cleanup PROPERTIES FIXTURES_CLEANUP synthetic_dataset LABELS end-to-end)
 
 # One test program per source concern; tests mirror src/.
-#   avdet_add_test(NAME LABEL unit|end-to-end [DATASET] [NO_PCH] [ENV VAR=VALUE] SOURCES ...)
+#   avdet_add_test(NAME LABEL unit|end-to-end [DATASET] [NO_PCH] [ENV VAR=VALUE]
+#                  [SLOW "Suite.Test:Suite.*"] SOURCES ...)
 # unit: no process, no dataset (ctest -L unit); end-to-end: runs the
 # program or the media jobs. DATASET: needs the shared synthetic dataset.
 # NO_PCH: without the shared GoogleTest header (libtorch's flags differ).
+# SLOW: the tests (a GoogleTest filter) labelled "slow" instead (end-to-end,
+# minutes long: `ctest -LE slow` leaves them out of a quick loop).
 function(avdet_add_test name)
-  cmake_parse_arguments(ARG "DATASET;NO_PCH" "LABEL;ENV" "SOURCES" ${ARGN})
+  cmake_parse_arguments(ARG "DATASET;NO_PCH" "LABEL;ENV;SLOW" "SOURCES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE avdet_test_util GTest::gtest_main)
   if(NOT ARG_NO_PCH)
@@ -55,7 +58,14 @@ function(avdet_add_test name)
     string(REPLACE "=" "=set:" modification "${ARG_ENV}")
     list(APPEND properties ENVIRONMENT_MODIFICATION "${modification}")
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
+  if(ARG_SLOW)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${ARG_SLOW}" PROPERTIES ${properties})
+    list(REMOVE_AT properties 0 1)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${ARG_SLOW}"
+                         PROPERTIES LABELS slow ${properties})
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
+  endif()
 endfunction()
 
 avdet_add_test(core_test LABEL unit SOURCES
@@ -91,7 +101,7 @@ avdet_add_test(pipelines_test LABEL unit SOURCES
 avdet_add_test(report_test LABEL unit SOURCES
   report/paper_tables_test.cc
   report/score_report_test.cc)
-avdet_add_test(cli_test LABEL end-to-end DATASET SOURCES
+avdet_add_test(cli_test LABEL end-to-end DATASET SLOW "ReproduceCommand.WritesTheWholeMainJobIntoOneFolder" SOURCES
   cli/audio_commands_test.cc
   cli/baseline_command_test.cc
   cli/tables_command_test.cc
@@ -128,7 +138,7 @@ target_link_libraries(baselines_test PRIVATE avdet::media)
 # its code paths run under the sanitizers in baselines_test, so the
 # instrumented suite leaves it out.
 if(NOT AVDET_SANITIZE)
-  avdet_add_test(baselines_resample_test LABEL end-to-end SOURCES
+  avdet_add_test(baselines_resample_test LABEL end-to-end SLOW "Resampled.*" SOURCES
     baselines/ap_of_run.cc
     baselines/resample_test.cc)
   target_link_libraries(baselines_resample_test PRIVATE avdet::media)

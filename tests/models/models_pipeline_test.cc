@@ -152,7 +152,10 @@ TEST(TeacherJobs, ATinyTeacherLightsTheMovingVehicles) {
   testing::ScratchDir dir;
   TrainTeacherOptions train;
   train.pairs.dataset = DatasetWithSnippets();
-  train.train.threads = 2;
+  // 20 epochs: inside 0.33 against 0.15 outside (40: the same check at
+  // twice the time); one thread, as ctest runs two tests at once.
+  train.train.epochs = 20;
+  train.train.threads = 1;
   train.out = (dir.path() / "teacher.pt").string();
   std::vector<models::EpochProgress> epochs;
   const TrainTeacherResult t = TrainTeacher(train, [&](const models::EpochProgress& p) { epochs.push_back(p); });
