@@ -107,19 +107,66 @@ TEST(PaperTables, IdenticalImagesGiveAZeroWidthIntervalAndFormatsAgree) {
     return std::distance(std::sregex_iterator(text.begin(), text.end(), re), std::sregex_iterator());
   };
   EXPECT_EQ(count(tex, row_end), 2 + 3);  // two header rows, three body rows
-  // Intervals: below each value by default (stacked in the cell), beside it, or none.
+  // Every resample alike: no interval is printed as if it were one.
   const std::regex interval("\\{\\\\scriptsize\\[");
-  EXPECT_EQ(count(tex, std::regex("\\\\begin\\{tabular\\}\\[t\\]")), count(tex, interval));
+  EXPECT_EQ(count(tex, interval), 0);
+  EXPECT_NE(md.find("1.0000** [no spread]"), std::string::npos) << md;
+  EXPECT_EQ(md.find("[1.0000, 1.0000]"), std::string::npos) << md;
+  const std::string csv = RenderPaperTableCsv(table);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 3 * 4);
+}
+
+// Predictions that hit on every other image: intervals of some width, below
+// each value by default (stacked in the cell), beside it, or none; a CD of
+// fewer than kFewCdImages images names its count.
+TEST(PaperTables, IntervalsWithSpreadAndCdOfFewImages) {
+  testing::ScratchDir dir;
+  const int n = 12;
+  IdenticalImages(dir, n);
+  json p = json::array();
+  for (int i = 1; i <= n; ++i) {
+    const bool hit = i % 2 == 1;
+    p.push_back({{"image_id", i}, {"category_id", 1}, {"bbox", {hit ? 105 : 600, 100, 40, 20}}, {"score", hit ? 0.9 : 0.4}});
+  }
+  dir.Write("half.json", p.dump());
+  json few = json::array();  // CD-scored (>= 0.5) on three images only
+  for (int i = 1; i <= 3; ++i) few.push_back({{"image_id", i}, {"category_id", 1}, {"bbox", {110, 100, 40, 20}}, {"score", 0.9}});
+  dir.Write("few.json", few.dump());
+  dir.Write("manifest.json", R"({"ground_truth": "gt.json", "table": "teacher",
+      "rows": [{"name": "Frame Differencing", "group": "baseline", "predictions": "half.json"},
+               {"name": "AV-Det 6-channel", "group": "self-supervised", "predictions": "few.json"}]})");
+  TableOptions options;
+  options.bootstrap.resamples = 200;
+  const PaperTable table = BuildPaperTable(ReadManifest((dir.path() / "manifest.json").string()), options);
+  const Cell& ap = table.rows[0].cells.at("full/AP@0.1");
+  ASSERT_TRUE(ap.interval);
+  EXPECT_LT(ap.interval->low, ap.interval->high);
+  const Cell& cd = table.rows[1].cells.at("full/CD");
+  ASSERT_TRUE(cd.value && cd.images);
+  EXPECT_EQ(*cd.images, 3);
+  EXPECT_EQ(*table.rows[0].cells.at("full/CD").images, 6);
+  const std::string md = RenderPaperTableMarkdown(table);
+  EXPECT_NE(md.find("(3 images)"), std::string::npos) << md;
+  EXPECT_NE(md.find("(6 images)"), std::string::npos) << md;
+  EXPECT_EQ(PaperTableJson(table)["rows"][1]["splits"]["full"]["CD"]["images"], 3);
+  const auto count = [&](const std::string& text, const std::regex& re) {
+    return std::distance(std::sregex_iterator(text.begin(), text.end(), re), std::sregex_iterator());
+  };
+  const std::regex row_end("\\\\\\\\(\\[2pt\\])?\\n");
+  const std::regex interval("\\{\\\\scriptsize\\[");
+  const std::string tex = RenderPaperTableLatex(table);
+  EXPECT_NE(tex.find("{\\scriptsize(3 images)}"), std::string::npos) << tex;
+  EXPECT_EQ(std::count(tex.begin(), tex.end(), '{'), std::count(tex.begin(), tex.end(), '}'));
   EXPECT_GT(count(tex, interval), 0);
+  EXPECT_EQ(count(tex, std::regex("\\\\begin\\{tabular\\}\\[t\\]")),
+            count(tex, std::regex("\\{\\\\scriptsize[\\[(]")) - count(tex, std::regex("\\]\\}\\{\\\\scriptsize\\(")));
   const std::string beside = RenderPaperTableLatex(table, IntervalPlacement::kBeside);
   EXPECT_EQ(count(beside, interval), count(tex, interval));
   EXPECT_EQ(count(beside, std::regex("\\\\begin\\{tabular\\}\\[t\\]")), 0);
-  EXPECT_EQ(count(beside, row_end), 2 + 3);
+  EXPECT_EQ(count(beside, row_end), 2 + 2);
   const std::string none = RenderPaperTableLatex(table, IntervalPlacement::kNone);
   EXPECT_EQ(count(none, interval), 0);
-  EXPECT_EQ(count(none, row_end), 2 + 3);
-  const std::string csv = RenderPaperTableCsv(table);
-  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 3 * 4);
+  EXPECT_EQ(count(none, row_end), 2 + 2);
 }
 
 // A row name holding quotes and commas stays one CSV field (RFC 4180).

@@ -149,6 +149,7 @@ PaperTable BuildPaperTable(const Manifest& manifest, const TableOptions& options
       for (const std::string& metric : table.metrics) {
         Cell& cell = row.cells[split + "/" + metric];
         cell.value = metric == "CD" ? result.splits[0].center_distance.cd : result.splits[0].ap[t].ap;
+        if (metric == "CD") cell.images = result.splits[0].center_distance.images_with_both;
         std::vector<double>& values = samples[r][split + "/" + metric];
         std::vector<uint16_t> weight_of(gt.NumImages(), 0);
         for (const auto& resample : d.resamples) {
@@ -226,6 +227,15 @@ Best FindBest(const PaperTable& t) {
 
 }  // namespace
 
+namespace {
+
+// An interval worth printing: one of some width.
+bool HasSpread(const Cell& c) { return c.interval && c.interval->low < c.interval->high; }
+bool FewImages(const Cell& c) { return c.images && *c.images < kFewCdImages; }
+std::string ImageCount(const Cell& c) { return std::to_string(*c.images) + (*c.images == 1 ? " image" : " images"); }
+
+}  // namespace
+
 std::string RenderPaperTableMarkdown(const PaperTable& t) {
   const Best best = FindBest(t);
   std::ostringstream out;
@@ -244,7 +254,12 @@ std::string RenderPaperTableMarkdown(const PaperTable& t) {
         std::string text = !row.provided ? "not provided" : c.value ? MetricText(*c.value, m) : "n/a";
         if (c.value && best.all.count(s + "/" + m) && *c.value == best.all.at(s + "/" + m)) text = "**" + text + "**";
         else if (c.value && row.group == "self-supervised" && *c.value == best.self_supervised.at(s + "/" + m)) text = "*" + text + "*";
-        if (c.interval) text += " [" + MetricText(c.interval->low, m) + ", " + MetricText(c.interval->high, m) + "]";
+        if (c.value && HasSpread(c)) {
+          text += " [" + MetricText(c.interval->low, m) + ", " + MetricText(c.interval->high, m) + "]";
+        } else if (c.value && c.interval) {
+          text += " [no spread]";
+        }
+        if (c.value && FewImages(c)) text += " (" + ImageCount(c) + ")";
         if (c.published) {
           text += " (paper " + MetricText(*c.published, m);
           if (c.value) text += ", Δ " + std::string(*c.value >= *c.published ? "+" : "") + MetricText(*c.value - *c.published, m);
@@ -319,12 +334,13 @@ std::string RenderPaperTableLatex(const PaperTable& t, IntervalPlacement interva
         std::string v = !row.provided ? "--" : c.value ? math("$", MetricText(*c.value, m), "$") : "n/a";
         if (c.value && *c.value == best.all.at(s + "/" + m)) v = math("$\\mathbf{", MetricText(*c.value, m), "}$");
         else if (c.value && row.group == "self-supervised" && *c.value == best.self_supervised.at(s + "/" + m)) v = math("$\\mathit{", MetricText(*c.value, m), "}$");
-        const std::string interval =
-            c.interval ? "{\\scriptsize[" + bound(c.interval->low, m) + ", " + bound(c.interval->high, m) + "]}" : "";
-        if (intervals == IntervalPlacement::kBeside && c.interval) v += "\\," + interval;
+        std::string interval =
+            HasSpread(c) ? "{\\scriptsize[" + bound(c.interval->low, m) + ", " + bound(c.interval->high, m) + "]}" : "";
+        if (c.value && FewImages(c)) interval += "{\\scriptsize(" + ImageCount(c) + ")}";
+        if (intervals == IntervalPlacement::kBeside && !interval.empty()) v += "\\," + interval;
         // Below: the value and its interval stacked in the cell, top-aligned
         // with the row's name (which may wrap).
-        if (intervals == IntervalPlacement::kBelow && c.interval) {
+        if (intervals == IntervalPlacement::kBelow && !interval.empty()) {
           v = "\\begin{tabular}[t]{@{}c@{}}" + v + "\\\\" + interval + "\\end{tabular}";
         }
         out << " & " << v;
@@ -370,6 +386,7 @@ Json PaperTableJson(const PaperTable& t) {
         split[m] = {{"value", opt(c.value)},
                     {"ci", c.interval ? Json::array({c.interval->low, c.interval->high}) : Json(nullptr)},
                     {"published", opt(c.published)}};
+        if (c.images) split[m]["images"] = *c.images;
       }
       cells[s] = split;
     }

@@ -24,7 +24,15 @@ struct Cell {
   std::optional<double> value;
   std::optional<Interval> interval;
   std::optional<double> published;
+  // CD cells: the images the figure is a mean over (ground truth and a
+  // prediction at CD's score); a CD of fewer than kFewCdImages shows it.
+  std::optional<int64_t> images;
 };
+
+// Below this many images a CD cell names its image count, since one or two
+// images decide it; an interval of zero width (every resample alike) is
+// never printed as if it were one.
+inline constexpr int64_t kFewCdImages = 10;
 
 struct PairedComparison {
   std::string a, b, split, metric;
