@@ -2,14 +2,28 @@
 // over a folder avdet did not write, a folder whole or not at all, nothing
 // left behind by SIGTERM, file modes from the umask or the replaced file,
 // and devices refused before they are read.
+#include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <poll.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/sysmacros.h>
+#include <sys/un.h>
+#include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <map>
 #include <sstream>
+#include <thread>
 
+#include "avdet/io/output_files.h"
 #include "test_util.h"
 
 namespace avdet {
@@ -34,6 +48,26 @@ std::vector<std::string> Temporaries(const fs::path& dir) {
     if (e.path().filename().string().find(".tmp.") != std::string::npos) out.push_back(e.path().string());
   }
   return out;
+}
+
+// Every regular file below `dir` (hidden ones included) with a hash of its
+// bytes, by its path relative to `dir`: what a command must leave as it was.
+std::map<std::string, size_t> TreeDigest(const fs::path& dir) {
+  std::map<std::string, size_t> out;
+  if (fs::is_regular_file(dir)) {
+    out[dir.filename().string()] = std::hash<std::string>{}(ReadFile(dir));
+    return out;
+  }
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (e.is_regular_file()) out[fs::relative(e.path(), dir).string()] = std::hash<std::string>{}(ReadFile(e.path()));
+  }
+  return out;
+}
+
+// The one line of a failed run: "avdet: error: <file>: ...".
+void ExpectOneErrorLine(const std::string& output, const std::string& file) {
+  EXPECT_THAT(output, ::testing::StartsWith("avdet: error: " + file + ": ")) << output;
+  EXPECT_EQ(std::count(output.begin(), output.end(), '\n'), 1) << output;
 }
 
 // A tiny synthetic dataset: `scenes` scenes of 6 s.
@@ -219,6 +253,114 @@ TEST(OutputSafety, SizesAreBoundedBeforeTheyAreAllocated) {
                                 &output),
             0)
       << output;
+}
+
+// A FIFO at --out is written through (a reader gets the report) and stays a
+// FIFO; the reader gives up after 30 s, so a writer that never opens it
+// fails the test instead of hanging it.
+TEST(OutputSafety, AFifoIsWrittenThroughNotReplaced) {
+  const ScratchDir dir;
+  const fs::path fifo = dir.path() / "report.fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0) << std::strerror(errno);
+  const std::string inputs = " --gt " + Quote(Sample("gt_coco.json")) + " --pred " + Quote(Sample("pred.json"));
+  const auto before = TreeDigest(testing::DataPath("samples"));
+  const int fd = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK);  // before the writer: its open never blocks
+  ASSERT_GE(fd, 0) << std::strerror(errno);
+  std::atomic<bool> writer_done{false};
+  std::string received;
+  std::thread reader([&] {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    char buffer[4096];
+    while (std::chrono::steady_clock::now() < deadline) {
+      pollfd p{fd, POLLIN, 0};
+      ::poll(&p, 1, 100);
+      const ssize_t n = ::read(fd, buffer, sizeof(buffer));
+      if (n > 0) received.append(buffer, static_cast<size_t>(n));
+      if (n == 0 && writer_done) break;  // no writer left and nothing buffered
+    }
+  });
+  std::string output;
+  const int status = RunAvdet("score" + inputs + " --out " + Quote(fifo.string()), &output);
+  writer_done = true;
+  reader.join();
+  ::close(fd);
+  EXPECT_EQ(status, 0) << output;
+  struct stat st {};
+  ASSERT_EQ(::lstat(fifo.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISFIFO(st.st_mode)) << "the FIFO was replaced";
+  const fs::path file = dir.path() / "report.txt";
+  ASSERT_EQ(RunAvdet("score" + inputs + " --out " + Quote(file.string()), &output), 0) << output;
+  EXPECT_EQ(received, ReadFile(file));
+  EXPECT_EQ(TreeDigest(testing::DataPath("samples")), before);
+  EXPECT_TRUE(Temporaries(dir.path()).empty());
+}
+
+// A character device at --out (made here, never in /dev: the null device's
+// numbers, so nothing is kept) is written through and stays a device.
+TEST(OutputSafety, ADeviceIsWrittenThroughNotReplaced) {
+  const ScratchDir dir;
+  const fs::path device = dir.path() / "null";
+  if (::mknod(device.c_str(), S_IFCHR | 0666, makedev(1, 3)) != 0) {
+    GTEST_SKIP() << "cannot create a device node here: " << std::strerror(errno);
+  }
+  std::string output;
+  const std::string to = Quote(device.string());
+  for (const std::string& line : {"score --gt " + Quote(Sample("gt_coco.json")) + " --pred " +
+                                      Quote(Sample("pred.json")) + " --out " + to,
+                                  "noise " + Quote(Sample("audio.wav")) + " " + to + " --snr 20"}) {
+    EXPECT_EQ(RunAvdet(line, &output), 0) << line << "\n" << output;
+    struct stat st {};
+    ASSERT_EQ(::lstat(device.c_str(), &st), 0);
+    EXPECT_TRUE(S_ISCHR(st.st_mode)) << line << ": the device was replaced by a file";
+  }
+  EXPECT_TRUE(Temporaries(dir.path()).empty());
+}
+
+// A symbolic link at --out is followed: its file is written, the link kept
+// (one that leads nowhere yet creates its file); a socket is refused.
+TEST(OutputSafety, ALinkIsFollowedAndASocketRefused) {
+  const ScratchDir dir;
+  const std::string score = "score --gt " + Quote(Sample("gt_coco.json")) + " --pred " + Quote(Sample("pred.json"));
+  std::string output;
+  std::ofstream(dir.path() / "target.txt") << "old";
+  fs::create_symlink("target.txt", dir.path() / "link.txt");
+  fs::create_symlink(dir.path() / "new.txt", dir.path() / "dangling.txt");
+  for (const char* link : {"link.txt", "dangling.txt"}) {
+    ASSERT_EQ(RunAvdet(score + " --out " + Quote((dir.path() / link).string()), &output), 0) << output;
+    EXPECT_TRUE(fs::is_symlink(dir.path() / link)) << link << " was replaced";
+  }
+  EXPECT_THAT(ReadFile(dir.path() / "target.txt"), HasSubstr("AP@"));
+  EXPECT_THAT(ReadFile(dir.path() / "new.txt"), HasSubstr("AP@"));
+  const fs::path socket_path = dir.path() / "s.sock";
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_un address{};
+  address.sun_family = AF_UNIX;
+  std::strncpy(address.sun_path, socket_path.c_str(), sizeof(address.sun_path) - 1);
+  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)), 0) << std::strerror(errno);
+  EXPECT_EQ(RunAvdet(score + " --out " + Quote(socket_path.string()), &output), 1);
+  ExpectOneErrorLine(output, socket_path.string());
+  ::close(fd);
+  struct stat st {};
+  ASSERT_EQ(::lstat(socket_path.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISSOCK(st.st_mode));
+  EXPECT_TRUE(Temporaries(dir.path()).empty());
+}
+
+TEST(OutputSafety, AReplacedFileLosesItsSetuidAndSetgidBits) {
+  const ScratchDir dir;
+  const fs::path report = dir.path() / "r.txt";
+  std::ofstream(report) << "old";
+  ASSERT_EQ(::chmod(report.c_str(), 06755), 0);
+  std::string output;
+  ASSERT_EQ(RunAvdet("score --gt " + Quote(Sample("gt_coco.json")) + " --pred " + Quote(Sample("pred.json")) +
+                         " --out " + Quote(report.string()),
+                     &output),
+            0)
+      << output;
+  struct stat st {};
+  ASSERT_EQ(::stat(report.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 07777, 0755u);
 }
 
 }  // namespace

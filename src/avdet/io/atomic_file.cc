@@ -17,14 +17,17 @@ namespace avdet {
 
 void WriteFileAtomically(const std::string& path, std::string_view content) {
   namespace fs = std::filesystem;
-  const fs::path target(path);
-  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  std::error_code ec;
-  if (target.filename().empty() || fs::is_directory(target, ec)) {
-    throw OutputError(path, "is a directory; expected the path of a file to write");
+  if (fs::path(path).filename().empty()) throw OutputError(path, "is a directory; expected the path of a file to write");
+  // Links followed, devices and FIFOs written through, never replaced.
+  const OutputFileTarget target = ResolveOutputFile(path);
+  if (target.write_through) {
+    WriteThrough(target.path, content, path);
+    return;
   }
-  std::string temp = (dir / ("." + target.filename().string() + ".tmp.XXXXXX")).string();
-  const unsigned mode = OutputFileMode(path);
+  const fs::path resolved(target.path);
+  const fs::path dir = resolved.has_parent_path() ? resolved.parent_path() : fs::path(".");
+  std::string temp = (dir / ("." + resolved.filename().string() + ".tmp.XXXXXX")).string();
+  const unsigned mode = OutputFileMode(target.path);
   const int fd = mkstemp(temp.data());
   if (fd < 0) {
     throw OutputError(path, std::string("cannot write here (") + std::strerror(errno) + " in " + dir.string() + ")");
@@ -40,6 +43,7 @@ void WriteFileAtomically(const std::string& path, std::string_view content) {
   size_t written = 0;
   while (written < content.size()) {
     const ssize_t n = ::write(fd, content.data() + written, content.size() - written);
+    if (n < 0 && errno == EINTR) continue;
     if (n < 0) fail("write failed");
     written += static_cast<size_t>(n);
   }
@@ -50,7 +54,8 @@ void WriteFileAtomically(const std::string& path, std::string_view content) {
     UnregisterTemporary(temp);
     throw OutputError(path, "close failed: " + reason);
   }
-  fs::rename(temp, target, ec);
+  std::error_code ec;
+  fs::rename(temp, resolved, ec);
   UnregisterTemporary(temp);
   if (ec) {
     std::remove(temp.c_str());

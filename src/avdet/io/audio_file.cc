@@ -19,6 +19,7 @@ namespace avdet {
 
 struct AudioWriter::Impl {
   std::string path;
+  OutputFileTarget target;
   std::string temp;
   AudioFormat format;
   SNDFILE* file = nullptr;
@@ -28,10 +29,8 @@ AudioWriter::AudioWriter(std::string path, const AudioFormat& format, int64_t ex
     : impl_(std::make_unique<Impl>()) {
   impl_->path = std::move(path);
   impl_->format = format;
-  const std::filesystem::path target(impl_->path);
-  impl_->temp = (target.parent_path() / ("." + target.filename().string() + ".tmp." +
-                                         std::to_string(::getpid())))
-                    .string();
+  impl_->target = ResolveOutputFile(impl_->path);  // links followed, devices written through
+  impl_->temp = impl_->target.TemporaryName();
   const int bytes = format.encoding == SampleEncoding::kPcm16 ? 2 : 4;
   const bool large = expected_frames * format.channels * bytes > (int64_t{4} << 30) - (1 << 20);
   SF_INFO info{};
@@ -80,19 +79,18 @@ void AudioWriter::Close() {
   if (!impl_->file) return;
   const int status = sf_close(impl_->file);
   impl_->file = nullptr;
-  std::error_code ec;
   if (status != 0) {
     std::remove(impl_->temp.c_str());
     UnregisterTemporary(impl_->temp);
     throw OutputError(impl_->path, "closing the audio file failed");
   }
-  ::chmod(impl_->temp.c_str(), static_cast<mode_t>(OutputFileMode(impl_->path)));
-  std::filesystem::rename(impl_->temp, impl_->path, ec);
-  UnregisterTemporary(impl_->temp);
-  if (ec) {
-    std::remove(impl_->temp.c_str());
-    throw OutputError(impl_->path, "cannot rename the temporary file: " + ec.message());
+  try {
+    CommitTemporaryFile(impl_->temp, impl_->target, impl_->path);
+  } catch (...) {
+    UnregisterTemporary(impl_->temp);
+    throw;
   }
+  UnregisterTemporary(impl_->temp);
 }
 
 struct AudioReader::Impl {

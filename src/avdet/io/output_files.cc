@@ -1,5 +1,6 @@
 #include "avdet/io/output_files.h"
 
+#include <fcntl.h>
 #include <pthread.h>
 #include <signal.h>
 #include <sys/stat.h>
@@ -8,14 +9,18 @@
 #include <atomic>
 #include <cctype>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
 #include <set>
+#include <sstream>
+#include <string_view>
 #include <thread>
 
 #include "avdet/core/error.h"
+#include "avdet/core/output_error.h"
 
 namespace avdet {
 namespace {
@@ -224,12 +229,105 @@ void InstallInterruptCleanup() {
 
 unsigned OutputFileMode(const std::string& target) {
   struct stat existing {};
-  if (::stat(target.c_str(), &existing) == 0) return existing.st_mode & 07777u;
+  if (::stat(target.c_str(), &existing) == 0) return existing.st_mode & 07777u & ~static_cast<unsigned>(S_ISUID | S_ISGID);
   static std::mutex mutex;
   std::lock_guard<std::mutex> lock(mutex);
   const mode_t mask = ::umask(0);
   ::umask(mask);
   return 0666u & ~static_cast<unsigned>(mask);
+}
+
+OutputFileTarget ResolveOutputFile(const std::string& path) {
+  OutputFileTarget target{path, false};
+  for (int links = 0;; ++links) {
+    struct stat st {};
+    if (::lstat(target.path.c_str(), &st) != 0) return target;  // a file to create
+    if (S_ISREG(st.st_mode)) return target;
+    if (S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) || S_ISFIFO(st.st_mode)) {
+      target.write_through = true;
+      return target;
+    }
+    if (S_ISDIR(st.st_mode)) {
+      throw OutputError(path, target.path == path ? "is a directory; expected the path of a file to write"
+                                                  : "leads to the directory " + target.path +
+                                                        "; expected the path of a file to write");
+    }
+    if (!S_ISLNK(st.st_mode)) throw OutputError(path, "is not a regular file (a socket?); expected a file to write");
+    if (links == 40) throw OutputError(path, "too many levels of symbolic links");
+    std::error_code ec;
+    const fs::path to = fs::read_symlink(target.path, ec);
+    if (ec) throw OutputError(path, "cannot read the symbolic link: " + ec.message());
+    target.path = (to.is_absolute() ? to : fs::path(target.path).parent_path() / to).string();
+  }
+}
+
+std::string OutputFileTarget::TemporaryName() const {
+  static std::atomic<int> counter{0};
+  std::error_code ec;
+  const fs::path target(path);
+  const fs::path dir = write_through ? fs::temp_directory_path(ec)
+                       : target.has_parent_path() ? target.parent_path()
+                                                  : fs::path(".");
+  return (dir / ("." + target.filename().string() + ".tmp." + std::to_string(::getpid()) + "." +
+                 std::to_string(counter++)))
+      .string();
+}
+
+namespace {
+
+// Writes all of `content` to `fd`; false (errno set) on failure.
+bool WriteAll(int fd, const char* content, size_t size) {
+  size_t written = 0;
+  while (written < size) {
+    const ssize_t n = ::write(fd, content + written, size - written);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) return false;
+    written += static_cast<size_t>(n);
+  }
+  return true;
+}
+
+}  // namespace
+
+void WriteThrough(const std::string& device, std::string_view content, const std::string& named) {
+  const int fd = ::open(device.c_str(), O_WRONLY | O_NOCTTY | O_CLOEXEC);
+  if (fd < 0) throw OutputError(named, std::string("cannot open for writing: ") + std::strerror(errno));
+  if (!WriteAll(fd, content.data(), content.size())) {
+    const std::string reason = std::strerror(errno);
+    ::close(fd);
+    throw OutputError(named, "write failed: " + reason);
+  }
+  if (::close(fd) != 0) throw OutputError(named, std::string("close failed: ") + std::strerror(errno));
+}
+
+void CommitTemporaryFile(const std::string& temp, const OutputFileTarget& target, const std::string& named) {
+  if (target.write_through) {
+    std::string content;
+    {
+      std::ifstream in(temp, std::ios::binary);
+      std::ostringstream bytes;
+      bytes << in.rdbuf();
+      content = bytes.str();
+      if (!in) {
+        std::remove(temp.c_str());
+        throw OutputError(named, "cannot read back the temporary file " + temp);
+      }
+    }
+    std::remove(temp.c_str());
+    WriteThrough(target.path, content, named);
+    return;
+  }
+  if (::chmod(temp.c_str(), static_cast<mode_t>(OutputFileMode(target.path))) != 0) {
+    const std::string reason = std::strerror(errno);
+    std::remove(temp.c_str());
+    throw OutputError(named, "cannot set permissions: " + reason);
+  }
+  std::error_code ec;
+  fs::rename(temp, target.path, ec);
+  if (ec) {
+    std::remove(temp.c_str());
+    throw OutputError(named, "cannot rename the temporary file: " + ec.message());
+  }
 }
 
 }  // namespace avdet

@@ -3,7 +3,11 @@
 // left behind when the process is interrupted.
 //
 //   - Files: WriteFileAtomically (atomic_file.h) writes a temporary beside
-//     the target and renames it over the target.
+//     the target and renames it over the target, which must be a regular
+//     file or absent (ResolveOutputFile): a symbolic link is followed to
+//     the file it leads to (the link is kept), a device or a FIFO is
+//     written through in place (never replaced), a folder or a socket is
+//     refused.
 //   - Folders (OutputFolder): the content is written into a fresh hidden
 //     sibling ".<name>.tmp.<pid>.<n>" and renamed into place at Commit,
 //     with a marker file (kOutputMarker) that says avdet wrote it. A folder
@@ -22,6 +26,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace avdet {
@@ -91,7 +96,33 @@ void UseTemporaryRegistry(const TemporaryRegistryHooks& hooks);
 void InstallInterruptCleanup();
 
 // The mode a file written to `target` gets: the mode of the file it
-// replaces, else 0666 less the process's umask.
+// replaces without its setuid and setgid bits, else 0666 less the
+// process's umask.
 unsigned OutputFileMode(const std::string& target);
+
+// Where a file written to `path` goes: `path` itself, or the file its
+// symbolic links lead to (followed, up to 40 links; the last may name a
+// file still to be created); a character or block device or a FIFO there
+// is written through in place, never renamed over. Throws OutputError
+// naming `path` for a folder, a socket, or a loop of links.
+struct OutputFileTarget {
+  std::string path;            // the file to write
+  bool write_through = false;  // a device or a FIFO: opened and written, not replaced
+  // A fresh name for a temporary file that becomes this target: beside
+  // it, or for a target written through, in the system's temporary
+  // folder.
+  std::string TemporaryName() const;
+};
+OutputFileTarget ResolveOutputFile(const std::string& path);
+
+// Puts the complete temporary file `temp` (named by target.TemporaryName())
+// in place: renamed over target.path with OutputFileMode, or copied into
+// a target written through and removed. On failure `temp` is removed and
+// OutputError names `named` (the path the user gave).
+void CommitTemporaryFile(const std::string& temp, const OutputFileTarget& target, const std::string& named);
+
+// Opens the device or FIFO `device` (no create, no truncate), writes
+// `content` and closes it; OutputError names `named` on failure.
+void WriteThrough(const std::string& device, std::string_view content, const std::string& named);
 
 }  // namespace avdet

@@ -1,5 +1,6 @@
 #include "avdet/report/plot.h"
 #include "avdet/core/output_error.h"
+#include "avdet/io/output_files.h"
 
 #include <plplot/plplot.h>
 #include <unistd.h>
@@ -18,7 +19,9 @@ namespace {
 std::mutex plplot_mutex;  // PLplot keeps global state
 
 void Draw(const PlotSpec& spec, const char* device, const std::string& path) {
-  const std::string temp = path + ".tmp." + std::to_string(::getpid());
+  const OutputFileTarget target = ResolveOutputFile(path);
+  const std::string temp = target.TemporaryName();
+  RegisterTemporary(temp);
   {
     std::lock_guard<std::mutex> lock(plplot_mutex);
     PLINT stream;
@@ -91,11 +94,17 @@ void Draw(const PlotSpec& spec, const char* device, const std::string& path) {
     plend1();
   }
   std::error_code ec;
-  std::filesystem::rename(temp, path, ec);
-  if (ec) {
-    std::remove(temp.c_str());
-    throw OutputError(path, "cannot write the plot: " + ec.message());
+  if (!std::filesystem::is_regular_file(temp, ec)) {
+    UnregisterTemporary(temp);
+    throw OutputError(path, "cannot write the plot");
   }
+  try {
+    CommitTemporaryFile(temp, target, path);
+  } catch (...) {
+    UnregisterTemporary(temp);
+    throw;
+  }
+  UnregisterTemporary(temp);
 }
 
 }  // namespace
