@@ -363,5 +363,66 @@ TEST(OutputSafety, AReplacedFileLosesItsSetuidAndSetgidBits) {
   EXPECT_EQ(st.st_mode & 07777, 0755u);
 }
 
+// Every file under a dataset a command reads is an input: its ground truth,
+// dataset.json, an annotation, whatever the output's kind.
+TEST(OutputSafety, EveryFileOfADatasetIsAnInput) {
+  const ScratchDir dir;
+  const std::string ds = Synth(dir.path() / "ds", 1);
+  const auto before = TreeDigest(ds);
+  std::string xml;
+  for (const auto& e : fs::recursive_directory_iterator(ds)) {
+    if (e.path().extension() == ".xml") {
+      xml = e.path().string();
+      break;
+    }
+  }
+  ASSERT_FALSE(xml.empty());
+  std::string output;
+  for (const std::string& target : {ds + "/test/coco_gt.json", ds + "/dataset.json", xml}) {
+    EXPECT_EQ(RunAvdet("baseline framediff --dataset " + Quote(ds) + " --quiet --out " + Quote(target), &output), 1)
+        << target;
+    ExpectOneErrorLine(output, target);
+    EXPECT_THAT(output, HasSubstr("an input of this command"));
+    EXPECT_EQ(RunAvdet("tune framediff --dataset " + Quote(ds) + " --param threshold=15:35:10 --preset-out " +
+                           Quote(target),
+                       &output),
+              1)
+        << target;
+    ExpectOneErrorLine(output, target);
+  }
+  EXPECT_EQ(TreeDigest(ds), before);
+  EXPECT_TRUE(Temporaries(dir.path()).empty());
+}
+
+// An output folder that would be replaced must not hold an input: refused
+// before any work, the dataset (and a model) kept.
+TEST(OutputSafety, AnOutputFolderHoldingAnInputIsRefused) {
+  const ScratchDir dir;
+  const std::string ds = Synth(dir.path() / "ds", 1);
+  const auto before = TreeDigest(ds);
+  std::string output;
+  EXPECT_EQ(RunAvdet("heuristic --dataset " + Quote(ds + "/train") + " --out " + Quote(ds), &output), 1);
+  ExpectOneErrorLine(output, ds);
+  EXPECT_THAT(output, HasSubstr("holds " + ds + "/train, an input of this command"));
+  EXPECT_EQ(TreeDigest(ds), before);
+#if AVDET_WITH_MODELS
+  // A --model inside the heatmap folder predict would replace (an earlier
+  // avdet output): refused before the model is even read.
+  const fs::path r = dir.path() / "r";
+  fs::create_directories(r);
+  std::ofstream(r / kOutputMarker) << "written by avdet predict teacher\n";
+  std::ofstream(r / "t.pt") << "a model";
+  const auto kept = TreeDigest(r);
+  EXPECT_EQ(RunAvdet("predict teacher --model " + Quote((r / "t.pt").string()) + " --dataset " + Quote(ds + "/test") +
+                         " --out " + Quote(r.string()),
+                     &output),
+            1);
+  ExpectOneErrorLine(output, r.string());
+  EXPECT_THAT(output, HasSubstr("an input of this command"));
+  EXPECT_EQ(TreeDigest(r), kept);
+#endif
+  EXPECT_TRUE(Temporaries(dir.path()).empty());
+}
+
 }  // namespace
 }  // namespace avdet

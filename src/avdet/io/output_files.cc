@@ -63,14 +63,24 @@ void RefuseOutputOverInput(const std::string& output, const std::vector<std::str
                            const std::vector<InputDirectory>& directories) {
   std::error_code ec;
   const bool exists = fs::exists(output, ec);
-  for (const std::string& input : exists ? inputs : std::vector<std::string>{}) {
+  // Every file under an input folder is an input, whatever its kind.
+  std::vector<std::string> all = inputs;
+  for (const InputDirectory& dir : directories) all.push_back(dir.path);
+  const bool folder = exists && fs::is_directory(output, ec);
+  for (const std::string& input : exists ? all : std::vector<std::string>{}) {
     if (input.empty() || !fs::exists(input, ec)) continue;
     if (fs::is_directory(input, ec)) {
-      if (exists && IsInside(output, input)) {
-        throw InputError(output, "", "is a file inside " + input + ", an input of this command; write the output elsewhere");
+      if (IsInside(output, input)) {
+        throw InputError(output, "", std::string(folder ? "lies" : "is a file") + " inside " + input +
+                                         ", an input of this command; write the output elsewhere");
       }
-    } else if (exists && fs::equivalent(output, input, ec)) {
+    } else if (fs::equivalent(output, input, ec)) {
       throw InputError(output, "", "is an input of this command (" + input + "); write the output elsewhere");
+    }
+    // An output folder is replaced whole: it must not hold an input.
+    if (folder && IsInside(input, output)) {
+      throw InputError(output, "", "holds " + input +
+                                       ", an input of this command, and would be replaced; write the output elsewhere");
     }
   }
   std::string extension = fs::path(output).extension().string();

@@ -17,8 +17,10 @@
 //     folder is untouched; a failure removes the temporary.
 //   - Inputs: RefuseOutputOverInput fails when an output path is one of
 //     the command's inputs (the same file through a symbolic or hard link
-//     included), an existing file inside an input directory, or a file
-//     inside an input directory of the kind the command reads there.
+//     included), an existing file inside an input directory (every file
+//     under a dataset, frames or labels folder is an input), a file
+//     inside an input directory of the kind the command reads there, or
+//     an existing folder (which the output replaces) that holds an input.
 //   - Interruption: temporaries are registered while they exist; after
 //     InstallInterruptCleanup (called once by the program, before it
 //     starts threads), SIGINT, SIGTERM and SIGHUP remove every registered
@@ -40,9 +42,10 @@ struct InputDirectory {
   std::vector<std::string> extensions;  // ".xml", ".png", ... (any case)
 };
 
-// Throws InputError naming `output` when it is one of `inputs` (a file, or
-// an existing file inside an input that is a directory), or a file of one
-// of a directory's extensions inside it. Empty entries are skipped.
+// Throws InputError naming `output` when it is one of `inputs` or of the
+// `directories` (a file, or an existing file inside an input that is a
+// directory), a file of one of a directory's extensions inside it, or an
+// existing folder that holds one of them. Empty entries are skipped.
 void RefuseOutputOverInput(const std::string& output, const std::vector<std::string>& inputs,
                            const std::vector<InputDirectory>& directories = {});
 

@@ -167,9 +167,13 @@ TuneJobResult RunTuneJob(const TuneJobOptions& options) {
   const std::vector<Split> splits = options.splits.empty() ? std::vector<Split>{FullSplit()} : ReadSplits(options.splits);
   const FramePlan plan = PlanFrames(options.source, !baselines::NeedsPreviousFrame(options.baseline.kind));
   if (!options.preset_out.empty()) {
-    RefuseOutputOverInput(options.preset_out, {options.gt, options.splits, options.source.video},
+    const baselines::BaselineOptions& b = options.baseline;
+    RefuseOutputOverInput(options.preset_out,
+                          {options.gt, options.splits, options.source.video, b.detector.detections, b.detector.model},
                           {{options.source.frames, kFrameImageExtensions},
-                           {options.source.dataset, kFrameImageExtensions}});
+                           {options.source.dataset, kFrameImageExtensions},
+                           {b.heatmap.dir, {".npy", ".png", ".tif", ".tiff"}},
+                           {b.flow.flo_dir, {".flo"}}});
   }
   // The scored images: those of the plan with ground truth, in plan order.
   std::vector<size_t> scored;
