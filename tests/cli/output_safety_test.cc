@@ -424,5 +424,22 @@ TEST(OutputSafety, AnOutputFolderHoldingAnInputIsRefused) {
   EXPECT_TRUE(Temporaries(dir.path()).empty());
 }
 
+// What a command prints must reach standard output: a full device fails
+// the run, in every format.
+TEST(OutputSafety, AFailedWriteToStandardOutputFails) {
+  for (const char* format : {"table", "markdown", "csv", "json"}) {
+    std::string output;
+    // In a group, so that only its standard output goes to /dev/full.
+    EXPECT_EQ(testing::RunCommand("{ " + Quote(AVDET_BINARY) + " score --gt " + Quote(Sample("gt_coco.json")) +
+                                      " --pred " + Quote(Sample("pred.json")) + " --format " + format +
+                                      " >/dev/full; }",
+                                  &output),
+              1)
+        << format;
+    ExpectOneErrorLine(output, "standard output");
+    EXPECT_THAT(output, HasSubstr("standard output: write failed"));
+  }
+}
+
 }  // namespace
 }  // namespace avdet

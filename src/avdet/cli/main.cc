@@ -9,11 +9,14 @@
 //
 // Exit status: 0 on success; 1 when a run fails (malformed or missing input,
 // an option value out of range, an output that cannot be written), with one
-// message naming the file, the position and what was expected; 2 when the
+// message naming the file, the position and what was expected (a failed
+// write to standard output included); 2 when the
 // command line itself cannot be parsed (an unknown option, a missing one).
 #include <CLI/CLI.hpp>
 #include <dlfcn.h>
 
+#include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <exception>
@@ -137,6 +140,16 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;  // --help and --version exit 0
   } catch (const std::exception& e) {
     std::cerr << "avdet: error: " << e.what() << "\n";
+    return 1;
+  }
+  // What was printed must have been written: a full disk or a closed pipe
+  // on standard output is a failed run.
+  errno = 0;
+  std::cout.flush();
+  if (!std::cout || std::fflush(stdout) != 0 || std::ferror(stdout)) {
+    const int reason = errno;
+    std::cerr << "avdet: error: standard output: write failed" << (reason ? std::string(": ") + std::strerror(reason) : "")
+              << "\n";
     return 1;
   }
   return 0;
