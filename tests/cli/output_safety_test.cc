@@ -441,5 +441,40 @@ TEST(OutputSafety, AFailedWriteToStandardOutputFails) {
   }
 }
 
+#if AVDET_WITH_MODELS
+// A teacher file with four bytes overwritten in the middle: refused with one
+// line naming it (the archive's CRC), not all-NaN heatmaps at exit 0.
+TEST(OutputSafety, ACorruptedModelIsRefused) {
+  const ScratchDir dir;
+  const fs::path data = dir.path() / "ds";
+  std::string output;
+  ASSERT_EQ(RunAvdet("synth --out " + Quote(data.string()) +
+                         " --scenes 1 --dynamic 0 --minutes 0.1 --seed 3 --quiet --spectrograms --no-snippet-wav",
+                     &output),
+            0)
+      << output;
+  const fs::path model = dir.path() / "t.pt";
+  ASSERT_EQ(RunAvdet("train teacher --dataset " + Quote(data.string()) + " --out " + Quote(model.string()) +
+                         " --epochs 1 --image-width 32 --image-height 32 --spec-bins 32 --spec-frames 16 --quiet",
+                     &output),
+            0)
+      << output;
+  std::string bytes = ReadFile(model);
+  ASSERT_GT(bytes.size(), 5004u);
+  bytes.replace(5000, 4, "\xff\xff\xff\xff");
+  std::ofstream(model, std::ios::binary | std::ios::trunc) << bytes;
+  const auto before = TreeDigest(dir.path());
+  const fs::path out = dir.path() / "h";
+  EXPECT_EQ(RunAvdet("predict teacher --model " + Quote(model.string()) + " --dataset " + Quote(data.string()) +
+                         " --out " + Quote(out.string()),
+                     &output),
+            1);
+  ExpectOneErrorLine(output, model.string());
+  EXPECT_THAT(output, HasSubstr("the file is corrupted"));
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_EQ(TreeDigest(dir.path()), before);
+}
+#endif
+
 }  // namespace
 }  // namespace avdet

@@ -73,6 +73,7 @@ struct Student::Impl {
   StudentOptions options;
   StudentNet net{nullptr};
   std::string metadata = "{}";
+  std::string source;  // the model file it was loaded from ("" when trained here)
 
   int in_channels() const {
     return options.input == StudentInput::kImage ? 3 : static_cast<int>(input.channels.size());
@@ -200,6 +201,10 @@ std::vector<std::vector<Detection>> Student::Predict(const PairSet& inputs, cons
     std::vector<size_t> rows;
     for (size_t i = from; i < std::min(inputs.size(), from + kBatch); ++i) rows.push_back(i);
     const torch::Tensor y = torch::sigmoid(impl_->net->forward(impl_->Inputs(inputs, rows))).contiguous();
+    if (!torch::isfinite(y).all().item<bool>()) {
+      throw InputError(impl_->source.empty() ? "the student" : impl_->source, "",
+                       "gives outputs that are not finite numbers (corrupted weights?)");
+    }
     const float* v = y.data_ptr<float>();
     for (size_t r = 0; r < rows.size(); ++r) {
       const double W = inputs.widths[rows[r]], H = inputs.heights[rows[r]];
@@ -255,6 +260,7 @@ Student Student::Load(const std::string& path) {
   Student s(in, o, 0);
   RestoreModel(file, *s.impl_->net, path);
   s.impl_->metadata = file.metadata;
+  s.impl_->source = path;
   s.impl_->net->eval();
   return s;
 }

@@ -77,6 +77,7 @@ struct Teacher::Impl {
   int embedding = 64;
   TeacherNet net{nullptr};
   std::string metadata = "{}";
+  std::string source;  // the model file it was loaded from ("" when trained here)
 };
 
 Teacher::Teacher(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -185,6 +186,10 @@ std::vector<cv::Mat> Teacher::Heatmaps(const PairSet& inputs, int threads) const
     const torch::Tensor images = Rows(inputs.images, inputs.image_floats(), rows, {n, 3, in.image_height, in.image_width});
     const torch::Tensor spectra = Rows(inputs.spectra, inputs.spec_floats(), rows, {n, k, in.spec_bins, in.spec_frames});
     const torch::Tensor p = torch::sigmoid(impl_->net->Logits(images, spectra)).contiguous();
+    if (!torch::isfinite(p).all().item<bool>()) {
+      throw InputError(impl_->source.empty() ? "the teacher" : impl_->source, "",
+                       "gives heatmap values that are not finite numbers (corrupted weights?)");
+    }
     const int h = static_cast<int>(p.size(1)), w = static_cast<int>(p.size(2));
     for (int64_t i = 0; i < n; ++i) {
       cv::Mat m(h, w, CV_32F);
@@ -209,6 +214,7 @@ Teacher Teacher::Load(const std::string& path) {
   Teacher t(in, embedding, 0);
   RestoreModel(file, *t.impl_->net, path);
   t.impl_->metadata = file.metadata;
+  t.impl_->source = path;
   t.impl_->net->eval();
   return t;
 }
