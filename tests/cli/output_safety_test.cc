@@ -441,6 +441,29 @@ TEST(OutputSafety, AFailedWriteToStandardOutputFails) {
   }
 }
 
+// spectrograms: an image time outside the recording is an error naming the
+// recording and the image (as heuristic), before any folder is written.
+TEST(OutputSafety, SpectrogramsRefuseImageTimesOutsideTheRecording) {
+  const ScratchDir dir;
+  const std::string ds = Synth(dir.path() / "ds", 1);
+  const std::string wav = ds + "/train/street01.wav";
+  std::string output;
+  auto before = TreeDigest(ds);
+  EXPECT_EQ(RunAvdet("spectrograms --dataset " + Quote(ds + "/train") + " --offset 1e6 --quiet", &output), 1);
+  ExpectOneErrorLine(output, wav);
+  EXPECT_THAT(output, HasSubstr("s lies outside the recording"));
+  EXPECT_EQ(TreeDigest(ds), before);
+  // A WAV with only its header (44 bytes: no frame at all).
+  const std::string header = ReadFile(wav).substr(0, 44);
+  std::ofstream(wav, std::ios::binary | std::ios::trunc) << header;
+  before = TreeDigest(ds);
+  EXPECT_EQ(RunAvdet("spectrograms --dataset " + Quote(ds + "/train") + " --quiet", &output), 1);
+  ExpectOneErrorLine(output, wav);
+  EXPECT_THAT(output, HasSubstr("is shorter than the"));
+  EXPECT_EQ(TreeDigest(ds), before);
+  EXPECT_TRUE(Temporaries(dir.path()).empty());
+}
+
 #if AVDET_WITH_MODELS
 // A teacher file with four bytes overwritten in the middle: refused with one
 // line naming it (the archive's CRC), not all-NaN heatmaps at exit 0.

@@ -13,6 +13,26 @@
 
 namespace avdet {
 
+void CheckSnippetTimes(const AudioReader& reader, const std::vector<double>& centres_s, int64_t length,
+                       const std::vector<std::string>* names) {
+  const int rate = reader.sample_rate();
+  const int64_t frames = reader.frames();
+  if (frames < length) {
+    throw InputError(reader.path(), "", "the recording (" + std::to_string(static_cast<double>(frames) / rate) +
+                                            " s) is shorter than the " +
+                                            std::to_string(static_cast<double>(length) / rate) + " s snippet");
+  }
+  const double duration = static_cast<double>(frames) / rate;
+  for (size_t i = 0; i < centres_s.size(); ++i) {
+    const double t = centres_s[i];
+    if (!std::isfinite(t) || t < 0 || t > duration) {
+      throw InputError(reader.path(), names ? (*names)[i] : "snippet " + std::to_string(i),
+                       "its time " + std::to_string(t) + " s lies outside the recording (0 to " +
+                           std::to_string(duration) + " s)");
+    }
+  }
+}
+
 void ForEachSnippet(AudioReader& reader, const std::vector<double>& centres_s, int64_t length, const NoiseSpec* noise,
                     const std::function<void(size_t, const std::vector<float>&)>& fn) {
   if (length <= 0 || length > kMaxSnippetFrames) {

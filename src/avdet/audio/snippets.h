@@ -13,6 +13,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <string>
 #include <vector>
 
 #include "avdet/audio/volume.h"
@@ -28,6 +29,14 @@ inline constexpr int64_t kMaxSnippetFrames = int64_t{48000} * 600;
 // channels samples. Throws InputError when the recording cannot be read and
 // std::invalid_argument when `length` is out of (0, kMaxSnippetFrames] or
 // a time is not finite.
+// Throws InputError naming the recording, as the volume heuristic does
+// (WindowVolumes), when it is shorter than a snippet of `length` frames or
+// a time of `centres_s` lies outside it (0 to its duration); `names[i]`,
+// when given, names snippet i (the image) in the message. A snippet of
+// such a time would be all or mostly zeros.
+void CheckSnippetTimes(const AudioReader& reader, const std::vector<double>& centres_s, int64_t length,
+                       const std::vector<std::string>* names = nullptr);
+
 void ForEachSnippet(AudioReader& reader, const std::vector<double>& centres_s, int64_t length, const NoiseSpec* noise,
                     const std::function<void(size_t, const std::vector<float>&)>& fn);
 

@@ -155,9 +155,14 @@ void AppendSpectra(const RecordingInput& rec, const std::optional<NoiseSpec>& no
     }
   }
   std::vector<double> centres;
-  for (const size_t i : selected) centres.push_back(times[i]);
+  std::vector<std::string> stems;
+  for (const size_t i : selected) {
+    centres.push_back(times[i]);
+    stems.push_back(frames[i].stem);
+  }
   const size_t c = static_cast<size_t>(reader.channels());
   const int64_t n = SnippetFrames(sopt, reader.sample_rate());
+  CheckSnippetTimes(reader, centres, n, &stems);  // as the heuristic: no snippet of zeros
   const size_t per = in.channels.size() * static_cast<size_t>(in.spec_bins) * in.spec_frames;
   const size_t at = out->size();
   out->resize(at + selected.size() * per);

@@ -54,6 +54,10 @@ SpectrogramJobResult RunSpectrogramJob(const SpectrogramJobOptions& options,
                                                std::to_string(k) + " was asked for");
       }
     }
+    // An image time outside the recording would give a snippet of zeros.
+    std::vector<std::string> stems;
+    for (const Frame& f : p.frames) stems.push_back(f.stem);
+    CheckSnippetTimes(reader, p.times, SnippetFrames(options.spectrogram, reader.sample_rate()), &stems);
     const fs::path eval = fs::path(r.frames_dir).parent_path();
     for (const int k : p.channels) {
       p.spec_dirs.push_back((eval / SnippetFolderName("spec", k, options.spectrogram.window_s)).string());
