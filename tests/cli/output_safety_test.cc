@@ -464,6 +464,28 @@ TEST(OutputSafety, SpectrogramsRefuseImageTimesOutsideTheRecording) {
   EXPECT_TRUE(Temporaries(dir.path()).empty());
 }
 
+// A snippet folder's name gives its window back exactly: two windows never
+// share a folder (1.04 s is not the 1.0 s that training reads).
+TEST(OutputSafety, SnippetFoldersNameTheirWindowExactly) {
+  const ScratchDir dir;
+  const std::string ds = Synth(dir.path() / "ds", 1);
+  std::string output;
+  ASSERT_EQ(RunAvdet("spectrograms --dataset " + Quote(ds + "/train") + " --window 1.04 --channels 0 --no-wav --quiet",
+                     &output),
+            0)
+      << output;
+  EXPECT_THAT(output, HasSubstr("spec<k>-1.04"));
+  const fs::path eval = fs::path(ds) / "train" / "street01" / "eval";
+  EXPECT_TRUE(fs::is_directory(eval / "spec0-1.04"));
+  EXPECT_FALSE(fs::exists(eval / "spec0-1.0"));
+  ASSERT_EQ(RunAvdet("spectrograms --dataset " + Quote(ds + "/train") + " --window 0.001 --channels 0 --no-wav --quiet",
+                     &output),
+            0)
+      << output;
+  EXPECT_TRUE(fs::is_directory(eval / "spec0-0.001"));
+  EXPECT_FALSE(fs::exists(eval / "spec0-0.0"));
+}
+
 #if AVDET_WITH_MODELS
 // A teacher file with four bytes overwritten in the middle: refused with one
 // line naming it (the archive's CRC), not all-NaN heatmaps at exit 0.

@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <stdexcept>
 
 #include <numbers>
 #include "avdet/core/error.h"
@@ -79,10 +81,24 @@ double SpectrogramLevelDb(uint16_t value, const SpectrogramOptions& options) {
   return options.floor_db + value / 65535.0 * -options.floor_db;
 }
 
+std::optional<std::string> SnippetWindowName(double window_s) {
+  if (!std::isfinite(window_s)) return std::nullopt;
+  for (int places = 1; places <= kSnippetWindowPlaces; ++places) {
+    char window[64];
+    std::snprintf(window, sizeof window, "%.*f", places, window_s);
+    if (std::strtod(window, nullptr) == window_s) return std::string(window);
+  }
+  return std::nullopt;
+}
+
 std::string SnippetFolderName(const std::string& kind, int channel, double window_s) {
-  char window[32];
-  std::snprintf(window, sizeof window, "%.1f", window_s);
-  return kind + std::to_string(channel) + "-" + window;
+  const std::optional<std::string> window = SnippetWindowName(window_s);
+  if (!window) {
+    throw std::invalid_argument("a snippet window of " + std::to_string(window_s) +
+                                " s has no exact folder name (at most " + std::to_string(kSnippetWindowPlaces) +
+                                " decimal places)");
+  }
+  return kind + std::to_string(channel) + "-" + *window;
 }
 
 }  // namespace avdet

@@ -22,6 +22,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -50,8 +51,18 @@ cv::Mat SpectrogramImage(const std::vector<float>& snippet, const SpectrogramOpt
 // `path` when it cannot.
 void WriteSpectrogramPng(const std::string& path, const cv::Mat& image);
 
+// The most decimal places a snippet window's folder name may have.
+inline constexpr int kSnippetWindowPlaces = 6;
+
+// The window as its folder names write it: the fewest decimal places (at
+// least one, at most kSnippetWindowPlaces) that read back as exactly
+// `window_s` ("1.0", "0.5", "1.04", "0.001"); nullopt when none does.
+std::optional<std::string> SnippetWindowName(double window_s);
+
 // The folder name of channel k's spectrograms ("spec") or snippets ("wav")
-// in the published layout: <kind><k>-<window_s with one decimal>, "spec0-1.0".
+// in the published layout: <kind><k>-<SnippetWindowName>, "spec0-1.0", so
+// that two windows never share a folder. Throws std::invalid_argument for
+// a window with no exact name.
 std::string SnippetFolderName(const std::string& kind, int channel, double window_s);
 
 // The level in dB that a pixel value stands for (the inverse of the map).

@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "avdet/audio/noise.h"
+#include "avdet/audio/spectrogram.h"
 #include "avdet/cli/commands.h"
 #include "avdet/pipelines/heuristic.h"
 #include "avdet/pipelines/snr_sweep.h"
@@ -152,9 +153,9 @@ void RunSpectrogramCommand(const SpectrogramArgs& args) {
     if (!args.quiet && done == total) std::fprintf(stderr, "\n");
   };
   const SpectrogramJobResult r = RunSpectrogramJob(options, progress);
-  std::printf("wrote %zu files for %zu images of %zu recording(s) into %zu folders (<scene>/eval/spec<k>-%.1f%s)\n",
-              r.files, r.images, r.recordings, r.folders.size(), options.spectrogram.window_s,
-              options.wav ? ", wav<k>" : "");
+  std::printf("wrote %zu files for %zu images of %zu recording(s) into %zu folders (<scene>/eval/spec<k>-%s%s)\n",
+              r.files, r.images, r.recordings, r.folders.size(),
+              SnippetWindowName(options.spectrogram.window_s).value_or("?").c_str(), options.wav ? ", wav<k>" : "");
 }
 
 }  // namespace

@@ -20,8 +20,20 @@ namespace fs = std::filesystem;
 
 bool SpectrogramJobOptions::IsValid(std::string* error) const {
   if (dataset.empty()) return Invalid(error, "a dataset in the train layout is required (--dataset)");
-  for (const int k : channels) {
+  for (size_t i = 0; i < channels.size(); ++i) {
+    const int k = channels[i];
     if (k < 0 || k >= kMaxChannels) return Invalid(error, "channel " + std::to_string(k) + ": expected 0 to 255");
+    for (size_t j = 0; j < i; ++j) {
+      if (channels[j] == k) return Invalid(error, "--channels: channel " + std::to_string(k) + " is given twice");
+    }
+  }
+  // The folders' names must give the window back exactly.
+  if (spectrogram.window_s > 0 && !SnippetWindowName(spectrogram.window_s)) {
+    char window[32];
+    std::snprintf(window, sizeof window, "%.17g", spectrogram.window_s);
+    return Invalid(error, std::string("--window ") + window + ": not a decimal of at most " +
+                              std::to_string(kSnippetWindowPlaces) +
+                              " places, which the snippet folders' names could not give back exactly");
   }
   return spectrogram.IsValid(error) && times.IsValid(error);
 }
