@@ -69,6 +69,13 @@ bool TuneJobOptions::IsValid(std::string* error) const {
   if (!source.IsValid(error)) return false;
   if (source.dataset.empty() && gt.empty()) return Invalid(error, "tune on frames or a video needs --gt");
   if (axes.empty()) return Invalid(error, "give at least one --param NAME=FROM:TO:STEP");
+  for (size_t i = 0; i < axes.size(); ++i) {
+    for (size_t j = 0; j < i; ++j) {
+      if (axes[j].name == axes[i].name) {
+        return Invalid(error, "--param " + axes[i].name + " is given twice; give each parameter one grid");
+      }
+    }
+  }
   for (const TuneAxis& axis : axes) {
     if (!std::isfinite(axis.from) || !std::isfinite(axis.to) || !std::isfinite(axis.step)) {
       return Invalid(error, "--param " + axis.name + ": FROM, TO and STEP must be finite numbers");
