@@ -486,6 +486,26 @@ TEST(OutputSafety, SnippetFoldersNameTheirWindowExactly) {
   EXPECT_FALSE(fs::exists(eval / "spec0-0.0"));
 }
 
+// --yolo-names naming a FIFO nothing writes to fails at once, never waits
+// for a writer (the shell's timeout would end a run that hangs: 124).
+TEST(OutputSafety, AYoloNamesFifoNeverBlocks) {
+  const ScratchDir dir;
+  const fs::path fifo = dir.path() / "names.yaml";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0) << std::strerror(errno);
+  const std::string bad = testing::DataPath("bad");
+  std::string output;
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_EQ(testing::RunCommand("timeout 20 " + Quote(AVDET_BINARY) + " score --gt " +
+                                    Quote(bad + "/yolo_names_gap/labels/test") + " --yolo-names " +
+                                    Quote(fifo.string()) + " --pred " + Quote(Sample("pred.json")),
+                                &output),
+            1)
+      << output;
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(15));
+  ExpectOneErrorLine(output, fifo.string());
+  EXPECT_THAT(output, HasSubstr("is a FIFO that nothing was written to"));
+}
+
 #if AVDET_WITH_MODELS
 // A teacher file with four bytes overwritten in the middle: refused with one
 // line naming it (the archive's CRC), not all-NaN heatmaps at exit 0.

@@ -58,9 +58,10 @@ std::string LineWhere(int line) { return "line " + std::to_string(line); }
 // The whole file at `path` into *text, whose capacity is reused; refuses
 // anything over kMaxYoloTextFileBytes. A regular file is read with
 // open/fstat/read (the fewest system calls: a dataset is a file per image);
+// a FIFO or pipe is read from that descriptor, opened without blocking, up
+// to the limit (one nothing writes to is an error at once, never a wait);
 // anything else goes through OpenInputFile, which refuses directories and
-// other non-regular files with its message, and pipes are read up to the
-// limit.
+// other non-regular files with its message.
 void ReadTextFile(const std::string& path, const std::string& what, std::string* text) {
   const auto too_large = [&](long long bytes) {
     return InputError(path, "", "holds " + std::to_string(bytes) + " bytes or more; " + what +
@@ -85,6 +86,32 @@ void ReadTextFile(const std::string& path, const std::string& what, std::string*
         got += static_cast<size_t>(n);
       }
       text->resize(got);
+      return;
+    }
+    if (::fstat(fd, &st) == 0 && S_ISFIFO(st.st_mode)) {
+      // Opened without blocking: a FIFO no program writes to reads as
+      // empty at once instead of waiting for a writer forever.
+      struct Closer {
+        int fd;
+        ~Closer() { ::close(fd); }
+      } closer{fd};
+      text->clear();
+      char chunk[1 << 16];
+      for (;;) {
+        const ssize_t n = ::read(fd, chunk, sizeof chunk);
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0 && errno == EAGAIN) {  // a writer, not done yet: wait for it
+          ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
+          continue;
+        }
+        if (n < 0) throw read_error();
+        if (n == 0) break;  // no writer (left)
+        text->append(chunk, static_cast<size_t>(n));
+        if (static_cast<long long>(text->size()) > kMaxYoloTextFileBytes) {
+          throw too_large(static_cast<long long>(text->size()));
+        }
+      }
+      if (text->empty()) throw InputError(path, "", "is a FIFO that nothing was written to; expected " + what);
       return;
     }
     ::close(fd);
