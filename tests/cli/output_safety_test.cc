@@ -506,6 +506,19 @@ TEST(OutputSafety, AYoloNamesFifoNeverBlocks) {
   EXPECT_THAT(output, HasSubstr("is a FIFO that nothing was written to"));
 }
 
+// reproduce writes into its folder rather than replacing it whole: the
+// folder of another command (an avdet synth dataset) is refused untouched.
+TEST(OutputSafety, ReproduceNeverWritesIntoAnotherCommandsFolder) {
+  const ScratchDir dir;
+  const std::string ds = Synth(dir.path() / "ds", 1);
+  const auto before = TreeDigest(ds);
+  std::string output;
+  EXPECT_EQ(RunAvdet("reproduce --no-models --out " + Quote(ds), &output), 1);
+  ExpectOneErrorLine(output, ds);
+  EXPECT_THAT(output, HasSubstr("holds the output of another command (written by avdet synth)"));
+  EXPECT_EQ(TreeDigest(ds), before);
+}
+
 #if AVDET_WITH_MODELS
 // A teacher file with four bytes overwritten in the middle: refused with one
 // line naming it (the archive's CRC), not all-NaN heatmaps at exit 0.

@@ -114,6 +114,7 @@ CategoryNames ReadCategoriesFile(const std::string& path) {
     if (id == c.end() || !id->is_number_integer()) throw InputError(path, at + ".id", "expected an integer id");
     const auto name = c.find("name");
     if (name == c.end() || !name->is_string()) throw InputError(path, at + ".name", "expected a string name");
+    if (name->get_ref<const std::string&>().empty()) throw InputError(path, at + ".name", "expected a name, found \"\"");
     if (names.NameOf(id->get<int64_t>())) {
       throw InputError(path, at + ".id", "duplicated category id " + std::to_string(id->get<int64_t>()));
     }

@@ -3,6 +3,8 @@
 #include <stdexcept>
 
 #include <algorithm>
+#include <string>
+#include <vector>
 
 #include "avdet/core/error.h"
 #include "avdet/io/mapped_file.h"
@@ -82,8 +84,37 @@ nlohmann::ordered_json ReadJsonDocument(const std::string& path, const std::stri
   const MappedFile file(path);  // InputError for a missing file or a directory
   const std::string_view text = file.view();
   CheckJsonText(path, text);
+  // A key twice in one object is refused: JSON leaves its meaning open
+  // (nlohmann keeps the last, other readers the first).
+  struct Object {
+    std::vector<std::string> keys;
+    std::string key;  // the member being read
+  };
+  std::vector<Object> objects;
+  const auto where = [&] {
+    std::string w;
+    for (size_t i = 0; i + 1 < objects.size(); ++i) w += (w.empty() ? "" : ".") + PrintableText(objects[i].key);
+    return w.empty() ? std::string("$") : w;
+  };
+  const nlohmann::ordered_json::parser_callback_t checked = [&](int depth, nlohmann::ordered_json::parse_event_t event,
+                                                               nlohmann::ordered_json& parsed) {
+    using Event = nlohmann::ordered_json::parse_event_t;
+    if (event == Event::object_start) objects.emplace_back();
+    if (event == Event::object_end && !objects.empty()) objects.pop_back();
+    if (event == Event::key && !objects.empty() && parsed.is_string()) {
+      Object& object = objects.back();
+      const std::string& key = parsed.get_ref<const std::string&>();
+      if (std::find(object.keys.begin(), object.keys.end(), key) != object.keys.end()) {
+        throw InputError(path, where(), "the key " + PrintableText("\"" + key + "\"") +
+                                            " appears twice in one object; expected each key once (" + what + ")");
+      }
+      object.keys.push_back(key);
+      object.key = key;
+    }
+    return callback ? callback(depth, event, parsed) : true;
+  };
   try {
-    return nlohmann::ordered_json::parse(text.begin(), text.end(), callback);
+    return nlohmann::ordered_json::parse(text.begin(), text.end(), checked);
   } catch (const nlohmann::json::exception&) {
     if (auto syntax = LocateJsonSyntaxError(text)) throw InputError(path, syntax->first, syntax->second + " (" + what + ")");
     throw InputError(path, "", "cannot read " + what);

@@ -23,8 +23,8 @@ void CheckJsonText(const std::string& path, std::string_view text);
 std::optional<std::pair<std::string, std::string>> LocateJsonSyntaxError(std::string_view text);
 
 // Reads and parses `path` (`what` names its content, for messages); throws
-// InputError naming the file for a missing file, a directory or malformed
-// JSON. `callback` is nlohmann's parser callback (it may throw InputError).
+// InputError naming the file for a missing file, a directory, malformed
+// JSON or an object that holds one key twice. `callback` is nlohmann's parser callback (it may throw InputError).
 nlohmann::ordered_json ReadJsonDocument(const std::string& path, const std::string& what,
                                         const nlohmann::ordered_json::parser_callback_t& callback = nullptr);
 

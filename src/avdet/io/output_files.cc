@@ -96,16 +96,28 @@ void RefuseOutputOverInput(const std::string& output, const std::vector<std::str
   }
 }
 
-void RefuseForeignFolder(const std::string& path) {
+void RefuseForeignFolder(const std::string& path, const std::string& command) {
   std::error_code ec;
   if (!fs::exists(path, ec)) return;
   if (!fs::is_directory(path, ec)) {
     throw InputError(path, "", "exists and is not a folder; expected the path of a folder to write");
   }
-  if (!fs::is_empty(path, ec) && !fs::exists(fs::path(path) / kOutputMarker, ec)) {
+  const fs::path marker = fs::path(path) / kOutputMarker;
+  if (!fs::is_empty(path, ec) && !fs::exists(marker, ec)) {
     throw InputError(path, "",
                      "exists and was not written by avdet (no " + std::string(kOutputMarker) +
                          " inside); choose another output folder, or remove this one yourself");
+  }
+  if (!command.empty() && fs::exists(marker, ec)) {
+    std::ifstream in(marker);
+    std::string line;
+    std::getline(in, line);
+    const std::string expected = "written by avdet " + command;
+    if (line != expected) {
+      throw InputError(path, "",
+                       "holds the output of another command (" + PrintableText(line) + "), not of avdet " + command +
+                           ", whose files would mix with it; choose another output folder");
+    }
   }
 }
 

@@ -51,7 +51,10 @@ void RefuseOutputOverInput(const std::string& output, const std::vector<std::str
 
 // Throws InputError naming `path` unless it is absent, an empty folder or
 // a folder avdet wrote (it holds kOutputMarker): what a command may replace.
-void RefuseForeignFolder(const std::string& path);
+// With `command`, a folder that another command wrote (its marker names
+// that one) is refused too: for a command that writes into the folder
+// rather than replacing it whole.
+void RefuseForeignFolder(const std::string& path, const std::string& command = "");
 
 class OutputFolder {
  public:

@@ -141,7 +141,7 @@ ReproduceResult RunReproduce(const ReproduceOptions& options, const std::functio
   const fs::path out(options.out);
   RefuseOutputOverInput(options.out, row_files);
   // The folder: new, empty, or an earlier avdet output (never anything else).
-  RefuseForeignFolder(options.out);
+  RefuseForeignFolder(options.out, "reproduce");  // its files go into the folder: never into another's
   fs::create_directories(out);
   WriteFileAtomically((out / kOutputMarker).string(), "written by avdet reproduce\n");
   const int threads =
