@@ -343,7 +343,16 @@ def _i64(a, what):
 def _bool(a, what, n):
     if a is None:
         return None
-    arr = _np.ascontiguousarray(_np.asarray(a).reshape(-1) != 0, dtype=_np.bool_)
+    raw = _np.asarray(a).reshape(-1)
+    # As the COCO reader's iscrowd: 0 or 1 (or booleans), nothing else.
+    if raw.dtype != _np.bool_ and raw.size:
+        try:
+            values = raw.astype(_np.float64)
+        except (TypeError, ValueError):
+            values = None
+        if values is None or not _np.all((values == 0) | (values == 1)):
+            raise ValueError(f"{what}: expected 0 or 1 (or booleans) per box")
+    arr = _np.ascontiguousarray(raw != 0, dtype=_np.bool_)
     if arr.shape[0] != n:
         raise ValueError(f"{what}: expected {n} values, found {arr.shape[0]}")
     return arr
@@ -723,7 +732,11 @@ class Evaluator:
         Boxes are [x, y, w, h] in pixels; labels are class ids or names (as
         evaluate()'s); each image key once. Raises ValueError for bad input.
         """
+        if isinstance(image_key, bool) or not isinstance(image_key, (str, int, _np.integer)):
+            raise ValueError(f"image_key: expected a str (or an int), found {type(image_key).__name__}")
         key = str(image_key)
+        if not key:
+            raise ValueError("image_key: expected a non-empty image key")
         g = _f64(gt_boxes, f"gt[{key!r}] boxes", 4)
         p = _f64(pred_boxes, f"predictions[{key!r}] boxes", 4)
         s = _f64(scores, f"predictions[{key!r}] scores").reshape(-1)

@@ -15,6 +15,8 @@
 #include <cmath>
 #include <filesystem>
 #include <cstdint>
+#include <cstdio>
+#include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -62,6 +64,20 @@ struct EvaluateOptions {
   ScoreReportOptions report;
 };
 
+// The whole number d[name] within [lo, hi] (the range of the CLI's option),
+// else std::invalid_argument naming it (a huge Python int included).
+int IntOption(const py::dict& d, const char* name, long long lo, long long hi) {
+  const py::object value = d[name];
+  if (!py::isinstance<py::int_>(value)) throw std::invalid_argument(std::string(name) + ": expected a whole number");
+  int overflow = 0;
+  const long long v = PyLong_AsLongLongAndOverflow(value.ptr(), &overflow);
+  if (overflow != 0 || v < lo || v > hi) {
+    throw std::invalid_argument(std::string(name) + ": expected a whole number from " + std::to_string(lo) + " to " +
+                                std::to_string(hi) + ", found " + py::str(value).cast<std::string>());
+  }
+  return static_cast<int>(v);
+}
+
 // The options dict python/avdet/__init__.py builds (every key present).
 EvaluateOptions ParseOptions(const py::dict& d) {
   EvaluateOptions o;
@@ -71,9 +87,9 @@ EvaluateOptions ParseOptions(const py::dict& d) {
   if (!p) throw std::invalid_argument("protocol: expected coco, voc or voc11, found \"" + protocol + "\"");
   e.protocol = *p;
   e.iou_thresholds = d["iou"].cast<std::vector<double>>();
-  e.max_dets = d["max_dets"].cast<int>();
+  e.max_dets = IntOption(d, "max_dets", 0, INT32_MAX);
   e.center_distance.min_score = d["cd_min_score"].cast<double>();
-  e.num_threads = d["threads"].cast<int>();
+  e.num_threads = IntOption(d, "threads", 0, INT32_MAX);
   o.report.curves = d["curves"].cast<bool>();
   o.report.full_curves = d["full_curves"].cast<bool>();
   e.keep_curves = o.report.curves;
@@ -112,6 +128,15 @@ Box BoxAt(const double* b, py::ssize_t k, const std::string& what) {
   }
   if (box.w < 0 || box.h < 0) {
     throw InputError(what, "row " + std::to_string(k), "expected a box with w, h >= 0");
+  }
+  // The readers' bound (kMaxCoordinate), with their message.
+  for (const double v : {box.x, box.y, box.w, box.h}) {
+    if (std::fabs(v) > kMaxCoordinate) {
+      char found[32];
+      std::snprintf(found, sizeof found, "%g", v);
+      throw InputError(what, "row " + std::to_string(k),
+                       std::string("expected a coordinate within +-1e9 pixels, found ") + found);
+    }
   }
   return box;
 }
@@ -436,6 +461,7 @@ class Evaluator {
         GtBoxes(gt_boxes, gt_labels, gt_crowd, gt_ignore, gt_area, gt_names.size(), options_.score.gt_path);
     const std::vector<Detection> preds =
         PredBoxes(pred_boxes, pred_scores, pred_labels, pred_names.size(), options_.score.pred_path);
+    if (key.empty()) throw std::invalid_argument("image_key: expected a non-empty image key");
     ImageInfo image;
     image.key = key;
     py::gil_scoped_release release;

@@ -325,3 +325,32 @@ def test_bad_inputs_raise_with_the_file_or_row_named(tmp_path):
     ev.add("a", [[0, 0, 1, 1]], [[0, 0, 1, 1]], [0.5])
     with pytest.raises(ValueError, match="added before"):
         ev.add("a", [[0, 0, 1, 1]], [[0, 0, 1, 1]], [0.5])
+
+
+def test_bounds_as_the_cli():
+    one = {"a": [[0, 0, 1, 1]]}
+    pred = {"a": [[0, 0, 1, 1, 0.5]]}
+    # Coordinates beyond the readers' +-1e9 pixels, with the row named.
+    for big in (2e9, 1e200, -1e200):
+        with pytest.raises(ValueError, match=r"row 0: expected a coordinate within \+-1e9 pixels"):
+            avdet.evaluate({"a": [[big, 0, 1, 1]]}, pred)
+        with pytest.raises(ValueError, match=r"row 0: expected a coordinate within \+-1e9 pixels"):
+            avdet.evaluate(one, {"a": [[0, 0, abs(big), 1, 0.5]]})
+    # Whole-number options out of the CLI's range: ValueError, not a cast error.
+    for bad in (2**63, 2**31, -1):
+        with pytest.raises(ValueError, match="max_dets: expected a whole number from 0 to 2147483647"):
+            avdet.evaluate(one, pred, max_dets=bad)
+        with pytest.raises(ValueError, match="max_dets"):
+            avdet.Evaluator(max_dets=bad)
+    ev = avdet.Evaluator()
+    for key in (None, "", 1.5, b"a", True):
+        with pytest.raises(ValueError, match="image_key"):
+            ev.add(key, [[0, 0, 1, 1]], [[0, 0, 1, 1]], [0.5])
+    for crowd in ([7], [-1], [0.5]):
+        with pytest.raises(ValueError, match="iscrowd: expected 0 or 1"):
+            ev.add("x", [[0, 0, 1, 1]], [[0, 0, 1, 1]], [0.5], gt_iscrowd=crowd)
+        with pytest.raises(ValueError, match="iscrowd: expected 0 or 1"):
+            avdet.evaluate({"a": {"boxes": [[0, 0, 1, 1]], "iscrowd": crowd}}, pred)
+    assert len(ev) == 0
+    ev.add(7, [[0, 0, 1, 1]], [[0, 0, 1, 1]], [0.5], gt_iscrowd=[True])
+    assert len(ev) == 1
