@@ -6,7 +6,8 @@
 // Arrays come in as NumPy arrays of the stated dtype, C-contiguous (the
 // Python side converts only when a caller's array is not), and are read in
 // place. Errors: InputError and std::invalid_argument become ValueError with
-// the CLI's message; evaluation runs without the GIL.
+// the CLI's message; evaluation runs without the GIL, and an Evaluator
+// shared by threads is locked by its own mutex.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -465,6 +466,7 @@ class Evaluator {
     ImageInfo image;
     image.key = key;
     py::gil_scoped_release release;
+    const std::lock_guard<std::mutex> lock(mutex_);  // after the GIL is released: no deadlock
     score_.Add(image, gt, gt_names, preds, pred_names);
   }
 
@@ -472,15 +474,23 @@ class Evaluator {
     ScoreResult run;
     {
       py::gil_scoped_release release;
+      const std::lock_guard<std::mutex> lock(mutex_);
       run = score_.Result(class_order);
     }
     return Finish(std::move(run), options_);
   }
 
-  size_t NumImages() const { return score_.NumImages(); }
+  size_t NumImages() const {
+    py::gil_scoped_release release;
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return score_.NumImages();
+  }
 
  private:
   EvaluateOptions options_;
+  // add() runs without the GIL, so Python threads may call it at once: the
+  // mutex makes each call whole.
+  mutable std::mutex mutex_;
   IncrementalScore score_;
 };
 

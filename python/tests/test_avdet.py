@@ -354,3 +354,44 @@ def test_bounds_as_the_cli():
     assert len(ev) == 0
     ev.add(7, [[0, 0, 1, 1]], [[0, 0, 1, 1]], [0.5], gt_iscrowd=[True])
     assert len(ev) == 1
+
+
+def test_evaluator_is_safe_across_threads():
+    # add() releases the GIL: four threads adding at once must neither crash
+    # nor lose an image, and give the figures of one thread adding them all.
+    import threading
+
+    threads, calls = 4, 2000
+    rng = np.random.default_rng(11)
+    images = []
+    for t in range(threads):
+        for c in range(calls):
+            g = rng.uniform(0, 50, (3, 4))
+            p = np.concatenate([g[:2] + rng.normal(0, 2, (2, 4)), rng.uniform(0, 50, (1, 4))])
+            p[:, 2:] = np.abs(p[:, 2:]) + 1
+            g[:, 2:] += 1
+            images.append((f"t{t}_{c}", g, p, rng.uniform(0, 1, 3)))
+    shared = avdet.Evaluator()
+    errors = []
+
+    def work(part):
+        try:
+            for key, g, p, s in images[part * calls:(part + 1) * calls]:
+                shared.add(key, g, p, s)
+                len(shared)
+        except Exception as e:  # noqa: BLE001 - reported below
+            errors.append(e)
+
+    workers = [threading.Thread(target=work, args=(t,)) for t in range(threads)]
+    for w in workers:
+        w.start()
+    for w in workers:
+        w.join()
+    assert not errors
+    assert len(shared) == threads * calls
+    one = avdet.Evaluator()
+    for key, g, p, s in images:
+        one.add(key, g, p, s)
+    # The pooled order depends on the order of addition only through ties,
+    # which random scores do not have.
+    assert shared.result().to_dict()["splits"]["full"]["AP@0.1"] == one.result().to_dict()["splits"]["full"]["AP@0.1"]
