@@ -402,13 +402,53 @@ std::vector<std::string> ReadYamlNames(const std::string& path) {
     throw InputError(path, MarkWhere(e.mark, true), "malformed YAML: " + e.msg);
   }
   if (!root.IsMap()) throw InputError(path, MarkWhere(root.Mark(), false), "expected a YAML mapping holding names:");
+  // A key twice: yaml-cpp would take the first, PyYAML (Ultralytics) the
+  // last; refused rather than read unlike Ultralytics.
+  std::vector<std::pair<std::string, int>> keys;
+  for (const auto& entry : root) {
+    if (!entry.first.IsScalar()) continue;
+    const std::string& key = entry.first.Scalar();
+    for (const auto& [seen, line] : keys) {
+      if (seen == key) {
+        throw InputError(path, MarkWhere(entry.first.Mark(), false),
+                         "the key " + Quoted(key) + " appears twice (first on line " + std::to_string(line) +
+                             "); PyYAML would take the last, so give it once");
+      }
+    }
+    keys.emplace_back(key, entry.first.Mark().line + 1);
+  }
   const YAML::Node names = root["names"];
   if (!names) throw InputError(path, "", "no names: entry; expected names: as a list or a map {index: name}");
   const std::string names_where = MarkWhere(names.Mark(), false);
-  // A name: any scalar, as Ultralytics takes str(v).
+  // A name: any scalar, as Ultralytics takes str(v). yaml-cpp ends a quoted
+  // scalar that is never closed at the end of the file (PyYAML refuses it),
+  // so a quoted name's closing quote is looked for here.
   const auto name_of = [&](const YAML::Node& node, const std::string& what) {
     if (!node.IsScalar()) {
       throw InputError(path, MarkWhere(node.Mark(), false), what + " must be a name (a YAML scalar)");
+    }
+    const size_t at = node.Mark().pos >= 0 ? static_cast<size_t>(node.Mark().pos) : text.size();
+    if (node.Tag() == "!" && at < text.size() && (text[at] == '"' || text[at] == '\'')) {
+      const char quote = text[at];
+      bool closed = false;
+      for (size_t i = at + 1; i < text.size() && !closed; ++i) {
+        if (quote == '"' && text[i] == '\\') {
+          ++i;  // an escaped character
+        } else if (text[i] == quote) {
+          if (quote == '\'' && i + 1 < text.size() && text[i + 1] == '\'') {
+            ++i;  // '' inside single quotes
+          } else {
+            closed = true;
+          }
+        }
+      }
+      if (!closed) {
+        throw InputError(path, MarkWhere(node.Mark(), true),
+                         what + ": the quoted name is never closed (no " + std::string(1, quote) + " before the end)");
+      }
+    }
+    if (node.Scalar().find('\0') != std::string::npos) {
+      throw InputError(path, MarkWhere(node.Mark(), false), what + ": a name cannot hold a NUL character");
     }
     return node.Scalar();
   };
@@ -506,7 +546,17 @@ std::vector<std::string> ReadClassesText(const std::string& path) {
 
 std::vector<std::string> ReadYoloNames(const std::string& path) {
   const std::string ext = Lower(fs::path(path).extension().string());
-  return ext == ".yaml" || ext == ".yml" ? ReadYamlNames(path) : ReadClassesText(path);
+  std::vector<std::string> names = ext == ".yaml" || ext == ".yml" ? ReadYamlNames(path) : ReadClassesText(path);
+  // Two classes of one name would merge in every per-class figure.
+  std::unordered_map<std::string_view, size_t> first;
+  for (size_t k = 0; k < names.size(); ++k) {
+    const auto [it, inserted] = first.emplace(names[k], k);
+    if (!inserted) {
+      throw InputError(path, "", "names: " + Quoted(names[k]) + " names both class " + std::to_string(it->second) +
+                                     " and class " + std::to_string(k) + "; expected each name once");
+    }
+  }
+  return names;
 }
 
 std::string YoloImagesDir(const std::string& labels_dir) {

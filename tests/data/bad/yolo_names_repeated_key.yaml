@@ -1,0 +1,3 @@
+names: [car, truck]
+nc: 2
+names: [bus]

@@ -1,0 +1,4 @@
+names:
+  0: car
+  1: truck
+  2: car

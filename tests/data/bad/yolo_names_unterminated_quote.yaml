@@ -1,0 +1,4 @@
+names:
+  - car
+  - "truck
+  - bus
