@@ -2,14 +2,28 @@
 // over a folder avdet did not write, a folder whole or not at all, nothing
 // left behind by SIGTERM, file modes from the umask or the replaced file,
 // and devices refused before they are read.
+#include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <poll.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/sysmacros.h>
+#include <sys/un.h>
+#include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <map>
 #include <sstream>
+#include <thread>
 
+#include "avdet/io/output_files.h"
 #include "test_util.h"
 
 namespace avdet {
@@ -34,6 +48,26 @@ std::vector<std::string> Temporaries(const fs::path& dir) {
     if (e.path().filename().string().find(".tmp.") != std::string::npos) out.push_back(e.path().string());
   }
   return out;
+}
+
+// Every regular file below `dir` (hidden ones included) with a hash of its
+// bytes, by its path relative to `dir`: what a command must leave as it was.
+std::map<std::string, size_t> TreeDigest(const fs::path& dir) {
+  std::map<std::string, size_t> out;
+  if (fs::is_regular_file(dir)) {
+    out[dir.filename().string()] = std::hash<std::string>{}(ReadFile(dir));
+    return out;
+  }
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (e.is_regular_file()) out[fs::relative(e.path(), dir).string()] = std::hash<std::string>{}(ReadFile(e.path()));
+  }
+  return out;
+}
+
+// The one line of a failed run: "avdet: error: <file>: ...".
+void ExpectOneErrorLine(const std::string& output, const std::string& file) {
+  EXPECT_THAT(output, ::testing::StartsWith("avdet: error: " + file + ": ")) << output;
+  EXPECT_EQ(std::count(output.begin(), output.end(), '\n'), 1) << output;
 }
 
 // A tiny synthetic dataset: `scenes` scenes of 6 s.
@@ -220,6 +254,305 @@ TEST(OutputSafety, SizesAreBoundedBeforeTheyAreAllocated) {
             0)
       << output;
 }
+
+// A FIFO at --out is written through (a reader gets the report) and stays a
+// FIFO; the reader gives up after 30 s, so a writer that never opens it
+// fails the test instead of hanging it.
+TEST(OutputSafety, AFifoIsWrittenThroughNotReplaced) {
+  const ScratchDir dir;
+  const fs::path fifo = dir.path() / "report.fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0) << std::strerror(errno);
+  const std::string inputs = " --gt " + Quote(Sample("gt_coco.json")) + " --pred " + Quote(Sample("pred.json"));
+  const auto before = TreeDigest(testing::DataPath("samples"));
+  const int fd = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK);  // before the writer: its open never blocks
+  ASSERT_GE(fd, 0) << std::strerror(errno);
+  std::atomic<bool> writer_done{false};
+  std::string received;
+  std::thread reader([&] {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    char buffer[4096];
+    while (std::chrono::steady_clock::now() < deadline) {
+      pollfd p{fd, POLLIN, 0};
+      ::poll(&p, 1, 100);
+      const ssize_t n = ::read(fd, buffer, sizeof(buffer));
+      if (n > 0) received.append(buffer, static_cast<size_t>(n));
+      if (n == 0 && writer_done) break;  // no writer left and nothing buffered
+    }
+  });
+  std::string output;
+  const int status = RunAvdet("score" + inputs + " --out " + Quote(fifo.string()), &output);
+  writer_done = true;
+  reader.join();
+  ::close(fd);
+  EXPECT_EQ(status, 0) << output;
+  struct stat st {};
+  ASSERT_EQ(::lstat(fifo.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISFIFO(st.st_mode)) << "the FIFO was replaced";
+  const fs::path file = dir.path() / "report.txt";
+  ASSERT_EQ(RunAvdet("score" + inputs + " --out " + Quote(file.string()), &output), 0) << output;
+  EXPECT_EQ(received, ReadFile(file));
+  EXPECT_EQ(TreeDigest(testing::DataPath("samples")), before);
+  EXPECT_TRUE(Temporaries(dir.path()).empty());
+}
+
+// A character device at --out (made here, never in /dev: the null device's
+// numbers, so nothing is kept) is written through and stays a device.
+TEST(OutputSafety, ADeviceIsWrittenThroughNotReplaced) {
+  const ScratchDir dir;
+  const fs::path device = dir.path() / "null";
+  if (::mknod(device.c_str(), S_IFCHR | 0666, makedev(1, 3)) != 0) {
+    GTEST_SKIP() << "cannot create a device node here: " << std::strerror(errno);
+  }
+  std::string output;
+  const std::string to = Quote(device.string());
+  for (const std::string& line : {"score --gt " + Quote(Sample("gt_coco.json")) + " --pred " +
+                                      Quote(Sample("pred.json")) + " --out " + to,
+                                  "noise " + Quote(Sample("audio.wav")) + " " + to + " --snr 20"}) {
+    EXPECT_EQ(RunAvdet(line, &output), 0) << line << "\n" << output;
+    struct stat st {};
+    ASSERT_EQ(::lstat(device.c_str(), &st), 0);
+    EXPECT_TRUE(S_ISCHR(st.st_mode)) << line << ": the device was replaced by a file";
+  }
+  EXPECT_TRUE(Temporaries(dir.path()).empty());
+}
+
+// A symbolic link at --out is followed: its file is written, the link kept
+// (one that leads nowhere yet creates its file); a socket is refused.
+TEST(OutputSafety, ALinkIsFollowedAndASocketRefused) {
+  const ScratchDir dir;
+  const std::string score = "score --gt " + Quote(Sample("gt_coco.json")) + " --pred " + Quote(Sample("pred.json"));
+  std::string output;
+  std::ofstream(dir.path() / "target.txt") << "old";
+  fs::create_symlink("target.txt", dir.path() / "link.txt");
+  fs::create_symlink(dir.path() / "new.txt", dir.path() / "dangling.txt");
+  for (const char* link : {"link.txt", "dangling.txt"}) {
+    ASSERT_EQ(RunAvdet(score + " --out " + Quote((dir.path() / link).string()), &output), 0) << output;
+    EXPECT_TRUE(fs::is_symlink(dir.path() / link)) << link << " was replaced";
+  }
+  EXPECT_THAT(ReadFile(dir.path() / "target.txt"), HasSubstr("AP@"));
+  EXPECT_THAT(ReadFile(dir.path() / "new.txt"), HasSubstr("AP@"));
+  const fs::path socket_path = dir.path() / "s.sock";
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_un address{};
+  address.sun_family = AF_UNIX;
+  std::strncpy(address.sun_path, socket_path.c_str(), sizeof(address.sun_path) - 1);
+  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)), 0) << std::strerror(errno);
+  EXPECT_EQ(RunAvdet(score + " --out " + Quote(socket_path.string()), &output), 1);
+  ExpectOneErrorLine(output, socket_path.string());
+  ::close(fd);
+  struct stat st {};
+  ASSERT_EQ(::lstat(socket_path.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISSOCK(st.st_mode));
+  EXPECT_TRUE(Temporaries(dir.path()).empty());
+}
+
+TEST(OutputSafety, AReplacedFileLosesItsSetuidAndSetgidBits) {
+  const ScratchDir dir;
+  const fs::path report = dir.path() / "r.txt";
+  std::ofstream(report) << "old";
+  ASSERT_EQ(::chmod(report.c_str(), 06755), 0);
+  std::string output;
+  ASSERT_EQ(RunAvdet("score --gt " + Quote(Sample("gt_coco.json")) + " --pred " + Quote(Sample("pred.json")) +
+                         " --out " + Quote(report.string()),
+                     &output),
+            0)
+      << output;
+  struct stat st {};
+  ASSERT_EQ(::stat(report.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 07777, 0755u);
+}
+
+// Every file under a dataset a command reads is an input: its ground truth,
+// dataset.json, an annotation, whatever the output's kind.
+TEST(OutputSafety, EveryFileOfADatasetIsAnInput) {
+  const ScratchDir dir;
+  const std::string ds = Synth(dir.path() / "ds", 1);
+  const auto before = TreeDigest(ds);
+  std::string xml;
+  for (const auto& e : fs::recursive_directory_iterator(ds)) {
+    if (e.path().extension() == ".xml") {
+      xml = e.path().string();
+      break;
+    }
+  }
+  ASSERT_FALSE(xml.empty());
+  std::string output;
+  for (const std::string& target : {ds + "/test/coco_gt.json", ds + "/dataset.json", xml}) {
+    EXPECT_EQ(RunAvdet("baseline framediff --dataset " + Quote(ds) + " --quiet --out " + Quote(target), &output), 1)
+        << target;
+    ExpectOneErrorLine(output, target);
+    EXPECT_THAT(output, HasSubstr("an input of this command"));
+    EXPECT_EQ(RunAvdet("tune framediff --dataset " + Quote(ds) + " --param threshold=15:35:10 --preset-out " +
+                           Quote(target),
+                       &output),
+              1)
+        << target;
+    ExpectOneErrorLine(output, target);
+  }
+  EXPECT_EQ(TreeDigest(ds), before);
+  EXPECT_TRUE(Temporaries(dir.path()).empty());
+}
+
+// An output folder that would be replaced must not hold an input: refused
+// before any work, the dataset (and a model) kept.
+TEST(OutputSafety, AnOutputFolderHoldingAnInputIsRefused) {
+  const ScratchDir dir;
+  const std::string ds = Synth(dir.path() / "ds", 1);
+  const auto before = TreeDigest(ds);
+  std::string output;
+  EXPECT_EQ(RunAvdet("heuristic --dataset " + Quote(ds + "/train") + " --out " + Quote(ds), &output), 1);
+  ExpectOneErrorLine(output, ds);
+  EXPECT_THAT(output, HasSubstr("holds " + ds + "/train, an input of this command"));
+  EXPECT_EQ(TreeDigest(ds), before);
+#if AVDET_WITH_MODELS
+  // A --model inside the heatmap folder predict would replace (an earlier
+  // avdet output): refused before the model is even read.
+  const fs::path r = dir.path() / "r";
+  fs::create_directories(r);
+  std::ofstream(r / kOutputMarker) << "written by avdet predict teacher\n";
+  std::ofstream(r / "t.pt") << "a model";
+  const auto kept = TreeDigest(r);
+  EXPECT_EQ(RunAvdet("predict teacher --model " + Quote((r / "t.pt").string()) + " --dataset " + Quote(ds + "/test") +
+                         " --out " + Quote(r.string()),
+                     &output),
+            1);
+  ExpectOneErrorLine(output, r.string());
+  EXPECT_THAT(output, HasSubstr("an input of this command"));
+  EXPECT_EQ(TreeDigest(r), kept);
+#endif
+  EXPECT_TRUE(Temporaries(dir.path()).empty());
+}
+
+// What a command prints must reach standard output: a full device fails
+// the run, in every format.
+TEST(OutputSafety, AFailedWriteToStandardOutputFails) {
+  for (const char* format : {"table", "markdown", "csv", "json"}) {
+    std::string output;
+    // In a group, so that only its standard output goes to /dev/full.
+    EXPECT_EQ(testing::RunCommand("{ " + Quote(AVDET_BINARY) + " score --gt " + Quote(Sample("gt_coco.json")) +
+                                      " --pred " + Quote(Sample("pred.json")) + " --format " + format +
+                                      " >/dev/full; }",
+                                  &output),
+              1)
+        << format;
+    ExpectOneErrorLine(output, "standard output");
+    EXPECT_THAT(output, HasSubstr("standard output: write failed"));
+  }
+}
+
+// spectrograms: an image time outside the recording is an error naming the
+// recording and the image (as heuristic), before any folder is written.
+TEST(OutputSafety, SpectrogramsRefuseImageTimesOutsideTheRecording) {
+  const ScratchDir dir;
+  const std::string ds = Synth(dir.path() / "ds", 1);
+  const std::string wav = ds + "/train/street01.wav";
+  std::string output;
+  auto before = TreeDigest(ds);
+  EXPECT_EQ(RunAvdet("spectrograms --dataset " + Quote(ds + "/train") + " --offset 1e6 --quiet", &output), 1);
+  ExpectOneErrorLine(output, wav);
+  EXPECT_THAT(output, HasSubstr("s lies outside the recording"));
+  EXPECT_EQ(TreeDigest(ds), before);
+  // A WAV with only its header (44 bytes: no frame at all).
+  const std::string header = ReadFile(wav).substr(0, 44);
+  std::ofstream(wav, std::ios::binary | std::ios::trunc) << header;
+  before = TreeDigest(ds);
+  EXPECT_EQ(RunAvdet("spectrograms --dataset " + Quote(ds + "/train") + " --quiet", &output), 1);
+  ExpectOneErrorLine(output, wav);
+  EXPECT_THAT(output, HasSubstr("is shorter than the"));
+  EXPECT_EQ(TreeDigest(ds), before);
+  EXPECT_TRUE(Temporaries(dir.path()).empty());
+}
+
+// A snippet folder's name gives its window back exactly: two windows never
+// share a folder (1.04 s is not the 1.0 s that training reads).
+TEST(OutputSafety, SnippetFoldersNameTheirWindowExactly) {
+  const ScratchDir dir;
+  const std::string ds = Synth(dir.path() / "ds", 1);
+  std::string output;
+  ASSERT_EQ(RunAvdet("spectrograms --dataset " + Quote(ds + "/train") + " --window 1.04 --channels 0 --no-wav --quiet",
+                     &output),
+            0)
+      << output;
+  EXPECT_THAT(output, HasSubstr("spec<k>-1.04"));
+  const fs::path eval = fs::path(ds) / "train" / "street01" / "eval";
+  EXPECT_TRUE(fs::is_directory(eval / "spec0-1.04"));
+  EXPECT_FALSE(fs::exists(eval / "spec0-1.0"));
+  ASSERT_EQ(RunAvdet("spectrograms --dataset " + Quote(ds + "/train") + " --window 0.001 --channels 0 --no-wav --quiet",
+                     &output),
+            0)
+      << output;
+  EXPECT_TRUE(fs::is_directory(eval / "spec0-0.001"));
+  EXPECT_FALSE(fs::exists(eval / "spec0-0.0"));
+}
+
+// --yolo-names naming a FIFO nothing writes to fails at once, never waits
+// for a writer (the shell's timeout would end a run that hangs: 124).
+TEST(OutputSafety, AYoloNamesFifoNeverBlocks) {
+  const ScratchDir dir;
+  const fs::path fifo = dir.path() / "names.yaml";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0) << std::strerror(errno);
+  const std::string bad = testing::DataPath("bad");
+  std::string output;
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_EQ(testing::RunCommand("timeout 20 " + Quote(AVDET_BINARY) + " score --gt " +
+                                    Quote(bad + "/yolo_names_gap/labels/test") + " --yolo-names " +
+                                    Quote(fifo.string()) + " --pred " + Quote(Sample("pred.json")),
+                                &output),
+            1)
+      << output;
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(15));
+  ExpectOneErrorLine(output, fifo.string());
+  EXPECT_THAT(output, HasSubstr("is a FIFO that nothing was written to"));
+}
+
+// reproduce writes into its folder rather than replacing it whole: the
+// folder of another command (an avdet synth dataset) is refused untouched.
+TEST(OutputSafety, ReproduceNeverWritesIntoAnotherCommandsFolder) {
+  const ScratchDir dir;
+  const std::string ds = Synth(dir.path() / "ds", 1);
+  const auto before = TreeDigest(ds);
+  std::string output;
+  EXPECT_EQ(RunAvdet("reproduce --no-models --out " + Quote(ds), &output), 1);
+  ExpectOneErrorLine(output, ds);
+  EXPECT_THAT(output, HasSubstr("holds the output of another command (written by avdet synth)"));
+  EXPECT_EQ(TreeDigest(ds), before);
+}
+
+#if AVDET_WITH_MODELS
+// A teacher file with four bytes overwritten in the middle: refused with one
+// line naming it (the archive's CRC), not all-NaN heatmaps at exit 0.
+TEST(OutputSafety, ACorruptedModelIsRefused) {
+  const ScratchDir dir;
+  const fs::path data = dir.path() / "ds";
+  std::string output;
+  ASSERT_EQ(RunAvdet("synth --out " + Quote(data.string()) +
+                         " --scenes 1 --dynamic 0 --minutes 0.1 --seed 3 --quiet --spectrograms --no-snippet-wav",
+                     &output),
+            0)
+      << output;
+  const fs::path model = dir.path() / "t.pt";
+  ASSERT_EQ(RunAvdet("train teacher --dataset " + Quote(data.string()) + " --out " + Quote(model.string()) +
+                         " --epochs 1 --image-width 32 --image-height 32 --spec-bins 32 --spec-frames 16 --quiet",
+                     &output),
+            0)
+      << output;
+  std::string bytes = ReadFile(model);
+  ASSERT_GT(bytes.size(), 5004u);
+  bytes.replace(5000, 4, "\xff\xff\xff\xff");
+  std::ofstream(model, std::ios::binary | std::ios::trunc) << bytes;
+  const auto before = TreeDigest(dir.path());
+  const fs::path out = dir.path() / "h";
+  EXPECT_EQ(RunAvdet("predict teacher --model " + Quote(model.string()) + " --dataset " + Quote(data.string()) +
+                         " --out " + Quote(out.string()),
+                     &output),
+            1);
+  ExpectOneErrorLine(output, model.string());
+  EXPECT_THAT(output, HasSubstr("the file is corrupted"));
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_EQ(TreeDigest(dir.path()), before);
+}
+#endif
 
 }  // namespace
 }  // namespace avdet

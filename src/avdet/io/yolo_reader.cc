@@ -58,9 +58,10 @@ std::string LineWhere(int line) { return "line " + std::to_string(line); }
 // The whole file at `path` into *text, whose capacity is reused; refuses
 // anything over kMaxYoloTextFileBytes. A regular file is read with
 // open/fstat/read (the fewest system calls: a dataset is a file per image);
+// a FIFO or pipe is read from that descriptor, opened without blocking, up
+// to the limit (one nothing writes to is an error at once, never a wait);
 // anything else goes through OpenInputFile, which refuses directories and
-// other non-regular files with its message, and pipes are read up to the
-// limit.
+// other non-regular files with its message.
 void ReadTextFile(const std::string& path, const std::string& what, std::string* text) {
   const auto too_large = [&](long long bytes) {
     return InputError(path, "", "holds " + std::to_string(bytes) + " bytes or more; " + what +
@@ -85,6 +86,32 @@ void ReadTextFile(const std::string& path, const std::string& what, std::string*
         got += static_cast<size_t>(n);
       }
       text->resize(got);
+      return;
+    }
+    if (::fstat(fd, &st) == 0 && S_ISFIFO(st.st_mode)) {
+      // Opened without blocking: a FIFO no program writes to reads as
+      // empty at once instead of waiting for a writer forever.
+      struct Closer {
+        int fd;
+        ~Closer() { ::close(fd); }
+      } closer{fd};
+      text->clear();
+      char chunk[1 << 16];
+      for (;;) {
+        const ssize_t n = ::read(fd, chunk, sizeof chunk);
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0 && errno == EAGAIN) {  // a writer, not done yet: wait for it
+          ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
+          continue;
+        }
+        if (n < 0) throw read_error();
+        if (n == 0) break;  // no writer (left)
+        text->append(chunk, static_cast<size_t>(n));
+        if (static_cast<long long>(text->size()) > kMaxYoloTextFileBytes) {
+          throw too_large(static_cast<long long>(text->size()));
+        }
+      }
+      if (text->empty()) throw InputError(path, "", "is a FIFO that nothing was written to; expected " + what);
       return;
     }
     ::close(fd);
@@ -375,13 +402,53 @@ std::vector<std::string> ReadYamlNames(const std::string& path) {
     throw InputError(path, MarkWhere(e.mark, true), "malformed YAML: " + e.msg);
   }
   if (!root.IsMap()) throw InputError(path, MarkWhere(root.Mark(), false), "expected a YAML mapping holding names:");
+  // A key twice: yaml-cpp would take the first, PyYAML (Ultralytics) the
+  // last; refused rather than read unlike Ultralytics.
+  std::vector<std::pair<std::string, int>> keys;
+  for (const auto& entry : root) {
+    if (!entry.first.IsScalar()) continue;
+    const std::string& key = entry.first.Scalar();
+    for (const auto& [seen, line] : keys) {
+      if (seen == key) {
+        throw InputError(path, MarkWhere(entry.first.Mark(), false),
+                         "the key " + Quoted(key) + " appears twice (first on line " + std::to_string(line) +
+                             "); PyYAML would take the last, so give it once");
+      }
+    }
+    keys.emplace_back(key, entry.first.Mark().line + 1);
+  }
   const YAML::Node names = root["names"];
   if (!names) throw InputError(path, "", "no names: entry; expected names: as a list or a map {index: name}");
   const std::string names_where = MarkWhere(names.Mark(), false);
-  // A name: any scalar, as Ultralytics takes str(v).
+  // A name: any scalar, as Ultralytics takes str(v). yaml-cpp ends a quoted
+  // scalar that is never closed at the end of the file (PyYAML refuses it),
+  // so a quoted name's closing quote is looked for here.
   const auto name_of = [&](const YAML::Node& node, const std::string& what) {
     if (!node.IsScalar()) {
       throw InputError(path, MarkWhere(node.Mark(), false), what + " must be a name (a YAML scalar)");
+    }
+    const size_t at = node.Mark().pos >= 0 ? static_cast<size_t>(node.Mark().pos) : text.size();
+    if (node.Tag() == "!" && at < text.size() && (text[at] == '"' || text[at] == '\'')) {
+      const char quote = text[at];
+      bool closed = false;
+      for (size_t i = at + 1; i < text.size() && !closed; ++i) {
+        if (quote == '"' && text[i] == '\\') {
+          ++i;  // an escaped character
+        } else if (text[i] == quote) {
+          if (quote == '\'' && i + 1 < text.size() && text[i + 1] == '\'') {
+            ++i;  // '' inside single quotes
+          } else {
+            closed = true;
+          }
+        }
+      }
+      if (!closed) {
+        throw InputError(path, MarkWhere(node.Mark(), true),
+                         what + ": the quoted name is never closed (no " + std::string(1, quote) + " before the end)");
+      }
+    }
+    if (node.Scalar().find('\0') != std::string::npos) {
+      throw InputError(path, MarkWhere(node.Mark(), false), what + ": a name cannot hold a NUL character");
     }
     return node.Scalar();
   };
@@ -479,7 +546,17 @@ std::vector<std::string> ReadClassesText(const std::string& path) {
 
 std::vector<std::string> ReadYoloNames(const std::string& path) {
   const std::string ext = Lower(fs::path(path).extension().string());
-  return ext == ".yaml" || ext == ".yml" ? ReadYamlNames(path) : ReadClassesText(path);
+  std::vector<std::string> names = ext == ".yaml" || ext == ".yml" ? ReadYamlNames(path) : ReadClassesText(path);
+  // Two classes of one name would merge in every per-class figure.
+  std::unordered_map<std::string_view, size_t> first;
+  for (size_t k = 0; k < names.size(); ++k) {
+    const auto [it, inserted] = first.emplace(names[k], k);
+    if (!inserted) {
+      throw InputError(path, "", "names: " + Quoted(names[k]) + " names both class " + std::to_string(it->second) +
+                                     " and class " + std::to_string(k) + "; expected each name once");
+    }
+  }
+  return names;
 }
 
 std::string YoloImagesDir(const std::string& labels_dir) {

@@ -69,6 +69,13 @@ bool TuneJobOptions::IsValid(std::string* error) const {
   if (!source.IsValid(error)) return false;
   if (source.dataset.empty() && gt.empty()) return Invalid(error, "tune on frames or a video needs --gt");
   if (axes.empty()) return Invalid(error, "give at least one --param NAME=FROM:TO:STEP");
+  for (size_t i = 0; i < axes.size(); ++i) {
+    for (size_t j = 0; j < i; ++j) {
+      if (axes[j].name == axes[i].name) {
+        return Invalid(error, "--param " + axes[i].name + " is given twice; give each parameter one grid");
+      }
+    }
+  }
   for (const TuneAxis& axis : axes) {
     if (!std::isfinite(axis.from) || !std::isfinite(axis.to) || !std::isfinite(axis.step)) {
       return Invalid(error, "--param " + axis.name + ": FROM, TO and STEP must be finite numbers");
@@ -167,9 +174,13 @@ TuneJobResult RunTuneJob(const TuneJobOptions& options) {
   const std::vector<Split> splits = options.splits.empty() ? std::vector<Split>{FullSplit()} : ReadSplits(options.splits);
   const FramePlan plan = PlanFrames(options.source, !baselines::NeedsPreviousFrame(options.baseline.kind));
   if (!options.preset_out.empty()) {
-    RefuseOutputOverInput(options.preset_out, {options.gt, options.splits, options.source.video},
+    const baselines::BaselineOptions& b = options.baseline;
+    RefuseOutputOverInput(options.preset_out,
+                          {options.gt, options.splits, options.source.video, b.detector.detections, b.detector.model},
                           {{options.source.frames, kFrameImageExtensions},
-                           {options.source.dataset, kFrameImageExtensions}});
+                           {options.source.dataset, kFrameImageExtensions},
+                           {b.heatmap.dir, {".npy", ".png", ".tif", ".tiff"}},
+                           {b.flow.flo_dir, {".flo"}}});
   }
   // The scored images: those of the plan with ground truth, in plan order.
   std::vector<size_t> scored;
