@@ -51,6 +51,15 @@ TEST(ScoreCommand, TableOnCase01) {
   EXPECT_THAT(out, HasSubstr("16.90"));
 }
 
+TEST(ScoreCommand, TimingNamesEveryStage) {
+  std::string out;
+  ASSERT_EQ(RunAvdet(Case01() + " --timing", &out), 0) << out;
+  for (const char* stage : {"read ground truth", "read predictions", "per-image matching and CD", "combine splits",
+                            "options, classes, other", "report"}) {
+    EXPECT_NE(out.find(std::string("avdet: ") + stage), std::string::npos) << stage << "\n" << out;
+  }
+}
+
 TEST(ScoreCommand, JsonFormat) {
   const json expected = ReadJson(Case("expected.json"));
   std::string out;

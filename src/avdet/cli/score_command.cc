@@ -35,12 +35,27 @@ class PhaseTimer {
   void Mark(const char* phase) {
     if (!enabled_) return;
     const auto now = Clock::now();
-    std::fprintf(stderr, "avdet: %-16s %8.1f ms\n", phase,
-                 std::chrono::duration<double, std::milli>(now - last_).count());
+    Print(phase, std::chrono::duration<double>(now - last_).count());
+    last_ = now;
+  }
+  // The stages a library call timed itself, then the rest of its time.
+  void Mark(const char* phase, const std::vector<std::pair<std::string, double>>& stages) {
+    if (!enabled_) return;
+    const auto now = Clock::now();
+    double rest = std::chrono::duration<double>(now - last_).count();
+    for (const auto& [stage, seconds] : stages) {
+      Print(stage.c_str(), seconds);
+      rest -= seconds;
+    }
+    Print(phase, rest);
     last_ = now;
   }
 
  private:
+  static void Print(const char* phase, double seconds) {
+    std::fprintf(stderr, "avdet: %-26s %8.1f ms\n", phase, seconds * 1000);
+  }
+
   using Clock = std::chrono::steady_clock;
   bool enabled_;
   Clock::time_point last_;
@@ -69,7 +84,7 @@ void RunScoreCommand(ScoreArgs& args) {
 
   PhaseTimer timer(args.timing);
   const ScoreResult run = RunScore(options);
-  timer.Mark("read, evaluate");
+  timer.Mark("options, classes, other", run.stage_seconds);
   for (const std::string& note : run.notes) std::cerr << "avdet: note: " << note << "\n";
   for (const std::string& warning : run.warnings) std::cerr << "avdet: warning: " << warning << "\n";
   for (const SplitResult& s : run.result.splits) {
@@ -156,7 +171,7 @@ void AddScoreCommand(CLI::App& app) {
   cmd->add_flag("--no-curves", args->no_curves, "leave precision/recall curves out of JSON");
   cmd->add_flag("--full-curves", args->full_curves,
                 "JSON: every point of every precision/recall curve (default: the protocol's points)");
-  cmd->add_flag("--timing", args->timing, "print the wall time of each phase to stderr");
+  cmd->add_flag("--timing", args->timing, "print the wall time of each stage to stderr (reading each input, matching, combining, the report)");
   cmd->callback([args] { RunScoreCommand(*args); });
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <chrono>
 #include <cstdio>
 #include <cmath>
 #include <filesystem>
@@ -220,6 +221,26 @@ bool ScoreOptions::IsValid(std::string* error) const {
 
 namespace {
 
+// Seconds since `start`, and `start` moved to now.
+double Lap(std::chrono::steady_clock::time_point* start) {
+  const auto now = std::chrono::steady_clock::now();
+  const double s = std::chrono::duration<double>(now - *start).count();
+  *start = now;
+  return s;
+}
+
+// Adds `seconds` to the stage `name` (a per-class run meets each stage once
+// per class), appending it when new.
+void AddStage(ScoreResult* out, const char* name, double seconds) {
+  for (auto& [stage, total] : out->stage_seconds) {
+    if (stage == name) {
+      total += seconds;
+      return;
+    }
+  }
+  out->stage_seconds.emplace_back(name, seconds);
+}
+
 // A warning for each selected class that the ground truth has boxes of and
 // no prediction is named as: the ids are likely read by the wrong source.
 void WarnUnpredictedClasses(const GroundTruthSet& gt, const PredictionSet& preds,
@@ -254,7 +275,9 @@ ScoreResult RunScore(const ScoreOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument(error);
   ScoreResult out;
+  auto clock = std::chrono::steady_clock::now();
   auto gt_set = std::make_shared<const GroundTruthSet>(ReadGroundTruth(options.gt_path, options.gt_read));
+  out.stage_seconds.emplace_back("read ground truth", Lap(&clock));
   const GroundTruthSet& gt = *gt_set;
   out.notes = gt.notes;
   const bool select = !options.classes.empty() || options.per_class;
@@ -289,6 +312,7 @@ ScoreResult RunScore(const ScoreOptions& options) {
       yolo_predictions
           ? ReadYoloPredictions(options.pred_path, gt, YoloPredictionReadOptions{options.drop_unknown, names})
           : ReadCocoResults(options.pred_path, gt, ResultsReadOptions{options.drop_unknown, names});
+  out.stage_seconds.emplace_back("read predictions", Lap(&clock));
   out.num_predictions_read = preds.num_read;
   out.num_predictions_dropped = preds.num_dropped_unknown;
   out.num_predictions = preds.NumBoxes();
@@ -314,6 +338,7 @@ ScoreResult RunScore(const ScoreOptions& options) {
   scored.warnings.insert(scored.warnings.begin(), out.warnings.begin(), out.warnings.end());
   scored.notes.insert(scored.notes.end(), out.notes.begin() + static_cast<std::ptrdiff_t>(gt.notes.size()),
                       out.notes.end());
+  scored.stage_seconds.insert(scored.stage_seconds.begin(), out.stage_seconds.begin(), out.stage_seconds.end());
   return scored;
 }
 
@@ -397,11 +422,15 @@ ScoreResult ScoreSets(std::shared_ptr<const GroundTruthSet> gt_set, const Predic
         c.name = name;
         EvaluationOptions class_evaluation = evaluation;
         class_evaluation.labels = labels;
+        auto clock = std::chrono::steady_clock::now();
         c.images = EvaluateImages(preds, gt, class_evaluation);
+        AddStage(&out, "per-image matching and CD", Lap(&clock));
         c.result = CombineSplits(c.images, gt, out.splits, class_evaluation);
+        AddStage(&out, "combine splits", Lap(&clock));
         if (options.coco_summary) {
           c.accumulation = AccumulateCoco(preds, gt, out.splits, labels, evaluation.num_threads);
           c.summary = SummaryPerSplit(c.accumulation);
+          AddStage(&out, "COCO summary", Lap(&clock));
         }
         out.classes.push_back(std::move(c));
       }
@@ -418,11 +447,15 @@ ScoreResult ScoreSets(std::shared_ptr<const GroundTruthSet> gt_set, const Predic
     evaluation.labels = selections.front().second;
   }
   // Pooled: every box (no class option), or the selected classes as one.
+  auto clock = std::chrono::steady_clock::now();
   out.images = EvaluateImages(preds, gt, evaluation);
+  AddStage(&out, "per-image matching and CD", Lap(&clock));
   out.result = CombineSplits(out.images, gt, out.splits, evaluation);
+  AddStage(&out, "combine splits", Lap(&clock));
   if (options.coco_summary) {
     out.coco_summary =
         SummaryPerSplit(AccumulateCoco(preds, gt, out.splits, evaluation.labels, evaluation.num_threads));
+    AddStage(&out, "COCO summary", Lap(&clock));
   }
   return out;
 }

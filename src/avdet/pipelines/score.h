@@ -100,6 +100,10 @@ struct ScoreResult {
   size_t num_predictions = 0;  // after dropping
   std::vector<std::string> warnings;  // one line each, for stderr
   std::vector<std::string> notes;     // facts about the inputs, one line each
+  // The wall time of each stage in the order run (seconds): "read ground
+  // truth", "read predictions" (parse, image keys, category ids), "per-image
+  // matching and CD", "combine splits", and "COCO summary" when asked for.
+  std::vector<std::pair<std::string, double>> stage_seconds;
 };
 
 // Throws InputError for bad input, std::invalid_argument for bad options.
