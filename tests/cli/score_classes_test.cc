@@ -103,16 +103,22 @@ TEST(ScoreClasses, GroundTruthCategoriesRefuseForeignIdsAndSuggestCoco) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+// `avdet score` of mc_11's YOLO labels against `pred` with `args`: its output
+// (stdout and stderr), asserting exit 0.
+std::string ScoreMc11(const std::string& pred, const std::string& args) {
+  std::string output;
+  EXPECT_EQ(RunAvdet("score --gt " + Mc("mc_11_yolo_ids/yolo/labels/test") + " --yolo-names " +
+                         Mc("mc_11_yolo_ids/yolo/data.yaml") + " --pred " + Mc("mc_11_yolo_ids/" + pred) + " " + args,
+                     &output),
+            0)
+      << output;
+  return output;
+}
+
 TEST(ScoreClasses, YoloIdsDefaultToUltralyticsWithANote) {
   // Against YOLO labels a results file's ids are 1-based class indices
   // (current Ultralytics); the run says which reading it took.
-  std::string output;
-  ASSERT_EQ(RunAvdet("score --gt " + Mc("mc_11_yolo_ids/yolo/labels/test") + " --yolo-names " +
-                      Mc("mc_11_yolo_ids/yolo/data.yaml") + " --pred " + Mc("mc_11_yolo_ids/pred_ultralytics.json") +
-                      " --classes car --format json",
-                  &output),
-            0)
-      << output;
+  const std::string output = ScoreMc11("pred_ultralytics.json", "--classes car --format json");
   EXPECT_THAT(output, HasSubstr("avdet: note: category ids read as the 1-based class indices (ultralytics)"));
   EXPECT_THAT(output, Not(HasSubstr("warning")));
 }
@@ -120,24 +126,11 @@ TEST(ScoreClasses, YoloIdsDefaultToUltralyticsWithANote) {
 TEST(ScoreClasses, WarnsWhenTheIdsGiveASelectedClassNoPrediction) {
   // COCO ids read as 0-based COCO indices: 3 becomes motorcycle, and car,
   // which the ground truth has 57 boxes of, gets no prediction.
-  std::string output;
-  ASSERT_EQ(RunAvdet("score --gt " + Mc("mc_11_yolo_ids/yolo/labels/test") + " --yolo-names " +
-                      Mc("mc_11_yolo_ids/yolo/data.yaml") + " --pred " + Mc("mc_11_yolo_ids/pred_keys.json") +
-                      " --pred-categories coco80 --classes car,bus",
-                  &output),
-            0)
-      << output;
+  const std::string output = ScoreMc11("pred_keys.json", "--pred-categories coco80 --classes car,bus");
   EXPECT_THAT(output, HasSubstr("avdet: warning: no prediction is of class \"car\" as the contiguous COCO class "
                                 "indices (0..79) name the ids, while the ground truth has 57 boxes of it"));
   EXPECT_THAT(output, HasSubstr("no prediction is of class \"bus\""));
-  output.clear();
-  ASSERT_EQ(RunAvdet("score --gt " + Mc("mc_11_yolo_ids/yolo/labels/test") + " --yolo-names " +
-                      Mc("mc_11_yolo_ids/yolo/data.yaml") + " --pred " + Mc("mc_11_yolo_ids/pred_keys.json") +
-                      " --pred-categories coco --classes car,bus",
-                  &output),
-            0)
-      << output;
-  EXPECT_THAT(output, Not(HasSubstr("warning")));
+  EXPECT_THAT(ScoreMc11("pred_keys.json", "--pred-categories coco --classes car,bus"), Not(HasSubstr("warning")));
 }
 
 TEST(ScoreClasses, DropUnknownThatDropsEveryPredictionFails) {
