@@ -151,6 +151,59 @@ TEST(Teacher, TrainingIsSeededAndASavedModelPredictsTheSameHeatmaps) {
   EXPECT_GT(cv::norm(ha[0], c.Heatmaps(pairs, 1)[0], cv::NORM_INF), 0.0);
 }
 
+TEST(Calibration, TheThresholdSitsInTheMiddleOfTheBestGap) {
+  // Apart: the middle between the highest Negative (0.5) and the lowest Positive (2).
+  EXPECT_DOUBLE_EQ(CalibrationShift({-3, 0.5, 2, 4}, {0, 0, 1, 1}), 1.25);
+  // Already centred: no shift.
+  EXPECT_DOUBLE_EQ(CalibrationShift({-1, 1}, {0, 1}), 0.0);
+  // Every maximum below 0.5 (a training that would box nothing): a shift down.
+  EXPECT_DOUBLE_EQ(CalibrationShift({-5, -4, -2, -1}, {0, 0, 1, 1}), -3.0);
+  // Overlapping, sorted -2 N, 0 P, 1 N, 3 P, 4 P: the cut between 1 and 3
+  // gives J = 2/3 + 1 - 1 = 2/3, the cut between -2 and 0 J = 1 + 1/2 - 1.
+  EXPECT_DOUBLE_EQ(CalibrationShift({0, -2, 1, 3, 4}, {1, 0, 0, 1, 1}), 2.0);
+  // Ties are one value: no threshold between equal logits.
+  EXPECT_DOUBLE_EQ(CalibrationShift({1, 1, 3}, {0, 1, 1}), 2.0);
+  // Nothing to separate: no shift.
+  EXPECT_DOUBLE_EQ(CalibrationShift({1, 2}, {1, 1}), 0.0);
+  EXPECT_DOUBLE_EQ(CalibrationShift({2, 1}, {0, 1}), 0.0);  // reversed: no cut has J > 0
+  EXPECT_THROW(CalibrationShift({1}, {0, 1}), std::invalid_argument);
+}
+
+TEST(Calibration, TrainingEndsWithTheTrainingPairsSeparatedAtOneHalf) {
+  const PairSet pairs = TinyPairs(24);
+  TrainOptions train;
+  train.epochs = 3;
+  train.batch_size = 4;
+  train.threads = 1;
+  train.calibrate = false;
+  Teacher raw(pairs.input, 8, train.seed);
+  raw.Train(pairs, train);
+  EXPECT_EQ(raw.calibration_shift(), 0.0);
+  train.calibrate = true;
+  Teacher calibrated(pairs.input, 8, train.seed);
+  calibrated.Train(pairs, train);
+  // The same training, then b moved: every heatmap shifted by the same logit.
+  const std::vector<cv::Mat> a = raw.Heatmaps(pairs, 1), b = calibrated.Heatmaps(pairs, 1);
+  const auto logit = [](double p) { return std::log(p / (1 - p)); };
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_NEAR(logit(a[i].at<float>(0, 0)) - logit(b[i].at<float>(0, 0)), calibrated.calibration_shift(), 1e-3) << i;
+  }
+  // At 0.5 the calibrated maxima separate the pairs at least as well as the raw ones.
+  const auto youden = [&](const std::vector<cv::Mat>& maps) {
+    double tp = 0, tn = 0, p = 0, n = 0;
+    for (size_t i = 0; i < maps.size(); ++i) {
+      double top;
+      cv::minMaxLoc(maps[i], nullptr, &top);
+      (pairs.labels[i] ? p : n) += 1;
+      if (pairs.labels[i]) tp += top >= 0.5;
+      else tn += top < 0.5;
+    }
+    return tp / p + tn / n - 1;
+  };
+  EXPECT_GE(youden(b), youden(a));
+  EXPECT_GT(youden(b), 0.0);
+}
+
 TEST(Teacher, AFileThatIsNotAModelIsAnInputErrorNamingIt) {
   testing::ScratchDir dir;
   for (const std::string& content : {std::string("not a model"), std::string("PK\x03\x04 broken zip", 17)}) {

@@ -169,6 +169,9 @@ void AddModelCommands(CLI::App& app) {
     cmd->add_option("--threads", o.train.threads, "libtorch threads (0: one per core)")->capture_default_str();
     cmd->add_flag("!--no-cross-negatives", o.train.cross_negatives,
                   "eq. (2) on the dataset's pairs only (no Positive audio over Negative images)");
+    cmd->add_flag("!--no-calibration", o.train.calibrate,
+                  "keep the heatmap's offset as trained (default: moved so that P = 0.5 separates the training "
+                  "pairs' maxima best)");
     cmd->add_option("--embedding", o.embedding, "the feature space's dimension")->capture_default_str();
     cmd->add_option("--image-width", o.pairs.input.image_width, "the image encoder's input width")->capture_default_str();
     cmd->add_option("--image-height", o.pairs.input.image_height, "its height")->capture_default_str();

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <numeric>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -72,12 +74,50 @@ int ResolveThreads(int threads) {
   return std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 64);
 }
 
+double CalibrationShift(const std::vector<double>& max_logits, const std::vector<int>& labels) {
+  if (max_logits.size() != labels.size()) throw std::invalid_argument("CalibrationShift: one label per logit");
+  std::vector<std::pair<double, int>> z;
+  double positives = 0, negatives = 0;
+  for (size_t i = 0; i < max_logits.size(); ++i) {
+    if (!std::isfinite(max_logits[i])) throw std::invalid_argument("CalibrationShift: logits must be finite");
+    z.emplace_back(max_logits[i], labels[i] == 1);
+    (labels[i] == 1 ? positives : negatives) += 1;
+  }
+  if (positives == 0 || negatives == 0) return 0;
+  std::sort(z.begin(), z.end());
+  // Cut j lies between z[j - 1] and z[j]: the pairs below it are called
+  // Negative. Only cuts between distinct values are thresholds.
+  const size_t n = z.size();
+  double best = 0, negatives_below = 0, positives_below = 0;
+  std::optional<size_t> first, last;
+  bool in_run = false;
+  for (size_t j = 0; j <= n; ++j) {
+    if (j > 0) (z[j - 1].second ? positives_below : negatives_below) += 1;
+    if (j > 0 && j < n && z[j - 1].first == z[j].first) continue;
+    const double youden = negatives_below / negatives + (positives - positives_below) / positives - 1;
+    if (youden > best + 1e-12) {
+      best = youden;
+      first = last = j;
+      in_run = true;
+    } else if (in_run && youden >= best - 1e-12) {
+      last = j;
+    } else {
+      in_run = false;
+    }
+  }
+  if (!first) return 0;
+  const double low = *first == 0 ? z.front().first - 1 : z[*first - 1].first;
+  const double high = *last == n ? z.back().first + 1 : z[*last].first;
+  return (low + high) / 2;
+}
+
 struct Teacher::Impl {
   InputOptions input;
   int embedding = 64;
   TeacherNet net{nullptr};
   std::string metadata = "{}";
   std::string source;  // the model file it was loaded from ("" when trained here)
+  double calibration_shift = 0;
 };
 
 Teacher::Teacher(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -97,6 +137,7 @@ Teacher::Teacher(const InputOptions& input, int embedding, uint64_t seed) : impl
 const InputOptions& Teacher::input() const { return impl_->input; }
 int Teacher::embedding() const { return impl_->embedding; }
 const std::string& Teacher::metadata() const { return impl_->metadata; }
+double Teacher::calibration_shift() const { return impl_->calibration_shift; }
 
 double Teacher::Train(const PairSet& pairs, const TrainOptions& options,
                       const std::function<void(const EpochProgress&)>& progress) {
@@ -163,6 +204,24 @@ double Teacher::Train(const PairSet& pairs, const TrainOptions& options,
     if (progress) progress({epoch, options.epochs, last, s > 0 ? static_cast<double>(seen) / s : 0.0});
   }
   net->eval();
+  impl_->calibration_shift = 0;
+  if (options.calibrate) {
+    // The training pairs' heatmap maxima (no cross Negatives), in batches.
+    torch::NoGradGuard no_grad;
+    std::vector<double> top;
+    constexpr size_t kBatch = 64;
+    for (size_t from = 0; from < pairs.size(); from += kBatch) {
+      std::vector<size_t> rows;
+      for (size_t i = from; i < std::min(pairs.size(), from + kBatch); ++i) rows.push_back(i);
+      const int64_t n = static_cast<int64_t>(rows.size());
+      const torch::Tensor images = Rows(pairs.images, pairs.image_floats(), rows, {n, 3, in.image_height, in.image_width});
+      const torch::Tensor spectra = Rows(pairs.spectra, pairs.spec_floats(), rows, {n, k, in.spec_bins, in.spec_frames});
+      const torch::Tensor m = std::get<0>(net->Logits(images, spectra).flatten(1).max(1)).to(torch::kFloat64).contiguous();
+      top.insert(top.end(), m.data_ptr<double>(), m.data_ptr<double>() + n);
+    }
+    impl_->calibration_shift = CalibrationShift(top, pairs.labels);
+    net->bias.data().sub_(impl_->calibration_shift);
+  }
   return last;
 }
 

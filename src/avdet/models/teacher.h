@@ -37,9 +37,23 @@ struct TrainOptions {
   // the same batch, as one more Negative pair (docs/models.md: without
   // them eq. (2) is minimised by the audio alone).
   bool cross_negatives = true;
+  // After the last epoch, move the heatmap's offset b so that P = 0.5, the
+  // post-processing's clip, separates the training pairs' heatmap maxima
+  // best (CalibrationShift): eq. (2) asks max P >= 0.5 of Positives and
+  // < 0.5 of Negatives, and a training that ranks them apart but ends off
+  // that point would box nothing (or everything) at 0.5.
+  bool calibrate = true;
 
   bool IsValid(std::string* error) const;
 };
+
+// The offset that calibration subtracts from b: the threshold on the
+// pairs' maximum logits (label 1 Positive, 0 Negative) with the largest
+// Youden's J (the share of Positives at or above it plus the share of
+// Negatives below it, minus 1), at the middle of the widest gap between
+// sorted logits where J is largest (first such run of gaps); 0 when no
+// threshold gives J > 0 or either class is missing.
+double CalibrationShift(const std::vector<double>& max_logits, const std::vector<int>& labels);
 
 struct EpochProgress {
   int epoch = 0;          // 1-based
@@ -83,6 +97,8 @@ class Teacher {
   const InputOptions& input() const;
   int embedding() const;
   const std::string& metadata() const;  // as saved ("{}" before)
+  // The offset the last Train's calibration subtracted from b (0 without).
+  double calibration_shift() const;
 
  private:
   struct Impl;

@@ -101,7 +101,8 @@ std::vector<std::vector<Detection>> HeatmapBoxesOf(const std::vector<cv::Mat>& m
   return boxes;
 }
 
-std::string TeacherMetadata(const TrainTeacherOptions& options, const models::PairSet& pairs, double loss) {
+std::string TeacherMetadata(const TrainTeacherOptions& options, const models::PairSet& pairs, double loss,
+                            double calibration_shift) {
   nlohmann::json meta;
   meta["kind"] = "teacher";
   meta["dataset"] = fs::absolute(options.pairs.dataset).lexically_normal().string();
@@ -119,8 +120,10 @@ std::string TeacherMetadata(const TrainTeacherOptions& options, const models::Pa
                    {"learning_rate", options.train.learning_rate},
                    {"seed", options.train.seed},
                    {"threads", models::ResolveThreads(options.train.threads)},
-                   {"cross_negatives", options.train.cross_negatives}};
+                   {"cross_negatives", options.train.cross_negatives},
+                   {"calibrate", options.train.calibrate}};
   meta["final_loss"] = loss;
+  meta["calibration_shift"] = calibration_shift;
   return meta.dump();
 }
 
@@ -164,7 +167,8 @@ TrainTeacherResult TrainTeacher(const TrainTeacherOptions& options,
   result.pairs = pairs.size();
   result.positives = pairs.positives();
   result.loss = teacher.Train(pairs, options.train, progress);
-  result.metadata = TeacherMetadata(options, pairs, result.loss);
+  result.calibration_shift = teacher.calibration_shift();
+  result.metadata = TeacherMetadata(options, pairs, result.loss, result.calibration_shift);
   teacher.Save(options.out, result.metadata);
   return result;
 }

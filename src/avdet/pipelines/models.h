@@ -42,6 +42,7 @@ struct TrainTeacherResult {
   size_t pairs = 0;
   int positives = 0;
   double loss = 0;  // the last epoch's mean
+  double calibration_shift = 0;  // subtracted from the heatmap's offset b (TrainOptions::calibrate)
   std::string metadata;  // as written into the model
 };
 
@@ -130,7 +131,8 @@ std::vector<std::vector<Detection>> HeatmapBoxesOf(const std::vector<cv::Mat>& m
 
 // The metadata JSON a model file records (what TrainTeacher and
 // TrainStudent write; shared with the main job, which trains in memory).
-std::string TeacherMetadata(const TrainTeacherOptions& options, const models::PairSet& pairs, double loss);
+std::string TeacherMetadata(const TrainTeacherOptions& options, const models::PairSet& pairs, double loss,
+                            double calibration_shift);
 std::string StudentMetadata(const TrainStudentOptions& options, const models::PairSet& frames,
                             const TrainStudentResult& result);
 

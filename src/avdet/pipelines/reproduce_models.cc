@@ -181,7 +181,7 @@ ModelStageResult RunReproduceModels(const ModelStageRequest& request,
     meta.out = (out / (id + ".pt")).string();
     models::Teacher teacher(pairs.input, meta.embedding, t.seed);
     const double loss = teacher.Train(pairs, t, epochs_check);
-    teacher.Save(meta.out, TeacherMetadata(meta, pairs, loss));
+    teacher.Save(meta.out, TeacherMetadata(meta, pairs, loss, teacher.calibration_shift()));
     const std::vector<cv::Mat> maps = teacher.Heatmaps(inputs, 1);
     WriteHeatmapFiles((out / "heatmaps" / id).string(), inputs, maps);
     if (boxes) WriteResultsFile((out / (id + ".boxes.json")).string(), inputs, HeatmapBoxesOf(maps, inputs, {}));
