@@ -537,6 +537,76 @@ TEST(YoloNamesTest, DataYamlErrors) {
   ExpectYoloError([&] { ReadYoloNames(list); }, list, "line 1", {"mapping"});
 }
 
+// Plain names are str() of what PyYAML's safe_load (YAML 1.1, as
+// Ultralytics reads data.yaml) makes of them; quoted ones are kept as written.
+TEST(YoloNamesTest, DataYamlPlainNamesAsPyYamlReadsThem) {
+  ScratchDir dir;
+  const std::string numbers = dir.Write(
+      "numbers.yaml",
+      "names: [007, 0x1F, 0b101, +3, -0, 1_000, 1:30, 12345678901234567890123, '007', \"0x1F\", 1e3, 1.5e3]\n");
+  EXPECT_THAT(ReadYoloNames(numbers), ElementsAre("7", "31", "5", "3", "0", "1000", "90", "12345678901234567890123",
+                                                  "007", "0x1F", "1e3", "1.5e3"));
+  const std::string floats = dir.Write(
+      "floats.yaml", "names: [1.50, .5, 1., 1.0e+3, 1.0e+16, 1.5e-7, 0.0001, -0.0, .inf, -.Inf, .NaN, 1_0.5, 1:30.5, 1.0e-999]\n");
+  EXPECT_THAT(ReadYoloNames(floats), ElementsAre("1.5", "0.5", "1.0", "1000.0", "1e+16", "1.5e-07", "0.0001", "-0.0",
+                                                 "inf", "-inf", "nan", "10.5", "90.5", "0.0"));
+  EXPECT_THAT(ReadYoloNames(dir.Write("bools.yaml", "names: [yes, Off, y, 'true', 2020-01-31]\n")),
+              ElementsAre("True", "False", "y", "true", "2020-01-31"));
+  // Map keys as PyYAML reads them: 010 is octal 8; a quoted "1" is int("1").
+  EXPECT_THAT(ReadYoloNames(dir.Write("keys.yaml", "names:\n  0x0: car\n  '1': bus\n  2: truck\n")),
+              ElementsAre("car", "bus", "truck"));
+  const std::string octal = dir.Write("octal.yaml", "names:\n  0: car\n  010: bus\n");
+  ExpectYoloError([&] { ReadYoloNames(octal); }, octal, "line 2", {"0..8", "missing 1, 2"});
+  // nc: the integer PyYAML reads; a quoted "2" is not 2 to Ultralytics.
+  EXPECT_THAT(ReadYoloNames(dir.Write("nc.yaml", "nc: 0x2\nnames: [car, bus]\n")), ElementsAre("car", "bus"));
+  const std::string nc = dir.Write("nc_quoted.yaml", "nc: '2'\nnames: [car, bus]\n");
+  ExpectYoloError([&] { ReadYoloNames(nc); }, nc, "line 1", {"nc:", "2 names"});
+  // A byte-order mark, CR LF and a carriage return alone end lines as in PyYAML.
+  EXPECT_THAT(ReadYoloNames(dir.Write("bom.yaml", "\xEF\xBB\xBFnames:\r\n- car\r- 'bus'\r\n")),
+              ElementsAre("car", "bus"));
+  // Block scalars without keep or indentation indicators, anchors and aliases.
+  EXPECT_THAT(ReadYoloNames(dir.Write("block.yaml", "a: &n car\nnames:\n- *n\n- |-\n  bus\n- >\n  big\n  truck\n")),
+              ElementsAre("car", "bus", "big truck\n"));
+}
+
+// What yaml-cpp would read otherwise than PyYAML (or PyYAML refuses) is
+// refused with its place.
+TEST(YoloNamesTest, DataYamlRefusedWherePyYamlReadsItOtherwise) {
+  ScratchDir dir;
+  const auto refused = [&](const std::string& name, const std::string& text, const std::string& where,
+                           const std::vector<std::string>& expected) {
+    const std::string path = dir.Write(name, text);
+    ExpectYoloError([&] { ReadYoloNames(path); }, path, where, expected);
+  };
+  refused("tab.yaml", "names:\n-\tcar\n", "line 2, column 2", {"a tab character"});
+  refused("nel.yaml", "names: [ca\xC2\x85r]\n", "line 1, column 11", {"U+0085"});
+  refused("control.yaml", "names: [ca\x01r]\n", "line 1, column 11", {"control character"});
+  refused("not_utf8.yaml", "names: [ca\xFFr]\n", "line 1, column 11", {"not UTF-8"});
+  refused("directive.yaml", "%YAML 1.1\n---\nnames: [car]\n", "line 1, column 1", {"directive"});
+  refused("two_documents.yaml", "names: [car]\n---\nnames: [bus]\n", "line 2", {"a second YAML document"});
+  refused("leading_comma.yaml", ",'names':\n- car\n", "line 1", {"a second YAML document"});
+  refused("tag.yaml", "names: [!!float 1, bus]\n", "line 1, column 9", {"the tag"});
+  refused("local_tag.yaml", "names: [car]\nx: !foo 1\n", "line 2, column 4", {"the tag \"!foo\""});
+  refused("non_specific.yaml", "names: [! yes, bus]\n", "line 1, column 9", {"non-specific tag"});
+  refused("anchor.yaml", "names: [&a.b car, bus]\n", "line 1, column 9", {"the anchor \"a.b\""});
+  refused("anchor_twice.yaml", "names: [&a car, &a bus]\n", "line 1, column 17", {"\"a\" is given twice"});
+  refused("null_name.yaml", "names: [car, ~]\n", "line 1", {"names[1] is empty", "None"});
+  refused("timestamp.yaml", "names: [car, 2001-12-14t21:59:43.10-05:00]\n", "line 1", {"names[1]", "date and time"});
+  refused("bad_date.yaml", "names: [car]\nday: 2020-02-30\n", "line 2, column 6", {"as a date"});
+  refused("value.yaml", "names: [car, =]\n", "line 1, column 14", {"plain ="});
+  refused("merge.yaml", "base: &b {names: [car]}\n<<: *b\n", "line 2, column 1", {"plain <<"});
+  refused("list_key.yaml", "names: [car]\n? [a]\n: b\n", "line 2, column 3", {"a list or a map as a key"});
+  refused("empty_key.yaml", "names: [car]\n: b\n", "line 2, column 1", {"an empty key"});
+  refused("no_colon.yaml", "names: [car]\nnc 1\n", "line 2, column 1", {"\"nc 1\" is a key without ':'"});
+  refused("indent.yaml", "names:\n[car]\n", "line 2, column 1", {"not indented past its key"});
+  refused("explicit_key.yaml", "?\nnames\n: [car]\n", "line 2, column 1", {"explicit key"});
+  refused("unclosed.yaml", "names: [car]\nx: \"bus\n", "line 2, column 4", {"never closed"});
+  refused("keep.yaml", "names:\n- |+\n  car\n\n", "line 2, column 3", {"names[0]", "keep (+)"});
+  refused("indicator.yaml", "names:\n - >1\n    car\n", "line 2, column 4", {"names[0]", "indentation"});
+  refused("escape.yaml", "names: [\"car\\N\"]\n", "line 1, column 9", {"names[0]", "\\N"});
+  refused("float_key.yaml", "names:\n  0.0: car\n", "line 2", {"class indices", "\"0.0\""});
+}
+
 TEST(YoloNamesTest, ClassesTxt) {
   ScratchDir dir;
   EXPECT_THAT(ReadYoloNames(dir.Write("classes.txt", "truck\ncar\nbus\n")), ElementsAre("truck", "car", "bus"));

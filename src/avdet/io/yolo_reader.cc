@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -11,12 +12,15 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <filesystem>
 #include <fstream>
 #include <optional>
+#include <regex>
+#include <sstream>
 #include <string_view>
 #include <system_error>
 #include <thread>
@@ -392,15 +396,494 @@ std::string MarkWhere(const YAML::Mark& mark, bool with_column) {
   return where;
 }
 
+// ---- PyYAML's reading of a data.yaml ----
+//
+// Ultralytics reads data.yaml with PyYAML's yaml.safe_load: YAML 1.1, where
+// yaml-cpp parses YAML 1.2. A file is read only where both parse it alike
+// and the names are PyYAML's str() of its values; anything else is refused.
+
+// What PyYAML's SafeLoader makes of a plain (unquoted, untagged) scalar: its
+// implicit resolvers (bool, int, float, null, timestamp, merge, value), and
+// Python's str() of the value.
+enum class Yaml11Kind { kStr, kInt, kFloat, kBool, kNull, kDate, kTimestamp, kRefused };
+
+struct Yaml11Value {
+  Yaml11Kind kind = Yaml11Kind::kStr;
+  std::string text;           // str(value); for kRefused, why
+  std::optional<long long> integer;  // a kInt's value, where it fits
+};
+
+// Python's repr() of a float: the shortest digits that round-trip, in
+// positional notation for exponents -4..15, else d.ddde+XX.
+std::string PythonFloatRepr(double x) {
+  if (std::isnan(x)) return "nan";
+  if (std::isinf(x)) return x < 0 ? "-inf" : "inf";
+  if (x == 0) return std::signbit(x) ? "-0.0" : "0.0";
+  char buf[64];
+  const auto end = std::to_chars(buf, buf + sizeof buf, std::fabs(x), std::chars_format::scientific).ptr;
+  const std::string_view sci(buf, static_cast<size_t>(end - buf));
+  const size_t e = sci.find('e');
+  std::string digits;
+  for (char c : sci.substr(0, e)) {
+    if (c != '.') digits.push_back(c);
+  }
+  int exponent = 0;
+  std::from_chars(sci.data() + e + 1 + (sci[e + 1] == '+' ? 1 : 0), sci.data() + sci.size(), exponent);
+  const int point = exponent + 1;  // digits[0..point) before the point
+  std::string out = x < 0 ? "-" : "";
+  if (point <= -4 || point > 16) {
+    out += digits.substr(0, 1);
+    if (digits.size() > 1) out += "." + digits.substr(1);
+    char exp_text[16];
+    std::snprintf(exp_text, sizeof exp_text, "e%c%02d", exponent < 0 ? '-' : '+', std::abs(exponent));
+    out += exp_text;
+  } else if (point <= 0) {
+    out += "0." + std::string(static_cast<size_t>(-point), '0') + digits;
+  } else if (static_cast<size_t>(point) >= digits.size()) {
+    out += digits + std::string(static_cast<size_t>(point) - digits.size(), '0') + ".0";
+  } else {
+    out += digits.substr(0, static_cast<size_t>(point)) + "." + digits.substr(static_cast<size_t>(point));
+  }
+  return out;
+}
+
+// A date (and time) PyYAML's construct_yaml_timestamp accepts: Python's
+// datetime ranges.
+bool IsValidYaml11Timestamp(const std::smatch& m) {
+  const auto number = [&](int group) { return std::atoi(m[group].str().c_str()); };
+  const int year = number(1), month = number(2), day = number(3);
+  if (year < 1 || month < 1 || month > 12 || day < 1) return false;
+  static constexpr int kDays[] = {31, 29, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
+  const bool leap = (year % 4 == 0 && year % 100 != 0) || year % 400 == 0;
+  if (day > kDays[month - 1] || (month == 2 && day == 29 && !leap)) return false;
+  if (!m[4].matched) return true;
+  if (number(4) > 23 || number(5) > 59 || number(6) > 59) return false;
+  return !m[8].matched || number(8) <= 23;
+}
+
+Yaml11Value ResolveYaml11Plain(const std::string& text) {
+  static const std::regex kBool("yes|Yes|YES|no|No|NO|true|True|TRUE|false|False|FALSE|on|On|ON|off|Off|OFF");
+  static const std::regex kInt(
+      "[-+]?0b[0-1_]+|[-+]?0[0-7_]+|[-+]?(?:0|[1-9][0-9_]*)|[-+]?0x[0-9a-fA-F_]+|[-+]?[1-9][0-9_]*(?::[0-5]?[0-9])+");
+  static const std::regex kFloat(
+      "[-+]?(?:[0-9][0-9_]*)\\.[0-9_]*(?:[eE][-+][0-9]+)?|\\.[0-9_]+(?:[eE][-+][0-9]+)?"
+      "|[-+]?[0-9][0-9_]*(?::[0-5]?[0-9])+\\.[0-9_]*|[-+]?\\.(?:inf|Inf|INF)|\\.(?:nan|NaN|NAN)");
+  static const std::regex kNull("~|null|Null|NULL|");
+  static const std::regex kTimestamp(
+      "([0-9]{4})-([0-9]{1,2})-([0-9]{1,2})"
+      "(?:(?:[Tt]|[ ]+)([0-9]{1,2}):([0-9]{2}):([0-9]{2})(?:\\.[0-9]*)?(?:[ ]*(?:Z|([-+])([0-9]{1,2})(?::[0-9]{2})?))?)?");
+  Yaml11Value value;
+  value.text = text;
+  // Only short scalars can be anything but a string; a long one of number
+  // characters is refused rather than converted (std::regex recurses).
+  if (text.size() > 256) {
+    if (text.find_first_not_of("0123456789_:.+-eEbxabcdefABCDEF") == std::string::npos) {
+      return {Yaml11Kind::kRefused, "a number too long to convert as PyYAML does", std::nullopt};
+    }
+    return value;
+  }
+  if (text == "<<" || text == "=") {
+    return {Yaml11Kind::kRefused, "PyYAML's safe_load cannot read a plain " + text + "; quote it", std::nullopt};
+  }
+  if (std::regex_match(text, kNull)) return {Yaml11Kind::kNull, "None", std::nullopt};
+  if (std::regex_match(text, kBool)) {
+    const char c = text[0];
+    const bool truth = c == 'y' || c == 'Y' || c == 't' || c == 'T' || text == "on" || text == "On" || text == "ON";
+    return {Yaml11Kind::kBool, truth ? "True" : "False", std::nullopt};
+  }
+  std::string bare;  // without underscores and sign, as construct_yaml_int/float
+  for (char c : text) {
+    if (c != '_') bare.push_back(c);
+  }
+  const bool negative = !bare.empty() && bare[0] == '-';
+  if (!bare.empty() && (bare[0] == '-' || bare[0] == '+')) bare.erase(0, 1);
+  if (std::regex_match(text, kInt)) {
+    unsigned __int128 magnitude = 0;
+    bool fits = true;
+    const auto add_digits = [&](std::string_view digits, unsigned base, unsigned __int128* out) {
+      if (digits.empty()) return false;
+      unsigned __int128 v = 0;
+      for (char c : digits) {
+        const unsigned d = c >= 'a' ? static_cast<unsigned>(c - 'a' + 10)
+                           : c >= 'A' ? static_cast<unsigned>(c - 'A' + 10)
+                                      : static_cast<unsigned>(c - '0');
+        v = v * base + d;
+        if (v > (static_cast<unsigned __int128>(1) << 64)) fits = false;
+        if (!fits) return true;
+      }
+      *out = v;
+      return true;
+    };
+    bool ok = true;
+    std::string python;
+    if (bare == "0") {
+      magnitude = 0;
+    } else if (bare.starts_with("0b")) {
+      ok = add_digits(std::string_view(bare).substr(2), 2, &magnitude);
+    } else if (bare.starts_with("0x")) {
+      ok = add_digits(std::string_view(bare).substr(2), 16, &magnitude);
+    } else if (bare[0] == '0') {
+      ok = add_digits(bare, 8, &magnitude);
+    } else if (bare.find(':') != std::string::npos) {
+      size_t from = 0;
+      while (fits) {
+        const size_t to = bare.find(':', from);
+        unsigned __int128 part = 0;
+        add_digits(std::string_view(bare).substr(from, to == std::string::npos ? std::string::npos : to - from), 10,
+                   &part);
+        magnitude = magnitude * 60 + part;
+        if (magnitude > (static_cast<unsigned __int128>(1) << 64)) fits = false;
+        if (to == std::string::npos) break;
+        from = to + 1;
+      }
+    } else {
+      python = (negative ? "-" : "") + bare;  // decimal: the digits themselves
+      if (bare.size() <= 18) {
+        long long v = 0;
+        std::from_chars(bare.data(), bare.data() + bare.size(), v);
+        value.integer = negative ? -v : v;
+      }
+      return {Yaml11Kind::kInt, python, value.integer};
+    }
+    if (!ok) return {Yaml11Kind::kRefused, "PyYAML cannot convert " + text + " to an integer", std::nullopt};
+    if (!fits) return {Yaml11Kind::kRefused, "an integer too large to convert as PyYAML does", std::nullopt};
+    char digits[48];
+    char* p = digits + sizeof digits;
+    unsigned __int128 m = magnitude;
+    do {
+      *--p = static_cast<char>('0' + static_cast<int>(m % 10));
+      m /= 10;
+    } while (m != 0);
+    python = (negative && magnitude != 0 ? "-" : "") + std::string(p, digits + sizeof digits);
+    if (magnitude < (static_cast<unsigned __int128>(1) << 62)) {
+      value.integer = static_cast<long long>(magnitude) * (negative ? -1 : 1);
+    }
+    return {Yaml11Kind::kInt, python, value.integer};
+  }
+  if (std::regex_match(text, kFloat)) {
+    std::string lower = bare;
+    for (char& c : lower) c = static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
+    const auto python_float = [](const std::string& digits, double* out) {
+      if (digits.empty()) return false;
+      char* end = nullptr;
+      *out = std::strtod(digits.c_str(), &end);
+      return end == digits.c_str() + digits.size();
+    };
+    double x = 0;
+    if (lower == ".inf") {
+      x = HUGE_VAL;
+    } else if (lower == ".nan") {
+      x = std::nan("");
+    } else if (lower.find(':') != std::string::npos) {
+      std::vector<std::string> parts;
+      size_t from = 0;
+      for (;;) {
+        const size_t to = lower.find(':', from);
+        parts.push_back(lower.substr(from, to == std::string::npos ? std::string::npos : to - from));
+        if (to == std::string::npos) break;
+        from = to + 1;
+      }
+      double base = 1;
+      for (size_t k = parts.size(); k-- > 0;) {
+        double part = 0;
+        if (!python_float(parts[k], &part)) {
+          return {Yaml11Kind::kRefused, "PyYAML cannot convert " + text + " to a number", std::nullopt};
+        }
+        x += part * base;
+        base *= 60;
+      }
+    } else if (!python_float(lower, &x)) {
+      return {Yaml11Kind::kRefused, "PyYAML cannot convert " + text + " to a number", std::nullopt};
+    }
+    return {Yaml11Kind::kFloat, PythonFloatRepr(negative ? -x : x), std::nullopt};
+  }
+  if (std::smatch m; std::regex_match(text, m, kTimestamp)) {
+    if (!IsValidYaml11Timestamp(m)) {
+      return {Yaml11Kind::kRefused, "PyYAML reads " + text + " as a date and cannot convert it", std::nullopt};
+    }
+    const bool date_only = !m[4].matched && m[2].length() == 2 && m[3].length() == 2;
+    if (!m[4].matched && !date_only) return value;  // 2020-1-1 matches only the long form: a string
+    return {date_only ? Yaml11Kind::kDate : Yaml11Kind::kTimestamp, text, std::nullopt};
+  }
+  return value;
+}
+
+// The characters and lines PyYAML reads otherwise than yaml-cpp, or refuses:
+// bytes that are not UTF-8; control characters (PyYAML's "unacceptable
+// character"), U+FFFE and U+FFFF; the YAML 1.1 line breaks U+0085, U+2028
+// and U+2029 (yaml-cpp reads them as text); tabs (PyYAML refuses them as
+// indentation and separation, yaml-cpp does not); directives (a line
+// starting with %). A carriage return alone becomes a line feed, the line
+// break PyYAML reads it as.
+// The UTF-8 sequence at text[i]: its length (0 where it is not UTF-8) and
+// code point.
+int Utf8Sequence(std::string_view text, size_t i, uint32_t* code) {
+  const unsigned char c = static_cast<unsigned char>(text[i]);
+  if (c < 0x80) {
+    *code = c;
+    return 1;
+  }
+  const int length = c >= 0xf0 && c <= 0xf4 ? 4 : c >= 0xe0 && c < 0xf0 ? 3 : c >= 0xc2 && c < 0xe0 ? 2 : 0;
+  if (length == 0 || i + static_cast<size_t>(length) > text.size()) return 0;
+  uint32_t value = length == 2 ? c & 0x1fu : length == 3 ? c & 0x0fu : c & 0x07u;
+  for (int k = 1; k < length; ++k) {
+    const unsigned char next = static_cast<unsigned char>(text[i + static_cast<size_t>(k)]);
+    if ((next & 0xc0) != 0x80) return 0;
+    value = (value << 6) | (next & 0x3fu);
+  }
+  if ((length == 3 && value < 0x800) || (length == 4 && (value < 0x10000 || value > 0x10ffff)) ||
+      (value >= 0xd800 && value <= 0xdfff)) {
+    return 0;
+  }
+  *code = value;
+  return length;
+}
+
+bool IsUtf8(std::string_view text) {
+  uint32_t code = 0;
+  for (size_t i = 0; i < text.size();) {
+    const int length = Utf8Sequence(text, i, &code);
+    if (length == 0) return false;
+    i += static_cast<size_t>(length);
+  }
+  return true;
+}
+
+void CheckYaml11Text(const std::string& path, std::string& text) {
+  int line = 1;
+  size_t line_start = 0;
+  const auto refuse = [&](size_t at, const std::string& what) {
+    throw InputError(path, "line " + std::to_string(line) + ", column " + std::to_string(at - line_start + 1), what);
+  };
+  for (size_t i = 0; i < text.size();) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c == '\r' && (i + 1 >= text.size() || text[i + 1] != '\n')) {
+      // A line ending of a carriage return alone, a line break to PyYAML
+      // and not always to yaml-cpp: a line feed to both.
+      text[i] = '\n';
+    }
+    if (text[i] == '\n') {
+      ++line;
+      line_start = ++i;
+      continue;
+    }
+    if (c == '%' && i == line_start) {
+      refuse(i, "a YAML directive (%...); a data.yaml is read without directives");
+    }
+    if (c == '\t') {
+      refuse(i, "a tab character; PyYAML (Ultralytics) refuses tabs in indentation and between tokens, so a data.yaml "
+                "is read without them (indent with spaces; write \\t inside double quotes)");
+    }
+    if (c < 0x80) {
+      if ((c < 0x20 && c != '\r') || c == 0x7f) {
+        refuse(i, "a control character (byte " + std::to_string(c) + "); PyYAML refuses it");
+      }
+      ++i;
+      continue;
+    }
+    uint32_t code = 0;
+    const int length = Utf8Sequence(text, i, &code);
+    if (length == 0) refuse(i, "a byte that is not UTF-8; PyYAML (Ultralytics) reads data.yaml as UTF-8");
+    if (code == 0x85 || code == 0x2028 || code == 0x2029) {
+      refuse(i, "a YAML 1.1 line break (U+0085, U+2028 or U+2029) that yaml-cpp would read as text; "
+                "write it as an escape inside double quotes");
+    }
+    if ((code >= 0x80 && code < 0xa0) || code == 0xfffe || code == 0xffff) {
+      refuse(i, "a control character (U+" + std::to_string(code) + "); PyYAML refuses it");
+    }
+    i += static_cast<size_t>(length);
+  }
+}
+
+// Every node of the document as PyYAML's safe_load would build it: no tag
+// but !!str, !!seq and !!map (and the non-specific !), no collection as a
+// mapping key (unhashable in Python), no plain scalar PyYAML cannot
+// construct (an invalid date, << or =). Aliases are followed, to a budget.
+// Where a scalar's text starts: past its tag and anchor (yaml-cpp's mark
+// is at the first of them).
+size_t ScalarContentStart(std::string_view text, const YAML::Mark& mark) {
+  size_t at = mark.pos >= 0 ? static_cast<size_t>(mark.pos) : text.size();
+  while (at < text.size() && (text[at] == '!' || text[at] == '&')) {
+    at = std::min(text.find_first_of(" \r\n", at), text.size());
+    at = std::min(text.find_first_not_of(" \r\n", at), text.size());
+  }
+  return at;
+}
+
+// Whether the quoted scalar opening at text[at] closes: yaml-cpp ends one
+// that never closes at the end of the file, PyYAML refuses it.
+bool QuotedScalarCloses(std::string_view text, size_t at) {
+  const char quote = text[at];
+  for (size_t i = at + 1; i < text.size(); ++i) {
+    if (quote == '"' && text[i] == '\\') {
+      ++i;  // an escaped character
+    } else if (text[i] == quote) {
+      if (quote == '\'' && i + 1 < text.size() && text[i + 1] == '\'') {
+        ++i;  // '' inside single quotes
+      } else {
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
+// The parser's events, where they differ from PyYAML's: one document
+// only; anchor names of letters, digits, - and _ (yaml-cpp takes more),
+// each given once.
+class Yaml11AnchorCheck : public YAML::EventHandler {
+ public:
+  explicit Yaml11AnchorCheck(const std::string& path) : path_(path) {}
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    if (++documents_ > 1) {
+      throw InputError(path_, MarkWhere(mark, false),
+                       "a second YAML document (or a line yaml-cpp reads as one); PyYAML reads a data.yaml of one "
+                       "document");
+    }
+    seen_.clear();  // anchors are per document
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+  void OnAnchor(const YAML::Mark& mark, const std::string& name) override {
+    const bool ok = !name.empty() && std::all_of(name.begin(), name.end(), [](char c) {
+      return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '-' || c == '_';
+    });
+    if (!ok) {
+      throw InputError(path_, MarkWhere(mark, true),
+                       "the anchor " + Quoted(name) + "; PyYAML reads anchors of letters, digits, - and _ only");
+    }
+    if (!seen_.insert(name).second) {
+      throw InputError(path_, MarkWhere(mark, true),
+                       "the anchor " + Quoted(name) + " is given twice; PyYAML refuses a repeated anchor");
+    }
+  }
+
+ private:
+  const std::string& path_;
+  std::unordered_set<std::string> seen_;
+  int documents_ = 0;
+};
+
+void CheckYaml11Nodes(const std::string& path, const std::string& text, const YAML::Node& root) {
+  constexpr size_t kMaxVisits = 1'000'000;
+  std::vector<YAML::Node> stack{root};
+  size_t visits = 0;
+  while (!stack.empty()) {
+    const YAML::Node node = stack.back();
+    stack.pop_back();
+    if (++visits > kMaxVisits) {
+      throw InputError(path, "", "more than " + std::to_string(kMaxVisits) + " YAML nodes (through aliases)");
+    }
+    const std::string& tag = node.Tag();
+    const auto refuse_tag = [&] {
+      throw InputError(path, MarkWhere(node.Mark(), true),
+                       "the tag " + Quoted(tag) + "; a data.yaml is read with no tag but !!str, !!seq and !!map");
+    };
+    switch (node.Type()) {
+      case YAML::NodeType::Scalar:
+        if (tag == "!" && node.Mark().pos >= 0 && static_cast<size_t>(node.Mark().pos) < text.size() &&
+            text[static_cast<size_t>(node.Mark().pos)] == '!') {
+          // PyYAML resolves `! x` (quoted too) as if plain, YAML as a string.
+          throw InputError(path, MarkWhere(node.Mark(), true),
+                           "the non-specific tag !, which PyYAML and yaml-cpp read differently");
+        }
+        if (const size_t at = ScalarContentStart(text, node.Mark());
+            tag != "?" && at < text.size() && (text[at] == '"' || text[at] == '\'') && !QuotedScalarCloses(text, at)) {
+          throw InputError(path, MarkWhere(node.Mark(), true),
+                           "a quoted name or value is never closed (no " + std::string(1, text[at]) +
+                               " before the end)");
+        }
+        if (tag == "?") {
+          const Yaml11Value value = ResolveYaml11Plain(node.Scalar());
+          if (value.kind == Yaml11Kind::kRefused) throw InputError(path, MarkWhere(node.Mark(), true), value.text);
+        } else if (tag != "!" && tag != "tag:yaml.org,2002:str") {
+          refuse_tag();
+        }
+        break;
+      case YAML::NodeType::Sequence:
+        if (tag != "?" && tag != "tag:yaml.org,2002:seq") refuse_tag();
+        for (const auto& item : node) stack.push_back(item);
+        break;
+      case YAML::NodeType::Map:
+        if (tag != "?" && tag != "tag:yaml.org,2002:map") refuse_tag();
+        for (const auto& entry : node) {
+          const YAML::Mark key = entry.first.Mark();
+          const YAML::Mark value = entry.second.Mark();
+          if (entry.first.IsSequence() || entry.first.IsMap()) {
+            throw InputError(path, MarkWhere(key, true), "a list or a map as a key (PyYAML cannot read it)");
+          }
+          if (entry.first.IsNull()) {
+            throw InputError(path, MarkWhere(key, true), "an empty key (PyYAML refuses it in most places)");
+          }
+          // An explicit key (`? names`): on the line of its ?.
+          bool explicit_key = false;
+          for (size_t at = key.pos > 0 ? static_cast<size_t>(key.pos) : 0, newline = 0; at-- > 0;) {
+            if (text[at] == ' ') continue;
+            if (text[at] == '\n' || text[at] == '\r') {
+              ++newline;
+              continue;
+            }
+            explicit_key = text[at] == '?';
+            if (explicit_key && newline > 0) {
+              throw InputError(path, MarkWhere(key, true), "an explicit key (?) that starts on a later line than its ?");
+            }
+            break;
+          }
+          // In a block mapping a value on a later line is indented past its
+          // key (a block list may start at the key's column): PyYAML
+          // refuses the rest, yaml-cpp not always.
+          if (node.Style() == YAML::EmitterStyle::Block && !explicit_key && !entry.second.IsNull() &&
+              value.line > key.line &&
+              value.column <= key.column &&
+              !(entry.second.IsSequence() && entry.second.Style() == YAML::EmitterStyle::Block &&
+                value.column == key.column)) {
+            throw InputError(path, MarkWhere(value, true),
+                             "the value of " + Quoted(entry.first.Scalar()) + " is not indented past its key");
+          }
+          if (entry.second.IsNull() && value.pos == key.pos) {
+            // yaml-cpp reads `nc 1` in a block mapping as a key with no
+            // value; PyYAML refuses it.
+            throw InputError(path, MarkWhere(key, true), Quoted(entry.first.Scalar()) + " is a key without ':'");
+          }
+          stack.push_back(entry.first);
+          stack.push_back(entry.second);
+        }
+        break;
+      default:
+        if (!tag.empty() && tag != "?") refuse_tag();
+        break;
+    }
+  }
+}
+
 std::vector<std::string> ReadYamlNames(const std::string& path) {
   std::string text;
   ReadTextFile(path, "an Ultralytics data.yaml", &text);
+  // A byte-order mark (which PyYAML skips) off, so that yaml-cpp's marks
+  // are offsets into `text`.
+  if (text.starts_with("\xEF\xBB\xBF")) text.erase(0, 3);
+  CheckYaml11Text(path, text);
   YAML::Node root;
   try {
+    // The events first: anchors, and one document only (PyYAML refuses a
+    // second; yaml-cpp's LoadAll never ends on some inputs, such as a
+    // leading comma, which start document after document).
+    std::istringstream stream(text);
+    YAML::Parser parser(stream);
+    Yaml11AnchorCheck events(path);
+    while (parser.HandleNextDocument(events)) {
+    }
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw InputError(path, MarkWhere(e.mark, true), "malformed YAML: " + e.msg);
   }
+  CheckYaml11Nodes(path, text, root);
   if (!root.IsMap()) throw InputError(path, MarkWhere(root.Mark(), false), "expected a YAML mapping holding names:");
   // A key twice: yaml-cpp would take the first, PyYAML (Ultralytics) the
   // last; refused rather than read unlike Ultralytics.
@@ -424,33 +907,43 @@ std::vector<std::string> ReadYamlNames(const std::string& path) {
   // scalar that is never closed at the end of the file (PyYAML refuses it),
   // so a quoted name's closing quote is looked for here.
   const auto name_of = [&](const YAML::Node& node, const std::string& what) {
+    if (node.IsNull()) {
+      throw InputError(path, MarkWhere(node.Mark(), false),
+                       what + " is empty (PyYAML would read the name None); expected a name");
+    }
     if (!node.IsScalar()) {
       throw InputError(path, MarkWhere(node.Mark(), false), what + " must be a name (a YAML scalar)");
     }
-    const size_t at = node.Mark().pos >= 0 ? static_cast<size_t>(node.Mark().pos) : text.size();
-    if (node.Tag() == "!" && at < text.size() && (text[at] == '"' || text[at] == '\'')) {
-      const char quote = text[at];
-      bool closed = false;
-      for (size_t i = at + 1; i < text.size() && !closed; ++i) {
-        if (quote == '"' && text[i] == '\\') {
-          ++i;  // an escaped character
-        } else if (text[i] == quote) {
-          if (quote == '\'' && i + 1 < text.size() && text[i + 1] == '\'') {
-            ++i;  // '' inside single quotes
-          } else {
-            closed = true;
-          }
-        }
-      }
-      if (!closed) {
+    const size_t at = ScalarContentStart(text, node.Mark());
+    if (at < text.size() && (text[at] == '|' || text[at] == '>')) {
+      const size_t header_end = std::min(text.find_first_of(" #\r\n", at), text.size());
+      if (text.find_first_of("+123456789", at) < header_end) {
         throw InputError(path, MarkWhere(node.Mark(), true),
-                         what + ": the quoted name is never closed (no " + std::string(1, quote) + " before the end)");
+                         what + ": a block scalar with a keep (+) or indentation (1-9) indicator, which yaml-cpp "
+                                "and PyYAML read differently; write the name on its line, quoted where needed");
       }
     }
     if (node.Scalar().find('\0') != std::string::npos) {
       throw InputError(path, MarkWhere(node.Mark(), false), what + ": a name cannot hold a NUL character");
     }
-    return node.Scalar();
+    if (!IsUtf8(node.Scalar())) {
+      // yaml-cpp writes the escapes \N and \_ as single bytes.
+      throw InputError(path, MarkWhere(node.Mark(), true),
+                       what + ": an escape yaml-cpp does not decode to UTF-8 (\\N, \\_); write the character itself");
+    }
+    if (node.Tag() != "?") return node.Scalar();  // quoted or !!str: a string as written
+    // Plain: str() of what PyYAML makes of it (1.50 is "1.5", yes "True").
+    Yaml11Value value = ResolveYaml11Plain(node.Scalar());
+    if (value.kind == Yaml11Kind::kNull) {
+      throw InputError(path, MarkWhere(node.Mark(), false),
+                       what + " is empty (PyYAML would read the name None); expected a name");
+    }
+    if (value.kind == Yaml11Kind::kTimestamp) {
+      throw InputError(path, MarkWhere(node.Mark(), false),
+                       what + ": PyYAML reads " + Quoted(node.Scalar()) +
+                           " as a date and time, which it writes otherwise; quote the name");
+    }
+    return std::move(value.text);
   };
   std::vector<std::string> out;
   if (names.IsSequence()) {
@@ -467,11 +960,17 @@ std::vector<std::string> ReadYamlNames(const std::string& path) {
       const YAML::Node& key = entry.first;
       const std::string where = MarkWhere(key.Mark(), false);
       const std::string key_text = key.IsScalar() ? key.Scalar() : std::string();
-      const bool digits = !key_text.empty() && key_text.size() <= 9 &&
-                          std::all_of(key_text.begin(), key_text.end(), [](char c) { return c >= '0' && c <= '9'; });
-      int index = 0;
-      if (digits) std::from_chars(key_text.data(), key_text.data() + key_text.size(), index);
-      if (!digits || index >= kMaxYoloClasses) {
+      // The index PyYAML's int() gives: a plain integer as YAML 1.1 reads
+      // it (010 is 8, 0x1f is 31); a quoted one of decimal digits.
+      long long index = -1;
+      if (key.IsScalar() && key.Tag() == "?") {
+        const Yaml11Value value = ResolveYaml11Plain(key_text);
+        if (value.kind == Yaml11Kind::kInt && value.integer) index = *value.integer;
+      } else if (key.IsScalar() && !key_text.empty() && key_text.size() <= 9 &&
+                 std::all_of(key_text.begin(), key_text.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+        std::from_chars(key_text.data(), key_text.data() + key_text.size(), index);
+      }
+      if (index < 0 || index >= kMaxYoloClasses) {
         throw InputError(path, where,
                          "names: a map's keys must be class indices 0.." + std::to_string(kMaxYoloClasses - 1) +
                              ", found " + Quoted(key_text));
@@ -506,8 +1005,14 @@ std::vector<std::string> ReadYamlNames(const std::string& path) {
   }
   if (out.empty()) throw InputError(path, names_where, "names: holds no name");
   if (const YAML::Node nc = root["nc"]) {
+    // As Ultralytics compares it: the integer PyYAML reads (a plain one).
     const std::string nc_text = nc.IsScalar() ? nc.Scalar() : std::string();
-    if (nc_text != std::to_string(out.size())) {
+    std::optional<long long> count;
+    if (nc.IsScalar() && nc.Tag() == "?") {
+      const Yaml11Value value = ResolveYaml11Plain(nc_text);
+      if (value.kind == Yaml11Kind::kInt) count = value.integer;
+    }
+    if (count != static_cast<long long>(out.size())) {
       throw InputError(path, MarkWhere(nc.Mark(), false),
                        "nc: " + Quoted(nc_text) + " does not match the " + std::to_string(out.size()) +
                            " names");
