@@ -178,6 +178,17 @@ if(Python3_Interpreter_FOUND)
            COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check-unity-names.py ${CMAKE_BINARY_DIR})
 endif()
 
+# The data.yaml names avdet reads against PyYAML's (Ultralytics'), over seeded
+# variants; skipped (77) where Debian's python3-yaml is not installed.
+add_executable(yolo_names_driver io/yolo_names_driver.cc)
+target_link_libraries(yolo_names_driver PRIVATE avdet::avdet)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME YoloNames.DataYamlReadAsPyYAMLReadsIt
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check-yaml-names.py
+                   $<TARGET_FILE:yolo_names_driver> --variants 3000 --seed 26)
+  set_tests_properties(YoloNames.DataYamlReadAsPyYAMLReadsIt PROPERTIES LABELS end-to-end SKIP_RETURN_CODE 77)
+endif()
+
 # cmake --install and find_package(avdet) from another project (not under
 # the sanitizers: the installed static libraries would need the consumer to
 # link the sanitizer runtimes too).
