@@ -588,6 +588,7 @@ TEST(YoloNamesTest, DataYamlRefusedWherePyYamlReadsItOtherwise) {
   refused("tag.yaml", "names: [!!float 1, bus]\n", "line 1, column 9", {"the tag"});
   refused("local_tag.yaml", "names: [car]\nx: !foo 1\n", "line 2, column 4", {"the tag \"!foo\""});
   refused("non_specific.yaml", "names: [! yes, bus]\n", "line 1, column 9", {"non-specific tag"});
+  refused("non_specific_anchored.yaml", "names: [&a ! 'yes', bus]\n", "line 1, column 9", {"non-specific tag"});
   refused("anchor.yaml", "names: [&a.b car, bus]\n", "line 1, column 9", {"the anchor \"a.b\""});
   refused("anchor_twice.yaml", "names: [&a car, &a bus]\n", "line 1, column 17", {"\"a\" is given twice"});
   refused("null_name.yaml", "names: [car, ~]\n", "line 1", {"names[1] is empty", "None"});
@@ -604,6 +605,12 @@ TEST(YoloNamesTest, DataYamlRefusedWherePyYamlReadsItOtherwise) {
   refused("keep.yaml", "names:\n- |+\n  car\n\n", "line 2, column 3", {"names[0]", "keep (+)"});
   refused("indicator.yaml", "names:\n - >1\n    car\n", "line 2, column 4", {"names[0]", "indentation"});
   refused("escape.yaml", "names: [\"car\\N\"]\n", "line 1, column 9", {"names[0]", "\\N"});
+  refused("flow_colon.yaml", "names: [car, :30]\n", "line 1, column 14", {"a plain :... inside [] or {}"});
+  EXPECT_THAT(ReadYoloNames(dir.Write("block_colon.yaml", "names:\n- :30\n- ?x\n")), ElementsAre(":30", "?x"));
+  refused("tag_quote.yaml", "names:\n- !\"x a\n- bus\"\n", "line 2, column 3", {"a tag with a character"});
+  refused("tag_comma.yaml", "names: [!,x, bus]\n", "line 1, column 9", {"a tag with a character"});
+  refused("block_header.yaml", "names:\n- |#c\n- bus\n", "line 2, column 3", {"block scalar header"});
+  refused("empty_entry.yaml", "names: [car, , bus]\n", "line 1, column 14", {"an empty entry"});
   refused("float_key.yaml", "names:\n  0.0: car\n", "line 2", {"class indices", "\"0.0\""});
 }
 

@@ -474,6 +474,10 @@ Yaml11Value ResolveYaml11Plain(const std::string& text) {
       "(?:(?:[Tt]|[ ]+)([0-9]{1,2}):([0-9]{2}):([0-9]{2})(?:\\.[0-9]*)?(?:[ ]*(?:Z|([-+])([0-9]{1,2})(?::[0-9]{2})?))?)?");
   Yaml11Value value;
   value.text = text;
+  // PyYAML's resolvers by first character: anything else is a string.
+  if (!text.empty() && std::string_view("yYnNtTfFoO-+0123456789.~<=").find(text[0]) == std::string_view::npos) {
+    return value;
+  }
   // Only short scalars can be anything but a string; a long one of number
   // characters is refused rather than converted (std::regex recurses).
   if (text.size() > 256) {
@@ -710,6 +714,37 @@ size_t ScalarContentStart(std::string_view text, const YAML::Mark& mark) {
   return at;
 }
 
+// Whether a node's properties (its tag and anchor) hold the non-specific
+// tag `!`.
+bool HasNonSpecificTag(std::string_view text, const YAML::Mark& mark) {
+  size_t at = mark.pos >= 0 ? static_cast<size_t>(mark.pos) : text.size();
+  while (at < text.size() && (text[at] == '!' || text[at] == '&')) {
+    const size_t end = std::min(text.find_first_of(" \r\n", at), text.size());
+    if (end == at + 1 && text[at] == '!') return true;
+    at = std::min(text.find_first_not_of(" \r\n", end), text.size());
+  }
+  return false;
+}
+
+// A tag of a node's properties with a character PyYAML's tags cannot hold,
+// or a flow indicator (, [ ]) that they can: yaml-cpp ends a tag at either
+// and reads on (`!"x` is ! and a quoted "x, `[!,x]` is ! and x).
+bool HasUnreadableTag(std::string_view text, const YAML::Mark& mark) {
+  static constexpr std::string_view kTagCharacters =
+      "0123456789ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz-;/?:@&=+$_.!~*'()%";
+  size_t at = mark.pos >= 0 ? static_cast<size_t>(mark.pos) : text.size();
+  while (at < text.size() && (text[at] == '!' || text[at] == '&')) {
+    const size_t end = std::min(text.find_first_of(" \r\n", at), text.size());
+    if (text[at] == '!') {
+      std::string_view tag = text.substr(at, end - at);
+      if (tag.starts_with("!<") && tag.ends_with(">")) tag = tag.substr(2, tag.size() - 3);
+      if (tag.find_first_not_of(kTagCharacters) != std::string_view::npos) return true;
+    }
+    at = std::min(text.find_first_not_of(" \r\n", end), text.size());
+  }
+  return false;
+}
+
 // Whether the quoted scalar opening at text[at] closes: yaml-cpp ends one
 // that never closes at the end of the file, PyYAML refuses it.
 bool QuotedScalarCloses(std::string_view text, size_t at) {
@@ -772,10 +807,11 @@ class Yaml11AnchorCheck : public YAML::EventHandler {
 
 void CheckYaml11Nodes(const std::string& path, const std::string& text, const YAML::Node& root) {
   constexpr size_t kMaxVisits = 1'000'000;
-  std::vector<YAML::Node> stack{root};
+  std::vector<std::pair<YAML::Node, bool>> stack{{root, false}};  // (node, inside a flow collection)
   size_t visits = 0;
   while (!stack.empty()) {
-    const YAML::Node node = stack.back();
+    const YAML::Node node = stack.back().first;
+    const bool in_flow = stack.back().second;
     stack.pop_back();
     if (++visits > kMaxVisits) {
       throw InputError(path, "", "more than " + std::to_string(kMaxVisits) + " YAML nodes (through aliases)");
@@ -787,8 +823,19 @@ void CheckYaml11Nodes(const std::string& path, const std::string& text, const YA
     };
     switch (node.Type()) {
       case YAML::NodeType::Scalar:
-        if (tag == "!" && node.Mark().pos >= 0 && static_cast<size_t>(node.Mark().pos) < text.size() &&
-            text[static_cast<size_t>(node.Mark().pos)] == '!') {
+        if (HasUnreadableTag(text, node.Mark())) {
+          throw InputError(path, MarkWhere(node.Mark(), true), "a tag with a character that yaml-cpp and PyYAML read differently (a quote, a comma, a bracket)");
+        }
+        if (const size_t at = ScalarContentStart(text, node.Mark());
+            at < text.size() && (text[at] == '|' || text[at] == '>') && tag != "?") {
+          // A block scalar's header: indicators, then a space or the line end.
+          const size_t after = std::min(text.find_first_not_of("+-0123456789", at + 1), text.size());
+          if (after < text.size() && text[after] != ' ' && text[after] != '\n' && text[after] != '\r') {
+            throw InputError(path, MarkWhere(node.Mark(), true),
+                             "a block scalar header (| or >) not followed by a space or the line end");
+          }
+        }
+        if (tag == "!" && HasNonSpecificTag(text, node.Mark())) {
           // PyYAML resolves `! x` (quoted too) as if plain, YAML as a string.
           throw InputError(path, MarkWhere(node.Mark(), true),
                            "the non-specific tag !, which PyYAML and yaml-cpp read differently");
@@ -799,6 +846,12 @@ void CheckYaml11Nodes(const std::string& path, const std::string& text, const YA
                            "a quoted name or value is never closed (no " + std::string(1, text[at]) +
                                " before the end)");
         }
+        if (const size_t at = ScalarContentStart(text, node.Mark());
+            tag == "?" && in_flow && at < text.size() && (text[at] == ':' || text[at] == '?')) {
+          // PyYAML starts no plain scalar with : or ? inside [] or {}.
+          throw InputError(path, MarkWhere(node.Mark(), true),
+                           "a plain " + std::string(1, text[at]) + "... inside [] or {} (PyYAML refuses it; quote it)");
+        }
         if (tag == "?") {
           const Yaml11Value value = ResolveYaml11Plain(node.Scalar());
           if (value.kind == Yaml11Kind::kRefused) throw InputError(path, MarkWhere(node.Mark(), true), value.text);
@@ -808,7 +861,16 @@ void CheckYaml11Nodes(const std::string& path, const std::string& text, const YA
         break;
       case YAML::NodeType::Sequence:
         if (tag != "?" && tag != "tag:yaml.org,2002:seq") refuse_tag();
-        for (const auto& item : node) stack.push_back(item);
+        for (const auto& item : node) {
+          if (node.Style() == YAML::EmitterStyle::Flow && item.IsNull()) {
+            // `[a, , b]`: an empty entry, which PyYAML refuses (`~` is null).
+            const size_t at = ScalarContentStart(text, item.Mark());
+            if (at >= text.size() || text[at] == ',' || text[at] == ']') {
+              throw InputError(path, MarkWhere(item.Mark(), true), "an empty entry in a [] list (PyYAML refuses it)");
+            }
+          }
+          stack.emplace_back(item, in_flow || node.Style() == YAML::EmitterStyle::Flow);
+        }
         break;
       case YAML::NodeType::Map:
         if (tag != "?" && tag != "tag:yaml.org,2002:map") refuse_tag();
@@ -851,8 +913,8 @@ void CheckYaml11Nodes(const std::string& path, const std::string& text, const YA
             // value; PyYAML refuses it.
             throw InputError(path, MarkWhere(key, true), Quoted(entry.first.Scalar()) + " is a key without ':'");
           }
-          stack.push_back(entry.first);
-          stack.push_back(entry.second);
+          stack.emplace_back(entry.first, in_flow || node.Style() == YAML::EmitterStyle::Flow);
+          stack.emplace_back(entry.second, in_flow || node.Style() == YAML::EmitterStyle::Flow);
         }
         break;
       default:
