@@ -565,6 +565,8 @@ TEST(YoloNamesTest, DataYamlPlainNamesAsPyYamlReadsThem) {
   EXPECT_THAT(ReadYoloNames(dir.Write("bom.yaml", "\xEF\xBB\xBFnames:\r\n- car\r- 'bus'\r\n")),
               ElementsAre("car", "bus"));
   // Block scalars without keep or indentation indicators, anchors and aliases.
+  EXPECT_THAT(ReadYoloNames(dir.Write("verbatim.yaml", "names: [!<tag:yaml.org,2002:str> 1.50, !!str yes]\n")),
+              ElementsAre("1.50", "yes"));
   EXPECT_THAT(ReadYoloNames(dir.Write("block.yaml", "a: &n car\nnames:\n- *n\n- |-\n  bus\n- >\n  big\n  truck\n")),
               ElementsAre("car", "bus", "big truck\n"));
 }

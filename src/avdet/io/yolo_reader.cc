@@ -737,8 +737,13 @@ bool HasUnreadableTag(std::string_view text, const YAML::Mark& mark) {
     const size_t end = std::min(text.find_first_of(" \r\n", at), text.size());
     if (text[at] == '!') {
       std::string_view tag = text.substr(at, end - at);
-      if (tag.starts_with("!<") && tag.ends_with(">")) tag = tag.substr(2, tag.size() - 3);
-      if (tag.find_first_not_of(kTagCharacters) != std::string_view::npos) return true;
+      if (tag.starts_with("!<") && tag.ends_with(">")) {  // verbatim: read to the > by both
+        for (char c : tag.substr(2, tag.size() - 3)) {
+          if (kTagCharacters.find(c) == std::string_view::npos && c != ',' && c != '[' && c != ']') return true;
+        }
+      } else if (tag.find_first_not_of(kTagCharacters) != std::string_view::npos) {
+        return true;
+      }
     }
     at = std::min(text.find_first_not_of(" \r\n", end), text.size());
   }
