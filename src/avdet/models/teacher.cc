@@ -74,6 +74,25 @@ int ResolveThreads(int threads) {
   return std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 64);
 }
 
+namespace {
+
+// `visit(images, spectra)` for the pairs of `set` in order, 64 at a time.
+template <class Visit>
+void ForEachInputBatch(const PairSet& set, Visit&& visit) {
+  const InputOptions& in = set.input;
+  const int64_t k = static_cast<int64_t>(in.channels.size());
+  constexpr size_t kBatch = 64;
+  for (size_t from = 0; from < set.size(); from += kBatch) {
+    std::vector<size_t> rows;
+    for (size_t i = from; i < std::min(set.size(), from + kBatch); ++i) rows.push_back(i);
+    const int64_t n = static_cast<int64_t>(rows.size());
+    visit(Rows(set.images, set.image_floats(), rows, {n, 3, in.image_height, in.image_width}),
+          Rows(set.spectra, set.spec_floats(), rows, {n, k, in.spec_bins, in.spec_frames}));
+  }
+}
+
+}  // namespace
+
 double CalibrationShift(const std::vector<double>& max_logits, const std::vector<int>& labels) {
   if (max_logits.size() != labels.size()) throw std::invalid_argument("CalibrationShift: one label per logit");
   std::vector<std::pair<double, int>> z;
@@ -209,16 +228,10 @@ double Teacher::Train(const PairSet& pairs, const TrainOptions& options,
     // The training pairs' heatmap maxima (no cross Negatives), in batches.
     torch::NoGradGuard no_grad;
     std::vector<double> top;
-    constexpr size_t kBatch = 64;
-    for (size_t from = 0; from < pairs.size(); from += kBatch) {
-      std::vector<size_t> rows;
-      for (size_t i = from; i < std::min(pairs.size(), from + kBatch); ++i) rows.push_back(i);
-      const int64_t n = static_cast<int64_t>(rows.size());
-      const torch::Tensor images = Rows(pairs.images, pairs.image_floats(), rows, {n, 3, in.image_height, in.image_width});
-      const torch::Tensor spectra = Rows(pairs.spectra, pairs.spec_floats(), rows, {n, k, in.spec_bins, in.spec_frames});
+    ForEachInputBatch(pairs, [&](const torch::Tensor& images, const torch::Tensor& spectra) {
       const torch::Tensor m = std::get<0>(net->Logits(images, spectra).flatten(1).max(1)).to(torch::kFloat64).contiguous();
-      top.insert(top.end(), m.data_ptr<double>(), m.data_ptr<double>() + n);
-    }
+      top.insert(top.end(), m.data_ptr<double>(), m.data_ptr<double>() + m.numel());
+    });
     impl_->calibration_shift = CalibrationShift(top, pairs.labels);
     net->bias.data().sub_(impl_->calibration_shift);
   }
@@ -236,14 +249,8 @@ std::vector<cv::Mat> Teacher::Heatmaps(const PairSet& inputs, int threads) const
   torch::NoGradGuard no_grad;
   impl_->net->eval();
   std::vector<cv::Mat> out;
-  const int64_t k = static_cast<int64_t>(in.channels.size());
-  constexpr size_t kBatch = 64;
-  for (size_t from = 0; from < inputs.size(); from += kBatch) {
-    std::vector<size_t> rows;
-    for (size_t i = from; i < std::min(inputs.size(), from + kBatch); ++i) rows.push_back(i);
-    const int64_t n = static_cast<int64_t>(rows.size());
-    const torch::Tensor images = Rows(inputs.images, inputs.image_floats(), rows, {n, 3, in.image_height, in.image_width});
-    const torch::Tensor spectra = Rows(inputs.spectra, inputs.spec_floats(), rows, {n, k, in.spec_bins, in.spec_frames});
+  ForEachInputBatch(inputs, [&](const torch::Tensor& images, const torch::Tensor& spectra) {
+    const int64_t n = images.size(0);
     const torch::Tensor p = torch::sigmoid(impl_->net->Logits(images, spectra)).contiguous();
     if (!torch::isfinite(p).all().item<bool>()) {
       throw InputError(impl_->source.empty() ? "the teacher" : impl_->source, "",
@@ -255,7 +262,7 @@ std::vector<cv::Mat> Teacher::Heatmaps(const PairSet& inputs, int threads) const
       std::copy_n(p[i].data_ptr<float>(), static_cast<size_t>(h) * w, m.ptr<float>());
       out.push_back(m);
     }
-  }
+  });
   return out;
 }
 
