@@ -241,34 +241,6 @@ void AddStage(ScoreResult* out, const char* name, double seconds) {
   out->stage_seconds.emplace_back(name, seconds);
 }
 
-// A warning for each selected class that the ground truth has boxes of and
-// no prediction is named as: the ids are likely read by the wrong source.
-void WarnUnpredictedClasses(const GroundTruthSet& gt, const PredictionSet& preds,
-                            const std::vector<std::string>& classes, const CategoryNames& names,
-                            std::vector<std::string>* warnings) {
-  for (const std::string& name : classes) {
-    const auto label_of = [&](const std::vector<std::string>& class_names) -> int32_t {
-      const auto it = std::find(class_names.begin(), class_names.end(), name);
-      return it == class_names.end() ? kNoLabel : static_cast<int32_t>(it - class_names.begin());
-    };
-    const int32_t gt_label = label_of(gt.class_names), pred_label = label_of(preds.class_names);
-    if (gt_label == kNoLabel) continue;
-    size_t gt_boxes = 0;
-    bool predicted = false;
-    for (size_t i = 0; i < gt.NumImages(); ++i) {
-      for (const Detection& d : gt.BoxesOf(i)) gt_boxes += d.label == gt_label;
-    }
-    for (size_t i = 0; i < preds.NumImages() && !predicted && pred_label != kNoLabel; ++i) {
-      for (const Detection& d : preds.BoxesOf(i)) predicted = predicted || d.label == pred_label;
-    }
-    if (gt_boxes > 0 && !predicted) {
-      warnings->push_back("no prediction is of class \"" + PrintableText(name) + "\" as " + names.description +
-                          " name the ids, while the ground truth has " + std::to_string(gt_boxes) + " box" +
-                          (gt_boxes == 1 ? "" : "es") + " of it; check --pred-categories (docs/formats.md, Classes)");
-    }
-  }
-}
-
 }  // namespace
 
 ScoreResult RunScore(const ScoreOptions& options) {
@@ -330,7 +302,6 @@ ScoreResult RunScore(const ScoreOptions& options) {
   std::vector<Split> splits = options.splits                ? *options.splits
                               : options.splits_path.empty() ? std::vector<Split>{FullSplit()}
                                                             : ReadSplits(options.splits_path);
-  if (names) WarnUnpredictedClasses(gt, preds, options.classes, *names, &out.warnings);
   ScoreResult scored = ScoreSets(std::move(gt_set), preds, std::move(splits), options,
                                  names ? names->description : std::string("nothing"));
   scored.num_predictions_read = out.num_predictions_read;
@@ -385,7 +356,21 @@ ScoreResult ScoreSets(std::shared_ptr<const GroundTruthSet> gt_set, const Predic
     }
     std::vector<std::string> selection = options.classes;
     for (const std::string& name : selection) {
-      if (LabelsOf(gt_names, name).empty() && LabelsOf(pred_names, name).empty()) {
+      const std::vector<int32_t> gt_labels = LabelsOf(gt_names, name);
+      if (!gt_labels.empty() && LabelsOf(pred_names, name).empty()) {
+        // The ground truth has the class and no prediction is named so: the
+        // ids are likely read by the wrong source.
+        size_t boxes = 0;
+        for (size_t i = 0; i < gt.NumImages(); ++i) {
+          for (const Detection& d : gt.BoxesOf(i)) {
+            boxes += std::find(gt_labels.begin(), gt_labels.end(), d.label) != gt_labels.end();
+          }
+        }
+        out.warnings.push_back("no prediction is of class \"" + PrintableText(name) + "\" as " + pred_naming +
+                               " name the ids, while the ground truth has " + std::to_string(boxes) + " box" +
+                               (boxes == 1 ? "" : "es") + " of it; check --pred-categories (docs/formats.md, Classes)");
+      }
+      if (gt_labels.empty() && LabelsOf(pred_names, name).empty()) {
         throw InputError(options.gt_path, "",
                          "--classes: no ground-truth box or prediction has the class \"" + PrintableText(name) +
                              "\" (names compare exactly); the ground truth has: " + JoinNames(gt_names) +
