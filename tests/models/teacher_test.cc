@@ -120,12 +120,18 @@ PairSet TinyPairs(int n) {
   return set;
 }
 
-TEST(Teacher, TrainingIsSeededAndASavedModelPredictsTheSameHeatmaps) {
-  const PairSet pairs = TinyPairs(12);
+// A few steps on one thread: seeded, the same weights every run.
+TrainOptions TinyTraining() {
   TrainOptions train;
   train.epochs = 3;
   train.batch_size = 4;
   train.threads = 1;
+  return train;
+}
+
+TEST(Teacher, TrainingIsSeededAndASavedModelPredictsTheSameHeatmaps) {
+  const PairSet pairs = TinyPairs(12);
+  TrainOptions train = TinyTraining();
   Teacher a(pairs.input, 8, train.seed), b(pairs.input, 8, train.seed);
   const double loss_a = a.Train(pairs, train), loss_b = b.Train(pairs, train);
   EXPECT_EQ(loss_a, loss_b);
@@ -171,10 +177,7 @@ TEST(Calibration, TheThresholdSitsInTheMiddleOfTheBestGap) {
 
 TEST(Calibration, TrainingEndsWithTheTrainingPairsSeparatedAtOneHalf) {
   const PairSet pairs = TinyPairs(24);
-  TrainOptions train;
-  train.epochs = 3;
-  train.batch_size = 4;
-  train.threads = 1;
+  TrainOptions train = TinyTraining();
   train.calibrate = false;
   Teacher raw(pairs.input, 8, train.seed);
   raw.Train(pairs, train);
