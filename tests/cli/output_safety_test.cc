@@ -142,6 +142,16 @@ TEST(OutputSafety, ReproduceChecksItsOptionsAndNeverDeletesWhatItDidNotWrite) {
   EXPECT_EQ(RunAvdet("reproduce --out " + Quote((dir.path() / "x").string()) + " --row Nope=f.json", &output), 1);
   EXPECT_THAT(output, HasSubstr("no row is named \"Nope\""));
   EXPECT_EQ(RunAvdet("reproduce --out " + Quote((dir.path() / "x").string()) + " --threads -1", &output), 1);
+  // --seeds: none, too many, a list with a repeat, not a number.
+  for (const auto& [seeds, message] : {std::pair<const char*, const char*>{"0", "a count of seeds is 1 to 100, found 0"},
+                                       {"100000", "a count of seeds is 1 to 100"},
+                                       {"1,2,1", "seed 1 is listed twice"},
+                                       {"3,x", "found \"x\""},
+                                       {"99999999999999999999", "found \"99999999999999999999\""}}) {
+    EXPECT_EQ(RunAvdet("reproduce --out " + Quote((dir.path() / "y").string()) + " --seeds " + seeds, &output), 1) << seeds;
+    EXPECT_THAT(output, HasSubstr(message)) << seeds;
+    EXPECT_FALSE(fs::exists(dir.path() / "y")) << seeds;
+  }
   // Valid options, a folder avdet did not write: refused, untouched.
   EXPECT_EQ(RunAvdet("reproduce --out " + Quote((dir.path() / "x").string()), &output), 1);
   EXPECT_THAT(output, HasSubstr("was not written by avdet"));

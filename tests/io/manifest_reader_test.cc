@@ -32,7 +32,27 @@ TEST(Manifest, ErrorsNameTheField) {
                                     {R"({"ground_truth": "x", "rows": [], "frames": {"frames": "f", "video": "v"}})",
                                      "frames"},
                                     {R"({"ground_truth": "x", "rows": [], "frames": {"frames": "f", "fps": -3}})",
-                                     "frames.fps"}}) {
+                                     "frames.fps"},
+                                    // Seeds: repeated, unnamed, on a baseline row, without outputs, not integers.
+                                    {R"({"ground_truth": "x", "rows": [{"name": "a", "predictions": "p.json", "seed": 1,
+                                         "seeds": [{"seed": 2, "predictions": "q.json"}, {"seed": 1, "predictions": "r.json"}]}]})",
+                                     "rows[0].seeds[1].seed: seed 1 is given twice"},
+                                    {R"({"ground_truth": "x", "rows": [{"name": "a", "predictions": "p.json",
+                                         "seeds": [{"seed": 2, "predictions": "q.json"}]}]})",
+                                     "rows[0].seed"},
+                                    {R"({"ground_truth": "x", "rows": [{"name": "a", "baseline": "flow", "seed": 1,
+                                         "seeds": [{"seed": 2, "predictions": "q.json"}]}], "frames": {"frames": "f"}})",
+                                     "rows[0].seeds"},
+                                    {R"({"ground_truth": "x", "rows": [{"name": "a", "predictions": "p.json", "seed": 1,
+                                         "seeds": [{"seed": 2}]}]})",
+                                     "rows[0].seeds[0]: expected predictions or heatmaps"},
+                                    {R"({"ground_truth": "x", "rows": [{"name": "a", "predictions": "p.json", "seed": -1}]})",
+                                     "rows[0].seed"},
+                                    {R"({"ground_truth": "x", "rows": [{"name": "a", "predictions": "p.json", "seed": 1.5}]})",
+                                     "rows[0].seed"},
+                                    {R"({"ground_truth": "x", "rows": [{"name": "a", "predictions": "p.json", "seed": 1,
+                                         "seeds": [{"seed": 2, "predictions": "q.json", "epochs": 3}]}]})",
+                                     "rows[0].seeds[0].epochs"}}) {
     try {
       ReadManifest(dir.Write("m.json", text));
       ADD_FAILURE() << text;

@@ -75,6 +75,38 @@ TEST(ReproduceModels, FillEveryRowTheSameWithOneOrTwoThreads) {
   }
 }
 
+// Two seeds: the first seed's files are those of a one-seed run, the second's
+// end in "-seed<S>" and differ (other weights).
+TEST(ReproduceModels, EverySeedTrainsEveryRowAndTheFirstIsTheOneSeedRun) {
+  testing::ScratchDir dir;
+  ModelStageRequest r = TinyRequest((dir.path() / "one").string(), 2);
+  r.quick = true;
+  fs::create_directories(r.out);
+  const ModelStageResult one = RunReproduceModels(r);
+  EXPECT_TRUE(one.other_seeds.empty());
+  r.out = (dir.path() / "two").string();
+  r.seeds = {1, 7};
+  fs::create_directories(r.out);
+  const ModelStageResult two = RunReproduceModels(r);
+  EXPECT_EQ(two.teachers, one.teachers);
+  EXPECT_EQ(two.students, one.students);
+  ASSERT_EQ(two.other_seeds.size(), 1u);
+  EXPECT_EQ(two.other_seeds[0].seed, 7u);
+  ASSERT_EQ(two.other_seeds[0].teachers.size(), 1u);
+  EXPECT_EQ(two.other_seeds[0].teachers[0], (std::pair<std::string, std::string>{"AV-Det 6-channel", "heatmaps/teacher-6ch-seed7"}));
+  ASSERT_EQ(two.other_seeds[0].students.size(), 1u);
+  EXPECT_EQ(two.other_seeds[0].students[0].second, "student-6ch-seed7.results.json");
+  EXPECT_TRUE(fs::exists(dir.path() / "two" / "teacher-6ch-seed7.train_boxes.json"));
+  const auto a = Files(dir.path() / "one"), b = Files(dir.path() / "two");
+  for (const auto& [name, bytes] : a) {
+    ASSERT_TRUE(b.count(name)) << name;
+    EXPECT_TRUE(b.at(name) == bytes) << name;
+  }
+  EXPECT_NE(b.at("student-6ch-seed7.results.json"), b.at("student-6ch.results.json"));
+  r.seeds.clear();
+  EXPECT_THROW(RunReproduceModels(r), std::invalid_argument);
+}
+
 TEST(ReproduceModels, QuickTrainsTheSixChannelPairAndAStopEndsTheJob) {
   testing::ScratchDir dir;
   ModelStageRequest r = TinyRequest(dir.path().string(), 2);

@@ -183,5 +183,90 @@ TEST(PaperTables, CsvQuotesNamesAsRfc4180Does) {
   EXPECT_NE(csv.find("\n\"Mine, \"\"tuned\"\"\",baseline,full,AP@0.1,"), std::string::npos) << csv;
 }
 
+// A row trained with several seeds: the mean, standard deviation (n - 1),
+// minimum and maximum over them in every format, the bootstrap interval of
+// the seeds' mean; a row without seeds is what it was.
+TEST(PaperTables, SeedsGiveMeanSdMinAndMaxOfEveryModelRow) {
+  testing::ScratchDir dir;
+  const int n = 12;
+  IdenticalImages(dir, n);
+  SamePredictions(dir, "good.json", n, 5);   // AP@0.3 1 (every hit above the miss)
+  SamePredictions(dir, "poor.json", n, 30);  // IoU 0.14: AP@0.3 0
+  json empty = json::array();
+  dir.Write("none.json", empty.dump());
+  dir.Write("manifest.json", R"({"ground_truth": "gt.json", "table": "teacher",
+      "rows": [{"name": "AV-Det 6-channel", "predictions": "good.json", "seed": 1,
+                "seeds": [{"seed": 2, "predictions": "poor.json"}, {"seed": 3, "predictions": "good.json"}]},
+               {"name": "AV-Det 1-channel", "predictions": "good.json"},
+               {"name": "AV-Det 2-channel", "predictions": "good.json", "seed": 4, "seeds": [{"seed": 9, "predictions": "none.json"}]}]})");
+  TableOptions options;
+  options.bootstrap.resamples = 100;
+  const PaperTable table = BuildPaperTable(ReadManifest((dir.path() / "manifest.json").string()), options);
+  const Cell& ap = table.rows[0].cells.at("full/AP@0.3");
+  ASSERT_TRUE(ap.seeds && ap.value);
+  EXPECT_EQ(ap.seeds->seeds, (std::vector<uint64_t>{1, 2, 3}));
+  ASSERT_EQ(ap.seeds->values.size(), 3u);
+  EXPECT_DOUBLE_EQ(*ap.seeds->values[0], 1.0);
+  EXPECT_DOUBLE_EQ(*ap.seeds->values[1], 0.0);
+  EXPECT_EQ(ap.seeds->n, 3);
+  EXPECT_DOUBLE_EQ(ap.seeds->mean, 2.0 / 3);
+  EXPECT_DOUBLE_EQ(*ap.value, 2.0 / 3);
+  EXPECT_NEAR(ap.seeds->sd, std::sqrt((2 * (1.0 / 9) + 4.0 / 9) / 2), 1e-12);
+  EXPECT_EQ(ap.seeds->min, 0.0);
+  EXPECT_EQ(ap.seeds->max, 1.0);
+  // Every resample gives each seed the same figure here: the mean's interval has no width.
+  ASSERT_TRUE(ap.interval);
+  EXPECT_DOUBLE_EQ(ap.interval->low, 2.0 / 3);
+  EXPECT_DOUBLE_EQ(ap.interval->high, 2.0 / 3);
+  // One seed only (no "seeds"): the single-seed cell, no spread.
+  const Cell& single = table.rows[1].cells.at("full/AP@0.3");
+  EXPECT_FALSE(single.seeds);
+  EXPECT_DOUBLE_EQ(*single.value, 1.0);
+  // A seed without predictions: CD n/a for it, left out of the statistics (AP 0 counts).
+  const Cell& cd = table.rows[2].cells.at("full/CD");
+  ASSERT_TRUE(cd.seeds);
+  EXPECT_EQ(cd.seeds->n, 1);
+  EXPECT_FALSE(cd.seeds->values[1]);
+  EXPECT_EQ(table.rows[2].cells.at("full/AP@0.1").seeds->n, 2);
+  EXPECT_DOUBLE_EQ(*table.rows[2].cells.at("full/AP@0.1").value, 0.5);
+
+  const std::string md = RenderPaperTableMarkdown(table);
+  EXPECT_NE(md.find("0.6667 ±0.5774 (0.0000 to 1.0000, 3 seeds)"), std::string::npos) << md;
+  EXPECT_NE(md.find("5.00** (1 seed, 1 n/a) [no spread] |"), std::string::npos) << md;  // 12 images: no count
+  EXPECT_NE(md.find("the mean over the seeds"), std::string::npos) << md;
+  const json j = PaperTableJson(table);
+  const json& s = j["rows"][0]["splits"]["full"]["AP@0.3"]["seeds"];
+  EXPECT_EQ(s["seeds"], json({1, 2, 3}));
+  EXPECT_EQ(s["n"], 3);
+  EXPECT_DOUBLE_EQ(s["sd"].get<double>(), ap.seeds->sd);
+  EXPECT_EQ(s["values"][1], 0.0);
+  EXPECT_FALSE(j["rows"][1]["splits"]["full"]["AP@0.3"].contains("seeds"));
+  const std::string csv = RenderPaperTableCsv(table);
+  EXPECT_NE(csv.find("published,seeds,seed_sd,seed_min,seed_max\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\"AV-Det 6-channel\",self-supervised,full,AP@0.3,0.6667,0.6667,0.6667,,3,0.5774,0.0000,1.0000\n"),
+            std::string::npos) << csv;
+  const std::string tex = RenderPaperTableLatex(table);
+  EXPECT_NE(tex.find("{\\scriptstyle\\pm 0.58}"), std::string::npos) << tex;
+  EXPECT_NE(tex.find("{\\scriptsize(0.00--1.00, 3 seeds)}"), std::string::npos) << tex;
+  EXPECT_EQ(std::count(tex.begin(), tex.end(), '{'), std::count(tex.begin(), tex.end(), '}'));
+}
+
+// Without seeds in the manifest the table has no seed columns or note.
+TEST(PaperTables, OneSeedGivesTheSingleSeedTable) {
+  testing::ScratchDir dir;
+  IdenticalImages(dir, 4);
+  SamePredictions(dir, "p.json", 4, 5);
+  dir.Write("manifest.json", R"({"ground_truth": "gt.json", "rows": [{"name": "AV-Det 6-channel", "predictions": "p.json"}]})");
+  dir.Write("seeded.json", R"({"ground_truth": "gt.json", "rows": [{"name": "AV-Det 6-channel", "predictions": "p.json", "seed": 1}]})");
+  TableOptions options;
+  options.bootstrap.resamples = 20;
+  const PaperTable plain = BuildPaperTable(ReadManifest((dir.path() / "manifest.json").string()), options);
+  const PaperTable seeded = BuildPaperTable(ReadManifest((dir.path() / "seeded.json").string()), options);
+  EXPECT_EQ(RenderPaperTableMarkdown(plain), RenderPaperTableMarkdown(seeded));
+  EXPECT_EQ(RenderPaperTableCsv(plain), RenderPaperTableCsv(seeded));
+  EXPECT_EQ(PaperTableJson(plain).dump(), PaperTableJson(seeded).dump());
+  EXPECT_EQ(RenderPaperTableCsv(plain).find("seed"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace avdet

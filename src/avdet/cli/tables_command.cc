@@ -44,10 +44,12 @@ ModelStageFn model_stage = nullptr;  // set by the program where the models are 
 struct ReproduceArgs {
   ReproduceOptions options;
   std::vector<std::string> rows;  // NAME=FILE
+  std::string seeds;              // --seeds N | S1,S2,...
 };
 
 void RunReproduceCommand(const ReproduceArgs& a) {
   ReproduceOptions options = a.options;
+  if (!a.seeds.empty()) options.model_seeds = ParseModelSeeds(a.seeds, options.seed);
   for (const std::string& spec : a.rows) {
     const size_t eq = spec.find('=');
     if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size()) {
@@ -125,6 +127,9 @@ void AddTablesCommands(CLI::App& app) {
     cmd->add_option("--row", a->rows,
                     "NAME=FILE: predictions of an AV-Det or student row (Table I's and II's names) on the synthetic "
                     "test split, in place of the reference model's");
+    cmd->add_option("--seeds", a->seeds,
+                    "train every model row with N seeds (--seed, --seed + 1, ...) or with the listed seeds S1,S2,... "
+                    "and report each as mean, standard deviation, min and max over them (default: --seed alone)");
     cmd->add_flag("--quick", o.quick, "train only the 6-channel teacher and student; one noise seed in the SNR sweep");
     cmd->add_flag("!--no-models", o.models, "train no reference model (their rows from --row only)");
     cmd->add_option("--teacher-epochs", o.epochs.teacher, "epochs of the teachers on the heuristic's pairs")

@@ -70,6 +70,30 @@ Manifest ReadManifest(const std::string& path) {
       }
     }
   }
+  // A row's (or a seed run's) "predictions": a path or {split: path}.
+  const auto Predictions = [&](const Json& r, const std::string& at) {
+    std::map<std::string, std::string> predictions;
+    if (!r.contains("predictions")) return predictions;
+    const Json& p = r["predictions"];
+    if (p.is_string()) {
+      if (p.get<std::string>().empty()) fail(at + ".predictions", "expected a path, found an empty string");
+      predictions["*"] = Resolve(path, p.get<std::string>());
+    } else if (p.is_object()) {
+      for (const auto& [split, file] : p.items()) {
+        if (!file.is_string() || file.get<std::string>().empty()) fail(at + ".predictions." + split, "expected a path");
+        predictions[split] = Resolve(path, file.get<std::string>());
+      }
+    } else {
+      fail(at + ".predictions", "expected a path or {split: path}");
+    }
+    return predictions;
+  };
+  const auto Seed = [&](const Json& v, const std::string& at) {
+    if (!v.is_number_integer() || (v.is_number_unsigned() ? v.get<uint64_t>() > (uint64_t{1} << 63) - 1 : v.get<int64_t>() < 0)) {
+      fail(at, "expected a seed, an integer in [0, 2^63)");
+    }
+    return v.is_number_unsigned() ? v.get<uint64_t>() : static_cast<uint64_t>(v.get<int64_t>());
+  };
   if (!j.contains("rows") || !j["rows"].is_array()) fail("rows", "expected an array of rows");
   for (size_t i = 0; i < j["rows"].size(); ++i) {
     const Json& r = j["rows"][i];
@@ -84,20 +108,7 @@ Manifest ReadManifest(const std::string& path) {
       row.group = g;
     }
     row.published = StringMember(r, "published", path, at);
-    if (r.contains("predictions")) {
-      const Json& p = r["predictions"];
-      if (p.is_string()) {
-        if (p.get<std::string>().empty()) fail(at + ".predictions", "expected a path, found an empty string");
-        row.predictions["*"] = Resolve(path, p.get<std::string>());
-      } else if (p.is_object()) {
-        for (const auto& [split, file] : p.items()) {
-          if (!file.is_string() || file.get<std::string>().empty()) fail(at + ".predictions." + split, "expected a path");
-          row.predictions[split] = Resolve(path, file.get<std::string>());
-        }
-      } else {
-        fail(at + ".predictions", "expected a path or {split: path}");
-      }
-    }
+    row.predictions = Predictions(r, at);
     row.heatmaps = Resolve(path, StringMember(r, "heatmaps", path, at));
     row.baseline = StringMember(r, "baseline", path, at);
     row.preset = Resolve(path, StringMember(r, "preset", path, at));
@@ -110,6 +121,36 @@ Manifest ReadManifest(const std::string& path) {
     }
     if (row.baseline.empty() && (!row.preset.empty() || row.camera_motion)) {
       fail(at + (row.preset.empty() ? ".camera_motion" : ".preset"), "belongs to a baseline row (\"baseline\": NAME)");
+    }
+    if (r.contains("seed")) row.seed = Seed(r["seed"], at + ".seed");
+    if (r.contains("seeds")) {
+      const Json& runs = r["seeds"];
+      if (!row.baseline.empty()) fail(at + ".seeds", "a baseline row has no seeds (it is run here, the same every time)");
+      if (!runs.is_array()) fail(at + ".seeds", "expected an array of {\"seed\": n, \"predictions\" or \"heatmaps\": path}");
+      if (!row.seed) fail(at + ".seed", "a row with \"seeds\" names the seed of its own predictions");
+      if (row.predictions.empty() && row.heatmaps.empty()) fail(at, "a row with \"seeds\" has predictions or heatmaps of its own");
+      if (runs.size() + 1 > kMaxManifestSeeds) {
+        fail(at + ".seeds", "at most " + std::to_string(kMaxManifestSeeds) + " seeds in a row, found " + std::to_string(runs.size() + 1));
+      }
+      std::set<uint64_t> seen = {*row.seed};
+      for (size_t k = 0; k < runs.size(); ++k) {
+        const Json& s = runs[k];
+        const std::string sat = at + ".seeds[" + std::to_string(k) + "]";
+        if (!s.is_object() || !s.contains("seed")) fail(sat, "expected {\"seed\": n, \"predictions\" or \"heatmaps\": path}");
+        for (const auto& [key, value] : s.items()) {
+          (void)value;
+          if (key != "seed" && key != "predictions" && key != "heatmaps") {
+            fail(sat + "." + key, "unknown key: a seed run has seed, predictions and heatmaps");
+          }
+        }
+        ManifestSeedRun run;
+        run.seed = Seed(s["seed"], sat + ".seed");
+        if (!seen.insert(run.seed).second) fail(sat + ".seed", "seed " + std::to_string(run.seed) + " is given twice in the row");
+        run.predictions = Predictions(s, sat);
+        run.heatmaps = Resolve(path, StringMember(s, "heatmaps", path, sat));
+        if (run.predictions.empty() && run.heatmaps.empty()) fail(sat, "expected predictions or heatmaps");
+        row.seeds.push_back(std::move(run));
+      }
     }
     m.rows.push_back(row);
   }

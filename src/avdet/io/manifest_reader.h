@@ -12,7 +12,9 @@
 //                         | {"full": "a.json", "dynamic": "b.json"},  or one per split
 //              "heatmaps": "heatmaps/"                        or AV-Det heatmaps,
 //              "baseline": "framediff", "preset": "fd.json",  or a baseline run here
-//              "camera_motion": true}],                       (preset, camera_motion optional)
+//              "camera_motion": true,                         (preset, camera_motion optional)
+//              "seed": 1, "seeds": [{"seed": 2, "predictions": "p2.json" | "heatmaps": "h2/"}, ...]}],
+//                                                             the same model trained with other seeds (optional)
 //    "frames": {"dataset": "DIR" | "frames": "DIR" | "video": "FILE",
 //               "fps": 30}}                 where baseline rows find their frames
 // Groups: baseline, oracle, self-supervised, student. A row without
@@ -20,16 +22,31 @@
 // in one row; a baseline row has neither and needs "frames". The
 // baseline's name and its preset are checked by the tables job
 // (pipelines/tables.h).
+// Seeds: a row with "seeds" names the seed of its own predictions ("seed")
+// and lists the same model trained with other seeds, each with its
+// predictions or heatmaps; the table reports such a row over all of them
+// (report/paper_tables.h). The seeds are distinct integers in [0, 2^63),
+// at most kMaxManifestSeeds runs in all; no baseline row has seeds.
 // Metrics are "CD" or "AP@t" with t, all of the text after "@", a number in
 // (0, 1]. Throws InputError naming the file and the JSON path.
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
 namespace avdet {
+
+inline constexpr size_t kMaxManifestSeeds = 1000;
+
+// One more training of a row's model: its seed and where its output is.
+struct ManifestSeedRun {
+  uint64_t seed = 0;
+  std::map<std::string, std::string> predictions;  // split -> file; "*": every split
+  std::string heatmaps;                            // a directory, converted by the caller
+};
 
 struct ManifestRow {
   std::string name;
@@ -40,6 +57,8 @@ struct ManifestRow {
   std::string baseline;                            // a baseline's name, run by the caller
   std::string preset;                              // its preset file (io/baseline_preset.h); "" none
   bool camera_motion = false;                      // its --camera-motion
+  std::optional<uint64_t> seed;                    // the seed of predictions/heatmaps, where "seeds" is given
+  std::vector<ManifestSeedRun> seeds;              // the other seeds' outputs
 };
 
 // Where a manifest's baseline rows find their frames: one of the three

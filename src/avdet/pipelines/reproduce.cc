@@ -52,7 +52,14 @@ std::string IndexMarkdown(const ReproduceOptions& options, const ReproduceResult
         << "[dataset/contact_sheet.png](dataset/contact_sheet.png)).\n\n";
   if (!result.models.empty()) {
     index << "## The reference models\n\nIn `models/` (docs/models.md), trained on `dataset/train`"
-          << (options.quick ? " (`--quick`: the 6-channel teacher and student only)" : "") << ":\n\n";
+          << (options.quick ? " (`--quick`: the 6-channel teacher and student only)" : "");
+    if (options.model_seeds.size() > 1) {
+      index << ", each row with seeds";
+      for (size_t i = 0; i < options.model_seeds.size(); ++i) index << (i ? ", " : " ") << options.model_seeds[i];
+      index << " (the tables: mean ± standard deviation over the seeds, min to max; the Fig. 4 teachers: seed "
+            << options.model_seeds[0] << ")";
+    }
+    index << ":\n\n";
     for (const std::string& line : result.models) index << "- " << line << "\n";
     index << "\n";
   } else if (!options.models) {
@@ -99,7 +106,53 @@ bool ModelEpochs::IsValid(std::string* error) const {
   return true;
 }
 
+std::vector<uint64_t> ParseModelSeeds(const std::string& spec, uint64_t first) {
+  const auto number = [&](const std::string& text) -> uint64_t {
+    if (text.empty() || text.size() > 19 || text.find_first_not_of("0123456789") != std::string::npos) {
+      throw std::invalid_argument("--seeds: expected a count or a list of seeds (integers in [0, 2^63)) separated by "
+                                  "commas, found \"" + PrintableText(text) + "\"");
+    }
+    const uint64_t v = std::stoull(text);
+    if (v > (uint64_t{1} << 63) - 1) throw std::invalid_argument("--seeds: " + text + " is not below 2^63");
+    return v;
+  };
+  std::vector<uint64_t> seeds;
+  if (spec.find(',') == std::string::npos) {
+    const uint64_t n = number(spec);
+    if (n < 1 || n > kMaxReproduceSeeds) {
+      throw std::invalid_argument("--seeds: a count of seeds is 1 to " + std::to_string(kMaxReproduceSeeds) + ", found " + spec);
+    }
+    if (first > (uint64_t{1} << 63) - n) throw std::invalid_argument("--seeds: --seed + the count must stay below 2^63");
+    for (uint64_t k = 0; k < n; ++k) seeds.push_back(first + k);
+    return seeds;
+  }
+  size_t from = 0;
+  for (;;) {
+    const size_t comma = spec.find(',', from);
+    const uint64_t v = number(spec.substr(from, comma == std::string::npos ? std::string::npos : comma - from));
+    if (std::find(seeds.begin(), seeds.end(), v) != seeds.end()) {
+      throw std::invalid_argument("--seeds: seed " + std::to_string(v) + " is listed twice");
+    }
+    seeds.push_back(v);
+    if (seeds.size() > kMaxReproduceSeeds) {
+      throw std::invalid_argument("--seeds: at most " + std::to_string(kMaxReproduceSeeds) + " seeds");
+    }
+    if (comma == std::string::npos) break;
+    from = comma + 1;
+  }
+  return seeds;
+}
+
 bool ReproduceOptions::IsValid(std::string* error) const {
+  if (model_seeds.size() > kMaxReproduceSeeds) {
+    return Invalid(error, "--seeds: at most " + std::to_string(kMaxReproduceSeeds) + " seeds");
+  }
+  for (size_t i = 0; i < model_seeds.size(); ++i) {
+    if (std::find(model_seeds.begin(), model_seeds.begin() + static_cast<std::ptrdiff_t>(i), model_seeds[i]) !=
+        model_seeds.begin() + static_cast<std::ptrdiff_t>(i)) {
+      return Invalid(error, "--seeds: seed " + std::to_string(model_seeds[i]) + " is listed twice");
+    }
+  }
   if (out.empty()) return Invalid(error, "an output folder is required");
   if (!epochs.IsValid(error)) return false;
   if (threads < 0) return Invalid(error, "--threads must be >= 0 (0: one per core)");
@@ -169,7 +222,7 @@ ReproduceResult RunReproduce(const ReproduceOptions& options, const std::functio
     request.out = model_folder->work();
     request.quick = options.quick;
     request.threads = threads;
-    request.seed = options.seed;
+    request.seeds = options.model_seeds.empty() ? std::vector<uint64_t>{options.seed} : options.model_seeds;
     request.epochs = options.epochs;
     request.stop = &stop_models;
     training = std::async(std::launch::async, [&, request] {
@@ -231,27 +284,42 @@ ReproduceResult RunReproduce(const ReproduceOptions& options, const std::functio
     manifest.rows.push_back(row);
   }
   // A model's row, replaced by the user's predictions where given.
-  const auto model_row = [&](const char* name, const char* group,
-                             const std::vector<std::pair<std::string, std::string>>& from_models, bool heatmaps) {
+  // With several seeds, the other seeds' outputs of the row too.
+  const auto model_row = [&](const char* name, const char* group, bool teachers) {
     ManifestRow row;
     row.name = row.published = name;
     row.group = group;
-    for (const auto& [row_name, file] : from_models) {
+    const auto files_of = [&](const ModelStageResult::SeedFiles& f) { return teachers ? f.teachers : f.students; };
+    for (const auto& [row_name, file] : teachers ? trained.teachers : trained.students) {
       if (row_name != name) continue;
-      if (heatmaps) row.heatmaps = in_models(file);
+      if (teachers) row.heatmaps = in_models(file);
       else row.predictions["*"] = in_models(file);
+    }
+    if (!row.heatmaps.empty() || !row.predictions.empty()) {
+      for (const ModelStageResult::SeedFiles& f : trained.other_seeds) {
+        for (const auto& [row_name, file] : files_of(f)) {
+          if (row_name != name) continue;
+          ManifestSeedRun run;
+          run.seed = f.seed;
+          if (teachers) run.heatmaps = in_models(file);
+          else run.predictions["*"] = in_models(file);
+          row.seeds.push_back(run);
+        }
+      }
+      if (!row.seeds.empty()) row.seed = options.model_seeds.empty() ? options.seed : options.model_seeds[0];
     }
     for (const auto& [row_name, file] : options.rows) {
       if (row_name == name) {
         row.predictions["*"] = file;
         row.heatmaps.clear();
+        row.seeds.clear();
+        row.seed.reset();
       }
     }
     return row;
   };
   for (const char* name : kAvDetRows) {
-    manifest.rows.push_back(model_row(name, std::string(name).find("Oracle") != std::string::npos ? "oracle" : "self-supervised",
-                                      trained.teachers, true));
+    manifest.rows.push_back(model_row(name, std::string(name).find("Oracle") != std::string::npos ? "oracle" : "self-supervised", true));
   }
   TablesJobOptions t;
   t.table.compare_published = true;
@@ -272,7 +340,7 @@ ReproduceResult RunReproduce(const ReproduceOptions& options, const std::functio
   students.path = (out / "manifest_students.json").string();
   students.table = "student";
   students.rows.clear();
-  for (const char* name : kStudentRows) students.rows.push_back(model_row(name, "student", trained.students, false));
+  for (const char* name : kStudentRows) students.rows.push_back(model_row(name, "student", false));
   TablesJobOptions t2 = t;
   t2.table.pairs = {{"Student 6-channel", "Student 1-channel"}};
   OutputFolder students_folder((out / "table2").string(), "reproduce");

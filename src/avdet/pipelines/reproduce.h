@@ -42,6 +42,13 @@ inline constexpr const char* kAvDetRows[] = {"AV-Det 6-channel Oracle", "AV-Det 
 inline constexpr const char* kStudentRows[] = {"Student 1-channel", "Student 2-channel", "Student 4-channel",
                                                "Student 6-channel", "Student RGB Image"};
 
+inline constexpr size_t kMaxReproduceSeeds = 100;
+
+// The seeds of `--seeds SPEC`: a count N (1 to kMaxReproduceSeeds: first,
+// first + 1, ..., first + N - 1) or a comma-separated list of distinct seeds
+// (at least two). Throws std::invalid_argument naming what is wrong.
+std::vector<uint64_t> ParseModelSeeds(const std::string& spec, uint64_t first);
+
 // The reference models' epochs (docs/models.md: chosen by measurement on
 // the default dataset).
 struct ModelEpochs {
@@ -62,7 +69,11 @@ struct ModelStageRequest {
   std::string out;      // an existing folder to write into
   bool quick = false;   // only the 6-channel teacher and student
   int threads = 1;      // models trained at once, each on one libtorch thread
-  uint64_t seed = 1;    // of every model's weights and batch order
+  // Of every model's weights and batch order: each model row is trained
+  // once per seed; the first seed's files keep their ids, the others' end in
+  // "-seed<S>" (teacher-6ch-seed2.pt, ...). The Fig. 4 teachers train with
+  // the first seed only.
+  std::vector<uint64_t> seeds = {1};
   ModelEpochs epochs;
   std::vector<double> snr_db = {0.0, 40.0, 80.0};  // Fig. 4's SNRs, a teacher trained at each (not with quick)
   const std::atomic<bool>* stop = nullptr;  // when set: stop at the next epoch (the job failed elsewhere)
@@ -71,6 +82,12 @@ struct ModelStageRequest {
 struct ModelStageResult {
   std::vector<std::pair<std::string, std::string>> teachers;  // (Table I row, heatmap folder)
   std::vector<std::pair<std::string, std::string>> students;  // (Table II row, COCO results)
+  // The same rows of every seed after the first (ModelStageRequest::seeds).
+  struct SeedFiles {
+    uint64_t seed = 0;
+    std::vector<std::pair<std::string, std::string>> teachers, students;
+  };
+  std::vector<SeedFiles> other_seeds;
   // (SNR trained and tested at, none: clean; COCO results of the 6-channel teacher's boxes)
   std::vector<std::pair<std::optional<double>, std::string>> snr;
   std::vector<std::string> models;  // one line per model: its file, inputs, epochs, loss, seconds
@@ -82,6 +99,10 @@ using ModelStage =
 struct ReproduceOptions {
   std::string out = "out/reproduce";  // the folder to write
   uint64_t seed = 1;                  // of the dataset and the bootstrap
+  // The reference models' seeds (ModelStageRequest::seeds): empty, `seed`
+  // alone; more than one, every model row reports the spread over them
+  // (report/paper_tables.h, SeedSpread). Distinct, at most kMaxReproduceSeeds.
+  std::vector<uint64_t> model_seeds;
   // (row name, COCO results file): predictions of an AV-Det or student row
   // (one of kAvDetRows, kStudentRows) on the synthetic test split.
   std::vector<std::pair<std::string, std::string>> rows;

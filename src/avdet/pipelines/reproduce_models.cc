@@ -114,6 +114,11 @@ const std::pair<const char*, const char*> kStudentIds[] = {{"Student 1-channel",
                                                            {"Student 6-channel", "student-6ch"},
                                                            {"Student RGB Image", "student-rgb"}};
 
+// The models of seeds[i] end in "-seed<S>", those of the first seed in nothing.
+std::string SeedSuffix(const std::vector<uint64_t>& seeds, size_t i) {
+  return i == 0 ? std::string() : "-seed" + std::to_string(seeds[i]);
+}
+
 std::string ChannelsId(int count) { return std::to_string(count) + "ch"; }
 
 // The Fig. 4 teacher trained at `snr` dB.
@@ -129,6 +134,7 @@ ModelStageResult RunReproduceModels(const ModelStageRequest& request,
                                     const std::function<void(const std::string&)>& progress) {
   if (request.dataset.empty() || request.out.empty()) throw std::invalid_argument("a dataset and a folder are required");
   if (request.threads < 1 || request.threads > 64) throw std::invalid_argument("threads: expected 1 to 64");
+  if (request.seeds.empty()) throw std::invalid_argument("at least one seed is required");
   if (std::string error; !request.epochs.IsValid(&error)) throw std::invalid_argument(error);
   const fs::path out(request.out);
   std::mutex report_mutex;
@@ -164,16 +170,16 @@ ModelStageResult RunReproduceModels(const ModelStageRequest& request,
   Shared<models::PairSet> test([&] { return models::LoadTestInputs(request.dataset, all); });
 
   models::TrainOptions teacher_train;  // the defaults, one thread
-  teacher_train.seed = request.seed;
   teacher_train.threads = 1;
 
   // One teacher: trained, saved, its heatmaps of the test images written
   // (and with `boxes`, their boxes); returns it for the students' targets.
-  const auto train_teacher = [&](const std::string& id, const models::PairSet& pairs, const models::PairSet& inputs,
-                                 bool oracle, int epochs, bool boxes) {
+  const auto train_teacher = [&](const std::string& id, uint64_t seed, const models::PairSet& pairs,
+                                 const models::PairSet& inputs, bool oracle, int epochs, bool boxes) {
     const auto start = std::chrono::steady_clock::now();
     say(id + ": training on " + std::to_string(pairs.size()) + " pairs, " + std::to_string(epochs) + " epochs");
     models::TrainOptions t = teacher_train;
+    t.seed = seed;
     t.epochs = epochs;
     TrainTeacherOptions meta;
     meta.pairs = pairs_options(pairs.input, oracle);
@@ -191,12 +197,17 @@ ModelStageResult RunReproduceModels(const ModelStageRequest& request,
     return teacher;
   };
 
+  // Each seed's students train on that seed's 6-channel teacher's boxes of
+  // every training frame: written once, before any of its students is queued.
+  struct SeedTargets {
+    std::vector<std::vector<Box>> boxes;
+    TrainStudentResult counts;  // their frames and boxes
+  };
+  std::deque<SeedTargets> seed_targets;  // one per seed, stable addresses
   // One student on the teacher's boxes of every training frame.
-  std::vector<std::vector<Box>> targets;  // written once, before any student job is queued
-  TrainStudentResult counts_of_targets;   // their frames and boxes, counted then
-  const std::string targets_file = "teacher-6ch.train_boxes.json";
-  const auto train_student = [&](const std::string& id, const models::PairSet& set, const models::PairSet& inputs,
-                                 models::StudentInput kind, int epochs) {
+  const auto train_student = [&](const std::string& id, uint64_t seed, const SeedTargets& targets,
+                                 const std::string& targets_file, const models::PairSet& set,
+                                 const models::PairSet& inputs, models::StudentInput kind, int epochs) {
     const auto start = std::chrono::steady_clock::now();
     say(id + ": training on " + std::to_string(set.size()) + " frames, " + std::to_string(epochs) + " epochs");
     TrainStudentOptions meta;
@@ -204,13 +215,13 @@ ModelStageResult RunReproduceModels(const ModelStageRequest& request,
     meta.input = set.input;
     meta.student.input = kind;
     meta.train.epochs = epochs;
-    meta.train.seed = request.seed;
+    meta.train.seed = seed;
     meta.train.threads = 1;
     meta.teacher_boxes = (out / targets_file).string();
     meta.out = (out / (id + ".pt")).string();
     models::Student student(set.input, meta.student, meta.train.seed);
-    TrainStudentResult r = counts_of_targets;
-    r.loss = student.Train(set, targets, meta.train, epochs_check);
+    TrainStudentResult r = targets.counts;
+    r.loss = student.Train(set, targets.boxes, meta.train, epochs_check);
     student.Save(meta.out, StudentMetadata(meta, set, r));
     WriteResultsFile((out / (id + ".results.json")).string(), inputs, student.Predict(inputs, {}, 1));
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -220,63 +231,77 @@ ModelStageResult RunReproduceModels(const ModelStageRequest& request,
   };
 
   const std::vector<int> counts = request.quick ? std::vector<int>{6} : std::vector<int>{6, 1, 2, 4};
-  // The students after the teachers, the longest first (measured: queued
-  // ahead of the waiting teachers, the job took 8 min 21 s instead of 7 min
-  // 33 s here).
-  const auto queue_students = [&] {
-    std::vector<std::function<void()>> jobs;
+  // Every model of one seed; ids end in `suffix` ("" for the first seed).
+  const auto queue_seed = [&](uint64_t seed, const std::string& suffix) {
+    SeedTargets* targets = &seed_targets.emplace_back();  // captured by value: queue_seed returns first
+    const std::string targets_file = "teacher-6ch" + suffix + ".train_boxes.json";
+    // The students after the teachers, the longest first (measured: queued
+    // ahead of the waiting teachers, the job took 8 min 21 s instead of 7 min
+    // 33 s here).
+    const auto queue_students = [&, targets, seed, suffix, targets_file] {
+      std::vector<std::function<void()>> jobs;
+      if (!request.quick) {
+        jobs.push_back([&, targets, seed, suffix, targets_file] {
+          train_student("student-rgb" + suffix, seed, *targets, targets_file, frames.Get(), test.Get(),
+                        models::StudentInput::kImage, request.epochs.image_student);
+        });
+      }
+      for (const int k : counts) {
+        jobs.push_back([&, targets, k, seed, suffix, targets_file] {
+          const std::vector<int> channels = models::ChannelsForCount(k);
+          train_student("student-" + ChannelsId(k) + suffix, seed, *targets, targets_file,
+                        models::SelectChannels(frames.Get(), channels), models::SelectChannels(test.Get(), channels),
+                        models::StudentInput::kAudio, request.quick ? request.epochs.quick_student : request.epochs.student);
+        });
+      }
+      for (auto& job : jobs) queue.Push(std::move(job));
+    };
+    // The 6-channel teacher first: the students wait for its boxes.
+    queue.Push([&, targets, seed, suffix, targets_file, queue_students] {
+      const models::Teacher teacher =
+          train_teacher("teacher-6ch" + suffix, seed, heuristic.Get(), test.Get(), false, request.epochs.teacher, true);
+      const models::PairSet& f = frames.Get();
+      const std::vector<cv::Mat> maps = teacher.Heatmaps(f, 1);
+      const std::vector<std::vector<Detection>> boxes = HeatmapBoxesOf(maps, f, {});
+      WriteResultsFile((out / targets_file).string(), f, boxes);
+      targets->boxes.assign(boxes.size(), {});
+      for (size_t i = 0; i < boxes.size(); ++i) {
+        for (const Detection& d : boxes[i]) targets->boxes[i].push_back(d.box);
+        targets->counts.boxes += boxes[i].size();
+        targets->counts.frames_with_boxes += boxes[i].empty() ? 0 : 1;
+      }
+      targets->counts.frames = f.size();
+      queue_students();
+    });
+    if (suffix.empty()) {
+      // The training frames and the test images load beside the first teacher.
+      queue.Push([&] {
+        (void)frames.Get();
+        (void)test.Get();
+      });
+    }
     if (!request.quick) {
-      jobs.push_back([&] {
-        train_student("student-rgb", frames.Get(), test.Get(), models::StudentInput::kImage, request.epochs.image_student);
+      queue.Push([&, seed, suffix] {
+        train_teacher("teacher-6ch-oracle" + suffix, seed, frames.Get(), test.Get(), true, request.epochs.oracle, false);
       });
+      for (const int k : {1, 2, 4}) {
+        queue.Push([&, k, seed, suffix] {
+          const std::vector<int> channels = models::ChannelsForCount(k);
+          train_teacher("teacher-" + ChannelsId(k) + suffix, seed, models::SelectChannels(heuristic.Get(), channels),
+                        models::SelectChannels(test.Get(), channels), false, request.epochs.teacher, false);
+        });
+      }
     }
-    for (const int k : counts) {
-      jobs.push_back([&, k] {
-        const std::vector<int> channels = models::ChannelsForCount(k);
-        train_student("student-" + ChannelsId(k), models::SelectChannels(frames.Get(), channels),
-                      models::SelectChannels(test.Get(), channels), models::StudentInput::kAudio,
-                      request.quick ? request.epochs.quick_student : request.epochs.student);
-      });
-    }
-    for (auto& job : jobs) queue.Push(std::move(job));
   };
-  // The 6-channel teacher first: the students wait for its boxes.
-  queue.Push([&] {
-    const models::Teacher teacher =
-        train_teacher("teacher-6ch", heuristic.Get(), test.Get(), false, request.epochs.teacher, true);
-    const models::PairSet& f = frames.Get();
-    const std::vector<cv::Mat> maps = teacher.Heatmaps(f, 1);
-    const std::vector<std::vector<Detection>> boxes = HeatmapBoxesOf(maps, f, {});
-    WriteResultsFile((out / targets_file).string(), f, boxes);
-    targets.assign(boxes.size(), {});
-    for (size_t i = 0; i < boxes.size(); ++i) {
-      for (const Detection& d : boxes[i]) targets[i].push_back(d.box);
-      counts_of_targets.boxes += boxes[i].size();
-      counts_of_targets.frames_with_boxes += boxes[i].empty() ? 0 : 1;
-    }
-    counts_of_targets.frames = f.size();
-    queue_students();
-  });
-  // The training frames and the test images load beside the first teacher.
-  queue.Push([&] {
-    (void)frames.Get();
-    (void)test.Get();
-  });
+  for (size_t i = 0; i < request.seeds.size(); ++i) queue_seed(request.seeds[i], SeedSuffix(request.seeds, i));
+  // The Fig. 4 teachers, of the first seed only.
   if (!request.quick) {
-    queue.Push([&] { train_teacher("teacher-6ch-oracle", frames.Get(), test.Get(), true, request.epochs.oracle, false); });
-    for (const int k : {1, 2, 4}) {
-      queue.Push([&, k] {
-        const std::vector<int> channels = models::ChannelsForCount(k);
-        train_teacher("teacher-" + ChannelsId(k), models::SelectChannels(heuristic.Get(), channels),
-                      models::SelectChannels(test.Get(), channels), false, request.epochs.teacher, false);
-      });
-    }
     for (const double snr : request.snr_db) {
       queue.Push([&, snr] {
         models::InputOptions noisy = all;
         noisy.snr_db = snr;
-        noisy.noise_seed = request.seed;
-        train_teacher(SnrTeacherId(snr), models::LoadTrainingPairs(pairs_options(noisy, false)),
+        noisy.noise_seed = request.seeds[0];
+        train_teacher(SnrTeacherId(snr), request.seeds[0], models::LoadTrainingPairs(pairs_options(noisy, false)),
                       models::LoadTestInputs(request.dataset, noisy), false, request.epochs.teacher, true);
       });
     }
@@ -284,11 +309,24 @@ ModelStageResult RunReproduceModels(const ModelStageRequest& request,
   queue.Run(request.threads);
 
   // The rows, in the tables' order.
-  for (const auto& [row, id] : kTeacherIds) {
-    if (fs::exists(out / "heatmaps" / id)) result.teachers.emplace_back(row, std::string("heatmaps/") + id);
-  }
-  for (const auto& [row, id] : kStudentIds) {
-    if (fs::exists(out / (std::string(id) + ".results.json"))) result.students.emplace_back(row, std::string(id) + ".results.json");
+  for (size_t i = 0; i < request.seeds.size(); ++i) {
+    const std::string suffix = SeedSuffix(request.seeds, i);
+    ModelStageResult::SeedFiles files;
+    files.seed = request.seeds[i];
+    for (const auto& [row, id] : kTeacherIds) {
+      const std::string name = id + suffix;
+      if (fs::exists(out / "heatmaps" / name)) files.teachers.emplace_back(row, "heatmaps/" + name);
+    }
+    for (const auto& [row, id] : kStudentIds) {
+      const std::string file = id + suffix + ".results.json";
+      if (fs::exists(out / file)) files.students.emplace_back(row, file);
+    }
+    if (i == 0) {
+      result.teachers = files.teachers;
+      result.students = files.students;
+    } else {
+      result.other_seeds.push_back(std::move(files));
+    }
   }
   if (!request.quick) {
     for (const double snr : request.snr_db) result.snr.emplace_back(snr, SnrTeacherId(snr) + ".boxes.json");

@@ -29,25 +29,33 @@ std::string FileStem(const std::string& row_name) {
   return name;
 }
 
-// Heatmap rows become predictions files in `out`, at the ground truth's image sizes.
+// Heatmap rows (and seed runs) become predictions files in `out`, at the
+// ground truth's image sizes.
 void ConvertHeatmaps(Manifest* manifest, const std::string& out) {
   const GroundTruthSet gt = ReadGroundTruth(manifest->ground_truth);
-  for (ManifestRow& row : manifest->rows) {
-    if (row.heatmaps.empty() || !row.predictions.empty()) continue;
+  const auto convert = [&](const std::string& heatmaps, const std::string& stem) {
     baselines::BaselineRun run;
     baselines::HeatmapOptions options;
-    options.dir = row.heatmaps;
+    options.dir = heatmaps;
     for (const ImageInfo& image : gt.images()) {
       if (image.width <= 0 || image.height <= 0) {
         throw InputError(manifest->ground_truth, image.key, "the image size is needed to scale its heatmap");
       }
       run.keys.push_back(image.key);
-      run.boxes.push_back(baselines::HeatmapBoxes(baselines::ReadHeatmap(baselines::FindHeatmap(row.heatmaps, image.key)),
+      run.boxes.push_back(baselines::HeatmapBoxes(baselines::ReadHeatmap(baselines::FindHeatmap(heatmaps, image.key)),
                                                   cv::Size(image.width, image.height), options));
     }
-    const std::string path = (fs::path(out) / (FileStem(row.name) + ".heatmap_boxes.json")).string();
+    const std::string path = (fs::path(out) / (stem + ".heatmap_boxes.json")).string();
     WriteFileAtomically(path, baselines::ResultsJson(run));
-    row.predictions["*"] = path;
+    return path;
+  };
+  for (ManifestRow& row : manifest->rows) {
+    if (!row.heatmaps.empty() && row.predictions.empty()) row.predictions["*"] = convert(row.heatmaps, FileStem(row.name));
+    for (ManifestSeedRun& s : row.seeds) {
+      if (!s.heatmaps.empty() && s.predictions.empty()) {
+        s.predictions["*"] = convert(s.heatmaps, FileStem(row.name) + ".seed" + std::to_string(s.seed));
+      }
+    }
   }
 }
 
@@ -141,6 +149,10 @@ std::vector<std::string> ManifestInputs(const Manifest& manifest) {
     for (const auto& [split, file] : row.predictions) inputs.push_back(file);
     inputs.push_back(row.heatmaps);
     inputs.push_back(row.preset);
+    for (const ManifestSeedRun& s : row.seeds) {
+      for (const auto& [split, file] : s.predictions) inputs.push_back(file);
+      inputs.push_back(s.heatmaps);
+    }
   }
   for (const std::string* p : {&manifest.frames.dataset, &manifest.frames.frames, &manifest.frames.video}) {
     inputs.push_back(*p);

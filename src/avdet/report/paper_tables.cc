@@ -120,46 +120,102 @@ PaperTable BuildPaperTable(const Manifest& manifest, const TableOptions& options
     std::vector<uint32_t> pooled;
   };
   std::map<std::string, Measured> measured;
+  const auto measure = [&](const std::string& file) -> const Measured& {
+    auto it = measured.find(file);
+    if (it == measured.end()) {
+      Measured m;
+      m.preds = ReadCocoResults(file, gt, ResultsReadOptions{true});
+      m.images = EvaluateImages(m.preds, gt, eval);
+      m.pooled = PooledOrder(m.images.matches, eval.protocol);
+      it = measured.emplace(file, std::move(m)).first;
+    }
+    return it->second;
+  };
   for (size_t r = 0; r < manifest.rows.size(); ++r) {
     const ManifestRow& mrow = manifest.rows[r];
     PaperTable::Row row{mrow.name, mrow.group, mrow.published, false, {}, {}};
+    // The row's runs: its own predictions, then its other seeds'.
+    std::vector<const std::map<std::string, std::string>*> runs = {&mrow.predictions};
+    for (const ManifestSeedRun& s : mrow.seeds) runs.push_back(&s.predictions);
+    const bool seeded = !mrow.seeds.empty();
     for (const SplitData& d : split_data) {
       const std::string& split = d.split.name;
-      auto file = mrow.predictions.find(split);
-      if (file == mrow.predictions.end()) file = mrow.predictions.find("*");
       for (const std::string& metric : table.metrics) {
         row.cells[split + "/" + metric].published = published_value(mrow.published, split, metric);
       }
-      if (file == mrow.predictions.end()) continue;
-      row.provided = true;
-      auto it = measured.find(file->second);
-      if (it == measured.end()) {
-        Measured m;
-        m.preds = ReadCocoResults(file->second, gt, ResultsReadOptions{true});
-        m.images = EvaluateImages(m.preds, gt, eval);
-        m.pooled = PooledOrder(m.images.matches, eval.protocol);
-        it = measured.emplace(file->second, std::move(m)).first;
+      std::vector<const Measured*> run_data;
+      for (size_t k = 0; k < runs.size(); ++k) {
+        auto file = runs[k]->find(split);
+        if (file == runs[k]->end()) file = runs[k]->find("*");
+        if (file == runs[k]->end()) {
+          if (k == 0) break;
+          throw InputError(manifest.path, "rows[" + std::to_string(r) + "].seeds[" + std::to_string(k - 1) + "]",
+                           "no predictions for the split \"" + PrintableText(split) + "\", which the row's own have");
+        }
+        run_data.push_back(&measure(file->second));
       }
-      const ImageEvaluations& per_image = it->second.images;
-      const std::vector<uint32_t>& pooled = it->second.pooled;
-      const EvaluationResult result = CombineSplits(per_image, gt, {d.split}, eval);
-      row.evaluation[split] = result;
-      // Point values, then the resamples.
+      if (run_data.empty()) continue;
+      row.provided = true;
+      std::vector<EvaluationResult> results;
+      for (const Measured* m : run_data) results.push_back(CombineSplits(m->images, gt, {d.split}, eval));
+      row.evaluation[split] = results[0];
+      // Point values, then the resamples (averaged over the seeds).
       size_t t = 0;
       for (const std::string& metric : table.metrics) {
         Cell& cell = row.cells[split + "/" + metric];
-        cell.value = metric == "CD" ? result.splits[0].center_distance.cd : result.splits[0].ap[t].ap;
-        if (metric == "CD") cell.images = result.splits[0].center_distance.images_with_both;
-        std::vector<double>& values = samples[r][split + "/" + metric];
+        std::vector<std::optional<double>> values;
+        for (const EvaluationResult& result : results) {
+          const SplitResult& s = result.splits[0];
+          values.push_back(metric == "CD" ? s.center_distance.cd : std::optional<double>(s.ap[t].ap));
+          if (metric == "CD" && (s.center_distance.cd || results.size() == 1)) {
+            const int64_t n = s.center_distance.images_with_both;
+            cell.images = cell.images ? std::min(*cell.images, n) : n;
+          }
+        }
+        if (!seeded) {
+          cell.value = values[0];
+        } else {
+          SeedSpread spread;
+          spread.seeds.push_back(*mrow.seed);
+          for (const ManifestSeedRun& s : mrow.seeds) spread.seeds.push_back(s.seed);
+          spread.values = values;
+          double sum = 0;
+          for (const auto& v : values) {
+            if (!v) continue;
+            spread.min = spread.n == 0 ? *v : std::min(spread.min, *v);
+            spread.max = spread.n == 0 ? *v : std::max(spread.max, *v);
+            sum += *v;
+            ++spread.n;
+          }
+          if (spread.n > 0) {
+            spread.mean = sum / spread.n;
+            double squares = 0;
+            for (const auto& v : values) {
+              if (v) squares += (*v - spread.mean) * (*v - spread.mean);
+            }
+            spread.sd = spread.n > 1 ? std::sqrt(squares / (spread.n - 1)) : 0.0;
+            cell.value = spread.mean;
+          }
+          cell.seeds = std::move(spread);
+        }
+        std::vector<double>& samples_of = samples[r][split + "/" + metric];
         std::vector<uint16_t> weight_of(gt.NumImages(), 0);
         for (const auto& resample : d.resamples) {
           for (size_t k = 0; k < d.images.size(); ++k) weight_of[d.images[k]] = resample[k];
-          const std::optional<double> v =
-              metric == "CD" ? WeightedCenterDistance(per_image.center_distance, weight_of)
-                             : WeightedAveragePrecision(per_image.matches, pooled, weight_of, t, eval.protocol);
-          values.push_back(v.value_or(std::nan("")));
+          double sum = 0;
+          int n = 0;
+          for (const Measured* m : run_data) {
+            const std::optional<double> v =
+                metric == "CD" ? WeightedCenterDistance(m->images.center_distance, weight_of)
+                               : WeightedAveragePrecision(m->images.matches, m->pooled, weight_of, t, eval.protocol);
+            if (v) {
+              sum += *v;
+              ++n;
+            }
+          }
+          samples_of.push_back(n > 0 ? sum / n : std::nan(""));
         }
-        cell.interval = PercentileInterval(values, options.bootstrap.confidence);
+        cell.interval = PercentileInterval(samples_of, options.bootstrap.confidence);
         if (metric != "CD") ++t;
       }
     }
@@ -233,6 +289,24 @@ namespace {
 bool HasSpread(const Cell& c) { return c.interval && c.interval->low < c.interval->high; }
 bool FewImages(const Cell& c) { return c.images && *c.images < kFewCdImages; }
 std::string ImageCount(const Cell& c) { return std::to_string(*c.images) + (*c.images == 1 ? " image" : " images"); }
+bool Seeded(const PaperTable& t) {
+  for (const auto& row : t.rows) {
+    for (const auto& [key, cell] : row.cells) {
+      if (cell.seeds) return true;
+    }
+  }
+  return false;
+}
+// "±0.0520 (0.3205 to 0.4660, 5 seeds)"; a seed without a value is counted apart.
+// Below two seeds with a value, only the count.
+std::string SeedText(const SeedSpread& s, const std::string& m, const char* plus_minus, const char* to) {
+  std::string text;
+  if (s.n > 1) text = std::string(plus_minus) + MetricText(s.sd, m) + " (" + MetricText(s.min, m) + to + MetricText(s.max, m) + ", ";
+  else text = "(";  // one seed has no spread
+  text += std::to_string(s.n) + (s.n == 1 ? " seed" : " seeds");
+  if (s.n < static_cast<int>(s.values.size())) text += ", " + std::to_string(s.values.size() - s.n) + " n/a";
+  return text + ")";
+}
 
 }  // namespace
 
@@ -254,6 +328,7 @@ std::string RenderPaperTableMarkdown(const PaperTable& t) {
         std::string text = !row.provided ? "not provided" : c.value ? MetricText(*c.value, m) : "n/a";
         if (c.value && best.all.count(s + "/" + m) && *c.value == best.all.at(s + "/" + m)) text = "**" + text + "**";
         else if (c.value && row.group == "self-supervised" && *c.value == best.self_supervised.at(s + "/" + m)) text = "*" + text + "*";
+        if (row.provided && c.seeds) text += " " + SeedText(*c.seeds, m, "±", " to ");
         if (c.value && HasSpread(c)) {
           text += " [" + MetricText(c.interval->low, m) + ", " + MetricText(c.interval->high, m) + "]";
         } else if (c.value && c.interval) {
@@ -274,6 +349,10 @@ std::string RenderPaperTableMarkdown(const PaperTable& t) {
       << t.bootstrap.resamples << " resamples per split (seed " << t.bootstrap.seed << "); protocol "
       << ProtocolName(t.evaluation.protocol) << "; CD over predictions with score >= "
       << FormatThreshold(t.evaluation.center_distance.min_score) << ". Bold: best; italics: best self-supervised.\n";
+  if (Seeded(t)) {
+    out << "Rows trained with several seeds: the mean over the seeds ± their standard deviation (n - 1), their "
+           "minimum to maximum, and the bootstrap interval of the seeds' mean.\n";
+  }
   if (!t.comparisons.empty()) {
     out << "\n| A | B | split | metric | P(A better than B) |\n|---|---|---|---|---|\n";
     for (const auto& c : t.comparisons) {
@@ -334,8 +413,13 @@ std::string RenderPaperTableLatex(const PaperTable& t, IntervalPlacement interva
         std::string v = !row.provided ? "--" : c.value ? math("$", MetricText(*c.value, m), "$") : "n/a";
         if (c.value && *c.value == best.all.at(s + "/" + m)) v = math("$\\mathbf{", MetricText(*c.value, m), "}$");
         else if (c.value && row.group == "self-supervised" && *c.value == best.self_supervised.at(s + "/" + m)) v = math("$\\mathit{", MetricText(*c.value, m), "}$");
+        if (row.provided && c.seeds && c.seeds->n > 1) v += math("${\\scriptstyle\\pm ", bound(c.seeds->sd, m), "}$");
         std::string interval =
             HasSpread(c) ? "{\\scriptsize[" + bound(c.interval->low, m) + ", " + bound(c.interval->high, m) + "]}" : "";
+        if (row.provided && c.seeds && c.seeds->n > 1) {
+          interval += "{\\scriptsize(" + bound(c.seeds->min, m) + "--" + bound(c.seeds->max, m) + ", " +
+                      std::to_string(c.seeds->n) + (c.seeds->n == 1 ? " seed" : " seeds") + ")}";
+        }
         if (c.value && FewImages(c)) interval += "{\\scriptsize(" + ImageCount(c) + ")}";
         if (intervals == IntervalPlacement::kBeside && !interval.empty()) v += "\\," + interval;
         // Below: the value and its interval stacked in the cell, top-aligned
@@ -354,14 +438,21 @@ std::string RenderPaperTableLatex(const PaperTable& t, IntervalPlacement interva
 
 std::string RenderPaperTableCsv(const PaperTable& t) {
   std::ostringstream out;
-  out << "approach,group,split,metric,value,ci_low,ci_high,published\n";
+  const bool seeded = Seeded(t);
+  out << "approach,group,split,metric,value,ci_low,ci_high,published" << (seeded ? ",seeds,seed_sd,seed_min,seed_max" : "") << "\n";
   for (const auto& row : t.rows) {
     for (const auto& s : t.splits) {
       for (const auto& m : t.metrics) {
         const Cell& c = row.cells.at(s + "/" + m);
         out << CsvQuoted(row.name) << "," << row.group << "," << s << "," << m << ","
             << (c.value ? MetricText(*c.value, "AP@") : "") << "," << (c.interval ? MetricText(c.interval->low, "AP@") : "") << ","
-            << (c.interval ? MetricText(c.interval->high, "AP@") : "") << "," << (c.published ? MetricText(*c.published, "AP@") : "") << "\n";
+            << (c.interval ? MetricText(c.interval->high, "AP@") : "") << "," << (c.published ? MetricText(*c.published, "AP@") : "");
+        if (seeded) {
+          const bool any = c.seeds && c.seeds->n > 0;
+          out << "," << (c.seeds ? std::to_string(c.seeds->n) : "") << "," << (any ? MetricText(c.seeds->sd, "AP@") : "") << ","
+              << (any ? MetricText(c.seeds->min, "AP@") : "") << "," << (any ? MetricText(c.seeds->max, "AP@") : "");
+        }
+        out << "\n";
       }
     }
   }
@@ -387,6 +478,16 @@ Json PaperTableJson(const PaperTable& t) {
                     {"ci", c.interval ? Json::array({c.interval->low, c.interval->high}) : Json(nullptr)},
                     {"published", opt(c.published)}};
         if (c.images) split[m]["images"] = *c.images;
+        if (c.seeds) {
+          Json values = Json::array();
+          for (const auto& v : c.seeds->values) values.push_back(opt(v));
+          const bool any = c.seeds->n > 0;
+          split[m]["seeds"] = {{"seeds", c.seeds->seeds}, {"values", values}, {"n", c.seeds->n},
+                               {"mean", any ? Json(c.seeds->mean) : Json(nullptr)},
+                               {"sd", any ? Json(c.seeds->sd) : Json(nullptr)},
+                               {"min", any ? Json(c.seeds->min) : Json(nullptr)},
+                               {"max", any ? Json(c.seeds->max) : Json(nullptr)}};
+        }
       }
       cells[s] = split;
     }

@@ -20,13 +20,26 @@
 
 namespace avdet {
 
+// A row trained with several seeds (the manifest's "seeds"): each seed's
+// figure, their mean, sample standard deviation (n - 1), minimum and maximum.
+// Seeds whose figure is undefined (n/a) are left out of the statistics.
+struct SeedSpread {
+  std::vector<uint64_t> seeds;              // as listed, the row's own first
+  std::vector<std::optional<double>> values;  // one per seed
+  int n = 0;                                // seeds with a value
+  double mean = 0, sd = 0, min = 0, max = 0;
+};
+
 struct Cell {
+  // With seeds, the mean over them; the interval then is the bootstrap's
+  // of that mean (each resample's figure averaged over the seeds).
   std::optional<double> value;
   std::optional<Interval> interval;
   std::optional<double> published;
   // CD cells: the images the figure is a mean over (ground truth and a
   // prediction at CD's score); a CD of fewer than kFewCdImages shows it.
-  std::optional<int64_t> images;
+  std::optional<int64_t> images;  // with seeds: the fewest of any seed with a CD
+  std::optional<SeedSpread> seeds;
 };
 
 // Below this many images a CD cell names its image count, since one or two
@@ -46,7 +59,7 @@ struct PaperTable {
     std::string name, group, published;
     bool provided = false;
     std::map<std::string, Cell> cells;  // "<split>/<metric>"
-    std::map<std::string, EvaluationResult> evaluation;  // per split, with curves
+    std::map<std::string, EvaluationResult> evaluation;  // per split, with curves (with seeds: the first's)
   };
   std::vector<Row> rows;
   std::vector<PairedComparison> comparisons;
