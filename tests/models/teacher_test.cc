@@ -222,11 +222,29 @@ TEST(Teacher, AFileThatIsNotAModelIsAnInputErrorNamingIt) {
   EXPECT_THROW(Teacher::Load((dir.path() / "absent.pt").string()), InputError);
 }
 
+// --shift: seeded like the rest of the training, and the images it trains on
+// are moved (other weights than without it, the same on every run).
+TEST(Teacher, ShiftedTrainingIsSeededAndTrainsOnMovedImages) {
+  const PairSet pairs = TinyPairs(12);
+  TrainOptions train = TinyTraining();
+  train.shift = 3;
+  Teacher a(pairs.input, 8, train.seed), b(pairs.input, 8, train.seed), plain(pairs.input, 8, train.seed);
+  EXPECT_EQ(a.Train(pairs, train), b.Train(pairs, train));
+  train.shift = 0;
+  plain.Train(pairs, train);
+  const std::vector<cv::Mat> ha = a.Heatmaps(pairs, 1), hb = b.Heatmaps(pairs, 1), hp = plain.Heatmaps(pairs, 1);
+  for (size_t i = 0; i < ha.size(); ++i) EXPECT_EQ(cv::norm(ha[i], hb[i], cv::NORM_INF), 0.0) << i;
+  EXPECT_GT(cv::norm(ha[0], hp[0], cv::NORM_INF), 0.0);
+}
+
 TEST(Teacher, OptionsAreCheckedBeforeTraining) {
   const PairSet pairs = TinyPairs(4);
   Teacher t(pairs.input, 8, 1);
   TrainOptions bad;
   bad.epochs = 0;
+  EXPECT_THROW(t.Train(pairs, bad), std::invalid_argument);
+  bad = {};
+  bad.shift = 65;
   EXPECT_THROW(t.Train(pairs, bad), std::invalid_argument);
   PairSet other = pairs;
   other.input.channels = {0};

@@ -66,6 +66,7 @@ bool TrainOptions::IsValid(std::string* error) const {
   if (batch_size < 1 || batch_size > 4096) return Invalid(error, "batch size: expected 1 to 4096");
   if (!(learning_rate > 0 && learning_rate <= 1)) return Invalid(error, "learning rate: expected a number in (0, 1]");
   if (threads < 0 || threads > 64) return Invalid(error, "threads: expected 0 to 64");
+  if (shift < 0 || shift > 64) return Invalid(error, "shift: expected 0 to 64 pixels");
   return true;
 }
 
@@ -89,6 +90,20 @@ void ForEachInputBatch(const PairSet& set, Visit&& visit) {
     visit(Rows(set.images, set.image_floats(), rows, {n, 3, in.image_height, in.image_width}),
           Rows(set.spectra, set.spec_floats(), rows, {n, k, in.spec_bins, in.spec_frames}));
   }
+}
+
+// Each image of N x 3 x H x W moved by (dx, dy) whole pixels, |dx|, |dy| <=
+// `most`, its edge rows and columns repeated into what it uncovers.
+torch::Tensor ShiftImages(const torch::Tensor& images, int most, UniformRandom* random) {
+  namespace F = torch::nn::functional;
+  const int64_t h = images.size(2), w = images.size(3);
+  const torch::Tensor padded = F::pad(images, F::PadFuncOptions({most, most, most, most}).mode(torch::kReplicate));
+  std::vector<torch::Tensor> out;
+  for (int64_t i = 0; i < images.size(0); ++i) {
+    const int64_t dx = random->Int(-most, most), dy = random->Int(-most, most);
+    out.push_back(padded[i].narrow(1, most - dy, h).narrow(2, most - dx, w));
+  }
+  return torch::stack(out);
 }
 
 }  // namespace
@@ -200,13 +215,14 @@ double Teacher::Train(const PairSet& pairs, const TrainOptions& options,
         (pairs.labels[rows[i]] == 1 ? positive : negative).push_back(static_cast<int64_t>(i));
       }
       torch::Tensor batch_images = images, batch_spectra = spectra;
+      if (options.shift > 0) batch_images = ShiftImages(images, options.shift, &order_random);
       if (options.cross_negatives && !positive.empty() && !negative.empty()) {
         // Positive audio over a Negative image: a Negative pair.
         std::vector<int64_t> image_of(positive.size());
         for (size_t i = 0; i < positive.size(); ++i) {
           image_of[i] = negative[static_cast<size_t>(order_random.Int(0, static_cast<int>(negative.size()) - 1))];
         }
-        batch_images = torch::cat({images, images.index_select(0, torch::tensor(image_of))});
+        batch_images = torch::cat({batch_images, batch_images.index_select(0, torch::tensor(image_of))});
         batch_spectra = torch::cat({spectra, spectra.index_select(0, torch::tensor(positive))});
         label_values.resize(label_values.size() + positive.size(), 0.f);
       }

@@ -43,6 +43,10 @@ struct TrainOptions {
   // < 0.5 of Negatives, and a training that ranks them apart but ends off
   // that point would box nothing (or everything) at 0.5.
   bool calibrate = true;
+  // Each training image shifted by a random whole number of input pixels,
+  // at most this many along each axis (the edge repeated), drawn per pair
+  // and step from the seed; 0: off.
+  int shift = 0;
 
   bool IsValid(std::string* error) const;
 };

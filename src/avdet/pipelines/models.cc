@@ -121,7 +121,8 @@ std::string TeacherMetadata(const TrainTeacherOptions& options, const models::Pa
                    {"seed", options.train.seed},
                    {"threads", models::ResolveThreads(options.train.threads)},
                    {"cross_negatives", options.train.cross_negatives},
-                   {"calibrate", options.train.calibrate}};
+                   {"calibrate", options.train.calibrate},
+                   {"shift", options.train.shift}};
   meta["final_loss"] = loss;
   meta["calibration_shift"] = calibration_shift;
   return meta.dump();
