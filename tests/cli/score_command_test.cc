@@ -291,5 +291,69 @@ TEST_F(ScoreSplits, BadSplitsFileFails) {
   EXPECT_THAT(out, HasSubstr("splits.dynamic"));
 }
 
+// --threads: the JSON report (every figure, curve and the pooled order
+// behind them) is byte for byte the same for 1, 2 and 3 threads, on every
+// conformance case and on a case large enough that matching is split over
+// three threads (13,000 images).
+TEST(ScoreCommand, EveryThreadCountGivesTheSameReport) {
+  ScratchDir dir;
+  std::vector<std::pair<std::string, std::string>> cases;  // (gt, pred)
+  for (const char* root : {"conformance", "multiclass"}) {
+    for (const auto& e : fs::directory_iterator(testing::DataPath(root))) {
+      if (fs::exists(e.path() / "gt_coco.json") && fs::exists(e.path() / "pred.json")) {
+        cases.emplace_back((e.path() / "gt_coco.json").string(), (e.path() / "pred.json").string());
+      }
+    }
+  }
+  ASSERT_GE(cases.size(), 20u);
+  // The large case: three boxes an image, six predictions scattered around them.
+  json images = json::array(), annotations = json::array(), preds = json::array();
+  uint64_t state = 12345;
+  const auto next = [&] {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(state >> 11) * 0x1.0p-53;
+  };
+  for (int i = 1; i <= 13000; ++i) {
+    images.push_back({{"id", i}, {"file_name", "s" + std::to_string(i % 7) + "/img_" + std::to_string(i) + ".jpg"},
+                      {"width", 1200}, {"height", 400}});
+    for (int b = 0; b < 3; ++b) {
+      const double x = 1100 * next(), y = 350 * next();
+      annotations.push_back({{"id", 3 * i + b}, {"image_id", i}, {"category_id", 1}, {"bbox", {x, y, 60, 30}},
+                             {"area", 1800}, {"iscrowd", 0}});
+      for (int k = 0; k < 2; ++k) {
+        // Scores on a coarse grid: ties across images, as real exports have.
+        preds.push_back({{"image_id", i}, {"category_id", 1},
+                         {"bbox", {x + 40 * (next() - 0.5), y + 20 * (next() - 0.5), 60, 30}},
+                         {"score", std::round(next() * 20) / 20}});
+      }
+    }
+  }
+  const std::string gt = dir.Write("gt.json", json{{"images", images}, {"annotations", annotations},
+                                                   {"categories", json::array({{{"id", 1}, {"name", "car"}}})}}.dump());
+  cases.emplace_back(gt, dir.Write("pred.json", preds.dump()));
+  int total_scored = 0;
+  for (const auto& [gt_path, pred_path] : cases) {
+    // A case that the default options refuse (a class rule to pass) must be
+    // refused alike: the exit status, the message and the report compared.
+    std::string reports[3];
+    int scored = 0;
+    for (int t = 1; t <= 3; ++t) {
+      const std::string out = (dir.path() / ("report" + std::to_string(t) + ".json")).string();
+      fs::remove(out);
+      std::string output;
+      const int status = RunAvdet("score --gt " + Quote(gt_path) + " --pred " + Quote(pred_path) +
+                                      " --iou 0.1,0.2,0.3 --format json --full-curves --threads " + std::to_string(t) +
+                                      " --out " + Quote(out),
+                                  &output);
+      reports[t - 1] = std::to_string(status) + "\n" + output + (fs::exists(out) ? ReadFile(out) : "");
+      scored += status == 0;
+    }
+    EXPECT_EQ(reports[1], reports[0]) << pred_path;
+    EXPECT_EQ(reports[2], reports[0]) << pred_path;
+    total_scored += scored / 3;
+  }
+  EXPECT_GE(total_scored, 15);
+}
+
 }  // namespace
 }  // namespace avdet

@@ -171,6 +171,11 @@ void AddScoreCommand(CLI::App& app) {
   cmd->add_flag("--no-curves", args->no_curves, "leave precision/recall curves out of JSON");
   cmd->add_flag("--full-curves", args->full_curves,
                 "JSON: every point of every precision/recall curve (default: the protocol's points)");
+  cmd->add_option("--threads", o.evaluation.num_threads,
+                  "threads (0: one per core): the predictions opened while the ground truth is read, images "
+                  "matched in ranges; every figure is the same for any count")
+      ->check(CLI::Range(0, 256))
+      ->capture_default_str();
   cmd->add_flag("--timing", args->timing, "print the wall time of each stage to stderr (reading each input, matching, combining, the report)");
   cmd->callback([args] { RunScoreCommand(*args); });
 }

@@ -287,6 +287,11 @@ GroundTruthSet ReadCocoGroundTruth(const std::string& path) {
 PredictionSet ReadCocoResults(const std::string& path, const GroundTruthSet& gt,
                               const ResultsReadOptions& options) {
   JsonInput input(path);
+  return ReadCocoResults(input, gt, options);
+}
+
+PredictionSet ReadCocoResults(JsonInput& input, const GroundTruthSet& gt, const ResultsReadOptions& options) {
+  const std::string& path = input.path();
   const JsonPath root;
   const ImageKeyResolver resolver(gt);
   std::vector<Detection> boxes;

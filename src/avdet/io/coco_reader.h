@@ -37,6 +37,8 @@
 
 namespace avdet {
 
+class JsonInput;  // io/json_input.h
+
 GroundTruthSet ReadCocoGroundTruth(const std::string& path);
 
 struct ResultsReadOptions {
@@ -49,5 +51,10 @@ struct ResultsReadOptions {
 
 PredictionSet ReadCocoResults(const std::string& path, const GroundTruthSet& gt,
                               const ResultsReadOptions& options = {});
+
+// The same from a results file already opened (on any thread, with
+// JsonInput::kOwnParser): the walk that needs the ground truth. `input` is
+// consumed.
+PredictionSet ReadCocoResults(JsonInput& input, const GroundTruthSet& gt, const ResultsReadOptions& options = {});
 
 }  // namespace avdet

@@ -26,9 +26,18 @@ std::string JsonPath::ToString() const {
 }
 
 JsonInput::JsonInput(std::string path) : path_(std::move(path)), file_(path_) {
+  thread_local simdjson::ondemand::parser parser;
+  Start(parser);
+}
+
+JsonInput::JsonInput(std::string path, OwnParser)
+    : path_(std::move(path)), file_(path_), own_parser_(std::make_unique<simdjson::ondemand::parser>()) {
+  Start(*own_parser_);
+}
+
+void JsonInput::Start(simdjson::ondemand::parser& parser) {
   if (file_.size() == 0) throw InputError(path_, "", "empty file, expected JSON");
   CheckJsonText(path_, file_.view());
-  thread_local simdjson::ondemand::parser parser;
   const simdjson::error_code error = parser.iterate(file_.padded()).get(document_);
   if (error) Fail(error, JsonPath{}, "a JSON document");
 }

@@ -10,12 +10,15 @@
 //
 // Each thread keeps one parser for all its inputs, so that reading a second
 // file reuses the buffers of the first; a thread reads one JsonInput at a
-// time.
+// time. An input opened with its own parser (kOwnParser) may be opened on
+// one thread and walked on another (pipelines/score.cc opens the predictions
+// while the ground truth is read).
 #pragma once
 
 #include <simdjson.h>
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <string_view>
 
@@ -38,8 +41,12 @@ struct JsonPath {
 
 class JsonInput {
  public:
-  // Maps `path` and starts the walk; throws InputError if it cannot be read.
+  // Maps `path` and starts the walk (simdjson's index of the whole text);
+  // throws InputError if it cannot be read.
   explicit JsonInput(std::string path);
+  struct OwnParser {};
+  static constexpr OwnParser kOwnParser{};
+  JsonInput(std::string path, OwnParser);
 
   const std::string& path() const { return path_; }
   simdjson::ondemand::document& document() { return document_; }
@@ -64,8 +71,11 @@ class JsonInput {
  private:
   std::string DescribeType(simdjson::ondemand::value v);
 
+  void Start(simdjson::ondemand::parser& parser);
+
   std::string path_;
   MappedFile file_;
+  std::unique_ptr<simdjson::ondemand::parser> own_parser_;  // with kOwnParser
   simdjson::ondemand::document document_;
 };
 

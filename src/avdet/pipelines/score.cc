@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <charconv>
 #include <chrono>
+#include <future>
+#include <memory>
+#include <thread>
 #include <cstdio>
 #include <cmath>
 #include <filesystem>
@@ -11,6 +14,7 @@
 #include "avdet/core/error.h"
 #include "avdet/io/categories.h"
 #include "avdet/io/coco_reader.h"
+#include "avdet/io/json_input.h"
 #include "avdet/io/splits_reader.h"
 #include "avdet/io/yolo_predictions.h"
 #include "avdet/metrics/average_precision.h"
@@ -248,6 +252,20 @@ ScoreResult RunScore(const ScoreOptions& options) {
   if (!options.IsValid(&error)) throw std::invalid_argument(error);
   ScoreResult out;
   auto clock = std::chrono::steady_clock::now();
+  std::error_code ec;
+  const bool yolo_predictions = std::filesystem::is_directory(options.pred_path, ec);
+  // With more than one thread a COCO results file is opened (mapped and
+  // indexed: most of its parse) while the ground truth is read; its walk
+  // needs the ground truth's images and comes after. Errors keep their
+  // order: the ground truth's first.
+  const int threads = options.evaluation.num_threads > 0 ? options.evaluation.num_threads
+                                                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::future<std::unique_ptr<JsonInput>> opening;
+  if (!yolo_predictions && threads > 1) {
+    opening = std::async(std::launch::async, [path = options.pred_path] {
+      return std::make_unique<JsonInput>(path, JsonInput::kOwnParser);
+    });
+  }
   auto gt_set = std::make_shared<const GroundTruthSet>(ReadGroundTruth(options.gt_path, options.gt_read));
   out.stage_seconds.emplace_back("read ground truth", Lap(&clock));
   const GroundTruthSet& gt = *gt_set;
@@ -255,8 +273,6 @@ ScoreResult RunScore(const ScoreOptions& options) {
   const bool select = !options.classes.empty() || options.per_class;
 
   std::optional<CategoryNames> categories;
-  std::error_code ec;
-  const bool yolo_predictions = std::filesystem::is_directory(options.pred_path, ec);
   if (yolo_predictions) {
     bool any = false;
     for (auto it = std::filesystem::directory_iterator(options.pred_path, ec);
@@ -280,10 +296,15 @@ ScoreResult RunScore(const ScoreOptions& options) {
     }
   }
   const CategoryNames* names = categories ? &*categories : nullptr;
-  PredictionSet preds =
-      yolo_predictions
-          ? ReadYoloPredictions(options.pred_path, gt, YoloPredictionReadOptions{options.drop_unknown, names})
-          : ReadCocoResults(options.pred_path, gt, ResultsReadOptions{options.drop_unknown, names});
+  PredictionSet preds;
+  if (yolo_predictions) {
+    preds = ReadYoloPredictions(options.pred_path, gt, YoloPredictionReadOptions{options.drop_unknown, names});
+  } else if (opening.valid()) {
+    const std::unique_ptr<JsonInput> input = opening.get();
+    preds = ReadCocoResults(*input, gt, ResultsReadOptions{options.drop_unknown, names});
+  } else {
+    preds = ReadCocoResults(options.pred_path, gt, ResultsReadOptions{options.drop_unknown, names});
+  }
   out.stage_seconds.emplace_back("read predictions", Lap(&clock));
   out.num_predictions_read = preds.num_read;
   out.num_predictions_dropped = preds.num_dropped_unknown;
