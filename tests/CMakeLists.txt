@@ -101,7 +101,7 @@ avdet_add_test(pipelines_test LABEL unit SOURCES
 avdet_add_test(report_test LABEL unit SOURCES
   report/paper_tables_test.cc
   report/score_report_test.cc)
-avdet_add_test(cli_test LABEL end-to-end DATASET SLOW "ReproduceCommand.WritesTheWholeMainJobIntoOneFolder" SOURCES
+avdet_add_test(cli_test LABEL end-to-end DATASET SLOW "ReproduceCommand.WritesTheWholeMainJobIntoOneFolder:ReproduceCommand.SeedsReportEveryModelRowOverItsSeeds" SOURCES
   cli/audio_commands_test.cc
   cli/baseline_command_test.cc
   cli/tables_command_test.cc

@@ -75,6 +75,55 @@ TEST(ReproduceCommand, WritesTheWholeMainJobIntoOneFolder) {
   EXPECT_THAT(latex, HasSubstr("snr/snr_curve.tex compiles"));
 }
 
+// --seeds 2 with --quick: the 6-channel teacher and student trained with
+// seeds 1 and 2, each reported with the spread over both; the others' rows
+// stay single (not provided).
+TEST(ReproduceCommand, SeedsReportEveryModelRowOverItsSeeds) {
+  if (!AVDET_WITH_MODELS) GTEST_SKIP() << "the reference models are not built here";
+  testing::ScratchDir dir;
+  const std::string out = (dir.path() / "r").string();
+  std::string text;
+  ASSERT_EQ(RunAvdet("reproduce --quick --seeds 2 --out '" + out +
+                         "' --resamples 20 --teacher-epochs 1 --quick-student-epochs 1",
+                     &text),
+            0)
+      << text;
+  const auto read = [&](const char* file) {
+    std::ifstream in(fs::path(out) / file);
+    return nlohmann::json::parse(in);
+  };
+  for (const auto& [table, row] : {std::pair<const char*, const char*>{"table1/table.json", "AV-Det 6-channel"},
+                                   {"table2/table.json", "Student 6-channel"}}) {
+    bool found = false;
+    const nlohmann::json t = read(table);  // held: a temporary in the loop's range would not live through it
+    for (const auto& r : t["rows"]) {
+      if (r["name"] == row) {
+        found = true;
+        for (const auto& [split, cells] : r["splits"].items()) {
+          for (const auto& [metric, cell] : cells.items()) {
+            ASSERT_TRUE(cell.contains("seeds")) << row << " " << split << " " << metric;
+            EXPECT_EQ(cell["seeds"]["seeds"], nlohmann::json({1, 2}));
+            EXPECT_EQ(cell["seeds"]["values"].size(), 2u);
+            for (const char* k : {"n", "mean", "sd", "min", "max"}) EXPECT_TRUE(cell["seeds"].contains(k)) << k;
+          }
+        }
+      } else {
+        for (const auto& [split, cells] : r["splits"].items()) {
+          for (const auto& [metric, cell] : cells.items()) EXPECT_FALSE(cell.contains("seeds")) << r["name"];
+        }
+      }
+    }
+    EXPECT_TRUE(found) << row;
+  }
+  for (const char* f : {"teacher-6ch.pt", "teacher-6ch-seed2.pt", "student-6ch-seed2.results.json",
+                        "heatmaps/teacher-6ch-seed2"}) {
+    EXPECT_TRUE(fs::exists(fs::path(out) / "models" / f)) << f;
+  }
+  const std::string index = testing::ReadFileBytes((fs::path(out) / "index.md").string());
+  EXPECT_THAT(index, HasSubstr("each row with seeds 1, 2"));
+  EXPECT_THAT(index, HasSubstr("2 seeds)"));
+}
+
 TEST(TablesCommand, BadManifestFailsWithItsName) {
   testing::ScratchDir dir;
   std::string text;
