@@ -337,6 +337,27 @@ TEST(SynthDataset, RejectsBadOptions) {
   o.scenes = kMaxScenes + 1;
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_NE(error.find("--scenes"), std::string::npos);
+  o.scenes = 3;
+  for (const double rate : {-1.0, 601.0, std::nan("")}) {
+    o.vehicles_per_minute = rate;
+    EXPECT_FALSE(o.IsValid(&error)) << rate;
+    EXPECT_NE(error.find("--vehicles-per-minute must lie in [0, 600]"), std::string::npos) << error;
+  }
+}
+
+// The traffic follows vehicles_per_minute; the default is the scenes' own
+// rate (1/16 per second), so a dataset with it is the one written before.
+TEST(SynthDataset, VehiclesPerMinuteSetsTheTraffic) {
+  DatasetOptions o;
+  o.minutes = 4;
+  EXPECT_EQ(SceneOptionsFor(o, 0).vehicle_rate, SceneOptions{}.vehicle_rate);
+  o.vehicles_per_minute = 30;
+  const size_t dense = GenerateScene(SceneOptionsFor(o, 0)).vehicles.size();
+  o.vehicles_per_minute = 3.75;
+  const size_t sparse = GenerateScene(SceneOptionsFor(o, 0)).vehicles.size();
+  EXPECT_GT(dense, 2 * sparse) << dense << " against " << sparse;
+  o.vehicles_per_minute = 0;
+  EXPECT_EQ(GenerateScene(SceneOptionsFor(o, 0)).vehicles.size(), 1u);  // a recording still gets one pass
 }
 
 }  // namespace

@@ -52,6 +52,9 @@ void AddSynthCommand(CLI::App& app) {
   cmd->add_option("--scenes", args->options.scenes, "number of scenes")->capture_default_str();
   cmd->add_option("--minutes", args->options.minutes, "length of each scene in minutes")
       ->capture_default_str();
+  cmd->add_option("--vehicles-per-minute", args->options.vehicles_per_minute,
+                  "mean vehicle arrivals per minute in each scene, both lanes (before its quiet stretches)")
+      ->capture_default_str();
   cmd->add_option("--dynamic", args->options.dynamic_scenes,
                   "how many of the scenes are handheld (camera and array shake)")
       ->capture_default_str();

@@ -158,6 +158,7 @@ bool DatasetOptions::IsValid(std::string* error) const {
   if (out_dir.empty()) return fail("an output directory is required");
   if (scenes < 1 || scenes > kMaxScenes) return fail("--scenes must lie in [1, " + std::to_string(kMaxScenes) + "]");
   if (dynamic_scenes < 0 || dynamic_scenes > scenes) return fail("--dynamic must lie in [0, --scenes]");
+  if (!(vehicles_per_minute >= 0 && vehicles_per_minute <= 600)) return fail("--vehicles-per-minute must lie in [0, 600]");
   if (!(minutes >= kMinSceneMinutes && minutes <= kMaxSceneMinutes)) {
     return fail("--minutes must lie in [0.01, 600] (a scene of 0.6 s to 10 hours)");
   }
@@ -177,6 +178,7 @@ SceneOptions SceneOptionsFor(const DatasetOptions& options, int k) {
   s.duration_s = options.minutes * 60.0;
   s.seed = DeriveSeed(options.seed, static_cast<uint64_t>(k));
   s.test_fraction = options.test_fraction;
+  s.vehicle_rate = options.vehicles_per_minute / 60.0;
   return s;
 }
 
@@ -259,7 +261,7 @@ std::vector<SceneSummary> WriteDatasetInto(const DatasetOptions& options,
   Json dataset = {
       {"generator", "avdet synth"},
       {"options", {{"scenes", options.scenes}, {"dynamic", options.dynamic_scenes},
-                   {"minutes", options.minutes}, {"seed", options.seed},
+                   {"minutes", options.minutes}, {"vehicles_per_minute", options.vehicles_per_minute}, {"seed", options.seed},
                    {"test_fraction", options.test_fraction}, {"jpeg_quality", options.jpeg_quality},
                    {"encoding", options.encoding == SampleEncoding::kPcm16 ? "pcm16" : "float32"}}},
       {"layout", {{"audio", "train/<scene>.wav: 7 channels (0-5 the circle, 6 the centre), 44100 Hz"},

@@ -34,6 +34,9 @@ struct DatasetOptions {
   int scenes = 3;              // scenes in all, 1..kMaxScenes
   int dynamic_scenes = 1;      // of which handheld (named *_handheld)
   double minutes = 1.0;        // per scene, kMinSceneMinutes..kMaxSceneMinutes
+  // Mean vehicle arrivals per minute, both lanes together, before the quiet
+  // stretches (SceneOptions::vehicle_rate), [0, 600].
+  double vehicles_per_minute = 3.75;
   uint64_t seed = 1;
   double test_fraction = 0.12; // share of frames in the annotated test split
   int jpeg_quality = 92;
