@@ -302,9 +302,12 @@ PredictionSet ReadCocoResults(JsonInput& input, const GroundTruthSet& gt, const 
   CategoryLabels labels(options.categories);
 
   od::array array = input.RootArray();
-  const size_t count = CountElements(input, array, root);
-  boxes.reserve(count);
-  image_of.reserve(count);
+  // At most one prediction per 40 bytes of text (the shortest element,
+  // {"image_id":1,"bbox":[0,0,1,1],"score":1}, is 40): reserved, not
+  // touched, instead of a counting pass over the whole array.
+  const size_t most = input.text_size() / 40 + 1;
+  boxes.reserve(most);
+  image_of.reserve(most);
   ForEachElement(input, array, root, [&](od::value e, const JsonPath& where) {
     ++preds.num_read;
     Detection d;
@@ -321,11 +324,11 @@ PredictionSet ReadCocoResults(JsonInput& input, const GroundTruthSet& gt, const 
                       if (const auto error = v.type().get(type)) input.Fail(error, w, "an image id");
                       if (type == od::json_type::number) {
                         const int64_t id = input.Integer(v, w);
-                        image = resolver.ById(id, path, w.ToString());
+                        image = resolver.ById(id, path, [&] { return w.ToString(); });
                         if (!image) unknown = "image id " + std::to_string(id);
                       } else if (type == od::json_type::string) {
                         const std::string_view key = input.String(v, w);
-                        image = resolver.ByKey(key, path, w.ToString());
+                        image = resolver.ByKey(key, path, [&] { return w.ToString(); });
                         if (!image) unknown = "image key \"" + PrintableText(key) + "\"";
                       } else {
                         input.Fail(w, "expected an integer id or a string key");
@@ -346,7 +349,7 @@ PredictionSet ReadCocoResults(JsonInput& input, const GroundTruthSet& gt, const 
     if (!has_bbox) input.Fail(where, "missing required field \"bbox\"");
     if (!has_score) input.Fail(where, "missing required field \"score\"");
     if (!image && !file_name.empty()) {
-      image = resolver.ByKey(file_name, path, where.Field("file_name").ToString());
+      image = resolver.ByKey(file_name, path, [&] { return where.Field("file_name").ToString(); });
     }
     if (category) {
       const std::optional<int32_t> label = labels.ForId(*category);

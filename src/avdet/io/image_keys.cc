@@ -77,14 +77,13 @@ void ImageKeyResolver::CheckUniqueKeys() const {
                        ", so string image keys cannot name them; use integer image ids in the predictions");
 }
 
-std::optional<size_t> ImageKeyResolver::ById(int64_t id, const std::string& file,
-                                             const std::string& where) const {
+std::optional<size_t> ImageKeyResolver::ById(int64_t id, const std::string& file, const Where& where) const {
   if (gt_.HasIds()) return gt_.FindById(id);
   if (!numbers_built_) BuildNumbers();
   const auto it = numbers_.find(id);
   if (it == numbers_.end()) return std::nullopt;
   if (it->second == kAmbiguous) {
-    throw InputError(file, where,
+    throw InputError(file, where(),
                      "image id " + std::to_string(id) + " matches the numeric stems of several images: " +
                          Candidates(gt_, [&](const ImageInfo& info) {
                            const std::string_view stem = KeyStem(info.key);
@@ -97,7 +96,7 @@ std::optional<size_t> ImageKeyResolver::ById(int64_t id, const std::string& file
 }
 
 std::optional<size_t> ImageKeyResolver::ByKey(std::string_view key, const std::string& file,
-                                              const std::string& where) const {
+                                              const Where& where) const {
   if (!keys_checked_) CheckUniqueKeys();
   if (auto image = gt_.FindByKey(key)) return image;
   const std::string_view stripped = StripKeyExtension(key);
@@ -109,7 +108,7 @@ std::optional<size_t> ImageKeyResolver::ByKey(std::string_view key, const std::s
   const auto it = stems_.find(stem);
   if (it == stems_.end()) return std::nullopt;
   if (it->second == kAmbiguous) {
-    throw InputError(file, where,
+    throw InputError(file, where(),
                      "image key \"" + PrintableText(key) + "\" matches several images by its stem \"" +
                          PrintableText(stem) + "\": " +
                          Candidates(gt_, [&](const ImageInfo& info) { return KeyStem(info.key) == stem; }) +

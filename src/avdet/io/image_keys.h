@@ -22,6 +22,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -42,11 +43,18 @@ class ImageKeyResolver {
   explicit ImageKeyResolver(const GroundTruthSet& gt) : gt_(gt) {}
 
   // Rules 1 and 4. nullopt: no such image. `file` and `where` place an
-  // ambiguity error (the results file and the JSON path of the key).
-  std::optional<size_t> ById(int64_t id, const std::string& file, const std::string& where) const;
+  // ambiguity error (the results file and the JSON path of the key);
+  // `where` is called only for that error.
+  using Where = std::function<std::string()>;
+  std::optional<size_t> ById(int64_t id, const std::string& file, const Where& where) const;
+  std::optional<size_t> ById(int64_t id, const std::string& file, const std::string& where) const {
+    return ById(id, file, Where([&] { return where; }));
+  }
   // Rules 2 and 3.
-  std::optional<size_t> ByKey(std::string_view key, const std::string& file,
-                              const std::string& where) const;
+  std::optional<size_t> ByKey(std::string_view key, const std::string& file, const Where& where) const;
+  std::optional<size_t> ByKey(std::string_view key, const std::string& file, const std::string& where) const {
+    return ByKey(key, file, Where([&] { return where; }));
+  }
 
  private:
   void BuildStems() const;

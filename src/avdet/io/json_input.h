@@ -49,6 +49,7 @@ class JsonInput {
   JsonInput(std::string path, OwnParser);
 
   const std::string& path() const { return path_; }
+  size_t text_size() const { return file_.size(); }
   simdjson::ondemand::document& document() { return document_; }
 
   [[noreturn]] void Fail(const JsonPath& where, const std::string& what) const;
