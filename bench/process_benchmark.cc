@@ -72,6 +72,12 @@ void BM_ScoreProcessJson(benchmark::State& state) {
   RunScoreProcess(state, CachedLargeCase(static_cast<int>(state.range(0))), {"--format", "json"});
 }
 
+// The table with --threads N: 1 (everything on one core) and 2 (the
+// predictions opened while the ground truth is read, matching split).
+void BM_ScoreProcessThreads(benchmark::State& state) {
+  RunScoreProcess(state, CachedLargeCase(static_cast<int>(state.range(0))), {"--threads", std::to_string(state.range(1))});
+}
+
 // Four classes: every box pooled (no class option), the four selected and
 // pooled, and each of the four on its own (--per-class).
 void BM_ScoreProcessFourClassesPooled(benchmark::State& state) {
@@ -85,6 +91,7 @@ void BM_ScoreProcessFourClassesPerClass(benchmark::State& state) {
   RunScoreProcess(state, CachedLargeCase(static_cast<int>(state.range(0)), 4), {"--per-class"});
 }
 BENCHMARK(BM_ScoreProcess)->Arg(5000)->Arg(50000)->ArgName("images")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ScoreProcessThreads)->Args({50000, 1})->Args({50000, 2})->ArgNames({"images", "threads"})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ScoreProcessJson)->Arg(5000)->Arg(50000)->ArgName("images")->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ScoreProcessFourClassesPooled)->Arg(5000)->Arg(50000)->ArgName("images")->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ScoreProcessFourClassesSelected)->Arg(5000)->Arg(50000)->ArgName("images")->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -50,13 +50,6 @@ void ForEachMember(JsonInput& input, od::object object, const JsonPath& where, V
   }
 }
 
-// The number of elements of `array`, which can then still be iterated.
-size_t CountElements(JsonInput& input, od::array& array, const JsonPath& where) {
-  size_t count = 0;
-  if (const auto error = array.count_elements().get(count)) input.Fail(error, where, "an array");
-  return count;
-}
-
 // Calls visit(value, path) for every element of `array`.
 template <typename Visit>
 void ForEachElement(JsonInput& input, od::array array, const JsonPath& where, Visit&& visit) {
@@ -136,7 +129,7 @@ GroundTruthSet ReadCocoGroundTruth(const std::string& path) {
     if (key == "images") {
       has_images = true;
       od::array array = input.Array(value, at);
-      images.reserve(CountElements(input, array, at));
+      images.reserve(input.text_size() / 40 + 1);  // an upper bound: reserved, not touched (no counting pass)
       ForEachElement(input, array, at, [&](od::value e, const JsonPath& where) {
         ImageInfo info;
         bool has_id = false;
@@ -161,7 +154,7 @@ GroundTruthSet ReadCocoGroundTruth(const std::string& path) {
     } else if (key == "annotations") {
       has_annotations = true;
       od::array array = input.Array(value, at);
-      annotations.reserve(CountElements(input, array, at));
+      annotations.reserve(input.text_size() / 40 + 1);
       ForEachElement(input, array, at, [&](od::value e, const JsonPath& where) {
         RawAnnotation a{0, 0, false, {}};
         bool has_image_id = false, has_bbox = false;
