@@ -1,5 +1,7 @@
 #include "avdet/metrics/average_precision.h"
 
+#include <thread>
+
 #include <algorithm>
 #include <limits>
 
@@ -127,6 +129,70 @@ double Voc11PointAp(std::span<const double> recall, std::span<const double> prec
   return ap;
 }
 
+namespace {
+
+// AP at the table's threshold `t` over `order` (the split's predictions in
+// pooled order).
+ApResult ThresholdAp(const MatchTable& table, std::span<const uint32_t> order, int64_t num_positives, size_t t,
+                     double threshold, const AveragePrecisionOptions& options) {
+  std::vector<double> recall, precision, score;
+  recall.reserve(order.size());
+  precision.reserve(order.size());
+  score.reserve(order.size());
+  ApResult result;
+  result.iou_threshold = threshold;
+  result.num_positives = num_positives;
+  int64_t tp = 0, fp = 0;
+  // Best F1 over operating points that a score threshold can select.
+  BestF1 best;
+  bool have_best = false;
+  for (size_t q = 0; q < order.size(); ++q) {
+    const uint32_t k = order[q];
+    const MatchOutcome outcome = table.Outcome(t, k);
+    const double s = table.Score(k);
+    if (outcome == MatchOutcome::kIgnored) {
+      ++result.ignored;
+    } else {
+      outcome == MatchOutcome::kTruePositive ? ++tp : ++fp;
+      if (num_positives > 0) {
+        const double r = static_cast<double>(tp) / static_cast<double>(num_positives);
+        const double p = ProtocolPrecision(static_cast<double>(tp), static_cast<double>(fp), options.protocol);
+        recall.push_back(r);
+        precision.push_back(p);
+        score.push_back(s);
+      }
+    }
+    const bool end_of_tie = q + 1 == order.size() || table.Score(order[q + 1]) != s;
+    if (num_positives > 0 && end_of_tie && tp > 0) {
+      const double r = static_cast<double>(tp) / static_cast<double>(num_positives);
+      const double p = static_cast<double>(tp) / static_cast<double>(tp + fp);
+      const double f1 = 2.0 * p * r / (p + r);
+      if (!have_best || f1 > best.f1) {
+        best = BestF1{f1, s, p, r};
+        have_best = true;
+      }
+    }
+  }
+  result.tp = tp;
+  result.fp = fp;
+  result.fn = num_positives - tp;
+  if (num_positives == 0) {
+    result.undefined_reason = "no ground-truth boxes";
+    return result;
+  }
+  result.max_recall = recall.empty() ? 0.0 : recall.back();
+  if (have_best) result.best_f1 = best;
+  result.ap = IntegratePrecision(recall, precision, options.protocol, &result.interpolated_precision);
+  if (options.keep_curve) {
+    result.curve.recall = recall;
+    result.curve.precision = precision;
+    result.curve.score = score;
+  }
+  return result;
+}
+
+}  // namespace
+
 std::vector<ApResult> ComputeAveragePrecision(const MatchTable& table,
                                               std::span<const uint32_t> pooled,
                                               const std::vector<bool>& in_split,
@@ -147,69 +213,19 @@ std::vector<ApResult> ComputeAveragePrecision(const MatchTable& table,
   }
   const std::span<const uint32_t> order = all ? pooled : std::span<const uint32_t>(subset);
 
-  std::vector<ApResult> results;
-  results.reserve(thresholds.size());
-  std::vector<double> recall, precision, score;
-  recall.reserve(order.size());
-  precision.reserve(order.size());
-  score.reserve(order.size());
-  for (size_t t = 0; t < thresholds.size(); ++t) {
-    ApResult result;
-    result.iou_threshold = thresholds[t];
-    result.num_positives = num_positives;
-    recall.clear();
-    precision.clear();
-    score.clear();
-    int64_t tp = 0, fp = 0;
-    // Best F1 over operating points that a score threshold can select.
-    BestF1 best;
-    bool have_best = false;
-    for (size_t q = 0; q < order.size(); ++q) {
-      const uint32_t k = order[q];
-      const MatchOutcome outcome = table.Outcome(t, k);
-      const double s = table.Score(k);
-      if (outcome == MatchOutcome::kIgnored) {
-        ++result.ignored;
-      } else {
-        outcome == MatchOutcome::kTruePositive ? ++tp : ++fp;
-        if (num_positives > 0) {
-          const double r = static_cast<double>(tp) / static_cast<double>(num_positives);
-          const double p = ProtocolPrecision(static_cast<double>(tp), static_cast<double>(fp), options.protocol);
-          recall.push_back(r);
-          precision.push_back(p);
-          score.push_back(s);
-        }
-      }
-      const bool end_of_tie = q + 1 == order.size() || table.Score(order[q + 1]) != s;
-      if (num_positives > 0 && end_of_tie && tp > 0) {
-        const double r = static_cast<double>(tp) / static_cast<double>(num_positives);
-        const double p = static_cast<double>(tp) / static_cast<double>(tp + fp);
-        const double f1 = 2.0 * p * r / (p + r);
-        if (!have_best || f1 > best.f1) {
-          best = BestF1{f1, s, p, r};
-          have_best = true;
-        }
-      }
-    }
-    result.tp = tp;
-    result.fp = fp;
-    result.fn = num_positives - tp;
-    if (num_positives == 0) {
-      result.undefined_reason = "no ground-truth boxes";
-      results.push_back(std::move(result));
-      continue;
-    }
-    result.max_recall = recall.empty() ? 0.0 : recall.back();
-    if (have_best) result.best_f1 = best;
-    result.ap = IntegratePrecision(recall, precision, options.protocol, &result.interpolated_precision);
-    if (options.keep_curve) {
-      result.curve.recall = recall;
-      result.curve.precision = precision;
-      result.curve.score = score;
-    }
-    // Only the curve is kept; the working arrays serve the next threshold.
-    results.push_back(std::move(result));
+  // Each threshold on its own: with options.threads > 1 they run at once
+  // (each writes its own result; the figures do not depend on the count).
+  std::vector<ApResult> results(thresholds.size());
+  const auto one = [&](size_t t) { results[t] = ThresholdAp(table, order, num_positives, t, thresholds[t], options); };
+  const size_t threads = std::min<size_t>(static_cast<size_t>(std::max(1, options.threads)), thresholds.size());
+  std::vector<std::thread> workers;
+  for (size_t w = 1; w < threads; ++w) {
+    workers.emplace_back([&, w] {
+      for (size_t t = w; t < thresholds.size(); t += threads) one(t);
+    });
   }
+  for (size_t t = 0; t < thresholds.size(); t += threads) one(t);
+  for (std::thread& w : workers) w.join();
   return results;
 }
 

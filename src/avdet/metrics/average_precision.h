@@ -74,6 +74,7 @@ struct ApResult {
 struct AveragePrecisionOptions {
   Protocol protocol = Protocol::kCoco;  // decides tie order, precision and integration
   bool keep_curve = true;               // fill ApResult::curve
+  int threads = 1;                      // thresholds computed at once (the figures do not depend on it)
 };
 
 // The pooled evaluation order of every prediction in `table`, as flat

@@ -178,6 +178,8 @@ EvaluationResult CombineSplits(const ImageEvaluations& images, const GroundTruth
   AveragePrecisionOptions ap_options;
   ap_options.protocol = options.protocol;
   ap_options.keep_curve = options.keep_curves;
+  ap_options.threads = options.num_threads > 0 ? options.num_threads
+                                               : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 
   std::vector<bool> in_split(gt.NumImages());
   std::vector<const CenterDistanceImage*> distances;
