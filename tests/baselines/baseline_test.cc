@@ -449,6 +449,85 @@ TEST(FramePlan, DirectoryOrderAndBadFrames) {
   }
 }
 
+// A directory's order is natural (by the last number in the names, not by
+// bytes: img2 before img10), its first frame is listed as skipped (no
+// partner), and an order that is not one, or too few frames, is an
+// InputError naming the file.
+TEST(FramePlan, DirectoryOrderIsNaturalAndMustBeUnambiguous) {
+  testing::ScratchDir dir;
+  cv::imwrite((dir.path() / "img10.png").string(), Scene(110));
+  cv::imwrite((dir.path() / "img2.png").string(), Scene(102));
+  cv::imwrite((dir.path() / "img9.png").string(), Scene(109));
+  const FramePlan plan = PlanDirectory(dir.path().string());
+  ASSERT_EQ(plan.pairs.size(), 2u);
+  EXPECT_EQ(plan.pairs[0].key, "img9");  // 2, 9, 10; by bytes it would be 10, 2, 9
+  EXPECT_EQ(fs::path(plan.pairs[0].previous_ref).stem().string(), "img2");
+  EXPECT_EQ(plan.pairs[1].key, "img10");
+  EXPECT_EQ(fs::path(plan.pairs[1].previous_ref).stem().string(), "img9");
+  EXPECT_EQ(plan.skipped, (std::vector<std::string>{"img2"}));
+  // Planned with the first frame (one-frame baselines), nothing is skipped;
+  // an `only` without the first frame skips nothing either.
+  EXPECT_TRUE(PlanDirectory(dir.path().string(), {}, /*with_first=*/true).skipped.empty());
+  EXPECT_TRUE(PlanDirectory(dir.path().string(), {"img10"}).skipped.empty());
+  auto expect_error = [&](const std::string& file, const std::string& what) {
+    try {
+      PlanDirectory(dir.path().string());
+      ADD_FAILURE() << "no InputError for " << what;
+    } catch (const InputError& e) {
+      EXPECT_EQ(fs::path(e.file()).filename().string(), file);
+      EXPECT_THAT(e.what(), ::testing::HasSubstr(what));
+    }
+  };
+  // Two names of one number, then a name without a number among numbered ones.
+  cv::imwrite((dir.path() / "img09.png").string(), Scene(109));
+  expect_error("img9.png", "has the same frame number (9) as img09.png");
+  fs::remove(dir.path() / "img09.png");
+  cv::imwrite((dir.path() / "background.png").string(), Scene(100));
+  expect_error("background.png", "has no number in its name, but img10.png has");
+  fs::remove(dir.path() / "background.png");
+  cv::imwrite((dir.path() / "img9.jpg").string(), Scene(109));
+  expect_error("img9.png", "has the same name as img9.jpg but for its extension");
+  fs::remove(dir.path() / "img9.jpg");
+  cv::imwrite((dir.path() / "img1234567890123456789.png").string(), Scene(100));
+  expect_error("img1234567890123456789.png", "more than 18 digits");
+  // A single frame: an error for a two-frame plan naming the frame, a plan for one.
+  testing::ScratchDir single;
+  cv::imwrite((single.path() / "only_1.png").string(), Scene(100));
+  try {
+    PlanDirectory(single.path().string());
+    ADD_FAILURE() << "no InputError for one frame";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), single.path().string());
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("holds one frame image (only_1.png)"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("needs at least two frames"));
+  }
+  EXPECT_EQ(PlanDirectory(single.path().string(), {}, /*with_first=*/true).pairs.size(), 1u);
+  // Names without any digit: the order of the names.
+  testing::ScratchDir named;
+  for (const char* name : {"b", "a", "c"}) cv::imwrite((named.path() / (std::string(name) + ".png")).string(), Scene(100));
+  const FramePlan by_name = PlanDirectory(named.path().string());
+  ASSERT_EQ(by_name.pairs.size(), 2u);
+  EXPECT_EQ(by_name.pairs[0].key, "b");
+  EXPECT_EQ(by_name.skipped, (std::vector<std::string>{"a"}));
+}
+
+// bgsub counts the frames whose boxes its warm-up drops.
+TEST(BgSubRun, CountsTheFramesOfTheWarmUp) {
+  testing::ScratchDir dir;
+  for (int k = 0; k < 6; ++k) cv::imwrite((dir.path() / ("f" + std::to_string(k) + ".png")).string(), Scene(100 + 20 * k));
+  BaselineOptions options;
+  options.kind = BaselineKind::kBgSub;
+  options.bgsub.warmup = 3;  // frames 0-2 fed: f1 and f2 boxed in the warm-up
+  const BaselineRun run = RunBaseline(PlanDirectory(dir.path().string()), options);
+  ASSERT_EQ(run.keys.size(), 5u);
+  EXPECT_EQ(run.warmup, 2u);
+  EXPECT_TRUE(run.boxes[0].empty() && run.boxes[1].empty());
+  options.bgsub.warmup = 0;
+  EXPECT_EQ(RunBaseline(PlanDirectory(dir.path().string()), options).warmup, 0u);
+  options.kind = BaselineKind::kFrameDiff;
+  EXPECT_EQ(RunBaseline(PlanDirectory(dir.path().string()), options).warmup, 0u);
+}
+
 TEST(FramePlan, VideoFramesAreKeyedByNumber) {
   testing::ScratchDir dir;
   const std::string path = (dir.path() / "clip.avi").string();

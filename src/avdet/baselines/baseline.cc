@@ -274,6 +274,7 @@ void RunBackgroundSubtraction(const FramePlan& plan, const BaselineOptions& o, B
     }
     run->keys[i] = pair.key;
     feed(pair.current_ref, true, &run->boxes[i]);
+    if (model->FramesSeen() <= o.bgsub.warmup) ++run->warmup;
     if (progress && ((i + 1) % 8 == 0 || i + 1 == n)) progress(i + 1, n);
   }
 }

@@ -58,6 +58,9 @@ struct BaselineRun {
   std::vector<std::string> keys;
   std::vector<std::vector<Detection>> boxes;  // parallel to keys
   double seconds = 0;
+  // bgsub: frames among keys whose boxes the warm-up dropped (the first
+  // `warmup` frames fed to each sequence's model); 0 for the others.
+  size_t warmup = 0;
 };
 
 // Runs the baseline over every pair; `progress(done, total)` is called from

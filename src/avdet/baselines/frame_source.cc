@@ -44,6 +44,10 @@ std::optional<long long> LastNumber(const std::string& name) {
   return std::stoll(name.substr(begin, end - begin));
 }
 
+bool HasDigits(const std::string& name) {
+  return std::any_of(name.begin(), name.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); });
+}
+
 }  // namespace
 
 cv::Mat ReadFrame(const std::string& path) {
@@ -109,17 +113,58 @@ FramePlan PlanDirectory(const std::string& dir, const std::set<std::string>& onl
   for (const auto& e : fs::directory_iterator(dir, ec)) {
     if (!e.is_regular_file() || !IsImage(e.path())) continue;
     const std::string stem = e.path().stem().string();
-    entries.push_back({LastNumber(stem), stem, e.path().string()});
+    const std::optional<long long> number = LastNumber(stem);
+    if (!number && HasDigits(stem)) {
+      throw InputError(e.path().string(), "", "the last number in its name has more than 18 digits; frames are "
+                                              "ordered by that number");
+    }
+    entries.push_back({number, stem, e.path().string()});
   }
-  if (entries.size() < (with_first ? 1u : 2u)) {
-    throw InputError(dir, "", with_first ? "holds no frame" : "needs at least two frames");
+  const size_t needed = with_first ? 1u : 2u;
+  if (entries.size() < needed) {
+    std::string what;
+    if (entries.empty()) {
+      what = "holds no frame image (";
+      for (size_t k = 0; k < kFrameImageExtensions.size(); ++k) what += (k ? ", " : "") + kFrameImageExtensions[k];
+      what += ")";
+    } else {
+      what = "holds one frame image (" + fs::path(entries[0].path).filename().string() + ")";
+    }
+    throw InputError(dir, "", what + (with_first ? "" : "; this baseline compares each frame with an earlier one "
+                                                      "and needs at least two frames"));
+  }
+  // Natural order: by the last number in the names (img2 before img10),
+  // never by bytes; the order must be one: every name numbered or none (then
+  // by name), no number twice. By name first, so that a message names the
+  // same file on every file system.
+  std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) { return a.path < b.path; });
+  const auto unnumbered = std::find_if(entries.begin(), entries.end(), [](const Entry& e) { return !e.number; });
+  const auto numbered = std::find_if(entries.begin(), entries.end(), [](const Entry& e) { return e.number.has_value(); });
+  if (unnumbered != entries.end() && numbered != entries.end()) {
+    throw InputError(unnumbered->path, "", "has no number in its name, but " + fs::path(numbered->path).filename().string() +
+                                               " has: frames are ordered by the last number in their names, so "
+                                               "every frame's name needs one (or none does)");
   }
   std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
-    if (a.number.has_value() != b.number.has_value()) return a.number.has_value();
     if (a.number && *a.number != *b.number) return *a.number < *b.number;
-    return a.stem < b.stem;
+    return a.stem != b.stem ? a.stem < b.stem : a.path < b.path;
   });
+  for (size_t i = 1; i < entries.size(); ++i) {
+    if (entries[i].stem == entries[i - 1].stem) {
+      throw InputError(entries[i].path, "", "has the same name as " + fs::path(entries[i - 1].path).filename().string() +
+                                                " but for its extension: a frame's key is its name without the "
+                                                "extension, which must differ");
+    }
+    if (entries[i].number && *entries[i].number == *entries[i - 1].number) {
+      throw InputError(entries[i].path, "", "has the same frame number (" + std::to_string(*entries[i].number) + ") as " +
+                                                fs::path(entries[i - 1].path).filename().string() +
+                                                ": frames are ordered by the last number in their names, which "
+                                                "must differ");
+    }
+  }
   FramePlan plan;
+  // Without a partner the first frame gets no boxes: it is listed.
+  if (!with_first && (only.empty() || only.count(entries[0].stem))) plan.skipped.push_back(entries[0].stem);
   for (size_t i = with_first ? 0 : 1; i < entries.size(); ++i) {
     if (!only.empty() && !only.count(entries[i].stem)) continue;
     const size_t back = std::min(i, static_cast<size_t>(std::max(gap, 1)));  // the earliest frame for the first ones
@@ -143,6 +188,7 @@ FramePlan PlanVideo(const std::string& path, const std::set<std::string>& only, 
   if (count < (with_first ? 1 : 2)) throw InputError(path, "", with_first ? "holds no frame" : "needs at least two frames");
   FramePlan plan;
   plan.video = path;
+  if (!with_first && (only.empty() || only.count("0"))) plan.skipped.push_back("0");  // no partner: no boxes
   for (long long i = with_first ? 0 : 1; i < count; ++i) {
     const std::string key = std::to_string(i);
     if (!only.empty() && !only.count(key)) continue;

@@ -2,10 +2,15 @@
 // moving vehicles a baseline boxes, and the key each output carries.
 //
 // Sources:
-//   - a plain image directory: the images (.jpg, .jpeg, .png, .bmp, .tif)
-//     in the order of the number in their names (the last run of digits;
-//     names without digits sort after, by name); each image's key is its
-//     file stem; every image but the first is paired with the one before;
+//   - a plain image directory: the images (IsFrameImage) in natural order,
+//     by the last run of digits in their names (img2 before img10, whatever
+//     the zero padding); each image's key is its file stem; every image but
+//     the first is paired with one before it. The order must be one: an
+//     InputError names the file when some names have a number and others
+//     none (a directory where no name has one is ordered by name), when two
+//     share a number or a stem, or when a number has more than 18 digits;
+//     a directory of fewer than two frames (one, with `with_first`) is an
+//     InputError naming it (and its one frame);
 //   - a video file through OpenCV's VideoCapture: keys are frame numbers
 //     from 0; every frame but the first is paired with the one before;
 //   - a dataset in the published layout: each test image
@@ -15,6 +20,8 @@
 //     key the VOC test annotations have. A test image without an earlier
 //     frame (the first of its recording) gets no boxes and is listed in
 //     `skipped`.
+// Without `with_first` the first frame of a directory or video has no
+// partner either: it is listed in `skipped` (no boxes by construction).
 // `only` restricts the output to the given keys. With `with_first` (for
 // baselines that look at one frame, such as the detector) the first frame
 // is planned too, with an empty previous_ref, and nothing is skipped.
@@ -47,7 +54,7 @@ struct FramePair {
 struct FramePlan {
   std::vector<FramePair> pairs;
   std::string video;                 // non-empty: refs are frame numbers of this video
-  std::vector<std::string> skipped;  // test images without an earlier frame: no boxes
+  std::vector<std::string> skipped;  // keys of frames without an earlier frame (not planned): no boxes
 };
 
 // `gap` frames back (directory, video); dataset: `gap_frames` frames back
