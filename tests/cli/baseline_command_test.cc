@@ -67,6 +67,63 @@ TEST(TuneCommand, ReportsOnHeldOutFramesAndWritesAPreset) {
   EXPECT_FALSE(fs::exists(a + ".2") || fs::exists(a + ".3"));
 }
 
+// On a sequence annotated on every frame, the first frame has no earlier
+// frame: the summary says how many frames got no prediction by
+// construction, the results stay a plain COCO list, and `avdet score`
+// counts that frame's vehicles as missed, as on any frame without boxes.
+TEST(BaselineCommand, SaysWhichFramesHaveNoPredictionByConstruction) {
+  testing::ScratchDir dir;
+  const std::string data = testing::DataPath("realdata/cdnet_highway_300/frames");
+  // Named so that the natural order (2, 9, 10, 11) is not the byte order (10, 11, 2, 9).
+  const std::vector<std::pair<std::string, std::string>> frames = {
+      {"in000470", "img2"}, {"in000471", "img9"}, {"in000472", "img10"}, {"in000473", "img11"}};
+  fs::create_directories(dir.path() / "frames");
+  for (const auto& [from, to] : frames) fs::copy_file(data + "/" + from + ".jpg", dir.path() / "frames" / (to + ".jpg"));
+  const std::string frames_dir = (dir.path() / "frames").string();
+  const std::string pred = (dir.path() / "fd.json").string();
+  std::string text;
+  ASSERT_EQ(RunAvdet("baseline framediff --quiet --frames '" + frames_dir + "' --out '" + pred + "'", &text), 0) << text;
+  EXPECT_THAT(text, HasSubstr("framediff: 3 frames, "));
+  EXPECT_THAT(text, HasSubstr("; no prediction by construction for 1 frame (1 without an earlier frame: img2)\n"));
+  const auto results = nlohmann::json::parse(testing::ReadFileBytes(pred));
+  ASSERT_TRUE(results.is_array());
+  ASSERT_FALSE(results.empty());
+  for (const auto& r : results) EXPECT_NE(r["image_id"], "img2");
+  // Ground truth on every frame: the predictions themselves on the three
+  // later frames, and one vehicle on the first.
+  nlohmann::json gt = {{"categories", {{{"id", 1}, {"name", "vehicle"}}}}, {"images", nlohmann::json::array()},
+                       {"annotations", nlohmann::json::array()}};
+  for (size_t i = 0; i < frames.size(); ++i) {
+    gt["images"].push_back({{"id", i + 1}, {"file_name", frames[i].second + ".jpg"}, {"width", 320}, {"height", 240}});
+  }
+  auto add_box = [&](int image, const nlohmann::json& bbox) {
+    const double area = bbox[2].get<double>() * bbox[3].get<double>();
+    gt["annotations"].push_back({{"id", gt["annotations"].size() + 1}, {"image_id", image}, {"category_id", 1},
+                                 {"bbox", bbox}, {"area", area}, {"iscrowd", 0}});
+  };
+  add_box(1, {100, 100, 40, 30});
+  for (const auto& r : results) {
+    for (size_t i = 1; i < frames.size(); ++i) {
+      if (r["image_id"] == frames[i].second) add_box(static_cast<int>(i + 1), r["bbox"]);
+    }
+  }
+  const std::string gt_path = dir.Write("gt_coco.json", gt.dump());
+  ASSERT_EQ(RunAvdet("score --gt '" + gt_path + "' --pred '" + pred + "' --format json", &text), 0) << text;
+  const auto report = nlohmann::json::parse(text);
+  // Every prediction is a true positive; the first frame's vehicle is the
+  // one missed: precision 1 up to recall n / (n + 1), COCO's 101 points.
+  const double n = static_cast<double>(results.size());
+  int points = 0;
+  for (int k = 0; k <= 100; ++k) points += k / 100.0 <= n / (n + 1) + 1e-12;
+  EXPECT_NEAR(report["splits"]["full"]["AP@0.1"].get<double>(), points / 101.0, 1e-9) << text;
+  // bgsub also names its warm-up.
+  ASSERT_EQ(RunAvdet("baseline bgsub --quiet --set warmup=2 --frames '" + frames_dir + "' --out '" + pred + "'", &text), 0) << text;
+  EXPECT_THAT(text, HasSubstr("; no prediction by construction for 2 frames (1 without an earlier frame: img2; 1 in the warm-up)\n"));
+  // A one-frame baseline boxes the first frame: nothing to say.
+  ASSERT_EQ(RunAvdet("baseline detector --quiet --detections '" + pred + "' --pred-categories coco --frames '" + frames_dir + "' --out '" + pred + ".2'", &text), 0) << text;
+  EXPECT_THAT(text, ::testing::Not(HasSubstr("no prediction by construction")));
+}
+
 TEST(BaselineCommand, BadInputFailsWithoutAnOutputFile) {
   testing::ScratchDir dir;
   const std::string pred = (dir.path() / "out.json").string();

@@ -126,9 +126,20 @@ void RunBaselineCommand(const BaselineCommandArgs& a) {
   const BaselineJobResult r =
       RunBaselineJob(options, Progress(a.baseline.name, a.baseline.quiet),
                      [](const std::string& warning) { std::fprintf(stderr, "avdet: warning: %s\n", warning.c_str()); });
-  std::printf("%s: %zu frames, %zu boxes in %.2f s (%.0f pairs/s), written to %s\n", a.baseline.name.c_str(),
+  // Frames with no prediction by construction: without an earlier frame
+  // (each sequence's first), in bgsub's warm-up.
+  std::string none;
+  if (r.no_prediction > 0) {
+    none = "; no prediction by construction for " + std::to_string(r.no_prediction) +
+           (r.no_prediction == 1 ? " frame (" : " frames (");
+    if (!r.skipped.empty()) none += std::to_string(r.skipped.size()) + " without an earlier frame: " + r.skipped.front();
+    if (!r.skipped.empty() && r.skipped.size() > 1) none += ", ...";
+    if (r.run.warmup > 0) none += std::string(r.skipped.empty() ? "" : "; ") + std::to_string(r.run.warmup) + " in the warm-up";
+    none += ")";
+  }
+  std::printf("%s: %zu frames, %zu boxes in %.2f s (%.0f pairs/s), written to %s%s\n", a.baseline.name.c_str(),
               r.run.keys.size(), r.boxes, r.run.seconds, r.run.seconds > 0 ? r.run.keys.size() / r.run.seconds : 0.0,
-              a.out.c_str());
+              a.out.c_str(), none.c_str());
 }
 
 struct TuneArgs {

@@ -49,11 +49,12 @@ BaselineJobResult RunBaselineJob(const BaselineJobOptions& options, const std::f
                          {b.flow.flo_dir, {".flo"}}});
   BaselineJobResult result;
   result.skipped = plan.skipped;
-  if (!plan.skipped.empty() && warn) {
+  if (!plan.skipped.empty() && warn && !options.source.dataset.empty()) {
     warn(std::to_string(plan.skipped.size()) + " test image(s) have no earlier frame and get no boxes (first: " +
          plan.skipped.front() + ")");
   }
   result.run = RunBaseline(plan, b, progress, warn);
+  result.no_prediction = plan.skipped.size() + result.run.warmup;
   WriteFileAtomically(options.out, baselines::ResultsJson(result.run));
   for (const auto& boxes : result.run.boxes) result.boxes += boxes.size();
   return result;

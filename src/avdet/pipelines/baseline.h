@@ -34,12 +34,19 @@ struct BaselineJobOptions {
 
 struct BaselineJobResult {
   baselines::BaselineRun run;
-  std::vector<std::string> skipped;  // test images without an earlier frame: no boxes
-  size_t boxes = 0;                  // over all frames
+  // Frames without an earlier frame to compare with (each sequence's first
+  // for framediff, flow, detector+flow and bgsub): no boxes, by construction.
+  std::vector<std::string> skipped;
+  size_t boxes = 0;  // over all frames
+  // Frames of the source that get no prediction by construction: `skipped`
+  // and bgsub's warm-up frames (run.warmup). Scoring is not changed by it:
+  // a frame with ground truth and no prediction counts its vehicles as
+  // missed, as any frame without boxes does.
+  size_t no_prediction = 0;
 };
 
 // `progress(done, total)` and `warn(line)` may be empty; `warn` also
-// receives the skipped images, before the run.
+// receives the skipped test images of the dataset layout, before the run.
 BaselineJobResult RunBaselineJob(const BaselineJobOptions& options,
                                  const std::function<void(size_t, size_t)>& progress = {},
                                  const std::function<void(const std::string&)>& warn = {});
