@@ -17,8 +17,9 @@
 // with a fresh model; the frames before the first scored one warm it up
 // (with frames from a directory or video every frame is given in order;
 // in the dataset layout the frames between two test images are fed too).
-// Boxes of the first `warmup` frames of a sequence are dropped: the model
-// has seen too little to tell foreground from background.
+// Boxes of the first `warmup` frames of a sequence may be dropped (none by
+// default: measured, MOG2's mask after one frame already scores as well as
+// after ten, and footage that annotates every frame scores them).
 //
 // Camera motion (compensate_camera, `--camera-motion`): each frame is
 // warped onto the sequence's first frame by a homography, the product of
@@ -53,7 +54,11 @@ struct BgSubOptions {
   int open = 3;                // opening kernel (reference pixels), drops specks
   int close = 9;               // closing kernel (reference pixels), joins a vehicle's parts
   int min_area = 100;          // reference pixels
-  int warmup = 10;             // frames of a sequence whose boxes are dropped
+  // Frames of a sequence whose boxes are dropped; 0: none (the first frame
+  // only learns). Chosen on CDnet, NGSIM US-101 and the synthetic scenes
+  // (results/baselines/real-footage.md): 10 gave nothing anywhere and took
+  // 3 s of scored frames from the 3 fps NGSIM footage.
+  int warmup = 0;
   bool compensate_camera = false;  // warp frames onto the sequence's first (above)
   // Work on the frames resized to this share of the reference height
   // (INTER_AREA, never enlarged); kernels and the minimum area scale with
