@@ -131,11 +131,21 @@ double Voc11PointAp(std::span<const double> recall, std::span<const double> prec
 
 namespace {
 
+// The working arrays of one thread's thresholds, reused from one to the next.
+struct ApWorkspace {
+  std::vector<double> recall, precision, score;
+};
+
 // AP at the table's threshold `t` over `order` (the split's predictions in
 // pooled order).
 ApResult ThresholdAp(const MatchTable& table, std::span<const uint32_t> order, int64_t num_positives, size_t t,
-                     double threshold, const AveragePrecisionOptions& options) {
-  std::vector<double> recall, precision, score;
+                     double threshold, const AveragePrecisionOptions& options, ApWorkspace* work) {
+  std::vector<double>& recall = work->recall;
+  std::vector<double>& precision = work->precision;
+  std::vector<double>& score = work->score;
+  recall.clear();
+  precision.clear();
+  score.clear();
   recall.reserve(order.size());
   precision.reserve(order.size());
   score.reserve(order.size());
@@ -216,15 +226,17 @@ std::vector<ApResult> ComputeAveragePrecision(const MatchTable& table,
   // Each threshold on its own: with options.threads > 1 they run at once
   // (each writes its own result; the figures do not depend on the count).
   std::vector<ApResult> results(thresholds.size());
-  const auto one = [&](size_t t) { results[t] = ThresholdAp(table, order, num_positives, t, thresholds[t], options); };
   const size_t threads = std::min<size_t>(static_cast<size_t>(std::max(1, options.threads)), thresholds.size());
+  // Worker w takes thresholds w, w + threads, ... with arrays of its own.
+  const auto share = [&](size_t w) {
+    ApWorkspace work;
+    for (size_t t = w; t < thresholds.size(); t += threads) {
+      results[t] = ThresholdAp(table, order, num_positives, t, thresholds[t], options, &work);
+    }
+  };
   std::vector<std::thread> workers;
-  for (size_t w = 1; w < threads; ++w) {
-    workers.emplace_back([&, w] {
-      for (size_t t = w; t < thresholds.size(); t += threads) one(t);
-    });
-  }
-  for (size_t t = 0; t < thresholds.size(); t += threads) one(t);
+  for (size_t w = 1; w < threads; ++w) workers.emplace_back(share, w);
+  share(0);
   for (std::thread& w : workers) w.join();
   return results;
 }

@@ -134,6 +134,10 @@ std::optional<BoxCountExcess> FindBoxCountExcess(const PredictionSet& preds, con
   return std::nullopt;
 }
 
+int EvaluationOptions::ResolvedThreads() const {
+  return num_threads > 0 ? num_threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
 ImageEvaluations EvaluateImages(const PredictionSet& preds, const GroundTruthSet& gt,
                                 const EvaluationOptions& options) {
   if (const std::optional<BoxCountExcess> e = FindBoxCountExcess(preds, gt)) {
@@ -142,8 +146,7 @@ ImageEvaluations EvaluateImages(const PredictionSet& preds, const GroundTruthSet
                             std::to_string(kMaxBoxesPerImage) + " per image are evaluated");
   }
   const size_t n = gt.NumImages();
-  size_t threads = options.num_threads > 0 ? static_cast<size_t>(options.num_threads)
-                                           : std::max(1u, std::thread::hardware_concurrency());
+  size_t threads = static_cast<size_t>(options.ResolvedThreads());
   // Below a few thousand images a thread costs more than it saves.
   threads = std::min(threads, std::max<size_t>(1, n / 4096));
   std::vector<uint32_t> counts(n);
@@ -178,8 +181,7 @@ EvaluationResult CombineSplits(const ImageEvaluations& images, const GroundTruth
   AveragePrecisionOptions ap_options;
   ap_options.protocol = options.protocol;
   ap_options.keep_curve = options.keep_curves;
-  ap_options.threads = options.num_threads > 0 ? options.num_threads
-                                               : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  ap_options.threads = options.ResolvedThreads();
 
   std::vector<bool> in_split(gt.NumImages());
   std::vector<const CenterDistanceImage*> distances;

@@ -47,8 +47,11 @@ struct EvaluationOptions {
   CenterDistanceOptions center_distance;
   // Keep per-detection precision/recall curves in the results.
   bool keep_curves = true;
-  // Threads for the per-image stage; 0: one per hardware thread.
+  // Threads for the per-image stage and the thresholds' AP (and, in
+  // `avdet score`, for opening the predictions beside the ground truth);
+  // 0: one per hardware thread (ResolvedThreads).
   int num_threads = 0;
+  int ResolvedThreads() const;
   // The boxes that take part: the selected classes are pooled into one and
   // matched class-agnostically. Boxes of other labels are dropped before
   // maxDets, so they take no match and no slot.

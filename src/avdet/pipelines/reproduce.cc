@@ -129,17 +129,14 @@ std::vector<uint64_t> ParseModelSeeds(const std::string& spec, uint64_t first) {
   size_t from = 0;
   for (;;) {
     const size_t comma = spec.find(',', from);
-    const uint64_t v = number(spec.substr(from, comma == std::string::npos ? std::string::npos : comma - from));
-    if (std::find(seeds.begin(), seeds.end(), v) != seeds.end()) {
-      throw std::invalid_argument("--seeds: seed " + std::to_string(v) + " is listed twice");
-    }
-    seeds.push_back(v);
-    if (seeds.size() > kMaxReproduceSeeds) {
-      throw std::invalid_argument("--seeds: at most " + std::to_string(kMaxReproduceSeeds) + " seeds");
-    }
+    seeds.push_back(number(spec.substr(from, comma == std::string::npos ? std::string::npos : comma - from)));
     if (comma == std::string::npos) break;
     from = comma + 1;
   }
+  // A repeat or too many: ReproduceOptions::IsValid's one check, here too.
+  ReproduceOptions checked;
+  checked.model_seeds = seeds;
+  if (std::string error; !checked.IsValid(&error)) throw std::invalid_argument(error);
   return seeds;
 }
 
@@ -200,6 +197,8 @@ ReproduceResult RunReproduce(const ReproduceOptions& options, const std::functio
   const int threads =
       options.threads > 0 ? options.threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   ReproduceResult result;
+  const std::vector<uint64_t> model_seeds =
+      options.model_seeds.empty() ? std::vector<uint64_t>{options.seed} : options.model_seeds;
   // 1. The synthetic dataset.
   step("generating the synthetic dataset");
   synth::DatasetOptions d;
@@ -222,7 +221,7 @@ ReproduceResult RunReproduce(const ReproduceOptions& options, const std::functio
     request.out = model_folder->work();
     request.quick = options.quick;
     request.threads = threads;
-    request.seeds = options.model_seeds.empty() ? std::vector<uint64_t>{options.seed} : options.model_seeds;
+    request.seeds = model_seeds;
     request.epochs = options.epochs;
     request.stop = &stop_models;
     training = std::async(std::launch::async, [&, request] {
@@ -306,7 +305,7 @@ ReproduceResult RunReproduce(const ReproduceOptions& options, const std::functio
           row.seeds.push_back(run);
         }
       }
-      if (!row.seeds.empty()) row.seed = options.model_seeds.empty() ? options.seed : options.model_seeds[0];
+      if (!row.seeds.empty()) row.seed = model_seeds[0];
     }
     for (const auto& [row_name, file] : options.rows) {
       if (row_name == name) {

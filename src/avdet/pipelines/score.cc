@@ -5,7 +5,6 @@
 #include <chrono>
 #include <future>
 #include <memory>
-#include <thread>
 #include <cstdio>
 #include <cmath>
 #include <filesystem>
@@ -258,8 +257,7 @@ ScoreResult RunScore(const ScoreOptions& options) {
   // indexed: most of its parse) while the ground truth is read; its walk
   // needs the ground truth's images and comes after. Errors keep their
   // order: the ground truth's first.
-  const int threads = options.evaluation.num_threads > 0 ? options.evaluation.num_threads
-                                                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = options.evaluation.ResolvedThreads();
   std::future<std::unique_ptr<JsonInput>> opening;
   if (!yolo_predictions && threads > 1) {
     opening = std::async(std::launch::async, [path = options.pred_path] {
