@@ -149,7 +149,8 @@ if(AVDET_MODELS)
   avdet_add_test(models_unit_test LABEL unit NO_PCH ENV OPENBLAS_NUM_THREADS=1 SOURCES
     models/student_test.cc
     models/teacher_test.cc)
-  avdet_add_test(models_test LABEL end-to-end DATASET NO_PCH ENV OPENBLAS_NUM_THREADS=1 SOURCES
+  avdet_add_test(models_test LABEL end-to-end DATASET NO_PCH ENV OPENBLAS_NUM_THREADS=1
+                 SLOW "TeacherJobs.AHandheldCameraStillLightsTheMovingVehicles" SOURCES
     models/models_pipeline_test.cc
     pipelines/reproduce_models_test.cc)
   # One translation unit: libtorch's headers parsed once for both files.

@@ -152,6 +152,15 @@ TEST(OutputSafety, ReproduceChecksItsOptionsAndNeverDeletesWhatItDidNotWrite) {
     EXPECT_THAT(output, HasSubstr(message)) << seeds;
     EXPECT_FALSE(fs::exists(dir.path() / "y")) << seeds;
   }
+  // The dataset's size: bounded before anything is written.
+  for (const auto& [size, message] : {std::pair<const char*, const char*>{"--scenes 0", "--scenes must lie in [1, 1000]"},
+                                      {"--scenes 2000", "--scenes must lie in [1, 1000]"},
+                                      {"--scenes 3 --dynamic 4", "--dynamic must lie in [0, --scenes]"},
+                                      {"--minutes 1e9", "--minutes must lie in [0.01, 600]"}}) {
+    EXPECT_EQ(RunAvdet("reproduce --out " + Quote((dir.path() / "y").string()) + " " + size, &output), 1) << size;
+    EXPECT_THAT(output, HasSubstr(message)) << size;
+    EXPECT_FALSE(fs::exists(dir.path() / "y")) << size;
+  }
   // Valid options, a folder avdet did not write: refused, untouched.
   EXPECT_EQ(RunAvdet("reproduce --out " + Quote((dir.path() / "x").string()), &output), 1);
   EXPECT_THAT(output, HasSubstr("was not written by avdet"));
@@ -171,7 +180,7 @@ TEST(OutputSafety, SynthReplacesOnlyItsOwnFolderAndLeavesNoStaleScenes) {
   fs::create_directories(dir.path() / "mine");
   std::ofstream(dir.path() / "mine" / "notes.txt") << "mine";
   std::string output;
-  EXPECT_EQ(RunAvdet("synth --out " + Quote((dir.path() / "mine").string()) + " --scenes 1 --minutes 0.1 --quiet", &output),
+  EXPECT_EQ(RunAvdet("synth --out " + Quote((dir.path() / "mine").string()) + " --scenes 1 --dynamic 0 --minutes 0.1 --quiet", &output),
             1);
   EXPECT_THAT(output, HasSubstr("was not written by avdet"));
   EXPECT_EQ(ReadFile(dir.path() / "mine" / "notes.txt"), "mine");

@@ -24,7 +24,7 @@ TEST(ReproduceCommand, WritesTheWholeMainJobIntoOneFolder) {
   const std::string out = (dir.path() / "r").string();
   std::string text;
   ASSERT_EQ(RunAvdet("reproduce --out '" + out +
-                         "' --resamples 100 --teacher-epochs 2 --oracle-epochs 1 --student-epochs 2 "
+                         "' --scenes 3 --dynamic 1 --resamples 100 --teacher-epochs 2 --oracle-epochs 1 --student-epochs 2 "
                          "--image-student-epochs 1",
                      &text),
             0)
@@ -84,7 +84,7 @@ TEST(ReproduceCommand, SeedsReportEveryModelRowOverItsSeeds) {
   const std::string out = (dir.path() / "r").string();
   std::string text;
   ASSERT_EQ(RunAvdet("reproduce --quick --seeds 2 --out '" + out +
-                         "' --resamples 20 --teacher-epochs 1 --quick-student-epochs 1",
+                         "' --scenes 3 --dynamic 1 --resamples 20 --teacher-epochs 1 --quick-student-epochs 1",
                      &text),
             0)
       << text;

@@ -37,6 +37,10 @@ const std::string& DatasetWithSnippets() {
   return path;
 }
 
+// The handheld test's dataset and epochs (measured: docs/models.md).
+constexpr const char* kHandheldDatasetArgs = "--scenes 9 --dynamic 2 --minutes 0.5 --seed 1";
+constexpr int kHandheldEpochs = 40;
+
 std::string Message(const std::function<void()>& fn) {
   try {
     fn();
@@ -123,14 +127,16 @@ TEST(TrainingPairs, NameWhatIsMissing) {
   EXPECT_NE(channel.find("spec9-1.0"), std::string::npos) << channel;
 }
 
-// Mean heatmap value inside the test images' boxes and outside them.
-void InsideOutside(const std::string& dataset, const std::string& heatmaps, double* inside, double* outside) {
+// Mean heatmap value inside the test images' boxes and outside them, over
+// the images of scenes whose name holds `scenes` (every scene: "").
+void InsideOutside(const std::string& dataset, const std::string& heatmaps, double* inside, double* outside,
+                   const std::string& scenes = "") {
   const GroundTruthSet gt = ReadGroundTruth((fs::path(dataset) / "test" / "coco_gt.json").string());
   double in = 0, out = 0;
   size_t n_in = 0, n_out = 0;
   for (size_t i = 0; i < gt.NumImages(); ++i) {
     const ImageInfo& image = gt.images()[i];
-    if (gt.BoxesOf(i).empty()) continue;
+    if (gt.BoxesOf(i).empty() || image.key.find(scenes) == std::string::npos) continue;
     cv::Mat map = baselines::ReadHeatmap(baselines::FindHeatmap(heatmaps, image.key)), big;
     cv::resize(map, big, cv::Size(image.width, image.height), 0, 0, cv::INTER_LINEAR);
     cv::Mat mask = cv::Mat::zeros(big.size(), CV_8U);
@@ -144,8 +150,43 @@ void InsideOutside(const std::string& dataset, const std::string& heatmaps, doub
     ++n_in;
     ++n_out;
   }
+  ASSERT_GT(n_in, 0u) << "no test image with a box in scenes \"" << scenes << "\"";
   *inside = in / static_cast<double>(n_in);
   *outside = out / static_cast<double>(n_out);
+}
+
+// The paper's point, at test size: from a handheld camera, whose background
+// moves with it, the teacher still lights the moving vehicles. The dataset
+// has several scenes, two handheld (a single scene of a few vehicles does
+// not teach what a vehicle looks like: docs/models.md, "The handheld
+// scene"); the teacher trains with the defaults (the random shift too) on
+// one thread.
+TEST(TeacherJobs, AHandheldCameraStillLightsTheMovingVehicles) {
+  testing::ScratchDir dir;
+  const std::string data = (dir.path() / "data").string();
+  std::string output;
+  ASSERT_EQ(testing::RunAvdet("synth --out " + testing::Quote(data) + " " + kHandheldDatasetArgs + " --quiet", &output),
+            0)
+      << output;
+  SpectrogramJobOptions snippets;
+  snippets.dataset = (fs::path(data) / "train").string();
+  snippets.wav = false;
+  RunSpectrogramJob(snippets);
+  TrainTeacherOptions train;
+  train.pairs.dataset = data;
+  train.train.epochs = kHandheldEpochs;
+  train.train.threads = 1;
+  train.out = (dir.path() / "teacher.pt").string();
+  TrainTeacher(train);
+  PredictTeacherOptions predict;
+  predict.model = train.out;
+  predict.dataset = data;
+  predict.out = (dir.path() / "heatmaps").string();
+  predict.threads = 1;
+  PredictTeacher(predict);
+  double inside = 0, outside = 0;
+  InsideOutside(data, predict.out, &inside, &outside, "_handheld/");
+  EXPECT_GT(inside, outside + 0.1) << "handheld scenes: inside " << inside << ", outside " << outside;
 }
 
 TEST(TeacherJobs, ATinyTeacherLightsTheMovingVehicles) {

@@ -228,6 +228,7 @@ TEST(Teacher, ShiftedTrainingIsSeededAndTrainsOnMovedImages) {
   const PairSet pairs = TinyPairs(12);
   TrainOptions train = TinyTraining();
   train.shift = 3;
+  train.unshifted_epochs = 0;
   Teacher a(pairs.input, 8, train.seed), b(pairs.input, 8, train.seed), plain(pairs.input, 8, train.seed);
   EXPECT_EQ(a.Train(pairs, train), b.Train(pairs, train));
   train.shift = 0;
@@ -235,6 +236,14 @@ TEST(Teacher, ShiftedTrainingIsSeededAndTrainsOnMovedImages) {
   const std::vector<cv::Mat> ha = a.Heatmaps(pairs, 1), hb = b.Heatmaps(pairs, 1), hp = plain.Heatmaps(pairs, 1);
   for (size_t i = 0; i < ha.size(); ++i) EXPECT_EQ(cv::norm(ha[i], hb[i], cv::NORM_INF), 0.0) << i;
   EXPECT_GT(cv::norm(ha[0], hp[0], cv::NORM_INF), 0.0);
+  // The shift starts after the unshifted epochs: with as many as there are
+  // epochs, the training is the one without a shift.
+  train.shift = 3;
+  train.unshifted_epochs = train.epochs;
+  Teacher late(pairs.input, 8, train.seed);
+  late.Train(pairs, train);
+  const std::vector<cv::Mat> hl = late.Heatmaps(pairs, 1);
+  for (size_t i = 0; i < hl.size(); ++i) EXPECT_EQ(cv::norm(hl[i], hp[i], cv::NORM_INF), 0.0) << i;
 }
 
 TEST(Teacher, OptionsAreCheckedBeforeTraining) {
@@ -245,6 +254,9 @@ TEST(Teacher, OptionsAreCheckedBeforeTraining) {
   EXPECT_THROW(t.Train(pairs, bad), std::invalid_argument);
   bad = {};
   bad.shift = 65;
+  EXPECT_THROW(t.Train(pairs, bad), std::invalid_argument);
+  bad = {};
+  bad.unshifted_epochs = -1;
   EXPECT_THROW(t.Train(pairs, bad), std::invalid_argument);
   PairSet other = pairs;
   other.input.channels = {0};

@@ -323,7 +323,7 @@ TEST(SynthDataset, RejectsBadOptions) {
   std::string error;
   EXPECT_FALSE(o.IsValid(&error));  // no output directory
   o.out_dir = "/tmp/x";
-  o.dynamic_scenes = 5;
+  o.dynamic_scenes = o.scenes + 1;
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_NE(error.find("--dynamic"), std::string::npos);
   o.dynamic_scenes = 1;
@@ -342,6 +342,39 @@ TEST(SynthDataset, RejectsBadOptions) {
     o.vehicles_per_minute = rate;
     EXPECT_FALSE(o.IsValid(&error)) << rate;
     EXPECT_NE(error.find("--vehicles-per-minute must lie in [0, 600]"), std::string::npos) << error;
+  }
+  o.vehicles_per_minute = 3.75;
+  for (const int parked : {-2, kMaxParkedVehicles + 1}) {
+    o.parked_vehicles = parked;
+    EXPECT_FALSE(o.IsValid(&error)) << parked;
+    EXPECT_NE(error.find("--parked-vehicles must lie in [0, 50]"), std::string::npos) << error;
+  }
+}
+
+// A set number of parked vehicles changes them alone: the moving vehicles,
+// trees and the rest of the scene are those of the drawn count, and the
+// drawn ones come first.
+TEST(SynthDataset, ParkedVehiclesChangeNothingElse) {
+  DatasetOptions o;
+  const Scene drawn = GenerateScene(SceneOptionsFor(o, 0));
+  ASSERT_GE(drawn.parked.size(), 1u);
+  ASSERT_LE(drawn.parked.size(), 3u);
+  for (const int count : {0, 1, 7}) {
+    o.parked_vehicles = count;
+    const Scene scene = GenerateScene(SceneOptionsFor(o, 0));
+    ASSERT_EQ(scene.parked.size(), static_cast<size_t>(count));
+    for (size_t i = 0; i < std::min(scene.parked.size(), drawn.parked.size()); ++i) {
+      EXPECT_EQ(scene.parked[i].x, drawn.parked[i].x);
+      EXPECT_EQ(scene.parked[i].color, drawn.parked[i].color);
+    }
+    ASSERT_EQ(scene.vehicles.size(), drawn.vehicles.size());
+    for (size_t i = 0; i < scene.vehicles.size(); ++i) {
+      EXPECT_EQ(scene.vehicles[i].start_time, drawn.vehicles[i].start_time);
+      EXPECT_EQ(scene.vehicles[i].color, drawn.vehicles[i].color);
+    }
+    ASSERT_EQ(scene.trees.size(), drawn.trees.size());
+    for (size_t i = 0; i < scene.trees.size(); ++i) EXPECT_EQ(scene.trees[i].x, drawn.trees[i].x);
+    EXPECT_EQ(scene.render_seed, drawn.render_seed);
   }
 }
 

@@ -171,6 +171,7 @@ void AddModelCommands(CLI::App& app) {
                   "eq. (2) on the dataset's pairs only (no Positive audio over Negative images)");
     cmd->add_option("--shift", o.train.shift, "shift each training image by up to this many input pixels (0: off)")
         ->capture_default_str();
+    cmd->add_option("--unshifted-epochs", o.train.unshifted_epochs, "epochs trained before --shift starts")->capture_default_str();
     cmd->add_flag("!--no-calibration", o.train.calibrate,
                   "keep the heatmap's offset as trained (default: moved so that P = 0.5 separates the training "
                   "pairs' maxima best)");

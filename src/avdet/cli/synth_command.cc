@@ -55,6 +55,9 @@ void AddSynthCommand(CLI::App& app) {
   cmd->add_option("--vehicles-per-minute", args->options.vehicles_per_minute,
                   "mean vehicle arrivals per minute in each scene, both lanes (before its quiet stretches)")
       ->capture_default_str();
+  cmd->add_option("--parked-vehicles", args->options.parked_vehicles,
+                  "parked vehicles on the far sidewalk of each scene (-1: 1 to 3, drawn)")
+      ->capture_default_str();
   cmd->add_option("--dynamic", args->options.dynamic_scenes,
                   "how many of the scenes are handheld (camera and array shake)")
       ->capture_default_str();

@@ -124,6 +124,9 @@ void AddTablesCommands(CLI::App& app) {
     CLI::App* cmd = app.add_subcommand("reproduce", "the main job: synthetic dataset, baselines, reference models, tables, heuristic, SNR curve");
     cmd->add_option("--out", o.out, "output folder")->capture_default_str();
     cmd->add_option("--seed", o.seed, "seed of the dataset and the bootstrap")->check(Seed())->capture_default_str();
+    cmd->add_option("--scenes", o.scenes, "scenes of the synthetic dataset")->capture_default_str();
+    cmd->add_option("--dynamic", o.dynamic_scenes, "of which handheld")->capture_default_str();
+    cmd->add_option("--minutes", o.minutes, "length of each scene in minutes")->capture_default_str();
     cmd->add_option("--row", a->rows,
                     "NAME=FILE: predictions of an AV-Det or student row (Table I's and II's names) on the synthetic "
                     "test split, in place of the reference model's");

@@ -67,6 +67,7 @@ bool TrainOptions::IsValid(std::string* error) const {
   if (!(learning_rate > 0 && learning_rate <= 1)) return Invalid(error, "learning rate: expected a number in (0, 1]");
   if (threads < 0 || threads > 64) return Invalid(error, "threads: expected 0 to 64");
   if (shift < 0 || shift > 64) return Invalid(error, "shift: expected 0 to 64 pixels");
+  if (unshifted_epochs < 0 || unshifted_epochs > 10000) return Invalid(error, "unshifted epochs: expected 0 to 10000");
   return true;
 }
 
@@ -215,7 +216,7 @@ double Teacher::Train(const PairSet& pairs, const TrainOptions& options,
         (pairs.labels[rows[i]] == 1 ? positive : negative).push_back(static_cast<int64_t>(i));
       }
       torch::Tensor batch_images = images, batch_spectra = spectra;
-      if (options.shift > 0) batch_images = ShiftImages(images, options.shift, &order_random);
+      if (options.shift > 0 && epoch > options.unshifted_epochs) batch_images = ShiftImages(images, options.shift, &order_random);
       if (options.cross_negatives && !positive.empty() && !negative.empty()) {
         // Positive audio over a Negative image: a Negative pair.
         std::vector<int64_t> image_of(positive.size());

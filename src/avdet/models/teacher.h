@@ -45,8 +45,14 @@ struct TrainOptions {
   bool calibrate = true;
   // Each training image shifted by a random whole number of input pixels,
   // at most this many along each axis (the edge repeated), drawn per pair
-  // and step from the seed; 0: off.
-  int shift = 0;
+  // and step from the seed; 0: off. On by default: it takes away the static
+  // scenes' fixed background as a cue, so the teacher learns what a vehicle
+  // looks like, which a handheld camera needs (docs/models.md, "The
+  // handheld scene": 2 chosen over 0 to 4 on the default dataset).
+  int shift = 2;
+  // Epochs trained before the shift starts (0..epochs); the fixed
+  // background lets the first epochs leave eq. (2)'s audio-only plateau.
+  int unshifted_epochs = 10;
 
   bool IsValid(std::string* error) const;
 };

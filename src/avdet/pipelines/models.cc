@@ -122,7 +122,7 @@ std::string TeacherMetadata(const TrainTeacherOptions& options, const models::Pa
                    {"threads", models::ResolveThreads(options.train.threads)},
                    {"cross_negatives", options.train.cross_negatives},
                    {"calibrate", options.train.calibrate},
-                   {"shift", options.train.shift}};
+                   {"shift", options.train.shift}, {"unshifted_epochs", options.train.unshifted_epochs}};
   meta["final_loss"] = loss;
   meta["calibration_shift"] = calibration_shift;
   return meta.dump();

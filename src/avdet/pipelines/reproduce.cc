@@ -151,6 +151,14 @@ bool ReproduceOptions::IsValid(std::string* error) const {
     }
   }
   if (out.empty()) return Invalid(error, "an output folder is required");
+  {
+    synth::DatasetOptions d;
+    d.out_dir = out;
+    d.scenes = scenes;
+    d.dynamic_scenes = dynamic_scenes;
+    d.minutes = minutes;
+    if (!d.IsValid(error)) return false;
+  }
   if (!epochs.IsValid(error)) return false;
   if (threads < 0) return Invalid(error, "--threads must be >= 0 (0: one per core)");
   if (resamples < 1 || resamples > kMaxResamples) {
@@ -204,6 +212,9 @@ ReproduceResult RunReproduce(const ReproduceOptions& options, const std::functio
   synth::DatasetOptions d;
   d.out_dir = (out / "dataset").string();
   d.seed = options.seed;
+  d.scenes = options.scenes;
+  d.dynamic_scenes = options.dynamic_scenes;
+  d.minutes = options.minutes;
   d.threads = threads;
   // Replaces an earlier avdet dataset there, and nothing else (synth's OutputFolder).
   synth::WriteSyntheticDataset(d, [&](const std::string& line) { step("  " + line); });

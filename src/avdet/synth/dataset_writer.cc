@@ -159,6 +159,9 @@ bool DatasetOptions::IsValid(std::string* error) const {
   if (scenes < 1 || scenes > kMaxScenes) return fail("--scenes must lie in [1, " + std::to_string(kMaxScenes) + "]");
   if (dynamic_scenes < 0 || dynamic_scenes > scenes) return fail("--dynamic must lie in [0, --scenes]");
   if (!(vehicles_per_minute >= 0 && vehicles_per_minute <= 600)) return fail("--vehicles-per-minute must lie in [0, 600]");
+  if (parked_vehicles < -1 || parked_vehicles > kMaxParkedVehicles) {
+    return fail("--parked-vehicles must lie in [0, " + std::to_string(kMaxParkedVehicles) + "] (-1: 1 to 3 drawn per scene)");
+  }
   if (!(minutes >= kMinSceneMinutes && minutes <= kMaxSceneMinutes)) {
     return fail("--minutes must lie in [0.01, 600] (a scene of 0.6 s to 10 hours)");
   }
@@ -179,6 +182,7 @@ SceneOptions SceneOptionsFor(const DatasetOptions& options, int k) {
   s.seed = DeriveSeed(options.seed, static_cast<uint64_t>(k));
   s.test_fraction = options.test_fraction;
   s.vehicle_rate = options.vehicles_per_minute / 60.0;
+  s.parked_vehicles = options.parked_vehicles;
   return s;
 }
 
@@ -261,7 +265,8 @@ std::vector<SceneSummary> WriteDatasetInto(const DatasetOptions& options,
   Json dataset = {
       {"generator", "avdet synth"},
       {"options", {{"scenes", options.scenes}, {"dynamic", options.dynamic_scenes},
-                   {"minutes", options.minutes}, {"vehicles_per_minute", options.vehicles_per_minute}, {"seed", options.seed},
+                   {"minutes", options.minutes}, {"vehicles_per_minute", options.vehicles_per_minute},
+                   {"parked_vehicles", options.parked_vehicles}, {"seed", options.seed},
                    {"test_fraction", options.test_fraction}, {"jpeg_quality", options.jpeg_quality},
                    {"encoding", options.encoding == SampleEncoding::kPcm16 ? "pcm16" : "float32"}}},
       {"layout", {{"audio", "train/<scene>.wav: 7 channels (0-5 the circle, 6 the centre), 44100 Hz"},

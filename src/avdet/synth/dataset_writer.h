@@ -31,12 +31,16 @@ inline constexpr int kMaxScenes = 1000;
 
 struct DatasetOptions {
   std::string out_dir;
-  int scenes = 3;              // scenes in all, 1..kMaxScenes
-  int dynamic_scenes = 1;      // of which handheld (named *_handheld)
+  // The paper's dataset: nine scenes, two of them handheld (Sec. IV).
+  int scenes = 9;              // scenes in all, 1..kMaxScenes
+  int dynamic_scenes = 2;      // of which handheld (named *_handheld)
   double minutes = 1.0;        // per scene, kMinSceneMinutes..kMaxSceneMinutes
   // Mean vehicle arrivals per minute, both lanes together, before the quiet
   // stretches (SceneOptions::vehicle_rate), [0, 600].
   double vehicles_per_minute = 3.75;
+  // Parked vehicles per scene (SceneOptions::parked_vehicles): -1 drawn
+  // (1 to 3), else 0..kMaxParkedVehicles.
+  int parked_vehicles = -1;
   uint64_t seed = 1;
   double test_fraction = 0.12; // share of frames in the annotated test split
   int jpeg_quality = 92;

@@ -99,6 +99,9 @@ bool SceneOptions::IsValid(std::string* error) const {
   if (sample_rate < 8000 || sample_rate > 768000) return Invalid(error, "the sample rate must lie in [8000, 768000] Hz");
   if (!(vehicle_rate >= 0 && vehicle_rate <= 10)) return Invalid(error, "the vehicle rate must lie in [0, 10] per second");
   if (!(test_fraction > 0 && test_fraction <= 1)) return Invalid(error, "the test fraction must lie in (0, 1]");
+  if (parked_vehicles < -1 || parked_vehicles > kMaxParkedVehicles) {
+    return Invalid(error, "the parked vehicles must number 0 to " + std::to_string(kMaxParkedVehicles) + " (-1: drawn)");
+  }
   return true;
 }
 
@@ -161,16 +164,25 @@ Scene GenerateScene(const SceneOptions& options) {
     scene.vehicles.push_back(v);
   }
 
-  // Parked vehicles on the far side, in view.
-  const int parked = rng.Int(1, 3);
-  for (int i = 0; i < parked; ++i) {
+  // Parked vehicles on the far side, in view. The drawn ones come from the
+  // scene's stream (so a set count changes nothing else), more than those
+  // from a stream of their own.
+  auto park = [&](Random& r) {
     ParkedVehicle p;
     p.z = scene.far_lane_z + 3.2;
-    p.x = rng.Uniform(-0.6, 0.6) * p.z;
-    p.length = rng.Uniform(4.0, 4.8);
-    p.height = rng.Uniform(1.4, 1.6);
-    p.color = RandomColor(rng);
-    scene.parked.push_back(p);
+    p.x = r.Uniform(-0.6, 0.6) * p.z;
+    p.length = r.Uniform(4.0, 4.8);
+    p.height = r.Uniform(1.4, 1.6);
+    p.color = RandomColor(r);
+    return p;
+  };
+  const int drawn = rng.Int(1, 3);
+  for (int i = 0; i < drawn; ++i) scene.parked.push_back(park(rng));
+  if (options.parked_vehicles >= 0) {
+    const size_t wanted = static_cast<size_t>(options.parked_vehicles);
+    if (scene.parked.size() > wanted) scene.parked.resize(wanted);
+    Random more(DeriveSeed(options.seed, 0x5041524BULL));  // "PARK"
+    while (scene.parked.size() < wanted) scene.parked.push_back(park(more));
   }
   const int trees = rng.Int(3, 6);
   for (int i = 0; i < trees; ++i) {

@@ -94,6 +94,8 @@ struct OffscreenSource {
   uint64_t noise_seed = 0;
 };
 
+inline constexpr int kMaxParkedVehicles = 50;
+
 struct SceneOptions {
   std::string name = "scene";   // the scene's folder name: non-empty, no '/'
   double duration_s = 60.0;     // seconds, at least three frames, at most 10 hours
@@ -103,6 +105,11 @@ struct SceneOptions {
   int sample_rate = 44100;      // Hz, 8000..768000
   double vehicle_rate = 1.0 / 16.0;  // mean arrivals per second, both lanes together, [0, 10]
   double test_fraction = 0.12;  // share of frames in the annotated test split, (0, 1]
+  // Parked vehicles on the far sidewalk, 0..kMaxParkedVehicles; -1: 1 to 3,
+  // drawn from the seed. Any count leaves the rest of the scene as the
+  // drawn count would: the first of the drawn ones are kept, further ones
+  // come from a stream of their own.
+  int parked_vehicles = -1;
 
   bool IsValid(std::string* error) const;
 };
