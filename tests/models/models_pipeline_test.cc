@@ -197,6 +197,9 @@ TEST(TeacherJobs, ATinyTeacherLightsTheMovingVehicles) {
   // twice the time); one thread, as ctest runs two tests at once.
   train.train.epochs = 20;
   train.train.threads = 1;
+  // Two scenes of 150 frames end above the plateau's bound in 20 epochs;
+  // restarts would triple the time without changing what is checked here.
+  train.train.restarts = 0;
   train.out = (dir.path() / "teacher.pt").string();
   std::vector<models::EpochProgress> epochs;
   const TrainTeacherResult t = TrainTeacher(train, [&](const models::EpochProgress& p) { epochs.push_back(p); });

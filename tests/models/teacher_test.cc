@@ -246,6 +246,50 @@ TEST(Teacher, ShiftedTrainingIsSeededAndTrainsOnMovedImages) {
   for (size_t i = 0; i < hl.size(); ++i) EXPECT_EQ(cv::norm(hl[i], hp[i], cv::NORM_INF), 0.0) << i;
 }
 
+// The audio-only plateau: 2 p log 2 / (2 p + n), 0 without either class.
+TEST(Teacher, AudioOnlyLossIsTheBestLossWithoutTheImage) {
+  EXPECT_NEAR(AudioOnlyLoss(363, 361), 2 * 363 * std::log(2.0) / (2 * 363 + 361), 1e-12);
+  EXPECT_NEAR(AudioOnlyLoss(1, 0), 0.0, 0);
+  EXPECT_NEAR(AudioOnlyLoss(0, 5), 0.0, 0);
+  // Equal classes: two thirds of log 2.
+  EXPECT_NEAR(AudioOnlyLoss(10, 10), 2.0 / 3 * std::log(2.0), 1e-12);
+}
+
+// A training judged to end on the plateau is trained again from new
+// weights, at most `restarts` times, and the lowest final loss is kept;
+// seeded like the rest (the same restarts give the same heatmaps).
+TEST(Teacher, ATrainingOnThePlateauIsRestartedAndTheLowestLossKept) {
+  const PairSet pairs = TinyPairs(12);
+  TrainOptions train = TinyTraining();
+  train.restarts = 2;
+  train.plateau_ratio = 1e-9;  // every attempt counts as the plateau
+  std::vector<int> attempts;
+  Teacher a(pairs.input, 8, train.seed), b(pairs.input, 8, train.seed);
+  const double loss = a.Train(pairs, train, [&](const EpochProgress& p) { attempts.push_back(p.attempt); });
+  EXPECT_EQ(a.restarts(), 2);
+  ASSERT_EQ(a.attempt_losses().size(), 3u);
+  EXPECT_EQ(loss, *std::min_element(a.attempt_losses().begin(), a.attempt_losses().end()));
+  EXPECT_EQ(a.audio_only_loss(), AudioOnlyLoss(static_cast<size_t>(pairs.positives()), pairs.size() - pairs.positives()));
+  EXPECT_EQ(attempts.size(), 3u * static_cast<size_t>(train.epochs));
+  EXPECT_EQ(attempts.front(), 0);
+  EXPECT_EQ(attempts.back(), 2);
+  EXPECT_EQ(b.Train(pairs, train), loss);
+  const std::vector<cv::Mat> ha = a.Heatmaps(pairs, 1), hb = b.Heatmaps(pairs, 1);
+  for (size_t i = 0; i < ha.size(); ++i) EXPECT_EQ(cv::norm(ha[i], hb[i], cv::NORM_INF), 0.0) << i;
+  // Attempt 0 is the training without restarts.
+  train.restarts = 0;
+  Teacher once(pairs.input, 8, train.seed);
+  EXPECT_EQ(once.Train(pairs, train), a.attempt_losses().front());
+  EXPECT_EQ(once.restarts(), 0);
+  // Without cross Negatives there is no plateau to judge: one attempt.
+  train.restarts = 2;
+  train.cross_negatives = false;
+  Teacher plain(pairs.input, 8, train.seed);
+  plain.Train(pairs, train);
+  EXPECT_EQ(plain.restarts(), 0);
+  EXPECT_EQ(plain.audio_only_loss(), 0.0);
+}
+
 TEST(Teacher, OptionsAreCheckedBeforeTraining) {
   const PairSet pairs = TinyPairs(4);
   Teacher t(pairs.input, 8, 1);
@@ -257,6 +301,12 @@ TEST(Teacher, OptionsAreCheckedBeforeTraining) {
   EXPECT_THROW(t.Train(pairs, bad), std::invalid_argument);
   bad = {};
   bad.unshifted_epochs = -1;
+  EXPECT_THROW(t.Train(pairs, bad), std::invalid_argument);
+  bad = {};
+  bad.restarts = 11;
+  EXPECT_THROW(t.Train(pairs, bad), std::invalid_argument);
+  bad = {};
+  bad.plateau_ratio = 0;
   EXPECT_THROW(t.Train(pairs, bad), std::invalid_argument);
   PairSet other = pairs;
   other.input.channels = {0};

@@ -64,7 +64,11 @@ void AddCheckOptions(CLI::App* cmd, InputArgs* a) {
 // One progress line per epoch on stderr, unless quiet.
 std::function<void(const models::EpochProgress&)> EpochLines(bool quiet) {
   return [quiet](const models::EpochProgress& p) {
-    if (!quiet) std::fprintf(stderr, "epoch %d / %d: loss %.4f, %.0f samples/s\n", p.epoch, p.epochs, p.loss, p.samples_per_s);
+    if (quiet) return;
+    if (p.attempt > 0 && p.epoch == 1) {
+      std::fprintf(stderr, "restart %d: the training ended on the audio-only plateau; new initial weights\n", p.attempt);
+    }
+    std::fprintf(stderr, "epoch %d / %d: loss %.4f, %.0f samples/s\n", p.epoch, p.epochs, p.loss, p.samples_per_s);
   };
 }
 
@@ -80,8 +84,15 @@ void RunTrainTeacherCommand(const TrainTeacherArgs& args) {
   options.pairs.input.snr_db = args.input.snr;
   options.pairs.times.unit = *TimestampUnitFromName(args.input.timestamp_unit);
   const TrainTeacherResult r = TrainTeacher(options, EpochLines(args.quiet));
-  std::printf("wrote %s: a teacher trained on %zu pairs (%d Positive, %zu Negative), final loss %.4f\n",
+  std::printf("wrote %s: a teacher trained on %zu pairs (%d Positive, %zu Negative), final loss %.4f",
               options.out.c_str(), r.pairs, r.positives, r.pairs - static_cast<size_t>(r.positives), r.loss);
+  if (r.restarts > 0) {
+    std::printf(" (%d restart%s off the audio-only plateau, %.4f; the lowest of", r.restarts, r.restarts > 1 ? "s" : "",
+                r.audio_only_loss);
+    for (const double l : r.attempt_losses) std::printf(" %.4f", l);
+    std::printf(")");
+  }
+  std::printf("\n");
 }
 
 struct PredictTeacherArgs {
@@ -172,6 +183,8 @@ void AddModelCommands(CLI::App& app) {
     cmd->add_option("--shift", o.train.shift, "shift each training image by up to this many input pixels (0: off)")
         ->capture_default_str();
     cmd->add_option("--unshifted-epochs", o.train.unshifted_epochs, "epochs trained before --shift starts")->capture_default_str();
+    cmd->add_option("--restarts", o.train.restarts, "trainings restarted from new weights when one ends on the audio-only plateau")->capture_default_str();
+    cmd->add_option("--plateau-ratio", o.train.plateau_ratio, "a final loss above this share of the audio-only loss is the plateau")->capture_default_str();
     cmd->add_flag("!--no-calibration", o.train.calibrate,
                   "keep the heatmap's offset as trained (default: moved so that P = 0.5 separates the training "
                   "pairs' maxima best)");

@@ -68,6 +68,8 @@ bool TrainOptions::IsValid(std::string* error) const {
   if (threads < 0 || threads > 64) return Invalid(error, "threads: expected 0 to 64");
   if (shift < 0 || shift > 64) return Invalid(error, "shift: expected 0 to 64 pixels");
   if (unshifted_epochs < 0 || unshifted_epochs > 10000) return Invalid(error, "unshifted epochs: expected 0 to 10000");
+  if (restarts < 0 || restarts > 10) return Invalid(error, "restarts: expected 0 to 10");
+  if (!(plateau_ratio > 0 && plateau_ratio <= 1)) return Invalid(error, "plateau ratio: expected a number in (0, 1]");
   return true;
 }
 
@@ -146,6 +148,12 @@ double CalibrationShift(const std::vector<double>& max_logits, const std::vector
   return (low + high) / 2;
 }
 
+double AudioOnlyLoss(size_t positives, size_t negatives) {
+  if (positives == 0 || negatives == 0) return 0;
+  const double p = static_cast<double>(positives), n = static_cast<double>(negatives);
+  return 2 * p * std::log(2.0) / (2 * p + n);
+}
+
 struct Teacher::Impl {
   InputOptions input;
   int embedding = 64;
@@ -153,6 +161,8 @@ struct Teacher::Impl {
   std::string metadata = "{}";
   std::string source;  // the model file it was loaded from ("" when trained here)
   double calibration_shift = 0;
+  std::vector<double> attempt_losses;
+  double audio_only_loss = 0;
 };
 
 Teacher::Teacher(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -173,25 +183,19 @@ const InputOptions& Teacher::input() const { return impl_->input; }
 int Teacher::embedding() const { return impl_->embedding; }
 const std::string& Teacher::metadata() const { return impl_->metadata; }
 double Teacher::calibration_shift() const { return impl_->calibration_shift; }
+int Teacher::restarts() const {
+  return impl_->attempt_losses.empty() ? 0 : static_cast<int>(impl_->attempt_losses.size()) - 1;
+}
+const std::vector<double>& Teacher::attempt_losses() const { return impl_->attempt_losses; }
+double Teacher::audio_only_loss() const { return impl_->audio_only_loss; }
 
-double Teacher::Train(const PairSet& pairs, const TrainOptions& options,
-                      const std::function<void(const EpochProgress&)>& progress) {
-  if (std::string error; !options.IsValid(&error)) throw std::invalid_argument(error);
+double Teacher::TrainAttempt(const PairSet& pairs, const TrainOptions& options, int attempt,
+                             const std::function<void(const EpochProgress&)>& progress) {
   const InputOptions& in = impl_->input;
-  if (pairs.input.channels != in.channels || pairs.input.image_width != in.image_width ||
-      pairs.input.image_height != in.image_height || pairs.input.spec_bins != in.spec_bins ||
-      pairs.input.spec_frames != in.spec_frames) {
-    throw std::invalid_argument("the pairs were built for other inputs than the teacher's");
-  }
-  if (pairs.size() == 0 || pairs.labels.size() != pairs.size()) {
-    throw std::invalid_argument("training needs labelled pairs");
-  }
-  const TorchThreads threads(ResolveThreads(options.threads));
-  torch::manual_seed(options.seed);
   TeacherNet& net = impl_->net;
   net->train();
   torch::optim::Adam optimizer(net->parameters(), torch::optim::AdamOptions(options.learning_rate));
-  UniformRandom order_random(DeriveSeed(options.seed, 1));
+  UniformRandom order_random(attempt == 0 ? DeriveSeed(options.seed, 1) : DeriveSeed(DeriveSeed(options.seed, 1), 3000 + static_cast<uint64_t>(attempt)));
   std::vector<size_t> order(pairs.size());
   std::iota(order.begin(), order.end(), size_t{0});
   const int64_t k = static_cast<int64_t>(in.channels.size());
@@ -237,8 +241,51 @@ double Teacher::Train(const PairSet& pairs, const TrainOptions& options,
     }
     last = sum / static_cast<double>(seen);
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (progress) progress({epoch, options.epochs, last, s > 0 ? static_cast<double>(seen) / s : 0.0});
+    if (progress) progress({attempt, epoch, options.epochs, last, s > 0 ? static_cast<double>(seen) / s : 0.0});
   }
+  return last;
+}
+
+double Teacher::Train(const PairSet& pairs, const TrainOptions& options,
+                      const std::function<void(const EpochProgress&)>& progress) {
+  if (std::string error; !options.IsValid(&error)) throw std::invalid_argument(error);
+  const InputOptions& in = impl_->input;
+  if (pairs.input.channels != in.channels || pairs.input.image_width != in.image_width ||
+      pairs.input.image_height != in.image_height || pairs.input.spec_bins != in.spec_bins ||
+      pairs.input.spec_frames != in.spec_frames) {
+    throw std::invalid_argument("the pairs were built for other inputs than the teacher's");
+  }
+  if (pairs.size() == 0 || pairs.labels.size() != pairs.size()) {
+    throw std::invalid_argument("training needs labelled pairs");
+  }
+  const TorchThreads threads(ResolveThreads(options.threads));
+  const int64_t k = static_cast<int64_t>(in.channels.size());
+  const size_t positives = static_cast<size_t>(pairs.positives());
+  impl_->audio_only_loss = options.cross_negatives ? AudioOnlyLoss(positives, pairs.size() - positives) : 0;
+  impl_->attempt_losses.clear();
+  TeacherNet best{nullptr};
+  double best_loss = 0;
+  for (int attempt = 0; attempt <= options.restarts; ++attempt) {
+    // Attempt 0 trains the weights the teacher holds; a restart draws new
+    // ones and a new batch order from the seed.
+    if (attempt == 0) {
+      torch::manual_seed(options.seed);
+    } else {
+      torch::manual_seed(DeriveSeed(options.seed, 1000 + static_cast<uint64_t>(attempt)));
+      impl_->net = TeacherNet(static_cast<int>(k), impl_->embedding);
+      torch::manual_seed(DeriveSeed(options.seed, 2000 + static_cast<uint64_t>(attempt)));
+    }
+    const double loss = TrainAttempt(pairs, options, attempt, progress);
+    impl_->attempt_losses.push_back(loss);
+    if (!best || loss < best_loss) {
+      best = impl_->net;
+      best_loss = loss;
+    }
+    if (impl_->audio_only_loss <= 0 || loss <= options.plateau_ratio * impl_->audio_only_loss) break;
+  }
+  impl_->net = best;
+  const double last = best_loss;
+  TeacherNet& net = impl_->net;
   net->eval();
   impl_->calibration_shift = 0;
   if (options.calibrate) {

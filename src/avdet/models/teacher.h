@@ -53,6 +53,14 @@ struct TrainOptions {
   // Epochs trained before the shift starts (0..epochs); the fixed
   // background lets the first epochs leave eq. (2)'s audio-only plateau.
   int unshifted_epochs = 10;
+  // A training that ends on eq. (2)'s audio-only plateau has not learned
+  // from the images (AudioOnlyLoss): its final loss is above
+  // `plateau_ratio` x that loss. It is trained again from new initial
+  // weights and a new batch order (drawn from the seed), at most `restarts`
+  // times; the attempt with the lowest final loss is kept. Only with cross
+  // Negatives (without them the audio alone reaches a loss of 0).
+  int restarts = 2;             // 0..10
+  double plateau_ratio = 0.9;   // (0, 1]
 
   bool IsValid(std::string* error) const;
 };
@@ -65,7 +73,16 @@ struct TrainOptions {
 // threshold gives J > 0 or either class is missing.
 double CalibrationShift(const std::vector<double>& max_logits, const std::vector<int>& labels);
 
+// Eq. (2)'s loss of the best heatmap that ignores the image, over
+// `positives` Positive and `negatives` Negative pairs with cross Negatives:
+// each Positive audio also stands over a Negative image, so a maximum that
+// depends on the audio alone is at best 1/2 for the 2 x positives pairs of
+// Positive audio (log 2 each) and 0 for the Negatives:
+// 2 p log 2 / (2 p + n). 0 when either count is 0.
+double AudioOnlyLoss(size_t positives, size_t negatives);
+
 struct EpochProgress {
+  int attempt = 0;        // 0: the first training; k: the k-th restart
   int epoch = 0;          // 1-based
   int epochs = 0;
   double loss = 0;        // the epoch's mean loss
@@ -89,8 +106,8 @@ class Teacher {
   Teacher& operator=(Teacher&&) noexcept;
 
   // Trains on `pairs` (their input options must match this teacher's);
-  // `progress` (may be empty) after each epoch. Returns the last epoch's
-  // mean loss.
+  // `progress` (may be empty) after each epoch of each attempt. Returns the
+  // kept attempt's last epoch's mean loss (TrainOptions::restarts).
   double Train(const PairSet& pairs, const TrainOptions& options,
                const std::function<void(const EpochProgress&)>& progress = {});
 
@@ -109,10 +126,19 @@ class Teacher {
   const std::string& metadata() const;  // as saved ("{}" before)
   // The offset the last Train's calibration subtracted from b (0 without).
   double calibration_shift() const;
+  // The last Train's restarts (TrainOptions::restarts), the final loss of
+  // each attempt in order, and the audio-only loss they were held against.
+  int restarts() const;
+  const std::vector<double>& attempt_losses() const;
+  double audio_only_loss() const;
 
  private:
   struct Impl;
   explicit Teacher(std::unique_ptr<Impl> impl);
+  // One training of the weights held, from the batch order of `attempt`;
+  // returns its last epoch's mean loss.
+  double TrainAttempt(const PairSet& pairs, const TrainOptions& options, int attempt,
+                      const std::function<void(const EpochProgress&)>& progress);
   std::unique_ptr<Impl> impl_;
 };
 

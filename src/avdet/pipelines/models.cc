@@ -101,8 +101,8 @@ std::vector<std::vector<Detection>> HeatmapBoxesOf(const std::vector<cv::Mat>& m
   return boxes;
 }
 
-std::string TeacherMetadata(const TrainTeacherOptions& options, const models::PairSet& pairs, double loss,
-                            double calibration_shift) {
+std::string TeacherMetadata(const TrainTeacherOptions& options, const models::PairSet& pairs,
+                            const models::Teacher& teacher, double loss) {
   nlohmann::json meta;
   meta["kind"] = "teacher";
   meta["dataset"] = fs::absolute(options.pairs.dataset).lexically_normal().string();
@@ -123,8 +123,12 @@ std::string TeacherMetadata(const TrainTeacherOptions& options, const models::Pa
                    {"cross_negatives", options.train.cross_negatives},
                    {"calibrate", options.train.calibrate},
                    {"shift", options.train.shift}, {"unshifted_epochs", options.train.unshifted_epochs}};
+  meta["train"]["restarts"] = options.train.restarts;
+  meta["train"]["plateau_ratio"] = options.train.plateau_ratio;
   meta["final_loss"] = loss;
-  meta["calibration_shift"] = calibration_shift;
+  meta["audio_only_loss"] = teacher.audio_only_loss();
+  meta["attempt_losses"] = teacher.attempt_losses();
+  meta["calibration_shift"] = teacher.calibration_shift();
   return meta.dump();
 }
 
@@ -169,7 +173,10 @@ TrainTeacherResult TrainTeacher(const TrainTeacherOptions& options,
   result.positives = pairs.positives();
   result.loss = teacher.Train(pairs, options.train, progress);
   result.calibration_shift = teacher.calibration_shift();
-  result.metadata = TeacherMetadata(options, pairs, result.loss, result.calibration_shift);
+  result.restarts = teacher.restarts();
+  result.attempt_losses = teacher.attempt_losses();
+  result.audio_only_loss = teacher.audio_only_loss();
+  result.metadata = TeacherMetadata(options, pairs, teacher, result.loss);
   teacher.Save(options.out, result.metadata);
   return result;
 }

@@ -43,6 +43,9 @@ struct TrainTeacherResult {
   int positives = 0;
   double loss = 0;  // the last epoch's mean
   double calibration_shift = 0;  // subtracted from the heatmap's offset b (TrainOptions::calibrate)
+  int restarts = 0;              // trainings restarted off the audio-only plateau (TrainOptions::restarts)
+  std::vector<double> attempt_losses;  // each attempt's final loss
+  double audio_only_loss = 0;    // models::AudioOnlyLoss of the pairs
   std::string metadata;  // as written into the model
 };
 
@@ -131,8 +134,8 @@ std::vector<std::vector<Detection>> HeatmapBoxesOf(const std::vector<cv::Mat>& m
 
 // The metadata JSON a model file records (what TrainTeacher and
 // TrainStudent write; shared with the main job, which trains in memory).
-std::string TeacherMetadata(const TrainTeacherOptions& options, const models::PairSet& pairs, double loss,
-                            double calibration_shift);
+std::string TeacherMetadata(const TrainTeacherOptions& options, const models::PairSet& pairs,
+                            const models::Teacher& teacher, double loss);
 std::string StudentMetadata(const TrainStudentOptions& options, const models::PairSet& frames,
                             const TrainStudentResult& result);
 

@@ -187,13 +187,17 @@ ModelStageResult RunReproduceModels(const ModelStageRequest& request,
     meta.out = (out / (id + ".pt")).string();
     models::Teacher teacher(pairs.input, meta.embedding, t.seed);
     const double loss = teacher.Train(pairs, t, epochs_check);
-    teacher.Save(meta.out, TeacherMetadata(meta, pairs, loss, teacher.calibration_shift()));
+    teacher.Save(meta.out, TeacherMetadata(meta, pairs, teacher, loss));
     const std::vector<cv::Mat> maps = teacher.Heatmaps(inputs, 1);
     WriteHeatmapFiles((out / "heatmaps" / id).string(), inputs, maps);
     if (boxes) WriteResultsFile((out / (id + ".boxes.json")).string(), inputs, HeatmapBoxesOf(maps, inputs, {}));
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     record(id + ".pt: " + std::to_string(pairs.size()) + " pairs (" + std::to_string(pairs.positives()) +
-           " Positive), " + std::to_string(epochs) + " epochs, final loss " + Loss(loss) + ", " + Seconds(s));
+           " Positive), " + std::to_string(epochs) + " epochs, final loss " + Loss(loss) +
+           (teacher.restarts() > 0 ? " (" + std::to_string(teacher.restarts()) + " restarts off the audio-only plateau, " +
+                                         Loss(teacher.audio_only_loss()) + ")"
+                                   : std::string()) +
+           ", " + Seconds(s));
     return teacher;
   };
 
