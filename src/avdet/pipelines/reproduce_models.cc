@@ -194,7 +194,8 @@ ModelStageResult RunReproduceModels(const ModelStageRequest& request,
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     record(id + ".pt: " + std::to_string(pairs.size()) + " pairs (" + std::to_string(pairs.positives()) +
            " Positive), " + std::to_string(epochs) + " epochs, final loss " + Loss(loss) +
-           (teacher.restarts() > 0 ? " (" + std::to_string(teacher.restarts()) + " restarts off the audio-only plateau, " +
+           (teacher.restarts() > 0 ? " (" + std::to_string(teacher.restarts()) +
+                                         (teacher.restarts() > 1 ? " restarts" : " restart") + " off the audio-only plateau, " +
                                          Loss(teacher.audio_only_loss()) + ")"
                                    : std::string()) +
            ", " + Seconds(s));
