@@ -94,8 +94,18 @@ TEST(Student, LearnsWhereTheBoxesAreAndASavedModelPredictsTheSame) {
   train.batch_size = 8;
   train.threads = 1;
   Student a(frames.input, options, 1), b(frames.input, options, 1);
-  const double la = a.Train(frames, boxes, train), lb = b.Train(frames, boxes, train);
+  std::vector<EpochProgress> epochs;
+  const double la = a.Train(frames, boxes, train, [&](const EpochProgress& p) { epochs.push_back(p); });
+  const double lb = b.Train(frames, boxes, train);
   EXPECT_EQ(la, lb);
+  // One progress report per epoch, in order, the last one's loss returned.
+  ASSERT_EQ(epochs.size(), static_cast<size_t>(train.epochs));
+  for (size_t i = 0; i < epochs.size(); ++i) {
+    EXPECT_EQ(epochs[i].epoch, static_cast<int>(i) + 1);
+    EXPECT_EQ(epochs[i].epochs, train.epochs);
+    EXPECT_EQ(epochs[i].attempt, 0);
+  }
+  EXPECT_EQ(epochs.back().loss, la);
   StudentPredictOptions predict;
   predict.min_score = 0.3;
   const std::vector<std::vector<Detection>> pa = a.Predict(frames, predict, 1);

@@ -86,8 +86,9 @@ void RunTrainTeacherCommand(const TrainTeacherArgs& args) {
   const TrainTeacherResult r = TrainTeacher(options, EpochLines(args.quiet));
   std::printf("wrote %s: a teacher trained on %zu pairs (%d Positive, %zu Negative), final loss %.4f",
               options.out.c_str(), r.pairs, r.positives, r.pairs - static_cast<size_t>(r.positives), r.loss);
-  if (r.restarts > 0) {
-    std::printf(" (%d restart%s off the audio-only plateau, %.4f; the lowest of", r.restarts, r.restarts > 1 ? "s" : "",
+  if (r.attempt_losses.size() > 1) {
+    const size_t restarts = r.attempt_losses.size() - 1;
+    std::printf(" (%zu restart%s off the audio-only plateau, %.4f; the lowest of", restarts, restarts > 1 ? "s" : "",
                 r.audio_only_loss);
     for (const double l : r.attempt_losses) std::printf(" %.4f", l);
     std::printf(")");

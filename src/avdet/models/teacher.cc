@@ -241,7 +241,7 @@ double Teacher::TrainAttempt(const PairSet& pairs, const TrainOptions& options, 
     }
     last = sum / static_cast<double>(seen);
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (progress) progress({attempt, epoch, options.epochs, last, s > 0 ? static_cast<double>(seen) / s : 0.0});
+    if (progress) progress({epoch, options.epochs, last, s > 0 ? static_cast<double>(seen) / s : 0.0, attempt});
   }
   return last;
 }
@@ -273,7 +273,6 @@ double Teacher::Train(const PairSet& pairs, const TrainOptions& options,
     } else {
       torch::manual_seed(DeriveSeed(options.seed, 1000 + static_cast<uint64_t>(attempt)));
       impl_->net = TeacherNet(static_cast<int>(k), impl_->embedding);
-      torch::manual_seed(DeriveSeed(options.seed, 2000 + static_cast<uint64_t>(attempt)));
     }
     const double loss = TrainAttempt(pairs, options, attempt, progress);
     impl_->attempt_losses.push_back(loss);
@@ -284,7 +283,6 @@ double Teacher::Train(const PairSet& pairs, const TrainOptions& options,
     if (impl_->audio_only_loss <= 0 || loss <= options.plateau_ratio * impl_->audio_only_loss) break;
   }
   impl_->net = best;
-  const double last = best_loss;
   TeacherNet& net = impl_->net;
   net->eval();
   impl_->calibration_shift = 0;
@@ -299,7 +297,7 @@ double Teacher::Train(const PairSet& pairs, const TrainOptions& options,
     impl_->calibration_shift = CalibrationShift(top, pairs.labels);
     net->bias.data().sub_(impl_->calibration_shift);
   }
-  return last;
+  return best_loss;
 }
 
 std::vector<cv::Mat> Teacher::Heatmaps(const PairSet& inputs, int threads) const {

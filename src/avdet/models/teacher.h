@@ -82,11 +82,11 @@ double CalibrationShift(const std::vector<double>& max_logits, const std::vector
 double AudioOnlyLoss(size_t positives, size_t negatives);
 
 struct EpochProgress {
-  int attempt = 0;        // 0: the first training; k: the k-th restart
   int epoch = 0;          // 1-based
   int epochs = 0;
   double loss = 0;        // the epoch's mean loss
   double samples_per_s = 0;
+  int attempt = 0;        // the teacher's: 0 the first training, k the k-th restart
 };
 
 // The kind of the avdet model file at `path`: "teacher" or "student";

@@ -122,9 +122,10 @@ std::string TeacherMetadata(const TrainTeacherOptions& options, const models::Pa
                    {"threads", models::ResolveThreads(options.train.threads)},
                    {"cross_negatives", options.train.cross_negatives},
                    {"calibrate", options.train.calibrate},
-                   {"shift", options.train.shift}, {"unshifted_epochs", options.train.unshifted_epochs}};
-  meta["train"]["restarts"] = options.train.restarts;
-  meta["train"]["plateau_ratio"] = options.train.plateau_ratio;
+                   {"shift", options.train.shift},
+                   {"unshifted_epochs", options.train.unshifted_epochs},
+                   {"restarts", options.train.restarts},
+                   {"plateau_ratio", options.train.plateau_ratio}};
   meta["final_loss"] = loss;
   meta["audio_only_loss"] = teacher.audio_only_loss();
   meta["attempt_losses"] = teacher.attempt_losses();
@@ -173,7 +174,6 @@ TrainTeacherResult TrainTeacher(const TrainTeacherOptions& options,
   result.positives = pairs.positives();
   result.loss = teacher.Train(pairs, options.train, progress);
   result.calibration_shift = teacher.calibration_shift();
-  result.restarts = teacher.restarts();
   result.attempt_losses = teacher.attempt_losses();
   result.audio_only_loss = teacher.audio_only_loss();
   result.metadata = TeacherMetadata(options, pairs, teacher, result.loss);

@@ -43,8 +43,7 @@ struct TrainTeacherResult {
   int positives = 0;
   double loss = 0;  // the last epoch's mean
   double calibration_shift = 0;  // subtracted from the heatmap's offset b (TrainOptions::calibrate)
-  int restarts = 0;              // trainings restarted off the audio-only plateau (TrainOptions::restarts)
-  std::vector<double> attempt_losses;  // each attempt's final loss
+  std::vector<double> attempt_losses;  // each attempt's final loss; more than one: restarted (TrainOptions::restarts)
   double audio_only_loss = 0;    // models::AudioOnlyLoss of the pairs
   std::string metadata;  // as written into the model
 };

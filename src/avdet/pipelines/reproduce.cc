@@ -140,6 +140,22 @@ std::vector<uint64_t> ParseModelSeeds(const std::string& spec, uint64_t first) {
   return seeds;
 }
 
+namespace {
+
+// The synthetic dataset `options` asks for, written into `dir`.
+synth::DatasetOptions DatasetOptionsOf(const ReproduceOptions& options, const std::string& dir, int threads) {
+  synth::DatasetOptions d;
+  d.out_dir = dir;
+  d.seed = options.seed;
+  d.scenes = options.scenes;
+  d.dynamic_scenes = options.dynamic_scenes;
+  d.minutes = options.minutes;
+  d.threads = threads;
+  return d;
+}
+
+}  // namespace
+
 bool ReproduceOptions::IsValid(std::string* error) const {
   if (model_seeds.size() > kMaxReproduceSeeds) {
     return Invalid(error, "--seeds: at most " + std::to_string(kMaxReproduceSeeds) + " seeds");
@@ -151,14 +167,7 @@ bool ReproduceOptions::IsValid(std::string* error) const {
     }
   }
   if (out.empty()) return Invalid(error, "an output folder is required");
-  {
-    synth::DatasetOptions d;
-    d.out_dir = out;
-    d.scenes = scenes;
-    d.dynamic_scenes = dynamic_scenes;
-    d.minutes = minutes;
-    if (!d.IsValid(error)) return false;
-  }
+  if (!DatasetOptionsOf(*this, out, 1).IsValid(error)) return false;
   if (!epochs.IsValid(error)) return false;
   if (threads < 0) return Invalid(error, "--threads must be >= 0 (0: one per core)");
   if (resamples < 1 || resamples > kMaxResamples) {
@@ -209,13 +218,7 @@ ReproduceResult RunReproduce(const ReproduceOptions& options, const std::functio
       options.model_seeds.empty() ? std::vector<uint64_t>{options.seed} : options.model_seeds;
   // 1. The synthetic dataset.
   step("generating the synthetic dataset");
-  synth::DatasetOptions d;
-  d.out_dir = (out / "dataset").string();
-  d.seed = options.seed;
-  d.scenes = options.scenes;
-  d.dynamic_scenes = options.dynamic_scenes;
-  d.minutes = options.minutes;
-  d.threads = threads;
+  const synth::DatasetOptions d = DatasetOptionsOf(options, (out / "dataset").string(), threads);
   // Replaces an earlier avdet dataset there, and nothing else (synth's OutputFolder).
   synth::WriteSyntheticDataset(d, [&](const std::string& line) { step("  " + line); });
   // 2. The reference models, trained while the baselines run (each on its

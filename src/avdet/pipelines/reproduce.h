@@ -31,6 +31,7 @@
 #include "avdet/pipelines/heuristic.h"
 #include "avdet/pipelines/snr_sweep.h"
 #include "avdet/report/paper_tables.h"
+#include "avdet/synth/dataset_writer.h"
 
 namespace avdet {
 
@@ -53,8 +54,8 @@ std::vector<uint64_t> ParseModelSeeds(const std::string& spec, uint64_t first);
 // the default dataset).
 struct ModelEpochs {
   int teacher = 40;        // the teachers on the heuristic's pairs, the Fig. 4 teachers too
-  int oracle = 12;         // the Oracle: 2,700 frames against 724 pairs, so about the steps of 40
-  int student = 20;        // the students on spectrograms (2,700 frames)
+  int oracle = 12;         // the Oracle: 2,400 training frames against 724 pairs, so about the steps of 40
+  int student = 20;        // the students on spectrograms (2,400 training frames)
   int quick_student = 10;  // the 6-channel student with quick (within the 2 minutes quick is for)
   int image_student = 10;  // the RGB image student
 
@@ -99,11 +100,11 @@ using ModelStage =
 struct ReproduceOptions {
   std::string out = "out/reproduce";  // the folder to write
   uint64_t seed = 1;                  // of the dataset and the bootstrap
-  // The synthetic dataset's size (synth::DatasetOptions: the paper's nine
-  // scenes, two handheld, a minute each by default).
-  int scenes = 9;
-  int dynamic_scenes = 2;
-  double minutes = 1.0;
+  // The synthetic dataset's size, by default synth::DatasetOptions' (the
+  // paper's nine scenes, two handheld, a minute each).
+  int scenes = synth::DatasetOptions{}.scenes;
+  int dynamic_scenes = synth::DatasetOptions{}.dynamic_scenes;
+  double minutes = synth::DatasetOptions{}.minutes;
   // The reference models' seeds (ModelStageRequest::seeds): empty, `seed`
   // alone; more than one, every model row reports the spread over them
   // (report/paper_tables.h, SeedSpread). Distinct, at most kMaxReproduceSeeds.
