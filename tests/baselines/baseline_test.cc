@@ -642,7 +642,7 @@ TEST(BaselineParameters, SetChecksTypeAndRangeAndNamesTheParameters) {
   EXPECT_FALSE(o.Set("threshold", HUGE_VAL, &error));
   EXPECT_FALSE(o.Set("magnitude", 1, &error));
   EXPECT_EQ(error, "framediff has no parameter \"magnitude\"; its parameters are threshold, blur, close, open, "
-                   "min_area, mass, scale, ref_height, split");
+                   "min_area, mass, scale, ref_height, blob, split");
   // detector+flow: the detector's, the flow's and its own.
   o.kind = BaselineKind::kDetectorFlow;
   EXPECT_TRUE(o.Set("confidence", 0.5, &error));
@@ -662,6 +662,78 @@ TEST(BaselineParameters, SetChecksTypeAndRangeAndNamesTheParameters) {
   o.framediff.close = 5000;
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_EQ(error, "framediff close: expected an integer in [0, 4096], found 5000");
+}
+
+}  // namespace
+}  // namespace avdet::baselines
+
+namespace avdet::baselines {
+namespace {
+
+// A grey textured frame with a textured 50 x 30 block at x (its own
+// texture moves with it, so the difference covers the whole block).
+cv::Mat BlockFrame(int x, int rows = 240) {
+  cv::Mat img(rows, 320, CV_8UC3, cv::Scalar(90, 90, 90));
+  if (x >= 0) {
+    cv::Mat block(30, 50, CV_8UC3);
+    cv::RNG rng(7);
+    rng.fill(block, cv::RNG::UNIFORM, 150, 255);
+    block.copyTo(img(cv::Rect(x, 100, 50, 30)));
+  }
+  return img;
+}
+
+TEST(FootageSizes, TheMovingBlobsHeightSetsTheReferenceHeight) {
+  MovingBlobMeter meter;
+  for (int i = 0; i < 4; ++i) meter.Add(BlockFrame(20 + 40 * i), BlockFrame(80 + 40 * i));
+  const MovingBlobs blobs = meter.Result();
+  EXPECT_EQ(blobs.pairs, 4u);
+  EXPECT_NEAR(blobs.height, 30, 2);
+  // 240 rows whose blobs are 30 high, stated as 190: 240 * 190 / 30.
+  EXPECT_NEAR(FootageRefHeight(240, blobs, 190, 400), 240.0 * 190 / blobs.height, 1e-9);
+  EXPECT_EQ(FootageRefHeight(240, blobs, 0, 400), 400) << "blob 0: ref_height as it is";
+  // Nothing moves: too little to measure, ref_height kept.
+  MovingBlobMeter still;
+  for (int i = 0; i < 6; ++i) still.Add(BlockFrame(40), BlockFrame(40));
+  EXPECT_EQ(still.Result().height, 0);
+  EXPECT_EQ(FootageRefHeight(240, still.Result(), 190, 400), 400);
+  EXPECT_EQ(BlobSampleIndices(0).size(), 0u);
+  EXPECT_EQ(BlobSampleIndices(3), (std::vector<size_t>{0, 1, 2}));
+  const std::vector<size_t> spread = BlobSampleIndices(1000);
+  ASSERT_EQ(spread.size(), kBlobSamplePairs);
+  EXPECT_EQ(spread.front(), 0u);
+  EXPECT_EQ(spread.back(), 999u);
+}
+
+TEST(FootageSizes, ARunSaysWhatItMeasuredAndTheSameSceneTwiceAsLargeGivesTheSameBoxesInItsPixels) {
+  const testing::ScratchDir small, large;
+  for (int i = 0; i < 8; ++i) {
+    const cv::Mat f = BlockFrame(10 + 30 * i);
+    cv::imwrite((small.path() / ("f" + std::to_string(i) + ".png")).string(), f);
+    cv::Mat big;
+    cv::resize(f, big, {}, 2, 2, cv::INTER_NEAREST);
+    cv::imwrite((large.path() / ("f" + std::to_string(i) + ".png")).string(), big);
+  }
+  BaselineOptions options;  // framediff, sizes following the footage by default
+  ASSERT_GT(options.framediff.blob, 0);
+  const BaselineRun a = RunBaseline(PlanDirectory(small.path().string()), options);
+  const BaselineRun b = RunBaseline(PlanDirectory(large.path().string()), options);
+  ASSERT_EQ(a.sizes.size(), 1u);
+  ASSERT_EQ(b.sizes.size(), 1u);
+  EXPECT_TRUE(a.sizes[0].followed);
+  EXPECT_NEAR(b.sizes[0].blobs.height, 2 * a.sizes[0].blobs.height, 2);
+  EXPECT_NEAR(b.sizes[0].ref_height, a.sizes[0].ref_height, 0.05 * a.sizes[0].ref_height) << "the same reference height";
+  EXPECT_THAT(DescribeSizes(a.sizes), ::testing::HasSubstr("sizes from the footage: moving blobs"));
+  ASSERT_EQ(a.boxes.size(), b.boxes.size());
+  for (size_t i = 0; i < a.boxes.size(); ++i) {
+    ASSERT_EQ(a.boxes[i].size(), b.boxes[i].size()) << "frame " << i;
+    for (size_t k = 0; k < a.boxes[i].size(); ++k) {
+      EXPECT_NEAR(b.boxes[i][k].box.x, 2 * a.boxes[i][k].box.x, 4);
+      EXPECT_NEAR(b.boxes[i][k].box.w, 2 * a.boxes[i][k].box.w, 4);
+    }
+  }
+  options.framediff.blob = 0;
+  EXPECT_TRUE(RunBaseline(PlanDirectory(small.path().string()), options).sizes.empty());
 }
 
 }  // namespace

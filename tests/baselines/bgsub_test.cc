@@ -1,6 +1,5 @@
 // The background-subtraction baseline: a moving block on a static scene,
-// its warm-up, its parameters, and real footage (300 frames of CDnet 2014's
-// highway) against the plain OpenCV MOG2 script a user would write.
+// its warm-up, its parameters (real footage: real_footage_test.cc).
 #include "avdet/baselines/bgsub.h"
 
 #include <gmock/gmock.h>
@@ -140,49 +139,6 @@ TEST(BgSub, ParametersAreCheckedAndAFrameOfAnotherSizeIsNamed) {
   } catch (const InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("f4.png"));
   }
-}
-
-// The plain OpenCV script of the real-footage reference figures
-// (tests/data/realdata/README.md): MOG2 (history 200, shadows off) on the
-// colour frames in order, a 3 x 3 opening, a 9 x 9 closing, components of
-// at least 100 pixels, scored by their area.
-std::vector<std::vector<Detection>> PlainMog2(const std::vector<std::string>& frames) {
-  cv::Ptr<cv::BackgroundSubtractorMOG2> mog2 = cv::createBackgroundSubtractorMOG2(200, 16, false);
-  std::vector<std::vector<Detection>> out;
-  for (const std::string& path : frames) {
-    cv::Mat mask;
-    mog2->apply(cv::imread(path), mask);
-    cv::morphologyEx(mask, mask, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
-    cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_RECT, {9, 9}));
-    cv::Mat labels, stats, centroids;
-    const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8);
-    std::vector<Detection> boxes;
-    for (int k = 1; k < n; ++k) {
-      const int area = stats.at<int>(k, cv::CC_STAT_AREA);
-      if (area < 100) continue;
-      boxes.push_back(Detection{Box{double(stats.at<int>(k, cv::CC_STAT_LEFT)), double(stats.at<int>(k, cv::CC_STAT_TOP)),
-                                    double(stats.at<int>(k, cv::CC_STAT_WIDTH)), double(stats.at<int>(k, cv::CC_STAT_HEIGHT))},
-                                double(area)});
-    }
-    out.push_back(boxes);
-  }
-  return out;
-}
-
-TEST(BgSub, RealFootageAtLeastThePlainOpenCvScript) {
-  const std::string dir = testing::DataPath("realdata/cdnet_highway_300");
-  const GroundTruthSet gt = ReadCocoGroundTruth(dir + "/gt_coco.json");
-  BaselineOptions options;
-  options.kind = BaselineKind::kBgSub;
-  const FramePlan plan = PlanDirectory(dir + "/frames");
-  const BaselineRun run = RunBaseline(plan, options);
-  std::vector<std::string> frames = {plan.pairs.front().previous_ref}, keys = {"first"};
-  for (const FramePair& p : plan.pairs) frames.push_back(p.current_ref), keys.push_back(p.key);
-  const double plain = testing::ApOfRun(gt, keys, PlainMog2(frames));
-  const double ours = testing::ApOfRun(gt, run.keys, run.boxes);
-  std::cout << "AP@0.1 on 300 CDnet highway frames: bgsub " << ours << ", plain OpenCV MOG2 " << plain << "\n";
-  EXPECT_GT(plain, 0.5);  // the script works on this footage
-  EXPECT_GE(ours, plain - 1e-12);
 }
 
 }  // namespace

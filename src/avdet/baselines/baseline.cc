@@ -2,10 +2,12 @@
 
 #include <opencv2/videoio.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <filesystem>
 #include <chrono>
+#include <filesystem>
+#include <map>
 #include <mutex>
 #include <thread>
 
@@ -227,8 +229,8 @@ std::vector<Detection> RunPair(const BaselineOptions& o, const FramePair& pair, 
 // sequence fed in order: the pair's previous frame first when the model has
 // not seen it (the start of a sequence, or a gap between test images),
 // with the frames between them from the sequence's full listing.
-void RunBackgroundSubtraction(const FramePlan& plan, const BaselineOptions& o, BaselineRun* run,
-                              const std::function<void(size_t, size_t)>& progress) {
+void RunBackgroundSubtraction(const FramePlan& plan, const std::function<const BaselineOptions&(const std::string&)>& options_for,
+                              BaselineRun* run, const std::function<void(size_t, size_t)>& progress) {
   FrameCache cache(plan.video);
   std::unique_ptr<BackgroundSubtraction> model;
   std::string scene, last_fed, first_ref;
@@ -260,6 +262,7 @@ void RunBackgroundSubtraction(const FramePlan& plan, const BaselineOptions& o, B
   const size_t n = plan.pairs.size();
   for (size_t i = 0; i < n; ++i) {
     const FramePair& pair = plan.pairs[i];
+    const BaselineOptions& o = options_for(pair.scene);
     if (!model || pair.scene != scene) {
       model = std::make_unique<BackgroundSubtraction>(o.bgsub);
       scene = pair.scene;
@@ -283,6 +286,111 @@ void RunBackgroundSubtraction(const FramePlan& plan, const BaselineOptions& o, B
 
 namespace {
 constexpr int kMinFlowFrameSide = 12;
+
+// The kind's footage-size fields, or nullptrs for the kinds without sizes
+// (detector, heatmap).
+std::pair<double*, double*> SizeFields(BaselineOptions& o) {
+  switch (o.kind) {
+    case BaselineKind::kFrameDiff: return {&o.framediff.blob, &o.framediff.ref_height};
+    case BaselineKind::kFlow:
+    case BaselineKind::kDetectorFlow: return {&o.flow.blob, &o.flow.ref_height};
+    case BaselineKind::kBgSub: return {&o.bgsub.blob, &o.bgsub.ref_height};
+    case BaselineKind::kDetector:
+    case BaselineKind::kHeatmap: break;
+  }
+  return {nullptr, nullptr};
+}
+
+// Options per sequence (the plan's scenes, in order of first appearance)
+// with the sizes of the footage (components.h MovingBlobs) when the kind's
+// blob > 0; empty when it is 0. Pairs whose frames differ in size are left
+// out of the measurement (the run itself names them).
+std::vector<BaselineOptions> SequenceOptions(const FramePlan& plan, const BaselineOptions& options,
+                                             std::map<std::string, size_t>* sequence_of,
+                                             std::vector<SequenceSizes>* sizes) {
+  BaselineOptions probe = options;
+  const auto [blob, ref_height] = SizeFields(probe);
+  // flow measures for its hint (FlowFusionHint) even when its sizes do not follow.
+  const bool follow = blob != nullptr && *blob > 0;
+  if (!follow && options.kind != BaselineKind::kFlow) return {};
+  std::vector<std::vector<size_t>> members;
+  for (size_t i = 0; i < plan.pairs.size(); ++i) {
+    const auto [it, added] = sequence_of->emplace(plan.pairs[i].scene, members.size());
+    if (added) members.emplace_back();
+    members[it->second].push_back(i);
+  }
+  FrameCache cache(plan.video);
+  std::vector<BaselineOptions> out(members.size(), options);
+  sizes->resize(members.size());
+  for (const auto& [scene, index] : *sequence_of) (*sizes)[index].scene = scene;
+  for (size_t s = 0; s < members.size(); ++s) {
+    MovingBlobMeter meter;
+    int rows = 0;
+    for (const size_t k : BlobSampleIndices(members[s].size())) {
+      const FramePair& pair = plan.pairs[members[s][k]];
+      if (pair.previous_ref.empty()) continue;
+      const cv::Mat previous = cache.Get(pair.previous_ref);
+      const cv::Mat current = cache.Get(pair.current_ref);
+      if (previous.size() != current.size() || current.empty()) continue;
+      rows = current.rows;
+      meter.Add(previous, current);
+    }
+    SequenceSizes& record = (*sizes)[s];
+    record.blobs = meter.Result();
+    const auto [b, r] = SizeFields(out[s]);
+    record.ref_height = *r = FootageRefHeight(rows, record.blobs, *b, *r);
+    record.followed = follow && record.blobs.height > 0;
+    record.rows = rows;
+  }
+  if (!follow) return {};
+  return out;
+}
+
+// flow's boxes against the footage's moving blobs: a one-line hint when,
+// in some sequence, the median box side (square root of its area) is
+// kFlowFusionRatio times the blob height or more; when it is half the
+// frame height or more, the frame moves as a whole (a moving camera), which
+// the hint says instead.
+constexpr double kFlowFusionRatio = 2.2;
+std::string FlowFusionHint(const FramePlan& plan, const BaselineRun& run, const std::map<std::string, size_t>& sequence_of) {
+  std::vector<std::vector<double>> sides(run.sizes.size());
+  for (size_t i = 0; i < run.keys.size(); ++i) {
+    const auto it = sequence_of.find(plan.pairs[i].scene);
+    if (it == sequence_of.end()) continue;
+    for (const Detection& d : run.boxes[i]) sides[it->second].push_back(std::sqrt(d.box.w * d.box.h));
+  }
+  double worst = 0;
+  size_t at = 0;
+  double side_at = 0;
+  for (size_t s = 0; s < sides.size(); ++s) {
+    if (sides[s].size() < 8 || run.sizes[s].blobs.height <= 0) continue;
+    std::nth_element(sides[s].begin(), sides[s].begin() + static_cast<std::ptrdiff_t>(sides[s].size() / 2), sides[s].end());
+    const double side = sides[s][sides[s].size() / 2];
+    if (side / run.sizes[s].blobs.height > worst) {
+      worst = side / run.sizes[s].blobs.height;
+      at = s;
+      side_at = side;
+    }
+  }
+  if (worst < kFlowFusionRatio) return "";
+  char text[512];
+  if (side_at >= 0.5 * run.sizes[at].rows) {
+    std::snprintf(text, sizeof text,
+                  "flow: its median box side is %.0f px of %d rows%s%s: the whole frame moves, as from a moving camera; "
+                  "--camera-motion subtracts it",
+                  side_at, run.sizes[at].rows, run.sizes[at].scene.empty() ? "" : ", ", run.sizes[at].scene.c_str());
+    return text;
+  }
+  std::snprintf(text, sizeof text,
+                "flow: its boxes are %.1f times the footage's typical moving blob (median side %.0f px against %.0f px%s%s): "
+                "neighbouring vehicles fuse in the flow field, as in dense traffic at a low frame rate where vehicles move "
+                "about half their length between frames; framediff or bgsub keep them apart (docs/baselines.md, \"Dense "
+                "traffic\")",
+                worst, side_at, run.sizes[at].blobs.height, run.sizes[at].scene.empty() ? "" : ", ",
+                run.sizes[at].scene.c_str());
+  return text;
+}
+
 }  // namespace
 
 bool NeedsPreviousFrame(BaselineKind kind) {
@@ -309,8 +417,13 @@ BaselineRun RunBaseline(const FramePlan& plan, const BaselineOptions& options,
     for (const FramePair& pair : plan.pairs) keys.push_back(pair.key);
     exported = ReadExportedDetections(options.detector, keys, warn);
   }
+  std::map<std::string, size_t> sequence_of;
+  const std::vector<BaselineOptions> per_sequence = SequenceOptions(plan, options, &sequence_of, &run.sizes);
+  auto options_for = [&](const std::string& scene) -> const BaselineOptions& {
+    return per_sequence.empty() ? options : per_sequence[sequence_of.at(scene)];
+  };
   if (options.kind == BaselineKind::kBgSub) {
-    RunBackgroundSubtraction(plan, options, &run, progress);
+    RunBackgroundSubtraction(plan, options_for, &run, progress);
     run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return run;
   }
@@ -347,7 +460,7 @@ BaselineRun RunBaseline(const FramePlan& plan, const BaselineOptions& options,
           }
         }
         try {
-          run.boxes[i] = RunPair(options, pair, previous, current, detector.get(), &prepared);
+          run.boxes[i] = RunPair(options_for(pair.scene), pair, previous, current, detector.get(), &prepared);
         } catch (const cv::Exception& e) {
           // One line naming the frame, not OpenCV's assertion text.
           throw InputError(pair.current_ref, "", "OpenCV cannot process this frame: " + e.err);
@@ -370,8 +483,46 @@ BaselineRun RunBaseline(const FramePlan& plan, const BaselineOptions& options,
   work(0, n / threads);
   for (std::thread& t : pool) t.join();
   if (failure) std::rethrow_exception(failure);
+  if (options.kind == BaselineKind::kFlow && !options.flow.compensate_camera && warn) {
+    if (const std::string hint = FlowFusionHint(plan, run, sequence_of); !hint.empty()) warn(hint);
+  }
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return run;
+}
+
+std::string DescribeSizes(const std::vector<SequenceSizes>& sizes) {
+  if (std::none_of(sizes.begin(), sizes.end(), [](const SequenceSizes& s) { return s.followed; })) return "";
+  double h0 = 0, h1 = 0, r0 = 0, r1 = 0, kept = 0;
+  size_t measured = 0, still = 0;
+  for (const SequenceSizes& s : sizes) {
+    if (s.blobs.height <= 0) {
+      ++still;
+      kept = s.ref_height;
+      continue;
+    }
+    h0 = measured == 0 ? s.blobs.height : std::min(h0, s.blobs.height);
+    h1 = std::max(h1, s.blobs.height);
+    r0 = measured == 0 ? s.ref_height : std::min(r0, s.ref_height);
+    r1 = std::max(r1, s.ref_height);
+    ++measured;
+  }
+  auto range = [](double a, double b, int digits) {
+    char text[64];
+    if (std::lround(a) == std::lround(b)) std::snprintf(text, sizeof text, "%.*f", digits, a);
+    else std::snprintf(text, sizeof text, "%.*f-%.*f", digits, a, digits, b);
+    return std::string(text);
+  };
+  std::string out = "sizes from the footage";
+  if (sizes.size() > 1) out += " of " + std::to_string(sizes.size()) + " sequences";
+  if (measured > 0) {
+    out += ": moving blobs " + range(h0, h1, 0) + " px high, reference height " + range(r0, r1, 0);
+  }
+  if (still > 0) {
+    out += std::string(measured > 0 ? "; " : ": ") + std::to_string(still) +
+           (still == 1 ? " sequence moved" : " sequences moved") + " too little to measure and kept ref_height " +
+           range(kept, kept, 0);
+  }
+  return out;
 }
 
 std::vector<CocoResult> CocoResults(const BaselineRun& run) {

@@ -54,6 +54,16 @@ struct BaselineOptions {
   bool IsValid(std::string* error) const;
 };
 
+// One sequence's sizes when they follow the footage (a baseline's `blob` >
+// 0, components.h MovingBlobs).
+struct SequenceSizes {
+  std::string scene;        // "" for a directory or video
+  MovingBlobs blobs;        // what was measured (height 0: too little moved)
+  double ref_height = 0;    // the sizes' reference height used for it
+  bool followed = false;    // ref_height came from the blobs (else measured for flow's hint only)
+  int rows = 0;             // the sequence's frame height (0: no pair measured)
+};
+
 struct BaselineRun {
   std::vector<std::string> keys;
   std::vector<std::vector<Detection>> boxes;  // parallel to keys
@@ -61,12 +71,23 @@ struct BaselineRun {
   // bgsub: frames among keys whose boxes the warm-up dropped (the first
   // `warmup` frames fed to each sequence's model); 0 for the others.
   size_t warmup = 0;
+  // One per sequence when the sizes follow the footage (and for flow, whose
+  // hint compares its boxes with the blobs); empty otherwise.
+  std::vector<SequenceSizes> sizes;
 };
+
+// The sizes of a run in one line ("" when they did not follow the footage):
+// the measured blob heights and the reference heights they gave, as one
+// value or a range over the sequences, and how many sequences moved too
+// little and kept ref_height.
+std::string DescribeSizes(const std::vector<SequenceSizes>& sizes);
 
 // Runs the baseline over every pair; `progress(done, total)` is called from
 // time to time (may be empty). Throws InputError for bad frames (missing,
 // unreadable, of another size than the frame before) and bad side inputs.
-// `warn` receives one-line warnings (may be empty).
+// `warn` receives one-line warnings (may be empty); for flow, a hint when
+// its boxes are far larger than the footage's moving blobs (neighbours
+// fused: dense traffic at a low frame rate).
 BaselineRun RunBaseline(const FramePlan& plan, const BaselineOptions& options,
                         const std::function<void(size_t, size_t)>& progress = {},
                         const std::function<void(const std::string&)>& warn = {});

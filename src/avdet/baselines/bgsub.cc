@@ -35,6 +35,7 @@ constexpr BgSubParameter kBgSubParameters[] = {
     {{"scale", T::kReal, 0, 1, true, "", "working scale, a share of ref_height (kernels and min_area scale with it)"},
      &BgSubOptions::scale},
     {kRefHeightSpec, &BgSubOptions::ref_height},
+    {kBlobSpec, &BgSubOptions::blob},
     {kSplitSpec, &BgSubOptions::split},
 };
 

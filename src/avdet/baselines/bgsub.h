@@ -67,6 +67,12 @@ struct BgSubOptions {
   // The frame height the sizes above are stated for (pixels); 0: they are
   // the frame's own pixels and `scale` resizes the frame itself.
   double ref_height = kDefaultRefHeight;
+  // Sizes that follow the footage (components.h MovingBlobs): each
+  // sequence's ref_height from its typical moving blob, which is `blob`
+  // reference pixels high; 0: ref_height as it is. 40 was chosen leaving
+  // one sequence out at a time over CDnet highway, NGSIM US-101 1 and 2 and
+  // the synthetic static scenes (results/baselines/real-footage.md).
+  double blob = 40;
   // Fused neighbours (components.h SplitAlongValleys): cores at this share
   // of a component's deepest point seed the parts it is cut into; 0: off.
   double split = 0;

@@ -131,4 +131,57 @@ int FrameUnits::Kernel(int size) const {
 
 int FrameUnits::Area(int area) const { return std::max(1, static_cast<int>(std::lround(area * work * work))); }
 
+void MovingBlobMeter::Add(const cv::Mat& previous, const cv::Mat& current) {
+  auto gray = [](const cv::Mat& frame) {
+    cv::Mat g;
+    if (frame.channels() == 3) cv::cvtColor(frame, g, cv::COLOR_BGR2GRAY);
+    else if (frame.channels() == 4) cv::cvtColor(frame, g, cv::COLOR_BGRA2GRAY);
+    else g = frame;
+    if (g.depth() != CV_8U) g.convertTo(g, CV_8U);
+    cv::GaussianBlur(g, g, cv::Size(3, 3), 0);
+    return g;
+  };
+  cv::Mat diff, mask, labels, stats, centroids;
+  cv::absdiff(gray(previous), gray(current), diff);
+  cv::threshold(diff, mask, 25, 255, cv::THRESH_BINARY);
+  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  for (int i = 1; i < n; ++i) {
+    const int area = stats.at<int>(i, cv::CC_STAT_AREA);
+    if (area >= 4) blobs_.emplace_back(stats.at<int>(i, cv::CC_STAT_HEIGHT), area);
+  }
+  ++pairs_;
+}
+
+MovingBlobs MovingBlobMeter::Result() const {
+  MovingBlobs out;
+  out.pairs = pairs_;
+  out.blobs = blobs_.size();
+  for (const auto& [h, a] : blobs_) out.area += a;
+  if (out.blobs < 8 || out.area < 64) return out;
+  std::vector<std::pair<int, int>> sorted = blobs_;
+  std::sort(sorted.begin(), sorted.end());
+  double seen = 0;
+  for (const auto& [h, a] : sorted) {
+    seen += a;
+    if (seen >= out.area / 2) {
+      out.height = h;
+      break;
+    }
+  }
+  return out;
+}
+
+double FootageRefHeight(int rows, const MovingBlobs& blobs, double blob, double ref_height) {
+  if (blob <= 0 || blobs.height <= 0) return ref_height;
+  return std::clamp(rows * blob / blobs.height, 1.0, kMaxRefHeight);
+}
+
+std::vector<size_t> BlobSampleIndices(size_t pairs) {
+  std::vector<size_t> out;
+  if (pairs == 0) return out;
+  const size_t k = std::min(pairs, kBlobSamplePairs);
+  for (size_t i = 0; i < k; ++i) out.push_back(k == 1 ? 0 : i * (pairs - 1) / (k - 1));
+  return out;
+}
+
 }  // namespace avdet::baselines

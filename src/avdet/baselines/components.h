@@ -6,6 +6,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <utility>
 #include <vector>
 
 #include "avdet/core/box.h"
@@ -58,6 +59,42 @@ struct FrameUnits {
   int Area(int area) const;
 };
 
+// Sizes that follow the footage rather than the frame height. Vehicles of
+// one frame height differ in size from one camera to another (CDnet's
+// highway: 30 rows of 240; NGSIM US-101: 23 rows of 480), and kernels,
+// areas and working scales that fit one fuse or fragment the other. With a
+// baseline's `blob` > 0 its sizes are in reference pixels where the
+// footage's typical moving blob is `blob` high: each sequence's
+// ref_height becomes H * blob / h, h the blob height measured on it by
+// MeasureMovingBlobs (no labels: absolute differences of up to
+// kBlobSamplePairs of its frame pairs, spread evenly). A sequence where too
+// little moves keeps ref_height.
+struct MovingBlobs {
+  size_t pairs = 0;   // frame pairs measured
+  size_t blobs = 0;   // components counted
+  double area = 0;    // their pixels, in all
+  double height = 0;  // area-weighted median component height, frame pixels; 0: too little moves
+};
+inline constexpr size_t kBlobSamplePairs = 24;
+// Adds the moving components of one pair (8-bit BGR or grey frames of one
+// size): 3 x 3 blur, |difference| above 25 grey levels, 8-connected
+// components of 4 pixels or more.
+class MovingBlobMeter {
+ public:
+  void Add(const cv::Mat& previous, const cv::Mat& current);
+  // The measurement; height 0 when fewer than 8 components or 64 pixels moved.
+  MovingBlobs Result() const;
+
+ private:
+  size_t pairs_ = 0;
+  std::vector<std::pair<int, int>> blobs_;  // (height, area)
+};
+// The ref_height for a sequence of frames `rows` high whose blobs measure
+// `blobs` with a baseline's `blob` (> 0) and `ref_height` (the fallback).
+double FootageRefHeight(int rows, const MovingBlobs& blobs, double blob, double ref_height);
+// Which of a sequence's `pairs` pairs to measure: up to kBlobSamplePairs, evenly spread.
+std::vector<size_t> BlobSampleIndices(size_t pairs);
+
 // The largest ref_height a parameter may ask for, in pixels.
 inline constexpr double kMaxRefHeight = 1e5;
 inline constexpr double kDefaultRefHeight = 400;
@@ -66,6 +103,10 @@ inline constexpr double kDefaultRefHeight = 400;
 inline constexpr ParameterSpec kRefHeightSpec = {
     "ref_height", ParameterType::kReal, 0, kMaxRefHeight, false, "pixels",
     "frame height the sizes are stated for (they scale with the frame's; 0: the frame's own pixels)"};
+inline constexpr ParameterSpec kBlobSpec = {
+    "blob", ParameterType::kReal, 0, kMaxRefHeight, false, "ref. pixels",
+    "sizes follow the footage: its typical moving blob, measured without labels, is this many reference pixels high "
+    "(0: sizes follow the frame height, ref_height)"};
 inline constexpr ParameterSpec kSplitSpec = {
     "split", ParameterType::kReal, 0, 0.95, false, "",
     "cut fused components along their valleys: seeds where the distance transform reaches this share of its peak "

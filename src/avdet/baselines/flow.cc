@@ -45,6 +45,7 @@ constexpr FlowParameter kFlowParameters[] = {
     {{"ransac_threshold", T::kReal, 0, 1e4, true, "ref. pixels", "RANSAC reprojection threshold of the camera-motion homography"},
      &FlowOptions::ransac_threshold},
     {kRefHeightSpec, &FlowOptions::ref_height},
+    {kBlobSpec, &FlowOptions::blob},
     {{"flow_scale", T::kReal, 0, 4, true, "",
       "the flow is computed at this share of ref_height (enlarged or reduced; none when ref_height is 0)"},
      &FlowOptions::flow_scale},

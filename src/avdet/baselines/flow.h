@@ -64,6 +64,10 @@ struct FlowOptions {
   // The frame height the sizes above are stated for (pixels); 0: they are
   // the frame's own pixels.
   double ref_height = kDefaultRefHeight;
+  // Sizes that follow the footage (components.h MovingBlobs): each
+  // sequence's ref_height from its typical moving blob, which is `blob`
+  // reference pixels high; 0: ref_height as it is.
+  double blob = 0;
   // The flow is computed on the frames resized to flow_scale * ref_height
   // rows (reduced or enlarged, but never enlarged past kMaxFlowWorkPixels;
   // not with ref_height 0) and carried back to frame pixels: DIS's patches

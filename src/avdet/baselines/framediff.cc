@@ -26,6 +26,7 @@ constexpr FrameDiffParameter kFrameDiffParameters[] = {
     {{"scale", T::kReal, 0, 1, true, "", "working scale, a share of ref_height (kernels and min_area scale with it)"},
      &FrameDiffOptions::scale},
     {kRefHeightSpec, &FrameDiffOptions::ref_height},
+    {kBlobSpec, &FrameDiffOptions::blob},
     {kSplitSpec, &FrameDiffOptions::split},
 };
 

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <sstream>
@@ -140,11 +141,14 @@ void RunBaselineCommand(const BaselineCommandArgs& a) {
   std::printf("%s: %zu frames, %zu boxes in %.2f s (%.0f pairs/s), written to %s%s\n", a.baseline.name.c_str(),
               r.run.keys.size(), r.boxes, r.run.seconds, r.run.seconds > 0 ? r.run.keys.size() / r.run.seconds : 0.0,
               a.out.c_str(), none.c_str());
+  if (const std::string sizes = baselines::DescribeSizes(r.run.sizes); !sizes.empty()) {
+    std::printf("%s: %s\n", a.baseline.name.c_str(), sizes.c_str());
+  }
 }
 
 struct TuneArgs {
   BaselineArgs baseline;
-  std::string gt, splits, tune_on, report_on, preset_out;
+  std::string gt, splits, tune_on, report_on, report_gt, preset_out;
   std::vector<std::string> params;  // NAME=FROM:TO:STEP
 };
 
@@ -169,7 +173,21 @@ void RunTuneCommand(const TuneArgs& t) {
   options.gt = t.gt;
   options.splits = t.splits;
   options.tune_on = t.tune_on;
-  options.report_on = t.report_on;
+  // --report-on naming a folder: another sequence (a dataset when it holds
+  // test/, else frames), paired as the tuned one is.
+  if (std::error_code ec; !t.report_on.empty() && std::filesystem::is_directory(t.report_on, ec)) {
+    baselines::FrameSource& r = options.report_source;
+    r = t.baseline.source;
+    r.frames.clear();
+    r.dataset.clear();
+    r.video.clear();
+    r.only.clear();
+    (std::filesystem::is_directory(std::filesystem::path(t.report_on) / "test", ec) ? r.dataset : r.frames) = t.report_on;
+    options.report_gt = t.report_gt;
+  } else {
+    options.report_on = t.report_on;
+    options.report_gt = t.report_gt;
+  }
   options.preset_out = t.preset_out;
   const TuneJobResult r = RunTuneJob(options);
   std::printf("avdet tune %s on %s (%zu images; AP@0.1, coco), %zu points:\n", t.baseline.name.c_str(),
@@ -215,7 +233,11 @@ void AddBaselineCommands(CLI::App& app) {
                     "SPLIT or KEY,KEY...: the images the grid is scored on (default: the first half of the scored "
                     "images)");
     cmd->add_option("--report-on", args->report_on,
-                    "SPLIT or KEY,KEY...: the images the chosen point is reported on (default: the second half)");
+                    "SPLIT or KEY,KEY...: the images the chosen point is reported on (default: the second half); or "
+                    "another frames folder or dataset, every scored image of which it is reported on (then --tune-on "
+                    "defaults to every scored image of the tuned one)");
+    cmd->add_option("--report-gt", args->report_gt,
+                    "with --report-on FOLDER: its ground truth (default: a dataset's test split; needed for frames)");
     cmd->add_option("--preset-out", args->preset_out, "write the chosen parameters as a preset file");
     cmd->add_option("--param", args->params, "NAME=FROM:TO:STEP, one per searched parameter")->required();
     cmd->footer(BaselineParameterReference(/*markdown=*/false));

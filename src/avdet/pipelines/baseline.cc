@@ -69,6 +69,15 @@ std::vector<double> TuneAxis::Values() const {
 bool TuneJobOptions::IsValid(std::string* error) const {
   if (!source.IsValid(error)) return false;
   if (source.dataset.empty() && gt.empty()) return Invalid(error, "tune on frames or a video needs --gt");
+  if (ReportsElsewhere()) {
+    std::string problem;
+    if (!report_source.IsValid(&problem)) return Invalid(error, "--report-on: " + problem);
+    if (report_source.dataset.empty() && report_gt.empty()) {
+      return Invalid(error, "--report-on frames or a video needs --report-gt");
+    }
+  } else if (!report_gt.empty()) {
+    return Invalid(error, "--report-gt needs --report-on naming another frames folder, video or dataset");
+  }
   if (axes.empty()) return Invalid(error, "give at least one --param NAME=FROM:TO:STEP");
   for (size_t i = 0; i < axes.size(); ++i) {
     for (size_t j = 0; j < i; ++j) {
@@ -134,8 +143,12 @@ PredictionSet PredictionsOf(const BaselineRun& run, const GroundTruthSet& gt) {
 // it, as `avdet score` counts them), listed keys, or a half of `scored`.
 std::vector<size_t> Part(const std::string& spec, bool first_half, const std::vector<size_t>& scored,
                          const GroundTruthSet& gt, const std::vector<Split>& splits, const char* option,
-                         std::string* description) {
+                         std::string* description, bool whole = false) {
   std::vector<size_t> out;
+  if (spec.empty() && whole) {
+    *description = "every scored image";
+    return scored;
+  }
   if (spec.empty()) {
     const size_t half = scored.size() / 2;
     out.assign(first_half ? scored.begin() : scored.begin() + static_cast<std::ptrdiff_t>(half),
@@ -177,26 +190,46 @@ TuneJobResult RunTuneJob(const TuneJobOptions& options) {
   if (!options.preset_out.empty()) {
     const baselines::BaselineOptions& b = options.baseline;
     RefuseOutputOverInput(options.preset_out,
-                          {options.gt, options.splits, options.source.video, b.detector.detections, b.detector.model},
+                          {options.gt, options.splits, options.source.video, b.detector.detections, b.detector.model,
+                           options.report_gt, options.report_source.video},
                           {{options.source.frames, kFrameImageExtensions},
                            {options.source.dataset, kFrameImageExtensions},
+                           {options.report_source.frames, kFrameImageExtensions},
+                           {options.report_source.dataset, kFrameImageExtensions},
                            {b.heatmap.dir, {".npy", ".png", ".tif", ".tiff"}},
                            {b.flow.flo_dir, {".flo"}}});
   }
-  // The scored images: those of the plan with ground truth, in plan order.
-  std::vector<size_t> scored;
-  for (const FramePair& pair : plan.pairs) {
-    if (const auto image = gt.FindByKey(pair.key)) scored.push_back(*image);
-  }
+  // The scored images: those of a plan with ground truth, in plan order.
+  auto scored_of = [](const FramePlan& p, const GroundTruthSet& g) {
+    std::vector<size_t> scored;
+    for (const FramePair& pair : p.pairs) {
+      if (const auto image = g.FindByKey(pair.key)) scored.push_back(*image);
+    }
+    return scored;
+  };
+  const bool elsewhere = options.ReportsElsewhere();
+  const GroundTruthSet other_gt =
+      elsewhere ? ReadGroundTruth(options.report_gt.empty() ? options.report_source.dataset + "/test" : options.report_gt)
+                : GroundTruthSet{};
+  const FramePlan other_plan =
+      elsewhere ? PlanFrames(options.report_source, !baselines::NeedsPreviousFrame(options.baseline.kind)) : FramePlan{};
+  const GroundTruthSet& report_from = elsewhere ? other_gt : gt;
+  const std::vector<size_t> scored = scored_of(plan, gt);
   TuneJobResult result;
-  const std::vector<size_t> tune_part = Part(options.tune_on, true, scored, gt, splits, "--tune-on", &result.tune_on);
+  const std::vector<size_t> tune_part =
+      Part(options.tune_on, true, scored, gt, splits, "--tune-on", &result.tune_on, elsewhere);
   const std::vector<size_t> report_part =
-      Part(options.report_on, false, scored, gt, splits, "--report-on", &result.report_on);
+      Part(options.report_on, false, elsewhere ? scored_of(other_plan, other_gt) : scored, report_from,
+           splits, "--report-on", &result.report_on, elsewhere);
+  if (elsewhere) {
+    const baselines::FrameSource& r = options.report_source;
+    result.report_on = (!r.frames.empty() ? r.frames : !r.dataset.empty() ? r.dataset : r.video) + ", " + result.report_on;
+  }
   if (tune_part.empty()) throw std::invalid_argument("--tune-on: " + result.tune_on + " holds no image");
   if (report_part.empty()) throw std::invalid_argument("--report-on: " + result.report_on + " holds no image");
   result.tune_images = tune_part.size();
   result.report_images = report_part.size();
-  const GroundTruthSet tune_gt = Subset(gt, tune_part), report_gt = Subset(gt, report_part);
+  const GroundTruthSet tune_gt = Subset(gt, tune_part), report_gt = Subset(report_from, report_part);
   EvaluationOptions eval;
   eval.iou_thresholds = {0.1};
   eval.keep_curves = false;
@@ -228,6 +261,7 @@ TuneJobResult RunTuneJob(const TuneJobOptions& options) {
   }
   EvaluationOptions report_eval;
   report_eval.keep_curves = false;
+  if (elsewhere) best_run = RunBaseline(other_plan, best_options);
   result.report = Evaluate(PredictionsOf(best_run, report_gt), report_gt, {Split{"report", {"*"}}}, report_eval);
   result.preset.baseline = std::string(baselines::BaselineName(options.baseline.kind));
   for (const BoundParameter& p : best_options.Parameters()) result.preset.parameters.emplace_back(std::string(p.spec->name), p.Get());

@@ -73,6 +73,17 @@ struct TuneJobOptions {
   // without a partner frame left out), in the plan's order, the first half
   // for tune_on, the second for report_on.
   std::string tune_on, report_on;
+  // Another sequence to report on (a frames folder, a video or a dataset):
+  // the chosen point runs on it and is scored on `report_gt` (empty: the
+  // dataset's test split; needed for frames and videos), on the images of
+  // report_on there (empty: every image the plan boxes), while tune_on,
+  // empty, is every scored image of `source`. Unset: both parts come from
+  // `source` as above.
+  baselines::FrameSource report_source;
+  std::string report_gt;
+  bool ReportsElsewhere() const {
+    return !report_source.frames.empty() || !report_source.dataset.empty() || !report_source.video.empty();
+  }
   std::string preset_out;  // non-empty: the chosen point as a preset file (written atomically)
 
   // A source (frames and videos with gt), one axis or more, each finite
