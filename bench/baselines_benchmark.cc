@@ -12,6 +12,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <random>
 
 #include "avdet/baselines/baseline.h"
@@ -161,6 +162,49 @@ BENCHMARK(BM_BaselineRun)
     ->Arg(static_cast<int>(BaselineKind::kDetectorFlow))
     ->Arg(static_cast<int>(BaselineKind::kBgSub))
     ->ArgName("baseline")
+    ->Unit(benchmark::kMillisecond);
+
+// framediff, flow and bgsub over 20 JPEG frames of the benchmark sequence
+// resized to 640 x 480 or 1200 x 720, decoding included, one core: with
+// their defaults (sizes that follow the footage, measured on the frames
+// first, where the baseline's blob > 0) and with blob 0 (the sizes of the
+// frame height alone, the defaults before).
+const std::string& FramesAtSize(int width, int height) {
+  static std::map<std::pair<int, int>, std::string> dirs;
+  std::string& dir = dirs[{width, height}];
+  if (dir.empty()) {
+    const FramePlan plan = FirstFrames(20);
+    dir = (::avdet::bench::BenchDataDir() / ("avdet_bench_frames_" + std::to_string(width) + "x" + std::to_string(height)))
+              .string();
+    std::filesystem::create_directories(dir);
+    std::vector<std::string> refs = {plan.pairs[0].previous_ref};
+    for (const FramePair& p : plan.pairs) refs.push_back(p.current_ref);
+    for (const std::string& ref : refs) {
+      cv::Mat f = ReadFrame(ref), g;
+      cv::resize(f, g, cv::Size(width, height), 0, 0, cv::INTER_AREA);
+      cv::imwrite(dir + "/" + std::filesystem::path(ref).filename().string(), g, {cv::IMWRITE_JPEG_QUALITY, 95});
+    }
+  }
+  return dir;
+}
+
+void BM_BaselineRunAtSize(benchmark::State& state) {
+  const int width = static_cast<int>(state.range(1));
+  const FramePlan plan = PlanDirectory(FramesAtSize(width, width == 640 ? 480 : 720));
+  BaselineOptions o;
+  o.kind = static_cast<BaselineKind>(state.range(0));
+  const bool footage = state.range(2) == 1;
+  if (!footage) o.framediff.blob = o.flow.blob = o.bgsub.blob = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(RunBaseline(plan, o));
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(plan.pairs.size()));
+  state.SetLabel(std::string(BaselineName(o.kind)) + (footage ? ", defaults" : ", blob 0"));
+}
+BENCHMARK(BM_BaselineRunAtSize)
+    ->ArgsProduct({{static_cast<int>(BaselineKind::kFrameDiff), static_cast<int>(BaselineKind::kFlow),
+                    static_cast<int>(BaselineKind::kBgSub)},
+                   {640, 1200},
+                   {1, 0}})
+    ->ArgNames({"baseline", "width", "footage_sizes"})
     ->Unit(benchmark::kMillisecond);
 
 // The first n + 1 frames of the benchmark sequence, decoded.

@@ -67,6 +67,60 @@ TEST(TuneCommand, ReportsOnHeldOutFramesAndWritesAPreset) {
   EXPECT_FALSE(fs::exists(a + ".2") || fs::exists(a + ".3"));
 }
 
+// Tuned on one sequence, reported on another folder: every scored image of
+// each, the chosen point's figures on the other the same as `baseline
+// --preset` there scored by `avdet score`; a frames folder to report on
+// needs its ground truth, and --report-gt alone is refused.
+TEST(TuneCommand, TunesOnOneSequenceAndReportsOnAnotherFolder) {
+  testing::ScratchDir out;
+  const std::string one = testing::DataPath("realdata/ngsim_us101_1_40");
+  const std::string two = testing::DataPath("realdata/ngsim_us101_2_40");
+  const std::string preset = (out.path() / "preset.json").string();
+  std::string text;
+  ASSERT_EQ(RunAvdet("tune framediff --frames '" + one + "/frames' --gt '" + one + "/gt_coco.json' --report-on '" + two +
+                         "/frames' --report-gt '" + two + "/gt_coco.json' --param blob=130:250:120 --preset-out '" +
+                         preset + "'",
+                     &text),
+            0)
+      << text;
+  EXPECT_THAT(text, HasSubstr("on every scored image (39 images"));
+  EXPECT_THAT(text, HasSubstr("held out, " + two + "/frames, every scored image (39 images): AP@0.1 "));
+  const auto p = nlohmann::json::parse(testing::ReadFileBytes(preset));
+  const std::string pred = (out.path() / "two.json").string();
+  ASSERT_EQ(RunAvdet("baseline framediff --frames '" + two + "/frames' --preset '" + preset + "' --out '" + pred + "'", &text), 0) << text;
+  // The scored images are those with an earlier frame: the ground truth
+  // without the first (img00000), scored by `avdet score`, gives the
+  // report's figures.
+  auto gt = nlohmann::json::parse(testing::ReadFileBytes(two + "/gt_coco.json"));
+  nlohmann::json images = nlohmann::json::array(), annotations = nlohmann::json::array();
+  int first = -1;
+  for (const auto& image : gt["images"]) {
+    if (image["file_name"] == "img00000.jpg") first = image["id"].get<int>();
+    else images.push_back(image);
+  }
+  ASSERT_GE(first, 0);
+  for (const auto& a : gt["annotations"]) {
+    if (a["image_id"].get<int>() != first) annotations.push_back(a);
+  }
+  gt["images"] = images;
+  gt["annotations"] = annotations;
+  const std::string scored_gt = out.Write("gt39.json", gt.dump());
+  ASSERT_EQ(RunAvdet("score --gt '" + scored_gt + "' --pred '" + pred + "' --format json", &text), 0) << text;
+  const auto scored = nlohmann::json::parse(text.substr(text.find('{')));
+  EXPECT_NEAR(scored["splits"]["full"]["AP@0.1"].get<double>(), p["tuned"]["report_AP@0.1"].get<double>(), 1e-12);
+  EXPECT_NEAR(scored["splits"]["full"]["AP@0.3"].get<double>(), p["tuned"]["report_AP@0.3"].get<double>(), 1e-12);
+  EXPECT_NE(RunAvdet("tune framediff --frames '" + one + "/frames' --gt '" + one + "/gt_coco.json' --report-on '" + two +
+                         "/frames' --param blob=130:250:120",
+                     &text),
+            0);
+  EXPECT_THAT(text, HasSubstr("--report-on frames or a video needs --report-gt"));
+  EXPECT_NE(RunAvdet("tune framediff --frames '" + one + "/frames' --gt '" + one + "/gt_coco.json' --report-gt '" + two +
+                         "/gt_coco.json' --param blob=130:250:120",
+                     &text),
+            0);
+  EXPECT_THAT(text, HasSubstr("--report-gt needs --report-on"));
+}
+
 // On a sequence annotated on every frame, the first frame has no earlier
 // frame: the summary says how many frames got no prediction by
 // construction, the results stay a plain COCO list, and `avdet score`

@@ -305,14 +305,15 @@ std::pair<double*, double*> SizeFields(BaselineOptions& o) {
 // with the sizes of the footage (components.h MovingBlobs) when the kind's
 // blob > 0; empty when it is 0. Pairs whose frames differ in size are left
 // out of the measurement (the run itself names them).
-std::vector<BaselineOptions> SequenceOptions(const FramePlan& plan, const BaselineOptions& options,
+std::vector<BaselineOptions> SequenceOptions(const FramePlan& plan, const BaselineOptions& options, bool flow_hint,
                                              std::map<std::string, size_t>* sequence_of,
                                              std::vector<SequenceSizes>* sizes) {
   BaselineOptions probe = options;
   const auto [blob, ref_height] = SizeFields(probe);
-  // flow measures for its hint (FlowFusionHint) even when its sizes do not follow.
+  // flow measures for its hint (FlowFusionHint, when there is `warn` to
+  // give it to) even when its sizes do not follow.
   const bool follow = blob != nullptr && *blob > 0;
-  if (!follow && options.kind != BaselineKind::kFlow) return {};
+  if (!follow && !(flow_hint && options.kind == BaselineKind::kFlow && !options.flow.compensate_camera)) return {};
   std::vector<std::vector<size_t>> members;
   for (size_t i = 0; i < plan.pairs.size(); ++i) {
     const auto [it, added] = sequence_of->emplace(plan.pairs[i].scene, members.size());
@@ -418,7 +419,7 @@ BaselineRun RunBaseline(const FramePlan& plan, const BaselineOptions& options,
     exported = ReadExportedDetections(options.detector, keys, warn);
   }
   std::map<std::string, size_t> sequence_of;
-  const std::vector<BaselineOptions> per_sequence = SequenceOptions(plan, options, &sequence_of, &run.sizes);
+  const std::vector<BaselineOptions> per_sequence = SequenceOptions(plan, options, static_cast<bool>(warn), &sequence_of, &run.sizes);
   auto options_for = [&](const std::string& scene) -> const BaselineOptions& {
     return per_sequence.empty() ? options : per_sequence[sequence_of.at(scene)];
   };

@@ -52,7 +52,7 @@ struct BgSubOptions {
   bool shadows = false;        // detect shadows (marked, then dropped from the mask)
   double learning_rate = -1;   // per frame in [0, 1]; -1: OpenCV's automatic 1 / min(frames, history)
   int open = 3;                // opening kernel (reference pixels), drops specks
-  int close = 9;               // closing kernel (reference pixels), joins a vehicle's parts
+  int close = 5;               // closing kernel (reference pixels), joins a vehicle's parts; chosen with blob (real-footage.md)
   int min_area = 100;          // reference pixels
   // Frames of a sequence whose boxes are dropped; 0: none (the first frame
   // only learns). Chosen on CDnet, NGSIM US-101 and the synthetic scenes
