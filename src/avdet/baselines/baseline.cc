@@ -312,7 +312,11 @@ std::vector<BaselineOptions> SequenceOptions(const FramePlan& plan, const Baseli
   const auto [blob, ref_height] = SizeFields(probe);
   // flow measures for its hint (FlowFusionHint, when there is `warn` to
   // give it to) even when its sizes do not follow.
-  const bool follow = blob != nullptr && *blob > 0;
+  // Under --camera-motion the frames' raw differences measure the camera's
+  // motion, not the vehicles': the sizes then follow the frame height.
+  const bool compensated = options.kind == BaselineKind::kBgSub ? options.bgsub.compensate_camera
+                                                                : options.flow.compensate_camera;
+  const bool follow = blob != nullptr && *blob > 0 && !compensated;
   if (!follow && !(flow_hint && options.kind == BaselineKind::kFlow && !options.flow.compensate_camera)) return {};
   std::vector<std::vector<size_t>> members;
   for (size_t i = 0; i < plan.pairs.size(); ++i) {
@@ -349,10 +353,12 @@ std::vector<BaselineOptions> SequenceOptions(const FramePlan& plan, const Baseli
 
 // flow's boxes against the footage's moving blobs: a one-line hint when,
 // in some sequence, the median box side (square root of its area) is
-// kFlowFusionRatio times the blob height or more; when it is half the
+// kFlowFusionRatio times the blob height or more and the footage is dense
+// (kDenseBlobsPerPair moving blobs per measured pair); when it is half the
 // frame height or more, the frame moves as a whole (a moving camera), which
 // the hint says instead.
 constexpr double kFlowFusionRatio = 2.2;
+constexpr double kDenseBlobsPerPair = 60;
 std::string FlowFusionHint(const FramePlan& plan, const BaselineRun& run, const std::map<std::string, size_t>& sequence_of) {
   std::vector<std::vector<double>> sides(run.sizes.size());
   for (size_t i = 0; i < run.keys.size(); ++i) {
@@ -364,10 +370,16 @@ std::string FlowFusionHint(const FramePlan& plan, const BaselineRun& run, const 
   size_t at = 0;
   double side_at = 0;
   for (size_t s = 0; s < sides.size(); ++s) {
-    if (sides[s].size() < 8 || run.sizes[s].blobs.height <= 0) continue;
+    const MovingBlobs& b = run.sizes[s].blobs;
+    if (sides[s].size() < 8 || b.height <= 0) continue;
+    // Dense: many moving blobs in a pair (NGSIM US-101: 120-170; CDnet
+    // highway 27, the synthetic static scenes 7-25), unless the frame moves
+    // as a whole (the camera: checked below, whatever the count).
     std::nth_element(sides[s].begin(), sides[s].begin() + static_cast<std::ptrdiff_t>(sides[s].size() / 2), sides[s].end());
     const double side = sides[s][sides[s].size() / 2];
-    if (side / run.sizes[s].blobs.height > worst) {
+    const bool whole_frame = side >= 0.5 * run.sizes[s].rows;
+    if (!whole_frame && static_cast<double>(b.blobs) < kDenseBlobsPerPair * static_cast<double>(b.pairs)) continue;
+    if (side / b.height > worst) {
       worst = side / run.sizes[s].blobs.height;
       at = s;
       side_at = side;
@@ -516,7 +528,11 @@ std::string DescribeSizes(const std::vector<SequenceSizes>& sizes) {
   std::string out = "sizes from the footage";
   if (sizes.size() > 1) out += " of " + std::to_string(sizes.size()) + " sequences";
   if (measured > 0) {
-    out += ": moving blobs " + range(h0, h1, 0) + " px high, reference height " + range(r0, r1, 0);
+    out += ": moving blobs " + range(h0, h1, 0) + " px high";
+    if (sizes.size() == 1) {
+      out += " (" + std::to_string(sizes[0].blobs.blobs) + " in " + std::to_string(sizes[0].blobs.pairs) + " pairs)";
+    }
+    out += ", reference height " + range(r0, r1, 0);
   }
   if (still > 0) {
     out += std::string(measured > 0 ? "; " : ": ") + std::to_string(still) +
