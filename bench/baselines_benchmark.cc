@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <tuple>
 #include <random>
 
 #include "avdet/baselines/baseline.h"
@@ -164,17 +165,20 @@ BENCHMARK(BM_BaselineRun)
     ->ArgName("baseline")
     ->Unit(benchmark::kMillisecond);
 
-// framediff, flow and bgsub over 20 JPEG frames of the benchmark sequence
-// resized to 640 x 480 or 1200 x 720, decoding included, one core: with
-// their defaults (sizes that follow the footage, measured on the frames
-// first, where the baseline's blob > 0) and with blob 0 (the sizes of the
-// frame height alone, the defaults before).
-const std::string& FramesAtSize(int width, int height) {
-  static std::map<std::pair<int, int>, std::string> dirs;
-  std::string& dir = dirs[{width, height}];
+// framediff, flow and bgsub over 20 or 100 JPEG frames of the benchmark
+// sequence resized to 640 x 480 or 1200 x 720, decoding included, one core:
+// with their defaults (sizes that follow the footage, measured on up to 24
+// of the sequence's pairs first, where the baseline's blob > 0) and with
+// blob 0 (the sizes of the frame height alone, the defaults before). Over
+// 20 frames the measurement decodes every frame a second time; over 100 it
+// is spread over more pairs.
+const std::string& FramesAtSize(int width, int height, int frames) {
+  static std::map<std::tuple<int, int, int>, std::string> dirs;
+  std::string& dir = dirs[{width, height, frames}];
   if (dir.empty()) {
-    const FramePlan plan = FirstFrames(20);
-    dir = (::avdet::bench::BenchDataDir() / ("avdet_bench_frames_" + std::to_string(width) + "x" + std::to_string(height)))
+    const FramePlan plan = FirstFrames(frames);
+    dir = (::avdet::bench::BenchDataDir() / ("avdet_bench_frames_" + std::to_string(width) + "x" + std::to_string(height) +
+                                             "_" + std::to_string(frames)))
               .string();
     std::filesystem::create_directories(dir);
     std::vector<std::string> refs = {plan.pairs[0].previous_ref};
@@ -190,7 +194,7 @@ const std::string& FramesAtSize(int width, int height) {
 
 void BM_BaselineRunAtSize(benchmark::State& state) {
   const int width = static_cast<int>(state.range(1));
-  const FramePlan plan = PlanDirectory(FramesAtSize(width, width == 640 ? 480 : 720));
+  const FramePlan plan = PlanDirectory(FramesAtSize(width, width == 640 ? 480 : 720, static_cast<int>(state.range(3))));
   BaselineOptions o;
   o.kind = static_cast<BaselineKind>(state.range(0));
   const bool footage = state.range(2) == 1;
@@ -203,8 +207,9 @@ BENCHMARK(BM_BaselineRunAtSize)
     ->ArgsProduct({{static_cast<int>(BaselineKind::kFrameDiff), static_cast<int>(BaselineKind::kFlow),
                     static_cast<int>(BaselineKind::kBgSub)},
                    {640, 1200},
-                   {1, 0}})
-    ->ArgNames({"baseline", "width", "footage_sizes"})
+                   {1, 0},
+                   {20, 100}})
+    ->ArgNames({"baseline", "width", "footage_sizes", "frames"})
     ->Unit(benchmark::kMillisecond);
 
 // The first n + 1 frames of the benchmark sequence, decoded.

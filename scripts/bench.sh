@@ -50,7 +50,7 @@ declare -A quick_filter=(
   [tables]='.'
   [synth]='-BM_WriteDemoDataset'
   [audio]='-minutes:70'
-  [baselines]='-scale_percent:100|BM_FrameDiffRun|BM_DecodeJpegSequence|BM_FrameDiffSteps'
+  [baselines]='-scale_percent:100|BM_FrameDiffRun|BM_DecodeJpegSequence|BM_FrameDiffSteps|frames:100'
   [models]='threads:1'
 )
 if [ "$mode" = quick ]; then
