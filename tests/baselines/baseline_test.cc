@@ -734,6 +734,38 @@ TEST(FootageSizes, ARunSaysWhatItMeasuredAndTheSameSceneTwiceAsLargeGivesTheSame
   }
   options.framediff.blob = 0;
   EXPECT_TRUE(RunBaseline(PlanDirectory(small.path().string()), options).sizes.empty());
+  // The extremes a user may set: flow's working frame keeps enough pixels
+  // for DIS however small the reference height comes out.
+  for (const double blob : {0.001, 1e5}) {
+    BaselineOptions flow;
+    flow.kind = BaselineKind::kFlow;
+    flow.flow.blob = blob;
+    EXPECT_NO_THROW(RunBaseline(PlanDirectory(small.path().string()), flow)) << "blob " << blob;
+  }
+  // Flow does not depend on what ran before in the thread: the large
+  // frames, then the small ones, then the large again give the same boxes
+  // (OpenCV's DIS kept buffers of its last size).
+  {
+    BaselineOptions flow;
+    flow.kind = BaselineKind::kFlow;
+    flow.flow.ref_height = 0;  // the frames' own sizes: two working sizes
+    const BaselineRun first = RunBaseline(PlanDirectory(large.path().string()), flow);
+    RunBaseline(PlanDirectory(small.path().string()), flow);
+    const BaselineRun again = RunBaseline(PlanDirectory(large.path().string()), flow);
+    ASSERT_EQ(first.boxes.size(), again.boxes.size());
+    for (size_t i = 0; i < first.boxes.size(); ++i) {
+      ASSERT_EQ(first.boxes[i].size(), again.boxes[i].size()) << "frame " << i;
+      for (size_t k = 0; k < first.boxes[i].size(); ++k) {
+        EXPECT_EQ(first.boxes[i][k].box.x, again.boxes[i][k].box.x);
+        EXPECT_EQ(first.boxes[i][k].score, again.boxes[i][k].score);
+      }
+    }
+  }
+  for (const double ref_height : {1.0, 3.0}) {
+    FlowOptions o;
+    o.ref_height = ref_height;
+    EXPECT_EQ(ComputeFlow(BlockFrame(10), BlockFrame(40), o).size(), BlockFrame(10).size());
+  }
 }
 
 }  // namespace

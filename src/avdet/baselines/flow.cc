@@ -66,6 +66,10 @@ bool FlowOptions::IsValid(std::string* error) const {
   return true;
 }
 
+namespace {
+constexpr int kMinFlowWorkSide = 16;
+}  // namespace
+
 cv::Mat ComputeFlow(const cv::Mat& previous, const cv::Mat& current, const FlowOptions& options) {
   cv::Mat a, b, flow;
   cv::cvtColor(previous, a, cv::COLOR_BGR2GRAY);
@@ -78,6 +82,10 @@ cv::Mat ComputeFlow(const cv::Mat& previous, const cv::Mat& current, const FlowO
   // otherwise grow past any memory.
   const double pixels = static_cast<double>(a.rows) * a.cols;
   if (r > 1 && pixels * r * r > kMaxFlowWorkPixels) r = std::max(1.0, std::sqrt(kMaxFlowWorkPixels / pixels));
+  // Reducing is bounded too: DIS needs 12 pixels, so the shorter side keeps
+  // at least kMinFlowWorkSide (a tiny ref_height or blob asks for less).
+  const int shorter = std::min(a.rows, a.cols);
+  if (r < 1 && shorter * r < kMinFlowWorkSide) r = std::min(1.0, static_cast<double>(kMinFlowWorkSide) / shorter);
   const bool resized = std::abs(r - 1) > 1e-9;
   if (resized) {
     const cv::Size work = ScaledSize(a.size(), r);
@@ -92,9 +100,17 @@ cv::Mat ComputeFlow(const cv::Mat& previous, const cv::Mat& current, const FlowO
       const int preset = options.backend == FlowBackend::kDisUltrafast ? cv::DISOpticalFlow::PRESET_ULTRAFAST
                          : options.backend == FlowBackend::kDisFast    ? cv::DISOpticalFlow::PRESET_FAST
                                                                        : cv::DISOpticalFlow::PRESET_MEDIUM;
+      // One instance per thread, preset and working size: OpenCV's DIS keeps
+      // buffers of its last size, and after frames of another size its
+      // flow differs (measured: NGSIM flow AP@0.1 0.0519 -> 0.0379 after a
+      // run on smaller frames in the same thread).
       thread_local cv::Ptr<cv::DISOpticalFlow> dis[3];
+      thread_local cv::Size dis_size[3];
       cv::Ptr<cv::DISOpticalFlow>& d = dis[preset];
-      if (!d) d = cv::DISOpticalFlow::create(preset);
+      if (!d || dis_size[preset] != a.size()) {
+        d = cv::DISOpticalFlow::create(preset);
+        dis_size[preset] = a.size();
+      }
       d->calc(a, b, flow);
       break;
     }
@@ -103,7 +119,11 @@ cv::Mat ComputeFlow(const cv::Mat& previous, const cv::Mat& current, const FlowO
       break;
     case FlowBackend::kTvl1: {
       thread_local cv::Ptr<cv::optflow::DualTVL1OpticalFlow> tvl1;
-      if (!tvl1) tvl1 = cv::optflow::DualTVL1OpticalFlow::create();
+      thread_local cv::Size tvl1_size;
+      if (!tvl1 || tvl1_size != a.size()) {  // as DIS above
+        tvl1 = cv::optflow::DualTVL1OpticalFlow::create();
+        tvl1_size = a.size();
+      }
       tvl1->calc(a, b, flow);
       break;
     }
