@@ -7,7 +7,6 @@
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/video/background_segm.hpp>
 
 #include <cmath>
 #include <filesystem>
@@ -15,12 +14,8 @@
 #include <vector>
 
 #include "avdet/baselines/baseline.h"
-#include "avdet/baselines/components.h"
 #include "avdet/baselines/frame_source.h"
 #include "avdet/core/error.h"
-#include "avdet/io/coco_reader.h"
-#include "avdet/metrics/evaluation.h"
-#include "ap_of_run.h"
 #include "test_util.h"
 
 namespace avdet::baselines {

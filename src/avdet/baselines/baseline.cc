@@ -317,7 +317,7 @@ std::vector<BaselineOptions> SequenceOptions(const FramePlan& plan, const Baseli
   const bool compensated = options.kind == BaselineKind::kBgSub ? options.bgsub.compensate_camera
                                                                 : options.flow.compensate_camera;
   const bool follow = blob != nullptr && *blob > 0 && !compensated;
-  if (!follow && !(flow_hint && options.kind == BaselineKind::kFlow && !options.flow.compensate_camera)) return {};
+  if (!follow && !(flow_hint && options.kind == BaselineKind::kFlow && !compensated)) return {};
   std::vector<std::vector<size_t>> members;
   for (size_t i = 0; i < plan.pairs.size(); ++i) {
     const auto [it, added] = sequence_of->emplace(plan.pairs[i].scene, members.size());
@@ -369,25 +369,27 @@ std::string FlowFusionHint(const FramePlan& plan, const BaselineRun& run, const 
   double worst = 0;
   size_t at = 0;
   double side_at = 0;
+  bool camera_at = false;
   for (size_t s = 0; s < sides.size(); ++s) {
     const MovingBlobs& b = run.sizes[s].blobs;
     if (sides[s].size() < 8 || b.height <= 0) continue;
-    // Dense: many moving blobs in a pair (NGSIM US-101: 120-170; CDnet
-    // highway 27, the synthetic static scenes 7-25), unless the frame moves
-    // as a whole (the camera: checked below, whatever the count).
     std::nth_element(sides[s].begin(), sides[s].begin() + static_cast<std::ptrdiff_t>(sides[s].size() / 2), sides[s].end());
     const double side = sides[s][sides[s].size() / 2];
     const bool whole_frame = side >= 0.5 * run.sizes[s].rows;
+    // Dense: many moving blobs in a pair (NGSIM US-101: 120-170; CDnet
+    // highway 27, the synthetic static scenes 7-25), unless the frame moves
+    // as a whole (the camera), whatever the count.
     if (!whole_frame && static_cast<double>(b.blobs) < kDenseBlobsPerPair * static_cast<double>(b.pairs)) continue;
     if (side / b.height > worst) {
-      worst = side / run.sizes[s].blobs.height;
+      worst = side / b.height;
       at = s;
       side_at = side;
+      camera_at = whole_frame;
     }
   }
   if (worst < kFlowFusionRatio) return "";
   char text[512];
-  if (side_at >= 0.5 * run.sizes[at].rows) {
+  if (camera_at) {
     std::snprintf(text, sizeof text,
                   "flow: its median box side is %.0f px of %d rows%s%s: the whole frame moves, as from a moving camera; "
                   "--camera-motion subtracts it",
@@ -496,7 +498,8 @@ BaselineRun RunBaseline(const FramePlan& plan, const BaselineOptions& options,
   work(0, n / threads);
   for (std::thread& t : pool) t.join();
   if (failure) std::rethrow_exception(failure);
-  if (options.kind == BaselineKind::kFlow && !options.flow.compensate_camera && warn) {
+  // Under --camera-motion nothing was measured (SequenceOptions), so no hint.
+  if (options.kind == BaselineKind::kFlow && warn) {
     if (const std::string hint = FlowFusionHint(plan, run, sequence_of); !hint.empty()) warn(hint);
   }
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

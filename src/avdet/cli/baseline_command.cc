@@ -183,11 +183,10 @@ void RunTuneCommand(const TuneArgs& t) {
     r.video.clear();
     r.only.clear();
     (std::filesystem::is_directory(std::filesystem::path(t.report_on) / "test", ec) ? r.dataset : r.frames) = t.report_on;
-    options.report_gt = t.report_gt;
   } else {
     options.report_on = t.report_on;
-    options.report_gt = t.report_gt;
   }
+  options.report_gt = t.report_gt;
   options.preset_out = t.preset_out;
   const TuneJobResult r = RunTuneJob(options);
   std::printf("avdet tune %s on %s (%zu images; AP@0.1, coco), %zu points:\n", t.baseline.name.c_str(),
