@@ -75,6 +75,7 @@ avdet_add_test(core_test LABEL unit SOURCES
   core/split_test.cc)
 avdet_add_test(io_test LABEL unit SOURCES
   io/coco_reader_test.cc
+  io/results_parse_test.cc
   io/coco_writer_test.cc
   io/baseline_preset_test.cc
   io/categories_test.cc

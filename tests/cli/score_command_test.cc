@@ -54,10 +54,13 @@ TEST(ScoreCommand, TableOnCase01) {
 TEST(ScoreCommand, TimingNamesEveryStage) {
   std::string out;
   ASSERT_EQ(RunAvdet(Case01() + " --timing", &out), 0) << out;
-  for (const char* stage : {"read ground truth", "read predictions", "per-image matching and CD", "combine splits",
+  for (const char* stage : {"map the predictions", "read ground truth", "parse predictions",
+                            "resolve image keys and classes", "per-image matching", "CD assignment", "combine splits",
                             "options, classes, other", "report"}) {
     EXPECT_NE(out.find(std::string("avdet: ") + stage), std::string::npos) << stage << "\n" << out;
   }
+  // Each stage with the process's peak memory by its end.
+  EXPECT_NE(out.find("MiB"), std::string::npos) << out;
 }
 
 TEST(ScoreCommand, JsonFormat) {

@@ -1,4 +1,7 @@
 // avdet score: AP and CD of a predictions file against ground truth.
+#include <sys/resource.h>
+
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <cstdio>
@@ -35,25 +38,35 @@ class PhaseTimer {
   void Mark(const char* phase) {
     if (!enabled_) return;
     const auto now = Clock::now();
-    Print(phase, std::chrono::duration<double>(now - last_).count());
+    Print(phase, std::chrono::duration<double>(now - last_).count(), PeakMib());
     last_ = now;
   }
-  // The stages a library call timed itself, then the rest of its time.
-  void Mark(const char* phase, const std::vector<std::pair<std::string, double>>& stages) {
+  // The stages a library call timed itself, then the rest of its time. A
+  // stage that ran beside the one before it adds only the time it outlasted it.
+  void Mark(const char* phase, const std::vector<ScoreStage>& stages) {
     if (!enabled_) return;
     const auto now = Clock::now();
     double rest = std::chrono::duration<double>(now - last_).count();
-    for (const auto& [stage, seconds] : stages) {
-      Print(stage.c_str(), seconds);
-      rest -= seconds;
+    for (size_t k = 0; k < stages.size(); ++k) {
+      const ScoreStage& stage = stages[k];
+      Print(stage.beside ? (stage.name + " (at once)").c_str() : stage.name.c_str(), stage.seconds, stage.peak_mib);
+      rest -= stage.beside && k > 0 ? std::max(0.0, stage.seconds - stages[k - 1].seconds) : stage.seconds;
     }
-    Print(phase, rest);
+    Print(phase, rest, PeakMib());
     last_ = now;
   }
 
  private:
-  static void Print(const char* phase, double seconds) {
-    std::fprintf(stderr, "avdet: %-26s %8.1f ms\n", phase, seconds * 1000);
+  static void Print(const char* phase, double seconds, double peak_mib = -1) {
+    if (peak_mib > 0) {
+      std::fprintf(stderr, "avdet: %-34s %8.1f ms  peak %6.1f MiB\n", phase, seconds * 1000, peak_mib);
+    } else {
+      std::fprintf(stderr, "avdet: %-34s %8.1f ms\n", phase, seconds * 1000);
+    }
+  }
+  static double PeakMib() {
+    struct rusage usage {};
+    return ::getrusage(RUSAGE_SELF, &usage) == 0 ? static_cast<double>(usage.ru_maxrss) / 1024.0 : -1;
   }
 
   using Clock = std::chrono::steady_clock;
@@ -84,7 +97,7 @@ void RunScoreCommand(ScoreArgs& args) {
 
   PhaseTimer timer(args.timing);
   const ScoreResult run = RunScore(options);
-  timer.Mark("options, classes, other", run.stage_seconds);
+  timer.Mark("options, classes, other", run.stages);
   for (const std::string& note : run.notes) std::cerr << "avdet: note: " << note << "\n";
   for (const std::string& warning : run.warnings) std::cerr << "avdet: warning: " << warning << "\n";
   for (const SplitResult& s : run.result.splits) {

@@ -116,26 +116,14 @@ std::vector<uint32_t> GroupByImage(size_t num_images, std::span<const uint32_t> 
 void GroundTruthSet::SetBoxes(const std::vector<Detection>& boxes,
                               std::span<const uint32_t> image_of) {
   if (boxes.size() != image_of.size()) throw std::invalid_argument("SetBoxes: sizes differ");
-  std::vector<uint32_t> source;
-  offsets_ = GroupByImage(images_.size(), image_of, &source);
-  boxes_.resize(boxes.size());
-  for (size_t slot = 0; slot < source.size(); ++slot) boxes_[slot] = boxes[source[slot]];
+  SetBoxesBy(image_of, [&](uint32_t k) { return boxes[k]; });
 }
 
 void PredictionSet::Assign(size_t num_images, const std::vector<Detection>& boxes,
                            std::span<const uint32_t> image_of,
                            std::span<const uint32_t> file_position) {
-  if (boxes.size() != image_of.size() ||
-      (!file_position.empty() && file_position.size() != boxes.size())) {
-    throw std::invalid_argument("PredictionSet::Assign: sizes differ");
-  }
-  offsets_ = GroupByImage(num_images, image_of, &file_order_);
-  boxes_.resize(boxes.size());
-  for (size_t slot = 0; slot < file_order_.size(); ++slot) {
-    const uint32_t k = file_order_[slot];
-    boxes_[slot] = boxes[k];
-    if (!file_position.empty()) file_order_[slot] = file_position[k];
-  }
+  if (boxes.size() != image_of.size()) throw std::invalid_argument("PredictionSet::Assign: sizes differ");
+  AssignBy(num_images, image_of, file_position, [&](uint32_t k) { return boxes[k]; });
 }
 
 }  // namespace avdet

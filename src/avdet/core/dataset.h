@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <optional>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <unordered_map>
@@ -38,6 +39,11 @@ struct ImageInfo {
 
 // The directory part of a key: "a/b/img_1" -> "a/b", "img_1" -> "".
 std::string SceneOfKey(std::string_view key);
+
+// A stable counting sort by image: returns offsets (num_images + 1 of them)
+// and fills slot_source[slot] = k for the item k placed in each slot.
+std::vector<uint32_t> GroupByImage(size_t num_images, std::span<const uint32_t> image_of,
+                                   std::vector<uint32_t>* slot_source);
 
 // Where the ground truth came from.
 enum class GroundTruthSource { kVoc, kCoco, kYolo };
@@ -74,6 +80,15 @@ class GroundTruthSet {
   // Replaces the boxes, keeping the images: boxes[k] belongs to image
   // image_of[k]; each image keeps the order of `boxes`.
   void SetBoxes(const std::vector<Detection>& boxes, std::span<const uint32_t> image_of);
+  // The same with the boxes given one at a time, box_at(k) for k in
+  // [0, image_of.size()).
+  template <typename BoxAt>
+  void SetBoxesBy(std::span<const uint32_t> image_of, BoxAt&& box_at) {
+    std::vector<uint32_t> source;
+    offsets_ = GroupByImage(images_.size(), image_of, &source);
+    boxes_.resize(image_of.size());
+    for (size_t slot = 0; slot < source.size(); ++slot) boxes_[slot] = box_at(source[slot]);
+  }
 
   std::span<const Detection> BoxesOf(size_t image) const {
     return {boxes_.data() + offsets_[image], offsets_[image + 1] - offsets_[image]};
@@ -104,10 +119,6 @@ class GroundTruthSet {
   bool has_ids_ = false;
 };
 
-// A stable counting sort by image: returns offsets (num_images + 1 of them)
-// and fills slot_source[slot] = k for the item k placed in each slot.
-std::vector<uint32_t> GroupByImage(size_t num_images, std::span<const uint32_t> image_of,
-                                   std::vector<uint32_t>* slot_source);
 
 // Predictions grouped by ground-truth image, each image's list in the
 // order of the results file. FileOrderOf(i)[k] is the position in the
@@ -127,6 +138,22 @@ class PredictionSet {
   // `file_position[k]` its position in the results file (k when empty).
   void Assign(size_t num_images, const std::vector<Detection>& boxes,
               std::span<const uint32_t> image_of, std::span<const uint32_t> file_position = {});
+  // The same with the boxes given one at a time, box_at(k) for k in
+  // [0, image_of.size()), so that a reader needs no copy of them in file order.
+  template <typename BoxAt>
+  void AssignBy(size_t num_images, std::span<const uint32_t> image_of, std::span<const uint32_t> file_position,
+                BoxAt&& box_at) {
+    if (!file_position.empty() && file_position.size() != image_of.size()) {
+      throw std::invalid_argument("PredictionSet::Assign: sizes differ");
+    }
+    offsets_ = GroupByImage(num_images, image_of, &file_order_);
+    boxes_.resize(image_of.size());
+    for (size_t slot = 0; slot < file_order_.size(); ++slot) {
+      const uint32_t k = file_order_[slot];
+      boxes_[slot] = box_at(k);
+      if (!file_position.empty()) file_order_[slot] = file_position[k];
+    }
+  }
 
   std::span<const Detection> BoxesOf(size_t image) const {
     return {boxes_.data() + offsets_[image], offsets_[image + 1] - offsets_[image]};

@@ -3,12 +3,16 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <exception>
+#include <optional>
 #include <numeric>
 #include <unordered_map>
 
 #include "avdet/core/error.h"
 #include "avdet/io/image_keys.h"
 #include "avdet/io/json_input.h"
+#include "avdet/io/mapped_file.h"
 
 namespace avdet {
 namespace {
@@ -116,7 +120,9 @@ std::vector<int64_t> ResultsCategoryIds(const std::string& path) {
 }  // namespace
 
 GroundTruthSet ReadCocoGroundTruth(const std::string& path) {
-  JsonInput input(path);
+  // A parser of its own, whose index (four bytes per token of the file) goes
+  // when the reading ends, on any thread.
+  JsonInput input(path, JsonInput::kOwnParser);
   const JsonPath root;
   std::vector<ImageInfo> images;
   std::vector<RawAnnotation> annotations;
@@ -150,6 +156,7 @@ GroundTruthSet ReadCocoGroundTruth(const std::string& path) {
         if (info.key.empty()) info.key = std::to_string(*info.id);
         info.scene = SceneOfKey(info.key);
         images.push_back(std::move(info));
+        if ((images.size() & 4095) == 0) input.ReleaseRead();
       });
     } else if (key == "annotations") {
       has_annotations = true;
@@ -184,6 +191,7 @@ GroundTruthSet ReadCocoGroundTruth(const std::string& path) {
         if (!has_image_id) input.Fail(where, "missing required field \"image_id\"");
         if (!has_bbox) input.Fail(where, "missing required field \"bbox\"");
         annotations.push_back(a);
+        if ((annotations.size() & 4095) == 0) input.ReleaseRead();
       });
     } else if (key == "categories") {
       has_categories = true;
@@ -225,8 +233,12 @@ GroundTruthSet ReadCocoGroundTruth(const std::string& path) {
     }
   }
   std::vector<ImageInfo> sorted;
-  sorted.reserve(images.size());
-  for (size_t i : order) sorted.push_back(std::move(images[i]));
+  if (std::is_sorted(order.begin(), order.end())) {
+    sorted = std::move(images);  // ids ascending in the file, as most writers write them
+  } else {
+    sorted.reserve(images.size());
+    for (size_t i : order) sorted.push_back(std::move(images[i]));
+  }
 
   GroundTruthSet gt;
   gt.source = GroundTruthSource::kCoco;
@@ -247,9 +259,7 @@ GroundTruthSet ReadCocoGroundTruth(const std::string& path) {
   gt.Assign(std::move(sorted), {}, std::vector<uint32_t>(order.size() + 1, 0));
   // Group annotations by image, keeping file order within each image.
   std::vector<uint32_t> image_of;
-  std::vector<Detection> kept;
   image_of.reserve(annotations.size());
-  kept.reserve(annotations.size());
   const JsonPath annotations_path = root.Field("annotations");
   for (size_t k = 0; k < annotations.size(); ++k) {
     RawAnnotation& a = annotations[k];
@@ -270,45 +280,67 @@ GroundTruthSet ReadCocoGroundTruth(const std::string& path) {
       }
     }
     image_of.push_back(static_cast<uint32_t>(*image));
-    kept.push_back(a.detection);
   }
-  gt.SetBoxes(kept, image_of);
+  gt.SetBoxesBy(image_of, [&](uint32_t k) { return annotations[k].detection; });
   gt.class_names = std::move(labels.class_names());
   return gt;
 }
 
-PredictionSet ReadCocoResults(const std::string& path, const GroundTruthSet& gt,
-                              const ResultsReadOptions& options) {
-  JsonInput input(path);
-  return ReadCocoResults(input, gt, options);
+// One element of a results file as parsed, before its image and class are
+// known.
+struct ParsedPrediction {
+  enum : uint8_t { kNumericId = 1, kStringKey = 2, kCategory = 4 };
+  Box box;
+  double score = 0;
+  int64_t image = 0;     // the integer image_id, or (kStringKey) the index of the key string
+  int64_t category = 0;  // with kCategory
+  int32_t file_name = -1;  // index of the Ultralytics file_name string; -1: none
+  uint8_t flags = 0;
+};
+
+struct ResultsParse::Chunk {
+  size_t begin = 0, end = 0;  // bytes of the file
+  bool ok = false;            // parsed without a fault
+  std::vector<ParsedPrediction> predictions;
+  std::vector<std::string> strings;  // the string keys and file names, by index
+  // A fault, when reading in one piece: its exception, with the element it
+  // met (read as far as it got) when inside one.
+  std::exception_ptr error;
+  std::optional<ParsedPrediction> failed;
+};
+
+namespace {
+
+bool JsonSpace(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
+
+// The first place in [from, limit) where "}" "," whitespace... "{" separates
+// two objects: the comma's offset; nullopt if none.
+std::optional<size_t> FindCut(std::string_view text, size_t from, size_t limit) {
+  limit = std::min(limit, text.size());
+  for (size_t p = std::max<size_t>(from, 1); p + 2 < limit; ++p) {
+    const void* hit = std::memchr(text.data() + p, ',', limit - 2 - p);
+    if (!hit) return std::nullopt;
+    p = static_cast<size_t>(static_cast<const char*>(hit) - text.data());
+    if (text[p - 1] != '}' || !JsonSpace(text[p + 1])) continue;
+    size_t q = p + 1;
+    while (q < text.size() && JsonSpace(text[q])) ++q;
+    if (q < text.size() && text[q] == '{') return p;
+  }
+  return std::nullopt;
 }
 
-PredictionSet ReadCocoResults(JsonInput& input, const GroundTruthSet& gt, const ResultsReadOptions& options) {
-  const std::string& path = input.path();
+// Walks the top-level array of `input` into `chunk`. A fault throws, with
+// chunk->failed holding the element it met as far as read.
+void ParseElements(JsonInput& input, ResultsParse::Chunk* chunk) {
   const JsonPath root;
-  const ImageKeyResolver resolver(gt);
-  std::vector<Detection> boxes;
-  std::vector<uint32_t> image_of;
-  std::vector<uint32_t> file_position;  // filled only once a prediction is dropped
-  PredictionSet preds;
-  preds.path = path;
-  CategoryLabels labels(options.categories);
-
   od::array array = input.RootArray();
-  // At most one prediction per 40 bytes of text (the shortest element,
-  // {"image_id":1,"bbox":[0,0,1,1],"score":1}, is 40): reserved, not
-  // touched, instead of a counting pass over the whole array.
-  const size_t most = input.text_size() / 40 + 1;
-  boxes.reserve(most);
-  image_of.reserve(most);
+  // Not reserved: an upper bound (one element per 40 bytes, the shortest)
+  // is four times what a results file holds, and on huge pages the system
+  // would commit the untouched rest of a chunk's reservation too.
   ForEachElement(input, array, root, [&](od::value e, const JsonPath& where) {
-    ++preds.num_read;
-    Detection d;
+    ParsedPrediction p;
     bool has_bbox = false, has_score = false, has_image = false;
-    std::optional<size_t> image;
-    std::optional<int64_t> category;
-    std::string unknown;
-    std::string file_name;
+    chunk->failed = p;  // the element a fault meets, as far as read
     ForEachMember(input, input.Object(e, where), where,
                   [&](std::string_view k, od::value v, const JsonPath& w) {
                     if (k == "image_id") {
@@ -316,74 +348,228 @@ PredictionSet ReadCocoResults(JsonInput& input, const GroundTruthSet& gt, const 
                       od::json_type type;
                       if (const auto error = v.type().get(type)) input.Fail(error, w, "an image id");
                       if (type == od::json_type::number) {
-                        const int64_t id = input.Integer(v, w);
-                        image = resolver.ById(id, path, [&] { return w.ToString(); });
-                        if (!image) unknown = "image id " + std::to_string(id);
+                        p.image = input.Integer(v, w);
+                        p.flags |= ParsedPrediction::kNumericId;
                       } else if (type == od::json_type::string) {
-                        const std::string_view key = input.String(v, w);
-                        image = resolver.ByKey(key, path, [&] { return w.ToString(); });
-                        if (!image) unknown = "image key \"" + PrintableText(key) + "\"";
+                        p.image = static_cast<int64_t>(chunk->strings.size());
+                        chunk->strings.emplace_back(input.String(v, w));
+                        p.flags |= ParsedPrediction::kStringKey;
                       } else {
                         input.Fail(w, "expected an integer id or a string key");
                       }
+                      chunk->failed = p;
                     } else if (k == "bbox") {
-                      d.box = ReadCocoBox(input, v, w);
+                      p.box = ReadCocoBox(input, v, w);
                       has_bbox = true;
                     } else if (k == "score") {
-                      d.score = input.Number(v, w);
+                      p.score = input.Number(v, w);
                       has_score = true;
                     } else if (k == "category_id") {
-                      category = input.Integer(v, w);
+                      p.category = input.Integer(v, w);
+                      p.flags |= ParsedPrediction::kCategory;
                     } else if (k == "file_name") {
-                      file_name = input.String(v, w);
+                      const std::string_view name = input.String(v, w);
+                      if (!name.empty()) {  // an empty name finds nothing
+                        p.file_name = static_cast<int32_t>(chunk->strings.size());
+                        chunk->strings.emplace_back(name);
+                      }
                     }
                   });
     if (!has_image) input.Fail(where, "missing required field \"image_id\"");
     if (!has_bbox) input.Fail(where, "missing required field \"bbox\"");
     if (!has_score) input.Fail(where, "missing required field \"score\"");
-    if (!image && !file_name.empty()) {
-      image = resolver.ByKey(file_name, path, [&] { return where.Field("file_name").ToString(); });
-    }
-    if (category) {
-      const std::optional<int32_t> label = labels.ForId(*category);
-      if (!label) {
-        std::vector<int64_t> ids = ResultsCategoryIds(path);
-        ids.push_back(*category);
-        const std::string hint = CategoryFitHint(ids, CandidateCategories(gt, *options.categories));
-        input.Fail(where.Field("category_id"),
-                   "category id " + std::to_string(*category) + " is not among " + options.categories->description +
-                       " (ids: " + options.categories->ListIds() + ")" + (hint.empty() ? "" : "; " + hint));
-      }
-      d.label = *label;
-    }
-    if (!image) {
-      if (!options.drop_unknown_images) {
-        std::string example;
-        if (gt.NumImages() > 0) {
-          const ImageInfo& first = gt.images()[0];
-          example = first.id ? "; its images have ids such as " + std::to_string(*first.id) + " and keys such as \"" +
-                                   PrintableText(first.key) + "\""
-                             : "; its images have keys such as \"" + PrintableText(first.key) + "\"";
-        }
-        input.Fail(where.Field("image_id"),
-                   unknown + " is not in the ground truth (" + gt.path + ")" + example +
-                       "; pass --drop-unknown to drop such predictions");
-      }
-      if (preds.num_dropped_unknown++ == 0) {
-        file_position.resize(boxes.size());
-        std::iota(file_position.begin(), file_position.end(), 0u);
-      }
-      return;
-    }
-    if (preds.num_dropped_unknown > 0) file_position.push_back(static_cast<uint32_t>(preds.num_read - 1));
-    boxes.push_back(d);
-    image_of.push_back(static_cast<uint32_t>(*image));
+    chunk->predictions.push_back(p);
+    chunk->failed.reset();
   });
+  chunk->failed.reset();
   input.ExpectEnd();
+}
+
+}  // namespace
+
+ResultsParse::ResultsParse(std::string path, size_t chunk_bytes)
+    : path_(std::move(path)), file_(std::make_unique<MappedFile>(path_)) {
+  const std::string_view text = file_->view();
+  chunk_bytes = std::max<size_t>(chunk_bytes, 4096);
+  // Cuts about chunk_bytes apart, each checked by the chunks' parses.
+  std::vector<size_t> cuts;
+  for (size_t target = chunk_bytes; target + chunk_bytes / 2 < text.size(); target += chunk_bytes) {
+    if (!cuts.empty() && target <= cuts.back() + 2) continue;
+    const std::optional<size_t> cut = FindCut(text, target, target + chunk_bytes / 2);
+    if (!cut) continue;
+    // The comma ends the chunk before as "]", the space after it starts the next as "[".
+    if (!file_->SetByte(*cut, ']')) break;
+    overwritten_.emplace_back(*cut, ',');
+    overwritten_.emplace_back(*cut + 1, text[*cut + 1]);
+    if (!file_->SetByte(*cut + 1, '[')) {
+      file_->SetByte(*cut, ',');
+      overwritten_.pop_back();
+      overwritten_.pop_back();
+      break;
+    }
+    cuts.push_back(*cut);
+  }
+  size_t begin = 0;
+  for (size_t k = 0; k <= cuts.size(); ++k) {
+    auto chunk = std::make_unique<Chunk>();
+    chunk->begin = begin;
+    chunk->end = k < cuts.size() ? cuts[k] + 1 : text.size();
+    begin = chunk->end;
+    chunks_.push_back(std::move(chunk));
+  }
+}
+
+ResultsParse::~ResultsParse() = default;
+
+void ResultsParse::ParseChunk(Chunk* chunk) {
+  try {
+    const size_t readable = file_->size() - chunk->begin + simdjson::SIMDJSON_PADDING;
+    JsonInput input(path_, simdjson::padded_string_view(file_->data() + chunk->begin, chunk->end - chunk->begin,
+                                                        readable));
+    ParseElements(input, chunk);
+    chunk->ok = true;
+  } catch (...) {
+    chunk->ok = false;  // read again whole, in Resolve
+  }
+  chunk->failed.reset();
+  // The text is read: let its pages go (not those of the cuts' bytes).
+  file_->Release(chunk->begin + 1, chunk->end - 1);
+}
+
+bool ResultsParse::ParseNext() {
+  const size_t i = next_.fetch_add(1);
+  if (i >= chunks_.size()) return false;
+  ParseChunk(chunks_[i].get());
+  return true;
+}
+
+PredictionSet ResultsParse::Resolve(const GroundTruthSet& gt, const ResultsReadOptions& options) {
+  while (ParseNext()) {
+  }
+  bool ok = true;
+  for (const auto& chunk : chunks_) ok = ok && chunk->ok;
+  if (!ok) {
+    // Read again in one piece, from the bytes as the file has them.
+    for (auto it = overwritten_.rbegin(); it != overwritten_.rend(); ++it) file_->SetByte(it->first, it->second);
+    overwritten_.clear();
+    auto whole = std::make_unique<Chunk>();
+    whole->end = file_->size();
+    try {
+      JsonInput input(path_, file_->padded());
+      ParseElements(input, whole.get());
+    } catch (...) {
+      whole->error = std::current_exception();
+    }
+    chunks_.clear();
+    chunks_.push_back(std::move(whole));
+  }
+
+  const std::string& path = path_;
+  const JsonPath root;
+  const ImageKeyResolver resolver(gt);
+  CategoryLabels labels(options.categories);
+  PredictionSet preds;
+  preds.path = path;
+  size_t total = 0;
+  for (const auto& chunk : chunks_) total += chunk->predictions.size();
+  std::vector<const ParsedPrediction*> kept;
+  std::vector<int32_t> kept_labels;
+  std::vector<uint32_t> image_of;
+  std::vector<uint32_t> file_position;  // filled only once a prediction is dropped
+  kept.reserve(total);
+  kept_labels.reserve(total);
+  image_of.reserve(total);
+
+  // The image of `p` (element `index`) by its image_id, as found.
+  auto find_image = [&](const Chunk& chunk, const ParsedPrediction& p, int64_t index, std::string* unknown) {
+    std::optional<size_t> image;
+    const auto where = [&] { return root.Index(index).Field("image_id").ToString(); };
+    if (p.flags & ParsedPrediction::kNumericId) {
+      image = resolver.ById(p.image, path, where);
+      if (!image && unknown) *unknown = "image id " + std::to_string(p.image);
+    } else if (p.flags & ParsedPrediction::kStringKey) {
+      const std::string& key = chunk.strings[static_cast<size_t>(p.image)];
+      image = resolver.ByKey(key, path, where);
+      if (!image && unknown) *unknown = "image key \"" + PrintableText(key) + "\"";
+    }
+    return image;
+  };
+
+  int64_t index = 0;
+  for (const auto& chunk_ptr : chunks_) {
+    const Chunk& chunk = *chunk_ptr;
+    for (const ParsedPrediction& p : chunk.predictions) {
+      const JsonPath where = root.Index(index);
+      ++preds.num_read;
+      std::string unknown;
+      std::optional<size_t> image = find_image(chunk, p, index, &unknown);
+      if (!image && p.file_name >= 0) {
+        image = resolver.ByKey(chunk.strings[static_cast<size_t>(p.file_name)], path,
+                               [&] { return where.Field("file_name").ToString(); });
+      }
+      int32_t label_of = kNoLabel;
+      if (p.flags & ParsedPrediction::kCategory) {
+        const std::optional<int32_t> label = labels.ForId(p.category);
+        if (!label) {
+          std::vector<int64_t> ids = ResultsCategoryIds(path);
+          ids.push_back(p.category);
+          const std::string hint = CategoryFitHint(ids, CandidateCategories(gt, *options.categories));
+          throw InputError(path, where.Field("category_id").ToString(),
+                           "category id " + std::to_string(p.category) + " is not among " +
+                               options.categories->description + " (ids: " + options.categories->ListIds() + ")" +
+                               (hint.empty() ? "" : "; " + hint));
+        }
+        label_of = *label;
+      }
+      if (!image) {
+        if (!options.drop_unknown_images) {
+          std::string example;
+          if (gt.NumImages() > 0) {
+            const ImageInfo& first = gt.images()[0];
+            example = first.id ? "; its images have ids such as " + std::to_string(*first.id) +
+                                     " and keys such as \"" + PrintableText(first.key) + "\""
+                               : "; its images have keys such as \"" + PrintableText(first.key) + "\"";
+          }
+          throw InputError(path, where.Field("image_id").ToString(),
+                           unknown + " is not in the ground truth (" + gt.path + ")" + example +
+                               "; pass --drop-unknown to drop such predictions");
+        }
+        if (preds.num_dropped_unknown++ == 0) {
+          file_position.resize(kept.size());
+          std::iota(file_position.begin(), file_position.end(), 0u);
+        }
+        ++index;
+        continue;
+      }
+      if (preds.num_dropped_unknown > 0) file_position.push_back(static_cast<uint32_t>(preds.num_read - 1));
+      kept.push_back(&p);
+      kept_labels.push_back(label_of);
+      image_of.push_back(static_cast<uint32_t>(*image));
+      ++index;
+    }
+    if (chunk.error) {
+      // The element the fault met: its image was looked up before the fault.
+      if (chunk.failed) find_image(chunk, *chunk.failed, index, nullptr);
+      std::rethrow_exception(chunk.error);
+    }
+  }
   preds.num_category_ids = labels.NumIds();
   preds.class_names = std::move(labels.class_names());
-  preds.Assign(gt.NumImages(), boxes, image_of, file_position);
+  preds.AssignBy(gt.NumImages(), image_of, file_position, [&](uint32_t k) {
+    const ParsedPrediction& p = *kept[k];
+    Detection d;
+    d.box = p.box;
+    d.score = p.score;
+    d.label = kept_labels[k];
+    return d;
+  });
   return preds;
+}
+
+PredictionSet ReadCocoResults(const std::string& path, const GroundTruthSet& gt,
+                              const ResultsReadOptions& options) {
+  ResultsParse parse(path);
+  return parse.Resolve(gt, options);
 }
 
 }  // namespace avdet

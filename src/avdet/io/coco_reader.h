@@ -29,7 +29,10 @@
 // dropped and counted.
 #pragma once
 
+#include <atomic>
+#include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "avdet/core/dataset.h"
@@ -37,7 +40,7 @@
 
 namespace avdet {
 
-class JsonInput;  // io/json_input.h
+class MappedFile;  // io/mapped_file.h
 
 GroundTruthSet ReadCocoGroundTruth(const std::string& path);
 
@@ -52,9 +55,51 @@ struct ResultsReadOptions {
 PredictionSet ReadCocoResults(const std::string& path, const GroundTruthSet& gt,
                               const ResultsReadOptions& options = {});
 
-// The same from a results file already opened (on any thread, with
-// JsonInput::kOwnParser): the walk that needs the ground truth. `input` is
-// consumed.
-PredictionSet ReadCocoResults(JsonInput& input, const GroundTruthSet& gt, const ResultsReadOptions& options = {});
+// The same in two steps, so that the parse (the most of it) needs no ground
+// truth and runs on several threads, beside the ground truth's reading:
+//
+//   ResultsParse parse(path);            // maps the file, finds its chunks
+//   while (parse.ParseNext()) {}         // on any number of threads
+//   PredictionSet p = parse.Resolve(gt); // image keys and category ids
+//
+// The top-level array is cut into chunks of about `chunk_bytes` between
+// two elements where a separator with whitespace ("}, {", as Python's json
+// writes) lets each be parsed as an array of its own; each chunk is parsed
+// on its own. The chunks' elements, in order, are the file's: a cut that
+// falls anywhere but between two elements of the top-level array leaves a
+// chunk that does not parse, and then (as for any fault) the file is parsed
+// again whole, in one piece, so that every error names the same element,
+// path and message, in the same order, as a reading in one pass would:
+// a fault's element comes after the image and category errors of the
+// elements before it. Figures never depend on the chunks or the threads.
+struct ParsedPrediction;  // coco_reader.cc
+class ResultsParse {
+ public:
+  static constexpr size_t kChunkBytes = size_t{1} << 20;
+  // Throws InputError when the file cannot be opened.
+  explicit ResultsParse(std::string path, size_t chunk_bytes = kChunkBytes);
+  ~ResultsParse();
+  ResultsParse(const ResultsParse&) = delete;
+  ResultsParse& operator=(const ResultsParse&) = delete;
+
+  size_t NumChunks() const { return chunks_.size(); }
+  // Parses the next chunk no thread has taken; false when none is left.
+  // Safe on several threads at once; never throws (a fault is kept).
+  bool ParseNext();
+  // After every chunk is parsed: finds each prediction's image and class
+  // (throws InputError for a fault of the file, as ReadCocoResults).
+  PredictionSet Resolve(const GroundTruthSet& gt, const ResultsReadOptions& options = {});
+
+  struct Chunk;  // one chunk's elements as parsed (coco_reader.cc)
+
+ private:
+  void ParseChunk(Chunk* chunk);
+
+  std::string path_;
+  std::unique_ptr<MappedFile> file_;
+  std::vector<std::unique_ptr<Chunk>> chunks_;
+  std::vector<std::pair<size_t, char>> overwritten_;  // the cuts' bytes as in the file
+  std::atomic<size_t> next_{0};
+};
 
 }  // namespace avdet

@@ -25,20 +25,35 @@ std::string JsonPath::ToString() const {
   return out.empty() ? "$" : out;
 }
 
-JsonInput::JsonInput(std::string path) : path_(std::move(path)), file_(path_) {
+namespace {
+simdjson::ondemand::parser& ThreadParser() {
   thread_local simdjson::ondemand::parser parser;
-  Start(parser);
+  return parser;
+}
+}  // namespace
+
+JsonInput::JsonInput(std::string path) : path_(std::move(path)), file_(std::make_unique<MappedFile>(path_)) {
+  text_ = file_->view();
+  Start(ThreadParser(), file_->padded());
 }
 
 JsonInput::JsonInput(std::string path, OwnParser)
-    : path_(std::move(path)), file_(path_), own_parser_(std::make_unique<simdjson::ondemand::parser>()) {
-  Start(*own_parser_);
+    : path_(std::move(path)),
+      file_(std::make_unique<MappedFile>(path_)),
+      own_parser_(std::make_unique<simdjson::ondemand::parser>()) {
+  text_ = file_->view();
+  Start(*own_parser_, file_->padded());
 }
 
-void JsonInput::Start(simdjson::ondemand::parser& parser) {
-  if (file_.size() == 0) throw InputError(path_, "", "empty file, expected JSON");
-  CheckJsonText(path_, file_.view());
-  const simdjson::error_code error = parser.iterate(file_.padded()).get(document_);
+JsonInput::JsonInput(std::string path, simdjson::padded_string_view text)
+    : path_(std::move(path)), text_(text.data(), text.size()) {
+  Start(ThreadParser(), text);
+}
+
+void JsonInput::Start(simdjson::ondemand::parser& parser, simdjson::padded_string_view text) {
+  if (text_.empty()) throw InputError(path_, "", "empty file, expected JSON");
+  CheckJsonText(path_, text_);
+  const simdjson::error_code error = parser.iterate(text).get(document_);
   if (error) Fail(error, JsonPath{}, "a JSON document");
 }
 
@@ -49,7 +64,7 @@ void JsonInput::Fail(const JsonPath& where, const std::string& what) const {
 void JsonInput::Fail(simdjson::error_code error, const JsonPath& where,
                      std::string_view expected) {
   if (error != simdjson::INCORRECT_TYPE && error != simdjson::NUMBER_OUT_OF_RANGE) {
-    auto syntax = LocateJsonSyntaxError(file_.view());
+    auto syntax = LocateJsonSyntaxError(text_);
     // A number out of range is named by its JSON path below.
     if (syntax && !(error == simdjson::NUMBER_ERROR && syntax->second.find("out of range") != std::string::npos)) {
       throw InputError(path_, syntax->first, syntax->second);
@@ -133,6 +148,17 @@ double JsonInput::Number(simdjson::ondemand::value v, const JsonPath& where) {
   return d;
 }
 
+void JsonInput::ReleaseRead() {
+  const char* location = nullptr;
+  if (!file_ || document_.current_location().get(location)) return;
+  // A margin behind the walk: what it reads next lies ahead of it.
+  constexpr size_t kMargin = size_t{1} << 16;
+  const size_t at = static_cast<size_t>(location - text_.data());
+  if (at < released_ + 2 * kMargin) return;
+  file_->Release(released_, at - kMargin);
+  released_ = at - kMargin;
+}
+
 simdjson::ondemand::object JsonInput::RootObject() {
   simdjson::ondemand::object o;
   const auto error = document_.get_object().get(o);
@@ -153,7 +179,7 @@ void JsonInput::ExpectEnd() {
   // At the end of the document there is no location left.
   const char* location = nullptr;
   if (document_.current_location().get(location) != simdjson::OUT_OF_BOUNDS) {
-    if (auto syntax = LocateJsonSyntaxError(file_.view())) {
+    if (auto syntax = LocateJsonSyntaxError(text_)) {
       throw InputError(path_, syntax->first, syntax->second);
     }
     Fail(JsonPath{}, "unexpected content after the top-level value");

@@ -47,9 +47,13 @@ class JsonInput {
   struct OwnParser {};
   static constexpr OwnParser kOwnParser{};
   JsonInput(std::string path, OwnParser);
+  // A view of text owned elsewhere (a part of a mapped file) with at least
+  // SIMDJSON_PADDING readable bytes after it, walked with this thread's
+  // parser; `path` names it in messages, positions count from its start.
+  JsonInput(std::string path, simdjson::padded_string_view text);
 
   const std::string& path() const { return path_; }
-  size_t text_size() const { return file_.size(); }
+  size_t text_size() const { return text_.size(); }
   simdjson::ondemand::document& document() { return document_; }
 
   [[noreturn]] void Fail(const JsonPath& where, const std::string& what) const;
@@ -64,6 +68,10 @@ class JsonInput {
   int64_t Integer(simdjson::ondemand::value v, const JsonPath& where);
   double Number(simdjson::ondemand::value v, const JsonPath& where);  // finite
 
+  // Lets the system reclaim the pages of a mapped file that the walk has
+  // passed (they read back from the file if a message needs them).
+  void ReleaseRead();
+
   simdjson::ondemand::object RootObject();
   simdjson::ondemand::array RootArray();
   // Fails unless only whitespace follows the root value.
@@ -72,10 +80,12 @@ class JsonInput {
  private:
   std::string DescribeType(simdjson::ondemand::value v);
 
-  void Start(simdjson::ondemand::parser& parser);
+  void Start(simdjson::ondemand::parser& parser, simdjson::padded_string_view text);
 
   std::string path_;
-  MappedFile file_;
+  std::unique_ptr<MappedFile> file_;  // none for a view
+  std::string_view text_;
+  size_t released_ = 0;  // bytes of text_ ReleaseRead let go
   std::unique_ptr<simdjson::ondemand::parser> own_parser_;  // with kOwnParser
   simdjson::ondemand::document document_;
 };

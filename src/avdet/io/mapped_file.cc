@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 
@@ -35,7 +36,7 @@ MappedFile::MappedFile(const std::string& path) {
     // Reserve zero pages for file and padding, then map the file over the start.
     map_ = ::mmap(nullptr, map_size_, PROT_READ, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
     if (map_ != MAP_FAILED &&
-        ::mmap(map_, size_, PROT_READ, MAP_PRIVATE | MAP_FIXED | MAP_POPULATE, fd, 0) != MAP_FAILED) {
+        ::mmap(map_, size_, PROT_READ, MAP_PRIVATE | MAP_FIXED, fd, 0) != MAP_FAILED) {
       ::close(fd);
       data_ = static_cast<const char*>(map_);
       return;
@@ -65,6 +66,28 @@ MappedFile::MappedFile(const std::string& path) {
   copy_ = simdjson::padded_string(text);
   data_ = copy_.data();
   size_ = copy_.size();
+}
+
+bool MappedFile::SetByte(size_t offset, char c) {
+  if (offset >= size_) return false;
+  if (!map_) {
+    copy_.data()[offset] = c;
+    return true;
+  }
+  const size_t page = static_cast<size_t>(::sysconf(_SC_PAGESIZE));
+  char* base = static_cast<char*>(map_);
+  char* start = base + offset / page * page;
+  if (::mprotect(start, page, PROT_READ | PROT_WRITE) != 0) return false;
+  base[offset] = c;
+  return true;
+}
+
+void MappedFile::Release(size_t begin, size_t end) const {
+  if (!map_) return;
+  end = std::min(end, size_);
+  const size_t page = static_cast<size_t>(::sysconf(_SC_PAGESIZE));
+  const size_t first = (begin + page - 1) / page * page, last = end / page * page;
+  if (first < last) ::madvise(static_cast<char*>(map_) + first, last - first, MADV_DONTNEED);
 }
 
 MappedFile::~MappedFile() {

@@ -1,7 +1,7 @@
 // A read-only view of a whole input file, padded for simdjson.
 //
 // Regular files are memory-mapped (the page cache is read in place: no
-// copy, no fresh memory), with at least SIMDJSON_PADDING readable zero
+// copy, no fresh memory; pages are mapped as they are first read), with at least SIMDJSON_PADDING readable zero
 // bytes after the end; pipes (/dev/stdin) are read into a padded buffer,
 // at most kMaxStreamedInputBytes. Devices (/dev/zero) are refused.
 #pragma once
@@ -29,6 +29,16 @@ class MappedFile {
   simdjson::padded_string_view padded() const {
     return simdjson::padded_string_view(data_, size_, size_ + simdjson::SIMDJSON_PADDING);
   }
+
+  // Writes `c` over byte `offset` of this process's view (never the file:
+  // the mapping is private, and only the page holding the byte is copied).
+  // False when the page cannot be made writable.
+  bool SetByte(size_t offset, char c);
+  // Lets the system reclaim the whole pages inside [begin, end) of a mapped
+  // file, which read back from the file if touched again; pages holding a
+  // byte SetByte wrote must not be released while it is needed. Nothing for
+  // a file read into memory.
+  void Release(size_t begin, size_t end) const;
 
  private:
   const char* data_ = nullptr;

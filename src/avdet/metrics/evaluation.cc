@@ -29,42 +29,55 @@ uint32_t KeptPredictions(size_t n, const EvaluationOptions& options) {
   return static_cast<uint32_t>(n);
 }
 
-// Evaluates images [first, last) into their slots of `out` (laid out in advance).
+// The boxes of one image that take part (the selected labels), in copies
+// reused from image to image.
+struct Selection {
+  std::vector<Detection> preds, gts;
+  std::vector<uint32_t> order;
+
+  void Select(const PredictionSet& all_preds, const GroundTruthSet& gt, const LabelSelection& labels, size_t i,
+              std::span<const Detection>* image_preds, std::span<const Detection>* image_gts,
+              std::span<const uint32_t>* image_order) {
+    *image_preds = all_preds.BoxesOf(i);
+    *image_order = all_preds.FileOrderOf(i);
+    *image_gts = gt.BoxesOf(i);
+    if (!labels.active) return;
+    preds.clear();
+    order.clear();
+    for (size_t k = 0; k < image_preds->size(); ++k) {
+      if (!labels.KeepsPred((*image_preds)[k].label)) continue;
+      preds.push_back((*image_preds)[k]);
+      order.push_back((*image_order)[k]);
+    }
+    gts.clear();
+    for (const Detection& g : *image_gts) {
+      if (labels.KeepsGt(g.label)) gts.push_back(g);
+    }
+    *image_preds = preds;
+    *image_order = order;
+    *image_gts = gts;
+  }
+};
+
+// Matches images [first, last) into their slots of `out` (laid out in advance).
 void EvaluateRange(const PredictionSet& preds, const GroundTruthSet& gt,
                    const EvaluationOptions& options, size_t first, size_t last,
                    ImageEvaluations* out) {
   const IouConvention convention = IsVocFamily(options.protocol) ? IouConvention::kPlusOne
                                                                  : IouConvention::kContinuous;
   Matrix iou;
-  CenterDistanceScratch cd_scratch;
   std::vector<uint32_t> order;
   std::vector<Detection> sorted;
   std::vector<double> scores;
   std::vector<uint32_t> file_order;
   std::vector<MatchOutcome> outcomes;
-  std::vector<Detection> selected_preds, selected_gts, ranged_gts;
-  std::vector<uint32_t> selected_order;
+  std::vector<Detection> ranged_gts;
+  Selection selection;
   const bool coco = options.protocol == Protocol::kCoco;
   for (size_t i = first; i < last; ++i) {
-    std::span<const Detection> image_preds = preds.BoxesOf(i);
-    std::span<const uint32_t> image_order = preds.FileOrderOf(i);
-    std::span<const Detection> image_gts = gt.BoxesOf(i);
-    if (options.labels.active) {
-      selected_preds.clear();
-      selected_order.clear();
-      for (size_t k = 0; k < image_preds.size(); ++k) {
-        if (!options.labels.KeepsPred(image_preds[k].label)) continue;
-        selected_preds.push_back(image_preds[k]);
-        selected_order.push_back(image_order[k]);
-      }
-      selected_gts.clear();
-      for (const Detection& g : image_gts) {
-        if (options.labels.KeepsGt(g.label)) selected_gts.push_back(g);
-      }
-      image_preds = selected_preds;
-      image_order = selected_order;
-      image_gts = selected_gts;
-    }
+    std::span<const Detection> image_preds, image_gts;
+    std::span<const uint32_t> image_order;
+    selection.Select(preds, gt, options.labels, i, &image_preds, &image_gts, &image_order);
     out->num_gt[i] = static_cast<uint32_t>(image_gts.size());
     out->num_gt_ignored[i] = static_cast<uint32_t>(image_gts.size()) - CountPositives(image_gts);
     out->num_predictions[i] = static_cast<uint32_t>(image_preds.size());
@@ -98,11 +111,34 @@ void EvaluateRange(const PredictionSet& preds, const GroundTruthSet& gt,
       MatchVoc(iou, match_gts, options.iou_thresholds, &outcomes);
     }
     out->matches.SetImage(i, scores, file_order, outcomes, CountPositives(match_gts));
-    if (options.center_distance_enabled) {
-      out->center_distance[i] =
-          MeasureCenterDistance(image_preds, image_gts, options.center_distance, &cd_scratch);
-    }
   }
+}
+
+// CD's assignment of images [first, last) into their slots of out->center_distance.
+void CenterDistanceRange(const PredictionSet& preds, const GroundTruthSet& gt, const EvaluationOptions& options,
+                         size_t first, size_t last, ImageEvaluations* out) {
+  CenterDistanceScratch scratch;
+  Selection selection;
+  for (size_t i = first; i < last; ++i) {
+    std::span<const Detection> image_preds, image_gts;
+    std::span<const uint32_t> image_order;
+    selection.Select(preds, gt, options.labels, i, &image_preds, &image_gts, &image_order);
+    out->center_distance[i] = MeasureCenterDistance(image_preds, image_gts, options.center_distance, &scratch);
+  }
+}
+
+// Runs range(first, last) over [0, n) on `threads` threads, each its own share.
+template <typename Range>
+void OverRanges(size_t n, size_t threads, Range range) {
+  std::vector<std::thread> workers;
+  for (size_t s = 1; s < threads; ++s) workers.emplace_back(range, n * s / threads, n * (s + 1) / threads);
+  range(size_t{0}, n / threads);
+  for (std::thread& w : workers) w.join();
+}
+
+// Below a few thousand images a thread costs more than it saves.
+size_t ImageThreads(const EvaluationOptions& options, size_t n) {
+  return std::min(static_cast<size_t>(options.ResolvedThreads()), std::max<size_t>(1, n / 4096));
 }
 
 }  // namespace
@@ -138,33 +174,41 @@ int EvaluationOptions::ResolvedThreads() const {
   return num_threads > 0 ? num_threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 }
 
-ImageEvaluations EvaluateImages(const PredictionSet& preds, const GroundTruthSet& gt,
-                                const EvaluationOptions& options) {
+ImageEvaluations MatchImages(const PredictionSet& preds, const GroundTruthSet& gt,
+                             const EvaluationOptions& options) {
   if (const std::optional<BoxCountExcess> e = FindBoxCountExcess(preds, gt)) {
     throw std::length_error("image \"" + gt.images()[e->image].key + "\" holds " + std::to_string(e->count) +
                             (e->predictions ? " predictions" : " ground-truth boxes") + "; at most " +
                             std::to_string(kMaxBoxesPerImage) + " per image are evaluated");
   }
   const size_t n = gt.NumImages();
-  size_t threads = static_cast<size_t>(options.ResolvedThreads());
-  // Below a few thousand images a thread costs more than it saves.
-  threads = std::min(threads, std::max<size_t>(1, n / 4096));
   std::vector<uint32_t> counts(n);
   for (size_t i = 0; i < n; ++i) counts[i] = KeptPredictions(SelectedPredictions(preds, options, i), options);
   ImageEvaluations out;
   out.matches = MatchTable::Sized(options.iou_thresholds.size(), counts);
-  if (options.center_distance_enabled) out.center_distance.resize(n);
   out.num_gt.resize(n);
   out.num_gt_ignored.resize(n);
   out.num_predictions.resize(n);
   // Each thread fills its own range of images.
-  std::vector<std::thread> workers;
-  for (size_t s = 1; s < threads; ++s) {
-    workers.emplace_back(EvaluateRange, std::cref(preds), std::cref(gt), std::cref(options),
-                         n * s / threads, n * (s + 1) / threads, &out);
-  }
-  EvaluateRange(preds, gt, options, 0, n / threads, &out);
-  for (std::thread& w : workers) w.join();
+  OverRanges(n, ImageThreads(options, n), [&](size_t first, size_t last) {
+    EvaluateRange(preds, gt, options, first, last, &out);
+  });
+  return out;
+}
+
+void MeasureCenterDistances(const PredictionSet& preds, const GroundTruthSet& gt, const EvaluationOptions& options,
+                            ImageEvaluations* out) {
+  const size_t n = gt.NumImages();
+  out->center_distance.assign(n, CenterDistanceImage{});
+  OverRanges(n, ImageThreads(options, n), [&](size_t first, size_t last) {
+    CenterDistanceRange(preds, gt, options, first, last, out);
+  });
+}
+
+ImageEvaluations EvaluateImages(const PredictionSet& preds, const GroundTruthSet& gt,
+                                const EvaluationOptions& options) {
+  ImageEvaluations out = MatchImages(preds, gt, options);
+  if (options.center_distance_enabled) MeasureCenterDistances(preds, gt, options, &out);
   return out;
 }
 

@@ -95,6 +95,15 @@ std::optional<BoxCountExcess> FindBoxCountExcess(const PredictionSet& preds, con
 // Throws std::length_error naming the image when FindBoxCountExcess finds one.
 ImageEvaluations EvaluateImages(const PredictionSet& preds, const GroundTruthSet& gt,
                                 const EvaluationOptions& options);
+// Its two passes, for callers that time them apart: the matching (every
+// field but center_distance), then CD's assignment into
+// out->center_distance (whatever options.center_distance_enabled says).
+// Each runs over image ranges on options.num_threads threads; the figures
+// never depend on the count.
+ImageEvaluations MatchImages(const PredictionSet& preds, const GroundTruthSet& gt,
+                             const EvaluationOptions& options);
+void MeasureCenterDistances(const PredictionSet& preds, const GroundTruthSet& gt, const EvaluationOptions& options,
+                            ImageEvaluations* out);
 
 struct SplitResult {
   std::string name;

@@ -3,17 +3,19 @@
 #include <algorithm>
 #include <charconv>
 #include <chrono>
-#include <future>
+#include <exception>
 #include <memory>
 #include <cstdio>
 #include <cmath>
 #include <filesystem>
 #include <stdexcept>
+#include <thread>
+
+#include <sys/resource.h>
 
 #include "avdet/core/error.h"
 #include "avdet/io/categories.h"
 #include "avdet/io/coco_reader.h"
-#include "avdet/io/json_input.h"
 #include "avdet/io/splits_reader.h"
 #include "avdet/io/yolo_predictions.h"
 #include "avdet/metrics/average_precision.h"
@@ -232,16 +234,24 @@ double Lap(std::chrono::steady_clock::time_point* start) {
   return s;
 }
 
+// The process's peak resident memory so far, in MiB (0 when unknown).
+double PeakMib() {
+  struct rusage usage {};
+  if (::getrusage(RUSAGE_SELF, &usage) != 0) return 0;
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // kilobytes on Linux
+}
+
 // Adds `seconds` to the stage `name` (a per-class run meets each stage once
 // per class), appending it when new.
-void AddStage(ScoreResult* out, const char* name, double seconds) {
-  for (auto& [stage, total] : out->stage_seconds) {
-    if (stage == name) {
-      total += seconds;
+void AddStage(ScoreResult* out, const char* name, double seconds, bool beside = false) {
+  for (ScoreStage& stage : out->stages) {
+    if (stage.name == name) {
+      stage.seconds += seconds;
+      stage.peak_mib = PeakMib();
       return;
     }
   }
-  out->stage_seconds.emplace_back(name, seconds);
+  out->stages.push_back(ScoreStage{name, seconds, PeakMib(), beside});
 }
 
 }  // namespace
@@ -253,19 +263,64 @@ ScoreResult RunScore(const ScoreOptions& options) {
   auto clock = std::chrono::steady_clock::now();
   std::error_code ec;
   const bool yolo_predictions = std::filesystem::is_directory(options.pred_path, ec);
-  // With more than one thread a COCO results file is opened (mapped and
-  // indexed: most of its parse) while the ground truth is read; its walk
-  // needs the ground truth's images and comes after. Errors keep their
-  // order: the ground truth's first.
+  // A COCO results file is parsed in chunks (ResultsParse) that need no
+  // ground truth: with more than one thread, one reads the ground truth and
+  // then joins the others on the chunks. Errors keep their order: the
+  // ground truth's first.
   const int threads = options.evaluation.ResolvedThreads();
-  std::future<std::unique_ptr<JsonInput>> opening;
-  if (!yolo_predictions && threads > 1) {
-    opening = std::async(std::launch::async, [path = options.pred_path] {
-      return std::make_unique<JsonInput>(path, JsonInput::kOwnParser);
-    });
+  std::unique_ptr<ResultsParse> parse;
+  std::exception_ptr pred_error, gt_error;
+  if (!yolo_predictions) {
+    try {
+      parse = std::make_unique<ResultsParse>(options.pred_path);
+    } catch (...) {
+      pred_error = std::current_exception();
+    }
+    AddStage(&out, "map the predictions", Lap(&clock));
   }
-  auto gt_set = std::make_shared<const GroundTruthSet>(ReadGroundTruth(options.gt_path, options.gt_read));
-  out.stage_seconds.emplace_back("read ground truth", Lap(&clock));
+  std::shared_ptr<const GroundTruthSet> gt_set;
+  double gt_seconds = 0;
+  const auto start = std::chrono::steady_clock::now();
+  const auto since_start = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  auto read_gt = [&] {
+    try {
+      gt_set = std::make_shared<const GroundTruthSet>(ReadGroundTruth(options.gt_path, options.gt_read));
+    } catch (...) {
+      gt_error = std::current_exception();
+    }
+    gt_seconds = since_start();
+  };
+  if (parse && threads > 1) {
+    std::vector<double> done(static_cast<size_t>(threads), 0.0);
+    std::vector<std::thread> workers;
+    for (int w = 1; w < threads; ++w) {
+      workers.emplace_back([&, w] {
+        if (w == 1) read_gt();
+        while (parse->ParseNext()) {
+        }
+        done[static_cast<size_t>(w)] = since_start();
+      });
+    }
+    while (parse->ParseNext()) {
+    }
+    done[0] = since_start();
+    for (std::thread& worker : workers) worker.join();
+    AddStage(&out, "read ground truth", gt_seconds);
+    AddStage(&out, "parse predictions", *std::max_element(done.begin(), done.end()), true);
+  } else {
+    read_gt();
+    AddStage(&out, "read ground truth", gt_seconds);
+    if (parse) {
+      while (parse->ParseNext()) {
+      }
+      AddStage(&out, "parse predictions", since_start() - gt_seconds);
+    }
+  }
+  clock = std::chrono::steady_clock::now();
+  if (gt_error) std::rethrow_exception(gt_error);
+  if (pred_error) std::rethrow_exception(pred_error);
   const GroundTruthSet& gt = *gt_set;
   out.notes = gt.notes;
   const bool select = !options.classes.empty() || options.per_class;
@@ -297,13 +352,12 @@ ScoreResult RunScore(const ScoreOptions& options) {
   PredictionSet preds;
   if (yolo_predictions) {
     preds = ReadYoloPredictions(options.pred_path, gt, YoloPredictionReadOptions{options.drop_unknown, names});
-  } else if (opening.valid()) {
-    const std::unique_ptr<JsonInput> input = opening.get();
-    preds = ReadCocoResults(*input, gt, ResultsReadOptions{options.drop_unknown, names});
+    AddStage(&out, "read predictions", Lap(&clock));
   } else {
-    preds = ReadCocoResults(options.pred_path, gt, ResultsReadOptions{options.drop_unknown, names});
+    preds = parse->Resolve(gt, ResultsReadOptions{options.drop_unknown, names});
+    parse.reset();  // the file and its chunks
+    AddStage(&out, "resolve image keys and classes", Lap(&clock));
   }
-  out.stage_seconds.emplace_back("read predictions", Lap(&clock));
   out.num_predictions_read = preds.num_read;
   out.num_predictions_dropped = preds.num_dropped_unknown;
   out.num_predictions = preds.NumBoxes();
@@ -328,7 +382,7 @@ ScoreResult RunScore(const ScoreOptions& options) {
   scored.warnings.insert(scored.warnings.begin(), out.warnings.begin(), out.warnings.end());
   scored.notes.insert(scored.notes.end(), out.notes.begin() + static_cast<std::ptrdiff_t>(gt.notes.size()),
                       out.notes.end());
-  scored.stage_seconds.insert(scored.stage_seconds.begin(), out.stage_seconds.begin(), out.stage_seconds.end());
+  scored.stages.insert(scored.stages.begin(), out.stages.begin(), out.stages.end());
   return scored;
 }
 
@@ -427,8 +481,12 @@ ScoreResult ScoreSets(std::shared_ptr<const GroundTruthSet> gt_set, const Predic
         EvaluationOptions class_evaluation = evaluation;
         class_evaluation.labels = labels;
         auto clock = std::chrono::steady_clock::now();
-        c.images = EvaluateImages(preds, gt, class_evaluation);
-        AddStage(&out, "per-image matching and CD", Lap(&clock));
+        c.images = MatchImages(preds, gt, class_evaluation);
+        AddStage(&out, "per-image matching", Lap(&clock));
+        if (class_evaluation.center_distance_enabled) {
+          MeasureCenterDistances(preds, gt, class_evaluation, &c.images);
+          AddStage(&out, "CD assignment", Lap(&clock));
+        }
         c.result = CombineSplits(c.images, gt, out.splits, class_evaluation);
         AddStage(&out, "combine splits", Lap(&clock));
         if (options.coco_summary) {
@@ -452,8 +510,12 @@ ScoreResult ScoreSets(std::shared_ptr<const GroundTruthSet> gt_set, const Predic
   }
   // Pooled: every box (no class option), or the selected classes as one.
   auto clock = std::chrono::steady_clock::now();
-  out.images = EvaluateImages(preds, gt, evaluation);
-  AddStage(&out, "per-image matching and CD", Lap(&clock));
+  out.images = MatchImages(preds, gt, evaluation);
+  AddStage(&out, "per-image matching", Lap(&clock));
+  if (evaluation.center_distance_enabled) {
+    MeasureCenterDistances(preds, gt, evaluation, &out.images);
+    AddStage(&out, "CD assignment", Lap(&clock));
+  }
   out.result = CombineSplits(out.images, gt, out.splits, evaluation);
   AddStage(&out, "combine splits", Lap(&clock));
   if (options.coco_summary) {

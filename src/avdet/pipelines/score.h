@@ -69,6 +69,19 @@ struct ScoreOptions {
   bool IsValid(std::string* error) const;
 };
 
+// One stage of a score run, for `avdet score --timing`: "map the
+// predictions" (open, map, find the chunks), "read ground truth", "parse
+// predictions" (beside the ground truth with more than one thread),
+// "resolve image keys and classes", then per class (summed over classes)
+// "per-image matching", "CD assignment", "combine splits", and "COCO
+// summary" when asked for.
+struct ScoreStage {
+  std::string name;
+  double seconds = 0;     // wall time
+  double peak_mib = 0;    // the process's peak resident memory by the stage's end (MiB; 0: unknown)
+  bool beside = false;    // ran at the same time as the stage before it
+};
+
 // One class of a per-class run.
 struct ClassScore {
   std::string name;
@@ -100,10 +113,8 @@ struct ScoreResult {
   size_t num_predictions = 0;  // after dropping
   std::vector<std::string> warnings;  // one line each, for stderr
   std::vector<std::string> notes;     // facts about the inputs, one line each
-  // The wall time of each stage in the order run (seconds): "read ground
-  // truth", "read predictions" (parse, image keys, category ids), "per-image
-  // matching and CD", "combine splits", and "COCO summary" when asked for.
-  std::vector<std::pair<std::string, double>> stage_seconds;
+  // Each stage in the order run (ScoreStage).
+  std::vector<ScoreStage> stages;
 };
 
 // Throws InputError for bad input, std::invalid_argument for bad options.
