@@ -30,6 +30,7 @@ add_library(avdet
   avdet/io/npy_writer.cc
   avdet/io/manifest_reader.cc
   avdet/io/mapped_file.cc
+  avdet/io/process_memory.cc
   avdet/io/output_files.cc
   avdet/io/published_results_reader.cc
   avdet/io/splits_reader.cc

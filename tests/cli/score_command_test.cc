@@ -296,8 +296,10 @@ TEST_F(ScoreSplits, BadSplitsFileFails) {
 
 // --threads: the JSON report (every figure, curve and the pooled order
 // behind them) is byte for byte the same for 1, 2 and 3 threads, on every
-// conformance case and on a case large enough that matching is split over
-// three threads (13,000 images).
+// conformance case and on the large case of the benchmarks' shape (50,000
+// images, 100,000 boxes, 200,000 predictions, written with a space after
+// each comma as Python's json writes them, so that the predictions are read
+// in chunks on every thread and matching is split over three).
 TEST(ScoreCommand, EveryThreadCountGivesTheSameReport) {
   ScratchDir dir;
   std::vector<std::pair<std::string, std::string>> cases;  // (gt, pred)
@@ -309,19 +311,19 @@ TEST(ScoreCommand, EveryThreadCountGivesTheSameReport) {
     }
   }
   ASSERT_GE(cases.size(), 20u);
-  // The large case: three boxes an image, six predictions scattered around them.
+  // The large case: two boxes an image, four predictions scattered around them.
   json images = json::array(), annotations = json::array(), preds = json::array();
   uint64_t state = 12345;
   const auto next = [&] {
     state = state * 6364136223846793005ULL + 1442695040888963407ULL;
     return static_cast<double>(state >> 11) * 0x1.0p-53;
   };
-  for (int i = 1; i <= 13000; ++i) {
+  for (int i = 1; i <= 50000; ++i) {
     images.push_back({{"id", i}, {"file_name", "s" + std::to_string(i % 7) + "/img_" + std::to_string(i) + ".jpg"},
                       {"width", 1200}, {"height", 400}});
-    for (int b = 0; b < 3; ++b) {
+    for (int b = 0; b < 2; ++b) {
       const double x = 1100 * next(), y = 350 * next();
-      annotations.push_back({{"id", 3 * i + b}, {"image_id", i}, {"category_id", 1}, {"bbox", {x, y, 60, 30}},
+      annotations.push_back({{"id", 2 * i + b}, {"image_id", i}, {"category_id", 1}, {"bbox", {x, y, 60, 30}},
                              {"area", 1800}, {"iscrowd", 0}});
       for (int k = 0; k < 2; ++k) {
         // Scores on a coarse grid: ties across images, as real exports have.
@@ -333,7 +335,8 @@ TEST(ScoreCommand, EveryThreadCountGivesTheSameReport) {
   }
   const std::string gt = dir.Write("gt.json", json{{"images", images}, {"annotations", annotations},
                                                    {"categories", json::array({{{"id", 1}, {"name", "car"}}})}}.dump());
-  cases.emplace_back(gt, dir.Write("pred.json", preds.dump()));
+  // One element a line: whitespace after each comma lets the reader cut the file.
+  cases.emplace_back(gt, dir.Write("pred.json", preds.dump(0)));
   int total_scored = 0;
   for (const auto& [gt_path, pred_path] : cases) {
     // A case that the default options refuse (a class rule to pass) must be

@@ -1,6 +1,4 @@
 // avdet score: AP and CD of a predictions file against ground truth.
-#include <sys/resource.h>
-
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
@@ -13,6 +11,7 @@
 #include "avdet/cli/commands.h"
 #include "avdet/io/atomic_file.h"
 #include "avdet/io/output_files.h"
+#include "avdet/io/process_memory.h"
 #include "avdet/pipelines/score.h"
 #include "avdet/report/score_report.h"
 
@@ -64,10 +63,7 @@ class PhaseTimer {
       std::fprintf(stderr, "avdet: %-34s %8.1f ms\n", phase, seconds * 1000);
     }
   }
-  static double PeakMib() {
-    struct rusage usage {};
-    return ::getrusage(RUSAGE_SELF, &usage) == 0 ? static_cast<double>(usage.ru_maxrss) / 1024.0 : -1;
-  }
+  static double PeakMib() { return PeakResidentMib(); }
 
   using Clock = std::chrono::steady_clock;
   bool enabled_;

@@ -52,14 +52,10 @@ void GroundTruthSet::Assign(std::vector<ImageInfo> new_images,
 void GroundTruthSet::BuildIndex() {
   dense_ids_.clear();
   sparse_ids_.clear();
-  keys_.clear();
-  keys_.reserve(images_.size());
-  first_duplicate_key_.reset();
+  key_index_ = std::make_unique<KeyIndex>();
   int64_t lo = INT64_MAX, hi = INT64_MIN;
   size_t with_id = 0;
   for (size_t i = 0; i < images_.size(); ++i) {
-    const auto [it, inserted] = keys_.emplace(images_[i].key, i);
-    if (!inserted && !first_duplicate_key_) first_duplicate_key_ = std::pair(it->second, i);
     if (images_[i].id) {
       lo = std::min(lo, *images_[i].id);
       hi = std::max(hi, *images_[i].id);
@@ -95,9 +91,23 @@ std::optional<size_t> GroundTruthSet::FindById(int64_t id) const {
   return it == sparse_ids_.end() ? std::nullopt : std::optional<size_t>(it->second);
 }
 
+const GroundTruthSet::KeyIndex& GroundTruthSet::Keys() const {
+  if (!key_index_) key_index_ = std::make_unique<KeyIndex>();  // a set moved from, then used again
+  KeyIndex& index = *key_index_;
+  std::call_once(index.built, [&] {
+    index.keys.reserve(images_.size());
+    for (size_t i = 0; i < images_.size(); ++i) {
+      const auto [it, inserted] = index.keys.emplace(images_[i].key, i);
+      if (!inserted && !index.first_duplicate) index.first_duplicate = std::pair(it->second, i);
+    }
+  });
+  return index;
+}
+
 std::optional<size_t> GroundTruthSet::FindByKey(std::string_view key) const {
-  const auto it = keys_.find(key);
-  return it == keys_.end() ? std::nullopt : std::optional<size_t>(it->second);
+  const KeyIndex& index = Keys();
+  const auto it = index.keys.find(key);
+  return it == index.keys.end() ? std::nullopt : std::optional<size_t>(it->second);
 }
 
 std::vector<uint32_t> GroupByImage(size_t num_images, std::span<const uint32_t> image_of,

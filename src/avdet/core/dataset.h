@@ -10,6 +10,8 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <span>
 #include <stdexcept>
@@ -100,7 +102,7 @@ class GroundTruthSet {
   // repeat a file_name; see FirstDuplicateKey).
   std::optional<size_t> FindByKey(std::string_view key) const;
   // Two images sharing a key (the first such pair in image order), if any.
-  std::optional<std::pair<size_t, size_t>> FirstDuplicateKey() const { return first_duplicate_key_; }
+  std::optional<std::pair<size_t, size_t>> FirstDuplicateKey() const { return Keys().first_duplicate; }
   // True when at least one image has a COCO id.
   bool HasIds() const { return has_ids_; }
 
@@ -114,8 +116,15 @@ class GroundTruthSet {
   int64_t dense_id_base_ = 0;
   std::vector<int32_t> dense_ids_;  // image index or -1
   std::unordered_map<int64_t, size_t> sparse_ids_;
-  std::unordered_map<std::string_view, size_t> keys_;  // views into images_[].key
-  std::optional<std::pair<size_t, size_t>> first_duplicate_key_;
+  // The images by key, built on the first lookup (most scoring runs find
+  // images by id only), once, whatever the threads.
+  struct KeyIndex {
+    std::once_flag built;
+    std::unordered_map<std::string_view, size_t> keys;  // views into images_[].key
+    std::optional<std::pair<size_t, size_t>> first_duplicate;
+  };
+  const KeyIndex& Keys() const;
+  mutable std::unique_ptr<KeyIndex> key_index_ = std::make_unique<KeyIndex>();
   bool has_ids_ = false;
 };
 

@@ -307,6 +307,8 @@ struct ResultsParse::Chunk {
   // met (read as far as it got) when inside one.
   std::exception_ptr error;
   std::optional<ParsedPrediction> failed;
+  // While an element is read: it (ParseElements' own, for the fault).
+  const ParsedPrediction* current = nullptr;
 };
 
 namespace {
@@ -329,18 +331,21 @@ std::optional<size_t> FindCut(std::string_view text, size_t from, size_t limit) 
   return std::nullopt;
 }
 
-// Walks the top-level array of `input` into `chunk`. A fault throws, with
-// chunk->failed holding the element it met as far as read.
-void ParseElements(JsonInput& input, ResultsParse::Chunk* chunk) {
+// Walks the top-level array of `input` into `chunk`, each element read into
+// *element first. A fault throws, chunk->current (then `element`) holding
+// the element it met as far as read, or null between elements.
+void ParseElements(JsonInput& input, ResultsParse::Chunk* chunk, ParsedPrediction* element) {
   const JsonPath root;
   od::array array = input.RootArray();
   // Not reserved: an upper bound (one element per 40 bytes, the shortest)
   // is four times what a results file holds, and on huge pages the system
   // would commit the untouched rest of a chunk's reservation too.
+  chunk->predictions.reserve(input.text_size() / 100 + 16);  // a first guess: vectors grow
+  ParsedPrediction& p = *element;
   ForEachElement(input, array, root, [&](od::value e, const JsonPath& where) {
-    ParsedPrediction p;
+    p = ParsedPrediction{};
+    chunk->current = &p;  // the element a fault meets, as far as read
     bool has_bbox = false, has_score = false, has_image = false;
-    chunk->failed = p;  // the element a fault meets, as far as read
     ForEachMember(input, input.Object(e, where), where,
                   [&](std::string_view k, od::value v, const JsonPath& w) {
                     if (k == "image_id") {
@@ -357,7 +362,6 @@ void ParseElements(JsonInput& input, ResultsParse::Chunk* chunk) {
                       } else {
                         input.Fail(w, "expected an integer id or a string key");
                       }
-                      chunk->failed = p;
                     } else if (k == "bbox") {
                       p.box = ReadCocoBox(input, v, w);
                       has_bbox = true;
@@ -379,9 +383,8 @@ void ParseElements(JsonInput& input, ResultsParse::Chunk* chunk) {
     if (!has_bbox) input.Fail(where, "missing required field \"bbox\"");
     if (!has_score) input.Fail(where, "missing required field \"score\"");
     chunk->predictions.push_back(p);
-    chunk->failed.reset();
+    chunk->current = nullptr;
   });
-  chunk->failed.reset();
   input.ExpectEnd();
 }
 
@@ -426,12 +429,13 @@ void ResultsParse::ParseChunk(Chunk* chunk) {
     const size_t readable = file_->size() - chunk->begin + simdjson::SIMDJSON_PADDING;
     JsonInput input(path_, simdjson::padded_string_view(file_->data() + chunk->begin, chunk->end - chunk->begin,
                                                         readable));
-    ParseElements(input, chunk);
+    ParsedPrediction element;
+    ParseElements(input, chunk, &element);
     chunk->ok = true;
   } catch (...) {
     chunk->ok = false;  // read again whole, in Resolve
   }
-  chunk->failed.reset();
+  chunk->current = nullptr;
   // The text is read: let its pages go (not those of the cuts' bytes).
   file_->Release(chunk->begin + 1, chunk->end - 1);
 }
@@ -454,11 +458,13 @@ PredictionSet ResultsParse::Resolve(const GroundTruthSet& gt, const ResultsReadO
     overwritten_.clear();
     auto whole = std::make_unique<Chunk>();
     whole->end = file_->size();
+    ParsedPrediction at_fault;
     try {
       JsonInput input(path_, file_->padded());
-      ParseElements(input, whole.get());
+      ParseElements(input, whole.get(), &at_fault);
     } catch (...) {
       whole->error = std::current_exception();
+      if (whole->current) whole->failed = at_fault;
     }
     chunks_.clear();
     chunks_.push_back(std::move(whole));

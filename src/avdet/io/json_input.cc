@@ -92,7 +92,7 @@ std::string JsonInput::DescribeType(simdjson::ondemand::value v) {
   return "an unknown value";
 }
 
-simdjson::ondemand::object JsonInput::Object(simdjson::ondemand::value v, const JsonPath& where) {
+simdjson::ondemand::object JsonInput::ObjectFault(simdjson::ondemand::value v, const JsonPath& where) {
   simdjson::ondemand::object o;
   const auto error = v.get_object().get(o);
   if (error == simdjson::INCORRECT_TYPE) Fail(where, "expected an object, found " + DescribeType(v));
@@ -100,7 +100,7 @@ simdjson::ondemand::object JsonInput::Object(simdjson::ondemand::value v, const 
   return o;
 }
 
-simdjson::ondemand::array JsonInput::Array(simdjson::ondemand::value v, const JsonPath& where) {
+simdjson::ondemand::array JsonInput::ArrayFault(simdjson::ondemand::value v, const JsonPath& where) {
   simdjson::ondemand::array a;
   const auto error = v.get_array().get(a);
   if (error == simdjson::INCORRECT_TYPE) Fail(where, "expected an array, found " + DescribeType(v));
@@ -108,7 +108,7 @@ simdjson::ondemand::array JsonInput::Array(simdjson::ondemand::value v, const Js
   return a;
 }
 
-std::string_view JsonInput::String(simdjson::ondemand::value v, const JsonPath& where) {
+std::string_view JsonInput::StringFault(simdjson::ondemand::value v, const JsonPath& where) {
   std::string_view s;
   const auto error = v.get_string().get(s);
   if (error == simdjson::INCORRECT_TYPE) Fail(where, "expected a string, found " + DescribeType(v));
@@ -116,7 +116,7 @@ std::string_view JsonInput::String(simdjson::ondemand::value v, const JsonPath& 
   return s;
 }
 
-int64_t JsonInput::Integer(simdjson::ondemand::value v, const JsonPath& where) {
+int64_t JsonInput::IntegerFault(simdjson::ondemand::value v, const JsonPath& where) {
   int64_t i;
   auto error = v.get_int64().get(i);
   if (!error) return i;
@@ -139,7 +139,7 @@ int64_t JsonInput::Integer(simdjson::ondemand::value v, const JsonPath& where) {
   Fail(error, where, "an integer");
 }
 
-double JsonInput::Number(simdjson::ondemand::value v, const JsonPath& where) {
+double JsonInput::NumberFault(simdjson::ondemand::value v, const JsonPath& where) {
   double d;
   const auto error = v.get_double().get(d);
   if (error == simdjson::INCORRECT_TYPE) Fail(where, "expected a number, found " + DescribeType(v));

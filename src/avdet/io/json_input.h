@@ -62,11 +62,37 @@ class JsonInput {
   [[noreturn]] void Fail(simdjson::error_code error, const JsonPath& where,
                          std::string_view expected);
 
-  simdjson::ondemand::object Object(simdjson::ondemand::value v, const JsonPath& where);
-  simdjson::ondemand::array Array(simdjson::ondemand::value v, const JsonPath& where);
-  std::string_view String(simdjson::ondemand::value v, const JsonPath& where);
-  int64_t Integer(simdjson::ondemand::value v, const JsonPath& where);
-  double Number(simdjson::ondemand::value v, const JsonPath& where);  // finite
+  // The typed getters: the common case inline (a reader calls them once
+  // per value), the faults out of line. A failed get leaves the value where
+  // it was, so the out-of-line half reads it again to describe it.
+  simdjson::ondemand::object Object(simdjson::ondemand::value v, const JsonPath& where) {
+    simdjson::ondemand::object o;
+    if (v.get_object().get(o) == simdjson::SUCCESS) [[likely]] return o;
+    return ObjectFault(v, where);
+  }
+  simdjson::ondemand::array Array(simdjson::ondemand::value v, const JsonPath& where) {
+    simdjson::ondemand::array a;
+    if (v.get_array().get(a) == simdjson::SUCCESS) [[likely]] return a;
+    return ArrayFault(v, where);
+  }
+  std::string_view String(simdjson::ondemand::value v, const JsonPath& where) {
+    std::string_view s;
+    if (v.get_string().get(s) == simdjson::SUCCESS) [[likely]] return s;
+    return StringFault(v, where);
+  }
+  int64_t Integer(simdjson::ondemand::value v, const JsonPath& where) {
+    int64_t i;
+    if (v.get_int64().get(i) == simdjson::SUCCESS) [[likely]] return i;
+    return IntegerFault(v, where);
+  }
+  double Number(simdjson::ondemand::value v, const JsonPath& where) {  // finite
+    double d;
+    if (v.get_double().get(d) == simdjson::SUCCESS) [[likely]] {
+      if (d - d == 0) [[likely]] return d;  // d - d is NaN for an infinity or a NaN
+      Fail(where, "expected a finite number");
+    }
+    return NumberFault(v, where);
+  }
 
   // Lets the system reclaim the pages of a mapped file that the walk has
   // passed (they read back from the file if a message needs them).
@@ -79,6 +105,11 @@ class JsonInput {
 
  private:
   std::string DescribeType(simdjson::ondemand::value v);
+  simdjson::ondemand::object ObjectFault(simdjson::ondemand::value v, const JsonPath& where);
+  simdjson::ondemand::array ArrayFault(simdjson::ondemand::value v, const JsonPath& where);
+  std::string_view StringFault(simdjson::ondemand::value v, const JsonPath& where);
+  int64_t IntegerFault(simdjson::ondemand::value v, const JsonPath& where);
+  double NumberFault(simdjson::ondemand::value v, const JsonPath& where);
 
   void Start(simdjson::ondemand::parser& parser, simdjson::padded_string_view text);
 

@@ -38,7 +38,7 @@ double NumpyPairwiseSum(const double* a, size_t n) {
 
 double NumpySum(std::span<const double> values) { return NumpyPairwiseSum(values.data(), values.size()); }
 
-std::vector<uint32_t> PooledOrder(const MatchTable& table, Protocol protocol) {
+std::vector<uint32_t> PooledOrder(const MatchTable& table, Protocol protocol, int threads) {
   struct Key {
     double score;
     uint32_t tie;
@@ -50,11 +50,24 @@ std::vector<uint32_t> PooledOrder(const MatchTable& table, Protocol protocol) {
     const uint32_t index = static_cast<uint32_t>(k);
     keys[k] = Key{table.Score(k), protocol == Protocol::kCoco ? index : table.FileOrder(k), index};
   }
-  // Keys are unique, so an unstable sort gives the stable sort's order.
-  std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
+  const auto before = [](const Key& a, const Key& b) {
     return a.score > b.score || (a.score == b.score && a.tie < b.tie);
-  });
+  };
+  // Keys are unique, so an unstable sort gives the stable sort's order, and
+  // so does sorting two halves at once and merging them: the order never
+  // depends on the threads.
   std::vector<uint32_t> order(n);
+  if (threads > 1 && n >= 65536) {
+    const auto middle = keys.begin() + static_cast<std::ptrdiff_t>(n / 2);
+    std::thread half([&] { std::sort(middle, keys.end(), before); });
+    std::sort(keys.begin(), middle, before);
+    half.join();
+    std::vector<Key> merged(n);
+    std::merge(keys.begin(), middle, middle, keys.end(), merged.begin(), before);
+    for (size_t k = 0; k < n; ++k) order[k] = merged[k].index;
+    return order;
+  }
+  std::sort(keys.begin(), keys.end(), before);
   for (size_t k = 0; k < n; ++k) order[k] = keys[k].index;
   return order;
 }
@@ -137,18 +150,21 @@ struct ApWorkspace {
 };
 
 // AP at the table's threshold `t` over `order` (the split's predictions in
-// pooled order).
-ApResult ThresholdAp(const MatchTable& table, std::span<const uint32_t> order, int64_t num_positives, size_t t,
-                     double threshold, const AveragePrecisionOptions& options, ApWorkspace* work) {
+// pooled order, `scores` their scores in that order).
+ApResult ThresholdAp(const MatchTable& table, std::span<const uint32_t> order, std::span<const double> scores,
+                     int64_t num_positives, size_t t, double threshold, const AveragePrecisionOptions& options,
+                     ApWorkspace* work) {
   std::vector<double>& recall = work->recall;
   std::vector<double>& precision = work->precision;
   std::vector<double>& score = work->score;
   recall.clear();
   precision.clear();
   score.clear();
-  recall.reserve(order.size());
-  precision.reserve(order.size());
-  score.reserve(order.size());
+  if (num_positives > 0) {
+    recall.reserve(order.size());
+    precision.reserve(order.size());
+    if (options.keep_curve) score.reserve(order.size());
+  }
   ApResult result;
   result.iou_threshold = threshold;
   result.num_positives = num_positives;
@@ -157,9 +173,8 @@ ApResult ThresholdAp(const MatchTable& table, std::span<const uint32_t> order, i
   BestF1 best;
   bool have_best = false;
   for (size_t q = 0; q < order.size(); ++q) {
-    const uint32_t k = order[q];
-    const MatchOutcome outcome = table.Outcome(t, k);
-    const double s = table.Score(k);
+    const MatchOutcome outcome = table.Outcome(t, order[q]);
+    const double s = scores[q];
     if (outcome == MatchOutcome::kIgnored) {
       ++result.ignored;
     } else {
@@ -169,10 +184,10 @@ ApResult ThresholdAp(const MatchTable& table, std::span<const uint32_t> order, i
         const double p = ProtocolPrecision(static_cast<double>(tp), static_cast<double>(fp), options.protocol);
         recall.push_back(r);
         precision.push_back(p);
-        score.push_back(s);
+        if (options.keep_curve) score.push_back(s);
       }
     }
-    const bool end_of_tie = q + 1 == order.size() || table.Score(order[q + 1]) != s;
+    const bool end_of_tie = q + 1 == order.size() || scores[q + 1] != s;
     if (num_positives > 0 && end_of_tie && tp > 0) {
       const double r = static_cast<double>(tp) / static_cast<double>(num_positives);
       const double p = static_cast<double>(tp) / static_cast<double>(tp + fp);
@@ -213,7 +228,8 @@ std::vector<ApResult> ComputeAveragePrecision(const MatchTable& table,
   for (size_t i = 0; i < table.NumImages(); ++i) {
     if (all || in_split[i]) num_positives += table.NumPositives(i);
   }
-  // The split's predictions in pooled order.
+  // The split's predictions in pooled order, and their scores (read once
+  // for every threshold).
   std::vector<uint32_t> subset;
   if (!all) {
     subset.reserve(pooled.size());
@@ -222,6 +238,8 @@ std::vector<ApResult> ComputeAveragePrecision(const MatchTable& table,
     }
   }
   const std::span<const uint32_t> order = all ? pooled : std::span<const uint32_t>(subset);
+  std::vector<double> scores(order.size());
+  for (size_t q = 0; q < order.size(); ++q) scores[q] = table.Score(order[q]);
 
   // Each threshold on its own: with options.threads > 1 they run at once
   // (each writes its own result; the figures do not depend on the count).
@@ -231,7 +249,7 @@ std::vector<ApResult> ComputeAveragePrecision(const MatchTable& table,
   const auto share = [&](size_t w) {
     ApWorkspace work;
     for (size_t t = w; t < thresholds.size(); t += threads) {
-      results[t] = ThresholdAp(table, order, num_positives, t, thresholds[t], options, &work);
+      results[t] = ThresholdAp(table, order, scores, num_positives, t, thresholds[t], options, &work);
     }
   };
   std::vector<std::thread> workers;

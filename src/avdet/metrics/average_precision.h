@@ -81,8 +81,9 @@ struct AveragePrecisionOptions {
 // indices: descending score; ties by flat index (image order, then each
 // image's order) for coco, by results-file order for voc and voc11. The
 // order of any subset of images is the induced order, so one sort serves
-// every split.
-std::vector<uint32_t> PooledOrder(const MatchTable& table, Protocol protocol);
+// every split. With threads > 1 a large table is sorted in two halves at
+// once and merged (the same order).
+std::vector<uint32_t> PooledOrder(const MatchTable& table, Protocol protocol, int threads = 1);
 
 // One ApResult per threshold of `table`, over the images with
 // in_split[image] true (all images when in_split is empty); `pooled` is

@@ -221,7 +221,7 @@ EvaluationResult CombineSplits(const ImageEvaluations& images, const GroundTruth
                                const std::vector<Split>& splits, const EvaluationOptions& options) {
   EvaluationResult result;
   result.options = options;
-  const std::vector<uint32_t> pooled = PooledOrder(images.matches, options.protocol);
+  const std::vector<uint32_t> pooled = PooledOrder(images.matches, options.protocol, options.ResolvedThreads());
   AveragePrecisionOptions ap_options;
   ap_options.protocol = options.protocol;
   ap_options.keep_curve = options.keep_curves;
@@ -243,8 +243,11 @@ EvaluationResult CombineSplits(const ImageEvaluations& images, const GroundTruth
       split_result.num_predictions += images.num_predictions[i];
       if (!images.center_distance.empty()) distances.push_back(&images.center_distance[i]);
     }
-    split_result.ap =
-        ComputeAveragePrecision(images.matches, pooled, in_split, options.iou_thresholds, ap_options);
+    // A split of every image needs no selection.
+    const std::vector<bool> every;
+    const bool every_image = split_result.num_images == static_cast<int64_t>(gt.NumImages());
+    split_result.ap = ComputeAveragePrecision(images.matches, pooled, every_image ? every : in_split,
+                                              options.iou_thresholds, ap_options);
     if (!images.center_distance.empty()) {
       split_result.center_distance = CombineCenterDistance(distances, options.center_distance);
     } else {

@@ -11,11 +11,10 @@
 #include <stdexcept>
 #include <thread>
 
-#include <sys/resource.h>
-
 #include "avdet/core/error.h"
 #include "avdet/io/categories.h"
 #include "avdet/io/coco_reader.h"
+#include "avdet/io/process_memory.h"
 #include "avdet/io/splits_reader.h"
 #include "avdet/io/yolo_predictions.h"
 #include "avdet/metrics/average_precision.h"
@@ -234,24 +233,17 @@ double Lap(std::chrono::steady_clock::time_point* start) {
   return s;
 }
 
-// The process's peak resident memory so far, in MiB (0 when unknown).
-double PeakMib() {
-  struct rusage usage {};
-  if (::getrusage(RUSAGE_SELF, &usage) != 0) return 0;
-  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // kilobytes on Linux
-}
-
 // Adds `seconds` to the stage `name` (a per-class run meets each stage once
 // per class), appending it when new.
 void AddStage(ScoreResult* out, const char* name, double seconds, bool beside = false) {
   for (ScoreStage& stage : out->stages) {
     if (stage.name == name) {
       stage.seconds += seconds;
-      stage.peak_mib = PeakMib();
+      stage.peak_mib = PeakResidentMib();
       return;
     }
   }
-  out->stages.push_back(ScoreStage{name, seconds, PeakMib(), beside});
+  out->stages.push_back(ScoreStage{name, seconds, PeakResidentMib(), beside});
 }
 
 }  // namespace
