@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 #include "avdet/io/coco_reader.h"
@@ -48,6 +49,96 @@ void BM_Evaluate(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(Evaluate(preds, gt, splits, options));
   state.SetItemsProcessed(state.iterations() * preds.NumBoxes());
 }
+
+// The stages of `avdet score` apart, on the 50,000-image case, per thread
+// count (the figures never depend on it): the results file parsed in chunks
+// (ResultsParse) with no ground truth, its image keys and classes resolved,
+// the per-image matching, CD's assignment, and the combine step.
+void BM_StageParseResults(benchmark::State& state) {
+  const std::string path = CaseDir(50000) + "/pred.json";
+  const int threads = static_cast<int>(state.range(0));
+  for (auto _ : state) {
+    ResultsParse parse(path);
+    std::vector<std::thread> workers;
+    for (int t = 1; t < threads; ++t) {
+      workers.emplace_back([&] {
+        while (parse.ParseNext()) {
+        }
+      });
+    }
+    while (parse.ParseNext()) {
+    }
+    for (std::thread& w : workers) w.join();
+    benchmark::DoNotOptimize(parse.NumChunks());
+  }
+  state.SetBytesProcessed(state.iterations() * std::filesystem::file_size(path));
+}
+
+void BM_StageResolveResults(benchmark::State& state) {
+  const std::string dir = CaseDir(50000);
+  const GroundTruthSet gt = ReadCocoGroundTruth(dir + "/gt.json");
+  for (auto _ : state) {
+    state.PauseTiming();
+    ResultsParse parse(dir + "/pred.json");
+    while (parse.ParseNext()) {
+    }
+    state.ResumeTiming();
+    benchmark::DoNotOptimize(parse.Resolve(gt));
+  }
+}
+
+struct StageCase {
+  GroundTruthSet gt;
+  PredictionSet preds;
+  EvaluationOptions options;
+};
+
+const StageCase& Stages() {
+  static const StageCase c = [] {
+    StageCase s;
+    s.gt = ReadCocoGroundTruth(CaseDir(50000) + "/gt.json");
+    s.preds = ReadCocoResults(CaseDir(50000) + "/pred.json", s.gt);
+    s.options.keep_curves = false;
+    return s;
+  }();
+  return c;
+}
+
+void BM_StageMatching(benchmark::State& state) {
+  const StageCase& c = Stages();
+  EvaluationOptions options = c.options;
+  options.num_threads = static_cast<int>(state.range(0));
+  for (auto _ : state) benchmark::DoNotOptimize(MatchImages(c.preds, c.gt, options));
+  state.SetItemsProcessed(state.iterations() * c.preds.NumBoxes());
+}
+
+void BM_StageCenterDistance(benchmark::State& state) {
+  const StageCase& c = Stages();
+  EvaluationOptions options = c.options;
+  options.num_threads = static_cast<int>(state.range(0));
+  ImageEvaluations images = MatchImages(c.preds, c.gt, options);
+  for (auto _ : state) {
+    MeasureCenterDistances(c.preds, c.gt, options, &images);
+    benchmark::DoNotOptimize(images.center_distance.data());
+  }
+  state.SetItemsProcessed(state.iterations() * c.gt.NumImages());
+}
+
+void BM_StageCombine(benchmark::State& state) {
+  const StageCase& c = Stages();
+  EvaluationOptions options = c.options;
+  options.num_threads = static_cast<int>(state.range(0));
+  const ImageEvaluations images = EvaluateImages(c.preds, c.gt, options);
+  const std::vector<Split> splits = {FullSplit()};
+  for (auto _ : state) benchmark::DoNotOptimize(CombineSplits(images, c.gt, splits, options));
+  state.SetItemsProcessed(state.iterations() * c.preds.NumBoxes());
+}
+
+BENCHMARK(BM_StageParseResults)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_StageResolveResults)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StageMatching)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_StageCenterDistance)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_StageCombine)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The parser choice, measured on the results file: nlohmann-json's DOM,
 // simdjson's DOM, and simdjson On Demand reading every number (what

@@ -418,6 +418,7 @@ ResultsParse::ResultsParse(std::string path, size_t chunk_bytes)
     chunk->begin = begin;
     chunk->end = k < cuts.size() ? cuts[k] + 1 : text.size();
     begin = chunk->end;
+    max_chunk_ = std::max(max_chunk_, chunk->end - chunk->begin);
     chunks_.push_back(std::move(chunk));
   }
 }
@@ -426,6 +427,7 @@ ResultsParse::~ResultsParse() = default;
 
 void ResultsParse::ParseChunk(Chunk* chunk) {
   try {
+    ReserveThreadParser(max_chunk_);
     const size_t readable = file_->size() - chunk->begin + simdjson::SIMDJSON_PADDING;
     JsonInput input(path_, simdjson::padded_string_view(file_->data() + chunk->begin, chunk->end - chunk->begin,
                                                         readable));

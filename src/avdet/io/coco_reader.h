@@ -99,6 +99,7 @@ class ResultsParse {
   std::unique_ptr<MappedFile> file_;
   std::vector<std::unique_ptr<Chunk>> chunks_;
   std::vector<std::pair<size_t, char>> overwritten_;  // the cuts' bytes as in the file
+  size_t max_chunk_ = 0;  // bytes of the longest chunk
   std::atomic<size_t> next_{0};
 };
 

@@ -32,6 +32,13 @@ simdjson::ondemand::parser& ThreadParser() {
 }
 }  // namespace
 
+void ReserveThreadParser(size_t bytes) {
+  simdjson::ondemand::parser& parser = ThreadParser();
+  if (parser.capacity() >= bytes) return;
+  const simdjson::error_code error = parser.allocate(bytes);
+  static_cast<void>(error);  // on failure iterate() allocates again and reports it
+}
+
 JsonInput::JsonInput(std::string path) : path_(std::move(path)), file_(std::make_unique<MappedFile>(path_)) {
   text_ = file_->view();
   Start(ThreadParser(), file_->padded());

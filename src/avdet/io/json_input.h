@@ -39,6 +39,11 @@ struct JsonPath {
   std::string ToString() const;  // "$" for the root
 };
 
+// Makes this thread's parser ready for texts of up to `bytes` at once, so
+// that a run of inputs of about that size (the chunks of one file) allocates
+// its buffers once rather than each time one is a little larger.
+void ReserveThreadParser(size_t bytes);
+
 class JsonInput {
  public:
   // Maps `path` and starts the walk (simdjson's index of the whole text);
@@ -65,27 +70,27 @@ class JsonInput {
   // The typed getters: the common case inline (a reader calls them once
   // per value), the faults out of line. A failed get leaves the value where
   // it was, so the out-of-line half reads it again to describe it.
-  simdjson::ondemand::object Object(simdjson::ondemand::value v, const JsonPath& where) {
+  [[gnu::always_inline]] simdjson::ondemand::object Object(simdjson::ondemand::value v, const JsonPath& where) {
     simdjson::ondemand::object o;
     if (v.get_object().get(o) == simdjson::SUCCESS) [[likely]] return o;
     return ObjectFault(v, where);
   }
-  simdjson::ondemand::array Array(simdjson::ondemand::value v, const JsonPath& where) {
+  [[gnu::always_inline]] simdjson::ondemand::array Array(simdjson::ondemand::value v, const JsonPath& where) {
     simdjson::ondemand::array a;
     if (v.get_array().get(a) == simdjson::SUCCESS) [[likely]] return a;
     return ArrayFault(v, where);
   }
-  std::string_view String(simdjson::ondemand::value v, const JsonPath& where) {
+  [[gnu::always_inline]] std::string_view String(simdjson::ondemand::value v, const JsonPath& where) {
     std::string_view s;
     if (v.get_string().get(s) == simdjson::SUCCESS) [[likely]] return s;
     return StringFault(v, where);
   }
-  int64_t Integer(simdjson::ondemand::value v, const JsonPath& where) {
+  [[gnu::always_inline]] int64_t Integer(simdjson::ondemand::value v, const JsonPath& where) {
     int64_t i;
     if (v.get_int64().get(i) == simdjson::SUCCESS) [[likely]] return i;
     return IntegerFault(v, where);
   }
-  double Number(simdjson::ondemand::value v, const JsonPath& where) {  // finite
+  [[gnu::always_inline]] double Number(simdjson::ondemand::value v, const JsonPath& where) {  // finite
     double d;
     if (v.get_double().get(d) == simdjson::SUCCESS) [[likely]] {
       if (d - d == 0) [[likely]] return d;  // d - d is NaN for an infinity or a NaN

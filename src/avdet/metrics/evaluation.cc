@@ -88,12 +88,22 @@ void EvaluateRange(const PredictionSet& preds, const GroundTruthSet& gt,
       match_gts = ranged_gts;
     }
 
-    // Evaluation order: stable sort by descending score, then maxDets.
+    // Evaluation order: stable sort by descending score, then maxDets. An
+    // image's few predictions are sorted by insertion (stable, and without
+    // the buffer std::stable_sort allocates), many by std::stable_sort.
     order.resize(image_preds.size());
     std::iota(order.begin(), order.end(), 0u);
-    std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
-      return image_preds[a].score > image_preds[b].score;
-    });
+    const auto higher = [&](uint32_t a, uint32_t b) { return image_preds[a].score > image_preds[b].score; };
+    if (order.size() <= 16) {
+      for (size_t k = 1; k < order.size(); ++k) {
+        const uint32_t item = order[k];
+        size_t j = k;
+        for (; j > 0 && higher(item, order[j - 1]); --j) order[j] = order[j - 1];
+        order[j] = item;
+      }
+    } else {
+      std::stable_sort(order.begin(), order.end(), higher);
+    }
     order.resize(KeptPredictions(image_preds.size(), options));
     sorted.clear();
     scores.clear();

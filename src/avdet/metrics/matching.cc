@@ -86,16 +86,21 @@ void MatchCoco(const Matrix& iou, std::span<const Detection> preds,
   const size_t num_gts = gts.size();
   outcomes->assign(thresholds.size() * num_preds, MatchOutcome::kFalsePositive);
 
-  // Visit ground truths non-ignored first, keeping file order within each group.
-  std::vector<size_t> gt_order(num_gts);
-  std::iota(gt_order.begin(), gt_order.end(), size_t{0});
-  std::stable_sort(gt_order.begin(), gt_order.end(), [&](size_t a, size_t b) {
-    return !gts[a].ignore && gts[b].ignore;
-  });
-
-  std::vector<bool> gt_taken(num_gts);
+  // Visit ground truths non-ignored first, keeping file order within each
+  // group (a stable partition), in arrays each thread keeps from image to
+  // image.
+  thread_local std::vector<size_t> gt_order;
+  thread_local std::vector<char> gt_taken;
+  gt_order.clear();
+  for (size_t g = 0; g < num_gts; ++g) {
+    if (!gts[g].ignore) gt_order.push_back(g);
+  }
+  for (size_t g = 0; g < num_gts; ++g) {
+    if (gts[g].ignore) gt_order.push_back(g);
+  }
+  gt_taken.resize(num_gts);
   for (size_t t = 0; t < thresholds.size(); ++t) {
-    std::fill(gt_taken.begin(), gt_taken.end(), false);
+    std::fill(gt_taken.begin(), gt_taken.end(), char{0});
     for (size_t d = 0; d < num_preds; ++d) {
       double best = std::min(thresholds[t], 1.0 - 1e-10);
       long match = -1;  // position in gt_order
@@ -110,7 +115,7 @@ void MatchCoco(const Matrix& iou, std::span<const Detection> preds,
       MatchOutcome& outcome = (*outcomes)[t * num_preds + d];
       if (match > -1) {
         const size_t g = gt_order[match];
-        gt_taken[g] = true;
+        gt_taken[g] = 1;
         outcome = gts[g].ignore ? MatchOutcome::kIgnored : MatchOutcome::kTruePositive;
       } else {
         const double area = preds[d].box.Area();
