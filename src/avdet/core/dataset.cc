@@ -110,11 +110,16 @@ std::optional<size_t> GroundTruthSet::FindByKey(std::string_view key) const {
   return it == index.keys.end() ? std::nullopt : std::optional<size_t>(it->second);
 }
 
-std::vector<uint32_t> GroupByImage(size_t num_images, std::span<const uint32_t> image_of,
-                                   std::vector<uint32_t>* slot_source) {
+std::vector<uint32_t> ImageOffsets(size_t num_images, std::span<const uint32_t> image_of) {
   std::vector<uint32_t> offsets(num_images + 1, 0);
   for (uint32_t image : image_of) ++offsets[image + 1];
   for (size_t i = 0; i < num_images; ++i) offsets[i + 1] += offsets[i];
+  return offsets;
+}
+
+std::vector<uint32_t> GroupByImage(size_t num_images, std::span<const uint32_t> image_of,
+                                   std::vector<uint32_t>* slot_source) {
+  std::vector<uint32_t> offsets = ImageOffsets(num_images, image_of);
   std::vector<uint32_t> next(offsets.begin(), offsets.end() - 1);
   slot_source->resize(image_of.size());
   for (size_t k = 0; k < image_of.size(); ++k) {

@@ -46,6 +46,8 @@ std::string SceneOfKey(std::string_view key);
 // and fills slot_source[slot] = k for the item k placed in each slot.
 std::vector<uint32_t> GroupByImage(size_t num_images, std::span<const uint32_t> image_of,
                                    std::vector<uint32_t>* slot_source);
+// Its offsets alone: where each image's items begin, and the total last.
+std::vector<uint32_t> ImageOffsets(size_t num_images, std::span<const uint32_t> image_of);
 
 // Where the ground truth came from.
 enum class GroundTruthSource { kVoc, kCoco, kYolo };
@@ -86,10 +88,12 @@ class GroundTruthSet {
   // [0, image_of.size()).
   template <typename BoxAt>
   void SetBoxesBy(std::span<const uint32_t> image_of, BoxAt&& box_at) {
-    std::vector<uint32_t> source;
-    offsets_ = GroupByImage(images_.size(), image_of, &source);
+    // A counting sort that reads the boxes in order and writes each in its
+    // image's next slot (reads in order cost less than writes in order).
+    offsets_ = ImageOffsets(images_.size(), image_of);
+    std::vector<uint32_t> next(offsets_.begin(), offsets_.end() - 1);
     boxes_.resize(image_of.size());
-    for (size_t slot = 0; slot < source.size(); ++slot) boxes_[slot] = box_at(source[slot]);
+    for (size_t k = 0; k < image_of.size(); ++k) boxes_[next[image_of[k]]++] = box_at(static_cast<uint32_t>(k));
   }
 
   std::span<const Detection> BoxesOf(size_t image) const {
@@ -155,12 +159,14 @@ class PredictionSet {
     if (!file_position.empty() && file_position.size() != image_of.size()) {
       throw std::invalid_argument("PredictionSet::Assign: sizes differ");
     }
-    offsets_ = GroupByImage(num_images, image_of, &file_order_);
+    offsets_ = ImageOffsets(num_images, image_of);
+    std::vector<uint32_t> next(offsets_.begin(), offsets_.end() - 1);
     boxes_.resize(image_of.size());
-    for (size_t slot = 0; slot < file_order_.size(); ++slot) {
-      const uint32_t k = file_order_[slot];
-      boxes_[slot] = box_at(k);
-      if (!file_position.empty()) file_order_[slot] = file_position[k];
+    file_order_.resize(image_of.size());
+    for (size_t k = 0; k < image_of.size(); ++k) {
+      const uint32_t slot = next[image_of[k]]++;
+      boxes_[slot] = box_at(static_cast<uint32_t>(k));
+      file_order_[slot] = file_position.empty() ? static_cast<uint32_t>(k) : file_position[k];
     }
   }
 

@@ -492,7 +492,10 @@ PredictionSet ResultsParse::Resolve(const GroundTruthSet& gt, const ResultsReadO
   auto find_image = [&](const Chunk& chunk, const ParsedPrediction& p, int64_t index, std::string* unknown) {
     std::optional<size_t> image;
     const auto where = [&] { return root.Index(index).Field("image_id").ToString(); };
-    if (p.flags & ParsedPrediction::kNumericId) {
+    if ((p.flags & ParsedPrediction::kNumericId) && gt.HasIds()) {
+      image = gt.FindById(p.image);  // rule 1, as resolver.ById reads it, without building its message
+      if (!image && unknown) *unknown = "image id " + std::to_string(p.image);
+    } else if (p.flags & ParsedPrediction::kNumericId) {
       image = resolver.ById(p.image, path, where);
       if (!image && unknown) *unknown = "image id " + std::to_string(p.image);
     } else if (p.flags & ParsedPrediction::kStringKey) {
@@ -503,6 +506,9 @@ PredictionSet ResultsParse::Resolve(const GroundTruthSet& gt, const ResultsReadO
     return image;
   };
 
+  bool have_last_category = false;
+  int64_t last_category = 0;
+  int32_t last_label = kNoLabel;
   int64_t index = 0;
   for (const auto& chunk_ptr : chunks_) {
     const Chunk& chunk = *chunk_ptr;
@@ -516,7 +522,9 @@ PredictionSet ResultsParse::Resolve(const GroundTruthSet& gt, const ResultsReadO
                                [&] { return where.Field("file_name").ToString(); });
       }
       int32_t label_of = kNoLabel;
-      if (p.flags & ParsedPrediction::kCategory) {
+      if ((p.flags & ParsedPrediction::kCategory) && have_last_category && p.category == last_category) {
+        label_of = last_label;  // most files hold a class or a few, runs of each
+      } else if (p.flags & ParsedPrediction::kCategory) {
         const std::optional<int32_t> label = labels.ForId(p.category);
         if (!label) {
           std::vector<int64_t> ids = ResultsCategoryIds(path);
@@ -528,6 +536,9 @@ PredictionSet ResultsParse::Resolve(const GroundTruthSet& gt, const ResultsReadO
                                (hint.empty() ? "" : "; " + hint));
         }
         label_of = *label;
+        have_last_category = true;
+        last_category = p.category;
+        last_label = label_of;
       }
       if (!image) {
         if (!options.drop_unknown_images) {
