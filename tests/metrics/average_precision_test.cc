@@ -5,6 +5,10 @@
 #include <nlohmann/json.hpp>
 
 #include <fstream>
+#include <random>
+#include <numeric>
+#include <cmath>
+#include <algorithm>
 
 #include "test_util.h"
 
@@ -187,6 +191,58 @@ TEST(AveragePrecision, SplitsSelectImagesFromOneSort) {
       *ComputeAveragePrecision(table, pooled, {true, false}, thresholds, options)[0].ap, 1.0);
   EXPECT_DOUBLE_EQ(
       *ComputeAveragePrecision(table, pooled, {false, true}, thresholds, options)[0].ap, 0.0);
+}
+
+// The pooled order is the stable sort by descending score that pycocotools
+// (np.argsort(-scores, kind="mergesort")) and the VOC devkit give, whatever
+// the scores (ties on a coarse grid, 0.0 and -0.0, negatives, huge and tiny
+// magnitudes) and the threads: checked against std::stable_sort.
+TEST(AveragePrecision, PooledOrderIsTheStableSortOfScoresOnAnyThreads) {
+  std::mt19937 rng(11);
+  for (const size_t images : {size_t{40}, size_t{30000}}) {  // the second sorts in halves on two threads
+    MatchTable table(1);
+    std::vector<double> all_scores;
+    std::vector<uint32_t> all_file_order;
+    uint32_t position = 0;
+    std::vector<uint32_t> file_positions(images * 6);
+    std::iota(file_positions.begin(), file_positions.end(), 0u);
+    std::shuffle(file_positions.begin(), file_positions.end(), rng);
+    for (size_t i = 0; i < images; ++i) {
+      const size_t n = rng() % 7;
+      std::vector<double> scores(n);
+      std::vector<uint32_t> file_order(n);
+      for (size_t k = 0; k < n; ++k) {
+        switch (rng() % 6) {
+          case 0: scores[k] = static_cast<double>(rng() % 5) / 4; break;  // ties
+          case 1: scores[k] = rng() % 2 ? 0.0 : -0.0; break;
+          case 2: scores[k] = -static_cast<double>(rng() % 1000) / 7; break;
+          case 3: scores[k] = std::ldexp(1.0, static_cast<int>(rng() % 600) - 300); break;
+          default: scores[k] = std::uniform_real_distribution<double>(0, 1)(rng); break;
+        }
+        file_order[k] = file_positions[position++];
+      }
+      // Within an image the table holds scores in evaluation order.
+      std::stable_sort(scores.begin(), scores.end(), std::greater<double>());
+      const std::vector<MatchOutcome> outcomes(n, MatchOutcome::kFalsePositive);
+      table.AddImage(scores, file_order, outcomes, 0);
+      all_scores.insert(all_scores.end(), scores.begin(), scores.end());
+      all_file_order.insert(all_file_order.end(), file_order.begin(), file_order.end());
+    }
+    for (const Protocol protocol : {Protocol::kCoco, Protocol::kVoc}) {
+      std::vector<uint32_t> expected(all_scores.size());
+      std::iota(expected.begin(), expected.end(), 0u);
+      if (protocol == Protocol::kVoc) {  // ties in results-file order
+        std::sort(expected.begin(), expected.end(),
+                  [&](uint32_t a, uint32_t b) { return all_file_order[a] < all_file_order[b]; });
+      }
+      std::stable_sort(expected.begin(), expected.end(),
+                       [&](uint32_t a, uint32_t b) { return all_scores[a] > all_scores[b]; });
+      for (const int threads : {1, 2, 3}) {
+        EXPECT_EQ(PooledOrder(table, protocol, threads), expected)
+            << images << " images, " << ProtocolName(protocol) << ", " << threads << " thread(s)";
+      }
+    }
+  }
 }
 
 }  // namespace

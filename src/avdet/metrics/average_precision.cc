@@ -3,6 +3,7 @@
 #include <thread>
 
 #include <algorithm>
+#include <cstring>
 #include <limits>
 
 namespace avdet {
@@ -38,36 +39,87 @@ double NumpyPairwiseSum(const double* a, size_t n) {
 
 double NumpySum(std::span<const double> values) { return NumpyPairwiseSum(values.data(), values.size()); }
 
-std::vector<uint32_t> PooledOrder(const MatchTable& table, Protocol protocol, int threads) {
-  struct Key {
-    double score;
-    uint32_t tie;
-    uint32_t index;
+namespace {
+
+// A prediction's place in the pooled order: `key` the score mapped to an
+// integer whose ascending order is the descending order of scores (-0.0 and
+// 0.0 alike, as the comparison of doubles has them), then `tie`.
+struct PooledKey {
+  uint64_t key;
+  uint32_t tie;
+  uint32_t index;
+};
+
+uint64_t DescendingScoreKey(double score) {
+  if (score == 0.0) score = 0.0;  // -0.0 ties with 0.0
+  uint64_t bits;
+  std::memcpy(&bits, &score, sizeof bits);
+  // Ascending order of the bits as unsigned numbers, then reversed.
+  bits = (bits >> 63) ? ~bits : bits ^ (uint64_t{1} << 63);
+  return ~bits;
+}
+
+bool PooledBefore(const PooledKey& a, const PooledKey& b) {
+  return a.key < b.key || (a.key == b.key && a.tie < b.tie);
+}
+
+// Sorts [first, last) by (key, tie): a least-significant-digit radix sort,
+// one stable pass per byte (tie's bytes first, then key's), a pass skipped
+// where every item shares the byte. `buffer` holds as many items.
+void RadixSort(PooledKey* first, PooledKey* last, PooledKey* buffer) {
+  const size_t n = static_cast<size_t>(last - first);
+  PooledKey* from = first;
+  PooledKey* to = buffer;
+  const auto pass = [&](auto byte_of) {
+    size_t count[256] = {};
+    for (size_t k = 0; k < n; ++k) ++count[byte_of(from[k])];
+    for (size_t b = 0; b < 256; ++b) {
+      if (count[b] == n) return;  // one byte for all: the order stands
+    }
+    size_t start = 0;
+    for (size_t b = 0; b < 256; ++b) {
+      const size_t c = count[b];
+      count[b] = start;
+      start += c;
+    }
+    for (size_t k = 0; k < n; ++k) to[count[byte_of(from[k])]++] = from[k];
+    std::swap(from, to);
   };
+  const bool tie_ordered = std::is_sorted(first, last, [](const PooledKey& a, const PooledKey& b) { return a.tie < b.tie; });
+  if (!tie_ordered) {
+    for (int shift = 0; shift < 32; shift += 8) pass([shift](const PooledKey& x) { return (x.tie >> shift) & 0xff; });
+  }
+  for (int shift = 0; shift < 64; shift += 8) {
+    pass([shift](const PooledKey& x) { return static_cast<size_t>((x.key >> shift) & 0xff); });
+  }
+  if (from != first) std::copy(from, from + n, first);
+}
+
+}  // namespace
+
+std::vector<uint32_t> PooledOrder(const MatchTable& table, Protocol protocol, int threads) {
   const size_t n = table.NumPredictions();
-  std::vector<Key> keys(n);
+  std::vector<PooledKey> keys(n), buffer(n);
   for (size_t k = 0; k < n; ++k) {
     const uint32_t index = static_cast<uint32_t>(k);
-    keys[k] = Key{table.Score(k), protocol == Protocol::kCoco ? index : table.FileOrder(k), index};
+    keys[k] = PooledKey{DescendingScoreKey(table.Score(k)), protocol == Protocol::kCoco ? index : table.FileOrder(k),
+                        index};
   }
-  const auto before = [](const Key& a, const Key& b) {
-    return a.score > b.score || (a.score == b.score && a.tie < b.tie);
-  };
-  // Keys are unique, so an unstable sort gives the stable sort's order, and
+  // Keys are unique, so any correct sort gives the stable sort's order, and
   // so does sorting two halves at once and merging them: the order never
   // depends on the threads.
   std::vector<uint32_t> order(n);
   if (threads > 1 && n >= 65536) {
-    const auto middle = keys.begin() + static_cast<std::ptrdiff_t>(n / 2);
-    std::thread half([&] { std::sort(middle, keys.end(), before); });
-    std::sort(keys.begin(), middle, before);
-    half.join();
-    std::vector<Key> merged(n);
-    std::merge(keys.begin(), middle, middle, keys.end(), merged.begin(), before);
-    for (size_t k = 0; k < n; ++k) order[k] = merged[k].index;
+    const size_t half = n / 2;
+    std::thread second([&] { RadixSort(keys.data() + half, keys.data() + n, buffer.data() + half); });
+    RadixSort(keys.data(), keys.data() + half, buffer.data());
+    second.join();
+    std::merge(keys.begin(), keys.begin() + static_cast<std::ptrdiff_t>(half), keys.begin() + static_cast<std::ptrdiff_t>(half),
+               keys.end(), buffer.begin(), PooledBefore);
+    for (size_t k = 0; k < n; ++k) order[k] = buffer[k].index;
     return order;
   }
-  std::sort(keys.begin(), keys.end(), before);
+  RadixSort(keys.data(), keys.data() + n, buffer.data());
   for (size_t k = 0; k < n; ++k) order[k] = keys[k].index;
   return order;
 }
