@@ -261,6 +261,9 @@ GroundTruthSet ReadCocoGroundTruth(const std::string& path) {
   std::vector<uint32_t> image_of;
   image_of.reserve(annotations.size());
   const JsonPath annotations_path = root.Field("annotations");
+  bool have_last_category = false;
+  int64_t last_category = 0;
+  int32_t last_label = kNoLabel;
   for (size_t k = 0; k < annotations.size(); ++k) {
     RawAnnotation& a = annotations[k];
     const std::optional<size_t> image = gt.FindById(a.image_id);
@@ -268,7 +271,9 @@ GroundTruthSet ReadCocoGroundTruth(const std::string& path) {
       input.Fail(annotations_path.Index(static_cast<int64_t>(k)).Field("image_id"),
                  "image id " + std::to_string(a.image_id) + " is not listed in \"images\"");
     }
-    if (a.has_category) {
+    if (a.has_category && have_last_category && a.category_id == last_category) {
+      a.detection.label = last_label;  // runs of one class, as most files have them
+    } else if (a.has_category) {
       if (const std::optional<int32_t> label = labels.ForId(a.category_id)) {
         a.detection.label = *label;
       } else if (has_categories) {
@@ -278,6 +283,9 @@ GroundTruthSet ReadCocoGroundTruth(const std::string& path) {
       } else {
         a.detection.label = labels.ForName(std::to_string(a.category_id));
       }
+      have_last_category = true;
+      last_category = a.category_id;
+      last_label = a.detection.label;
     }
     image_of.push_back(static_cast<uint32_t>(*image));
   }
