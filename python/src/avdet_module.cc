@@ -182,21 +182,29 @@ std::vector<Detection> GtBoxes(const F64& boxes, const std::optional<I64>& label
   return out;
 }
 
-std::vector<Detection> PredBoxes(const F64& boxes, const F64& scores, const std::optional<I64>& labels,
-                                 size_t num_names, const std::string& what) {
+// Checks every prediction row (box, score, label, in row order) and
+// returns their number; PredAt then reads row k without checks.
+size_t CheckPredRows(const F64& boxes, const F64& scores, const std::optional<I64>& labels, size_t num_names,
+                     const std::string& what) {
   const py::ssize_t n = boxes.ndim() == 2 ? boxes.shape(0) : 0;
   RequireRows(boxes, n, 4, what + " boxes");
   RequireRows(scores, n, 0, what + " scores");
   if (labels) RequireRows(*labels, n, 0, what + " labels");
-  std::vector<Detection> out(static_cast<size_t>(n));
   for (py::ssize_t k = 0; k < n; ++k) {
-    Detection& d = out[static_cast<size_t>(k)];
-    d.box = BoxAt(boxes.data(), k, what);
-    d.score = scores.data()[k];
-    if (!std::isfinite(d.score)) throw InputError(what, "row " + std::to_string(k), "expected a finite score");
-    d.label = LabelAt(labels, k, num_names, what);
+    BoxAt(boxes.data(), k, what);
+    if (!std::isfinite(scores.data()[k])) throw InputError(what, "row " + std::to_string(k), "expected a finite score");
+    LabelAt(labels, k, num_names, what);
   }
-  return out;
+  return static_cast<size_t>(n);
+}
+
+Detection PredAt(const F64& boxes, const F64& scores, const std::optional<I64>& labels, size_t k) {
+  const double* b = boxes.data() + 4 * k;
+  Detection d;
+  d.box = Box{b[0], b[1], b[2], b[3]};
+  d.score = scores.data()[k];
+  if (labels && labels->data()[k] != -1) d.label = static_cast<int32_t>(labels->data()[k]);
+  return d;
 }
 
 std::vector<uint32_t> ImageIndices(const I64& image, size_t num_images, const std::string& what) {
@@ -250,15 +258,14 @@ GroundTruthSet GroundTruthFromArrays(const py::object& keys, const I64& image, c
   const std::vector<Detection> flat = GtBoxes(boxes, labels, crowd, ignore, area, class_names.size(), what);
   RequireRows(image, static_cast<py::ssize_t>(flat.size()), 0, what + " image");
   const std::vector<uint32_t> image_of = ImageIndices(image, images.size(), what);
-  std::vector<uint32_t> slot_source;
-  std::vector<uint32_t> offsets = GroupByImage(images.size(), image_of, &slot_source);
-  std::vector<Detection> grouped(flat.size());
-  for (size_t slot = 0; slot < grouped.size(); ++slot) grouped[slot] = flat[slot_source[slot]];
+  const size_t num_images = images.size();
   GroundTruthSet gt;
   gt.path = what;
   gt.class_names = class_names;
-  gt.Assign(std::move(images), std::move(grouped), std::move(offsets));
-  if (const auto dup = gt.FirstDuplicateKey()) {
+  gt.Assign(std::move(images), {}, std::vector<uint32_t>(num_images + 1, 0));
+  gt.SetBoxesBy(image_of, [&](uint32_t k) { return flat[k]; });
+  // Keys made from a count ("0", "1", ...) cannot repeat.
+  if (const auto dup = py::isinstance<py::int_>(keys) ? std::nullopt : gt.FirstDuplicateKey()) {
     throw InputError(what, "", "the image key \"" + PrintableText(gt.images()[dup->second].key) + "\" is listed twice");
   }
   return gt;
@@ -268,18 +275,21 @@ Predictions PredictionsFromArrays(const GroundTruthSet& gt, const I64& image, co
                                   const std::optional<I64>& labels, const std::vector<std::string>& class_names,
                                   const std::string& what) {
   Predictions out;
-  const std::vector<Detection> flat = PredBoxes(boxes, scores, labels, class_names.size(), what);
-  RequireRows(image, static_cast<py::ssize_t>(flat.size()), 0, what + " image");
+  const size_t n = CheckPredRows(boxes, scores, labels, class_names.size(), what);
+  RequireRows(image, static_cast<py::ssize_t>(n), 0, what + " image");
   const std::vector<uint32_t> image_of = ImageIndices(image, gt.NumImages(), what);
   out.set.path = what;
   out.set.class_names = class_names;
-  out.set.num_read = flat.size();
+  out.set.num_read = n;
   std::vector<bool> used(class_names.size());
-  for (const Detection& d : flat) {
-    if (d.label != kNoLabel) used[static_cast<size_t>(d.label)] = true;
+  if (labels) {
+    for (size_t k = 0; k < n; ++k) {
+      if (labels->data()[k] != -1) used[static_cast<size_t>(labels->data()[k])] = true;
+    }
   }
   out.set.num_category_ids = static_cast<size_t>(std::count(used.begin(), used.end(), true));
-  out.set.Assign(gt.NumImages(), flat, image_of);
+  // The boxes straight from the arrays into their images' slots.
+  out.set.AssignBy(gt.NumImages(), image_of, {}, [&](uint32_t k) { return PredAt(boxes, scores, labels, k); });
   return out;
 }
 
@@ -456,8 +466,9 @@ class Evaluator {
            const std::vector<std::string>& pred_names) {
     const std::vector<Detection> gt =
         GtBoxes(gt_boxes, gt_labels, gt_crowd, gt_ignore, gt_area, gt_names.size(), options_.score.gt_path);
-    const std::vector<Detection> preds =
-        PredBoxes(pred_boxes, pred_scores, pred_labels, pred_names.size(), options_.score.pred_path);
+    const size_t n = CheckPredRows(pred_boxes, pred_scores, pred_labels, pred_names.size(), options_.score.pred_path);
+    std::vector<Detection> preds(n);
+    for (size_t k = 0; k < n; ++k) preds[k] = PredAt(pred_boxes, pred_scores, pred_labels, k);
     if (key.empty()) throw std::invalid_argument("image_key: expected a non-empty image key");
     ImageInfo image;
     image.key = key;
