@@ -50,13 +50,14 @@ void BM_Evaluate(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * preds.NumBoxes());
 }
 
-// The stages of `avdet score` apart, on the 50,000-image case, per thread
-// count (the figures never depend on it): the results file parsed in chunks
+// The stages of `avdet score` apart, on the 50,000-image case (left out of
+// the quick pass; process_benchmark's BM_ScoreProcessStages has them from
+// the whole process there), per thread count (the figures never depend on it): the results file parsed in chunks
 // (ResultsParse) with no ground truth, its image keys and classes resolved,
 // the per-image matching, CD's assignment, and the combine step.
 void BM_StageParseResults(benchmark::State& state) {
-  const std::string path = CaseDir(50000) + "/pred.json";
-  const int threads = static_cast<int>(state.range(0));
+  const std::string path = CaseDir(static_cast<int>(state.range(0))) + "/pred.json";
+  const int threads = static_cast<int>(state.range(1));
   for (auto _ : state) {
     ResultsParse parse(path);
     std::vector<std::thread> workers;
@@ -75,7 +76,7 @@ void BM_StageParseResults(benchmark::State& state) {
 }
 
 void BM_StageResolveResults(benchmark::State& state) {
-  const std::string dir = CaseDir(50000);
+  const std::string dir = CaseDir(static_cast<int>(state.range(0)));
   const GroundTruthSet gt = ReadCocoGroundTruth(dir + "/gt.json");
   for (auto _ : state) {
     state.PauseTiming();
@@ -93,29 +94,31 @@ struct StageCase {
   EvaluationOptions options;
 };
 
-const StageCase& Stages() {
-  static const StageCase c = [] {
+const StageCase& Stages(int images) {
+  static std::map<int, StageCase> cases;
+  auto it = cases.find(images);
+  if (it == cases.end()) {
     StageCase s;
-    s.gt = ReadCocoGroundTruth(CaseDir(50000) + "/gt.json");
-    s.preds = ReadCocoResults(CaseDir(50000) + "/pred.json", s.gt);
+    s.gt = ReadCocoGroundTruth(CaseDir(images) + "/gt.json");
+    s.preds = ReadCocoResults(CaseDir(images) + "/pred.json", s.gt);
     s.options.keep_curves = false;
-    return s;
-  }();
-  return c;
+    it = cases.emplace(images, std::move(s)).first;
+  }
+  return it->second;
 }
 
 void BM_StageMatching(benchmark::State& state) {
-  const StageCase& c = Stages();
+  const StageCase& c = Stages(static_cast<int>(state.range(0)));
   EvaluationOptions options = c.options;
-  options.num_threads = static_cast<int>(state.range(0));
+  options.num_threads = static_cast<int>(state.range(1));
   for (auto _ : state) benchmark::DoNotOptimize(MatchImages(c.preds, c.gt, options));
   state.SetItemsProcessed(state.iterations() * c.preds.NumBoxes());
 }
 
 void BM_StageCenterDistance(benchmark::State& state) {
-  const StageCase& c = Stages();
+  const StageCase& c = Stages(static_cast<int>(state.range(0)));
   EvaluationOptions options = c.options;
-  options.num_threads = static_cast<int>(state.range(0));
+  options.num_threads = static_cast<int>(state.range(1));
   ImageEvaluations images = MatchImages(c.preds, c.gt, options);
   for (auto _ : state) {
     MeasureCenterDistances(c.preds, c.gt, options, &images);
@@ -125,20 +128,22 @@ void BM_StageCenterDistance(benchmark::State& state) {
 }
 
 void BM_StageCombine(benchmark::State& state) {
-  const StageCase& c = Stages();
+  const StageCase& c = Stages(static_cast<int>(state.range(0)));
   EvaluationOptions options = c.options;
-  options.num_threads = static_cast<int>(state.range(0));
+  options.num_threads = static_cast<int>(state.range(1));
   const ImageEvaluations images = EvaluateImages(c.preds, c.gt, options);
   const std::vector<Split> splits = {FullSplit()};
   for (auto _ : state) benchmark::DoNotOptimize(CombineSplits(images, c.gt, splits, options));
   state.SetItemsProcessed(state.iterations() * c.preds.NumBoxes());
 }
 
-BENCHMARK(BM_StageParseResults)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_StageResolveResults)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_StageMatching)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_StageCenterDistance)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_StageCombine)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime();
+#define AVDET_STAGE_ARGS ArgsProduct({{50000}, {1, 2}})->ArgNames({"images", "threads"})->Unit(benchmark::kMillisecond)->UseRealTime()
+BENCHMARK(BM_StageParseResults)->AVDET_STAGE_ARGS;
+BENCHMARK(BM_StageResolveResults)->Arg(50000)->ArgName("images")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StageMatching)->AVDET_STAGE_ARGS;
+BENCHMARK(BM_StageCenterDistance)->AVDET_STAGE_ARGS;
+BENCHMARK(BM_StageCombine)->AVDET_STAGE_ARGS;
+#undef AVDET_STAGE_ARGS
 
 // The parser choice, measured on the results file: nlohmann-json's DOM,
 // simdjson's DOM, and simdjson On Demand reading every number (what

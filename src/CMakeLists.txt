@@ -10,6 +10,7 @@ add_library(avdet
   ${CMAKE_BINARY_DIR}/generated/published_results.cc
   avdet/core/box.cc
   avdet/core/dataset.cc
+  avdet/core/parallel.cc
   avdet/core/parameters.cc
   avdet/core/split.cc
   avdet/io/atomic_file.cc

@@ -70,6 +70,7 @@ endfunction()
 
 avdet_add_test(core_test LABEL unit SOURCES
   core/box_test.cc
+  core/parallel_test.cc
   core/enum_names_test.cc
   core/parameters_test.cc
   core/split_test.cc)

@@ -1,5 +1,7 @@
 #include "avdet/metrics/average_precision.h"
 
+#include "avdet/core/parallel.h"
+
 #include <thread>
 
 #include <algorithm>
@@ -111,9 +113,10 @@ std::vector<uint32_t> PooledOrder(const MatchTable& table, Protocol protocol, in
   std::vector<uint32_t> order(n);
   if (threads > 1 && n >= 65536) {
     const size_t half = n / 2;
-    std::thread second([&] { RadixSort(keys.data() + half, keys.data() + n, buffer.data() + half); });
-    RadixSort(keys.data(), keys.data() + half, buffer.data());
-    second.join();
+    ParallelFor(2, threads, [&](size_t s) {
+      const size_t first = s == 0 ? 0 : half, last = s == 0 ? half : n;
+      RadixSort(keys.data() + first, keys.data() + last, buffer.data() + first);
+    });
     std::merge(keys.begin(), keys.begin() + static_cast<std::ptrdiff_t>(half), keys.begin() + static_cast<std::ptrdiff_t>(half),
                keys.end(), buffer.begin(), PooledBefore);
     for (size_t k = 0; k < n; ++k) order[k] = buffer[k].index;
@@ -296,18 +299,10 @@ std::vector<ApResult> ComputeAveragePrecision(const MatchTable& table,
   // Each threshold on its own: with options.threads > 1 they run at once
   // (each writes its own result; the figures do not depend on the count).
   std::vector<ApResult> results(thresholds.size());
-  const size_t threads = std::min<size_t>(static_cast<size_t>(std::max(1, options.threads)), thresholds.size());
-  // Worker w takes thresholds w, w + threads, ... with arrays of its own.
-  const auto share = [&](size_t w) {
-    ApWorkspace work;
-    for (size_t t = w; t < thresholds.size(); t += threads) {
-      results[t] = ThresholdAp(table, order, scores, num_positives, t, thresholds[t], options, &work);
-    }
-  };
-  std::vector<std::thread> workers;
-  for (size_t w = 1; w < threads; ++w) workers.emplace_back(share, w);
-  share(0);
-  for (std::thread& w : workers) w.join();
+  ParallelFor(thresholds.size(), options.threads, [&](size_t t) {
+    thread_local ApWorkspace work;  // each thread's arrays, reused from threshold to threshold
+    results[t] = ThresholdAp(table, order, scores, num_positives, t, thresholds[t], options, &work);
+  });
   return results;
 }
 

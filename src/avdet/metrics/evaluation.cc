@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "avdet/core/matrix.h"
+#include "avdet/core/parallel.h"
 #include "avdet/metrics/iou.h"
 
 namespace avdet {
@@ -140,10 +141,8 @@ void CenterDistanceRange(const PredictionSet& preds, const GroundTruthSet& gt, c
 // Runs range(first, last) over [0, n) on `threads` threads, each its own share.
 template <typename Range>
 void OverRanges(size_t n, size_t threads, Range range) {
-  std::vector<std::thread> workers;
-  for (size_t s = 1; s < threads; ++s) workers.emplace_back(range, n * s / threads, n * (s + 1) / threads);
-  range(size_t{0}, n / threads);
-  for (std::thread& w : workers) w.join();
+  ParallelFor(threads, static_cast<int>(threads),
+              [&](size_t s) { range(n * s / threads, n * (s + 1) / threads); });
 }
 
 // Below a few thousand images a thread costs more than it saves.

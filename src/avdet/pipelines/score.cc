@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "avdet/core/error.h"
+#include "avdet/core/parallel.h"
 #include "avdet/io/categories.h"
 #include "avdet/io/coco_reader.h"
 #include "avdet/io/process_memory.h"
@@ -285,22 +286,16 @@ ScoreResult RunScore(const ScoreOptions& options) {
     gt_seconds = since_start();
   };
   if (parse && threads > 1) {
-    std::vector<double> done(static_cast<size_t>(threads), 0.0);
-    std::vector<std::thread> workers;
-    for (int w = 1; w < threads; ++w) {
-      workers.emplace_back([&, w] {
-        if (w == 1) read_gt();
-        while (parse->ParseNext()) {
-        }
-        done[static_cast<size_t>(w)] = since_start();
-      });
-    }
-    while (parse->ParseNext()) {
-    }
-    done[0] = since_start();
-    for (std::thread& worker : workers) worker.join();
+    // Share 0 (the caller's, at once) reads the ground truth, then every
+    // share parses chunks until none is left; a helper that starts late
+    // finds the chunks the others have not taken.
+    ParallelFor(static_cast<size_t>(threads), threads, [&](size_t share) {
+      if (share == 0) read_gt();
+      while (parse->ParseNext()) {
+      }
+    });
     AddStage(&out, "read ground truth", gt_seconds);
-    AddStage(&out, "parse predictions", *std::max_element(done.begin(), done.end()), true);
+    AddStage(&out, "parse predictions", since_start(), true);
   } else {
     read_gt();
     AddStage(&out, "read ground truth", gt_seconds);
