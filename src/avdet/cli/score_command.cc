@@ -75,8 +75,11 @@ void RunScoreCommand(ScoreArgs& args) {
   options.evaluation.protocol = *ProtocolFromName(args.protocol);  // validated by CLI11
   options.evaluation.iou_thresholds = ParseIouThresholds(args.iou);
   const ReportFormat format = *ReportFormatFromName(args.format);
-  // Only JSON shows curves.
-  options.evaluation.keep_curves = !args.no_curves && format == ReportFormat::kJson;
+  // Only JSON shows curves: every point with --full-curves, else the
+  // protocol's fixed points (kept beside the AP, no curve needed) or, for
+  // voc, the points where recall changes (read from the curve).
+  options.evaluation.keep_curves = !args.no_curves && format == ReportFormat::kJson &&
+                                   (args.full_curves || options.evaluation.protocol == Protocol::kVoc);
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument(error);
   const std::vector<std::string> inputs = {options.gt_path, options.pred_path, options.splits_path,

@@ -1,6 +1,7 @@
 #include "avdet/metrics/average_precision.h"
 
 #include "avdet/core/parallel.h"
+#include "avdet/metrics/coco_summary.h"
 
 #include <thread>
 
@@ -218,7 +219,7 @@ ApResult ThresholdAp(const MatchTable& table, std::span<const uint32_t> order, s
   if (num_positives > 0) {
     recall.reserve(order.size());
     precision.reserve(order.size());
-    if (options.keep_curve) score.reserve(order.size());
+    score.reserve(order.size());
   }
   ApResult result;
   result.iou_threshold = threshold;
@@ -239,7 +240,7 @@ ApResult ThresholdAp(const MatchTable& table, std::span<const uint32_t> order, s
         const double p = ProtocolPrecision(static_cast<double>(tp), static_cast<double>(fp), options.protocol);
         recall.push_back(r);
         precision.push_back(p);
-        if (options.keep_curve) score.push_back(s);
+        score.push_back(s);
       }
     }
     const bool end_of_tie = q + 1 == order.size() || scores[q + 1] != s;
@@ -263,6 +264,15 @@ ApResult ThresholdAp(const MatchTable& table, std::span<const uint32_t> order, s
   result.max_recall = recall.empty() ? 0.0 : recall.back();
   if (have_best) result.best_f1 = best;
   result.ap = IntegratePrecision(recall, precision, options.protocol, &result.interpolated_precision);
+  if (!result.interpolated_precision.empty() && !recall.empty()) {
+    const std::vector<double> points = NumpyLinspace(0.0, 1.0, result.interpolated_precision.size());
+    result.interpolated_score.reserve(points.size());
+    for (const double r : points) {
+      const auto it = std::lower_bound(recall.begin(), recall.end(), r);
+      result.interpolated_score.push_back(it == recall.end() ? std::numeric_limits<double>::quiet_NaN()
+                                                             : score[static_cast<size_t>(it - recall.begin())]);
+    }
+  }
   if (options.keep_curve) {
     result.curve.recall = recall;
     result.curve.precision = precision;

@@ -69,6 +69,12 @@ struct ApResult {
   PrecisionRecallCurve curve;
   // coco: the 101 interpolated precisions; voc11: the 11; voc: empty.
   std::vector<double> interpolated_precision;
+  // Beside them, at the same recall points (np.linspace(0, 1, n)): the score
+  // of the first prediction whose recall reaches the point, as pycocotools'
+  // accumulate() records it; NaN past the maximum recall; empty when the
+  // curve is (no prediction counts). Kept without the curve, so that a
+  // report of the fixed points needs no curve.
+  std::vector<double> interpolated_score;
 };
 
 struct AveragePrecisionOptions {

@@ -1,6 +1,7 @@
 #include "avdet/report/score_report.h"
 
 #include <algorithm>
+#include <cmath>
 #include <charconv>
 #include <cstdio>
 #include <sstream>
@@ -49,7 +50,8 @@ Json OptionsJson(const EvaluationOptions& o) {
 // The curve at the protocol's own points (see the header), or every point.
 Json CurveJson(const ApResult& ap, Protocol protocol, const ScoreReportOptions& report) {
   const PrecisionRecallCurve& c = ap.curve;
-  if (report.full_curves || c.recall.empty()) {
+  const bool fixed_points = protocol != Protocol::kVoc && !ap.interpolated_score.empty();
+  if (report.full_curves || (c.recall.empty() && !fixed_points)) {
     return {{"points", "every prediction"}, {"recall", c.recall}, {"precision", c.precision}, {"score", c.score}};
   }
   std::vector<double> recall, precision, score;
@@ -70,10 +72,7 @@ Json CurveJson(const ApResult& ap, Protocol protocol, const ScoreReportOptions& 
   // The recall points as the integration read them: np.linspace(0, 1, n).
   recall = NumpyLinspace(0.0, 1.0, ap.interpolated_precision.size());
   Json scores = Json::array();
-  for (const double r : recall) {
-    const auto it = std::lower_bound(c.recall.begin(), c.recall.end(), r);
-    scores.push_back(it == c.recall.end() ? Json(nullptr) : Json(c.score[it - c.recall.begin()]));
-  }
+  for (const double s : ap.interpolated_score) scores.push_back(std::isnan(s) ? Json(nullptr) : Json(s));
   return {{"points", protocol == Protocol::kCoco ? "101 recall points" : "11 recall points"},
           {"recall", recall},
           {"precision", ap.interpolated_precision},
