@@ -1,5 +1,6 @@
 add_library(avdet_bench_case STATIC large_case.cc)
 target_include_directories(avdet_bench_case PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(avdet_bench_case PUBLIC avdet::avdet)
 target_compile_definitions(avdet_bench_case PRIVATE AVDET_BENCH_DATA_DIR="${CMAKE_BINARY_DIR}/bench-data")
 
 add_executable(make_large_case make_large_case.cc)

@@ -1,5 +1,7 @@
 #include "large_case.h"
 
+#include "avdet/io/coco_reader.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -111,6 +113,19 @@ const std::string& CachedLargeCase(int images, int classes) {
       std::ofstream(dir / "complete") << "seed 7\n";
     }
     it = dirs.emplace(std::pair(images, classes), dir.string()).first;
+  }
+  return it->second;
+}
+
+const LargeCaseSets& CachedLargeCaseSets(int images) {
+  static std::map<int, LargeCaseSets> cases;
+  auto it = cases.find(images);
+  if (it == cases.end()) {
+    LargeCaseSets sets;
+    const std::string& dir = CachedLargeCase(images);
+    sets.gt = ReadCocoGroundTruth(dir + "/gt.json");
+    sets.preds = ReadCocoResults(dir + "/pred.json", sets.gt);
+    it = cases.emplace(images, std::move(sets)).first;
   }
   return it->second;
 }

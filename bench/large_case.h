@@ -8,6 +8,8 @@
 #include <cstdint>
 #include <string>
 
+#include "avdet/core/dataset.h"
+
 namespace avdet::bench {
 
 // The folder where the benchmark programs keep the inputs they generate
@@ -28,6 +30,15 @@ struct LargeCaseOptions {
 
 // Writes <dir>/gt.json and <dir>/pred.json.
 void WriteLargeCase(const std::string& dir, const LargeCaseOptions& options);
+
+// The case of `images` images read into memory once per process (the ground
+// truth and the predictions as avdet reads them), for the benchmarks of the
+// stages after the reading.
+struct LargeCaseSets {
+  GroundTruthSet gt;
+  PredictionSet preds;
+};
+const LargeCaseSets& CachedLargeCaseSets(int images);
 
 // The directory of the case of `images` images (2 ground-truth boxes and 4
 // predictions per image, seed 7) in the system temp dir, written on first

@@ -83,8 +83,8 @@ BENCHMARK(BM_MeasureCenterDistance)->Arg(2)->Arg(8)->Arg(32)->ArgName("gt");
 // The combine stage over the large case's per-image matches: one pooled
 // sort, then AP at three thresholds.
 struct Evaluated {
-  GroundTruthSet gt;
-  PredictionSet preds;
+  const GroundTruthSet& gt;
+  const PredictionSet& preds;
   ImageEvaluations images;
 };
 
@@ -92,14 +92,10 @@ const Evaluated& Case(int images) {
   static std::map<int, Evaluated> cases;
   auto it = cases.find(images);
   if (it == cases.end()) {
-    Evaluated e;
-    const std::string dir = bench::CachedLargeCase(images);
-    e.gt = ReadCocoGroundTruth(dir + "/gt.json");
-    e.preds = ReadCocoResults(dir + "/pred.json", e.gt);
+    const bench::LargeCaseSets& sets = bench::CachedLargeCaseSets(images);
     EvaluationOptions options;
     options.num_threads = 1;
-    e.images = EvaluateImages(e.preds, e.gt, options);
-    it = cases.emplace(images, std::move(e)).first;
+    it = cases.emplace(images, Evaluated{sets.gt, sets.preds, EvaluateImages(sets.preds, sets.gt, options)}).first;
   }
   return it->second;
 }

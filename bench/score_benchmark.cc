@@ -15,6 +15,7 @@
 #include <thread>
 #include <vector>
 
+#include "avdet/core/parallel.h"
 #include "avdet/io/coco_reader.h"
 #include "avdet/io/yolo_reader.h"
 #include "avdet/metrics/evaluation.h"
@@ -52,24 +53,19 @@ void BM_Evaluate(benchmark::State& state) {
 
 // The stages of `avdet score` apart, on the 50,000-image case (left out of
 // the quick pass; process_benchmark's BM_ScoreProcessStages has them from
-// the whole process there), per thread count (the figures never depend on it): the results file parsed in chunks
-// (ResultsParse) with no ground truth, its image keys and classes resolved,
-// the per-image matching, CD's assignment, and the combine step.
+// the whole process there), per thread count (the figures never depend on
+// it): the results file parsed in chunks (ResultsParse) with no ground
+// truth, its image keys and classes resolved, the per-image matching, CD's
+// assignment, and the combine step.
 void BM_StageParseResults(benchmark::State& state) {
   const std::string path = CaseDir(static_cast<int>(state.range(0))) + "/pred.json";
   const int threads = static_cast<int>(state.range(1));
   for (auto _ : state) {
     ResultsParse parse(path);
-    std::vector<std::thread> workers;
-    for (int t = 1; t < threads; ++t) {
-      workers.emplace_back([&] {
-        while (parse.ParseNext()) {
-        }
-      });
-    }
-    while (parse.ParseNext()) {
-    }
-    for (std::thread& w : workers) w.join();
+    ParallelFor(static_cast<size_t>(threads), threads, [&](size_t) {
+      while (parse.ParseNext()) {
+      }
+    });
     benchmark::DoNotOptimize(parse.NumChunks());
   }
   state.SetBytesProcessed(state.iterations() * std::filesystem::file_size(path));
@@ -88,37 +84,25 @@ void BM_StageResolveResults(benchmark::State& state) {
   }
 }
 
-struct StageCase {
-  GroundTruthSet gt;
-  PredictionSet preds;
-  EvaluationOptions options;
-};
+const LargeCaseSets& Stages(int images) { return CachedLargeCaseSets(images); }
 
-const StageCase& Stages(int images) {
-  static std::map<int, StageCase> cases;
-  auto it = cases.find(images);
-  if (it == cases.end()) {
-    StageCase s;
-    s.gt = ReadCocoGroundTruth(CaseDir(images) + "/gt.json");
-    s.preds = ReadCocoResults(CaseDir(images) + "/pred.json", s.gt);
-    s.options.keep_curves = false;
-    it = cases.emplace(images, std::move(s)).first;
-  }
-  return it->second;
+EvaluationOptions StageOptions(int threads) {
+  EvaluationOptions options;
+  options.keep_curves = false;
+  options.num_threads = threads;
+  return options;
 }
 
 void BM_StageMatching(benchmark::State& state) {
-  const StageCase& c = Stages(static_cast<int>(state.range(0)));
-  EvaluationOptions options = c.options;
-  options.num_threads = static_cast<int>(state.range(1));
+  const LargeCaseSets& c = Stages(static_cast<int>(state.range(0)));
+  const EvaluationOptions options = StageOptions(static_cast<int>(state.range(1)));
   for (auto _ : state) benchmark::DoNotOptimize(MatchImages(c.preds, c.gt, options));
   state.SetItemsProcessed(state.iterations() * c.preds.NumBoxes());
 }
 
 void BM_StageCenterDistance(benchmark::State& state) {
-  const StageCase& c = Stages(static_cast<int>(state.range(0)));
-  EvaluationOptions options = c.options;
-  options.num_threads = static_cast<int>(state.range(1));
+  const LargeCaseSets& c = Stages(static_cast<int>(state.range(0)));
+  const EvaluationOptions options = StageOptions(static_cast<int>(state.range(1)));
   ImageEvaluations images = MatchImages(c.preds, c.gt, options);
   for (auto _ : state) {
     MeasureCenterDistances(c.preds, c.gt, options, &images);
@@ -128,9 +112,8 @@ void BM_StageCenterDistance(benchmark::State& state) {
 }
 
 void BM_StageCombine(benchmark::State& state) {
-  const StageCase& c = Stages(static_cast<int>(state.range(0)));
-  EvaluationOptions options = c.options;
-  options.num_threads = static_cast<int>(state.range(1));
+  const LargeCaseSets& c = Stages(static_cast<int>(state.range(0)));
+  const EvaluationOptions options = StageOptions(static_cast<int>(state.range(1)));
   const ImageEvaluations images = EvaluateImages(c.preds, c.gt, options);
   const std::vector<Split> splits = {FullSplit()};
   for (auto _ : state) benchmark::DoNotOptimize(CombineSplits(images, c.gt, splits, options));

@@ -10,10 +10,10 @@
 #include <random>
 #include <sstream>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "avdet/core/error.h"
+#include "avdet/core/parallel.h"
 #include "avdet/io/categories.h"
 #include "avdet/io/coco_reader.h"
 #include "test_util.h"
@@ -89,16 +89,10 @@ PredictionSet Parse(const std::string& path, const GroundTruthSet& gt, size_t ch
                     const ResultsReadOptions& options = {}, size_t* chunks = nullptr) {
   ResultsParse parse(path, chunk_bytes);
   if (chunks) *chunks = parse.NumChunks();
-  std::vector<std::thread> workers;
-  for (int t = 1; t < threads; ++t) {
-    workers.emplace_back([&] {
-      while (parse.ParseNext()) {
-      }
-    });
-  }
-  while (parse.ParseNext()) {
-  }
-  for (std::thread& w : workers) w.join();
+  ParallelFor(static_cast<size_t>(threads), threads, [&](size_t) {
+    while (parse.ParseNext()) {
+    }
+  });
   return parse.Resolve(gt, options);
 }
 
