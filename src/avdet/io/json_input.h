@@ -11,8 +11,10 @@
 // Each thread keeps one parser for all its inputs, so that reading a second
 // file reuses the buffers of the first; a thread reads one JsonInput at a
 // time. An input opened with its own parser (kOwnParser) may be opened on
-// one thread and walked on another (pipelines/score.cc opens the predictions
-// while the ground truth is read).
+// one thread and walked on another, and frees the parser's index with
+// itself (the COCO ground-truth reader's, whose file may be large). A view
+// of text owned elsewhere (the chunks of a results file, coco_reader.h)
+// walks with the thread's parser.
 #pragma once
 
 #include <simdjson.h>

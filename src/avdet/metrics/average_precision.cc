@@ -3,7 +3,6 @@
 #include "avdet/core/parallel.h"
 #include "avdet/metrics/coco_summary.h"
 
-#include <thread>
 
 #include <algorithm>
 #include <cstring>

@@ -9,7 +9,6 @@
 #include <cmath>
 #include <filesystem>
 #include <stdexcept>
-#include <thread>
 
 #include "avdet/core/error.h"
 #include "avdet/core/parallel.h"
