@@ -1,12 +1,11 @@
 #include "avdet/metrics/average_precision.h"
 
-#include "avdet/core/parallel.h"
-#include "avdet/metrics/coco_summary.h"
-
-
 #include <algorithm>
 #include <cstring>
 #include <limits>
+
+#include "avdet/core/parallel.h"
+#include "avdet/metrics/coco_summary.h"
 
 namespace avdet {
 namespace {
