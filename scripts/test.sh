@@ -5,9 +5,8 @@
 #                                two cores once built)
 #   scripts/test.sh --slow       the "slow" ones alone: the whole main job,
 #                                several seeds of it, the handheld teacher and
-#                                the resampled baselines (minutes each;
-#                                .ci/run runs them after the others)
-#   scripts/test.sh --all        both
+#                                the resampled baselines (minutes each)
+#   scripts/test.sh --all        both in one run (what .ci/run runs)
 #   scripts/test.sh --sanitize   the same suite built with AddressSanitizer and
 #                                UndefinedBehaviorSanitizer (build-asan/); any
 #                                report, from a test or from an avdet it runs,
