@@ -31,6 +31,7 @@
 #include "avdet/baselines/heatmap.h"
 #include "avdet/core/dataset.h"
 #include "avdet/core/error.h"
+#include "avdet/core/parallel.h"
 #include "avdet/core/split.h"
 #include "avdet/io/audio_file.h"
 #include "avdet/io/categories.h"
@@ -408,6 +409,7 @@ Scored EvaluateSets(const std::shared_ptr<GroundTruthSet>& gt, const Predictions
   ScoreResult run;
   {
     py::gil_scoped_release release;
+    const FastSession session;  // the scoring's jobs one after another
     std::vector<Split> splits = o.splits.empty() ? std::vector<Split>{FullSplit()} : o.splits;
     run = ScoreSets(gt, preds.set, std::move(splits), o.score, preds.naming);
   }

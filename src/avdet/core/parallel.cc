@@ -13,8 +13,11 @@ namespace avdet {
 namespace {
 
 constexpr int kMaxHelpers = 255;
-// How long a helper waits spinning for the next job before it sleeps.
+// How long a helper waits spinning for the next job before it sleeps, in a
+// FastSession.
 constexpr auto kSpin = std::chrono::milliseconds(20);
+
+std::atomic<int> open_sessions{0};
 
 // One ParallelFor: its shares, taken in order by whoever is free.
 struct Job {
@@ -83,7 +86,7 @@ class Pool {
 #if defined(__x86_64__) || defined(__i386__)
         __builtin_ia32_pause();  // a spinning thread lets its core's other thread run
 #endif
-        if ((k & 1023) == 1023 && std::chrono::steady_clock::now() > until) {
+        if ((k & 1023) == 0 && (open_sessions.load() == 0 || std::chrono::steady_clock::now() > until)) {
           std::unique_lock<std::mutex> lock(mutex_);
           wake_.wait(lock, [&] { return generation_.load() != seen; });
           now = generation_.load();
@@ -116,6 +119,9 @@ Pool& SharedPool() {
 }
 
 }  // namespace
+
+FastSession::FastSession() { open_sessions.fetch_add(1); }
+FastSession::~FastSession() { open_sessions.fetch_sub(1); }
 
 void ParallelFor(size_t shares, int threads, const std::function<void(size_t share)>& fn) {
   if (shares == 0) return;

@@ -251,6 +251,7 @@ void AddStage(ScoreResult* out, const char* name, double seconds, bool beside = 
 ScoreResult RunScore(const ScoreOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument(error);
+  const FastSession session;  // a dozen jobs one after another: helpers stay awake between them
   ScoreResult out;
   auto clock = std::chrono::steady_clock::now();
   std::error_code ec;
