@@ -14,6 +14,7 @@ are allowed. Prints each clash and exits 1 when there is one.
 Usage: scripts/check-unity-names.py BUILD_DIR
 """
 import collections
+import os
 import re
 import sys
 from pathlib import Path
@@ -49,12 +50,24 @@ def private_names(path):
     return names
 
 
+def unity_sources(root):
+    """Every <target>.dir/Unity/*.cxx under CMakeFiles below `root`. os.walk, unlike
+    Path.glob, skips a folder that vanishes while it reads: the tests run beside
+    this check, and the shared dataset's cleanup removes build/test-fixtures."""
+    for folder, _, files in os.walk(root):
+        parts = Path(folder).parts
+        if len(parts) >= 3 and parts[-1] == "Unity" and parts[-2].endswith(".dir") and parts[-3] == "CMakeFiles":
+            for name in sorted(files):
+                if name.endswith(".cxx"):
+                    yield Path(folder) / name
+
+
 def main():
     if len(sys.argv) != 2:
         print(__doc__.strip().split("\n")[-1], file=sys.stderr)
         return 2
     targets = collections.defaultdict(set)
-    for unity in Path(sys.argv[1]).glob("**/CMakeFiles/*.dir/Unity/*.cxx"):
+    for unity in unity_sources(sys.argv[1]):
         target = unity.parent.parent.name[: -len(".dir")]
         for line in unity.read_text().split("\n"):
             m = INCLUDE.match(line)
