@@ -500,11 +500,10 @@ PredictionSet ResultsParse::Resolve(const GroundTruthSet& gt, const ResultsReadO
   auto find_image = [&](const Chunk& chunk, const ParsedPrediction& p, int64_t index, std::string* unknown) {
     std::optional<size_t> image;
     const auto where = [&] { return root.Index(index).Field("image_id").ToString(); };
-    if ((p.flags & ParsedPrediction::kNumericId) && gt.HasIds()) {
-      image = gt.FindById(p.image);  // rule 1, as resolver.ById reads it, without building its message
-      if (!image && unknown) *unknown = "image id " + std::to_string(p.image);
-    } else if (p.flags & ParsedPrediction::kNumericId) {
-      image = resolver.ById(p.image, path, where);
+    if (p.flags & ParsedPrediction::kNumericId) {
+      // Rule 1 straight from the ground truth's index, as resolver.ById reads
+      // it, without wrapping the message's place in a std::function.
+      image = gt.HasIds() ? gt.FindById(p.image) : resolver.ById(p.image, path, where);
       if (!image && unknown) *unknown = "image id " + std::to_string(p.image);
     } else if (p.flags & ParsedPrediction::kStringKey) {
       const std::string& key = chunk.strings[static_cast<size_t>(p.image)];
