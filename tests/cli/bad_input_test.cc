@@ -30,14 +30,26 @@ struct BadCase {
   bool needs_models = false;  // "needs": "models": the libtorch module must be built
 };
 
+// The case files: cases.json and cases-<concern>.json, in name order.
+bool IsCaseFile(const std::string& name) {
+  return name.size() >= 10 && name.rfind("cases", 0) == 0 && name.compare(name.size() - 5, 5, ".json") == 0;
+}
+
 std::vector<BadCase> LoadCases() {
-  std::ifstream in(testing::DataPath("bad/cases.json"));
-  const nlohmann::json doc = nlohmann::json::parse(in);
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(testing::DataPath("bad"))) {
+    if (IsCaseFile(e.path().filename().string())) files.push_back(e.path());
+  }
+  std::sort(files.begin(), files.end());
   std::vector<BadCase> cases;
-  for (const auto& c : doc.at("cases")) {
-    cases.push_back({c.at("name").get<std::string>(), c.at("args").get<std::vector<std::string>>(),
-                     c.at("exit").get<int>(), c.at("message").get<std::vector<std::string>>(),
-                     c.value("needs", "") == "models"});
+  for (const fs::path& file : files) {
+    std::ifstream in(file);
+    const nlohmann::json doc = nlohmann::json::parse(in);
+    for (const auto& c : doc.at("cases")) {
+      cases.push_back({c.at("name").get<std::string>(), c.at("args").get<std::vector<std::string>>(),
+                       c.at("exit").get<int>(), c.at("message").get<std::vector<std::string>>(),
+                       c.value("needs", "") == "models"});
+    }
   }
   return cases;
 }
@@ -108,7 +120,7 @@ TEST(BadInputSuite, EveryCaseFileIsUsed) {
   }
   for (const auto& e : fs::directory_iterator(testing::DataPath("bad"))) {
     const std::string name = e.path().filename().string();
-    if (name == "cases.json" || name == "frames" || name == "README.md") continue;
+    if (IsCaseFile(name) || name == "frames" || name == "README.md") continue;
     EXPECT_THAT(all_args, HasSubstr("{bad}/" + name)) << name << " is in tests/data/bad/ but no case uses it";
   }
 }
