@@ -128,6 +128,37 @@ TEST(TablesJob, BaselineRowsRunWithTheirPresets) {
   EXPECT_FALSE(fs::exists(t.out));
 }
 
+// Names that differ only in what a file name drops (a space and '_', two
+// Greek letters, case) get distinct stems, the same whatever the order;
+// a name alone keeps its plain stem; equal names are refused with both.
+TEST(TablesJob, NameFileStemsAreDistinctWhateverTheNames) {
+  const auto at = [](size_t i) { return "rows[" + std::to_string(i) + "].name"; };
+  const std::vector<std::string> heat = NameFileStems({"Heat A", "Heat_A"}, "m.json", at);
+  ASSERT_EQ(heat.size(), 2u);
+  EXPECT_NE(heat[0], heat[1]);
+  EXPECT_THAT(heat[0], ::testing::StartsWith("Heat_A-"));
+  EXPECT_EQ(heat[0].size(), std::string("Heat_A-").size() + 8);
+  EXPECT_EQ(NameFileStems({"Heat_A", "Heat A"}, "m.json", at), (std::vector<std::string>{heat[1], heat[0]}));
+  const std::vector<std::string> greek = NameFileStems({"\u03b1-Net", "\u03b2-Net", "Heat"}, "m.json", at);
+  EXPECT_NE(greek[0], greek[1]);
+  EXPECT_EQ(greek[2], "Heat");
+  const std::vector<std::string> cased = NameFileStems({"Heat", "heat"}, "m.json", at);
+  EXPECT_NE(cased[0].substr(0, 4), cased[1].substr(0, 4));
+  EXPECT_NE(cased[0], "Heat");  // they differ only in case: suffixed
+  EXPECT_EQ(NameFileStems({"Heat A"}, "m.json", at)[0], "Heat_A");
+  const std::vector<std::string> odd = NameFileStems({"", "../up", std::string(300, 'x')}, "m.json", at);
+  EXPECT_THAT(odd[0], ::testing::StartsWith("-"));
+  EXPECT_EQ(odd[1], "___up");
+  EXPECT_EQ(odd[2], std::string(kMaxNameStemBytes, 'x'));
+  try {
+    NameFileStems({"a", "same", "same"}, "m.json", at);
+    ADD_FAILURE() << "two equal names went through";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("m.json: rows[2].name:"));
+    EXPECT_THAT(e.what(), HasSubstr("rows[1].name"));
+  }
+}
+
 TEST(TuneJob, OptionsAreCheckedBeforeAnythingRuns) {
   TuneJobOptions t;
   t.source.dataset = Dataset();

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
+#include <map>
 #include <filesystem>
 #include <sstream>
 #include <stdexcept>
@@ -21,17 +23,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string FileStem(const std::string& row_name) {
-  std::string name = row_name;
-  for (char& c : name) {
-    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-  }
-  return name;
-}
-
 // Heatmap rows (and seed runs) become predictions files in `out`, at the
 // ground truth's image sizes.
-void ConvertHeatmaps(Manifest* manifest, const std::string& out) {
+void ConvertHeatmaps(Manifest* manifest, const std::string& out, const std::vector<std::string>& stems) {
   const GroundTruthSet gt = ReadGroundTruth(manifest->ground_truth);
   const auto convert = [&](const std::string& heatmaps, const std::string& stem) {
     baselines::BaselineRun run;
@@ -49,11 +43,12 @@ void ConvertHeatmaps(Manifest* manifest, const std::string& out) {
     WriteFileAtomically(path, baselines::ResultsJson(run));
     return path;
   };
-  for (ManifestRow& row : manifest->rows) {
-    if (!row.heatmaps.empty() && row.predictions.empty()) row.predictions["*"] = convert(row.heatmaps, FileStem(row.name));
+  for (size_t i = 0; i < manifest->rows.size(); ++i) {
+    ManifestRow& row = manifest->rows[i];
+    if (!row.heatmaps.empty() && row.predictions.empty()) row.predictions["*"] = convert(row.heatmaps, stems[i]);
     for (ManifestSeedRun& s : row.seeds) {
       if (!s.heatmaps.empty() && s.predictions.empty()) {
-        s.predictions["*"] = convert(s.heatmaps, FileStem(row.name) + ".seed" + std::to_string(s.seed));
+        s.predictions["*"] = convert(s.heatmaps, stems[i] + ".seed" + std::to_string(s.seed));
       }
     }
   }
@@ -62,7 +57,7 @@ void ConvertHeatmaps(Manifest* manifest, const std::string& out) {
 // Baseline rows are run on the manifest's frames (with their preset and
 // camera motion) into predictions files in `out`. Every row's baseline and
 // preset are checked before the first one runs.
-void RunBaselineRows(Manifest* manifest, const std::string& out, int threads) {
+void RunBaselineRows(Manifest* manifest, const std::string& out, int threads, const std::vector<std::string>& stems) {
   std::vector<std::pair<size_t, baselines::BaselineOptions>> runs;
   for (size_t i = 0; i < manifest->rows.size(); ++i) {
     const ManifestRow& row = manifest->rows[i];
@@ -92,14 +87,16 @@ void RunBaselineRows(Manifest* manifest, const std::string& out, int threads) {
     ManifestRow& row = manifest->rows[i];
     const baselines::BaselineRun run =
         baselines::RunBaseline(baselines::PlanFrames(source, !baselines::NeedsPreviousFrame(options.kind)), options);
-    const std::string path = (fs::path(out) / (FileStem(row.name) + ".baseline.json")).string();
+    const std::string path = (fs::path(out) / (stems[i] + ".baseline.json")).string();
     WriteFileAtomically(path, baselines::ResultsJson(run));
     row.predictions["*"] = path;
   }
 }
 
-void WriteCurves(const PaperTable& table, const std::string& out, const std::vector<std::string>& only) {
-  for (const std::string& split : table.splits) {
+void WriteCurves(const PaperTable& table, const std::string& out, const std::vector<std::string>& only,
+                 const std::vector<std::string>& split_stems) {
+  for (size_t si = 0; si < table.splits.size(); ++si) {
+    const std::string& split = table.splits[si];
     for (size_t t = 0; t < table.evaluation.iou_thresholds.size(); ++t) {
       const double iou = table.evaluation.iou_thresholds[t];
       PlotSpec plot;
@@ -126,7 +123,7 @@ void WriteCurves(const PaperTable& table, const std::string& out, const std::vec
         plot.series.push_back(s);
       }
       if (plot.series.empty()) continue;
-      const std::string stem = (fs::path(out) / ("pr_" + split + "_iou" + FormatThreshold(iou))).string();
+      const std::string stem = (fs::path(out) / ("pr_" + split_stems[si] + "_iou" + FormatThreshold(iou))).string();
       WritePlot(plot, stem + ".png", stem + ".svg");
       WriteFileAtomically(stem + ".tex", PgfplotsCode(plot));
       WriteFileAtomically(stem + ".csv", csv.str());
@@ -135,6 +132,45 @@ void WriteCurves(const PaperTable& table, const std::string& out, const std::vec
 }
 
 }  // namespace
+
+std::vector<std::string> NameFileStems(const std::vector<std::string>& names, const std::string& file,
+                                       const std::function<std::string(size_t)>& position) {
+  const auto lower = [](std::string s) {
+    for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return s;
+  };
+  std::vector<std::string> kept(names.size());
+  std::map<std::string, size_t> count;  // kept stems, ignoring case
+  for (size_t i = 0; i < names.size(); ++i) {
+    std::string& stem = kept[i];
+    for (const char c : names[i].substr(0, kMaxNameStemBytes)) {
+      const bool plain = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '-' || c == '_';
+      stem += plain ? c : '_';
+    }
+    ++count[lower(stem)];
+  }
+  std::vector<std::string> stems(names.size());
+  std::map<std::string, size_t> owner;  // final stems, ignoring case -> the name's index
+  for (size_t i = 0; i < names.size(); ++i) {
+    stems[i] = kept[i];
+    if (kept[i].empty() || count[lower(kept[i])] > 1) {
+      // FNV-1a (64 bits) of the name's bytes, its low 32 bits in hex.
+      uint64_t hash = 14695981039346656037ull;
+      for (const char c : names[i]) hash = (hash ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+      char suffix[16];
+      std::snprintf(suffix, sizeof suffix, "-%08x", static_cast<unsigned>(hash & 0xffffffffu));
+      stems[i] += suffix;
+    }
+    const auto [it, fresh] = owner.emplace(lower(stems[i]), i);
+    if (!fresh) {
+      throw InputError(file, position(i),
+                       "the name \"" + PrintableText(names[i]) + "\" and the name \"" + PrintableText(names[it->second]) +
+                           "\" (" + position(it->second) + ") would write the same files (" + stems[i] +
+                           "); rename one");
+    }
+  }
+  return stems;
+}
 
 bool TablesJobOptions::IsValid(std::string* error) const {
   if (manifest.empty()) return Invalid(error, "a manifest is required");
@@ -161,15 +197,39 @@ std::vector<std::string> ManifestInputs(const Manifest& manifest) {
 }
 
 PaperTable WriteTableFiles(Manifest manifest, const TablesJobOptions& options, const std::string& dir) {
-  RunBaselineRows(&manifest, dir, options.threads);
-  ConvertHeatmaps(&manifest, dir);
+  // The file stems of the rows that write files (baselines, heatmaps),
+  // checked before the first one runs.
+  std::vector<size_t> writers;
+  std::vector<std::string> names;
+  for (size_t i = 0; i < manifest.rows.size(); ++i) {
+    const ManifestRow& row = manifest.rows[i];
+    bool heatmaps = !row.heatmaps.empty() && row.predictions.empty();
+    for (const ManifestSeedRun& s : row.seeds) heatmaps = heatmaps || (!s.heatmaps.empty() && s.predictions.empty());
+    if (row.baseline.empty() && !heatmaps) continue;
+    writers.push_back(i);
+    names.push_back(row.name);
+  }
+  const std::vector<std::string> writer_stems = NameFileStems(
+      names, manifest.path, [&](size_t k) { return "rows[" + std::to_string(writers[k]) + "].name"; });
+  std::vector<std::string> stems(manifest.rows.size());
+  for (size_t k = 0; k < writers.size(); ++k) stems[writers[k]] = writer_stems[k];
+  RunBaselineRows(&manifest, dir, options.threads, stems);
+  ConvertHeatmaps(&manifest, dir, stems);
   const PaperTable table = BuildPaperTable(manifest, options.table);
   const fs::path out(dir);
   WriteFileAtomically((out / "table.md").string(), RenderPaperTableMarkdown(table));
   WriteFileAtomically((out / "table.tex").string(), RenderPaperTableLatex(table, options.latex_intervals));
   WriteFileAtomically((out / "table.csv").string(), RenderPaperTableCsv(table));
   WriteFileAtomically((out / "table.json").string(), PaperTableJson(table).dump(1) + "\n");
-  if (options.curves) WriteCurves(table, dir, options.curve_rows);
+  if (options.curves) {
+    const bool listed = !manifest.splits.empty();  // columns.splits, else every split of the splits file
+    const std::vector<std::string> split_stems =
+        NameFileStems(table.splits, listed || manifest.splits_file.empty() ? manifest.path : manifest.splits_file,
+                      [&](size_t k) {
+                        return listed ? "columns.splits[" + std::to_string(k) + "]" : "splits." + PrintableText(table.splits[k]);
+                      });
+    WriteCurves(table, dir, options.curve_rows, split_stems);
+  }
   return table;
 }
 

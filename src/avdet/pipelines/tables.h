@@ -4,15 +4,19 @@
 //   table.md, table.tex, table.csv, table.json
 //   pr_<split>_iou<t>.png / .svg / .tex / .csv   (with curves)
 //   <row>.heatmap_boxes.json   the boxes of each row given as heatmaps,
+//                              (<row>.seed<S>.heatmap_boxes.json for its
+//                              other seeds)
 //                              from the paper's post-processing at the
 //                              ground truth's image sizes
 //   <row>.baseline.json        the boxes of each baseline row, the baseline
 //                              run on the manifest's frames with the row's
 //                              preset
-// The folder replaces `out` only when complete; `out` is never one of the
+// <row> and <split> are the names' file stems (NameFileStems). The folder
+// replaces `out` only when complete; `out` is never one of the
 // manifest's inputs.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -39,6 +43,18 @@ PaperTable RunTablesJob(const TablesJobOptions& options);
 // The files of the job for a manifest already in memory, into `dir` (an
 // existing folder the caller commits); what `avdet reproduce` shares.
 PaperTable WriteTableFiles(Manifest manifest, const TablesJobOptions& options, const std::string& dir);
+
+// The file stems of names (rows that write files, splits), one per name, never two alike even
+// on a file system that ignores case: the name with every byte but ASCII
+// letters, digits, '-' and '_' replaced by '_', cut at kMaxNameStemBytes;
+// where that is empty or equals another name's (ignoring case), followed by
+// '-' and eight hex digits of the name's FNV-1a hash: "Heat A" alone is
+// "Heat_A", beside "Heat_A" the two are "Heat_A-<hash>" with two hashes. A
+// stem that still equals another's (ignoring case) is refused:
+// InputError(file, position(i)) naming both names.
+inline constexpr size_t kMaxNameStemBytes = 64;
+std::vector<std::string> NameFileStems(const std::vector<std::string>& names, const std::string& file,
+                                       const std::function<std::string(size_t)>& position);
 
 // The manifest's input files, for RefuseOutputOverInput.
 std::vector<std::string> ManifestInputs(const Manifest& manifest);
