@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include "avdet/report/csv.h"
+
 namespace avdet {
 namespace {
 
@@ -44,7 +46,7 @@ std::string SnrText(const std::optional<double>& snr_db) { return snr_db ? std::
 std::string HeuristicCsv(const RecordingHeuristic& r) {
   std::string csv = "image,time_s,volume,volume_ratio,label\n";
   for (size_t i = 0; i < r.ratio.size(); ++i) {
-    csv += Format("%s,%.6f,%.9g,%.9g,%s\n", r.image_names[i].c_str(), r.times_s[i], r.volumes.volume[i], r.ratio[i],
+    csv += CsvField(r.image_names[i]) + Format(",%.6f,%.9g,%.9g,%s\n", r.times_s[i], r.volumes.volume[i], r.ratio[i],
                   std::string(HeuristicLabelName(r.classification.labels[i])).c_str());
   }
   return csv;

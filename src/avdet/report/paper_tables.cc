@@ -16,6 +16,7 @@
 #include "avdet/io/json_document.h"
 #include "avdet/io/splits_reader.h"
 #include "avdet/report/csv.h"
+#include "avdet/report/markup.h"
 #include "avdet/report/published_results.h"
 #include "avdet/report/score_report.h"
 
@@ -315,13 +316,13 @@ std::string RenderPaperTableMarkdown(const PaperTable& t) {
   std::ostringstream out;
   out << "| Approach |";
   for (const auto& s : t.splits) {
-    for (const auto& m : t.metrics) out << " " << s << " " << m << (LowerIsBetter(m) ? " ↓" : " ↑") << " |";
+    for (const auto& m : t.metrics) out << " " << MarkdownCell(s) << " " << MarkdownCell(m) << (LowerIsBetter(m) ? " ↓" : " ↑") << " |";
   }
   out << "\n|---|";
   for (size_t k = 0; k < t.splits.size() * t.metrics.size(); ++k) out << "---|";
   out << "\n";
   for (const auto& row : t.rows) {
-    out << "| " << row.name << " |";
+    out << "| " << MarkdownCell(row.name) << " |";
     for (const auto& s : t.splits) {
       for (const auto& m : t.metrics) {
         const Cell& c = row.cells.at(s + "/" + m);
@@ -356,7 +357,8 @@ std::string RenderPaperTableMarkdown(const PaperTable& t) {
   if (!t.comparisons.empty()) {
     out << "\n| A | B | split | metric | P(A better than B) |\n|---|---|---|---|---|\n";
     for (const auto& c : t.comparisons) {
-      out << "| " << c.a << " | " << c.b << " | " << c.split << " | " << c.metric << " | " << MetricText(c.a_better, "AP") << " |\n";
+      out << "| " << MarkdownCell(c.a) << " | " << MarkdownCell(c.b) << " | " << MarkdownCell(c.split) << " | "
+          << MarkdownCell(c.metric) << " | " << MetricText(c.a_better, "AP") << " |\n";
     }
   }
   return out.str();
@@ -364,14 +366,7 @@ std::string RenderPaperTableMarkdown(const PaperTable& t) {
 
 std::string RenderPaperTableLatex(const PaperTable& t, IntervalPlacement intervals) {
   const Best best = FindBest(t);
-  auto escape = [](std::string s) {
-    std::string out;
-    for (char c : s) {
-      if (c == '&' || c == '%' || c == '_' || c == '#' || c == '$') out += '\\';
-      out += c;
-    }
-    return out;
-  };
+  const auto escape = [](const std::string& s) { return LatexText(s); };
   // Intervals on a line of their own are shorter: AP with two decimals,
   // CD with three significant digits.
   auto bound = [&](double v, const std::string& m) {
@@ -433,7 +428,7 @@ std::string RenderPaperTableLatex(const PaperTable& t, IntervalPlacement interva
     out << " \\\\" << (intervals == IntervalPlacement::kBelow && row.provided ? "[2pt]" : "") << "\n";
   }
   out << "\\bottomrule\n\\end{tabular}}\n";
-  return out.str();
+  return WithLatexUnicodeDefault(out.str());
 }
 
 std::string RenderPaperTableCsv(const PaperTable& t) {
@@ -444,7 +439,7 @@ std::string RenderPaperTableCsv(const PaperTable& t) {
     for (const auto& s : t.splits) {
       for (const auto& m : t.metrics) {
         const Cell& c = row.cells.at(s + "/" + m);
-        out << CsvQuoted(row.name) << "," << row.group << "," << s << "," << m << ","
+        out << CsvQuoted(row.name) << "," << CsvField(row.group) << "," << CsvField(s) << "," << CsvField(m) << ","
             << (c.value ? MetricText(*c.value, "AP@") : "") << "," << (c.interval ? MetricText(c.interval->low, "AP@") : "") << ","
             << (c.interval ? MetricText(c.interval->high, "AP@") : "") << "," << (c.published ? MetricText(*c.published, "AP@") : "");
         if (seeded) {

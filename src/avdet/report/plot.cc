@@ -1,6 +1,7 @@
 #include "avdet/report/plot.h"
 #include "avdet/core/output_error.h"
 #include "avdet/io/output_files.h"
+#include "avdet/report/markup.h"
 
 #include <plplot/plplot.h>
 #include <unistd.h>
@@ -116,11 +117,11 @@ void WritePlot(const PlotSpec& spec, const std::string& png, const std::string& 
 
 std::string PgfplotsCode(const PlotSpec& spec) {
   std::ostringstream out;
-  out << "% " << spec.title << "\n";
+  out << "% " << LatexComment(spec.title) << "\n";
   out << "\\begin{tikzpicture}\n\\begin{axis}[\n"
       << "  xmin=" << spec.x_min << ", xmax=" << spec.x_max << ",\n"
       << "  ymin=" << spec.y_min << ", ymax=" << spec.y_max << ",\n"
-      << "  xlabel={" << spec.x_label << "},\n  ylabel={" << spec.y_label << "},\n"
+      << "  xlabel={" << LatexText(spec.x_label) << "},\n  ylabel={" << LatexText(spec.y_label) << "},\n"
       << "  xmajorgrids=true, ymajorgrids=true,\n  height=4cm, width=8cm,\n"
       // The legend beside the axes, never over the curves or the labels.
       << "  legend style={at={(1.03,1)},anchor=north west,font=\\footnotesize,cells={anchor=west}},\n]\n";
@@ -132,14 +133,14 @@ std::string PgfplotsCode(const PlotSpec& spec) {
     out << "\\addplot[" << mark << "color={rgb,255:red," << s.red << ";green,"
         << s.green << ";blue," << s.blue << "}," << dashes[std::clamp(s.style, 1, 8)] << "]\n  coordinates{\n";
     for (size_t k = 0; k < s.x.size(); ++k) out << "    (" << s.x[k] << "," << s.y[k] << ")\n";
-    out << "};\n\\addlegendentry{" << s.name << "}\n";
+    out << "};\n\\addlegendentry{" << LatexText(s.name) << "}\n";
   }
   for (const PlotHLine& h : spec.hlines) {
     out << "\\draw[thick] (axis cs:" << spec.x_min << "," << h.y << ") -- (axis cs:" << spec.x_max << ","
         << h.y << ");\n";
   }
   out << "\\end{axis}\n\\end{tikzpicture}\n";
-  return out.str();
+  return WithLatexUnicodeDefault(out.str());
 }
 
 }  // namespace avdet

@@ -11,6 +11,7 @@
 #include "avdet/core/error.h"
 #include "avdet/metrics/coco_summary.h"
 #include "avdet/report/csv.h"
+#include "avdet/report/markup.h"
 
 namespace avdet {
 namespace {
@@ -114,17 +115,12 @@ Json CdJson(const CenterDistanceResult& cd) {
   return j;
 }
 
-// A table cell: Markdown escapes its pipes; neither keeps a line break.
+// A table cell: Markdown's (markup.h); plain text keeps no line break.
 std::string Cell(const std::string& text, bool markdown) {
-  std::string out;
-  for (char c : text) {
-    if (c == '\n' || c == '\r') {
-      out += ' ';
-    } else if (markdown && c == '|') {
-      out += "\\|";
-    } else {
-      out += c;
-    }
+  if (markdown) return MarkdownCell(text);
+  std::string out = text;
+  for (char& c : out) {
+    if (c == '\n' || c == '\r') c = ' ';
   }
   return out;
 }
