@@ -31,8 +31,17 @@ Inputs (``gt`` and ``predictions`` of :func:`evaluate`):
   (N, 4), "scores": (N,), "labels": (N,), ...}`` (recognised by its
   ``"image"`` and ``"boxes"`` members), read in place when the columns are
   C-contiguous float64 / int64. ``image`` indexes ``images`` (default: the
-  keys ``"0"``, ``"1"``, ... up to the largest index used).
-* the sets :func:`read_ground_truth` and :func:`read_predictions` return.
+  keys ``"0"``, ``"1"``, ... up to the largest index used; a count, given or
+  so made, is at most 2**24 images, since each one is made).
+* the sets :func:`read_ground_truth` and :func:`read_predictions` return. A
+  PredictionSet is held by image index: evaluated against a ground truth
+  other than the one it was read against (other image keys or ids, or
+  another order) it raises ValueError naming both.
+
+Options and inputs are checked by the CLI's own checks (the same C++
+functions), so a value ``avdet score`` refuses is refused here, with its
+message: ``max_dets=2.5``, ``iou=(0.5, 0.5)``, a splits file that is not
+UTF-8 JSON, a heatmap holding NaN.
 
 Classes are integers or names; ``class_names`` (a sequence indexed by id,
 or a mapping id -> name) names integer ids, which are otherwise named by
@@ -204,7 +213,6 @@ def _options(
     pred_categories=None,
     gt_name="gt",
     pred_name="predictions",
-    splits_for_file=False,
 ):
     if isinstance(iou, str):
         thresholds = _avdet.parse_iou_thresholds(iou)
@@ -218,9 +226,10 @@ def _options(
     options = {
         "protocol": str(protocol),
         "iou": thresholds,
-        "max_dets": int(max_dets) if max_dets is not None else 0,
+        # Whole numbers go as given: the module refuses 2.5 as the CLI does.
+        "max_dets": max_dets if max_dets is not None else 0,
         "cd_min_score": float(cd_min_score),
-        "threads": int(threads),
+        "threads": threads,
         "curves": bool(curves),
         "full_curves": bool(full_curves),
         "classes": names,
@@ -237,13 +246,8 @@ def _options(
     if splits is None:
         pass
     elif isinstance(splits, (str, bytes, _os.PathLike)):
-        path = _os.fsdecode(splits)
-        if splits_for_file:
-            options["splits_path"] = path
-        else:
-            with open(path, "rb") as f:
-                options["splits_json"] = f.read().decode("utf-8", errors="replace")
-            options["splits_name"] = path
+        # Read by the CLI's splits reader, with its verdict on the file.
+        options["splits_path"] = _check_readable(splits, "splits")
     elif isinstance(splits, _Mapping):
         body = {}
         for name, patterns in splits.items():
@@ -645,7 +649,7 @@ def score(
     options = _options(
         iou, protocol, classes, per_class, cd_min_score, splits, max_dets, coco_summary, curves, full_curves,
         threads, None, drop_unknown=drop_unknown, pred_categories=pred_categories, gt_name=gt_path,
-        pred_name=pred_path, splits_for_file=True,
+        pred_name=pred_path,
     )
     if options["splits_path"]:
         _check_readable(options["splits_path"], "splits")
@@ -773,7 +777,8 @@ def heatmap_to_boxes(heatmap, image_size, threshold=0.5, min_area=1):
     arr = _np.asarray(heatmap)
     if arr.dtype == _np.bool_:
         arr = arr.astype(_np.float32)
-    return _avdet.heatmap_to_boxes(arr, int(width), int(height), float(threshold), int(min_area))
+    # The parameters go as numbers: the module checks them as --set does.
+    return _avdet.heatmap_to_boxes(arr, width, height, float(threshold), float(min_area))
 
 
 def volume_heuristic(

@@ -32,6 +32,7 @@
 #include "avdet/core/dataset.h"
 #include "avdet/core/error.h"
 #include "avdet/core/parallel.h"
+#include "avdet/core/parameters.h"
 #include "avdet/core/split.h"
 #include "avdet/io/audio_file.h"
 #include "avdet/io/categories.h"
@@ -52,11 +53,46 @@ using F64 = py::array_t<double, py::array::c_style>;
 using I64 = py::array_t<int64_t, py::array::c_style>;
 using Bool = py::array_t<bool, py::array::c_style>;
 
+// What predictions resolved against a ground truth depend on: the keys and
+// ids of its images, in order (a prediction is held by its image's index).
+uint64_t ResolutionFingerprint(const GroundTruthSet& gt) {
+  uint64_t hash = 14695981039346656037ull;  // FNV-1a
+  const auto add = [&](const void* data, size_t n) {
+    for (size_t k = 0; k < n; ++k) hash = (hash ^ static_cast<const unsigned char*>(data)[k]) * 1099511628211ull;
+  };
+  for (const ImageInfo& image : gt.images()) {
+    const uint64_t size = image.key.size();
+    const int64_t id = image.id.value_or(-1);
+    add(&size, sizeof size);
+    add(image.key.data(), image.key.size());
+    add(&id, sizeof id);
+  }
+  return hash;
+}
+
 // Predictions read or built against one ground truth, with the naming of
-// their classes (for messages).
+// their classes (for messages) and what identifies that ground truth.
 struct Predictions {
   PredictionSet set;
   std::string naming = "their class names";
+  std::string gt_path;  // the ground truth's path (or name)
+  size_t gt_images = 0;
+  uint64_t gt_fingerprint = 0;
+
+  void ResolvedAgainst(const GroundTruthSet& gt) {
+    gt_path = gt.path;
+    gt_images = gt.NumImages();
+    gt_fingerprint = ResolutionFingerprint(gt);
+  }
+  // Predictions are held by image index: scored against a ground truth with
+  // other images (or in another order) they would be another image's.
+  void RequireResolvedAgainst(const GroundTruthSet& gt) const {
+    if (gt_images == gt.NumImages() && gt_fingerprint == ResolutionFingerprint(gt)) return;
+    throw std::invalid_argument("predictions: resolved against the ground truth " + gt_path + " (" +
+                                std::to_string(gt_images) + " images), not against the ground truth " + gt.path +
+                                " (" + std::to_string(gt.NumImages()) +
+                                " images) given here; read or build them against the ground truth they are scored with");
+  }
 };
 
 // Everything one evaluation needs from Python: the options dict's values.
@@ -67,12 +103,19 @@ struct EvaluateOptions {
 };
 
 // The whole number d[name] within [lo, hi] (the range of the CLI's option),
-// else std::invalid_argument naming it (a huge Python int included).
+// else std::invalid_argument naming it (a huge Python int included). A
+// whole number is an int or what has __index__ (NumPy's integers), never a
+// float or a bool: 2.5 is refused as the CLI refuses "2.5".
 int IntOption(const py::dict& d, const char* name, long long lo, long long hi) {
   const py::object value = d[name];
-  if (!py::isinstance<py::int_>(value)) throw std::invalid_argument(std::string(name) + ": expected a whole number");
+  if (py::isinstance<py::bool_>(value) || !PyIndex_Check(value.ptr())) {
+    throw std::invalid_argument(std::string(name) + ": expected a whole number, found " +
+                                py::str(value).cast<std::string>());
+  }
+  const py::object index = py::reinterpret_steal<py::object>(PyNumber_Index(value.ptr()));
+  if (!index) throw py::error_already_set();
   int overflow = 0;
-  const long long v = PyLong_AsLongLongAndOverflow(value.ptr(), &overflow);
+  const long long v = PyLong_AsLongLongAndOverflow(index.ptr(), &overflow);
   if (overflow != 0 || v < lo || v > hi) {
     throw std::invalid_argument(std::string(name) + ": expected a whole number from " + std::to_string(lo) + " to " +
                                 std::to_string(hi) + ", found " + py::str(value).cast<std::string>());
@@ -105,7 +148,8 @@ EvaluateOptions ParseOptions(const py::dict& d) {
   o.score.splits_path = d["splits_path"].cast<std::string>();
   const std::string splits_json = d["splits_json"].cast<std::string>();
   if (!splits_json.empty()) o.splits = ParseSplits(splits_json, d["splits_name"].cast<std::string>());
-  if (std::string error; !e.IsValid(&error)) throw std::invalid_argument(error);
+  // The CLI's checks of its options, from the same function (RunScore's).
+  if (std::string error; !o.score.IsValid(&error)) throw std::invalid_argument(error);
   if (std::string error; !o.report.IsValid(&error)) throw std::invalid_argument(error);
   return o;
 }
@@ -222,12 +266,21 @@ std::vector<uint32_t> ImageIndices(const I64& image, size_t num_images, const st
   return out;
 }
 
+// The most images a count makes (the keys "0", "1", ..., about 150 bytes
+// each: 2.5 GB).
+constexpr int64_t kMaxIndexedImages = int64_t{1} << 24;
+
 // Image keys: a sequence of str, or a count (the keys "0", "1", ...).
 std::vector<ImageInfo> ImagesFrom(const py::object& keys, const std::string& what) {
   std::vector<ImageInfo> images;
   if (py::isinstance<py::int_>(keys)) {
     const int64_t n = keys.cast<int64_t>();
-    if (n < 0 || n > int64_t{UINT32_MAX}) throw std::invalid_argument(what + ": expected 0 to 2^32 - 1 images");
+    // Every image is made, boxes or none: the count is bounded first.
+    if (n < 0 || n > kMaxIndexedImages) {
+      throw std::invalid_argument(what + ": " + std::to_string(n) + " images by index (the largest image index + 1, or images=), " +
+                                  "expected 0 to " + std::to_string(kMaxIndexedImages) +
+                                  "; give the image keys (images=[...]) or index the images from 0");
+    }
     images.resize(static_cast<size_t>(n));
     for (size_t i = 0; i < images.size(); ++i) images[i].key = std::to_string(i);
     return images;
@@ -276,6 +329,7 @@ Predictions PredictionsFromArrays(const GroundTruthSet& gt, const I64& image, co
                                   const std::optional<I64>& labels, const std::vector<std::string>& class_names,
                                   const std::string& what) {
   Predictions out;
+  out.ResolvedAgainst(gt);
   const size_t n = CheckPredRows(boxes, scores, labels, class_names.size(), what);
   RequireRows(image, static_cast<py::ssize_t>(n), 0, what + " image");
   const std::vector<uint32_t> image_of = ImageIndices(image, gt.NumImages(), what);
@@ -404,13 +458,22 @@ Scored Finish(ScoreResult run, const EvaluateOptions& o) {
   return s;
 }
 
+// The run's splits: the options' (a mapping), else the splits file's, read
+// by the CLI's reader, else the one split "full".
+std::vector<Split> SplitsOf(const EvaluateOptions& o) {
+  if (!o.splits.empty()) return o.splits;
+  if (!o.score.splits_path.empty()) return ReadSplits(o.score.splits_path);
+  return {FullSplit()};
+}
+
 Scored EvaluateSets(const std::shared_ptr<GroundTruthSet>& gt, const Predictions& preds, const py::dict& options) {
   const EvaluateOptions o = ParseOptions(options);
+  preds.RequireResolvedAgainst(*gt);
   ScoreResult run;
   {
     py::gil_scoped_release release;
     const FastSession session;  // the scoring's jobs one after another
-    std::vector<Split> splits = o.splits.empty() ? std::vector<Split>{FullSplit()} : o.splits;
+    std::vector<Split> splits = SplitsOf(o);
     run = ScoreSets(gt, preds.set, std::move(splits), o.score, preds.naming);
   }
   return Finish(std::move(run), o);
@@ -453,13 +516,14 @@ Predictions ReadPredictionsFile(const std::string& path, const GroundTruthSet& g
   out.naming = names.description;
   out.set = yolo ? ReadYoloPredictions(path, gt, YoloPredictionReadOptions{drop_unknown, &names})
                  : ReadCocoResults(path, gt, ResultsReadOptions{drop_unknown, &names});
+  out.ResolvedAgainst(gt);
   return out;
 }
 
 // The incremental evaluator, with the per-image conversions of EvaluateSets.
 class Evaluator {
  public:
-  explicit Evaluator(const py::dict& options) : options_(ParseOptions(options)), score_(options_.score, options_.splits) {}
+  explicit Evaluator(const py::dict& options) : options_(ParseOptions(options)), score_(options_.score, SplitsOf(options_)) {}
 
   void Add(const std::string& key, const F64& gt_boxes, const std::optional<I64>& gt_labels,
            const std::optional<Bool>& gt_crowd, const std::optional<Bool>& gt_ignore,
@@ -503,43 +567,45 @@ class Evaluator {
   IncrementalScore score_;
 };
 
-// The paper's post-processing on an array: a CV_32F view of (or a copy
-// scaled like the PNGs from) the heatmap, boxes at image resolution.
-py::tuple HeatmapToBoxes(const py::array& heatmap, int width, int height, double threshold, int min_area) {
+// The paper's post-processing on an array: the array's samples converted
+// and checked as every heatmap file's (HeatmapValues), the parameters set
+// and checked as `--set` sets them, boxes at image resolution.
+py::tuple HeatmapToBoxes(const py::array& heatmap, int width, int height, double threshold, double min_area) {
   if (heatmap.ndim() != 2) throw std::invalid_argument("heatmap: expected a 2-D array, found " + std::to_string(heatmap.ndim()) + "-D");
   if (heatmap.shape(0) < 1 || heatmap.shape(1) < 1) throw std::invalid_argument("heatmap: the array is empty");
+  if (heatmap.shape(0) > INT32_MAX || heatmap.shape(1) > INT32_MAX) throw std::invalid_argument("heatmap: too large");
   if (width < 1 || height < 1 || static_cast<int64_t>(width) * height > baselines::kMaxHeatmapPixels) {
     throw std::invalid_argument("image_size: expected a width and height >= 1 with at most " +
                                 std::to_string(baselines::kMaxHeatmapPixels) + " pixels");
   }
   const int rows = static_cast<int>(heatmap.shape(0)), cols = static_cast<int>(heatmap.shape(1));
-  cv::Mat values(rows, cols, CV_32F);
-  auto fill = [&](auto tag, double scale) {
+  cv::Mat values;
+  auto view = [&](auto tag, int type) {
     using T = decltype(tag);
     const auto a = py::array_t<T, py::array::c_style | py::array::forcecast>::ensure(heatmap);
-    const T* p = a.data();
-    for (int r = 0; r < rows; ++r) {
-      float* out = values.ptr<float>(r);
-      for (int c = 0; c < cols; ++c) out[c] = static_cast<float>(static_cast<double>(p[r * cols + c]) * scale);
-    }
+    values = baselines::HeatmapValues(cv::Mat(rows, cols, type, const_cast<T*>(a.data())), "heatmap", "");
   };
   const py::dtype dt = heatmap.dtype();
   if (dt.is(py::dtype::of<uint8_t>())) {
-    fill(uint8_t{}, 1.0 / 255);
+    view(uint8_t{}, CV_8U);
   } else if (dt.is(py::dtype::of<uint16_t>())) {
-    fill(uint16_t{}, 1.0 / 65535);
+    view(uint16_t{}, CV_16U);
   } else if (dt.is(py::dtype::of<float>())) {
-    fill(float{}, 1.0);
+    view(float{}, CV_32F);
   } else if (dt.is(py::dtype::of<double>())) {
-    fill(double{}, 1.0);
+    view(double{}, CV_64F);
   } else {
     throw std::invalid_argument("heatmap: expected float32, float64, uint8 or uint16 values, found " +
                                 std::string(py::str(py::handle(dt))));
   }
   baselines::HeatmapOptions options;
-  options.threshold = threshold;
-  options.min_area = min_area;
   options.dir = ".";
+  const std::vector<BoundParameter> parameters = Bind(baselines::HeatmapOptions::ParameterTable(), options);
+  for (const auto& [name, value] : {std::pair<const char*, double>{"threshold", threshold}, {"min_area", min_area}}) {
+    if (std::string problem = AssignParameter(*FindParameter(parameters, name), value); !problem.empty()) {
+      throw std::invalid_argument(problem);
+    }
+  }
   if (std::string error; !options.IsValid(&error)) throw std::invalid_argument(error);
   std::vector<Detection> boxes;
   {

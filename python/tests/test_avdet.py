@@ -395,3 +395,216 @@ def test_evaluator_is_safe_across_threads():
     # The pooled order depends on the order of addition only through ties,
     # which random scores do not have.
     assert shared.result().to_dict()["splits"]["full"]["AP@0.1"] == one.result().to_dict()["splits"]["full"]["AP@0.1"]
+
+
+# --- the tables' files whatever the names -----------------------------------
+
+HOSTILE = [
+    "pipe | bar", "line\nbreak", "comma, \"quoted\"", "back\\slash \\", "^caret", "100%", "&#$_{}~",
+    "[opt] *star", "<b>html</b>", "tab\there", "Zürn é", "\u03b1-Net",
+]
+
+
+def _markdown_cells(line):
+    """The cells of one GFM table row: split at every | not escaped by a backslash."""
+    cells, cell, i = [], "", 0
+    body = line.strip()
+    assert body.startswith("|") and body.endswith("|"), line
+    body = body[1:]
+    while i < len(body):
+        c = body[i]
+        if c == "\\" and i + 1 < len(body):
+            cell += body[i:i + 2]
+            i += 2
+            continue
+        if c == "|":
+            cells.append(cell)
+            cell = ""
+        else:
+            cell += c
+        i += 1
+    assert cell.strip() == "", line
+    return cells
+
+
+def _tables_fixture(tmp_path, rows, splits=None, columns=None):
+    """A 2-image COCO ground truth (one box each), `rows` as manifest rows."""
+    gt = {
+        "images": [{"id": 1, "file_name": "s/a.jpg", "width": 200, "height": 100},
+                   {"id": 2, "file_name": "s/b.jpg", "width": 200, "height": 100}],
+        "annotations": [{"id": 1, "image_id": 1, "category_id": 1, "bbox": [20, 20, 40, 30], "iscrowd": 0},
+                        {"id": 2, "image_id": 2, "category_id": 1, "bbox": [100, 40, 50, 40], "iscrowd": 0}],
+        "categories": [{"id": 1, "name": "vehicle"}],
+    }
+    (tmp_path / "gt.json").write_text(json.dumps(gt))
+    preds = [{"image_id": 1, "category_id": 1, "bbox": [20, 20, 40, 30], "score": 0.9},
+             {"image_id": 2, "category_id": 1, "bbox": [0, 0, 10, 10], "score": 0.8}]
+    (tmp_path / "pred.json").write_text(json.dumps(preds))
+    # Heatmaps: "good" marks each box, "empty" nothing.
+    for name, marks in (("good", True), ("empty", False)):
+        d = tmp_path / name / "s"
+        d.mkdir(parents=True)
+        for key, (x, y, w, h) in (("a", (20, 20, 40, 30)), ("b", (100, 40, 50, 40))):
+            hm = np.zeros((100, 200), dtype=np.float32)
+            if marks:
+                hm[y:y + h, x:x + w] = 1.0
+            np.save(str(d / (key + ".npy")), hm)
+    manifest = {"table": "teacher", "ground_truth": "gt.json", "rows": rows}
+    if splits is not None:
+        (tmp_path / "splits.json").write_text(json.dumps({"splits": splits}))
+        manifest["splits"] = "splits.json"
+    if columns is not None:
+        manifest["columns"] = columns
+    (tmp_path / "m.json").write_text(json.dumps(manifest))
+    return str(tmp_path / "m.json")
+
+
+def _run_tables(manifest, out):
+    return subprocess.run([BINARY, "tables", "--manifest", manifest, "--out", out, "--resamples", "20"],
+                          capture_output=True, text=True)
+
+
+def test_tables_rows_whose_names_a_file_name_merges_keep_their_own_boxes(tmp_path):
+    # "Heat A" and "Heat_A", two Greek names: each row its own boxes file
+    # and its own figure (before: one file, the first row the second's AP).
+    rows = [{"name": "Heat A", "heatmaps": "good"}, {"name": "Heat_A", "heatmaps": "empty"},
+            {"name": "\u03b1", "heatmaps": "empty"}, {"name": "\u03b2", "heatmaps": "good"}]
+    out = str(tmp_path / "t")
+    run = _run_tables(_tables_fixture(tmp_path, rows), out)
+    assert run.returncode == 0, run.stderr
+    with open(os.path.join(out, "table.json")) as f:
+        table = json.load(f)
+    ap = {r["name"]: r["splits"]["full"]["AP@0.1"]["value"] for r in table["rows"]}
+    assert ap["Heat A"] == pytest.approx(1.0, abs=1e-6) and ap["\u03b2"] == pytest.approx(1.0, abs=1e-6)
+    assert ap["Heat_A"] == 0.0 and ap["\u03b1"] == 0.0
+    files = sorted(f for f in os.listdir(out) if f.endswith(".heatmap_boxes.json"))
+    assert len(files) == 4, files
+
+
+def test_tables_refuse_two_rows_that_would_write_one_file(tmp_path):
+    rows = [{"name": "same", "heatmaps": "good"}, {"name": "same", "heatmaps": "empty"}]
+    out = str(tmp_path / "t")
+    run = _run_tables(_tables_fixture(tmp_path, rows), out)
+    assert run.returncode == 1, run.stderr
+    assert "rows[1].name" in run.stderr and "rows[0].name" in run.stderr, run.stderr
+    assert len(run.stderr.strip().splitlines()) == 1, run.stderr
+    assert not os.path.exists(out)
+
+
+def test_tables_files_parse_and_compile_whatever_the_names(tmp_path):
+    rows = [{"name": n, "group": "baseline", "predictions": "pred.json"} for n in HOSTILE]
+    rows.append({"name": "Heat A", "heatmaps": "good"})
+    rows.append({"name": "Heat_A", "heatmaps": "good"})
+    splits = {"a|b, c%\\d": ["*"], "x^y_{z}&#~\"q\"\n[": ["s*"]}
+    out = str(tmp_path / "t")
+    run = subprocess.run([BINARY, "tables", "--manifest", _tables_fixture(tmp_path, rows, splits), "--out", out,
+                          "--resamples", "20", "--compare", HOSTILE[0] + "," + HOSTILE[1]],
+                         capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    names = [r["name"] for r in rows]
+    # CSV: RFC 4180 through Python's csv module: one column set per row, the
+    # names back as they were.
+    import csv
+    for f in [os.path.join(out, "table.csv")] + [os.path.join(out, f) for f in os.listdir(out)
+                                                  if f.startswith("pr_") and f.endswith(".csv")]:
+        with open(f, newline="", encoding="utf-8") as fh:
+            records = list(csv.reader(fh))
+        assert all(len(r) == len(records[0]) for r in records), f
+        seen = {r[0] for r in records[1:]}
+        assert seen <= set(names) and seen, f
+        if f.endswith("table.csv"):
+            assert seen == set(names)
+            assert {r[2] for r in records[1:]} == set(splits)
+    # Markdown: every row of each table has its header's cells.
+    with open(os.path.join(out, "table.md"), encoding="utf-8") as fh:
+        lines = fh.read().split("\n")
+    tables, current = [], []
+    for line in lines:
+        if line.startswith("|"):
+            current.append(line)
+        elif current:
+            tables.append(current)
+            current = []
+    if current:
+        tables.append(current)
+    assert len(tables) == 2  # the table and the paired comparisons
+    for t in tables:
+        width = len(_markdown_cells(t[0]))
+        for line in t:
+            assert len(_markdown_cells(line)) == width, line
+    assert len(tables[0]) == 2 + len(rows)
+    # LaTeX: table.tex and every pr_*.tex compile (where pdflatex is installed).
+    check = subprocess.run([os.path.join(ROOT, "scripts", "check-latex.sh"), out], capture_output=True, text=True)
+    if check.returncode == 77:
+        pytest.skip(check.stdout)
+    assert check.returncode == 0, check.stdout + check.stderr
+    assert "table.tex compiles" in check.stdout
+    assert check.stdout.count("compiles") == len([f for f in os.listdir(out) if f.endswith(".tex")])
+
+
+# --- one verdict, the CLI's ---------------------------------------------------
+
+def _cli_score_rc(args):
+    return subprocess.run([BINARY, "score", "--format", "json", *args], capture_output=True, text=True)
+
+
+def test_prediction_set_is_refused_against_another_ground_truth(tmp_path):
+    d = os.path.join(DATA, "multiclass", "mc_01_tiny")
+    gt = avdet.read_ground_truth(os.path.join(d, "gt_coco.json"))
+    preds = avdet.read_predictions(os.path.join(d, "pred.json"), gt)
+    # Another ground truth: as many images, other keys, no boxes. Scored by
+    # index, the predictions would find boxes there (before: AP 1.0 on
+    # images that hold nothing); refused, naming both.
+    other = {f"other{i}": np.zeros((0, 4)) for i in range(len(gt))}
+    with pytest.raises(ValueError, match=r"resolved against the ground truth .*gt_coco.json.*not against the ground "
+                                         r"truth gt \("):
+        avdet.evaluate(other, preds)
+    # Read again (the same file, a new set): the same images, accepted.
+    again = avdet.read_ground_truth(os.path.join(d, "gt_coco.json"))
+    assert avdet.evaluate(again, preds).to_dict()["splits"] == avdet.evaluate(gt, preds).to_dict()["splits"]
+
+
+def test_options_get_the_clis_verdict(tmp_path):
+    d = os.path.join(DATA, "multiclass", "mc_01_tiny")
+    gt_path, pred_path = os.path.join(d, "gt_coco.json"), os.path.join(d, "pred.json")
+    gt = avdet.read_ground_truth(gt_path)
+    preds = avdet.read_predictions(pred_path, gt)
+    bad_splits = tmp_path / "splits.json"
+    bad_splits.write_bytes(b'{"splits": {"caf\xe9": ["*"]}}')
+    cases = [
+        (["--iou", "0.5,0.5"], {"iou": (0.5, 0.5)}),
+        (["--max-dets", "2.5"], {"max_dets": 2.5}),
+        (["--splits", str(bad_splits)], {"splits": str(bad_splits)}),
+    ]
+    for args, kw in cases:
+        cli = _cli_score_rc(["--gt", gt_path, "--pred", pred_path, *args])
+        assert cli.returncode != 0, args
+        with pytest.raises(ValueError):
+            avdet.evaluate(gt, preds, **kw)
+        with pytest.raises(ValueError):
+            avdet.score(gt_path, pred_path, **kw)
+        with pytest.raises(ValueError):
+            avdet.Evaluator(**kw)
+    # NumPy integers are whole numbers.
+    assert avdet.evaluate(gt, preds, max_dets=np.int64(10))["full"]["images"] == len(gt)
+
+
+def test_heatmap_values_get_the_readers_verdict(tmp_path):
+    for bad in (np.nan, np.inf):
+        heat = np.zeros((4, 4), dtype=np.float32)
+        heat[1, 1] = bad
+        with pytest.raises(ValueError, match="NaN or infinite"):
+            avdet.heatmap_to_boxes(heat, (8, 8))
+    with pytest.raises(ValueError, match="min_area"):
+        avdet.heatmap_to_boxes(np.zeros((4, 4), dtype=np.float32), (8, 8), min_area=2.5)
+    with pytest.raises(ValueError, match="threshold"):
+        avdet.heatmap_to_boxes(np.zeros((4, 4), dtype=np.float32), (8, 8), threshold=1.5)
+
+
+def test_flat_image_index_is_bounded_before_anything_is_made():
+    g = np.array([[1e8, 0, 0, 10, 10]])
+    p = np.array([[0, 0, 0, 10, 10, 0.5]])
+    with pytest.raises(ValueError, match="images by index"):
+        avdet.evaluate(g, p)
+    with pytest.raises(ValueError, match="images by index"):
+        avdet.evaluate(np.zeros((0, 5)), p, images=10**9)

@@ -36,21 +36,30 @@ bool HeatmapOptions::IsValid(std::string* error) const {
   return true;
 }
 
+cv::Mat HeatmapValues(const cv::Mat& raw, const std::string& file, const std::string& position) {
+  cv::Mat out;
+  switch (raw.depth()) {
+    case CV_8U: raw.convertTo(out, CV_32F, 1.0 / 255); break;
+    case CV_16U: raw.convertTo(out, CV_32F, 1.0 / 65535); break;
+    case CV_32F:
+    case CV_64F: raw.convertTo(out, CV_32F); break;
+    default: throw InputError(file, position, "unsupported heatmap sample type");
+  }
+  if (!cv::checkRange(out)) throw InputError(file, position, "the heatmap holds NaN or infinite values");
+  return out;
+}
+
 cv::Mat ReadNpyHeatmap(const std::string& path) {
   const NpyArray array = ReadNpy(path);
   int type = CV_32F;
-  double scale = 1.0;
   switch (array.dtype) {
     case NpyType::kFloat32: type = CV_32F; break;
     case NpyType::kFloat64: type = CV_64F; break;
-    case NpyType::kUint8: type = CV_8U, scale = 1.0 / 255; break;
-    case NpyType::kUint16: type = CV_16U, scale = 1.0 / 65535; break;
+    case NpyType::kUint8: type = CV_8U; break;
+    case NpyType::kUint16: type = CV_16U; break;
   }
   const cv::Mat raw(array.rows, array.cols, type, const_cast<unsigned char*>(array.data.data()));
-  cv::Mat out;
-  raw.convertTo(out, CV_32F, scale);
-  if (!cv::checkRange(out)) throw InputError(path, "data", "the heatmap holds NaN or infinite values");
-  return out;
+  return HeatmapValues(raw, path, "data");
 }
 
 cv::Mat ReadHeatmap(const std::string& path) {
@@ -58,16 +67,7 @@ cv::Mat ReadHeatmap(const std::string& path) {
   if (ext == ".npy") return ReadNpyHeatmap(path);
   const cv::Mat raw = DecodeImage(path, ImageDecodeMode::kUnchanged, kMaxHeatmapPixels);
   if (raw.channels() != 1) throw InputError(path, "", "expected a single-channel heatmap, found " + std::to_string(raw.channels()) + " channels");
-  cv::Mat out;
-  switch (raw.depth()) {
-    case CV_8U: raw.convertTo(out, CV_32F, 1.0 / 255); break;
-    case CV_16U: raw.convertTo(out, CV_32F, 1.0 / 65535); break;
-    case CV_32F:
-    case CV_64F: raw.convertTo(out, CV_32F); break;
-    default: throw InputError(path, "", "unsupported heatmap sample type");
-  }
-  if (cv::checkRange(out) == false) throw InputError(path, "", "the heatmap holds NaN or infinite values");
-  return out;
+  return HeatmapValues(raw, path, "");
 }
 
 std::string FindHeatmap(const std::string& dir, const std::string& key) {

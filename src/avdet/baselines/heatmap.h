@@ -34,6 +34,13 @@ struct HeatmapOptions {
 // header before decoding; .npy data is bounded by the file's size).
 inline constexpr int64_t kMaxHeatmapPixels = 64000000;
 
+// A heatmap's samples as CV_32F (8- and 16-bit values scaled by 1/255 and
+// 1/65535, floats as they are), the one conversion and check of every
+// heatmap read (files, the Python module's arrays): throws
+// InputError(file, position) for another sample type or a NaN or infinite
+// value.
+cv::Mat HeatmapValues(const cv::Mat& raw, const std::string& file, const std::string& position);
+
 // A heatmap as CV_32F; throws InputError naming the file when it is
 // unreadable, not 2-D, or of an unsupported type.
 cv::Mat ReadHeatmap(const std::string& path);
