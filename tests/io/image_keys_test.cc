@@ -107,5 +107,32 @@ TEST(UltralyticsResults, FileNameMemberFindsTheImage) {
   EXPECT_EQ(preds.BoxesOf(1).size(), 1u);
 }
 
+// A name read from an input names a file inside its folder, or is refused
+// with the name quoted (heatmaps/<key>.npy, flow/<key>.flo).
+TEST(PathInside, KeepsANameInsideItsFolder) {
+  EXPECT_EQ(PathInside("heatmaps", "scene_a/img_1_100", ".npy"), "heatmaps/scene_a/img_1_100.npy");
+  EXPECT_EQ(PathInside("heatmaps/", "img..1", ".npy"), "heatmaps/img..1.npy");  // ".." inside a name is a name
+  EXPECT_EQ(PathInside("", "a"), "./a");
+  for (const std::string& name : std::vector<std::string>{"../elsewhere/x", "/etc/passwd", "a/../../b", "a/./b", "a//b", "a/", "", ".", "..",
+                                 std::string("a\0b", 3)}) {
+    EXPECT_FALSE(NameOutsideReason(name).empty()) << name;
+    try {
+      PathInside("heatmaps", name, ".npy", "gt.json", "images[0].file_name");
+      ADD_FAILURE() << "no InputError for \"" << name << "\"";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), "gt.json");
+      EXPECT_EQ(e.where(), "images[0].file_name");
+      EXPECT_THAT(e.what(), HasSubstr("outside heatmaps"));
+    }
+  }
+  try {
+    PathInside("heatmaps", "../elsewhere/x");
+    ADD_FAILURE() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "heatmaps");  // the folder, when no source is named
+    EXPECT_THAT(e.what(), HasSubstr("\"../elsewhere/x\" has a \"..\" component"));
+  }
+}
+
 }  // namespace
 }  // namespace avdet

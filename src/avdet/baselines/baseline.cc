@@ -13,6 +13,7 @@
 
 #include "avdet/core/enum_names.h"
 #include "avdet/core/error.h"
+#include "avdet/io/image_keys.h"
 
 namespace avdet::baselines {
 
@@ -184,7 +185,7 @@ struct Prepared {
 // match the frame's size.
 cv::Mat PairFlow(const BaselineOptions& o, const FramePair& pair, const cv::Mat& previous, const cv::Mat& current) {
   if (o.flow.backend != FlowBackend::kFloFiles) return ComputeFlow(previous, current, o.flow);
-  const std::string path = (std::filesystem::path(o.flow.flo_dir) / (pair.key + ".flo")).string();
+  const std::string path = PathInside(o.flow.flo_dir, pair.key, ".flo");
   const cv::Mat flow = ReadFloMat(path);
   if (flow.size() != current.size()) {
     throw InputError(path, "", "flow of " + std::to_string(flow.cols) + " x " + std::to_string(flow.rows) +

@@ -8,6 +8,7 @@
 #include "avdet/baselines/components.h"
 #include "avdet/core/error.h"
 #include "avdet/io/image_decode.h"
+#include "avdet/io/image_keys.h"
 #include "avdet/io/input_file.h"
 #include "avdet/io/npy_reader.h"
 
@@ -71,12 +72,13 @@ cv::Mat ReadHeatmap(const std::string& path) {
 }
 
 std::string FindHeatmap(const std::string& dir, const std::string& key) {
+  const std::string base = PathInside(dir, key, {}, dir, "image \"" + PrintableText(key.substr(0, 200)) + "\"");
   for (const char* ext : {".npy", ".png", ".tiff", ".tif"}) {
-    const std::filesystem::path p = std::filesystem::path(dir) / (key + ext);
+    const std::string p = base + ext;
     std::error_code ec;
-    if (std::filesystem::is_regular_file(p, ec)) return p.string();
+    if (std::filesystem::is_regular_file(p, ec)) return p;
   }
-  throw InputError((std::filesystem::path(dir) / key).string(), "", "no heatmap (.npy, .png, .tiff) for this frame");
+  throw InputError(base, "", "no heatmap (.npy, .png, .tiff) for this frame");
 }
 
 std::vector<Detection> HeatmapBoxes(const cv::Mat& heatmap, cv::Size image_size, const HeatmapOptions& options) {

@@ -5,7 +5,7 @@
 // Heatmaps: 8-bit PNG (values / 255), 16-bit PNG (values / 65535), float
 // TIFF (as stored), or NumPy .npy (2-D, float32/float64/uint8/uint16,
 // C order; integers scaled like the PNGs), at any resolution. The file of
-// frame <key> is <dir>/<key>.{npy,png,tiff,tif}.
+// frame <key> is <dir>/<key>.{npy,png,tiff,tif}, inside <dir>.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -40,7 +40,9 @@ cv::Mat ReadHeatmap(const std::string& path);
 // A .npy heatmap (io/npy_reader.h) as CV_32F, integers scaled like the PNGs.
 cv::Mat ReadNpyHeatmap(const std::string& path);
 
-// The heatmap file for `key` in `dir`, or throws InputError.
+// The heatmap file for `key` in `dir`, or throws InputError: also for a key
+// that would name a file outside `dir` (PathInside, io/image_keys.h: an
+// absolute key, a ".." component, a COCO file_name "../x.jpg").
 std::string FindHeatmap(const std::string& dir, const std::string& key);
 
 std::vector<Detection> HeatmapBoxes(const cv::Mat& heatmap, cv::Size image_size, const HeatmapOptions& options);

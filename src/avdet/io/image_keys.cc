@@ -1,5 +1,6 @@
 #include "avdet/io/image_keys.h"
 
+#include <algorithm>
 #include <charconv>
 #include <limits>
 
@@ -27,6 +28,36 @@ std::string Candidates(const GroundTruthSet& gt, Match&& match) {
 }
 
 }  // namespace
+
+std::string NameOutsideReason(std::string_view name) {
+  if (name.empty()) return "an empty name";
+  if (name.find('\0') != std::string_view::npos) return "a NUL byte";
+  if (name.front() == '/') return "an absolute path";
+  for (size_t begin = 0;;) {
+    const size_t end = std::min(name.find('/', begin), name.size());
+    const std::string_view part = name.substr(begin, end - begin);
+    if (part.empty()) return "an empty path component";
+    if (part == "." || part == "..") return "a \"" + std::string(part) + "\" component";
+    if (end == name.size()) return "";
+    begin = end + 1;
+  }
+}
+
+std::string PathInside(const std::string& dir, std::string_view name, std::string_view suffix,
+                       const std::string& source, const std::string& where) {
+  if (const std::string why = NameOutsideReason(name); !why.empty()) {
+    throw InputError(source.empty() ? dir : source, where,
+                     "the name \"" + PrintableText(name.substr(0, 200)) + (name.size() > 200 ? "...\"" : "\"") +
+                         " has " + why + ", so it would name a file outside " + dir +
+                         "; a name must be a relative path inside the folder");
+  }
+  std::string path = dir;
+  if (path.empty()) path = ".";
+  if (path.back() != '/') path += '/';
+  path.append(name);
+  path.append(suffix);
+  return path;
+}
 
 std::string_view KeyStem(std::string_view key) {
   const size_t slash = key.rfind('/');

@@ -33,6 +33,20 @@
 
 namespace avdet {
 
+// The file `dir`/`name``suffix` for a name read from an input (an image
+// key: heatmaps/<key>.npy, flow/<key>.flo), kept inside `dir`: `name` must
+// be a relative path of '/'-separated components, none of them empty, "."
+// or ".." (so no leading '/', no "//", no trailing '/'), without NUL bytes.
+// The rule is lexical: a symbolic link inside `dir` is followed, as its
+// owner put it there; what a data file names cannot climb out. Otherwise
+// throws InputError(`source`, `where`, ...) quoting the name; an empty
+// `source` names `dir`.
+std::string PathInside(const std::string& dir, std::string_view name, std::string_view suffix = {},
+                       const std::string& source = {}, const std::string& where = {});
+// Why `name` cannot name a file inside a folder by the rule above; empty
+// when it can.
+std::string NameOutsideReason(std::string_view name);
+
 // "dir/name.jpg" -> "name": the part after the last '/', without extension.
 std::string_view KeyStem(std::string_view key);
 // "dir/name.jpg" -> "dir/name": the extension removed (a dot after the last '/').

@@ -9,6 +9,7 @@
 #include "avdet/io/atomic_file.h"
 #include "avdet/io/coco_reader.h"
 #include "avdet/io/coco_writer.h"
+#include "avdet/io/image_keys.h"
 #include "avdet/io/npy_writer.h"
 #include "avdet/io/output_files.h"
 
@@ -86,7 +87,7 @@ size_t WriteResultsFile(const std::string& path, const models::PairSet& frames,
 
 void WriteHeatmapFiles(const std::string& dir, const models::PairSet& inputs, const std::vector<cv::Mat>& maps) {
   for (size_t i = 0; i < maps.size(); ++i) {
-    const fs::path file = fs::path(dir) / (inputs.keys[i] + ".npy");
+    const fs::path file = PathInside(dir, inputs.keys[i], ".npy");
     fs::create_directories(file.parent_path());
     WriteFileAtomically(file.string(), NpyFloat32(maps[i].rows, maps[i].cols, maps[i].ptr<float>()));
   }
