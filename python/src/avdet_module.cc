@@ -37,6 +37,7 @@
 #include "avdet/io/categories.h"
 #include "avdet/io/coco_reader.h"
 #include "avdet/io/ground_truth_reader.h"
+#include "avdet/io/json_text.h"
 #include "avdet/io/splits_reader.h"
 #include "avdet/io/yolo_predictions.h"
 #include "avdet/metrics/protocol.h"
@@ -340,7 +341,7 @@ struct Scored {
   ScoreInputs inputs;
   ScoreReportOptions report;
 
-  std::string Json() const { return ScoreReportJson(run.result, inputs, report, &run).dump(); }
+  std::string Json() const { return JsonText(ScoreReportJson(run.result, inputs, report, &run)); }
 
   static py::dict PerImage(const ScoreResult& run, const ImageEvaluations& images) {
     const auto& thresholds = run.result.options.iou_thresholds;

@@ -12,7 +12,9 @@
 #include <vector>
 
 #include "avdet/core/dataset.h"
+#include "avdet/core/error.h"
 #include "avdet/io/coco_reader.h"
+#include "avdet/io/json_text.h"
 #include "test_util.h"
 
 namespace avdet {
@@ -26,6 +28,18 @@ TEST(CocoWriter, EmptyListIsAnEmptyArray) { EXPECT_EQ(CocoResultsJson({}), "[]\n
 TEST(CocoWriter, MembersInDetectron2Order) {
   const std::string json = CocoResultsJson({{"street01/img_3", 3, Box{1.5, 2, 30, 40}, 0.875}});
   EXPECT_EQ(json, "[{\"image_id\":\"street01/img_3\",\"category_id\":3,\"bbox\":[1.5,2.0,30.0,40.0],\"score\":0.875}]\n");
+}
+
+// A name that is not UTF-8 (a Latin-1 frame name that slipped past every
+// reader) is written as U+FFFD, not a type_error after the run's work.
+TEST(CocoWriter, BytesThatAreNotUtf8AreReplacedNotThrown) {
+  const std::string json = CocoResultsJson({{"caf\xe9/img_3", 3, Box{1, 2, 3, 4}, 0.5}});
+  EXPECT_THAT(json, HasSubstr("\"image_id\":\"caf\xef\xbf\xbd/img_3\""));
+  EXPECT_TRUE(IsUtf8(json));
+  EXPECT_TRUE(IsUtf8("plain, \xc3\xa9t\xc3\xa9, \xe2\x82\xac, \xf0\x9f\x9a\x97"));
+  for (const char* bad : {"\xe9", "\xc3", "\xc0\xaf", "\xed\xa0\x80", "\xf4\x90\x80\x80", "\xe2\x82"}) {
+    EXPECT_FALSE(IsUtf8(bad)) << PrintableText(bad);
+  }
 }
 
 TEST(CocoWriter, NonFiniteValuesAreRefused) {

@@ -7,6 +7,7 @@
 
 #include "avdet/core/enum_names.h"
 #include "avdet/core/error.h"
+#include "avdet/io/json_text.h"
 #include "avdet/io/labels_reader.h"
 
 namespace avdet {
@@ -125,6 +126,9 @@ std::vector<RecordingInput> FindRecordings(const std::string& dir) {
   for (const auto& entry : fs::directory_iterator(dir, ec)) {
     if (!entry.is_regular_file() || entry.path().extension() != ".wav") continue;
     const std::string name = entry.path().stem().string();
+    if (!IsUtf8(name)) {  // a recording's name goes into JSON outputs and image keys
+      throw InputError(PrintableText(entry.path().string()), "", "the recording's name is not UTF-8 text: rename it");
+    }
     const fs::path eval = fs::path(dir) / name / "eval";
     RecordingInput r;
     r.name = name;

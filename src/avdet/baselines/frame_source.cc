@@ -17,6 +17,7 @@
 #include "avdet/io/image_decode.h"
 #include "avdet/io/input_file.h"
 #include "avdet/io/image_sequence.h"
+#include "avdet/io/json_text.h"
 
 namespace avdet::baselines {
 namespace fs = std::filesystem;
@@ -212,6 +213,9 @@ FramePlan PlanDataset(const std::string& dataset_dir, const std::set<std::string
   std::sort(scenes.begin(), scenes.end());
   for (const fs::path& scene_dir : scenes) {
     const std::string scene = scene_dir.filename().string();
+    if (!IsUtf8(scene)) {  // a key's scene goes into JSON outputs
+      throw InputError(PrintableText(scene_dir.string()), "", "the scene folder's name is not UTF-8 text: rename it");
+    }
     const fs::path sequence = train / scene / "eval" / "cam0_rectified";
     std::map<long long, std::pair<std::optional<int64_t>, std::string>> frames;  // number -> timestamp, path
     if (fs::is_directory(sequence, ec)) {

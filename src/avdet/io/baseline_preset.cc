@@ -6,6 +6,7 @@
 
 #include "avdet/core/error.h"
 #include "avdet/io/json_document.h"
+#include "avdet/io/json_text.h"
 
 namespace avdet {
 
@@ -48,7 +49,7 @@ std::string BaselinePresetJson(const BaselinePreset& preset) {
     for (const auto& [name, number] : preset.tuned_numbers) tuned[name] = number ? Json(*number) : Json(nullptr);
     j["tuned"] = tuned;
   }
-  return j.dump(1) + "\n";
+  return JsonText(j, 1) + "\n";
 }
 
 }  // namespace avdet

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "avdet/io/atomic_file.h"
+#include "avdet/io/json_text.h"
 
 namespace avdet {
 
@@ -22,7 +23,7 @@ std::string CocoResultsJson(const std::vector<CocoResult>& results) {
     out.push_back({{"image_id", r.image_id}, {"category_id", r.category_id},
                    {"bbox", {b.x, b.y, b.w, b.h}}, {"score", r.score}});
   }
-  return out.dump() + "\n";
+  return JsonText(out) + "\n";
 }
 
 void WriteCocoResultsFile(const std::string& path, const std::vector<CocoResult>& results) {

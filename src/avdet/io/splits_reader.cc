@@ -6,6 +6,7 @@
 
 #include "avdet/core/error.h"
 #include "avdet/io/json_document.h"
+#include "avdet/io/json_text.h"
 
 namespace avdet {
 
@@ -59,7 +60,7 @@ std::vector<Split> SplitsOf(const nlohmann::ordered_json& doc, const std::string
   return splits;
 }
 
-std::string JsonQuoted(const std::string& text) { return nlohmann::json(text).dump(); }
+std::string JsonQuoted(const std::string& text) { return JsonText(nlohmann::json(text)); }
 
 }  // namespace
 

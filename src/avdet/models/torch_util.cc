@@ -12,6 +12,7 @@
 #include "avdet/core/error.h"
 #include "avdet/io/atomic_file.h"
 #include "avdet/io/input_file.h"
+#include "avdet/io/json_text.h"
 #include "avdet/models/teacher.h"
 
 namespace avdet::models {
@@ -235,7 +236,7 @@ std::string InputJson(const InputOptions& in, const std::map<std::string, int>& 
   j["snr_db"] = in.snr_db ? nlohmann::json(*in.snr_db) : nlohmann::json(nullptr);
   j["noise_seed"] = in.noise_seed;
   for (const auto& [key, value] : extra) j[key] = value;
-  return j.dump();
+  return JsonText(j);
 }
 
 InputOptions ParseInputJson(const std::string& text, const std::string& path, std::map<std::string, int>* extra) {

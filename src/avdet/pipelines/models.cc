@@ -10,6 +10,7 @@
 #include "avdet/io/coco_reader.h"
 #include "avdet/io/coco_writer.h"
 #include "avdet/io/image_keys.h"
+#include "avdet/io/json_text.h"
 #include "avdet/io/npy_writer.h"
 #include "avdet/io/output_files.h"
 
@@ -131,7 +132,7 @@ std::string TeacherMetadata(const TrainTeacherOptions& options, const models::Pa
   meta["audio_only_loss"] = teacher.audio_only_loss();
   meta["attempt_losses"] = teacher.attempt_losses();
   meta["calibration_shift"] = teacher.calibration_shift();
-  return meta.dump();
+  return JsonText(meta);
 }
 
 std::string StudentMetadata(const TrainStudentOptions& options, const models::PairSet& frames,
@@ -154,7 +155,7 @@ std::string StudentMetadata(const TrainStudentOptions& options, const models::Pa
                    {"seed", options.train.seed},
                    {"threads", models::ResolveThreads(options.train.threads)}};
   meta["final_loss"] = result.loss;
-  return meta.dump();
+  return JsonText(meta);
 }
 
 bool TrainTeacherOptions::IsValid(std::string* error) const {

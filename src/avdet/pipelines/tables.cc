@@ -11,6 +11,7 @@
 #include "avdet/io/atomic_file.h"
 #include "avdet/io/baseline_preset.h"
 #include "avdet/io/ground_truth_reader.h"
+#include "avdet/io/json_text.h"
 #include "avdet/io/output_files.h"
 #include "avdet/report/csv.h"
 #include "avdet/report/plot.h"
@@ -168,7 +169,7 @@ PaperTable WriteTableFiles(Manifest manifest, const TablesJobOptions& options, c
   WriteFileAtomically((out / "table.md").string(), RenderPaperTableMarkdown(table));
   WriteFileAtomically((out / "table.tex").string(), RenderPaperTableLatex(table, options.latex_intervals));
   WriteFileAtomically((out / "table.csv").string(), RenderPaperTableCsv(table));
-  WriteFileAtomically((out / "table.json").string(), PaperTableJson(table).dump(1) + "\n");
+  WriteFileAtomically((out / "table.json").string(), JsonText(PaperTableJson(table), 1) + "\n");
   if (options.curves) WriteCurves(table, dir, options.curve_rows);
   return table;
 }

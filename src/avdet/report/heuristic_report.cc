@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include "avdet/io/json_text.h"
+
 namespace avdet {
 namespace {
 
@@ -96,7 +98,7 @@ std::string HeuristicJson(const HeuristicJobResult& result, const AudioInputOpti
                                      {"tie_rule", "ties at a boundary go to the earlier image"}}},
                         {"overall", result.overall ? PrecisionJson(*result.overall) : Json(nullptr)},
                         {"recordings", recordings}};
-  return summary.dump(1);
+  return JsonText(summary, 1);
 }
 
 std::string RenderHeuristicTable(const HeuristicJobResult& result) {
@@ -145,7 +147,7 @@ std::string SnrSweepJson(const SnrSweepJobResult& result, const SnrSweepJobOptio
                                    {"window_s", in.volume.window_s},
                                    {"measure", VolumeMeasureName(in.volume.measure)}}},
                     {"points", rows}};
-  return doc.dump(1);
+  return JsonText(doc, 1);
 }
 
 PlotSpec SnrCurvePlot(const SnrSweepJobResult& result) {

@@ -9,6 +9,7 @@
 
 #include "avdet/core/enum_names.h"
 #include "avdet/core/error.h"
+#include "avdet/io/json_text.h"
 #include "avdet/metrics/coco_summary.h"
 #include "avdet/report/csv.h"
 
@@ -426,7 +427,7 @@ std::string RenderScoreReport(const EvaluationResult& result, const ScoreInputs&
                               const ScoreResult* run) {
   if (std::string error; !report.IsValid(&error)) throw std::invalid_argument(error);
   switch (format) {
-    case ReportFormat::kJson: return ScoreReportJson(result, inputs, report, run).dump(1) + "\n";
+    case ReportFormat::kJson: return JsonText(ScoreReportJson(result, inputs, report, run), 1) + "\n";
     case ReportFormat::kCsv: return Csv(result, run);
     case ReportFormat::kMarkdown: return Table(result, inputs, true, run);
     case ReportFormat::kTable: break;
@@ -523,7 +524,7 @@ std::string RenderPerImage(const ScoreResult& run, bool json) {
   j["max_dets"] = run.result.options.protocol == Protocol::kCoco ? Json(run.result.options.max_dets) : Json(nullptr);
   j["cd_min_score"] = run.result.options.center_distance.min_score;
   j["images"] = rows;
-  return j.dump(1) + "\n";
+  return JsonText(j, 1) + "\n";
 }
 
 }  // namespace avdet

@@ -15,6 +15,7 @@
 #include "avdet/core/random.h"
 #include "avdet/io/atomic_file.h"
 #include "avdet/io/coco_writer.h"
+#include "avdet/io/json_text.h"
 #include "avdet/io/output_files.h"
 #include "avdet/io/voc_writer.h"
 #include "avdet/synth/audio_synth.h"
@@ -250,7 +251,7 @@ std::vector<SceneSummary> WriteDatasetInto(const DatasetOptions& options,
                {"images", images},
                {"annotations", annotations},
                {"categories", Json::array({{{"id", 1}, {"name", "vehicle"}, {"supercategory", "vehicle"}}})}};
-  WriteFileAtomically((fs::path(options.out_dir) / "test" / "coco_gt.json").string(), coco.dump() + "\n");
+  WriteFileAtomically((fs::path(options.out_dir) / "test" / "coco_gt.json").string(), JsonText(coco) + "\n");
 
   Json summary = Json::array();
   std::vector<SceneSummary> result;
@@ -277,7 +278,7 @@ std::vector<SceneSummary> WriteDatasetInto(const DatasetOptions& options,
                   {"detections", "test/vehicle_detections.json: an ideal detector's output, every vehicle in view (moving or parked), COCO results"},
                   {"truth", "train/<scene>/scene.json"}}},
       {"scenes", summary}};
-  WriteFileAtomically((fs::path(options.out_dir) / "dataset.json").string(), dataset.dump(1) + "\n");
+  WriteFileAtomically((fs::path(options.out_dir) / "dataset.json").string(), JsonText(dataset, 1) + "\n");
 
   // Contact sheet: six frames with vehicles, from the first scene and the first handheld one.
   std::vector<int> picks;

@@ -11,6 +11,7 @@
 
 #include "avdet/core/error.h"
 #include "avdet/core/random.h"
+#include "avdet/io/json_text.h"
 #include "avdet/synth/camera.h"
 
 namespace avdet::synth {
@@ -322,7 +323,7 @@ std::string SceneJson(const Scene& scene) {
     }
     j["rig_poses"] = poses;
   }
-  return j.dump(1) + "\n";
+  return JsonText(j, 1) + "\n";
 }
 
 }  // namespace avdet::synth
