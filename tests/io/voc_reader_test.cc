@@ -6,6 +6,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <functional>
 #include <optional>
 #include <string>
@@ -235,6 +236,22 @@ TEST(VocErrors, MalformedXml) {
   ExpectXmlError(path, "line 3", {"malformed XML"});
 }
 
+TEST(VocErrors, OneRootElementAndNothingAfterIt) {
+  const ScratchDir dir;
+  const std::string one = LabelImg("s", "a.jpg", {{"car", 0, "1", "2", "3", "4"}});
+  // A second <annotation>: not read as if the first were the file.
+  ExpectXmlError(dir.Write("two.xml", one + one), "line 27",
+                 {"a second root element <annotation> after </annotation>", "one <annotation>"});
+  ExpectXmlError(dir.Write("other.xml", "<x/>\n" + one), "line 1", {"a second root element <x> before <annotation>"});
+  // Text after the root element.
+  ExpectXmlError(dir.Write("text.xml", one + "trailing words\n"), "line 27", {"text outside the root element"});
+  // Comments, a declaration and whitespace around the root are fine.
+  const std::string ok = dir.Write("ok.xml", "<?xml version=\"1.0\"?>\n<!-- made by hand -->\n" + one + "\n<!-- end -->\n");
+  EXPECT_EQ(ReadVocFile(ok, "k").boxes.size(), 1u);
+  // An empty file still says so.
+  ExpectXmlError(dir.Write("empty.xml", ""), "line 1", {"No document element"});
+}
+
 TEST(VocErrors, MissingBndbox) {
   const ScratchDir dir;
   // Reported at the <object> that lacks it, line 3.
@@ -348,6 +365,79 @@ TEST(VocErrors, EmptyDirectory) {
   // Files that are not .xml do not count.
   dir.Write("scene/img_1.jpg", "jpeg");
   EXPECT_THROW(ReadVocDirectory(dir.path().string()), InputError);
+}
+
+// Keys come from the paths under the folder given, links or not: a linked
+// file keeps its own path, a linked scene folder is read under its own name,
+// a link back up the tree and a link to nothing are errors.
+TEST(VocLinks, KeysAreThePathsUnderTheFolderGiven) {
+  namespace fs = std::filesystem;
+  const ScratchDir elsewhere, dir;
+  elsewhere.Write("store/other_name.xml", LabelImg("store", "x.jpg", {{"car", 0, "1", "2", "3", "4"}}));
+  elsewhere.Write("scene_linked/img_2_200.xml", LabelImg("scene_linked", "y.jpg", {{"bus", 0, "1", "2", "5", "6"}}));
+  dir.Write("scene_a/img_1_100.xml", LabelImg("scene_a", "z.jpg", {}));
+  fs::create_symlink(elsewhere.path() / "store/other_name.xml", dir.path() / "scene_a/img_1_101.xml");
+  fs::create_directory_symlink(elsewhere.path() / "scene_linked", dir.path() / "scene_b");
+  const GroundTruthSet gt = ReadVocDirectory(dir.path().string());
+  ASSERT_EQ(gt.NumImages(), 3u);
+  EXPECT_EQ(gt.images()[0].key, "scene_a/img_1_100");
+  EXPECT_EQ(gt.images()[1].key, "scene_a/img_1_101");  // the link's path, not "store/other_name"
+  EXPECT_EQ(gt.images()[2].key, "scene_b/img_2_200");  // the linked folder, under the link's name
+  EXPECT_EQ(gt.images()[2].scene, "scene_b");
+  ASSERT_EQ(BoxesOf(gt, 2).size(), 1u);
+}
+
+TEST(VocLinks, LoopsAndLinksToNothingAreErrors) {
+  namespace fs = std::filesystem;
+  {
+    const ScratchDir dir;
+    dir.Write("scene_a/img_1_100.xml", LabelImg("scene_a", "z.jpg", {}));
+    fs::create_directory_symlink(dir.path(), dir.path() / "scene_a/up");
+    try {
+      ReadVocDirectory(dir.path().string());
+      ADD_FAILURE() << "no InputError for a loop";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), (dir.path() / "scene_a/up").string());
+      EXPECT_THAT(std::string(e.what()), HasSubstr("symbolic link loop"));
+    }
+  }
+  {
+    const ScratchDir dir;
+    dir.Write("scene_a/img_1_100.xml", LabelImg("scene_a", "z.jpg", {}));
+    fs::create_directory_symlink(dir.path() / "gone", dir.path() / "scene_b");
+    try {
+      ReadVocDirectory(dir.path().string());
+      ADD_FAILURE() << "no InputError for a link to nothing";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), (dir.path() / "scene_b").string());
+      EXPECT_THAT(std::string(e.what()), HasSubstr("a symbolic link to nothing"));
+    }
+  }
+}
+
+// Names go into JSON outputs: a class name or a key that is not UTF-8 is
+// refused where it is read, naming the file, not after the run's work.
+TEST(VocErrors, NamesThatAreNotUtf8AreRefusedWhereRead) {
+  {
+    const ScratchDir dir;
+    const std::string path = dir.Write("scene_a/img_1_100.xml", LabelImg("scene_a", "x.jpg", {{"caf\xe9", 0, "1", "2", "3", "4"}}));
+    ExpectXmlError(path, "line 15", {"<name> is not UTF-8 text (\"caf\\xe9\")"});
+    // Declared as Latin-1, the same bytes are read as the letters they are.
+    const std::string declared = dir.Write("scene_a/img_1_101.xml", "<?xml version=\"1.0\" encoding=\"ISO-8859-1\"?>\n" +
+                                           LabelImg("scene_a", "x.jpg", {{"caf\xe9", 0, "1", "2", "3", "4"}}));
+    EXPECT_EQ(ReadVocFile(declared, "k").names.at(0), "caf\xc3\xa9");
+  }
+  {
+    const ScratchDir dir;
+    dir.Write("sc\xe8ne/img_1_100.xml", LabelImg("scene_a", "x.jpg", {}));
+    try {
+      ReadVocDirectory(dir.path().string());
+      ADD_FAILURE() << "no InputError";
+    } catch (const InputError& e) {
+      EXPECT_THAT(std::string(e.what()), HasSubstr("sc\\xe8ne"));
+      EXPECT_THAT(std::string(e.what()), HasSubstr("not UTF-8"));
+    }
+  }
 }
 
 TEST(VocErrors, NotADirectory) {

@@ -1,9 +1,12 @@
 #include "avdet/io/voc_reader.h"
 
 #include <pugixml.hpp>
+#include <sys/stat.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <charconv>
+#include <cstring>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +14,7 @@
 
 #include "avdet/core/error.h"
 #include "avdet/io/categories.h"
+#include "avdet/io/json_text.h"
 
 namespace avdet {
 namespace {
@@ -23,7 +27,10 @@ class XmlFile {
     std::ostringstream ss;
     ss << in.rdbuf();
     text_ = ss.str();
-    const pugi::xml_parse_result result = doc_.load_buffer(text_.data(), text_.size());
+    // As a fragment, so that text after the root element is kept as a node
+    // (and refused below) rather than dropped.
+    const pugi::xml_parse_result result =
+        doc_.load_buffer(text_.data(), text_.size(), pugi::parse_default | pugi::parse_fragment);
     if (!result) {
       throw InputError(path_, Line(static_cast<size_t>(result.offset)),
                        std::string("malformed XML: ") + result.description());
@@ -88,9 +95,32 @@ VocImage ReadVocFile(const std::string& path, const std::string& key) {
   const pugi::xml_node annotation = file.doc().child("annotation");
   if (!annotation) {
     const pugi::xml_node root = file.doc().document_element();
-    if (!root) throw InputError(path, "line 1", "expected a Pascal VOC <annotation> root element");
+    if (!root) {
+      throw InputError(path, "line 1",
+                       "malformed XML: No document element found; expected a Pascal VOC <annotation> root element");
+    }
     file.Fail(root, "expected a Pascal VOC <annotation> root element, found <" +
                         PrintableText(std::string_view(root.name()).substr(0, 60)) + ">");
+  }
+  // One root element and nothing but comments and declarations around it: a
+  // second <annotation> (or text after </annotation>) is not read as if absent.
+  bool seen_root = false;
+  for (const pugi::xml_node node : file.doc().children()) {
+    if (node.type() == pugi::node_element && !seen_root && node == annotation) {
+      seen_root = true;
+    } else if (node.type() == pugi::node_element) {
+      file.Fail(node, "a second root element <" + PrintableText(std::string_view(node.name()).substr(0, 60)) +
+                          ">" + (seen_root ? " after </annotation>" : " before <annotation>") +
+                          "; a VOC file holds one <annotation>");
+    } else if (node.type() == pugi::node_pcdata || node.type() == pugi::node_cdata) {
+      // Placed and quoted from its first character that is not a space.
+      const std::string_view text = node.value();
+      const size_t first = std::min(text.find_first_not_of(" \t\r\n"), text.size());
+      const ptrdiff_t offset = node.offset_debug();
+      throw InputError(path, offset < 0 ? std::string() : file.Line(static_cast<size_t>(offset) + first),
+                       "text outside the root element (\"" + PrintableText(text.substr(first, 40)) +
+                           "\"); a VOC file holds one <annotation> and nothing else");
+    }
   }
   VocImage image;
   image.info.key = key;
@@ -100,7 +130,14 @@ VocImage ReadVocFile(const std::string& path, const std::string& key) {
     image.info.height = file.Dimension(file.Child(size, "height"));
   }
   for (const pugi::xml_node object : annotation.children("object")) {
-    std::string name = file.Child(object, "name").child_value();
+    const pugi::xml_node name_node = file.Child(object, "name");
+    std::string name = name_node.child_value();
+    if (!IsUtf8(name)) {
+      // Class names go into JSON outputs; a Latin-1 file declares its encoding.
+      file.Fail(name_node, "<name> is not UTF-8 text (\"" + PrintableText(std::string_view(name).substr(0, 60)) +
+                               "\"): save the file as UTF-8, or declare its encoding "
+                               "(<?xml version=\"1.0\" encoding=\"ISO-8859-1\"?>)");
+    }
     Detection d;
     if (const pugi::xml_node difficult = object.child("difficult")) {
       const double value = file.Number(difficult);
@@ -134,19 +171,72 @@ VocImage ReadVocFile(const std::string& path, const std::string& key) {
   return image;
 }
 
+namespace {
+
+namespace fs = std::filesystem;
+
+// The .xml files below `dir` (key, path), their keys `prefix` + the path
+// below `dir` as listed (a linked file or folder keeps its own name, never
+// its target's). Linked folders are read like others; `ancestors` holds the
+// folders (device, inode) on the way down, so that a link back to one of
+// them is refused as a loop rather than read forever. A link to nothing is
+// refused too: it may have been a scene folder.
+void ListVocFiles(const fs::path& dir, const std::string& prefix, std::vector<std::pair<dev_t, ino_t>>* ancestors,
+                  std::vector<std::pair<std::string, fs::path>>* files) {
+  std::error_code ec;
+  std::vector<fs::path> entries;
+  for (auto it = fs::directory_iterator(dir, ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
+    entries.push_back(it->path());
+  }
+  if (ec) throw InputError(dir.string(), "", "cannot list directory: " + ec.message());
+  std::sort(entries.begin(), entries.end());
+  for (const fs::path& path : entries) {
+    struct stat st {};
+    if (::stat(path.c_str(), &st) != 0) {
+      const int error = errno;
+      struct stat link {};
+      if (::lstat(path.c_str(), &link) == 0 && S_ISLNK(link.st_mode)) {
+        std::error_code read_ec;
+        const fs::path target = fs::read_symlink(path, read_ec);
+        throw InputError(path.string(), "",
+                         "a symbolic link to nothing (" + PrintableText(target.string()) +
+                             "); it may have been a folder of annotations: fix or remove it");
+      }
+      throw InputError(path.string(), "", std::string("cannot read: ") + std::strerror(error));
+    }
+    const std::string name = path.filename().string();
+    const bool xml = S_ISREG(st.st_mode) && path.extension() == ".xml";
+    if ((xml || S_ISDIR(st.st_mode)) && !IsUtf8(name)) {
+      // Image keys and scene names go into JSON outputs.
+      throw InputError(PrintableText(path.string()), "",
+                       "the name is not UTF-8 text, and an image key or scene name must be: rename it");
+    }
+    if (S_ISDIR(st.st_mode)) {
+      for (const auto& [device, inode] : *ancestors) {
+        if (device == st.st_dev && inode == st.st_ino) {
+          throw InputError(path.string(), "",
+                           "a symbolic link loop: this folder is one of the folders that hold it");
+        }
+      }
+      ancestors->emplace_back(st.st_dev, st.st_ino);
+      ListVocFiles(path, prefix + name + "/", ancestors, files);
+      ancestors->pop_back();
+    } else if (xml) {
+      files->emplace_back(prefix + path.stem().string(), path);
+    }
+  }
+}
+
+}  // namespace
+
 GroundTruthSet ReadVocDirectory(const std::string& root) {
-  namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::is_directory(root, ec)) throw InputError(root, "", "expected a directory of VOC XML files");
   std::vector<std::pair<std::string, fs::path>> files;  // key, path
-  for (auto it = fs::recursive_directory_iterator(root, ec); !ec && it != fs::end(it);
-       it.increment(ec)) {
-    if (!it->is_regular_file() || it->path().extension() != ".xml") continue;
-    fs::path relative = fs::relative(it->path(), root);
-    relative.replace_extension();
-    files.emplace_back(relative.generic_string(), it->path());
-  }
-  if (ec) throw InputError(root, "", "cannot list directory: " + ec.message());
+  struct stat st {};
+  if (::stat(root.c_str(), &st) != 0) throw InputError(root, "", std::string("cannot read: ") + std::strerror(errno));
+  std::vector<std::pair<dev_t, ino_t>> ancestors{{st.st_dev, st.st_ino}};
+  ListVocFiles(fs::path(root), "", &ancestors, &files);
   if (files.empty()) throw InputError(root, "", "no .xml annotation file found");
   std::sort(files.begin(), files.end());
 
