@@ -71,6 +71,36 @@ TEST(ScoreClasses, ClassErrorListsTheNamesOfEachSide) {
   EXPECT_THAT(output, HasSubstr("bicycle"));  // a prediction-side name
 }
 
+// COCO categories that share a name are two classes, as pycocotools scores
+// them (per catId): one found (AP 1), one missed (AP 0), mean 0.5 (merged
+// into one class they gave 51/101 = 0.5050).
+TEST(ScoreClasses, CategoriesThatShareANameAreScoredPerId) {
+  const ScratchDir dir;
+  const std::string gt = dir.Write("gt.json", R"({"images": [{"id": 1, "file_name": "a.jpg", "width": 200, "height": 200}],
+    "annotations": [{"id": 1, "image_id": 1, "category_id": 1, "bbox": [10, 10, 40, 40], "area": 1600, "iscrowd": 0},
+                    {"id": 2, "image_id": 1, "category_id": 2, "bbox": [100, 100, 40, 40], "area": 1600, "iscrowd": 0}],
+    "categories": [{"id": 1, "name": "car"}, {"id": 2, "name": "car"}]})");
+  const std::string pred = dir.Write("pred.json", R"([
+    {"image_id": 1, "category_id": 1, "bbox": [10, 10, 40, 40], "score": 0.9},
+    {"image_id": 1, "category_id": 2, "bbox": [150, 10, 40, 40], "score": 0.8}])");
+  std::string output;
+  ASSERT_EQ(RunAvdet("score --gt " + Quote(gt) + " --pred " + Quote(pred) +
+                         " --protocol coco --iou 0.5 --per-class --format json",
+                     &output),
+            0)
+      << output;
+  const json j = json::parse(output.substr(output.find('{')));
+  EXPECT_NEAR(j["splits"]["full"]["AP@0.5"].get<double>(), 0.5, 1e-12) << output;
+  EXPECT_THAT(output, HasSubstr("car (id 1)"));
+  EXPECT_THAT(output, HasSubstr("car (id 2)"));
+  // Named through another source, a prediction of "car" could be either.
+  std::string refused;
+  EXPECT_EQ(RunAvdet("score --gt " + Quote(gt) + " --pred " + Quote(pred) + " --pred-categories coco --per-class",
+                     &refused),
+            1);
+  EXPECT_THAT(refused, HasSubstr("categories 1 and 2 share the name \"car\""));
+}
+
 TEST(ScoreClasses, WarnsWhenSeveralCategoryIdsArePooled) {
   std::string output;
   ASSERT_EQ(RunAvdet("score --gt " + Mc("mc_01_tiny/gt_coco.json") + " --pred " + Mc("mc_01_tiny/pred.json"), &output),

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "avdet/core/error.h"
+#include "avdet/io/categories.h"
 #include "test_util.h"
 
 namespace avdet {
@@ -166,6 +167,42 @@ TEST(CocoGroundTruth, AreaMemberAndUnknownCategory) {
     "annotations": [{"image_id": 1, "category_id": 5, "bbox": [0, 0, 1, 1]}],
     "categories": [{"id": 1, "name": "car"}]})");
   ExpectCocoError([&] { ReadCocoGroundTruth(bad); }, bad, "annotations[0].category_id", "not listed");
+}
+
+// Categories that share a name stay apart, one class per id as pycocotools
+// scores them (per catId), named with their ids; predictions named through
+// the ground truth's ids land on each; any other source is refused.
+TEST(CocoGroundTruth, CategoriesThatShareANameAreKeptApartById) {
+  const ScratchDir dir;
+  const std::string path = dir.Write("gt.json", R"({"images": [{"id": 1}],
+    "annotations": [{"id": 1, "image_id": 1, "category_id": 3, "bbox": [0, 0, 10, 10]},
+                    {"id": 2, "image_id": 1, "category_id": 7, "bbox": [50, 50, 10, 10]}],
+    "categories": [{"id": 3, "name": "car"}, {"id": 5, "name": "bus"}, {"id": 7, "name": "car"}]})");
+  const GroundTruthSet gt = ReadCocoGroundTruth(path);
+  ASSERT_EQ(gt.class_names, (std::vector<std::string>{"car (id 3)", "bus", "car (id 7)"}));
+  EXPECT_EQ(gt.class_names[gt.BoxesOf(0)[0].label], "car (id 3)");
+  EXPECT_EQ(gt.class_names[gt.BoxesOf(0)[1].label], "car (id 7)");
+  EXPECT_EQ(gt.coco_categories[2].second, "car");  // as the file has it
+  const CategoryNames by_gt = PredCategoriesFromSpec("gt", gt);
+  EXPECT_EQ(by_gt.NameOf(7), "car (id 7)");
+  const std::string pred = dir.Write("pred.json", R"([{"image_id": 1, "category_id": 7, "bbox": [50, 50, 10, 10], "score": 0.9}])");
+  ResultsReadOptions options;
+  options.categories = &by_gt;
+  const PredictionSet preds = ReadCocoResults(pred, gt, options);
+  EXPECT_EQ(preds.class_names.at(preds.BoxesOf(0)[0].label), "car (id 7)");
+  try {
+    PredCategoriesFromSpec("coco", gt);
+    ADD_FAILURE() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), path);
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("categories 3 and 7 share the name \"car\""));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("--pred-categories gt"));
+  }
+  // A name that would repeat a told-apart one: refused where it is read.
+  const std::string clash = dir.Write("clash.json", R"j({"images": [{"id": 1}], "annotations": [],
+    "categories": [{"id": 3, "name": "car"}, {"id": 7, "name": "car"}, {"id": 8, "name": "car (id 3)"}]})j");
+  ExpectCocoError([&] { ReadCocoGroundTruth(clash); }, clash, "categories[2].name",
+                  "categories 3 and 8 would both be the class \"car (id 3)\"");
 }
 
 // Results against the ground truth above.

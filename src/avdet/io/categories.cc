@@ -1,6 +1,7 @@
 #include "avdet/io/categories.h"
 
 #include <algorithm>
+#include <unordered_map>
 
 #include "avdet/core/error.h"
 #include "avdet/io/json_document.h"
@@ -77,6 +78,27 @@ int32_t CategoryLabels::ForName(std::string_view name) {
   return it->second;
 }
 
+std::optional<SharedCategoryName> FindSharedCategoryName(
+    const std::vector<std::pair<int64_t, std::string>>& categories) {
+  std::unordered_map<std::string_view, int64_t> first;
+  for (const auto& [id, name] : categories) {
+    const auto [it, inserted] = first.emplace(name, id);
+    if (!inserted) return SharedCategoryName{name, it->second, id};
+  }
+  return std::nullopt;
+}
+
+std::vector<std::string> CocoClassNames(const std::vector<std::pair<int64_t, std::string>>& categories) {
+  std::unordered_map<std::string_view, size_t> count;
+  for (const auto& entry : categories) ++count[entry.second];
+  std::vector<std::string> out;
+  out.reserve(categories.size());
+  for (const auto& [id, name] : categories) {
+    out.push_back(count[name] > 1 ? name + " (id " + std::to_string(id) + ")" : name);
+  }
+  return out;
+}
+
 const CategoryNames& CocoDetectionCategories() {
   static const CategoryNames names = [] {
     CategoryNames n;
@@ -141,7 +163,9 @@ CategoryNames GroundTruthCategories(const GroundTruthSet& gt) {
   CategoryNames names;
   names.description = "the ground truth's categories (" + gt.path + ")";
   names.spec = "gt";
-  names.categories = gt.coco_categories;
+  const std::vector<std::string> class_names = CocoClassNames(gt.coco_categories);
+  names.categories.reserve(class_names.size());
+  for (size_t k = 0; k < class_names.size(); ++k) names.categories.emplace_back(gt.coco_categories[k].first, class_names[k]);
   return names;
 }
 
@@ -198,6 +222,15 @@ CategoryNames PredCategoriesFromSpec(std::string_view spec, const GroundTruthSet
   std::string taken(spec);
   if (taken.empty()) taken = DefaultPredCategorySpec(gt, kind);
   if (taken == "gt") return GroundTruthCategories(gt);
+  if (const auto shared = FindSharedCategoryName(gt.coco_categories)) {
+    const std::string a = std::to_string(shared->first_id), b = std::to_string(shared->second_id);
+    throw InputError(gt.path, "categories",
+                     "categories " + a + " and " + b + " share the name \"" + PrintableText(shared->name) +
+                         "\" and are kept apart as \"" + PrintableText(shared->name) + " (id " + a + ")\" and \"" +
+                         PrintableText(shared->name) + " (id " + b + ")\" (pycocotools scores each id); --pred-categories " +
+                         taken + " names prediction ids by name, which cannot say which of them a prediction is for: "
+                         "use --pred-categories gt (the ground truth's own ids), or give each category its own name");
+  }
   if (taken == "coco") return CocoDetectionCategories();
   if (taken == "coco80") return Coco80Categories();
   if (const auto s = ParseClassIndexSpec(taken)) return ClassIndexFromSpec(*s, gt);

@@ -79,13 +79,27 @@ class CategoryLabels {
   std::vector<std::string> class_names_;
 };
 
+// The class names of a COCO "categories" list, one per category in its
+// order: its name, or, for categories that share a name, the name with the
+// id ("car (id 3)", "car (id 7)"), so that each id is a class of its own as
+// pycocotools scores it (per catId) rather than two merged into one.
+std::vector<std::string> CocoClassNames(const std::vector<std::pair<int64_t, std::string>>& categories);
+// The first name two of `categories` share, with their ids; nullopt when
+// every name is its own.
+struct SharedCategoryName {
+  std::string name;
+  int64_t first_id = 0, second_id = 0;
+};
+std::optional<SharedCategoryName> FindSharedCategoryName(const std::vector<std::pair<int64_t, std::string>>& categories);
+
 // The 80 COCO detection categories on their original ids 1..90.
 const CategoryNames& CocoDetectionCategories();
 // The same names on contiguous ids 0..79.
 const CategoryNames& Coco80Categories();
 // A COCO "categories" list from `path` (see above).
 CategoryNames ReadCategoriesFile(const std::string& path);
-// The ground truth's COCO categories; an InputError when it has none.
+// The ground truth's COCO categories, named by their class names
+// (CocoClassNames); an InputError when it has none.
 CategoryNames GroundTruthCategories(const GroundTruthSet& gt);
 
 // Class names on class-index ids: `names[k]` on id k + first_id (1 for
@@ -103,6 +117,9 @@ enum class PredictionFileKind { kCocoResults, kYoloFiles };
 std::string DefaultPredCategorySpec(const GroundTruthSet& gt, PredictionFileKind kind);
 
 // The source named by `spec`; an empty spec picks DefaultPredCategorySpec.
+// Against COCO ground truth whose categories share a name, every source
+// but "gt" is an InputError: its names cannot say which of the ids a
+// prediction of that name is for.
 CategoryNames PredCategoriesFromSpec(std::string_view spec, const GroundTruthSet& gt,
                                      PredictionFileKind kind = PredictionFileKind::kCocoResults);
 

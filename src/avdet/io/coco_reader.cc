@@ -243,13 +243,26 @@ GroundTruthSet ReadCocoGroundTruth(const std::string& path) {
   GroundTruthSet gt;
   gt.source = GroundTruthSource::kCoco;
   gt.path = path;
-  gt.coco_categories = categories;
-  // Labels: one per distinct category name, in "categories" order (two ids
-  // with one name are one class, and a category without boxes is listed
-  // too); without categories, the ids as text.
-  const CategoryNames listed{"\"categories\"", "gt", categories};
+  // Labels: one per category, in "categories" order, named by its name, or
+  // by its name and id where categories share a name (CocoClassNames: each
+  // id is its own class, as pycocotools scores it); a category without boxes
+  // is listed too. Without categories, the ids as text.
+  const std::vector<std::string> class_names = CocoClassNames(categories);
+  CategoryNames listed{"\"categories\"", "gt", {}};
+  std::unordered_map<std::string_view, size_t> class_of;  // class name -> first category
+  for (size_t k = 0; k < categories.size(); ++k) {
+    if (const auto [it, inserted] = class_of.emplace(class_names[k], k); !inserted) {
+      const size_t j = it->second;
+      input.Fail(root.Field("categories").Index(static_cast<int64_t>(k)).Field("name"),
+                 "categories " + std::to_string(categories[j].first) + " and " + std::to_string(categories[k].first) +
+                     " would both be the class \"" + PrintableText(class_names[k]) +
+                     "\" (a shared name is told apart by its id); give each category its own name");
+    }
+    listed.categories.emplace_back(categories[k].first, class_names[k]);
+  }
+  gt.coco_categories = std::move(categories);
   CategoryLabels labels(&listed);
-  for (const auto& entry : categories) labels.ForName(entry.second);
+  for (const std::string& name : class_names) labels.ForName(name);
   if (zero_id_annotations > 0) {
     gt.notes.push_back(path + ": " + std::to_string(zero_id_annotations) +
                        " annotation(s) have id 0, which pycocotools never matches (it records matches "
