@@ -473,6 +473,9 @@ bool ResultsParse::ParseNext() {
 PredictionSet ResultsParse::Resolve(const GroundTruthSet& gt, const ResultsReadOptions& options) {
   while (ParseNext()) {
   }
+  // A file that shrank while its chunks were read: zeros were read past its
+  // end, and no fault in them is the text's.
+  file_->CheckUnchanged();
   bool ok = true;
   for (const auto& chunk : chunks_) ok = ok && chunk->ok;
   if (!ok) {
@@ -489,6 +492,7 @@ PredictionSet ResultsParse::Resolve(const GroundTruthSet& gt, const ResultsReadO
       whole->error = std::current_exception();
       if (whole->current) whole->failed = at_fault;
     }
+    file_->CheckUnchanged();
     chunks_.clear();
     chunks_.push_back(std::move(whole));
   }

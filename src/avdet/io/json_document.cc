@@ -83,7 +83,12 @@ nlohmann::ordered_json ReadJsonDocument(const std::string& path, const std::stri
   if (path.empty()) throw std::invalid_argument("no path given for " + what);
   const MappedFile file(path);  // InputError for a missing file or a directory
   const std::string_view text = file.view();
-  CheckJsonText(path, text);
+  try {
+    CheckJsonText(path, text);
+  } catch (const InputError&) {
+    file.CheckUnchanged();  // zeros where the file shrank are no fault of its text
+    throw;
+  }
   // A key twice in one object is refused: JSON leaves its meaning open
   // (nlohmann keeps the last, other readers the first).
   struct Object {
@@ -114,8 +119,14 @@ nlohmann::ordered_json ReadJsonDocument(const std::string& path, const std::stri
     return callback ? callback(depth, event, parsed) : true;
   };
   try {
-    return nlohmann::ordered_json::parse(text.begin(), text.end(), checked);
+    nlohmann::ordered_json doc = nlohmann::ordered_json::parse(text.begin(), text.end(), checked);
+    file.CheckUnchanged();
+    return doc;
+  } catch (const InputError&) {
+    file.CheckUnchanged();
+    throw;
   } catch (const nlohmann::json::exception&) {
+    file.CheckUnchanged();
     if (auto syntax = LocateJsonSyntaxError(text)) throw InputError(path, syntax->first, syntax->second + " (" + what + ")");
     throw InputError(path, "", "cannot read " + what);
   }

@@ -41,7 +41,12 @@ void ReserveThreadParser(size_t bytes) {
 
 JsonInput::JsonInput(std::string path) : path_(std::move(path)), file_(std::make_unique<MappedFile>(path_)) {
   text_ = file_->view();
-  Start(ThreadParser(), file_->padded());
+  try {
+    Start(ThreadParser(), file_->padded());
+  } catch (const InputError&) {
+    file_->CheckUnchanged();  // zeros where the file shrank are no fault of its text
+    throw;
+  }
 }
 
 JsonInput::JsonInput(std::string path, OwnParser)
@@ -49,7 +54,16 @@ JsonInput::JsonInput(std::string path, OwnParser)
       file_(std::make_unique<MappedFile>(path_)),
       own_parser_(std::make_unique<simdjson::ondemand::parser>()) {
   text_ = file_->view();
-  Start(*own_parser_, file_->padded());
+  try {
+    Start(*own_parser_, file_->padded());
+  } catch (const InputError&) {
+    file_->CheckUnchanged();
+    throw;
+  }
+}
+
+void JsonInput::CheckUnchanged() const {
+  if (file_) file_->CheckUnchanged();
 }
 
 JsonInput::JsonInput(std::string path, simdjson::padded_string_view text)
@@ -65,11 +79,13 @@ void JsonInput::Start(simdjson::ondemand::parser& parser, simdjson::padded_strin
 }
 
 void JsonInput::Fail(const JsonPath& where, const std::string& what) const {
+  CheckUnchanged();
   throw InputError(path_, where.ToString(), what);
 }
 
 void JsonInput::Fail(simdjson::error_code error, const JsonPath& where,
                      std::string_view expected) {
+  CheckUnchanged();
   if (error != simdjson::INCORRECT_TYPE && error != simdjson::NUMBER_OUT_OF_RANGE) {
     auto syntax = LocateJsonSyntaxError(text_);
     // A number out of range is named by its JSON path below.
@@ -183,6 +199,7 @@ simdjson::ondemand::array JsonInput::RootArray() {
 }
 
 void JsonInput::ExpectEnd() {
+  CheckUnchanged();
   // At the end of the document there is no location left.
   const char* location = nullptr;
   if (document_.current_location().get(location) != simdjson::OUT_OF_BOUNDS) {

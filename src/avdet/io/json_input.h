@@ -63,6 +63,10 @@ class JsonInput {
   size_t text_size() const { return text_.size(); }
   simdjson::ondemand::document& document() { return document_; }
 
+  // Throws InputError when the mapped file shrank while it was read
+  // (mapped_file.h); Fail and ExpectEnd call it first. Nothing for a view.
+  void CheckUnchanged() const;
+
   [[noreturn]] void Fail(const JsonPath& where, const std::string& what) const;
   // Fails for a simdjson error met at `where` while expecting `expected`
   // ("an array", "a number", ...): malformed JSON gets a line and column.

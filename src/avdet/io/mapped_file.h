@@ -4,6 +4,17 @@
 // copy, no fresh memory; pages are mapped as they are first read), with at least SIMDJSON_PADDING readable zero
 // bytes after the end; pipes (/dev/stdin) are read into a padded buffer,
 // at most kMaxStreamedInputBytes. Devices (/dev/zero) are refused.
+//
+// A mapped file that shrinks while it is read (another program truncates or
+// rewrites it) would end the process with SIGBUS at the first page past its
+// new end. A SIGBUS handler (installed with the first mapping, on whatever
+// thread) maps zero pages over the rest of the mapping that faulted and
+// notes it; the reading goes on over zeros (no jump out of the parser, which
+// may run on any thread), and CheckUnchanged, which every reader calls
+// before it reports an error or returns, turns it into an InputError naming
+// the file. A fault outside every mapping goes to the handler installed
+// before (or the default: the process ends as it would have). When the
+// handler's table of mappings is full, a file is read into memory instead.
 #pragma once
 
 #include <simdjson.h>
@@ -30,6 +41,12 @@ class MappedFile {
     return simdjson::padded_string_view(data_, size_, size_ + simdjson::SIMDJSON_PADDING);
   }
 
+  // Whether a page of the mapping was gone when read: the file shrank while
+  // mapped, and what was read past its new end reads as zeros.
+  bool Changed() const;
+  // Throws InputError naming the file when Changed().
+  void CheckUnchanged() const;
+
   // Writes `c` over byte `offset` of this process's view (never the file:
   // the mapping is private, and only the page holding the byte is copied).
   // False when the page cannot be made writable.
@@ -41,6 +58,8 @@ class MappedFile {
   void Release(size_t begin, size_t end) const;
 
  private:
+  std::string path_;
+  int guard_ = -1;  // the handler's slot for this mapping; -1: none
   const char* data_ = nullptr;
   size_t size_ = 0;
   void* map_ = nullptr;  // the whole reservation when mapped
