@@ -1,0 +1,9 @@
+<annotation>
+  <filename>img_1_100.jpg</filename>
+  <size><width>640</width><height>480</height></size>
+  <object>
+    <name>café</name>
+    <difficult>0</difficult>
+    <bndbox><xmin>10</xmin><ymin>10</ymin><xmax>50</xmax><ymax>50</ymax></bndbox>
+  </object>
+</annotation>
