@@ -9,6 +9,8 @@
 #include "avdet/io/atomic_file.h"
 #include "avdet/io/coco_reader.h"
 #include "avdet/io/coco_writer.h"
+#include "avdet/io/image_keys.h"
+#include "avdet/io/json_text.h"
 #include "avdet/io/npy_writer.h"
 #include "avdet/io/output_files.h"
 
@@ -86,7 +88,7 @@ size_t WriteResultsFile(const std::string& path, const models::PairSet& frames,
 
 void WriteHeatmapFiles(const std::string& dir, const models::PairSet& inputs, const std::vector<cv::Mat>& maps) {
   for (size_t i = 0; i < maps.size(); ++i) {
-    const fs::path file = fs::path(dir) / (inputs.keys[i] + ".npy");
+    const fs::path file = PathInside(dir, inputs.keys[i], ".npy");
     fs::create_directories(file.parent_path());
     WriteFileAtomically(file.string(), NpyFloat32(maps[i].rows, maps[i].cols, maps[i].ptr<float>()));
   }
@@ -130,7 +132,7 @@ std::string TeacherMetadata(const TrainTeacherOptions& options, const models::Pa
   meta["audio_only_loss"] = teacher.audio_only_loss();
   meta["attempt_losses"] = teacher.attempt_losses();
   meta["calibration_shift"] = teacher.calibration_shift();
-  return meta.dump();
+  return JsonText(meta);
 }
 
 std::string StudentMetadata(const TrainStudentOptions& options, const models::PairSet& frames,
@@ -153,7 +155,7 @@ std::string StudentMetadata(const TrainStudentOptions& options, const models::Pa
                    {"seed", options.train.seed},
                    {"threads", models::ResolveThreads(options.train.threads)}};
   meta["final_loss"] = result.loss;
-  return meta.dump();
+  return JsonText(meta);
 }
 
 bool TrainTeacherOptions::IsValid(std::string* error) const {
