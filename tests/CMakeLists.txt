@@ -84,6 +84,7 @@ avdet_add_test(io_test LABEL unit SOURCES
   io/voc_reader_test.cc
   io/splits_reader_test.cc
   io/atomic_file_test.cc
+  io/output_files_test.cc
   io/yolo_reader_test.cc
   io/image_sequence_test.cc
   io/labels_reader_test.cc

@@ -26,7 +26,8 @@ void WriteFileAtomically(const std::string& path, std::string_view content) {
   }
   const fs::path resolved(target.path);
   const fs::path dir = resolved.has_parent_path() ? resolved.parent_path() : fs::path(".");
-  std::string temp = (dir / ("." + resolved.filename().string() + ".tmp.XXXXXX")).string();
+  // Hidden, marked ".tmp.", within the file system's limit for a name.
+  std::string temp = (dir / TemporarySiblingName(dir.string(), resolved.filename().string(), ".tmp.XXXXXX")).string();
   const unsigned mode = OutputFileMode(target.path);
   const int fd = mkstemp(temp.data());
   if (fd < 0) {

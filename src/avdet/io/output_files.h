@@ -13,8 +13,22 @@
 //     with a marker file (kOutputMarker) that says avdet wrote it. A folder
 //     already at the target is replaced only if it is empty or carries the
 //     marker (an earlier avdet output); anything else is refused, so a
-//     command never deletes what it did not create. Until Commit, the old
-//     folder is untouched; a failure removes the temporary.
+//     command never deletes what it did not create. The check is made when
+//     the folder is created and again at the swap itself: the new folder is
+//     renamed without replacing (renameat2 RENAME_NOREPLACE), and where
+//     something now stands at the target, it is exchanged (RENAME_EXCHANGE)
+//     only if it may be replaced, what was moved aside checked again and
+//     swapped back if it is not an empty or an avdet folder (a file system
+//     without these flags: moved aside, checked, moved back if foreign).
+//     Until Commit, the old folder is untouched; a failure removes the
+//     temporary.
+//   - Temporary names keep the ".tmp." marker and stay within the file
+//     system's limit for a name (NAME_MAX): the target's name in them is
+//     shortened where it would not fit (TemporarySiblingName).
+//   - Outputs of one run (RefuseOverlappingOutputs): two that are one file
+//     (however spelled, through symbolic links, hard links of one file), or
+//     one inside an output folder (which is replaced whole), are refused
+//     before anything is written.
 //   - Inputs: RefuseOutputOverInput fails when an output path is one of
 //     the command's inputs (the same file through a symbolic or hard link
 //     included), an existing file inside an input directory (every file
@@ -23,8 +37,14 @@
 //     an existing folder (which the output replaces) that holds an input.
 //   - Interruption: temporaries are registered while they exist; after
 //     InstallInterruptCleanup (called once by the program, before it
-//     starts threads), SIGINT, SIGTERM and SIGHUP remove every registered
-//     temporary and end the process with status 128 + signal.
+//     starts threads), every signal whose default action ends the process
+//     and that is not raised by a fault (SIGINT, SIGTERM, SIGHUP, SIGQUIT,
+//     SIGPIPE, SIGUSR1, SIGUSR2, SIGALRM, SIGVTALRM, SIGPROF, SIGIO,
+//     SIGXCPU, SIGXFSZ, SIGSTKFLT, SIGPWR, the real-time signals) removes
+//     every registered temporary and ends the process with status
+//     128 + signal: a write to a closed pipe (`avdet ... | head -1`) stops
+//     the run, its temporaries removed. A signal ignored when the program
+//     starts (nohup) stays ignored.
 #pragma once
 
 #include <string>
@@ -56,6 +76,30 @@ void RefuseOutputOverInput(const std::string& output, const std::vector<std::str
 // rather than replacing it whole.
 void RefuseForeignFolder(const std::string& path, const std::string& command = "");
 
+// One output a command writes: the option that names it (for messages),
+// its path ("": not written this run), and whether it is a folder (which
+// replaces what is at the path whole).
+struct NamedOutput {
+  std::string option;
+  std::string path;
+  bool folder = false;
+};
+
+// Throws InputError naming the later of two `outputs` that are one file
+// (the same path however spelled: "./r.csv" and "r.csv", an absolute path,
+// a symbolic link to it, a hard link of it), or that lies inside an output
+// folder or is a folder holding one (the folder's swap would delete it).
+// Call it with every output a command writes, before writing any.
+void RefuseOverlappingOutputs(const std::vector<NamedOutput>& outputs);
+
+// A hidden name for a temporary beside `name` in the folder `dir`:
+// "." + name + suffix (suffix holds ".tmp." and what makes it unique), the
+// name cut (at a UTF-8 character's start) so that the whole, with
+// `reserve` bytes more, fits the file system's limit for a name there
+// (pathconf _PC_NAME_MAX; 255 where it says none).
+std::string TemporarySiblingName(const std::string& dir, const std::string& name, const std::string& suffix,
+                                 size_t reserve = 0);
+
 class OutputFolder {
  public:
   // Checks `path` (absent, an empty folder, or a folder avdet wrote) and
@@ -71,7 +115,9 @@ class OutputFolder {
   const std::string& work() const { return work_; }
 
   // Writes the marker and renames the temporary folder into place
-  // (replacing an earlier avdet folder there).
+  // (replacing an empty folder or an earlier avdet folder there, checked
+  // at the swap). Throws InputError naming path() when something else
+  // stands there by then; it is kept as it was.
   void Commit();
 
  private:
@@ -95,10 +141,12 @@ struct TemporaryRegistryHooks {
 TemporaryRegistryHooks ThisTemporaryRegistry();
 void UseTemporaryRegistry(const TemporaryRegistryHooks& hooks);
 
-// Blocks SIGINT, SIGTERM and SIGHUP in the calling thread (and so in every
-// thread it starts later) and starts a thread that waits for them: it
-// removes the registered temporaries and ends the process. Call once, from
-// the main thread, before any other thread starts.
+// Blocks the signals that end the process (above) in the calling thread
+// (and so in every thread it starts later) and starts a thread that waits
+// for them: it removes the registered temporaries and ends the process.
+// SIGPIPE and SIGXFSZ, raised in the thread whose write failed, are
+// caught there and passed to that thread. Call once, from the main
+// thread, before any other thread starts.
 void InstallInterruptCleanup();
 
 // The mode a file written to `target` gets: the mode of the file it
