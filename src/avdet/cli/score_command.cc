@@ -90,9 +90,7 @@ void RunScoreCommand(ScoreArgs& args) {
       RefuseOutputOverInput(*out, inputs, {{options.gt_path, {".xml", ".txt"}}, {options.pred_path, {".txt"}}});
     }
   }
-  if (!args.out.empty() && args.out == args.per_image) {
-    throw std::invalid_argument("--out and --per-image name the same file");
-  }
+  RefuseOverlappingOutputs({{"--out", args.out}, {"--per-image", args.per_image}});
 
   PhaseTimer timer(args.timing);
   const ScoreResult run = RunScore(options);

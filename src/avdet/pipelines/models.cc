@@ -196,6 +196,8 @@ PredictTeacherResult PredictTeacher(const PredictTeacherOptions& options) {
   if (std::string error; !options.IsValid(&error)) throw std::invalid_argument(error);
   if (!options.out.empty()) RefuseOutputOverInput(options.out, {options.model, options.dataset});
   if (!options.boxes.empty()) RefuseOutputOverInput(options.boxes, {options.model, options.dataset});
+  // The boxes file inside the heatmap folder would go with the folder's swap.
+  RefuseOverlappingOutputs({{"--out", options.out, /*folder=*/true}, {"--boxes", options.boxes}});
   const models::Teacher teacher = models::Teacher::Load(options.model);
   models::InputOptions input = teacher.input();
   CheckChannels(options.model, input.channels, options.channels);
