@@ -71,7 +71,9 @@ std::string IndexMarkdown(const ReproduceOptions& options, const ReproduceResult
     index << "Precision-recall curves: ";
     for (const std::string& s : table.splits) {
       for (double iou : table.evaluation.iou_thresholds) {
-        const std::string f = dir + "/pr_" + s + "_iou" + FormatThreshold(iou) + ".png";
+        // The link's "%" as %25: the file's own "%XX" are not to be decoded.
+        std::string f;
+        for (const char c : dir + "/" + CurveFileStem(s, iou) + ".png") f += c == '%' ? std::string("%25") : std::string(1, c);
         index << "[" << s << " @" << FormatThreshold(iou) << "](" << f << ") ";
       }
     }

@@ -126,7 +126,7 @@ void WriteCurves(const PaperTable& table, const std::string& out, const std::vec
         plot.series.push_back(s);
       }
       if (plot.series.empty()) continue;
-      const std::string stem = (fs::path(out) / ("pr_" + split + "_iou" + FormatThreshold(iou))).string();
+      const std::string stem = (fs::path(out) / CurveFileStem(split, iou)).string();
       WritePlot(plot, stem + ".png", stem + ".svg");
       WriteFileAtomically(stem + ".tex", PgfplotsCode(plot));
       WriteFileAtomically(stem + ".csv", csv.str());
@@ -135,6 +135,22 @@ void WriteCurves(const PaperTable& table, const std::string& out, const std::vec
 }
 
 }  // namespace
+
+std::string CurveFileStem(const std::string& split, double iou) {
+  std::string name = "pr_";
+  for (const char c : split) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (c == '/' || c == '%' || byte < 0x20 || byte == 0x7f) {
+      static const char kHex[] = "0123456789ABCDEF";
+      name += '%';
+      name += kHex[byte >> 4];
+      name += kHex[byte & 15];
+    } else {
+      name += c;
+    }
+  }
+  return name + "_iou" + FormatThreshold(iou);
+}
 
 bool TablesJobOptions::IsValid(std::string* error) const {
   if (manifest.empty()) return Invalid(error, "a manifest is required");

@@ -2,7 +2,7 @@
 // manifest (report/paper_tables.h), with bootstrap intervals, beside the
 // published figures, and precision-recall curves; written as one folder:
 //   table.md, table.tex, table.csv, table.json
-//   pr_<split>_iou<t>.png / .svg / .tex / .csv   (with curves)
+//   pr_<split>_iou<t>.png / .svg / .tex / .csv   (with curves; CurveFileStem)
 //   <row>.heatmap_boxes.json   the boxes of each row given as heatmaps,
 //                              from the paper's post-processing at the
 //                              ground truth's image sizes
@@ -39,6 +39,13 @@ PaperTable RunTablesJob(const TablesJobOptions& options);
 // The files of the job for a manifest already in memory, into `dir` (an
 // existing folder the caller commits); what `avdet reproduce` shares.
 PaperTable WriteTableFiles(Manifest manifest, const TablesJobOptions& options, const std::string& dir);
+
+// The name of a split's precision-recall files at `iou`, without their
+// extension: "pr_<split>_iou<t>", the split's "/", "%" and control
+// characters written as %XX (two hex digits), so that every split name
+// makes one file name in the folder (never a path) and two never make the
+// same one.
+std::string CurveFileStem(const std::string& split, double iou);
 
 // The manifest's input files, for RefuseOutputOverInput.
 std::vector<std::string> ManifestInputs(const Manifest& manifest);

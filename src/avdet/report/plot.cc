@@ -1,16 +1,16 @@
 #include "avdet/report/plot.h"
 #include "avdet/core/output_error.h"
-#include "avdet/io/output_files.h"
+#include "avdet/io/atomic_file.h"
 
 #include <plplot/plplot.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
-#include <filesystem>
+#include <cstdlib>
 #include <mutex>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 #include <vector>
 
 namespace avdet {
@@ -18,16 +18,37 @@ namespace {
 
 std::mutex plplot_mutex;  // PLplot keeps global state
 
+// PLplot ends the process on an error (plexit) and only warns on others
+// (plabort): both become an exception naming the plot instead.
+struct PlplotFailure {
+  std::string message;
+};
+
+int ThrowOnPlplotExit(const char* message) { throw PlplotFailure{message ? message : "PLplot error"}; }
+
+std::string plplot_abort_message;  // under plplot_mutex
+void KeepPlplotAbort(const char* message) {
+  if (plplot_abort_message.empty()) plplot_abort_message = message ? message : "PLplot error";
+}
+
+// The plot drawn with `device` into memory: PLplot never sees a file name
+// (it reads "%n" in one as a family member's number, and ends the process
+// when it cannot open one); the bytes are written by WriteFileAtomically.
 void Draw(const PlotSpec& spec, const char* device, const std::string& path) {
-  const OutputFileTarget target = ResolveOutputFile(path);
-  const std::string temp = target.TemporaryName();
-  RegisterTemporary(temp);
-  {
+  char* buffer = nullptr;
+  size_t size = 0;
+  bool closed = false;  // plend1 closed the memory stream: its buffer is ours
+  try {
     std::lock_guard<std::mutex> lock(plplot_mutex);
+    plsexit(&ThrowOnPlplotExit);
+    plsabort(&KeepPlplotAbort);
+    plplot_abort_message.clear();
+    FILE* memory = open_memstream(&buffer, &size);
+    if (!memory) throw OutputError(path, "cannot draw the plot: out of memory");
     PLINT stream;
     plmkstrm(&stream);
     plsdev(device);
-    plsfnam(temp.c_str());
+    plsfile(memory);  // closed by plend1
     plspage(0, 0, spec.width, spec.height, 0, 0);
     plscolbg(255, 255, 255);
     plscol0(1, 0, 0, 0);
@@ -92,19 +113,16 @@ void Draw(const PlotSpec& spec, const char* device, const std::string& path) {
                symbol_ptrs.data());
     }
     plend1();
+    closed = true;
+    if (!plplot_abort_message.empty()) throw PlplotFailure{plplot_abort_message};
+  } catch (const PlplotFailure& failure) {
+    if (closed) std::free(buffer);  // else PLplot may still hold the stream: left as it is
+    throw OutputError(path, "cannot draw the plot: PLplot: " + failure.message);
   }
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(temp, ec)) {
-    UnregisterTemporary(temp);
-    throw OutputError(path, "cannot write the plot");
-  }
-  try {
-    CommitTemporaryFile(temp, target, path);
-  } catch (...) {
-    UnregisterTemporary(temp);
-    throw;
-  }
-  UnregisterTemporary(temp);
+  const std::string bytes(buffer ? buffer : "", buffer ? size : 0);
+  std::free(buffer);
+  if (bytes.empty()) throw OutputError(path, "cannot draw the plot: PLplot wrote nothing");
+  WriteFileAtomically(path, bytes);
 }
 
 }  // namespace
