@@ -6,10 +6,13 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <poll.h>
+#include <signal.h>
+#include <spawn.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/sysmacros.h>
 #include <sys/un.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -25,6 +28,8 @@
 
 #include "avdet/io/output_files.h"
 #include "test_util.h"
+
+extern char** environ;
 
 namespace avdet {
 namespace {
@@ -536,6 +541,146 @@ TEST(OutputSafety, ReproduceNeverWritesIntoAnotherCommandsFolder) {
   ExpectOneErrorLine(output, ds);
   EXPECT_THAT(output, HasSubstr("holds the output of another command (written by avdet synth)"));
   EXPECT_EQ(TreeDigest(ds), before);
+}
+
+// Two outputs of one run that are one file (however spelled, through a
+// link) are refused before anything is written.
+TEST(OutputSafety, TwoOutputsOfOneRunAreNeverOneFile) {
+  const ScratchDir dir;
+  const std::string inputs = " --gt " + Quote(Sample("gt_coco.json")) + " --pred " + Quote(Sample("pred.json"));
+  const std::string d = dir.path().string();
+  fs::create_symlink("r.csv", dir.path() / "link.csv");
+  for (const auto& [out, per_image] : std::vector<std::pair<std::string, std::string>>{
+           {"r.csv", "./r.csv"}, {"r.csv", d + "/r.csv"}, {d + "/r.csv", "sub/../r.csv"}, {"r.csv", "link.csv"}}) {
+    std::string output;
+    EXPECT_EQ(testing::RunCommand("cd " + Quote(d) + " && " + Quote(AVDET_BINARY) + " score" + inputs + " --out " +
+                                      Quote(out) + " --per-image " + Quote(per_image),
+                                  &output),
+              1)
+        << out << " " << per_image;
+    ExpectOneErrorLine(output, per_image);
+    EXPECT_THAT(output, HasSubstr("is the same file as --out " + out));
+    EXPECT_FALSE(fs::exists(dir.path() / "r.csv")) << per_image;
+  }
+  EXPECT_TRUE(Temporaries(dir.path()).empty());
+}
+
+// Runs `args` (the program first) with every signal at its default action
+// and none blocked, as a terminal would; its pid.
+pid_t SpawnWithDefaultSignals(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  sigset_t all, none;
+  sigfillset(&all);
+  sigemptyset(&none);
+  posix_spawnattr_setsigdefault(&attr, &all);
+  posix_spawnattr_setsigmask(&attr, &none);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETSIGMASK);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, argv[0], nullptr, &attr, argv.data(), environ);
+  posix_spawnattr_destroy(&attr);
+  return rc == 0 ? pid : -1;
+}
+
+// Every signal whose default action ends the process, sent while synth
+// writes its temporary folder: the temporary removed, status 128 + signal.
+TEST(OutputSafety, EverySignalThatEndsTheProcessLeavesNoTemporary) {
+  const std::vector<std::pair<int, const char*>> signals = {
+      {SIGHUP, "HUP"},       {SIGINT, "INT"},         {SIGQUIT, "QUIT"},    {SIGTERM, "TERM"},    {SIGPIPE, "PIPE"},
+      {SIGUSR1, "USR1"},     {SIGUSR2, "USR2"},       {SIGALRM, "ALRM"},    {SIGVTALRM, "VTALRM"}, {SIGPROF, "PROF"},
+      {SIGIO, "IO"},         {SIGXCPU, "XCPU"},       {SIGXFSZ, "XFSZ"},    {SIGSTKFLT, "STKFLT"}, {SIGPWR, "PWR"},
+      {SIGRTMIN, "RTMIN"},   {SIGRTMIN + 1, "RTMIN+1"}, {SIGRTMAX, "RTMAX"}};
+  for (const auto& [signal, name] : signals) {
+    const ScratchDir dir;
+    const fs::path out = dir.path() / "big";
+    const pid_t pid = SpawnWithDefaultSignals(
+        {AVDET_BINARY, "synth", "--out", out.string(), "--scenes", "2", "--minutes", "2", "--quiet"});
+    ASSERT_GT(pid, 0) << name;
+    // Once its temporary folder exists (the handler is in place by then).
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (Temporaries(dir.path()).empty() && std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    EXPECT_FALSE(Temporaries(dir.path()).empty()) << name << ": no temporary folder appeared";
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    ::kill(pid, signal);
+    int status = 0;
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid) << name;
+    EXPECT_TRUE(WIFEXITED(status)) << name << " ended it without the cleanup (status " << status << ")";
+    if (WIFEXITED(status)) EXPECT_EQ(WEXITSTATUS(status), 128 + signal) << name;
+    EXPECT_FALSE(fs::exists(out)) << name << ": a partial dataset was left";
+    EXPECT_TRUE(Temporaries(dir.path()).empty()) << name << ": a temporary was left";
+  }
+}
+
+// `avdet synth ... | head -1`: the first write to the closed pipe stops the
+// run (no dataset, no temporary, a failed status).
+TEST(OutputSafety, AClosedPipeStopsTheRunAndLeavesNoTemporary) {
+  const ScratchDir dir;
+  const fs::path out = dir.path() / "S";
+  const fs::path status = dir.path() / "status";
+  std::string output;
+  EXPECT_EQ(testing::RunCommand("{ " + Quote(AVDET_BINARY) + " synth --out " + Quote(out.string()) +
+                                    " --scenes 3 --minutes 1 2>&1; echo $? > " + Quote(status.string()) +
+                                    "; } | head -1",
+                                &output),
+            0)
+      << output;
+  EXPECT_THAT(output, HasSubstr("avdet synth"));
+  EXPECT_EQ(ReadFile(status), std::to_string(128 + SIGPIPE) + "\n");
+  EXPECT_FALSE(fs::exists(out)) << "the run went on after its output was closed";
+  EXPECT_TRUE(Temporaries(dir.path()).empty());
+}
+
+// A 250-byte output name: a file and a folder are written (their
+// temporaries' names fit the file system's limit).
+TEST(OutputSafety, ALongOutputNameIsWritten) {
+  const ScratchDir dir;
+  std::string output;
+  const fs::path report = dir.path() / std::string(250, 'r');
+  ASSERT_EQ(RunAvdet("score --gt " + Quote(Sample("gt_coco.json")) + " --pred " + Quote(Sample("pred.json")) +
+                         " --out " + Quote(report.string()),
+                     &output),
+            0)
+      << output;
+  EXPECT_THAT(ReadFile(report), HasSubstr("AP@"));
+  const fs::path data = dir.path() / std::string(250, 'd');
+  Synth(data, 1);
+  EXPECT_TRUE(fs::exists(data / kOutputMarker));
+  Synth(data, 1);  // replacing it
+  EXPECT_TRUE(fs::exists(data / kOutputMarker));
+  EXPECT_TRUE(Temporaries(dir.path()).empty());
+}
+
+// Plots whatever their path ("%n", which PLplot reads as a family number)
+// or their split's name ("a/b" never makes a folder): written, no
+// temporary left, two splits never one file.
+TEST(OutputSafety, PlotsAreWrittenWhateverTheirPathOrSplitName) {
+  const ScratchDir dir;
+  fs::copy_file(Sample("gt_coco.json"), dir.path() / "gt.json");
+  fs::copy_file(Sample("pred.json"), dir.path() / "pred.json");
+  std::ofstream(dir.path() / "splits.json") << R"({"splits": {"a/b": ["*"], "a%2Fb": ["*"], "c%n": ["*"]}})";
+  std::ofstream(dir.path() / "m.json") << R"({"table": "teacher", "ground_truth": "gt.json", "splits": "splits.json",
+    "columns": {"splits": ["a/b", "a%2Fb", "c%n"], "metrics": ["AP@0.1"]},
+    "rows": [{"name": "Mine", "group": "baseline", "predictions": "pred.json"}]})";
+  const fs::path out = dir.path() / "x%n%s";
+  std::string output;
+  ASSERT_EQ(RunAvdet("tables --manifest " + Quote((dir.path() / "m.json").string()) + " --out " + Quote(out.string()) +
+                         " --resamples 10",
+                     &output),
+            0)
+      << output;
+  EXPECT_THAT(output, ::testing::Not(HasSubstr("PLPLOT")));
+  for (const char* stem : {"pr_a%2Fb_iou0.1", "pr_a%252Fb_iou0.1", "pr_c%25n_iou0.1"}) {
+    for (const char* extension : {".png", ".svg", ".tex", ".csv"}) {
+      EXPECT_TRUE(fs::is_regular_file(out / (std::string(stem) + extension))) << stem << extension;
+    }
+  }
+  EXPECT_FALSE(fs::exists(out / "pr_a")) << "a split name made a folder";
+  EXPECT_TRUE(Temporaries(dir.path()).empty());
 }
 
 #if AVDET_WITH_MODELS
