@@ -18,6 +18,7 @@
 #include "avdet/io/splits_reader.h"
 #include "avdet/metrics/bootstrap.h"
 #include "avdet/pipelines/tables.h"
+#include "avdet/report/markup.h"
 #include "avdet/report/published_results.h"
 #include "avdet/report/score_report.h"
 #include "avdet/synth/dataset_writer.h"
@@ -69,10 +70,13 @@ std::string IndexMarkdown(const ReproduceOptions& options, const ReproduceResult
   }
   const auto curves = [&](const PaperTable& table, const std::string& dir) {
     index << "Precision-recall curves: ";
-    for (const std::string& s : table.splits) {
+    // The files' stems as the tables job wrote them (the table is written: they are distinct).
+    const std::vector<std::string> stems =
+        NameFileStems(table.splits, dir, [](size_t k) { return "splits[" + std::to_string(k) + "]"; });
+    for (size_t k = 0; k < table.splits.size(); ++k) {
       for (double iou : table.evaluation.iou_thresholds) {
-        const std::string f = dir + "/pr_" + s + "_iou" + FormatThreshold(iou) + ".png";
-        index << "[" << s << " @" << FormatThreshold(iou) << "](" << f << ") ";
+        index << "[" << MarkdownCell(table.splits[k]) << " @" << FormatThreshold(iou) << "](" << dir << "/pr_" << stems[k]
+              << "_iou" << FormatThreshold(iou) << ".png) ";
       }
     }
     index << "\n\n";

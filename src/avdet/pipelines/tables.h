@@ -2,7 +2,7 @@
 // manifest (report/paper_tables.h), with bootstrap intervals, beside the
 // published figures, and precision-recall curves; written as one folder:
 //   table.md, table.tex, table.csv, table.json
-//   pr_<split>_iou<t>.png / .svg / .tex / .csv   (with curves)
+//   pr_<split>_iou<t>.png / .svg / .tex / .csv   (with curves; <split>: NameFileStems)
 //   <row>.heatmap_boxes.json   the boxes of each row given as heatmaps,
 //                              (<row>.seed<S>.heatmap_boxes.json for its
 //                              other seeds)
