@@ -144,8 +144,7 @@ class FrameCache {
     } else {
       const long long number = std::stoll(ref.substr(1));
       if (!capture_.isOpened() || number < next_number_) {
-        capture_.open(video_);
-        if (!capture_.isOpened()) throw InputError(video_, "", "cannot open the video");
+        capture_ = OpenVideo(video_);
         next_number_ = 0;
       }
       while (next_number_ <= number) {

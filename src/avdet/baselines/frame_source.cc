@@ -1,15 +1,19 @@
 #include "avdet/baselines/frame_source.h"
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/videoio.hpp>
+#include <opencv2/videoio/registry.hpp>
 
 #include <algorithm>
+#include <cstdlib>
 #include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <mutex>
 #include <set>
 #include <stdexcept>
 
@@ -26,9 +30,7 @@ bool IsImage(const fs::path& p) { return IsFrameImage(p.string()); }
 
 // A video's frame rate as its container states it, 0 when it does not.
 double VideoFps(const std::string& path) {
-  OpenInputFile(path, "a video file", /*binary=*/true);
-  cv::VideoCapture capture(path);
-  if (!capture.isOpened()) throw InputError(path, "", "cannot open the video");
+  cv::VideoCapture capture = OpenVideo(path);
   const double fps = capture.get(cv::CAP_PROP_FPS);
   return std::isfinite(fps) && fps > 0 && fps <= 1e6 ? fps : 0.0;
 }
@@ -48,7 +50,49 @@ bool HasDigits(const std::string& name) {
   return std::any_of(name.begin(), name.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); });
 }
 
+// OpenCV's log silenced while it lives (a backend that cannot read a file
+// says so on stderr; the caller's InputError is the one line).
+class QuietOpenCv {
+ public:
+  QuietOpenCv() : level_(cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT)) {}
+  ~QuietOpenCv() { cv::utils::logging::setLogLevel(level_); }
+  QuietOpenCv(const QuietOpenCv&) = delete;
+  QuietOpenCv& operator=(const QuietOpenCv&) = delete;
+
+ private:
+  cv::utils::logging::LogLevel level_;
+};
+
 }  // namespace
+
+cv::VideoCapture OpenVideo(const std::string& path) {
+  // A missing path would otherwise be tried by every capture backend,
+  // cameras included, before OpenCV gives up.
+  OpenInputFile(path, "a video file", /*binary=*/true);
+  // FFmpeg's own log ("moov atom not found"): quiet (AV_LOG_QUIET), read by
+  // OpenCV when it first starts FFmpeg; a user's setting is kept.
+  static std::once_flag quiet_ffmpeg;
+  std::call_once(quiet_ffmpeg, [] { setenv("OPENCV_FFMPEG_LOGLEVEL", "-8", /*overwrite=*/0); });
+  cv::VideoCapture capture;
+  {
+    const QuietOpenCv quiet;
+    if (cv::videoio_registry::hasBackend(cv::CAP_FFMPEG)) {
+      // FFmpeg, then OpenCV's own MJPEG reader; never GStreamer, whose
+      // plugins print their own lines.
+      if (!capture.open(path, cv::CAP_FFMPEG)) capture.open(path, cv::CAP_OPENCV_MJPEG);
+    } else {
+      capture.open(path, cv::CAP_ANY);
+    }
+  }
+  if (!capture.isOpened()) throw InputError(path, "", "cannot open the video (not a video file OpenCV can read)");
+  const double width = capture.get(cv::CAP_PROP_FRAME_WIDTH), height = capture.get(cv::CAP_PROP_FRAME_HEIGHT);
+  if (width > 0 && height > 0) {
+    const std::string problem = ImagePixelsProblem(static_cast<int64_t>(std::min(width, 1e15)),
+                                                   static_cast<int64_t>(std::min(height, 1e15)), kMaxFramePixels);
+    if (!problem.empty()) throw InputError(path, "", "its frames: " + problem);
+  }
+  return capture;
+}
 
 cv::Mat ReadFrame(const std::string& path) {
   std::error_code ec;
@@ -174,16 +218,26 @@ FramePlan PlanDirectory(const std::string& dir, const std::set<std::string>& onl
 }
 
 FramePlan PlanVideo(const std::string& path, const std::set<std::string>& only, bool with_first, int gap) {
-  // A missing path would otherwise be tried by every capture backend,
-  // cameras included, before OpenCV gives up.
-  OpenInputFile(path, "a video file", /*binary=*/true);
-  cv::VideoCapture capture(path);
-  if (!capture.isOpened()) throw InputError(path, "", "cannot open the video");
-  long long count = static_cast<long long>(capture.get(cv::CAP_PROP_FRAME_COUNT));
+  cv::VideoCapture capture = OpenVideo(path);
+  // The container's count, bounded before the plan holds a pair per frame.
+  const double claimed = capture.get(cv::CAP_PROP_FRAME_COUNT);
+  const long long file_size = InputFileSize(path);
+  const long long most = file_size > 0 ? std::min(kMaxVideoFrames, file_size) : kMaxVideoFrames;
+  if (claimed > static_cast<double>(most)) {
+    throw InputError(path, "header",
+                     "claims " + std::to_string(static_cast<long long>(std::min(claimed, 9e18))) + " frames" +
+                         (most < kMaxVideoFrames ? " in a file of " + std::to_string(file_size) + " bytes"
+                                                 : "; a video may have at most " + std::to_string(kMaxVideoFrames)));
+  }
+  long long count = claimed > 0 ? static_cast<long long>(claimed) : 0;
   if (count <= 0) {  // some containers do not say: count by reading
     count = 0;
     cv::Mat frame;
-    while (capture.read(frame)) ++count;
+    while (capture.read(frame)) {
+      if (++count > kMaxVideoFrames) {
+        throw InputError(path, "", "has more than " + std::to_string(kMaxVideoFrames) + " frames, the most a video may have");
+      }
+    }
   }
   if (count < (with_first ? 1 : 2)) throw InputError(path, "", with_first ? "holds no frame" : "needs at least two frames");
   FramePlan plan;

@@ -28,6 +28,7 @@
 #pragma once
 
 #include <opencv2/core.hpp>
+#include <opencv2/videoio.hpp>
 
 #include <cstdint>
 #include <memory>
@@ -35,6 +36,8 @@
 #include <set>
 #include <string>
 #include <vector>
+
+#include "avdet/core/dataset.h"
 
 namespace avdet::baselines {
 
@@ -97,7 +100,20 @@ FramePlan PlanFrames(const FrameSource& source, bool with_first);
 
 // The most pixels a frame may have (its JPEG or PNG header is checked
 // before it is decoded).
-inline constexpr int64_t kMaxFramePixels = 64000000;
+inline constexpr int64_t kMaxFramePixels = kMaxImagePixels;  // core/dataset.h
+
+// The most frames a video may have (its container's count is checked before
+// the plan holds a pair per frame): 37 hours at 30 frames per second. A
+// count above the file's size in bytes is refused too (no frame takes less
+// than a byte), so that a header claiming 2^31 frames stops at once.
+inline constexpr long long kMaxVideoFrames = 4000000;
+
+// Opens the video at `path` for reading, without a line on stderr from
+// OpenCV or its backends (FFmpeg preferred, where OpenCV has it: GStreamer
+// prints its own warnings for a file it cannot read); throws InputError
+// when the file is missing or cannot be opened, or its frames are larger
+// than kMaxFramePixels.
+cv::VideoCapture OpenVideo(const std::string& path);
 
 // Reads an image as 8-bit BGR; throws InputError naming the file when it is
 // missing, unreadable or larger than kMaxFramePixels.

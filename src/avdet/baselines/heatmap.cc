@@ -4,6 +4,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <filesystem>
+#include <stdexcept>
 
 #include "avdet/baselines/components.h"
 #include "avdet/core/error.h"
@@ -80,6 +81,11 @@ std::string FindHeatmap(const std::string& dir, const std::string& key) {
 }
 
 std::vector<Detection> HeatmapBoxes(const cv::Mat& heatmap, cv::Size image_size, const HeatmapOptions& options) {
+  // The image size comes from a header or an index: bounded before the
+  // scaled heatmap is allocated.
+  if (const std::string problem = ImagePixelsProblem(image_size.width, image_size.height); !problem.empty()) {
+    throw std::invalid_argument("the image a heatmap is scaled to " + problem);
+  }
   cv::Mat scaled;
   if (heatmap.size() == image_size) scaled = heatmap;
   else cv::resize(heatmap, scaled, image_size, 0, 0, cv::INTER_LINEAR);

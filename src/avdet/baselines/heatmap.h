@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "avdet/core/box.h"
+#include "avdet/core/dataset.h"
 #include "avdet/core/parameters.h"
 
 namespace avdet::baselines {
@@ -32,7 +33,7 @@ struct HeatmapOptions {
 
 // The most pixels a PNG or TIFF heatmap may have (checked from the PNG
 // header before decoding; .npy data is bounded by the file's size).
-inline constexpr int64_t kMaxHeatmapPixels = 64000000;
+inline constexpr int64_t kMaxHeatmapPixels = kMaxImagePixels;  // core/dataset.h
 
 // A heatmap as CV_32F; throws InputError naming the file when it is
 // unreadable, not 2-D, or of an unsupported type.

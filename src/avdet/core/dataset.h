@@ -27,6 +27,21 @@ namespace avdet {
 
 // The largest image width or height the readers accept, in pixels.
 inline constexpr int kMaxImageSide = 1000000;
+// The most pixels an image the program holds in memory may have, whatever
+// size a header or an index claims: a frame (a JPEG's or PNG's header, a
+// video's), a heatmap (PNG, TIFF, .npy), a spectrogram snippet, an image a
+// heatmap is scaled to. Checked before anything of that size is allocated.
+inline constexpr int64_t kMaxImagePixels = 64000000;
+
+// What is wrong with an image of `width` x `height` pixels that must be
+// held in memory: "" when both are >= 1 and the product is at most
+// `max_pixels`, else "is W x H pixels; images may have at most 64 megapixels".
+inline std::string ImagePixelsProblem(int64_t width, int64_t height, int64_t max_pixels = kMaxImagePixels) {
+  if (width >= 1 && height >= 1 && static_cast<double>(width) * static_cast<double>(height) <= max_pixels) return "";
+  const std::string limit = max_pixels % 1000000 == 0 ? std::to_string(max_pixels / 1000000) + " megapixels"
+                                                      : std::to_string(max_pixels) + " pixels";
+  return "is " + std::to_string(width) + " x " + std::to_string(height) + " pixels; images may have at most " + limit;
+}
 // The largest box coordinate or size the readers accept, in pixels: far past
 // any image, and small enough that areas and distances stay exact enough.
 inline constexpr double kMaxCoordinate = 1e9;

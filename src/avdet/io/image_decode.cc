@@ -25,6 +25,7 @@
 #include <iterator>
 #include <vector>
 
+#include "avdet/core/dataset.h"
 #include "avdet/core/error.h"
 #include "avdet/io/image_size.h"
 #include "avdet/io/input_file.h"
@@ -184,12 +185,10 @@ std::string JpegProblem(const JpegContext& ctx) {
 cv::Mat Fallback(const std::string& path, ImageDecodeMode mode);
 
 void CheckPixels(const std::string& path, unsigned long width, unsigned long height, int64_t max_pixels) {
-  if (width == 0 || height == 0 || static_cast<double>(width) * static_cast<double>(height) > max_pixels) {
-    const std::string limit = max_pixels % 1000000 == 0 ? std::to_string(max_pixels / 1000000) + " megapixels"
-                                                        : std::to_string(max_pixels) + " pixels";
-    throw InputError(path, "", "is " + std::to_string(width) + " x " + std::to_string(height) +
-                                   " pixels; images may have at most " + limit);
-  }
+  const std::string problem = ImagePixelsProblem(static_cast<int64_t>(std::min<unsigned long>(width, INT64_MAX)),
+                                                 static_cast<int64_t>(std::min<unsigned long>(height, INT64_MAX)),
+                                                 max_pixels);
+  if (!problem.empty()) throw InputError(path, "", problem);
 }
 
 cv::Mat DecodeJpeg(const std::string& path, FILE* file, ImageDecodeMode mode, int64_t max_pixels) {

@@ -3,7 +3,9 @@
 // in C order. The header is checked before the data is read: a 'descr' of
 // another type, Fortran order, a shape other than (H, W), a header past
 // NumPy's 10,000-byte limit, or a shape that needs more bytes than the file
-// holds, is an InputError naming the file and the place ("header", "byte 8").
+// holds, or more than kMaxImagePixels (core/dataset.h) elements, is an
+// InputError naming the file and the place ("header", "byte 8"); a dtype
+// it does not read is named with what it holds ("'<U5', Unicode strings").
 #pragma once
 
 #include <cstdint>

@@ -14,6 +14,7 @@
 #include "avdet/baselines/frame_source.h"
 #include "avdet/core/error.h"
 #include "avdet/core/random.h"
+#include "avdet/io/image_decode.h"
 #include "avdet/io/image_size.h"
 #include "avdet/io/labels_reader.h"
 
@@ -105,12 +106,15 @@ cv::Mat ReadSnippetPng(const std::string& path) {
     throw InputError(path, "", "missing spectrogram snippet (write them with `avdet spectrograms --dataset` or "
                                "`avdet synth --spectrograms`)");
   }
-  const cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
+  // The size from the header, bounded before the pixels are decoded.
+  const ImageSize size = ReadImageSize(path);
+  if (size.width > kMaxSpectrogramSide || size.height > kMaxSpectrogramSide) {
+    throw InputError(path, "", "a spectrogram of " + std::to_string(size.width) + " x " + std::to_string(size.height) +
+                                   " pixels; expected at most " + std::to_string(kMaxSpectrogramSide) + " per side");
+  }
+  const cv::Mat m = DecodeImage(path, ImageDecodeMode::kUnchanged, kMaxImagePixels);
   if (m.empty() || m.channels() != 1 || (m.depth() != CV_16U && m.depth() != CV_8U)) {
     throw InputError(path, "", "expected a grey 8- or 16-bit PNG spectrogram");
-  }
-  if (m.rows > kMaxSpectrogramSide || m.cols > kMaxSpectrogramSide) {
-    throw InputError(path, "", "a spectrogram larger than " + std::to_string(kMaxSpectrogramSide) + " per side");
   }
   if (m.depth() == CV_8U) {
     cv::Mat w;

@@ -41,6 +41,11 @@ void ConvertHeatmaps(Manifest* manifest, const std::string& out) {
       if (image.width <= 0 || image.height <= 0) {
         throw InputError(manifest->ground_truth, image.key, "the image size is needed to scale its heatmap");
       }
+      // Its heatmap is scaled to this size: bounded before it is allocated.
+      if (const std::string problem = ImagePixelsProblem(image.width, image.height); !problem.empty()) {
+        throw InputError(manifest->ground_truth, "image \"" + PrintableText(image.key) + "\"",
+                         "its heatmap is scaled to its size, which " + problem);
+      }
       run.keys.push_back(image.key);
       run.boxes.push_back(baselines::HeatmapBoxes(baselines::ReadHeatmap(baselines::FindHeatmap(heatmaps, image.key)),
                                                   cv::Size(image.width, image.height), options));
