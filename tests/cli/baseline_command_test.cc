@@ -27,6 +27,9 @@ TEST(BaselineCommand, WritesResultsThatScoreAndTuneSearchesAGrid) {
   EXPECT_THAT(text, HasSubstr("AP@0.1"));
   ASSERT_EQ(RunAvdet("tune framediff --dataset '" + testing::SharedSyntheticDataset() + "' --param threshold=15:25:10 --param close=17:25:8", &text), 0) << text;
   EXPECT_THAT(text, HasSubstr("4 points"));
+  // The grid's size before it starts, the estimate after its first point, one line.
+  EXPECT_THAT(text, ::testing::ContainsRegex("avdet tune framediff: 4 grid points of [0-9]+ frame pairs each; the "
+                                             "first took [0-9.]+ [a-z]+: about [0-9.]+ [a-z]+ in all\n"));
   EXPECT_THAT(text, HasSubstr("best: --set threshold="));
 }
 

@@ -48,7 +48,8 @@ void AddBaselineOptions(CLI::App* cmd, BaselineArgs* a) {
   cmd->add_option("--fps", a->source.fps, "--frames: the directory's frame rate (default: unknown, consecutive frames)");
   cmd->add_option("--threads", a->options.threads, "worker threads")->capture_default_str();
   cmd->add_option("--preset", a->preset, "a preset file (avdet tune --preset-out): its parameters, before any --set");
-  cmd->add_option("--set", a->sets, "NAME=VALUE: a parameter of the baseline (see docs/baselines.md)");
+  cmd->add_option("--set", a->sets, "NAME=VALUE: a parameter of the baseline (see docs/baselines.md)")
+      ->type_name("NAME=VALUE");
   cmd->add_option("--flow-backend", a->flow_backend, "dis-ultrafast, dis-fast, dis-medium, farneback, tvl1 or flo")
       ->capture_default_str();
   cmd->add_option("--flo-dir", a->options.flow.flo_dir, "directory of precomputed <key>.flo files (flow backend flo)");
@@ -165,6 +166,16 @@ TuneAxis ParseAxis(const std::string& p) {
   return axis;
 }
 
+// Seconds in words: "4.2 s", "12 min", "3.5 h", "2.1 days".
+std::string Duration(double s) {
+  char text[32];
+  if (s < 60) std::snprintf(text, sizeof text, "%.1f s", s);
+  else if (s < 3600) std::snprintf(text, sizeof text, "%.0f min", s / 60);
+  else if (s < 86400) std::snprintf(text, sizeof text, "%.1f h", s / 3600);
+  else std::snprintf(text, sizeof text, "%.1f days", s / 86400);
+  return text;
+}
+
 void RunTuneCommand(const TuneArgs& t) {
   TuneJobOptions options;
   options.source = t.baseline.source;
@@ -188,7 +199,17 @@ void RunTuneCommand(const TuneArgs& t) {
   }
   options.report_gt = t.report_gt;
   options.preset_out = t.preset_out;
-  const TuneJobResult r = RunTuneJob(options);
+  // One line on stderr: the grid's size before it starts, the estimate
+  // once its first point has run.
+  const TuneJobResult r = RunTuneJob(options, [&](const TuneEstimate& e) {
+    if (e.first_s < 0) {
+      std::fprintf(stderr, "avdet tune %s: %lld grid point%s of %zu frame pairs each; ", t.baseline.name.c_str(), e.points,
+                   e.points == 1 ? "" : "s", e.pairs);
+    } else {
+      std::fprintf(stderr, "the first took %s: about %s in all\n", Duration(e.first_s).c_str(), Duration(e.total_s).c_str());
+    }
+    std::fflush(stderr);
+  });
   std::printf("avdet tune %s on %s (%zu images; AP@0.1, coco), %zu points:\n", t.baseline.name.c_str(),
               r.tune_on.c_str(), r.tune_images, r.points.size());
   for (const TuneAxis& a : options.axes) std::printf("%12s", a.name.c_str());
@@ -238,7 +259,9 @@ void AddBaselineCommands(CLI::App& app) {
     cmd->add_option("--report-gt", args->report_gt,
                     "with --report-on FOLDER: its ground truth (default: a dataset's test split; needed for frames)");
     cmd->add_option("--preset-out", args->preset_out, "write the chosen parameters as a preset file");
-    cmd->add_option("--param", args->params, "NAME=FROM:TO:STEP, one per searched parameter")->required();
+    cmd->add_option("--param", args->params, "NAME=FROM:TO:STEP, one per searched parameter")
+        ->type_name("NAME=FROM:TO:STEP")
+        ->required();
     cmd->footer(BaselineParameterReference(/*markdown=*/false));
     cmd->callback([args] { RunTuneCommand(*args); });
   }

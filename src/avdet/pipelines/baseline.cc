@@ -1,6 +1,7 @@
 #include "avdet/pipelines/baseline.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -66,6 +67,18 @@ std::vector<double> TuneAxis::Values() const {
   return values;
 }
 
+long long TuneJobOptions::GridPoints() const {
+  long long points = 1;
+  for (const TuneAxis& axis : axes) {
+    const double count = std::floor((axis.to - axis.from) / axis.step + 1e-9) + 1;
+    if (!(count >= 1)) return 0;
+    points = count > kMaxTunePoints || points * static_cast<long long>(count) > kMaxTunePoints
+                 ? kMaxTunePoints + 1
+                 : points * static_cast<long long>(count);
+  }
+  return points;
+}
+
 bool TuneJobOptions::IsValid(std::string* error) const {
   if (!source.IsValid(error)) return false;
   if (source.dataset.empty() && gt.empty()) return Invalid(error, "tune on frames or a video needs --gt");
@@ -103,6 +116,20 @@ bool TuneJobOptions::IsValid(std::string* error) const {
       std::string problem;
       if (!probe.Set(axis.name, v, &problem)) return Invalid(error, "--param " + axis.name + ": " + problem);
     }
+  }
+  if (GridPoints() > kMaxTunePoints) {
+    // The exact count, for the message (each axis at most kMaxTuneValues).
+    double points = 1;
+    std::string factors;
+    for (const TuneAxis& axis : axes) {
+      const double count = std::floor((axis.to - axis.from) / axis.step + 1e-9) + 1;
+      points *= count;
+      factors += (factors.empty() ? "" : " x ") + std::to_string(static_cast<long long>(count));
+    }
+    char text[64];
+    std::snprintf(text, sizeof text, "%.0f", points);
+    return Invalid(error, "--param: the grid has " + std::string(text) + " points (" + factors + "), each a full run; at most " +
+                              std::to_string(kMaxTunePoints) + " (use fewer values or fewer parameters)");
   }
   return baseline.IsValid(error);
 }
@@ -179,7 +206,7 @@ std::vector<size_t> Part(const std::string& spec, bool first_half, const std::ve
 
 }  // namespace
 
-TuneJobResult RunTuneJob(const TuneJobOptions& options) {
+TuneJobResult RunTuneJob(const TuneJobOptions& options, const std::function<void(const TuneEstimate&)>& estimate) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument(error);
   std::vector<std::vector<double>> values;
@@ -243,9 +270,24 @@ TuneJobResult RunTuneJob(const TuneJobOptions& options) {
       point.values.push_back(values[k][index[k]]);
       if (!b.Set(options.axes[k].name, point.values.back(), &error)) throw std::invalid_argument(error);
     }
+    if (result.points.empty() && estimate) {
+      TuneEstimate e;
+      e.points = options.GridPoints();
+      e.pairs = plan.pairs.size();
+      estimate(e);
+    }
+    const auto started = std::chrono::steady_clock::now();
     BaselineRun run = RunBaseline(plan, b);
     const EvaluationResult r = Evaluate(PredictionsOf(run, tune_gt), tune_gt, {FullSplit()}, eval);
     point.ap = r.splits[0].ap[0].ap.value_or(0.0);
+    if (result.points.empty() && estimate) {
+      TuneEstimate e;
+      e.points = options.GridPoints();
+      e.pairs = plan.pairs.size();
+      e.first_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      e.total_s = e.first_s * static_cast<double>(e.points);
+      estimate(e);
+    }
     if (result.points.empty() || point.ap > result.points[result.best].ap) {
       result.best = result.points.size();
       best_run = std::move(run);

@@ -10,7 +10,8 @@
 // on another part (AP@0.1/0.2/0.3 and CD), so that its figures are not
 // those it was chosen on. Each axis is
 // from, from + step, ... up to `to` (with a tolerance of 1e-9 steps), at most
-// kMaxTuneValues values; every point of the grid is a full run, its values
+// kMaxTuneValues values, the grid (their product) at most kMaxTunePoints
+// points; every point of the grid is a full run, its values
 // set with BaselineOptions::Set (so types and ranges are those of --set).
 // The best point is the first with the highest AP (ties keep the earlier).
 #pragma once
@@ -53,6 +54,10 @@ BaselineJobResult RunBaselineJob(const BaselineJobOptions& options,
 
 // The most values of one tuning axis.
 inline constexpr int kMaxTuneValues = 200;
+// The most points of a grid (the product of its axes' values): each is a
+// full run of the baseline over the tuned frames, so that a grid of a few
+// axes of many values would run for days.
+inline constexpr long long kMaxTunePoints = 10000;
 
 struct TuneAxis {
   std::string name;  // a parameter of the baseline (BaselineOptions::Parameters)
@@ -88,8 +93,12 @@ struct TuneJobOptions {
 
   // A source (frames and videos with gt), one axis or more, each finite
   // with from <= to, step > 0, at most kMaxTuneValues values, naming a
-  // parameter of the baseline.
+  // parameter of the baseline; at most kMaxTunePoints points in all.
   bool IsValid(std::string* error) const;
+
+  // The points of the grid (the product of the axes' values; 0 when an
+  // axis has none, saturated past kMaxTunePoints).
+  long long GridPoints() const;
 };
 
 struct TunePoint {
@@ -107,6 +116,18 @@ struct TuneJobResult {
   BaselinePreset preset;  // the chosen point, every parameter of the baseline
 };
 
-TuneJobResult RunTuneJob(const TuneJobOptions& options);
+// What a grid will take: the points, the frame pairs each runs, and once
+// the first point has run its seconds and the whole grid's estimate
+// (points times the first's seconds); before that both are -1.
+struct TuneEstimate {
+  long long points = 0;
+  size_t pairs = 0;
+  double first_s = -1;
+  double total_s = -1;
+};
+
+// `estimate` (may be empty) is called twice: before the first point (the
+// count) and after it (the time).
+TuneJobResult RunTuneJob(const TuneJobOptions& options, const std::function<void(const TuneEstimate&)>& estimate = {});
 
 }  // namespace avdet
