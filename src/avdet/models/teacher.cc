@@ -78,6 +78,8 @@ int ResolveThreads(int threads) {
   return std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 64);
 }
 
+void UseThreads(int threads) { torch::set_num_threads(ResolveThreads(threads)); }
+
 namespace {
 
 // `visit(images, spectra)` for the pairs of `set` in order, 64 at a time.

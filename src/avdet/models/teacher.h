@@ -96,6 +96,13 @@ std::string ModelKind(const std::string& path);
 // The thread count `threads` stands for (0: hardware threads, at most 64).
 int ResolveThreads(int threads);
 
+// libtorch's (and so OpenMP's) thread count set to ResolveThreads(threads)
+// for the rest of the process, before a job loads or computes anything:
+// otherwise libtorch's first parallel region (loading a model's weights)
+// would start as many threads as OMP_NUM_THREADS says, whatever --threads
+// says. The job's own scopes (TorchThreads) then return to this count.
+void UseThreads(int threads);
+
 class Teacher {
  public:
   // An untrained teacher for `input` with a `embedding`-dimensional

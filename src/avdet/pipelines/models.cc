@@ -165,6 +165,7 @@ bool TrainTeacherOptions::IsValid(std::string* error) const {
 TrainTeacherResult TrainTeacher(const TrainTeacherOptions& options,
                                 const std::function<void(const models::EpochProgress&)>& progress) {
   if (std::string error; !options.IsValid(&error)) throw std::invalid_argument(error);
+  models::UseThreads(options.train.threads);  // --threads, before the first parallel region
   RefuseOutputOverInput(options.out, {options.pairs.dataset});
   RefuseForeignModel(options.out);
   const models::PairSet pairs = models::LoadTrainingPairs(options.pairs);
@@ -194,6 +195,7 @@ bool PredictTeacherOptions::IsValid(std::string* error) const {
 
 PredictTeacherResult PredictTeacher(const PredictTeacherOptions& options) {
   if (std::string error; !options.IsValid(&error)) throw std::invalid_argument(error);
+  models::UseThreads(options.threads);  // --threads, before the first parallel region
   if (!options.out.empty()) RefuseOutputOverInput(options.out, {options.model, options.dataset});
   if (!options.boxes.empty()) RefuseOutputOverInput(options.boxes, {options.model, options.dataset});
   const models::Teacher teacher = models::Teacher::Load(options.model);
@@ -237,6 +239,7 @@ bool TrainStudentOptions::IsValid(std::string* error) const {
 TrainStudentResult TrainStudent(const TrainStudentOptions& options,
                                 const std::function<void(const models::EpochProgress&)>& progress) {
   if (std::string error; !options.IsValid(&error)) throw std::invalid_argument(error);
+  models::UseThreads(options.train.threads);  // --threads, before the first parallel region
   RefuseOutputOverInput(options.out, {options.dataset, options.teacher_boxes});
   RefuseForeignModel(options.out);
   const bool image = options.student.input == models::StudentInput::kImage;
@@ -278,6 +281,7 @@ bool PredictStudentOptions::IsValid(std::string* error) const {
 
 PredictStudentResult PredictStudent(const PredictStudentOptions& options) {
   if (std::string error; !options.IsValid(&error)) throw std::invalid_argument(error);
+  models::UseThreads(options.threads);  // --threads, before the first parallel region
   RefuseOutputOverInput(options.out, {options.model, options.dataset});
   const models::Student student = models::Student::Load(options.model);
   models::InputOptions input = student.input();
