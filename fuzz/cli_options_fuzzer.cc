@@ -39,6 +39,7 @@
 
 #include "avdet/baselines/frame_source.h"
 #include "avdet/cli/commands.h"
+#include "avdet/cli/option_repeats.h"
 #include "avdet/core/error.h"
 #include "avdet/core/output_error.h"
 #include "avdet/io/audio_file.h"
@@ -156,6 +157,7 @@ void AddCommands(CLI::App& app) {
         return "";
       },
       "FUZZ BOUND"));
+  avdet::cli::RefuseRepeats(app);
 }
 
 void MakeTemplates() {

@@ -110,12 +110,24 @@ avdet_add_test(cli_test LABEL end-to-end DATASET SLOW "ReproduceCommand.WritesTh
   cli/bad_input_test.cc
   cli/score_command_test.cc
   cli/score_classes_test.cc
-  cli/output_safety_test.cc)
+  cli/output_safety_test.cc
+  cli/threads_test.cc)
 # The bad-input cases of the reference models run where they are built.
 if(AVDET_MODELS)
   target_compile_definitions(cli_test PRIVATE AVDET_WITH_MODELS=1)
 else()
   target_compile_definitions(cli_test PRIVATE AVDET_WITH_MODELS=0)
+endif()
+# Every option of every subcommand, on the program's own CLI::App: the
+# score command compiled in, the others from the modules beside the program.
+avdet_add_test(cli_options_test LABEL unit SOURCES
+  cli/option_repeats_test.cc
+  ${PROJECT_SOURCE_DIR}/src/avdet/cli/score_command.cc)
+target_link_libraries(cli_options_test PRIVATE CLI11::CLI11 ${CMAKE_DL_LIBS})
+if(AVDET_MODELS)
+  target_compile_definitions(cli_options_test PRIVATE AVDET_WITH_MODELS=1)
+else()
+  target_compile_definitions(cli_options_test PRIVATE AVDET_WITH_MODELS=0)
 endif()
 avdet_add_test(synth_test LABEL end-to-end SOURCES
   synth/synth_test.cc)

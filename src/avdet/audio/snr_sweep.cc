@@ -1,6 +1,8 @@
 #include "avdet/audio/snr_sweep.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "avdet/audio/noise.h"
 #include "avdet/core/error.h"
@@ -10,7 +12,14 @@ namespace avdet {
 
 bool SweepOptions::IsValid(std::string* error) const {
   if (snr_db.empty()) return Invalid(error, "the sweep needs at least one SNR");
-  for (const std::optional<double>& snr : snr_db) {
+  for (size_t i = 0; i < snr_db.size(); ++i) {
+    const std::optional<double>& snr = snr_db[i];
+    if (std::find(snr_db.begin(), snr_db.begin() + static_cast<std::ptrdiff_t>(i), snr) !=
+        snr_db.begin() + static_cast<std::ptrdiff_t>(i)) {
+      char text[32] = "\"none\"";
+      if (snr) std::snprintf(text, sizeof text, "%g dB", *snr);
+      return Invalid(error, "--snr: " + std::string(text) + " is given twice");
+    }
     if (snr && !(*snr >= kMinSnrDb && *snr <= kMaxSnrDb)) {
       return Invalid(error, "an SNR must lie in [" + std::to_string(static_cast<int>(kMinSnrDb)) + ", " +
                                 std::to_string(static_cast<int>(kMaxSnrDb)) + "] dB, found " + std::to_string(*snr));

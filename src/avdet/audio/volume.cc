@@ -13,8 +13,13 @@ namespace avdet {
 
 bool VolumeOptions::IsValid(std::string* error) const {
   if (!(window_s > 0 && window_s <= kMaxAudioWindowS)) return Invalid(error, "the audio window must lie in (0, 3600] s");
-  for (int c : channels) {
+  for (size_t i = 0; i < channels.size(); ++i) {
+    const int c = channels[i];
     if (c < 0) return Invalid(error, "channel " + std::to_string(c) + ": channels are numbered from 0");
+    // A channel twice would weigh it twice in the average.
+    for (size_t j = 0; j < i; ++j) {
+      if (channels[j] == c) return Invalid(error, "--channels: channel " + std::to_string(c) + " is given twice");
+    }
   }
   if (block_frames < 1 || block_frames > kMaxBlockFrames) {
     return Invalid(error, "the read block must hold 1 to " + std::to_string(kMaxBlockFrames) + " frames");

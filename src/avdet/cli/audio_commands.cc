@@ -212,7 +212,8 @@ void AddAudioCommands(CLI::App& app) {
         ->capture_default_str();
     cmd->add_option("--seeds", args->seeds, "noise seeds per SNR")->capture_default_str();
     cmd->add_option("--seed", args->seed, "base seed")->check(Seed())->capture_default_str();
-    cmd->add_option("--predictions", args->predictions, "SNR=FILE: predictions of a model trained at that SNR");
+    cmd->add_option("--predictions", args->predictions, "SNR=FILE: predictions of a model trained at that SNR")
+        ->type_name("SNR=FILE");
     cmd->add_option("--gt", args->gt, "ground truth for --predictions (VOC directory or COCO JSON)");
     cmd->add_option("--out", args->out, "output directory")->required();
     cmd->callback([args] { RunSweepCommand(*args); });

@@ -11,10 +11,13 @@
 // an option value out of range, an output that cannot be written), with one
 // message naming the file, the position and what was expected (a failed
 // write to standard output included); 2 when the
-// command line itself cannot be parsed (an unknown option, a missing one).
+// command line itself cannot be parsed (an unknown command or option, a
+// missing one). An option or a list entry given twice is refused as an
+// option value out of range is (cli/option_repeats.h): exit status 1.
 #include <CLI/CLI.hpp>
 #include <dlfcn.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -23,8 +26,11 @@
 #include <filesystem>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "avdet/cli/commands.h"
+#include "avdet/cli/option_repeats.h"
+#include "avdet/core/error.h"
 #include "avdet/io/output_files.h"
 
 namespace {
@@ -43,6 +49,43 @@ bool IsOneOf(const std::string& name, const char* const (&commands)[N]) {
     if (name == command) return true;
   }
   return false;
+}
+
+// Edits (insertions, deletions, substitutions, swaps of two neighbours)
+// from `a` to `b`.
+size_t EditDistance(const std::string& a, const std::string& b) {
+  std::vector<std::vector<size_t>> d(a.size() + 1, std::vector<size_t>(b.size() + 1));
+  for (size_t i = 0; i <= a.size(); ++i) d[i][0] = i;
+  for (size_t j = 0; j <= b.size(); ++j) d[0][j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    for (size_t j = 1; j <= b.size(); ++j) {
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (a[i - 1] != b[j - 1])});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1]) d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+    }
+  }
+  return d[a.size()][b.size()];
+}
+
+// The message for a first argument that names no command: the commands
+// within two edits of it (or that it begins), else every command.
+std::string UnknownCommand(const std::string& name) {
+  std::vector<std::string> all = {"score"};
+  for (const char* c : avdet::cli::kMediaCommands) all.emplace_back(c);
+  for (const char* c : avdet::cli::kModelCommands) all.emplace_back(c);
+  std::vector<std::string> close;
+  for (const std::string& c : all) {
+    if (EditDistance(name, c) <= 2 || (name.size() >= 2 && c.rfind(name, 0) == 0)) close.push_back(c);
+  }
+  const auto list = [](const std::vector<std::string>& names, const char* last) {
+    std::string out;
+    for (size_t k = 0; k < names.size(); ++k) {
+      out += (k == 0 ? "" : k + 1 == names.size() ? last : ", ") + ("'" + names[k] + "'");
+    }
+    return out;
+  };
+  const std::string shown = "unknown command '" + avdet::PrintableText(name, 40) + "'";
+  if (close.empty()) return shown + "; the commands are " + list(all, " and ");
+  return shown + "; did you mean " + list(close, " or ") + "?";
 }
 
 // Opens the module `file` beside the program (or where it is installed),
@@ -91,17 +134,35 @@ void* AddModuleCommands(CLI::App& app, const std::string& file, const std::strin
 // student trains 2.4x slower). A user's setting is kept.
 void KeepOpenBlasSerial() { setenv("OPENBLAS_NUM_THREADS", "1", /*overwrite=*/0); }
 
+// OpenMP's threads are the program's --threads, whatever the environment
+// says. libgomp (libtorch's OpenMP, and OpenCV's) reads OMP_NUM_THREADS and
+// OMP_THREAD_LIMIT once, when it is loaded with a module, after this runs:
+// OMP_NUM_THREADS=100000 would have its first parallel region start (or
+// fail to start, and abort) that many threads before libtorch is told
+// --threads, and a limit would quietly cap --threads. Without them libgomp
+// starts one thread per core, and each job sets its count from --threads.
+void IgnoreOpenMpEnvironment() {
+  unsetenv("OMP_NUM_THREADS");
+  unsetenv("OMP_THREAD_LIMIT");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   // Temporaries are removed if the run is interrupted (before any thread starts).
   avdet::InstallInterruptCleanup();
+  IgnoreOpenMpEnvironment();  // before any module (and libgomp) is loaded
   CLI::App app{"avdet: evaluate and benchmark moving-vehicle detectors"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "avdet 0.1.0");
   // The closed table of subcommands: built in, then the media module's.
   avdet::cli::AddScoreCommand(app);
   const std::string command = FirstCommand(argc, argv);
+  if (!command.empty() && command != "score" && !IsOneOf(command, avdet::cli::kMediaCommands) &&
+      !IsOneOf(command, avdet::cli::kModelCommands)) {
+    std::cerr << "avdet: error: " << UnknownCommand(command) << " (avdet --help lists them)\n";
+    return 2;
+  }
   // The main job trains the reference models where their module is built
   // (without it, its AV-Det rows come from --row alone).
   void* model_stage = nullptr;
@@ -134,12 +195,14 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
+  // Nothing given twice (cli/option_repeats.h), in every command.
+  avdet::cli::RefuseRepeats(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;  // --help and --version exit 0
   } catch (const std::exception& e) {
-    std::cerr << "avdet: error: " << e.what() << "\n";
+    std::cerr << "avdet: error: " << avdet::BoundedMessage(e.what()) << "\n";
     return 1;
   }
   // What was printed must have been written: a full disk or a closed pipe

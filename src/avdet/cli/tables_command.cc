@@ -129,7 +129,8 @@ void AddTablesCommands(CLI::App& app) {
     cmd->add_option("--minutes", o.minutes, "length of each scene in minutes")->capture_default_str();
     cmd->add_option("--row", a->rows,
                     "NAME=FILE: predictions of an AV-Det or student row (Table I's and II's names) on the synthetic "
-                    "test split, in place of the reference model's");
+                    "test split, in place of the reference model's")
+        ->type_name("NAME=FILE");
     cmd->add_option("--seeds", a->seeds,
                     "train every model row with N seeds (--seed, --seed + 1, ...) or with the listed seeds S1,S2,... "
                     "and report each as mean, standard deviation, min and max over them (default: --seed alone)");

@@ -5,6 +5,7 @@
 // The CLI catches it, prints what() and exits non-zero.
 #pragma once
 
+#include <cstddef>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -44,11 +45,23 @@ inline bool Invalid(std::string* error, std::string message) {
   return false;
 }
 
+// The most bytes of a value a message quotes (PrintableText): an image key,
+// a name, a line read from a file. Longer values are cut.
+inline constexpr size_t kMaxQuotedBytes = 200;
+// The most bytes of a path a message quotes (PATH_MAX).
+inline constexpr size_t kMaxMessagePathBytes = 4096;
+// The most bytes of a whole message the program prints (BoundedMessage).
+inline constexpr size_t kMaxMessageBytes = 3 * kMaxMessagePathBytes;
+
 // `text` with bytes outside printable ASCII written as \xNN, so that a
-// message quoting a binary file stays one readable line.
-inline std::string PrintableText(std::string_view text) {
+// message quoting a binary file stays one readable line; a text longer than
+// `max_bytes` is cut there, marked "...(N bytes)" with its whole length, so
+// that a message quoting a 1 MB value stays one short line.
+inline std::string PrintableText(std::string_view text, size_t max_bytes = kMaxQuotedBytes) {
   static constexpr char kHex[] = "0123456789abcdef";
   std::string out;
+  const size_t whole = text.size();
+  if (whole > max_bytes) text = text.substr(0, max_bytes);
   for (const char c : text) {
     const auto u = static_cast<unsigned char>(c);
     if (u >= 0x20 && u < 0x7f) {
@@ -59,7 +72,18 @@ inline std::string PrintableText(std::string_view text) {
       out += kHex[u & 15];
     }
   }
+  if (whole > text.size()) out += "...(" + std::to_string(whole) + " bytes)";
   return out;
+}
+
+// `message` as the program prints it: at most kMaxMessageBytes, the middle
+// of a longer one cut ("...(N bytes cut)..."), so that its start (the file,
+// the position) and its end (what was expected) stay.
+inline std::string BoundedMessage(std::string_view message) {
+  if (message.size() <= kMaxMessageBytes) return std::string(message);
+  const size_t keep = kMaxMessageBytes / 2;
+  return std::string(message.substr(0, keep)) + "...(" + std::to_string(message.size() - 2 * keep) + " bytes cut)..." +
+         std::string(message.substr(message.size() - keep));
 }
 
 }  // namespace avdet

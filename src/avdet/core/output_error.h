@@ -14,7 +14,7 @@ namespace avdet {
 class OutputError : public std::runtime_error {
  public:
   OutputError(const std::string& file, const std::string& what)
-      : std::runtime_error(PrintableText(file) + ": " + PrintableText(what)), file_(file) {}
+      : std::runtime_error(PrintableText(file, kMaxMessagePathBytes) + ": " + PrintableText(what, kMaxMessagePathBytes)), file_(file) {}
 
   const std::string& file() const { return file_; }
 

@@ -173,9 +173,12 @@ bool ReproduceOptions::IsValid(std::string* error) const {
   if (resamples < 1 || resamples > kMaxResamples) {
     return Invalid(error, "--resamples must lie in [1, " + std::to_string(kMaxResamples) + "]");
   }
-  for (const auto& row : rows) {
-    const std::string& name = row.first;
-    const std::string& file = row.second;
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const std::string& name = rows[i].first;
+    const std::string& file = rows[i].second;
+    for (size_t j = 0; j < i; ++j) {
+      if (rows[j].first == name) return Invalid(error, "--row: the row \"" + name + "\" is given twice");
+    }
     const auto named = [&](const char* n) { return name == n; };
     if (std::none_of(std::begin(kAvDetRows), std::end(kAvDetRows), named) &&
         std::none_of(std::begin(kStudentRows), std::end(kStudentRows), named)) {

@@ -21,7 +21,11 @@ bool SnrSweepJobOptions::IsValid(std::string* error) const {
   if (out.empty()) return Invalid(error, "an output folder is required");
   if (!input.IsValid(error) || !sweep.IsValid(error)) return false;
   if (!predictions.empty() && gt.empty()) return Invalid(error, "--predictions needs --gt");
-  for (const auto& [snr, file] : predictions) {
+  for (size_t i = 0; i < predictions.size(); ++i) {
+    const auto& [snr, file] = predictions[i];
+    for (size_t j = 0; j < i; ++j) {
+      if (predictions[j].first == snr) return Invalid(error, "--predictions: the SNR " + SnrText(snr) + " is given twice");
+    }
     if (std::find(sweep.snr_db.begin(), sweep.snr_db.end(), snr) == sweep.snr_db.end()) {
       return Invalid(error, "--predictions " + SnrText(snr) + "=" + file + ": the sweep has no SNR " + SnrText(snr) +
                                 " (give it in --snr)");
