@@ -195,8 +195,12 @@ std::vector<size_t> Part(const std::string& spec, bool first_half, const std::ve
   for (std::string key; std::getline(keys, key, ',');) {
     const auto image = gt.FindByKey(key);
     if (!image) {
-      throw std::invalid_argument(std::string(option) + ": \"" + key + "\" is neither a split of the splits file nor "
+      throw std::invalid_argument(std::string(option) + ": \"" + PrintableText(key) + "\" is neither a split of the splits file nor "
                                   "an image key of the ground truth");
+    }
+    // A key twice would count its image twice in the AP.
+    if (std::find(out.begin(), out.end(), *image) != out.end()) {
+      throw std::invalid_argument(std::string(option) + ": \"" + PrintableText(key) + "\" is given twice");
     }
     out.push_back(*image);
   }
