@@ -256,6 +256,9 @@ TEST(OutputSafety, SizesAreBoundedBeforeTheyAreAllocated) {
       {"noise " + Quote(bad + "/audio_huge_rate.wav") + " " + o + ".wav --snr 20", "2147483647 Hz"},
       {"baseline framediff --frames " + Quote(bad + "/frames_huge_png") + " --quiet --out " + o + ".json",
        "64 megapixels"},
+      {"baseline framediff --video " + Quote(bad + "/video_huge_frame_count.avi") + " --quiet --out " + o + ".json",
+       "claims 2147483648 frames"},
+      {"tables --manifest " + Quote(bad + "/tables_huge_image/manifest.json") + " --out " + o, "64 megapixels"},
       {"score --gt " + Quote(Sample("gt_coco.json")) + " --pred " + Quote(Sample("pred.json")) +
            " --iou 0.5:0.95:1e-300",
        "more than 1000"},
