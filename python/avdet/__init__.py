@@ -683,7 +683,10 @@ def read_predictions(path, gt, *, pred_categories=None, drop_unknown=False):
     """Read predictions (COCO results JSON or YOLO prediction files) against `gt`.
 
     gt: the GroundTruthSet of read_ground_truth (image ids and keys resolve
-    against it). Category ids are named by pred_categories as in score().
+    against it). Category ids are named by pred_categories as in score();
+    without one, a file whose ids the default naming refuses is read
+    unlabelled, as the CLI reads it: evaluate() scores it pooled and refuses
+    it, with the naming's message, when classes or per_class are asked for.
     Returns a PredictionSet for evaluate(gt, predictions); ``arrays()`` gives
     the boxes as flat columns, image by image.
     """

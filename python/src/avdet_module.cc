@@ -76,6 +76,11 @@ uint64_t ResolutionFingerprint(const GroundTruthSet& gt) {
 struct Predictions {
   PredictionSet set;
   std::string naming = "their class names";
+  // Read without a naming of their own (pred_categories=None) and without
+  // labels because the default naming refused them: the CLI scores such a
+  // file pooled (it names category ids only for --classes or --per-class)
+  // and refuses it with this message when classes are selected.
+  std::string unnamed_because;
   std::string gt_path;  // the ground truth's path (or name)
   size_t gt_images = 0;
   uint64_t gt_fingerprint = 0;
@@ -470,6 +475,9 @@ std::vector<Split> SplitsOf(const EvaluateOptions& o) {
 Scored EvaluateSets(const std::shared_ptr<GroundTruthSet>& gt, const Predictions& preds, const py::dict& options) {
   const EvaluateOptions o = ParseOptions(options);
   preds.RequireResolvedAgainst(*gt);
+  if (!preds.unnamed_because.empty() && (o.score.per_class || !o.score.classes.empty())) {
+    throw std::invalid_argument(preds.unnamed_because);  // the CLI's verdict with --classes or --per-class
+  }
   ScoreResult run;
   {
     py::gil_scoped_release release;
@@ -512,11 +520,25 @@ Predictions ReadPredictionsFile(const std::string& path, const GroundTruthSet& g
   Predictions out;
   std::error_code ec;
   const bool yolo = std::filesystem::is_directory(path, ec);
-  const CategoryNames names = PredCategoriesFromSpec(
-      pred_categories, gt, yolo ? PredictionFileKind::kYoloFiles : PredictionFileKind::kCocoResults);
-  out.naming = names.description;
-  out.set = yolo ? ReadYoloPredictions(path, gt, YoloPredictionReadOptions{drop_unknown, &names})
-                 : ReadCocoResults(path, gt, ResultsReadOptions{drop_unknown, &names});
+  const auto read = [&](const CategoryNames* names) {
+    return yolo ? ReadYoloPredictions(path, gt, YoloPredictionReadOptions{drop_unknown, names})
+                : ReadCocoResults(path, gt, ResultsReadOptions{drop_unknown, names});
+  };
+  try {
+    const CategoryNames names = PredCategoriesFromSpec(
+        pred_categories, gt, yolo ? PredictionFileKind::kYoloFiles : PredictionFileKind::kCocoResults);
+    out.naming = names.description;
+    out.set = read(&names);
+  } catch (const InputError& e) {
+    // The CLI names category ids only when it selects classes or is given a
+    // naming: without one, a file whose ids the default naming refuses is
+    // still scored pooled, and refused (with this message) once classes are
+    // selected (EvaluateSets). A fault that is not the naming's fails again.
+    if (!pred_categories.empty()) throw;
+    out.set = read(nullptr);
+    out.naming = "nothing";
+    out.unnamed_because = e.what();
+  }
   out.ResolvedAgainst(gt);
   return out;
 }

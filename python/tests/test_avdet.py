@@ -589,6 +589,37 @@ def test_options_get_the_clis_verdict(tmp_path):
     assert avdet.evaluate(gt, preds, max_dets=np.int64(10))["full"]["images"] == len(gt)
 
 
+def test_predictions_the_default_naming_refuses_are_scored_as_the_cli_scores_them(tmp_path):
+    # avdet synth's vehicle_detections.json: COCO's id 3 ("car") against a
+    # ground truth whose one category is 1 ("vehicle"). The CLI names ids
+    # only for --classes/--per-class: pooled it scores the file, with
+    # classes it refuses it; Python's read_predictions + evaluate the same.
+    gt_path, pred_path = tmp_path / "gt.json", tmp_path / "pred.json"
+    gt_path.write_text(json.dumps({
+        "images": [{"id": 1, "file_name": "a.jpg", "width": 100, "height": 100},
+                   {"id": 2, "file_name": "b.jpg", "width": 100, "height": 100}],
+        "annotations": [{"id": 1, "image_id": 1, "category_id": 1, "bbox": [10, 10, 20, 20], "area": 400, "iscrowd": 0}],
+        "categories": [{"id": 1, "name": "vehicle"}]}))
+    pred_path.write_text(json.dumps([
+        {"image_id": 1, "category_id": 3, "bbox": [10, 10, 20, 20], "score": 0.9},
+        {"image_id": 2, "category_id": 3, "bbox": [50, 50, 20, 20], "score": 0.8}]))
+    pooled = cli_json(["--gt", str(gt_path), "--pred", str(pred_path)])
+    gt = avdet.read_ground_truth(str(gt_path))
+    preds = avdet.read_predictions(str(pred_path), gt)
+    got = avdet.evaluate(gt, preds)
+    assert got["full"]["AP@0.1"] == pytest.approx(pooled["splits"]["full"]["AP@0.1"])
+    assert got["full"]["AP@0.1"] == pytest.approx(1.0)
+    cli = _cli_score_rc(["--gt", str(gt_path), "--pred", str(pred_path), "--classes", "vehicle"])
+    assert cli.returncode == 1 and "category id 3" in cli.stderr
+    with pytest.raises(ValueError, match="category id 3"):
+        avdet.evaluate(gt, preds, classes=["vehicle"])
+    with pytest.raises(ValueError, match="category id 3"):
+        avdet.evaluate(gt, preds, per_class=True)
+    # A naming given is used at once, as the CLI's --pred-categories.
+    named = avdet.read_predictions(str(pred_path), gt, pred_categories="coco")
+    assert "coco" in named.naming.lower()
+
+
 def test_heatmap_values_get_the_readers_verdict(tmp_path):
     for bad in (np.nan, np.inf):
         heat = np.zeros((4, 4), dtype=np.float32)
