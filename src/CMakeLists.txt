@@ -69,6 +69,7 @@ add_library(avdet_media
   avdet/audio/snr_sweep.cc
   avdet/audio/snippets.cc
   avdet/audio/spectrogram.cc
+  avdet/audio/srp_phat.cc
   avdet/audio/volume.cc
   avdet/baselines/baseline.cc
   avdet/baselines/bgsub.cc
@@ -78,6 +79,7 @@ add_library(avdet_media
   avdet/baselines/frame_source.cc
   avdet/baselines/framediff.cc
   avdet/baselines/heatmap.cc
+  avdet/baselines/srp_phat.cc
   avdet/io/audio_file.cc
   avdet/io/image_decode.cc
   avdet/pipelines/baseline.cc

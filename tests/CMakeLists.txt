@@ -136,7 +136,8 @@ avdet_add_test(synth_test LABEL end-to-end SOURCES
 target_link_libraries(synth_test PRIVATE avdet::media)
 avdet_add_test(audio_test LABEL end-to-end SOURCES
   audio/audio_test.cc
-  audio/spectrogram_test.cc)
+  audio/spectrogram_test.cc
+  audio/srp_phat_test.cc)
 target_link_libraries(audio_test PRIVATE avdet::media)
 avdet_add_test(media_pipelines_test LABEL end-to-end DATASET SOURCES
   pipelines/media_pipelines_test.cc)

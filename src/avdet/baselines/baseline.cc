@@ -24,7 +24,8 @@ constexpr EnumName<BaselineKind> kBaselineNames[] = {{BaselineKind::kFrameDiff, 
                                                      {BaselineKind::kDetector, "detector"},
                                                      {BaselineKind::kDetectorFlow, "detector+flow"},
                                                      {BaselineKind::kHeatmap, "heatmap"},
-                                                     {BaselineKind::kBgSub, "bgsub"}};
+                                                     {BaselineKind::kBgSub, "bgsub"},
+                                                     {BaselineKind::kSrpPhat, "srp-phat"}};
 
 }  // namespace
 
@@ -63,6 +64,7 @@ std::vector<BoundParameter> BaselineOptions::Parameters() {
       break;
     case BaselineKind::kHeatmap: Append(&out, HeatmapOptions::ParameterTable(), heatmap); break;
     case BaselineKind::kBgSub: Append(&out, BgSubOptions::ParameterTable(), bgsub); break;
+    case BaselineKind::kSrpPhat: Append(&out, SrpPhatOptions::ParameterTable(), srp_phat); break;
   }
   return out;
 }
@@ -127,6 +129,7 @@ bool BaselineOptions::IsValid(std::string* error) const {
       return true;
     case BaselineKind::kHeatmap: return heatmap.IsValid(error);
     case BaselineKind::kBgSub: return bgsub.IsValid(error);
+    case BaselineKind::kSrpPhat: return srp_phat.IsValid(error);
   }
   return true;
 }
@@ -220,6 +223,7 @@ std::vector<Detection> RunPair(const BaselineOptions& o, const FramePair& pair, 
     case BaselineKind::kHeatmap:
       return HeatmapBoxes(ReadHeatmap(FindHeatmap(o.heatmap.dir, pair.key)), current.size(), o.heatmap);
     case BaselineKind::kBgSub: break;  // sequential: RunBackgroundSubtraction
+    case BaselineKind::kSrpPhat: break;  // audio: pipelines/baseline.h
   }
   return {};
 }
@@ -288,7 +292,7 @@ namespace {
 constexpr int kMinFlowFrameSide = 12;
 
 // The kind's footage-size fields, or nullptrs for the kinds without sizes
-// (detector, heatmap).
+// (detector, heatmap, srp-phat).
 std::pair<double*, double*> SizeFields(BaselineOptions& o) {
   switch (o.kind) {
     case BaselineKind::kFrameDiff: return {&o.framediff.blob, &o.framediff.ref_height};
@@ -296,7 +300,8 @@ std::pair<double*, double*> SizeFields(BaselineOptions& o) {
     case BaselineKind::kDetectorFlow: return {&o.flow.blob, &o.flow.ref_height};
     case BaselineKind::kBgSub: return {&o.bgsub.blob, &o.bgsub.ref_height};
     case BaselineKind::kDetector:
-    case BaselineKind::kHeatmap: break;
+    case BaselineKind::kHeatmap:
+    case BaselineKind::kSrpPhat: break;
   }
   return {nullptr, nullptr};
 }
@@ -409,7 +414,7 @@ std::string FlowFusionHint(const FramePlan& plan, const BaselineRun& run, const 
 }  // namespace
 
 bool NeedsPreviousFrame(BaselineKind kind) {
-  return kind != BaselineKind::kDetector && kind != BaselineKind::kHeatmap;
+  return kind != BaselineKind::kDetector && kind != BaselineKind::kHeatmap && kind != BaselineKind::kSrpPhat;
 }
 
 BaselineRun RunBaseline(const FramePlan& plan, const BaselineOptions& options,
@@ -417,6 +422,9 @@ BaselineRun RunBaseline(const FramePlan& plan, const BaselineOptions& options,
                         const std::function<void(const std::string&)>& warn) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument(error);
+  if (options.kind == BaselineKind::kSrpPhat) {
+    throw std::invalid_argument("srp-phat reads a dataset's audio, not frames: run it through RunBaselineJob");
+  }
   const auto start = std::chrono::steady_clock::now();
   const size_t n = plan.pairs.size();
   BaselineRun run;

@@ -1,5 +1,7 @@
 // The paper's baselines by name, run over a frame plan (frame_source.h):
-// framediff, flow, detector, detector+flow, heatmap. Each writes COCO
+// framediff, flow, detector, detector+flow, heatmap, bgsub; and srp-phat,
+// which reads a dataset's audio instead of frames (srp_phat.h; run by
+// pipelines/baseline.h, RunBaselineJob). Each writes COCO
 // results JSON with string image keys, which `avdet score` reads.
 #pragma once
 
@@ -15,12 +17,13 @@
 #include "avdet/baselines/frame_source.h"
 #include "avdet/baselines/framediff.h"
 #include "avdet/baselines/heatmap.h"
+#include "avdet/baselines/srp_phat.h"
 #include "avdet/io/baseline_preset.h"
 #include "avdet/io/coco_writer.h"
 
 namespace avdet::baselines {
 
-enum class BaselineKind { kFrameDiff, kFlow, kDetector, kDetectorFlow, kHeatmap, kBgSub };
+enum class BaselineKind { kFrameDiff, kFlow, kDetector, kDetectorFlow, kHeatmap, kBgSub, kSrpPhat };
 std::string_view BaselineName(BaselineKind kind);
 std::optional<BaselineKind> BaselineFromName(std::string_view name);
 std::vector<std::string_view> BaselineNames();
@@ -32,6 +35,7 @@ struct BaselineOptions {
   DetectorOptions detector;
   HeatmapOptions heatmap;
   BgSubOptions bgsub;
+  SrpPhatOptions srp_phat;
   // detector+flow: keep a detector box when the mean flow magnitude inside
   // it is at least this many pixels (drops parked vehicles); reference
   // pixels at the flow's ref_height, like the flow's own sizes.
@@ -82,7 +86,9 @@ struct BaselineRun {
 // little and kept ref_height.
 std::string DescribeSizes(const std::vector<SequenceSizes>& sizes);
 
-// Runs the baseline over every pair; `progress(done, total)` is called from
+// Runs the baseline over every pair (every kind but srp-phat, which is an
+// std::invalid_argument here: RunBaselineJob runs it on a dataset's audio);
+// `progress(done, total)` is called from
 // time to time (may be empty). Throws InputError for bad frames (missing,
 // unreadable, of another size than the frame before) and bad side inputs.
 // `warn` receives one-line warnings (may be empty); for flow, a hint when
@@ -97,8 +103,8 @@ BaselineRun RunBaseline(const FramePlan& plan, const BaselineOptions& options,
 // docs/baselines.md, one "### NAME" section per baseline with parameters.
 std::string BaselineParameterReference(bool markdown);
 
-// False for the baselines that look at one frame only (detector, heatmap):
-// their plans include each sequence's first frame.
+// False for the baselines that look at one frame only (detector, heatmap)
+// or none (srp-phat): their plans include each sequence's first frame.
 bool NeedsPreviousFrame(BaselineKind kind);
 
 // The run as COCO results (io/coco_writer.h), every box of class 1, image

@@ -70,6 +70,9 @@ void AddBaselineOptions(CLI::App* cmd, BaselineArgs* a) {
       ->capture_default_str();
   cmd->add_option("--input-size", a->options.detector.input_size, "detector: model input size")->capture_default_str();
   cmd->add_option("--heatmaps", a->options.heatmap.dir, "heatmap: directory of <key>.{npy,png,tiff}");
+  cmd->add_option("--array", a->options.srp_phat.array,
+                  "srp-phat: the microphone array's calibration file (docs/formats.md; default: each scene's "
+                  "train/<scene>/scene.json)");
   cmd->add_flag("--quiet", a->quiet, "no progress line");
 }
 

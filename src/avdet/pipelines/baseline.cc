@@ -4,12 +4,18 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 
+#include "avdet/audio/snippets.h"
+#include "avdet/audio/srp_phat.h"
 #include "avdet/core/error.h"
 #include "avdet/core/split.h"
 #include "avdet/io/atomic_file.h"
+#include "avdet/io/audio_file.h"
+#include "avdet/io/image_size.h"
 #include "avdet/io/ground_truth_reader.h"
 #include "avdet/io/image_sequence.h"
 #include "avdet/io/output_files.h"
@@ -24,7 +30,119 @@ using baselines::FramePlan;
 
 bool BaselineJobOptions::IsValid(std::string* error) const {
   if (out.empty()) return Invalid(error, "an output file is required");
+  if (baseline.kind == baselines::BaselineKind::kSrpPhat && source.dataset.empty()) {
+    return Invalid(error, "srp-phat reads the audio of a dataset in the published layout: give --dataset");
+  }
   return source.IsValid(error) && baseline.IsValid(error);
+}
+
+baselines::BaselineRun RunSrpPhatBaseline(const FramePlan& plan, const std::string& dataset,
+                                          const baselines::SrpPhatOptions& options,
+                                          const std::function<void(size_t, size_t)>& progress) {
+  namespace fs = std::filesystem;
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument(error);
+  const auto start = std::chrono::steady_clock::now();
+  SteeredPowerOptions steer;
+  steer.fft_size = options.fft;
+  steer.min_hz = options.min_hz;
+  steer.max_hz = options.max_hz;
+  steer.interpolation = options.interpolation;
+  steer.azimuth_step = options.azimuth_step;
+  steer.speed_of_sound = options.speed_of_sound;
+  if (!steer.IsValid(&error)) throw std::invalid_argument(error);
+  const size_t n = plan.pairs.size();
+  BaselineRun run;
+  run.keys.resize(n);
+  run.boxes.resize(n);
+  // The plan's images by scene, in plan order.
+  std::vector<std::string> scenes;
+  std::map<std::string, std::vector<size_t>> of_scene;
+  for (size_t i = 0; i < n; ++i) {
+    run.keys[i] = plan.pairs[i].key;
+    auto [it, added] = of_scene.try_emplace(plan.pairs[i].scene);
+    if (added) scenes.push_back(plan.pairs[i].scene);
+    it->second.push_back(i);
+  }
+  const std::optional<baselines::ArrayGeometry> shared =
+      options.array.empty() ? std::nullopt : std::optional(baselines::ReadArrayGeometry(options.array));
+  const fs::path train = fs::path(dataset) / "train";
+  size_t done = 0;
+  for (const std::string& scene : scenes) {
+    const baselines::ArrayGeometry geometry =
+        shared ? *shared : [&] {
+          const std::string path = (train / scene / "scene.json").string();
+          if (std::error_code ec; !fs::exists(path, ec)) {
+            throw InputError(path, "", "missing: srp-phat needs the microphones' positions and the camera (scene.json "
+                                       "of the synthetic dataset, or --array FILE for your own array, docs/formats.md)");
+          }
+          return baselines::ReadArrayGeometry(path);
+        }();
+    const std::string frames_dir = (train / scene / "eval" / "cam0_rectified").string();
+    const std::vector<Frame> frames = ListFrames(frames_dir);
+    const std::vector<double> times = FrameTimes(frames, FrameTimeOptions{}, frames_dir);
+    std::map<std::string, double> time_of;
+    for (size_t f = 0; f < frames.size(); ++f) time_of[frames[f].stem] = times[f];
+    AudioReader reader((train / (scene + ".wav")).string());
+    if (static_cast<size_t>(reader.channels()) != geometry.microphones.size()) {
+      throw InputError(reader.path(), "", "has " + std::to_string(reader.channels()) + " channel(s) but the array (" +
+                                              geometry.path + ") lists " + std::to_string(geometry.microphones.size()) +
+                                              " microphones, one per channel in order");
+    }
+    for (size_t i = 0; i < geometry.microphones.size(); ++i) {
+      for (size_t j = 0; j < i; ++j) {
+        if (cv::norm(geometry.microphones[i] - geometry.microphones[j]) / steer.speed_of_sound >
+            MaxPairDelay(steer, reader.sample_rate())) {
+          throw InputError(geometry.path, "microphones[" + std::to_string(i) + "]",
+                           "lies further from microphone " + std::to_string(j) + " than a frame of fft = " +
+                               std::to_string(steer.fft_size) + " samples can delay at " +
+                               std::to_string(reader.sample_rate()) + " Hz (a quarter frame); raise fft");
+        }
+      }
+    }
+    const std::vector<size_t>& members = of_scene.at(scene);
+    std::vector<double> image_times, centres;
+    std::vector<std::string> stems;
+    for (const size_t i : members) {
+      const FramePair& pair = plan.pairs[i];
+      const std::string stem = fs::path(pair.current_ref).stem().string();
+      const auto it = time_of.find(stem);
+      if (it == time_of.end()) {
+        throw InputError(pair.current_ref, "", "a test image without its frame in " + frames_dir + " (whose time it needs)");
+      }
+      const ImageSize size = ReadImageSize(pair.current_ref);
+      if (size.width != geometry.width || size.height != geometry.height) {
+        throw InputError(pair.current_ref, "", "is " + std::to_string(size.width) + " x " + std::to_string(size.height) +
+                                                   " pixels but the camera of " + geometry.path + " is " +
+                                                   std::to_string(geometry.width) + " x " + std::to_string(geometry.height));
+      }
+      image_times.push_back(it->second);
+      stems.push_back(stem);
+    }
+    const int64_t length = std::max<int64_t>(1, std::llround(options.window * reader.sample_rate()));
+    CheckSnippetTimes(reader, image_times, length, &stems);
+    const double duration = static_cast<double>(reader.frames()) / reader.sample_rate();
+    for (const double t : image_times) centres.push_back(std::clamp(t + options.delay, 0.0, duration));
+    ForEachSnippet(reader, centres, length, nullptr, [&](size_t k, const std::vector<float>& snippet) {
+      const SteeredPower power = SrpPhat(snippet, reader.sample_rate(), geometry.microphones, steer);
+      run.boxes[members[k]] = baselines::SrpPhatBoxes(power.azimuth, power.power, geometry, options);
+      ++done;
+      if (progress && (done % 8 == 0 || done == n)) progress(done, n);
+    });
+  }
+  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return run;
+}
+
+baselines::BaselineRun RunBaselineOnSource(const FramePlan& plan, const baselines::FrameSource& source,
+                                           const baselines::BaselineOptions& options,
+                                           const std::function<void(size_t, size_t)>& progress,
+                                           const std::function<void(const std::string&)>& warn) {
+  if (options.kind != baselines::BaselineKind::kSrpPhat) return RunBaseline(plan, options, progress, warn);
+  if (source.dataset.empty()) {
+    throw std::invalid_argument("srp-phat reads the audio of a dataset in the published layout: give --dataset");
+  }
+  return RunSrpPhatBaseline(plan, source.dataset, options.srp_phat, progress);
 }
 
 BaselineJobResult RunBaselineJob(const BaselineJobOptions& options, const std::function<void(size_t, size_t)>& progress,
@@ -36,7 +154,7 @@ BaselineJobResult RunBaselineJob(const BaselineJobOptions& options, const std::f
   const FramePlan plan = PlanFrames(options.source, !baselines::NeedsPreviousFrame(b.kind));
   // Never over an input: the frames the plan reads, the side inputs, and
   // the kinds of file read from the input directories.
-  std::vector<std::string> inputs = {options.source.video, b.detector.detections, b.detector.model};
+  std::vector<std::string> inputs = {options.source.video, b.detector.detections, b.detector.model, b.srp_phat.array};
   for (const FramePair& pair : plan.pairs) {
     if (plan.video.empty()) {
       inputs.push_back(pair.previous_ref);
@@ -54,7 +172,7 @@ BaselineJobResult RunBaselineJob(const BaselineJobOptions& options, const std::f
     warn(std::to_string(plan.skipped.size()) + " test image(s) have no earlier frame and get no boxes (first: " +
          plan.skipped.front() + ")");
   }
-  result.run = RunBaseline(plan, b, progress, warn);
+  result.run = RunBaselineOnSource(plan, options.source, b, progress, warn);
   result.no_prediction = plan.skipped.size() + result.run.warmup;
   WriteFileAtomically(options.out, baselines::ResultsJson(result.run));
   for (const auto& boxes : result.run.boxes) result.boxes += boxes.size();
@@ -222,6 +340,7 @@ TuneJobResult RunTuneJob(const TuneJobOptions& options, const std::function<void
     const baselines::BaselineOptions& b = options.baseline;
     RefuseOutputOverInput(options.preset_out,
                           {options.gt, options.splits, options.source.video, b.detector.detections, b.detector.model,
+                           b.srp_phat.array,
                            options.report_gt, options.report_source.video},
                           {{options.source.frames, kFrameImageExtensions},
                            {options.source.dataset, kFrameImageExtensions},
@@ -281,7 +400,7 @@ TuneJobResult RunTuneJob(const TuneJobOptions& options, const std::function<void
       estimate(e);
     }
     const auto started = std::chrono::steady_clock::now();
-    BaselineRun run = RunBaseline(plan, b);
+    BaselineRun run = RunBaselineOnSource(plan, options.source, b);
     const EvaluationResult r = Evaluate(PredictionsOf(run, tune_gt), tune_gt, {FullSplit()}, eval);
     point.ap = r.splits[0].ap[0].ap.value_or(0.0);
     if (result.points.empty() && estimate) {
@@ -307,7 +426,7 @@ TuneJobResult RunTuneJob(const TuneJobOptions& options, const std::function<void
   }
   EvaluationOptions report_eval;
   report_eval.keep_curves = false;
-  if (elsewhere) best_run = RunBaseline(other_plan, best_options);
+  if (elsewhere) best_run = RunBaselineOnSource(other_plan, options.report_source, best_options);
   result.report = Evaluate(PredictionsOf(best_run, report_gt), report_gt, {Split{"report", {"*"}}}, report_eval);
   result.preset.baseline = std::string(baselines::BaselineName(options.baseline.kind));
   for (const BoundParameter& p : best_options.Parameters()) result.preset.parameters.emplace_back(std::string(p.spec->name), p.Get());

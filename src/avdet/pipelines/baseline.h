@@ -3,7 +3,9 @@
 // RunBaselineJob: a baseline (baselines/baseline.h) over the frames of a
 // source, written as COCO results JSON with string image keys (atomically;
 // never over one of the frames or side inputs it reads, nor a file of the
-// kinds it reads from its input folders).
+// kinds it reads from its input folders). srp-phat reads audio instead of
+// frames: a dataset's train/<scene>.wav for each test image of the scene
+// (RunSrpPhatBaseline).
 //
 // RunTuneJob: a grid search of a baseline's parameters for the best AP@0.1
 // (coco) on one part of the scored images, the chosen point then reported
@@ -30,8 +32,31 @@ struct BaselineJobOptions {
   baselines::BaselineOptions baseline;
   std::string out;  // the results JSON to write
 
+  // An output, the baseline's options, and a dataset for srp-phat.
   bool IsValid(std::string* error) const;
 };
+
+// srp-phat over the test images of a dataset in the published layout:
+// for each planned image <scene>/<stem>, its time from the names of
+// train/<scene>/eval/cam0_rectified/ (as the heuristic and the spectrograms
+// take it: the first frame at the recording's start), the `window` seconds
+// of train/<scene>.wav centred on that time plus `delay` (clamped to the
+// recording; zeros past its ends), their steered power over the array of
+// options.array or else train/<scene>/scene.json (audio/srp_phat.h) and
+// its boxes (baselines/srp_phat.h). Throws InputError for a missing or bad
+// array file, a recording whose channel count is not the array's
+// microphone count, an image whose size is not the camera's, a test image
+// without its frame, or an image time outside the recording.
+baselines::BaselineRun RunSrpPhatBaseline(const baselines::FramePlan& plan, const std::string& dataset,
+                                          const baselines::SrpPhatOptions& options,
+                                          const std::function<void(size_t, size_t)>& progress = {});
+
+// The baseline of `options` over `plan`, made from `source`: RunBaseline,
+// or RunSrpPhatBaseline on source.dataset for srp-phat.
+baselines::BaselineRun RunBaselineOnSource(const baselines::FramePlan& plan, const baselines::FrameSource& source,
+                                           const baselines::BaselineOptions& options,
+                                           const std::function<void(size_t, size_t)>& progress = {},
+                                           const std::function<void(const std::string&)>& warn = {});
 
 struct BaselineJobResult {
   baselines::BaselineRun run;

@@ -15,6 +15,7 @@
 #include "avdet/io/ground_truth_reader.h"
 #include "avdet/io/json_text.h"
 #include "avdet/io/output_files.h"
+#include "avdet/pipelines/baseline.h"
 #include "avdet/report/csv.h"
 #include "avdet/report/plot.h"
 #include "avdet/report/score_report.h"
@@ -92,7 +93,7 @@ void RunBaselineRows(Manifest* manifest, const std::string& out, int threads, co
   for (const auto& [i, options] : runs) {
     ManifestRow& row = manifest->rows[i];
     const baselines::BaselineRun run =
-        baselines::RunBaseline(baselines::PlanFrames(source, !baselines::NeedsPreviousFrame(options.kind)), options);
+        RunBaselineOnSource(baselines::PlanFrames(source, !baselines::NeedsPreviousFrame(options.kind)), source, options);
     const std::string path = (fs::path(out) / (stems[i] + ".baseline.json")).string();
     WriteFileAtomically(path, baselines::ResultsJson(run));
     row.predictions["*"] = path;

@@ -1,0 +1,140 @@
+#include "avdet/audio/srp_phat.h"
+
+#include <opencv2/core.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <numbers>
+#include <stdexcept>
+
+#include "avdet/core/error.h"
+
+namespace avdet {
+
+bool SteeredPowerOptions::IsValid(std::string* error) const {
+  if (fft_size < 16 || fft_size > 65536 || fft_size % 2) {
+    return Invalid(error, "srp-phat fft: expected an even size in [16, 65536]");
+  }
+  if (!(min_hz >= 0 && max_hz > min_hz && std::isfinite(max_hz))) {
+    return Invalid(error, "srp-phat band: expected 0 <= min_hz < max_hz");
+  }
+  if (interpolation < 1 || interpolation > 64) return Invalid(error, "srp-phat interpolation: expected 1 to 64");
+  if (!(azimuth_step > 0 && azimuth_step <= 10)) return Invalid(error, "srp-phat azimuth_step: expected (0, 10] degrees");
+  if (!(speed_of_sound > 0 && speed_of_sound <= 10000)) {
+    return Invalid(error, "srp-phat speed_of_sound: expected (0, 10000] m/s");
+  }
+  return true;
+}
+
+double MaxPairDelay(const SteeredPowerOptions& options, int sample_rate) {
+  return options.fft_size / 4.0 / sample_rate;
+}
+
+SteeredPower SrpPhat(const std::vector<float>& interleaved, int sample_rate, const std::vector<cv::Vec3d>& microphones,
+                     const SteeredPowerOptions& options) {
+  std::string problem;
+  if (!options.IsValid(&problem)) throw std::invalid_argument(problem);
+  const size_t c = microphones.size();
+  if (c < 2) throw std::invalid_argument("srp-phat needs at least two microphones");
+  if (sample_rate <= 0) throw std::invalid_argument("srp-phat: a sample rate must be positive");
+  if (interleaved.size() % c != 0) {
+    throw std::invalid_argument("srp-phat: " + std::to_string(interleaved.size()) + " samples are not whole frames of " +
+                                std::to_string(c) + " microphones");
+  }
+  const int n = options.fft_size;
+  const double c_sound = options.speed_of_sound;
+  for (size_t i = 0; i < c; ++i) {
+    for (size_t j = 0; j < i; ++j) {
+      if (cv::norm(microphones[i] - microphones[j]) / c_sound > MaxPairDelay(options, sample_rate)) {
+        throw std::invalid_argument("srp-phat: microphones " + std::to_string(j) + " and " + std::to_string(i) +
+                                    " are further apart than a frame of " + std::to_string(n) + " samples can delay");
+      }
+    }
+  }
+  const int k_lo = std::max(1, static_cast<int>(std::ceil(options.min_hz * n / sample_rate)));
+  const int k_hi = std::min(n / 2 - 1, static_cast<int>(std::floor(options.max_hz * n / sample_rate)));
+  if (k_hi < k_lo) throw std::invalid_argument("srp-phat: no DFT bin lies in the band at this sample rate");
+  const int bins = k_hi - k_lo + 1;
+
+  // Spectra of every frame of every channel, bins k_lo..k_hi.
+  const int64_t length = static_cast<int64_t>(interleaved.size() / c);
+  const int hop = n / 2;
+  const int64_t frames = length <= n ? 1 : 1 + (length - n) / hop;
+  std::vector<float> window(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) window[static_cast<size_t>(i)] = static_cast<float>(0.5 - 0.5 * std::cos(2 * std::numbers::pi * i / n));
+  std::vector<std::complex<double>> spectra(c * static_cast<size_t>(frames) * static_cast<size_t>(bins));
+  cv::Mat frame(1, n, CV_32F), spectrum;
+  for (size_t m = 0; m < c; ++m) {
+    for (int64_t f = 0; f < frames; ++f) {
+      float* x = frame.ptr<float>(0);
+      for (int i = 0; i < n; ++i) {
+        const int64_t s = f * hop + i;
+        x[i] = s < length ? interleaved[static_cast<size_t>(s) * c + m] * window[static_cast<size_t>(i)] : 0.f;
+      }
+      cv::dft(frame, spectrum, cv::DFT_COMPLEX_OUTPUT);
+      const cv::Vec2f* X = spectrum.ptr<cv::Vec2f>(0);
+      std::complex<double>* out = &spectra[(m * static_cast<size_t>(frames) + static_cast<size_t>(f)) * static_cast<size_t>(bins)];
+      for (int k = 0; k < bins; ++k) out[k] = {X[k_lo + k][0], X[k_lo + k][1]};
+    }
+  }
+
+  // The phase-transformed correlation of every pair at lags of
+  // 1 / (rate * interpolation) s: index q is lag q (q < L / 2) or q - L.
+  const int L = n * options.interpolation;
+  struct PairCorrelation {
+    size_t i, j;
+    std::vector<double> r;
+  };
+  std::vector<PairCorrelation> pairs;
+  cv::Mat cross(1, L, CV_64FC2), correlation;
+  for (size_t i = 0; i < c; ++i) {
+    for (size_t j = i + 1; j < c; ++j) {
+      cross.setTo(cv::Scalar::all(0));
+      cv::Vec2d* z = cross.ptr<cv::Vec2d>(0);
+      for (int k = 0; k < bins; ++k) {
+        std::complex<double> s = 0;
+        for (int64_t f = 0; f < frames; ++f) {
+          const size_t at = static_cast<size_t>(f) * static_cast<size_t>(bins) + static_cast<size_t>(k);
+          s += spectra[i * static_cast<size_t>(frames) * static_cast<size_t>(bins) + at] *
+               std::conj(spectra[j * static_cast<size_t>(frames) * static_cast<size_t>(bins) + at]);
+        }
+        const double magnitude = std::abs(s);
+        if (magnitude == 0) continue;
+        s /= magnitude;
+        z[k_lo + k] = {s.real(), s.imag()};
+        z[L - (k_lo + k)] = {s.real(), -s.imag()};
+      }
+      cv::dft(cross, correlation, cv::DFT_INVERSE | cv::DFT_REAL_OUTPUT);
+      PairCorrelation p{i, j, std::vector<double>(static_cast<size_t>(L))};
+      const double* r = correlation.ptr<double>(0);
+      for (int q = 0; q < L; ++q) p.r[static_cast<size_t>(q)] = r[q] / (2.0 * bins);
+      pairs.push_back(std::move(p));
+    }
+  }
+
+  SteeredPower out;
+  const double lag_per_second = static_cast<double>(sample_rate) * options.interpolation;
+  for (int a = 0;; ++a) {
+    const double azimuth = -180 + a * options.azimuth_step;
+    if (azimuth >= 180 - 1e-9) break;
+    const double rad = azimuth * std::numbers::pi / 180;
+    const cv::Vec3d d(std::sin(rad), 0, std::cos(rad));
+    double sum = 0;
+    for (const PairCorrelation& p : pairs) {
+      const double tau = -(microphones[p.i] - microphones[p.j]).dot(d) / c_sound;
+      double q = tau * lag_per_second;
+      if (q < 0) q += L;
+      const double q0 = std::floor(q);
+      const double w = q - q0;
+      const size_t i0 = static_cast<size_t>(q0) % static_cast<size_t>(L);
+      const size_t i1 = (i0 + 1) % static_cast<size_t>(L);
+      sum += (1 - w) * p.r[i0] + w * p.r[i1];
+    }
+    out.azimuth.push_back(azimuth);
+    out.power.push_back(sum / static_cast<double>(pairs.size()));
+  }
+  return out;
+}
+
+}  // namespace avdet
