@@ -8,14 +8,20 @@
 //                      images in 70 minutes), RMS per channel, the
 //                      recording's maximum
 // The ratio of the two is the heuristic's overhead over reading.
+//   BM_SrpPhatSnippet  the srp-phat baseline's steered power of one image's
+//                      snippet (0.2 s of 7 channels, the defaults: 1024-
+//                      sample frames, 16-times interpolated correlations of
+//                      21 pairs, 1440 azimuths), in memory
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 #include <filesystem>
+#include <numbers>
 #include <map>
 #include <random>
 #include <vector>
 
+#include "avdet/audio/srp_phat.h"
 #include "avdet/audio/volume.h"
 #include "avdet/io/audio_file.h"
 #include "large_case.h"
@@ -73,6 +79,22 @@ void BM_WindowVolumes(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_WindowVolumes)->Arg(2)->Arg(70)->ArgName("minutes")->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+
+void BM_SrpPhatSnippet(benchmark::State& state) {
+  std::vector<cv::Vec3d> mics;
+  for (int m = 0; m < 6; ++m) {
+    const double a = m * std::numbers::pi / 3;
+    mics.emplace_back(0.045 * std::cos(a), 0.07, 0.045 * std::sin(a));
+  }
+  mics.emplace_back(0, 0.07, 0);
+  std::mt19937 rng(3);
+  std::normal_distribution<float> noise(0, 0.1f);
+  std::vector<float> snippet(8820 * mics.size());
+  for (float& s : snippet) s = noise(rng);
+  const SteeredPowerOptions options;
+  for (auto _ : state) benchmark::DoNotOptimize(SrpPhat(snippet, 44100, mics, options));
+}
+BENCHMARK(BM_SrpPhatSnippet)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace avdet
