@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -75,6 +76,39 @@ TEST(TuneJob, EveryPointScoresAsTheBaselineJobWithItsParameters) {
   ASSERT_TRUE(chosen.ApplyPreset(r.preset, &error)) << error;
   EXPECT_EQ(chosen.framediff.threshold, r.points[r.best].values[0]);
   EXPECT_EQ(chosen.framediff.close, r.points[r.best].values[1]);
+}
+
+// srp-phat, the audio-only baseline: its boxes come from the recordings
+// and each scene's scene.json, and they score (the synthetic array hears
+// where the vehicles are); `tune` runs it through the same job.
+TEST(BaselineJob, SrpPhatBoxesTheVehiclesFromTheAudio) {
+  testing::ScratchDir out;
+  BaselineJobOptions b;
+  b.source.dataset = Dataset();
+  b.baseline.kind = baselines::BaselineKind::kSrpPhat;
+  b.out = (out.path() / "srp.json").string();
+  const BaselineJobResult r = RunBaselineJob(b);
+  EXPECT_TRUE(r.skipped.empty());  // no frame before is needed
+  EXPECT_GT(r.boxes, 0u);
+  const double ap = ApAt01(b.out, Dataset() + "/test");
+  std::printf("srp-phat AP@0.1 on the shared synthetic dataset: %.4f (%zu images, %zu boxes)\n", ap, r.run.keys.size(),
+              r.boxes);
+  EXPECT_GT(ap, 0.0);
+  // Without a dataset there is no audio.
+  BaselineJobOptions frames = b;
+  frames.source.dataset.clear();
+  frames.source.frames = Dataset() + "/test";
+  std::string error;
+  EXPECT_FALSE(frames.IsValid(&error));
+  EXPECT_THAT(error, HasSubstr("srp-phat reads the audio of a dataset"));
+  TuneJobOptions t;
+  t.source.dataset = Dataset();
+  t.baseline.kind = baselines::BaselineKind::kSrpPhat;
+  t.axes = {{"threshold", 0.1, 0.2, 0.1}};
+  t.tune_on = "full";
+  const TuneJobResult tuned = RunTuneJob(t);
+  ASSERT_EQ(tuned.points.size(), 2u);
+  EXPECT_DOUBLE_EQ(tuned.points[0].ap, ap);  // the default threshold is 0.1
 }
 
 // A manifest's baseline rows run the baseline on its frames with the row's
