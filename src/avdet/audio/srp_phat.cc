@@ -80,35 +80,54 @@ SteeredPower SrpPhat(const std::vector<float>& interleaved, int sample_rate, con
   }
 
   // The phase-transformed correlation of every pair at lags of
-  // 1 / (rate * interpolation) s: index q is lag q (q < L / 2) or q - L.
+  // 1 / (rate * interpolation) s, q = -reach..reach, as the inverse DFT of
+  // length L = fft_size * interpolation would give it (bins k and -k
+  // together: 2 Re), evaluated at the lags a pair of this array can have
+  // only: w[q][k] = exp(2 pi i k q / L), by repeated rotation per bin.
   const int L = n * options.interpolation;
+  double farthest = 0;
+  for (size_t i = 0; i < c; ++i) {
+    for (size_t j = 0; j < i; ++j) farthest = std::max(farthest, cv::norm(microphones[i] - microphones[j]));
+  }
+  const int reach = static_cast<int>(std::ceil(farthest / c_sound * sample_rate * options.interpolation)) + 2;
+  const int lags = 2 * reach + 1;
+  std::vector<std::complex<double>> twiddle(static_cast<size_t>(lags) * static_cast<size_t>(bins));
+  for (int k = 0; k < bins; ++k) {
+    const double step = 2 * std::numbers::pi * (k_lo + k) / L;
+    const std::complex<double> rotate = std::polar(1.0, step);
+    std::complex<double> w = std::polar(1.0, -step * reach);
+    for (int q = 0; q < lags; ++q) {
+      // Exact every 64 lags, so that rounding does not pile up.
+      if (q % 64 == 0) w = std::polar(1.0, step * (q - reach));
+      twiddle[static_cast<size_t>(q) * static_cast<size_t>(bins) + static_cast<size_t>(k)] = w;
+      w *= rotate;
+    }
+  }
   struct PairCorrelation {
     size_t i, j;
-    std::vector<double> r;
+    std::vector<double> r;  // lag q - reach at index q
   };
   std::vector<PairCorrelation> pairs;
-  cv::Mat cross(1, L, CV_64FC2), correlation;
+  std::vector<std::complex<double>> weighted(static_cast<size_t>(bins));
+  const size_t per_channel = static_cast<size_t>(frames) * static_cast<size_t>(bins);
   for (size_t i = 0; i < c; ++i) {
     for (size_t j = i + 1; j < c; ++j) {
-      cross.setTo(cv::Scalar::all(0));
-      cv::Vec2d* z = cross.ptr<cv::Vec2d>(0);
       for (int k = 0; k < bins; ++k) {
-        std::complex<double> s = 0;
+        std::complex<double> sum = 0;
         for (int64_t f = 0; f < frames; ++f) {
           const size_t at = static_cast<size_t>(f) * static_cast<size_t>(bins) + static_cast<size_t>(k);
-          s += spectra[i * static_cast<size_t>(frames) * static_cast<size_t>(bins) + at] *
-               std::conj(spectra[j * static_cast<size_t>(frames) * static_cast<size_t>(bins) + at]);
+          sum += spectra[i * per_channel + at] * std::conj(spectra[j * per_channel + at]);
         }
-        const double magnitude = std::abs(s);
-        if (magnitude == 0) continue;
-        s /= magnitude;
-        z[k_lo + k] = {s.real(), s.imag()};
-        z[L - (k_lo + k)] = {s.real(), -s.imag()};
+        const double magnitude = std::abs(sum);
+        weighted[static_cast<size_t>(k)] = magnitude > 0 ? sum / magnitude : std::complex<double>(0);
       }
-      cv::dft(cross, correlation, cv::DFT_INVERSE | cv::DFT_REAL_OUTPUT);
-      PairCorrelation p{i, j, std::vector<double>(static_cast<size_t>(L))};
-      const double* r = correlation.ptr<double>(0);
-      for (int q = 0; q < L; ++q) p.r[static_cast<size_t>(q)] = r[q] / (2.0 * bins);
+      PairCorrelation p{i, j, std::vector<double>(static_cast<size_t>(lags))};
+      for (int q = 0; q < lags; ++q) {
+        const std::complex<double>* w = &twiddle[static_cast<size_t>(q) * static_cast<size_t>(bins)];
+        double r = 0;
+        for (int k = 0; k < bins; ++k) r += weighted[static_cast<size_t>(k)].real() * w[k].real() - weighted[static_cast<size_t>(k)].imag() * w[k].imag();
+        p.r[static_cast<size_t>(q)] = r / bins;
+      }
       pairs.push_back(std::move(p));
     }
   }
@@ -123,13 +142,11 @@ SteeredPower SrpPhat(const std::vector<float>& interleaved, int sample_rate, con
     double sum = 0;
     for (const PairCorrelation& p : pairs) {
       const double tau = -(microphones[p.i] - microphones[p.j]).dot(d) / c_sound;
-      double q = tau * lag_per_second;
-      if (q < 0) q += L;
+      const double q = std::clamp(tau * lag_per_second + reach, 0.0, lags - 1.0 - 1e-9);
       const double q0 = std::floor(q);
       const double w = q - q0;
-      const size_t i0 = static_cast<size_t>(q0) % static_cast<size_t>(L);
-      const size_t i1 = (i0 + 1) % static_cast<size_t>(L);
-      sum += (1 - w) * p.r[i0] + w * p.r[i1];
+      const size_t i0 = static_cast<size_t>(q0);
+      sum += (1 - w) * p.r[i0] + w * p.r[i0 + 1];
     }
     out.azimuth.push_back(azimuth);
     out.power.push_back(sum / static_cast<double>(pairs.size()));

@@ -14,9 +14,10 @@
 //     [min_hz, max_hz] (never bin 0 or the Nyquist bin);
 //   - its generalised cross-correlation is
 //     R_ij(tau) = (1 / K) sum_k cos(arg C_ij(k) + 2 pi f_k tau), K bins, in
-//     [-1, 1], evaluated by an inverse DFT zero-padded `interpolation` times
-//     (lags in steps of 1 / (rate * interpolation) s) and linear
-//     interpolation between those lags;
+//     [-1, 1], at lags in steps of 1 / (rate * interpolation) s (the values
+//     an inverse DFT zero-padded `interpolation` times gives; only the lags
+//     the array's pairs can have are evaluated) and linearly interpolated
+//     between those lags;
 //   - azimuth a (degrees; 0 along +Z, positive towards +X) is the
 //     horizontal direction d = (sin a, 0, cos a) of a far source; a plane
 //     wave from it reaches microphone m at -(p_m . d) / c, so pair i, j
