@@ -46,7 +46,10 @@ TEST(ReproduceCommand, WritesTheWholeMainJobIntoOneFolder) {
   ASSERT_EQ(t1["rows"].size(), 12u);  // 5 baselines, background subtraction with and without camera motion, 5 AV-Det rows
   EXPECT_EQ(t1["rows"][0]["splits"]["full"]["AP@0.1"]["published"].get<double>(), 0.3921);
   const auto t2 = read("table2/table.json");
-  ASSERT_EQ(t2["rows"].size(), 5u);
+  ASSERT_EQ(t2["rows"].size(), 6u);  // 5 students, SRP-PHAT (audio only)
+  EXPECT_EQ(t2["rows"][5]["name"], "SRP-PHAT (audio only)");
+  EXPECT_TRUE(t2["rows"][5]["provided"].get<bool>());
+  EXPECT_TRUE(fs::exists(fs::path(out) / "predictions" / "srp-phat.json"));
   const auto sweep = read("snr/snr_sweep.json");
   std::string index = testing::ReadFileBytes((fs::path(out) / "index.md").string());
   if (AVDET_WITH_MODELS) {

@@ -17,6 +17,7 @@
 #include "avdet/io/output_files.h"
 #include "avdet/io/splits_reader.h"
 #include "avdet/metrics/bootstrap.h"
+#include "avdet/pipelines/baseline.h"
 #include "avdet/pipelines/tables.h"
 #include "avdet/report/markup.h"
 #include "avdet/report/published_results.h"
@@ -274,6 +275,13 @@ ReproduceResult RunReproduce(const ReproduceOptions& options, const std::functio
                         baselines::ResultsJson(baselines::RunBaseline(plan, b)));
     result.predictions.emplace_back(r.label, (fs::path(prediction_folder.path()) / file).string());
   }
+  // Table II's classical audio-only row: SRP-PHAT over each scene's array,
+  // every test image (it needs no frame before).
+  step("baseline srp-phat (audio only)");
+  WriteFileAtomically((fs::path(prediction_folder.work()) / "srp-phat.json").string(),
+                      baselines::ResultsJson(RunSrpPhatBaseline(baselines::PlanDataset(d.out_dir, {}, /*with_first=*/true),
+                                                                d.out_dir, baselines::SrpPhatOptions{})));
+  const std::string srp_phat_predictions = (fs::path(prediction_folder.path()) / "srp-phat.json").string();
   prediction_folder.Commit();
   // The models' files.
   ModelStageResult trained;
@@ -361,6 +369,13 @@ ReproduceResult RunReproduce(const ReproduceOptions& options, const std::functio
   students.table = "student";
   students.rows.clear();
   for (const char* name : kStudentRows) students.rows.push_back(model_row(name, "student", false));
+  {
+    ManifestRow row;
+    row.name = kSrpPhatRow;
+    row.group = "baseline";
+    row.predictions["*"] = srp_phat_predictions;
+    students.rows.push_back(row);
+  }
   TablesJobOptions t2 = t;
   t2.table.pairs = {{"Student 6-channel", "Student 1-channel"}};
   OutputFolder students_folder((out / "table2").string(), "reproduce");

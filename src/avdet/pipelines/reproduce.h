@@ -5,6 +5,7 @@
 // folder:
 //   dataset/      the synthetic dataset (synth/dataset_writer.h)
 //   predictions/  <baseline>.json, COCO results of each baseline on dataset/test
+//                 (srp-phat.json: Table II's audio-only row)
 //   models/       the reference models, their heatmaps and boxes
 //                 (pipelines/reproduce_models.h)
 //   splits.json   the paper's splits (results/splits/freiburg.json)
@@ -42,6 +43,9 @@ inline constexpr const char* kAvDetRows[] = {"AV-Det 6-channel Oracle", "AV-Det 
 // Table II's student rows, in order.
 inline constexpr const char* kStudentRows[] = {"Student 1-channel", "Student 2-channel", "Student 4-channel",
                                                "Student 6-channel", "Student RGB Image"};
+// Table II's classical audio-only row, after the students (beyond the
+// paper: no published figure): the srp-phat baseline (docs/baselines.md).
+inline constexpr const char* kSrpPhatRow = "SRP-PHAT (audio only)";
 
 inline constexpr size_t kMaxReproduceSeeds = 100;
 
