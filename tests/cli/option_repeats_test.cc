@@ -112,7 +112,7 @@ TEST(OptionRepeats, EveryOneValueOptionAndFlagOfEveryCommandRefusesASecond) {
       ++checked;
     }
   }
-  EXPECT_GE(checked, 150u);
+  EXPECT_GE(checked, AVDET_WITH_MODELS ? 150u : 100u);  // without the models module: no train, predict
   EXPECT_GE(by_the_program, 15u);  // the commands without other requirements: refused by the program's own check
   EXPECT_EQ(p.ran, 0);
 }
