@@ -31,6 +31,7 @@
 #include "avdet/core/error.h"
 #include "avdet/io/image_size.h"
 #include "avdet/io/input_file.h"
+#include "avdet/io/json_text.h"
 
 namespace avdet {
 namespace {
@@ -641,16 +642,6 @@ int Utf8Sequence(std::string_view text, size_t i, uint32_t* code) {
   }
   *code = value;
   return length;
-}
-
-bool IsUtf8(std::string_view text) {
-  uint32_t code = 0;
-  for (size_t i = 0; i < text.size();) {
-    const int length = Utf8Sequence(text, i, &code);
-    if (length == 0) return false;
-    i += static_cast<size_t>(length);
-  }
-  return true;
 }
 
 void CheckYaml11Text(const std::string& path, std::string& text) {
