@@ -37,6 +37,16 @@ std::set<std::string>& Registry() {
   return paths;
 }
 
+// `inner` is `outer` or lies below it (both normalized, absolute).
+bool PathWithin(const fs::path& inner, const fs::path& outer) {
+  auto i = inner.begin();
+  for (auto o = outer.begin(); o != outer.end(); ++o, ++i) {
+    if (o->empty()) continue;
+    if (i == inner.end() || *i != *o) return false;
+  }
+  return true;
+}
+
 // True if `inner` is `outer` or lies below it (both made absolute, links resolved
 // where they exist).
 bool IsInside(const fs::path& inner, const fs::path& outer) {
@@ -44,12 +54,7 @@ bool IsInside(const fs::path& inner, const fs::path& outer) {
   const fs::path a = fs::weakly_canonical(fs::absolute(inner, ec), ec);
   const fs::path b = fs::weakly_canonical(fs::absolute(outer, ec), ec);
   if (ec) return false;
-  auto ai = a.begin();
-  for (auto bi = b.begin(); bi != b.end(); ++bi, ++ai) {
-    if (bi->empty()) continue;  // a trailing separator
-    if (ai == a.end() || *ai != *bi) return false;
-  }
-  return true;
+  return PathWithin(a, b);  // an empty component (a trailing separator) is skipped
 }
 
 void RemoveQuietly(const std::string& path) {
@@ -124,16 +129,6 @@ std::vector<fs::path> OutputForms(const NamedOutput& output) {
     if (!ec) forms.push_back(parent / name);
   }
   return forms;
-}
-
-// `inner` is `outer` or lies below it (both normalized, absolute).
-bool PathWithin(const fs::path& inner, const fs::path& outer) {
-  auto i = inner.begin();
-  for (auto o = outer.begin(); o != outer.end(); ++o, ++i) {
-    if (o->empty()) continue;
-    if (i == inner.end() || *i != *o) return false;
-  }
-  return true;
 }
 
 // `inner` (or a folder above it) is the existing file or folder `outer`,
