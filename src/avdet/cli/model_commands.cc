@@ -121,6 +121,7 @@ struct TrainStudentArgs {
   TrainStudentOptions options;
   InputArgs input;
   std::string reads = "audio";
+  std::string head = "auto";
   bool quiet = false;
 };
 
@@ -129,6 +130,9 @@ void RunTrainStudentCommand(const TrainStudentArgs& args) {
   ResolveChannels(args.input.channels, args.input.microphones, &options.input);
   options.input.snr_db = args.input.snr;
   options.student.input = args.reads == "image" ? models::StudentInput::kImage : models::StudentInput::kAudio;
+  options.student.head = args.head == "flat"      ? models::StudentHead::kFlat
+                         : args.head == "spatial" ? models::StudentHead::kSpatial
+                                                  : models::StudentHead::kAuto;
   options.times.unit = *TimestampUnitFromName(args.input.timestamp_unit);
   const TrainStudentResult r = TrainStudent(options, EpochLines(args.quiet));
   std::printf("wrote %s: a student trained on %zu frames (%zu with teacher boxes, %zu boxes), final loss %.4f\n",
@@ -233,6 +237,13 @@ void AddModelCommands(CLI::App& app) {
     AddTrainOptions(cmd, &o.train);
     cmd->add_option("--grid-rows", o.student.grid_rows, "cells over the image's height")->capture_default_str();
     cmd->add_option("--grid-cols", o.student.grid_cols, "cells over its width")->capture_default_str();
+    cmd->add_option("--head", args->head,
+                    "the network's head: flat (the audio's), spatial (per cell, the image's) or auto (by --input)")
+        ->check(CLI::IsMember({"auto", "flat", "spatial"}))
+        ->capture_default_str();
+    cmd->add_flag("!--no-calibration", o.train.calibrate,
+                  "keep the objectness offsets as trained (default: moved so that a score of 0.5 is the training "
+                  "cells' best F1)");
     cmd->add_option("--spec-bins", o.input.spec_bins, "spectrogram rows the encoder reads")->capture_default_str();
     cmd->add_option("--spec-frames", o.input.spec_frames, "spectrogram columns")->capture_default_str();
     AddFrameTimeOptions(cmd, &o.times, &args->input.timestamp_unit);

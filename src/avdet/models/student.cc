@@ -15,21 +15,68 @@
 
 namespace avdet::models {
 
-StudentNetImpl::StudentNetImpl(int in_channels, int rows, int cols) : grid_rows(rows), grid_cols(cols) {
+StudentNetImpl::StudentNetImpl(int in_channels, int rows, int cols, bool spatial_head)
+    : grid_rows(rows), grid_cols(cols), spatial(spatial_head) {
   namespace nn = torch::nn;
   conv1 = register_module("conv1", nn::Conv2d(nn::Conv2dOptions(in_channels, 32, 3).stride(2).padding(1)));
   conv2 = register_module("conv2", nn::Conv2d(nn::Conv2dOptions(32, 64, 3).stride(2).padding(1)));
   conv3 = register_module("conv3", nn::Conv2d(nn::Conv2dOptions(64, 128, 3).stride(2).padding(1)));
-  pool = register_module("pool", nn::AdaptiveAvgPool2d(nn::AdaptiveAvgPool2dOptions({4, 8})));
-  hidden = register_module("hidden", nn::Linear(128 * 4 * 8, 256));
-  out = register_module("out", nn::Linear(256, rows * cols * 5));
+  if (spatial) {
+    pool = register_module("pool", nn::AdaptiveAvgPool2d(nn::AdaptiveAvgPool2dOptions({rows, cols})));
+    cell_hidden = register_module("cell_hidden", nn::Conv2d(nn::Conv2dOptions(128, 64, 1)));
+    cell_out = register_module("cell_out", nn::Conv2d(nn::Conv2dOptions(64, 5, 1)));
+  } else {
+    pool = register_module("pool", nn::AdaptiveAvgPool2d(nn::AdaptiveAvgPool2dOptions({4, 8})));
+    hidden = register_module("hidden", nn::Linear(128 * 4 * 8, 256));
+    out = register_module("out", nn::Linear(256, rows * cols * 5));
+  }
 }
 
 torch::Tensor StudentNetImpl::forward(const torch::Tensor& inputs) {
   torch::Tensor x = torch::relu(conv3(torch::relu(conv2(torch::relu(conv1(inputs))))));
+  if (spatial) {
+    x = cell_out(torch::relu(cell_hidden(pool(x))));  // N x 5 x G_h x G_w
+    return x.permute({0, 2, 3, 1}).contiguous();
+  }
   x = pool(x).flatten(1);
   x = out(torch::relu(hidden(x)));
   return x.view({inputs.size(0), grid_rows, grid_cols, 5});
+}
+
+torch::Tensor StudentNetImpl::ObjectnessBias() {
+  using torch::indexing::Slice;
+  if (spatial) return cell_out->bias.index({Slice(0, 1)});
+  return out->bias.view({grid_rows * grid_cols, 5}).index({Slice(), 0});
+}
+
+double F1Threshold(const std::vector<double>& logits, const std::vector<int>& labels) {
+  if (logits.size() != labels.size()) throw std::invalid_argument("F1Threshold: one label per logit");
+  std::vector<std::pair<double, int>> z;
+  double positives = 0;
+  for (size_t i = 0; i < logits.size(); ++i) {
+    if (!std::isfinite(logits[i])) throw std::invalid_argument("F1Threshold: logits must be finite");
+    z.emplace_back(logits[i], labels[i] == 1 ? 1 : 0);
+    positives += labels[i] == 1;
+  }
+  if (positives == 0 || positives == static_cast<double>(z.size())) return 0;
+  std::sort(z.begin(), z.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  // Cut j calls the j highest logits positive; only cuts between distinct
+  // values are thresholds.
+  double best = -1, tp = 0;
+  size_t best_cut = 0;
+  for (size_t j = 1; j <= z.size(); ++j) {
+    tp += z[j - 1].second;
+    if (j < z.size() && z[j - 1].first == z[j].first) continue;
+    const double f1 = 2 * tp / (static_cast<double>(j) + positives);
+    if (f1 > best + 1e-12) {
+      best = f1;
+      best_cut = j;
+    }
+  }
+  if (best <= 0) return 0;
+  const double high = z[best_cut - 1].first;
+  const double low = best_cut == z.size() ? high - 1 : z[best_cut].first;
+  return (low + high) / 2;
 }
 
 torch::Tensor FocalLoss(const torch::Tensor& logits, const torch::Tensor& targets, double gamma, double alpha) {
@@ -58,6 +105,9 @@ bool StudentOptions::IsValid(std::string* error) const {
   if (grid_rows < 1 || grid_rows > 64 || grid_cols < 1 || grid_cols > 64) {
     return Invalid(error, "the student's grid: expected 1 to 64 cells per side");
   }
+  if (head != StudentHead::kAuto && head != StudentHead::kFlat && head != StudentHead::kSpatial) {
+    return Invalid(error, "the student's head: expected auto, flat or spatial");
+  }
   return true;
 }
 
@@ -74,6 +124,7 @@ struct Student::Impl {
   StudentNet net{nullptr};
   std::string metadata = "{}";
   std::string source;  // the model file it was loaded from ("" when trained here)
+  double calibration_shift = 0;
 
   int in_channels() const {
     return options.input == StudentInput::kImage ? 3 : static_cast<int>(input.channels.size());
@@ -113,9 +164,15 @@ Student::Student(const InputOptions& input, const StudentOptions& options, uint6
   if (std::string error; !input.IsValid(&error) || !options.IsValid(&error)) throw std::invalid_argument(error);
   impl_->input = input;
   impl_->options = options;
+  if (options.head == StudentHead::kAuto) {
+    impl_->options.head = options.input == StudentInput::kImage ? StudentHead::kSpatial : StudentHead::kFlat;
+  }
   torch::manual_seed(seed);
-  impl_->net = StudentNet(impl_->in_channels(), options.grid_rows, options.grid_cols);
+  impl_->net = StudentNet(impl_->in_channels(), options.grid_rows, options.grid_cols,
+                          impl_->options.head == StudentHead::kSpatial);
 }
+
+double Student::calibration_shift() const { return impl_->calibration_shift; }
 
 const InputOptions& Student::input() const { return impl_->input; }
 const StudentOptions& Student::options() const { return impl_->options; }
@@ -184,6 +241,25 @@ double Student::Train(const PairSet& frames, const std::vector<std::vector<Box>>
     if (progress) progress({epoch, options.epochs, last, s > 0 ? static_cast<double>(seen) / s : 0.0});
   }
   net->eval();
+  impl_->calibration_shift = 0;
+  if (options.calibrate) {
+    torch::NoGradGuard no_grad;
+    std::vector<double> logits;
+    std::vector<int> labels;
+    constexpr size_t kBatch = 64;
+    for (size_t from = 0; from < frames.size(); from += kBatch) {
+      std::vector<size_t> rows;
+      for (size_t i = from; i < std::min(frames.size(), from + kBatch); ++i) rows.push_back(i);
+      const torch::Tensor z =
+          net->forward(impl_->Inputs(frames, rows)).index({"...", 0}).to(torch::kFloat64).contiguous();
+      logits.insert(logits.end(), z.data_ptr<double>(), z.data_ptr<double>() + z.numel());
+      for (const size_t i : rows) {
+        for (size_t c = 0; c < cells; ++c) labels.push_back(objectness[i * cells + c] > 0.5f ? 1 : 0);
+      }
+    }
+    impl_->calibration_shift = F1Threshold(logits, labels);
+    net->ObjectnessBias().sub_(impl_->calibration_shift);
+  }
   return last;
 }
 
@@ -243,19 +319,26 @@ void Student::Save(const std::string& path, const std::string& metadata) const {
   SaveModel(path, *impl_->net, "student",
             InputJson(impl_->input, {{"image_input", impl_->options.input == StudentInput::kImage ? 1 : 0},
                                      {"grid_rows", impl_->options.grid_rows},
-                                     {"grid_cols", impl_->options.grid_cols}}),
+                                     {"grid_cols", impl_->options.grid_cols},
+                                     {"spatial_head", impl_->options.head == StudentHead::kSpatial ? 1 : 0}}),
             metadata);
   impl_->metadata = metadata;
 }
 
 Student Student::Load(const std::string& path) {
   ModelFile file = OpenModel(path, "student");
-  std::map<std::string, int> extra = {{"image_input", 0}, {"grid_rows", 0}, {"grid_cols", 0}};
-  const InputOptions in = ParseInputJson(file.input_json, path, &extra);
+  // "spatial_head" is absent from files written before the spatial head:
+  // they hold the flat one.
+  std::map<std::string, int> extra = {{"image_input", 0}, {"grid_rows", 0}, {"grid_cols", 0}, {"spatial_head", 0}};
+  const InputOptions in = ParseInputJson(file.input_json, path, &extra, {"spatial_head"});
   StudentOptions o;
   o.input = extra["image_input"] ? StudentInput::kImage : StudentInput::kAudio;
   o.grid_rows = extra["grid_rows"];
   o.grid_cols = extra["grid_cols"];
+  if (extra["spatial_head"] != 0 && extra["spatial_head"] != 1) {
+    throw InputError(path, "avdet.input", "spatial_head: expected 0 (flat) or 1 (spatial)");
+  }
+  o.head = extra["spatial_head"] ? StudentHead::kSpatial : StudentHead::kFlat;
   if (std::string error; !o.IsValid(&error)) throw InputError(path, "avdet.input", error);
   Student s(in, o, 0);
   RestoreModel(file, *s.impl_->net, path);

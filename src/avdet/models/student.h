@@ -30,13 +30,32 @@ namespace avdet::models {
 
 enum class StudentInput { kAudio, kImage };
 
+// The network's head (student_net.h): kAuto is the spatial head for the
+// image input and the flat head for audio.
+enum class StudentHead { kAuto, kFlat, kSpatial };
+
 struct StudentOptions {
   StudentInput input = StudentInput::kAudio;
   int grid_rows = 4;   // cells over the image's height, 1..64
   int grid_cols = 12;  // cells over its width, 1..64
+  StudentHead head = StudentHead::kAuto;
 
   bool IsValid(std::string* error) const;
 };
+
+// Calibration (TrainOptions::calibrate, after the last epoch): the
+// objectness logits of every cell of every training frame, against the
+// cells that hold a teacher box's centre, give the threshold with the
+// largest F1 (2 TP / (2 TP + FP + FN), a cut between distinct logits, at
+// the middle of the gap below the highest-F1 cut; the first such cut);
+// it is subtracted from the objectness offsets, so that a score of 0.5,
+// where CD counts a box, is the training's best-F1 operating point. The
+// focal loss alone leaves an audio student's scores under 0.5 (its
+// alpha of 0.25 and a position the audio cannot pin to one cell), so that
+// CD rested on 1 to 3 test images. 0 when no cell or every cell is
+// positive. Scores keep their order, so AP changes only through
+// `min_score` and NMS.
+double F1Threshold(const std::vector<double>& logits, const std::vector<int>& labels);
 
 struct StudentPredictOptions {
   double min_score = 0.05;  // [0, 1]
@@ -67,8 +86,10 @@ class Student {
   static Student Load(const std::string& path);
 
   const InputOptions& input() const;
-  const StudentOptions& options() const;
+  const StudentOptions& options() const;  // head resolved (never kAuto)
   const std::string& metadata() const;
+  // The last Train's calibration shift of the objectness logits (0 without).
+  double calibration_shift() const;
 
  private:
   struct Impl;

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <numeric>
 #include <optional>
 #include <sstream>
@@ -18,11 +19,16 @@
 
 namespace avdet::models {
 
-TeacherNetImpl::TeacherNetImpl(int audio_channels, int embedding) {
+TeacherNetImpl::TeacherNetImpl(int audio_channels, int embedding, bool replicate_padding) {
   namespace nn = torch::nn;
-  image1 = register_module("image1", nn::Conv2d(nn::Conv2dOptions(3, 32, 3).stride(2).padding(1)));
-  image2 = register_module("image2", nn::Conv2d(nn::Conv2dOptions(32, 64, 3).stride(2).padding(1)));
-  image3 = register_module("image3", nn::Conv2d(nn::Conv2dOptions(64, embedding, 3).stride(2).padding(1)));
+  const auto image_conv = [&](int in, int out) {
+    nn::Conv2dOptions o = nn::Conv2dOptions(in, out, 3).stride(2).padding(1);
+    if (replicate_padding) o.padding_mode(torch::kReplicate);
+    return nn::Conv2d(o);
+  };
+  image1 = register_module("image1", image_conv(3, 32));
+  image2 = register_module("image2", image_conv(32, 64));
+  image3 = register_module("image3", image_conv(64, embedding));
   audio1 = register_module("audio1", nn::Conv2d(nn::Conv2dOptions(audio_channels, 32, 3).stride(2).padding(1)));
   audio2 = register_module("audio2", nn::Conv2d(nn::Conv2dOptions(32, 64, 3).stride(2).padding(1)));
   audio_out = register_module("audio_out", nn::Linear(64, embedding));
@@ -97,6 +103,12 @@ void ForEachInputBatch(const PairSet& set, Visit&& visit) {
   }
 }
 
+// The recording of a pair's key "<scene>/<stem>": the part before the last '/'.
+std::string RecordingOfKey(const std::string& key) {
+  const size_t slash = key.rfind('/');
+  return slash == std::string::npos ? std::string() : key.substr(0, slash);
+}
+
 // Each image of N x 3 x H x W moved by (dx, dy) whole pixels, |dx|, |dy| <=
 // `most`, its edge rows and columns repeated into what it uncovers.
 torch::Tensor ShiftImages(const torch::Tensor& images, int most, UniformRandom* random) {
@@ -159,6 +171,7 @@ double AudioOnlyLoss(size_t positives, size_t negatives) {
 struct Teacher::Impl {
   InputOptions input;
   int embedding = 64;
+  bool replicate_padding = true;  // the image encoder's padding (teacher_net.h)
   TeacherNet net{nullptr};
   std::string metadata = "{}";
   std::string source;  // the model file it was loaded from ("" when trained here)
@@ -178,7 +191,7 @@ Teacher::Teacher(const InputOptions& input, int embedding, uint64_t seed) : impl
   impl_->input = input;
   impl_->embedding = embedding;
   torch::manual_seed(seed);
-  impl_->net = TeacherNet(static_cast<int>(input.channels.size()), embedding);
+  impl_->net = TeacherNet(static_cast<int>(input.channels.size()), embedding, impl_->replicate_padding);
 }
 
 const InputOptions& Teacher::input() const { return impl_->input; }
@@ -201,6 +214,15 @@ double Teacher::TrainAttempt(const PairSet& pairs, const TrainOptions& options, 
   std::vector<size_t> order(pairs.size());
   std::iota(order.begin(), order.end(), size_t{0});
   const int64_t k = static_cast<int64_t>(in.channels.size());
+  // The Negative pairs of each recording (the key's part before its last
+  // '/'), and of the whole set, for same-recording cross Negatives.
+  std::map<std::string, std::vector<size_t>> negatives_of;
+  std::vector<size_t> all_negatives;
+  for (size_t i = 0; i < pairs.size(); ++i) {
+    if (pairs.labels[i] == 1) continue;
+    negatives_of[RecordingOfKey(pairs.keys[i])].push_back(i);
+    all_negatives.push_back(i);
+  }
   double last = 0;
   for (int epoch = 1; epoch <= options.epochs; ++epoch) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -223,8 +245,22 @@ double Teacher::TrainAttempt(const PairSet& pairs, const TrainOptions& options, 
       }
       torch::Tensor batch_images = images, batch_spectra = spectra;
       if (options.shift > 0 && epoch > options.unshifted_epochs) batch_images = ShiftImages(images, options.shift, &order_random);
-      if (options.cross_negatives && !positive.empty() && !negative.empty()) {
-        // Positive audio over a Negative image: a Negative pair.
+      if (options.cross_negatives && options.same_recording_negatives && !positive.empty() && !all_negatives.empty()) {
+        // Positive audio over a Negative image of its own recording.
+        std::vector<size_t> image_rows(positive.size());
+        for (size_t i = 0; i < positive.size(); ++i) {
+          const auto it = negatives_of.find(RecordingOfKey(pairs.keys[rows[static_cast<size_t>(positive[i])]]));
+          const std::vector<size_t>& from = it != negatives_of.end() ? it->second : all_negatives;
+          image_rows[i] = from[static_cast<size_t>(order_random.Int(0, static_cast<int>(from.size()) - 1))];
+        }
+        torch::Tensor cross = Rows(pairs.images, pairs.image_floats(), image_rows,
+                                   {static_cast<int64_t>(image_rows.size()), 3, in.image_height, in.image_width});
+        if (options.shift > 0 && epoch > options.unshifted_epochs) cross = ShiftImages(cross, options.shift, &order_random);
+        batch_images = torch::cat({batch_images, cross});
+        batch_spectra = torch::cat({spectra, spectra.index_select(0, torch::tensor(positive))});
+        label_values.resize(label_values.size() + positive.size(), 0.f);
+      } else if (options.cross_negatives && !positive.empty() && !negative.empty()) {
+        // Positive audio over a Negative image of the batch: a Negative pair.
         std::vector<int64_t> image_of(positive.size());
         for (size_t i = 0; i < positive.size(); ++i) {
           image_of[i] = negative[static_cast<size_t>(order_random.Int(0, static_cast<int>(negative.size()) - 1))];
@@ -274,7 +310,7 @@ double Teacher::Train(const PairSet& pairs, const TrainOptions& options,
       torch::manual_seed(options.seed);
     } else {
       torch::manual_seed(DeriveSeed(options.seed, 1000 + static_cast<uint64_t>(attempt)));
-      impl_->net = TeacherNet(static_cast<int>(k), impl_->embedding);
+      impl_->net = TeacherNet(static_cast<int>(k), impl_->embedding, impl_->replicate_padding);
     }
     const double loss = TrainAttempt(pairs, options, attempt, progress);
     impl_->attempt_losses.push_back(loss);
@@ -331,17 +367,28 @@ std::vector<cv::Mat> Teacher::Heatmaps(const PairSet& inputs, int threads) const
 }
 
 void Teacher::Save(const std::string& path, const std::string& metadata) const {
-  SaveModel(path, *impl_->net, "teacher", InputJson(impl_->input, {{"embedding", impl_->embedding}}), metadata);
+  SaveModel(path, *impl_->net, "teacher",
+            InputJson(impl_->input, {{"embedding", impl_->embedding}, {"image_padding", impl_->replicate_padding ? 1 : 0}}),
+            metadata);
   impl_->metadata = metadata;
 }
 
 Teacher Teacher::Load(const std::string& path) {
   ModelFile file = OpenModel(path, "teacher");
-  std::map<std::string, int> extra = {{"embedding", 0}};
-  const InputOptions in = ParseInputJson(file.input_json, path, &extra);
+  // "image_padding" (1 replicate, 0 zeros) is absent from files written
+  // before the padding was chosen: they were trained with zeros.
+  std::map<std::string, int> extra = {{"embedding", 0}, {"image_padding", 0}};
+  const InputOptions in = ParseInputJson(file.input_json, path, &extra, {"image_padding"});
   const int embedding = extra["embedding"];
   if (embedding < 1 || embedding > 1024) throw InputError(path, "avdet.input", "embedding out of range");
+  if (extra["image_padding"] != 0 && extra["image_padding"] != 1) {
+    throw InputError(path, "avdet.input", "image_padding: expected 0 (zeros) or 1 (replicate)");
+  }
   Teacher t(in, embedding, 0);
+  if (extra["image_padding"] == 0) {
+    t.impl_->replicate_padding = false;
+    t.impl_->net = TeacherNet(static_cast<int>(in.channels.size()), embedding, false);
+  }
   RestoreModel(file, *t.impl_->net, path);
   t.impl_->metadata = file.metadata;
   t.impl_->source = path;

@@ -37,6 +37,13 @@ struct TrainOptions {
   // the same batch, as one more Negative pair (docs/models.md: without
   // them eq. (2) is minimised by the audio alone).
   bool cross_negatives = true;
+  // The cross Negative's image drawn from the Negative pairs of the
+  // Positive's own recording (any Negative pair where it has none), instead
+  // of the batch's Negatives. With a static camera the two images differ in
+  // the vehicle alone, so the background of a scene cannot stand for its
+  // loud audio (docs/models.md, "Boxes that fit": a teacher that lit a
+  // scene's fixed trees whenever its audio was loud).
+  bool same_recording_negatives = true;
   // After the last epoch, move the heatmap's offset b so that P = 0.5, the
   // post-processing's clip, separates the training pairs' heatmap maxima
   // best (CalibrationShift): eq. (2) asks max P >= 0.5 of Positives and

@@ -5,7 +5,13 @@
 //     conv 3x3, 32, stride 2, pad 1, ReLU ->
 //     conv 3x3, 64, stride 2, pad 1, ReLU ->
 //     conv 3x3, C,  stride 2, pad 1          (no activation: an embedding)
-//     = C x ceil(H / 8) x ceil(W / 8) (150 x 50 input: 19 x 7 cells)
+//     = C x ceil(H / 8) x ceil(W / 8) (150 x 50 input: 19 x 7 cells);
+//     the padding repeats the edge pixels (replicate), so that no cell can
+//     tell it lies on the image's border: with zeros, a stride-2 layer pads
+//     the top row and the left column only, and the teacher learned to
+//     light the sky's cells over the top edge (and the top-left corner) from
+//     the audio alone, a position cue that no vehicle carries (docs/models.md,
+//     "Boxes that fit"). Model files written before this read with zeros.
 //   T_A (audio encoder): K x F x T stacked spectrograms ->
 //     conv 3x3, 32, stride 2, pad 1, ReLU ->
 //     conv 3x3, 64, stride 2, pad 1, ReLU ->
@@ -30,7 +36,8 @@
 namespace avdet::models {
 
 struct TeacherNetImpl : torch::nn::Module {
-  TeacherNetImpl(int audio_channels, int embedding);
+  // `replicate_padding`: the image encoder's padding (above); false: zeros.
+  TeacherNetImpl(int audio_channels, int embedding, bool replicate_padding = true);
 
   // Distances D: N x h x w, from images N x 3 x H x W and spectra
   // N x K x F x T.

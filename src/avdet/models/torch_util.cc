@@ -239,7 +239,8 @@ std::string InputJson(const InputOptions& in, const std::map<std::string, int>& 
   return JsonText(j);
 }
 
-InputOptions ParseInputJson(const std::string& text, const std::string& path, std::map<std::string, int>* extra) {
+InputOptions ParseInputJson(const std::string& text, const std::string& path, std::map<std::string, int>* extra,
+                            const std::set<std::string>& optional) {
   InputOptions in;
   try {
     const nlohmann::json j = nlohmann::json::parse(text);
@@ -250,7 +251,10 @@ InputOptions ParseInputJson(const std::string& text, const std::string& path, st
     in.spec_frames = j.at("spec_frames").get<int>();
     if (!j.at("snr_db").is_null()) in.snr_db = j.at("snr_db").get<double>();
     in.noise_seed = j.at("noise_seed").get<uint64_t>();
-    for (auto& [key, value] : *extra) value = j.at(key).get<int>();
+    for (auto& [key, value] : *extra) {
+      if (optional.count(key) && !j.contains(key)) continue;
+      value = j.at(key).get<int>();
+    }
   } catch (const nlohmann::json::exception& e) {
     throw InputError(path, kInputKey, std::string("malformed options: ") + e.what());
   }

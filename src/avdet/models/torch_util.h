@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -54,8 +55,11 @@ void RestoreModel(ModelFile& file, torch::nn::Module& module, const std::string&
 // The input options and named whole numbers (the architecture's) as the
 // JSON text of "avdet.input", and back: ParseInputJson fills each key of
 // *extra that the text holds and throws InputError naming `path` for a
-// malformed text, a missing key or options out of range.
+// malformed text, a missing key (but those of `optional`, which keep their
+// value in *extra: keys that files of an earlier version lack) or options
+// out of range.
 std::string InputJson(const InputOptions& input, const std::map<std::string, int>& extra);
-InputOptions ParseInputJson(const std::string& text, const std::string& path, std::map<std::string, int>* extra);
+InputOptions ParseInputJson(const std::string& text, const std::string& path, std::map<std::string, int>* extra,
+                            const std::set<std::string>& optional = {});
 
 }  // namespace avdet::models

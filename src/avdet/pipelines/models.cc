@@ -149,6 +149,11 @@ std::string StudentMetadata(const TrainStudentOptions& options, const models::Pa
   meta["channels"] = options.input.channels;
   meta["snr_db"] = options.input.snr_db ? nlohmann::json(*options.input.snr_db) : nlohmann::json(nullptr);
   meta["grid"] = {options.student.grid_rows, options.student.grid_cols};
+  meta["head"] = options.student.head == models::StudentHead::kFlat      ? "flat"
+                 : options.student.head == models::StudentHead::kSpatial ? "spatial"
+                 : options.student.input == models::StudentInput::kImage ? "spatial"
+                                                                         : "flat";
+  meta["calibration_shift"] = result.calibration_shift;
   meta["train"] = {{"epochs", options.train.epochs},
                    {"batch_size", options.train.batch_size},
                    {"learning_rate", options.train.learning_rate},
@@ -272,6 +277,7 @@ TrainStudentResult TrainStudent(const TrainStudentOptions& options,
   models::Student student(options.input, options.student, options.train.seed);
   result.frames = frames.size();
   result.loss = student.Train(frames, boxes, options.train, progress);
+  result.calibration_shift = student.calibration_shift();
   result.metadata = StudentMetadata(options, frames, result);
   student.Save(options.out, result.metadata);
   return result;

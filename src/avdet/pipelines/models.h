@@ -94,6 +94,7 @@ struct TrainStudentResult {
   size_t frames_with_boxes = 0;
   size_t boxes = 0;
   double loss = 0;
+  double calibration_shift = 0;  // subtracted from the objectness logits (models/student.h F1Threshold)
   std::string metadata;
 };
 
