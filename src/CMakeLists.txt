@@ -64,6 +64,7 @@ target_link_libraries(avdet PUBLIC nlohmann_json::nlohmann_json simdjson::simdjs
 # Audio, images and video: OpenCV and libsndfile, kept out of avdet::avdet so
 # that scoring never loads them.
 add_library(avdet_media
+  avdet/audio/gcc_phat.cc
   avdet/audio/heuristic.cc
   avdet/audio/noise.cc
   avdet/audio/snr_sweep.cc

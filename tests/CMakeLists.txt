@@ -136,6 +136,7 @@ avdet_add_test(synth_test LABEL end-to-end SOURCES
 target_link_libraries(synth_test PRIVATE avdet::media)
 avdet_add_test(audio_test LABEL end-to-end SOURCES
   audio/audio_test.cc
+  audio/gcc_phat_test.cc
   audio/spectrogram_test.cc
   audio/srp_phat_test.cc)
 target_link_libraries(audio_test PRIVATE avdet::media)
@@ -165,6 +166,7 @@ endif()
 if(AVDET_MODELS)
   # OpenBLAS's own threads off, as the program sets them (cli/main.cc).
   avdet_add_test(models_unit_test LABEL unit NO_PCH ENV OPENBLAS_NUM_THREADS=1 SOURCES
+    models/pairs_test.cc
     models/student_test.cc
     models/teacher_test.cc)
   avdet_add_test(models_test LABEL end-to-end DATASET NO_PCH ENV OPENBLAS_NUM_THREADS=1

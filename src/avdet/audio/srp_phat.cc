@@ -8,6 +8,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "avdet/audio/gcc_phat.h"
 #include "avdet/core/error.h"
 
 namespace avdet {
@@ -52,32 +53,16 @@ SteeredPower SrpPhat(const std::vector<float>& interleaved, int sample_rate, con
       }
     }
   }
-  const int k_lo = std::max(1, static_cast<int>(std::ceil(options.min_hz * n / sample_rate)));
-  const int k_hi = std::min(n / 2 - 1, static_cast<int>(std::floor(options.max_hz * n / sample_rate)));
-  if (k_hi < k_lo) throw std::invalid_argument("srp-phat: no DFT bin lies in the band at this sample rate");
-  const int bins = k_hi - k_lo + 1;
+  const BandBins band = BandBinsOf(n, options.min_hz, options.max_hz, sample_rate);
+  if (band.count() == 0) throw std::invalid_argument("srp-phat: no DFT bin lies in the band at this sample rate");
+  const int k_lo = band.lo;
+  const int bins = band.count();
 
   // Spectra of every frame of every channel, bins k_lo..k_hi.
-  const int64_t length = static_cast<int64_t>(interleaved.size() / c);
-  const int hop = n / 2;
-  const int64_t frames = length <= n ? 1 : 1 + (length - n) / hop;
-  std::vector<float> window(static_cast<size_t>(n));
-  for (int i = 0; i < n; ++i) window[static_cast<size_t>(i)] = static_cast<float>(0.5 - 0.5 * std::cos(2 * std::numbers::pi * i / n));
-  std::vector<std::complex<double>> spectra(c * static_cast<size_t>(frames) * static_cast<size_t>(bins));
-  cv::Mat frame(1, n, CV_32F), spectrum;
-  for (size_t m = 0; m < c; ++m) {
-    for (int64_t f = 0; f < frames; ++f) {
-      float* x = frame.ptr<float>(0);
-      for (int i = 0; i < n; ++i) {
-        const int64_t s = f * hop + i;
-        x[i] = s < length ? interleaved[static_cast<size_t>(s) * c + m] * window[static_cast<size_t>(i)] : 0.f;
-      }
-      cv::dft(frame, spectrum, cv::DFT_COMPLEX_OUTPUT);
-      const cv::Vec2f* X = spectrum.ptr<cv::Vec2f>(0);
-      std::complex<double>* out = &spectra[(m * static_cast<size_t>(frames) + static_cast<size_t>(f)) * static_cast<size_t>(bins)];
-      for (int k = 0; k < bins; ++k) out[k] = {X[k_lo + k][0], X[k_lo + k][1]};
-    }
-  }
+  std::vector<size_t> all(c);
+  for (size_t m = 0; m < c; ++m) all[m] = m;
+  const BandSpectra spectra = FrameSpectra(interleaved, c, all, n, band);
+  const int64_t frames = spectra.frames;
 
   // The phase-transformed correlation of every pair at lags of
   // 1 / (rate * interpolation) s, q = -reach..reach, as the inverse DFT of
@@ -109,18 +94,9 @@ SteeredPower SrpPhat(const std::vector<float>& interleaved, int sample_rate, con
   };
   std::vector<PairCorrelation> pairs;
   std::vector<std::complex<double>> weighted(static_cast<size_t>(bins));
-  const size_t per_channel = static_cast<size_t>(frames) * static_cast<size_t>(bins);
   for (size_t i = 0; i < c; ++i) {
     for (size_t j = i + 1; j < c; ++j) {
-      for (int k = 0; k < bins; ++k) {
-        std::complex<double> sum = 0;
-        for (int64_t f = 0; f < frames; ++f) {
-          const size_t at = static_cast<size_t>(f) * static_cast<size_t>(bins) + static_cast<size_t>(k);
-          sum += spectra[i * per_channel + at] * std::conj(spectra[j * per_channel + at]);
-        }
-        const double magnitude = std::abs(sum);
-        weighted[static_cast<size_t>(k)] = magnitude > 0 ? sum / magnitude : std::complex<double>(0);
-      }
+      PhatCrossSpectrum(spectra, i, j, 0, frames, weighted.data());
       PairCorrelation p{i, j, std::vector<double>(static_cast<size_t>(lags))};
       for (int q = 0; q < lags; ++q) {
         const std::complex<double>* w = &twiddle[static_cast<size_t>(q) * static_cast<size_t>(bins)];
