@@ -121,6 +121,7 @@ struct TrainStudentArgs {
   TrainStudentOptions options;
   InputArgs input;
   std::string reads = "audio";
+  std::string features = "spectrogram";
   bool quiet = false;
 };
 
@@ -129,6 +130,7 @@ void RunTrainStudentCommand(const TrainStudentArgs& args) {
   ResolveChannels(args.input.channels, args.input.microphones, &options.input);
   options.input.snr_db = args.input.snr;
   options.student.input = args.reads == "image" ? models::StudentInput::kImage : models::StudentInput::kAudio;
+  options.input.audio_features = *ValueOf(models::kAudioFeatureNames, args.features);
   options.times.unit = *TimestampUnitFromName(args.input.timestamp_unit);
   const TrainStudentResult r = TrainStudent(options, EpochLines(args.quiet));
   std::printf("wrote %s: a student trained on %zu frames (%zu with teacher boxes, %zu boxes), final loss %.4f\n",
@@ -230,6 +232,17 @@ void AddModelCommands(CLI::App& app) {
         ->check(CLI::IsMember({"audio", "image"}))
         ->capture_default_str();
     AddInputOptions(cmd, &o.input, &args->input);
+    std::vector<std::string> features;
+    for (const std::string_view name : NamesOf(models::kAudioFeatureNames)) features.emplace_back(name);
+    cmd->add_option("--audio-features", args->features,
+                    "what the audio input holds: spectrogram (the stacked spectrograms) or gcc-phat (the "
+                    "spectrograms and the GCC-PHAT map of every microphone pair: the inter-channel delays)")
+        ->check(CLI::IsMember(features))
+        ->capture_default_str();
+    cmd->add_option("--gcc-max-delay", o.input.gcc_max_delay_ms,
+                    "the GCC-PHAT maps' lags span +-this many ms (the synthetic array: 0.26 ms across)")
+        ->check(FiniteIn(1e-6, 100))
+        ->capture_default_str();
     AddTrainOptions(cmd, &o.train);
     cmd->add_option("--grid-rows", o.student.grid_rows, "cells over the image's height")->capture_default_str();
     cmd->add_option("--grid-cols", o.student.grid_cols, "cells over its width")->capture_default_str();

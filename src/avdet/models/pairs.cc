@@ -9,6 +9,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "avdet/audio/gcc_phat.h"
 #include "avdet/audio/noise.h"
 #include "avdet/audio/snippets.h"
 #include "avdet/baselines/frame_source.h"
@@ -135,21 +136,33 @@ std::optional<NoiseSpec> RecordingNoise(const RecordingInput& rec, size_t rec_in
   return noise;
 }
 
-// Appends the spectra of `frames[selected[j]]` (in order) of one recording:
-// the published snippets, or with `noise` computed from the noisy recording.
+// Appends the audio inputs of `frames[selected[j]]` (in order) of one
+// recording: the spectrograms (the published snippets, or with `noise` or
+// spectra_from_audio computed from the recording) and with GCC-PHAT the
+// pairs' maps, computed from the recording.
 void AppendSpectra(const RecordingInput& rec, const std::optional<NoiseSpec>& noise, const std::vector<Frame>& frames,
                    const std::vector<double>& times, const std::vector<size_t>& selected, const InputOptions& in,
                    std::vector<float>* out) {
   const SpectrogramOptions sopt;
-  if (!noise && !in.spectra_from_audio) {
+  const size_t plane = static_cast<size_t>(in.spec_bins) * in.spec_frames;
+  const size_t spec_planes = in.channels.size();
+  const size_t per = in.audio_channels() * plane;
+  const bool gcc = in.audio_features == AudioFeatures::kGccPhat;
+  const bool spectra_from_audio = noise || in.spectra_from_audio;
+  const size_t at = out->size();
+  out->resize(at + selected.size() * per);
+  std::vector<float> one;
+  if (!spectra_from_audio) {
     const fs::path eval = fs::path(rec.frames_dir).parent_path();
-    for (const size_t i : selected) {
+    for (size_t j = 0; j < selected.size(); ++j) {
+      one.clear();
       for (const int k : in.channels) {
-        const fs::path png = eval / SnippetFolderName("spec", k, sopt.window_s) / (frames[i].stem + ".png");
-        AppendSpectrogram(ReadSnippetPng(png.string()), in, out);
+        const fs::path png = eval / SnippetFolderName("spec", k, sopt.window_s) / (frames[selected[j]].stem + ".png");
+        AppendSpectrogram(ReadSnippetPng(png.string()), in, &one);
       }
+      std::copy(one.begin(), one.end(), out->begin() + static_cast<std::ptrdiff_t>(at + j * per));
     }
-    return;
+    if (!gcc) return;
   }
   AudioReader reader(rec.audio_path);
   for (const int k : in.channels) {
@@ -167,17 +180,23 @@ void AppendSpectra(const RecordingInput& rec, const std::optional<NoiseSpec>& no
   const size_t c = static_cast<size_t>(reader.channels());
   const int64_t n = SnippetFrames(sopt, reader.sample_rate());
   CheckSnippetTimes(reader, centres, n, &stems);  // as the heuristic: no snippet of zeros
-  const size_t per = in.channels.size() * static_cast<size_t>(in.spec_bins) * in.spec_frames;
-  const size_t at = out->size();
-  out->resize(at + selected.size() * per);
-  std::vector<float> mono(static_cast<size_t>(n)), one;
+  const GccPhatOptions gopt = GccOptionsOf(in);
+  const int rate = reader.sample_rate();
+  std::vector<float> mono(static_cast<size_t>(n));
   ForEachSnippet(reader, centres, n, noise ? &*noise : nullptr, [&](size_t j, const std::vector<float>& snippet) {
-    one.clear();
-    for (const int k : in.channels) {
-      for (int64_t s = 0; s < n; ++s) mono[static_cast<size_t>(s)] = snippet[static_cast<size_t>(s) * c + static_cast<size_t>(k)];
-      AppendSpectrogram(SpectrogramImage(mono, sopt), in, &one);
+    const auto to = out->begin() + static_cast<std::ptrdiff_t>(at + j * per);
+    if (spectra_from_audio) {
+      one.clear();
+      for (const int k : in.channels) {
+        for (int64_t s = 0; s < n; ++s) mono[static_cast<size_t>(s)] = snippet[static_cast<size_t>(s) * c + static_cast<size_t>(k)];
+        AppendSpectrogram(SpectrogramImage(mono, sopt), in, &one);
+      }
+      std::copy(one.begin(), one.end(), to);
     }
-    std::copy(one.begin(), one.end(), out->begin() + static_cast<std::ptrdiff_t>(at + j * per));
+    if (gcc) {
+      const std::vector<float> maps = GccPhatMaps(snippet, static_cast<int>(c), in.channels, rate, gopt);
+      std::copy(maps.begin(), maps.end(), to + static_cast<std::ptrdiff_t>(spec_planes * plane));
+    }
   });
 }
 
@@ -203,7 +222,26 @@ bool InputOptions::IsValid(std::string* error) const {
     return Invalid(error, "snr: expected " + std::to_string(static_cast<int>(kMinSnrDb)) + " to " +
                               std::to_string(static_cast<int>(kMaxSnrDb)) + " dB");
   }
+  if (NameOf(kAudioFeatureNames, audio_features).empty()) return Invalid(error, "audio features: unknown value");
+  if (audio_features == AudioFeatures::kGccPhat && channels.size() < 2) {
+    return Invalid(error, "audio features gcc-phat: expected at least 2 microphones (its maps are of microphone pairs)");
+  }
+  if (!(gcc_max_delay_ms > 0 && gcc_max_delay_ms <= 100)) return Invalid(error, "gcc max delay: expected (0, 100] ms");
   return true;
+}
+
+size_t InputOptions::audio_channels() const {
+  const size_t k = channels.size();
+  return audio_features == AudioFeatures::kGccPhat && k > 0 ? k + k * (k - 1) / 2 : k;
+}
+
+GccPhatOptions GccOptionsOf(const InputOptions& input) {
+  GccPhatOptions g;
+  g.fft_size = SpectrogramOptions{}.fft_size;
+  g.max_delay_s = input.gcc_max_delay_ms / 1000;
+  g.lags = input.spec_bins;
+  g.frames = input.spec_frames;
+  return g;
 }
 
 bool PairSetOptions::IsValid(std::string* error) const {
@@ -222,6 +260,9 @@ PairSet SelectChannels(const PairSet& set, const std::vector<int>& channels) {
     }
     from.push_back(static_cast<size_t>(it - set.input.channels.begin()));
   }
+  if (set.input.audio_features == AudioFeatures::kGccPhat && channels.size() < 2) {
+    throw std::invalid_argument("a set with GCC-PHAT maps keeps at least 2 microphones (its maps are of pairs)");
+  }
   PairSet out;
   out.input = set.input;
   out.input.channels = channels;
@@ -233,13 +274,32 @@ PairSet SelectChannels(const PairSet& set, const std::vector<int>& channels) {
   out.recordings = set.recordings;
   if (set.spectra.empty()) return out;
   const size_t plane = static_cast<size_t>(set.input.spec_bins) * set.input.spec_frames;
-  const size_t per_in = set.input.channels.size() * plane;
-  out.spectra.assign(set.size() * channels.size() * plane, 0.0f);
+  const size_t per_in = set.audio_channels() * plane;
+  const size_t per_out = out.audio_channels() * plane;
+  const size_t k_in = set.input.channels.size(), k_out = channels.size();
+  const int lags = set.input.spec_bins, columns = set.input.spec_frames;
+  out.spectra.assign(set.size() * per_out, 0.0f);
   for (size_t i = 0; i < set.size(); ++i) {
+    const auto src = set.spectra.begin() + static_cast<std::ptrdiff_t>(i * per_in);
+    const auto dst = out.spectra.begin() + static_cast<std::ptrdiff_t>(i * per_out);
     for (size_t c = 0; c < from.size(); ++c) {
-      const auto src = set.spectra.begin() + static_cast<std::ptrdiff_t>(i * per_in + from[c] * plane);
-      std::copy(src, src + static_cast<std::ptrdiff_t>(plane),
-                out.spectra.begin() + static_cast<std::ptrdiff_t>((i * channels.size() + c) * plane));
+      std::copy(src + static_cast<std::ptrdiff_t>(from[c] * plane), src + static_cast<std::ptrdiff_t>((from[c] + 1) * plane),
+                dst + static_cast<std::ptrdiff_t>(c * plane));
+    }
+    if (set.input.audio_features != AudioFeatures::kGccPhat) continue;
+    for (size_t a = 0; a < k_out; ++a) {
+      for (size_t b = a + 1; b < k_out; ++b) {
+        const bool reversed = from[a] > from[b];
+        const size_t p_in = GccPairIndex(std::min(from[a], from[b]), std::max(from[a], from[b]), k_in);
+        const auto map_in = src + static_cast<std::ptrdiff_t>((k_in + p_in) * plane);
+        const auto map_out = dst + static_cast<std::ptrdiff_t>((k_out + GccPairIndex(a, b, k_out)) * plane);
+        for (int r = 0; r < lags; ++r) {
+          const int from_row = reversed ? lags - 1 - r : r;
+          std::copy(map_in + static_cast<std::ptrdiff_t>(from_row) * columns,
+                    map_in + static_cast<std::ptrdiff_t>(from_row + 1) * columns,
+                    map_out + static_cast<std::ptrdiff_t>(r) * columns);
+        }
+      }
     }
   }
   return out;

@@ -24,7 +24,13 @@
 //     seeded per recording), and the heuristic labels too are measured on
 //     the noisy audio (Sec. V-D). With `spectra_from_audio` (and no SNR)
 //     they are computed from <scene>.wav without noise: the values of the
-//     snippets `avdet spectrograms` writes, without writing them.
+//     snippets `avdet spectrograms` writes, without writing them;
+//   - with audio_features kGccPhat, after those K planes the GCC-PHAT maps
+//     of every pair i < j of the chosen microphones (audio/gcc_phat.h: P =
+//     K (K - 1) / 2 maps of spec_bins lags over [-gcc_max_delay_ms,
+//     +gcc_max_delay_ms] x spec_frames columns, in [0, 1]), always computed
+//     from <scene>.wav (with the SNR's noise when snr_db is set), whatever
+//     spectra_from_audio says.
 #pragma once
 
 #include <cstdint>
@@ -32,9 +38,11 @@
 #include <string>
 #include <vector>
 
+#include "avdet/audio/gcc_phat.h"
 #include "avdet/audio/heuristic.h"
 #include "avdet/audio/spectrogram.h"
 #include "avdet/audio/volume.h"
+#include "avdet/core/enum_names.h"
 #include "avdet/io/image_sequence.h"
 
 namespace avdet::models {
@@ -47,6 +55,12 @@ inline constexpr int kMaxModelSide = 2048;
 // input sizes that need more are refused before the memory is taken.
 inline constexpr size_t kMaxPairFloats = size_t{1} << 30;
 
+// What the audio input holds: the stacked spectrograms, or the
+// spectrograms followed by the GCC-PHAT map of every microphone pair.
+enum class AudioFeatures { kSpectrogram, kGccPhat };
+inline constexpr EnumName<AudioFeatures> kAudioFeatureNames[] = {{AudioFeatures::kSpectrogram, "spectrogram"},
+                                                                 {AudioFeatures::kGccPhat, "gcc-phat"}};
+
 // How inputs are built: shared by the teacher and the student.
 struct InputOptions {
   std::vector<int> channels = {0, 1, 2, 3, 4, 5};  // microphones (0-based), 1..16 of them, distinct
@@ -57,9 +71,16 @@ struct InputOptions {
   std::optional<double> snr_db;  // white noise at this SNR; none: the published snippets
   bool spectra_from_audio = false;  // compute the snippets from the recording (implied by snr_db)
   uint64_t noise_seed = 0;       // of the noise (per recording r: DeriveSeed(noise_seed, r))
+  AudioFeatures audio_features = AudioFeatures::kSpectrogram;  // kGccPhat: at least 2 microphones
+  double gcc_max_delay_ms = 0.4;  // the GCC maps' lag range, (0, 100] ms
 
   bool IsValid(std::string* error) const;
+  // The audio planes per input: K, or with kGccPhat K + K (K - 1) / 2.
+  size_t audio_channels() const;
 };
+
+// The GCC-PHAT options of an input's maps (spec_bins lags, spec_frames columns).
+GccPhatOptions GccOptionsOf(const InputOptions& input);
 
 // Which frames a training set holds.
 struct PairSetOptions {
@@ -81,16 +102,15 @@ struct PairSet {
   InputOptions input;
   std::vector<std::string> keys;  // "<scene>/<stem>"
   std::vector<float> images;      // keys.size() x 3 x image_height x image_width
-  std::vector<float> spectra;     // keys.size() x channels x spec_bins x spec_frames
+  std::vector<float> spectra;     // keys.size() x audio_channels() x spec_bins x spec_frames
   std::vector<int> labels;        // 1 Positive, 0 Negative (labelled training sets only)
   std::vector<int> widths, heights;  // each image's own size in pixels
   std::vector<std::string> recordings;  // the recordings read
 
   size_t size() const { return keys.size(); }
   size_t image_floats() const { return 3 * static_cast<size_t>(input.image_width) * input.image_height; }
-  size_t spec_floats() const {
-    return input.channels.size() * static_cast<size_t>(input.spec_bins) * input.spec_frames;
-  }
+  size_t audio_channels() const { return input.audio_channels(); }
+  size_t spec_floats() const { return audio_channels() * static_cast<size_t>(input.spec_bins) * input.spec_frames; }
   int positives() const;
 };
 
@@ -107,7 +127,9 @@ PairSet LoadTestInputs(const std::string& dataset, const InputOptions& input, co
                        const std::vector<std::string>& only = {});
 
 // `set` with only the spectrogram channels of `channels` (each one of
-// set.input.channels), in that order; keys, images and labels kept.
+// set.input.channels), in that order, and with GCC-PHAT maps the maps of
+// their pairs (a pair whose order is reversed has its lag rows reversed:
+// R_ji(tau) = R_ij(-tau)); keys, images and labels kept.
 // Throws std::invalid_argument when a channel is not in the set.
 PairSet SelectChannels(const PairSet& set, const std::vector<int>& channels);
 

@@ -76,7 +76,7 @@ struct Student::Impl {
   std::string source;  // the model file it was loaded from ("" when trained here)
 
   int in_channels() const {
-    return options.input == StudentInput::kImage ? 3 : static_cast<int>(input.channels.size());
+    return options.input == StudentInput::kImage ? 3 : static_cast<int>(input.audio_channels());
   }
   // The network's inputs for `rows` of `set`.
   torch::Tensor Inputs(const PairSet& set, const std::vector<size_t>& rows) const {
@@ -85,13 +85,14 @@ struct Student::Impl {
       return Rows(set.images, set.image_floats(), rows, {n, 3, input.image_height, input.image_width});
     }
     return Rows(set.spectra, set.spec_floats(), rows,
-                {n, static_cast<int64_t>(input.channels.size()), input.spec_bins, input.spec_frames});
+                {n, static_cast<int64_t>(input.audio_channels()), input.spec_bins, input.spec_frames});
   }
   void CheckSet(const PairSet& set) const {
     const bool image = options.input == StudentInput::kImage;
     if (set.input.channels != input.channels || set.input.image_width != input.image_width ||
         set.input.image_height != input.image_height || set.input.spec_bins != input.spec_bins ||
-        set.input.spec_frames != input.spec_frames) {
+        set.input.spec_frames != input.spec_frames || set.input.audio_features != input.audio_features ||
+        set.input.gcc_max_delay_ms != input.gcc_max_delay_ms) {
       throw std::invalid_argument("the frames were built for other inputs than the student's");
     }
     if ((image ? set.images.size() : set.spectra.size()) != set.size() * (image ? set.image_floats() : set.spec_floats())) {

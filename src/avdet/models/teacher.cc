@@ -175,6 +175,7 @@ Teacher& Teacher::operator=(Teacher&&) noexcept = default;
 Teacher::Teacher(const InputOptions& input, int embedding, uint64_t seed) : impl_(std::make_unique<Impl>()) {
   if (std::string error; !input.IsValid(&error)) throw std::invalid_argument(error);
   if (embedding < 1 || embedding > 1024) throw std::invalid_argument("embedding: expected 1 to 1024");
+  if (input.audio_features != AudioFeatures::kSpectrogram) throw std::invalid_argument(kTeacherReadsSpectrograms);
   impl_->input = input;
   impl_->embedding = embedding;
   torch::manual_seed(seed);
@@ -341,6 +342,7 @@ Teacher Teacher::Load(const std::string& path) {
   const InputOptions in = ParseInputJson(file.input_json, path, &extra);
   const int embedding = extra["embedding"];
   if (embedding < 1 || embedding > 1024) throw InputError(path, "avdet.input", "embedding out of range");
+  if (in.audio_features != AudioFeatures::kSpectrogram) throw InputError(path, "avdet.input", kTeacherReadsSpectrograms);
   Teacher t(in, embedding, 0);
   RestoreModel(file, *t.impl_->net, path);
   t.impl_->metadata = file.metadata;

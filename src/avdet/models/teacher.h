@@ -27,6 +27,12 @@
 
 namespace avdet::models {
 
+// Why a teacher refuses a GCC-PHAT input: its audio encoder reads the
+// stacked spectrograms only (the paper's AV-Det).
+inline constexpr const char* kTeacherReadsSpectrograms =
+    "audio features gcc-phat: the teacher reads spectrograms only (the GCC-PHAT input is the student's, "
+    "`avdet train student --audio-features gcc-phat`)";
+
 struct TrainOptions {
   int epochs = 40;             // passes over the pairs, 1..10000
   int batch_size = 16;         // pairs per step (before the cross Negatives), 1..4096

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <iterator>
+#include <optional>
 #include <sstream>
 
 #include "avdet/core/error.h"
@@ -235,6 +236,8 @@ std::string InputJson(const InputOptions& in, const std::map<std::string, int>& 
   j["spec_frames"] = in.spec_frames;
   j["snr_db"] = in.snr_db ? nlohmann::json(*in.snr_db) : nlohmann::json(nullptr);
   j["noise_seed"] = in.noise_seed;
+  j["audio_features"] = std::string(NameOf(models::kAudioFeatureNames, in.audio_features));
+  j["gcc_max_delay_ms"] = in.gcc_max_delay_ms;
   for (const auto& [key, value] : extra) j[key] = value;
   return JsonText(j);
 }
@@ -250,6 +253,17 @@ InputOptions ParseInputJson(const std::string& text, const std::string& path, st
     in.spec_frames = j.at("spec_frames").get<int>();
     if (!j.at("snr_db").is_null()) in.snr_db = j.at("snr_db").get<double>();
     in.noise_seed = j.at("noise_seed").get<uint64_t>();
+    // A file written before the GCC-PHAT input holds spectrograms.
+    if (j.contains("audio_features")) {
+      const std::string name = j.at("audio_features").get<std::string>();
+      const std::optional<AudioFeatures> features = ValueOf(kAudioFeatureNames, name);
+      if (!features) {
+        throw InputError(path, std::string(kInputKey) + ".audio_features",
+                         "unknown audio features \"" + name + "\" (expected spectrogram or gcc-phat)");
+      }
+      in.audio_features = *features;
+    }
+    if (j.contains("gcc_max_delay_ms")) in.gcc_max_delay_ms = j.at("gcc_max_delay_ms").get<double>();
     for (auto& [key, value] : *extra) value = j.at(key).get<int>();
   } catch (const nlohmann::json::exception& e) {
     throw InputError(path, kInputKey, std::string("malformed options: ") + e.what());

@@ -147,6 +147,7 @@ std::string StudentMetadata(const TrainStudentOptions& options, const models::Pa
   meta["frames_with_boxes"] = result.frames_with_boxes;
   meta["boxes"] = result.boxes;
   meta["channels"] = options.input.channels;
+  meta["audio_features"] = std::string(NameOf(models::kAudioFeatureNames, options.input.audio_features));
   meta["snr_db"] = options.input.snr_db ? nlohmann::json(*options.input.snr_db) : nlohmann::json(nullptr);
   meta["grid"] = {options.student.grid_rows, options.student.grid_cols};
   meta["train"] = {{"epochs", options.train.epochs},
@@ -161,6 +162,9 @@ std::string StudentMetadata(const TrainStudentOptions& options, const models::Pa
 bool TrainTeacherOptions::IsValid(std::string* error) const {
   if (out.empty()) return Invalid(error, "a model file to write is required (--out)");
   if (embedding < 1 || embedding > 1024) return Invalid(error, "embedding: expected 1 to 1024");
+  if (pairs.input.audio_features != models::AudioFeatures::kSpectrogram) {
+    return Invalid(error, models::kTeacherReadsSpectrograms);
+  }
   return pairs.IsValid(error) && train.IsValid(error);
 }
 
@@ -237,6 +241,9 @@ bool TrainStudentOptions::IsValid(std::string* error) const {
   if (dataset.empty()) return Invalid(error, "a dataset is required (--dataset)");
   if (teacher_boxes.empty()) return Invalid(error, "the teacher's boxes on the training frames are required (--teacher-boxes)");
   if (out.empty()) return Invalid(error, "a model file to write is required (--out)");
+  if (student.input == models::StudentInput::kImage && input.audio_features != models::AudioFeatures::kSpectrogram) {
+    return Invalid(error, "audio features gcc-phat: the image student reads no audio (--input image)");
+  }
   return input.IsValid(error) && student.IsValid(error) && train.IsValid(error) && times.IsValid(error);
 }
 

@@ -315,7 +315,10 @@ ReproduceResult RunReproduce(const ReproduceOptions& options, const std::functio
   // With several seeds, the other seeds' outputs of the row too.
   const auto model_row = [&](const char* name, const char* group, bool teachers) {
     ManifestRow row;
-    row.name = row.published = name;
+    row.name = name;
+    // The rows beyond the paper have no published figure (as SRP-PHAT's).
+    const auto same = [&](const char* n) { return std::string(n) == name; };
+    if (std::none_of(std::begin(kGccStudentRows), std::end(kGccStudentRows), same)) row.published = name;
     row.group = group;
     const auto files_of = [&](const ModelStageResult::SeedFiles& f) { return teachers ? f.teachers : f.students; };
     for (const auto& [row_name, file] : teachers ? trained.teachers : trained.students) {
@@ -377,7 +380,8 @@ ReproduceResult RunReproduce(const ReproduceOptions& options, const std::functio
     students.rows.push_back(row);
   }
   TablesJobOptions t2 = t;
-  t2.table.pairs = {{"Student 6-channel", "Student 1-channel"}};
+  t2.table.pairs = {{"Student 6-channel", "Student 1-channel"},
+                    {"Student 6-channel (GCC-PHAT)", "Student 6-channel"}};
   OutputFolder students_folder((out / "table2").string(), "reproduce");
   result.students = WriteTableFiles(students, t2, students_folder.work());
   students_folder.Commit();

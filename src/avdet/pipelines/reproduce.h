@@ -40,9 +40,19 @@ namespace avdet {
 inline constexpr const char* kAvDetRows[] = {"AV-Det 6-channel Oracle", "AV-Det 1-channel", "AV-Det 2-channel",
                                              "AV-Det 4-channel", "AV-Det 6-channel"};
 
-// Table II's student rows, in order.
-inline constexpr const char* kStudentRows[] = {"Student 1-channel", "Student 2-channel", "Student 4-channel",
-                                               "Student 6-channel", "Student RGB Image"};
+// Table II's student rows, in order: the paper's spectrogram students, the
+// students on spectrograms and GCC-PHAT maps (beyond the paper:
+// kGccStudentRows, no published figure; docs/models.md), the RGB student.
+inline constexpr const char* kStudentRows[] = {"Student 1-channel",
+                                               "Student 2-channel",
+                                               "Student 4-channel",
+                                               "Student 6-channel",
+                                               "Student 2-channel (GCC-PHAT)",
+                                               "Student 4-channel (GCC-PHAT)",
+                                               "Student 6-channel (GCC-PHAT)",
+                                               "Student RGB Image"};
+inline constexpr const char* kGccStudentRows[] = {"Student 2-channel (GCC-PHAT)", "Student 4-channel (GCC-PHAT)",
+                                                  "Student 6-channel (GCC-PHAT)"};
 // Table II's classical audio-only row, after the students (beyond the
 // paper: no published figure): the srp-phat baseline (docs/baselines.md).
 inline constexpr const char* kSrpPhatRow = "SRP-PHAT (audio only)";

@@ -112,6 +112,9 @@ const std::pair<const char*, const char*> kStudentIds[] = {{"Student 1-channel",
                                                            {"Student 2-channel", "student-2ch"},
                                                            {"Student 4-channel", "student-4ch"},
                                                            {"Student 6-channel", "student-6ch"},
+                                                           {"Student 2-channel (GCC-PHAT)", "student-2ch-gcc"},
+                                                           {"Student 4-channel (GCC-PHAT)", "student-4ch-gcc"},
+                                                           {"Student 6-channel (GCC-PHAT)", "student-6ch-gcc"},
                                                            {"Student RGB Image", "student-rgb"}};
 
 // The models of seeds[i] end in "-seed<S>", those of the first seed in nothing.
@@ -168,6 +171,16 @@ ModelStageResult RunReproduceModels(const ModelStageRequest& request,
   // The Oracle's pairs are every training frame: the students' frames too.
   Shared<models::PairSet> frames([&] { return models::LoadTrainingPairs(pairs_options(all, true)); });
   Shared<models::PairSet> test([&] { return models::LoadTestInputs(request.dataset, all); });
+  // The GCC-PHAT students' frames and test inputs: the spectrograms and
+  // the maps of every pair of the six microphones (fewer: SelectChannels).
+  models::InputOptions all_gcc = all;
+  all_gcc.audio_features = models::AudioFeatures::kGccPhat;
+  Shared<models::PairSet> gcc_frames([&] {
+    models::PairSetOptions o = pairs_options(all_gcc, true);
+    o.with_images = false;  // the audio students read no image (its size alone)
+    return models::LoadTrainingPairs(o);
+  });
+  Shared<models::PairSet> gcc_test([&] { return models::LoadTestInputs(request.dataset, all_gcc); });
 
   models::TrainOptions teacher_train;  // the defaults, one thread
   teacher_train.threads = 1;
@@ -251,6 +264,17 @@ ModelStageResult RunReproduceModels(const ModelStageRequest& request,
                         models::StudentInput::kImage, request.epochs.image_student);
         });
       }
+      // The GCC-PHAT students, trained as the spectrogram students are.
+      for (const int k : counts) {
+        if (k < 2) continue;  // a map needs a pair
+        jobs.push_back([&, targets, k, seed, suffix, targets_file] {
+          const std::vector<int> channels = models::ChannelsForCount(k);
+          train_student("student-" + ChannelsId(k) + "-gcc" + suffix, seed, *targets, targets_file,
+                        models::SelectChannels(gcc_frames.Get(), channels),
+                        models::SelectChannels(gcc_test.Get(), channels), models::StudentInput::kAudio,
+                        request.quick ? request.epochs.quick_student : request.epochs.student);
+        });
+      }
       for (const int k : counts) {
         jobs.push_back([&, targets, k, seed, suffix, targets_file] {
           const std::vector<int> channels = models::ChannelsForCount(k);
@@ -283,6 +307,10 @@ ModelStageResult RunReproduceModels(const ModelStageRequest& request,
       queue.Push([&] {
         (void)frames.Get();
         (void)test.Get();
+      });
+      queue.Push([&] {
+        (void)gcc_frames.Get();
+        (void)gcc_test.Get();
       });
     }
     if (!request.quick) {
