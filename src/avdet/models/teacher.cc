@@ -188,6 +188,7 @@ Teacher& Teacher::operator=(Teacher&&) noexcept = default;
 Teacher::Teacher(const InputOptions& input, int embedding, uint64_t seed) : impl_(std::make_unique<Impl>()) {
   if (std::string error; !input.IsValid(&error)) throw std::invalid_argument(error);
   if (embedding < 1 || embedding > 1024) throw std::invalid_argument("embedding: expected 1 to 1024");
+  if (input.audio_features != AudioFeatures::kSpectrogram) throw std::invalid_argument(kTeacherReadsSpectrograms);
   impl_->input = input;
   impl_->embedding = embedding;
   torch::manual_seed(seed);
@@ -384,6 +385,7 @@ Teacher Teacher::Load(const std::string& path) {
   if (extra["image_padding"] != 0 && extra["image_padding"] != 1) {
     throw InputError(path, "avdet.input", "image_padding: expected 0 (zeros) or 1 (replicate)");
   }
+  if (in.audio_features != AudioFeatures::kSpectrogram) throw InputError(path, "avdet.input", kTeacherReadsSpectrograms);
   Teacher t(in, embedding, 0);
   if (extra["image_padding"] == 0) {
     t.impl_->replicate_padding = false;
