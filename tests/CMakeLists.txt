@@ -170,7 +170,7 @@ if(AVDET_MODELS)
     models/student_test.cc
     models/teacher_test.cc)
   avdet_add_test(models_test LABEL end-to-end DATASET NO_PCH ENV OPENBLAS_NUM_THREADS=1
-                 SLOW "TeacherJobs.AHandheldCameraStillLightsTheMovingVehicles" SOURCES
+                 SLOW "TeacherJobs.AHandheldCameraStillLightsTheMovingVehicles:StudentControls.*" SOURCES
     models/models_pipeline_test.cc
     pipelines/reproduce_models_test.cc)
   # One translation unit: libtorch's headers parsed once for both files.

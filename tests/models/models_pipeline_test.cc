@@ -9,6 +9,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include "avdet/baselines/heatmap.h"
 #include "avdet/core/error.h"
@@ -265,6 +266,102 @@ TEST(TeacherJobs, ATinyTeacherLightsTheMovingVehicles) {
   train.out = foreign;
   EXPECT_NE(Message([&] { TrainTeacher(train); }).find("not replaced"), std::string::npos);
   EXPECT_EQ(testing::ReadFileBytes(foreign), "my notes");
+}
+
+// The subset `rows` of a set of inputs (images, audio, sizes, keys).
+models::PairSet RowsOf(const models::PairSet& set, const std::vector<size_t>& rows) {
+  models::PairSet out;
+  out.input = set.input;
+  out.recordings = set.recordings;
+  const size_t image = set.image_floats(), audio = set.spec_floats();
+  for (const size_t i : rows) {
+    out.keys.push_back(set.keys[i]);
+    out.widths.push_back(set.widths[i]);
+    out.heights.push_back(set.heights[i]);
+    out.images.insert(out.images.end(), set.images.begin() + static_cast<std::ptrdiff_t>(i * image),
+                      set.images.begin() + static_cast<std::ptrdiff_t>((i + 1) * image));
+    out.spectra.insert(out.spectra.end(), set.spectra.begin() + static_cast<std::ptrdiff_t>(i * audio),
+                       set.spectra.begin() + static_cast<std::ptrdiff_t>((i + 1) * audio));
+  }
+  return out;
+}
+
+// The controls' check: an audio student (GCC-PHAT input) trained
+// on a small static scene's frames, with the exact boxes of every frame as
+// its targets, places its best box on the side of the image where the one
+// vehicle is on frames it never saw more often than the same student fed a
+// constant input (which can learn the boxes' prior only) or another
+// recording's audio. Seeded; the margins are wide (measured: 0.976 of the
+// frames against 0.643 for the constant input and 0.833 for another
+// recording's audio, whose vehicles pass at other times but, in two static
+// scenes of the same road layout, often on the same side).
+TEST(StudentControls, TheAudioPlacesTheVehicleOnItsSideWhereAConstantInputCannot) {
+  testing::ScratchDir dir;
+  const std::string data = (dir.path() / "data").string();
+  std::string output;
+  // Every frame annotated: the exact boxes of every frame are the targets.
+  ASSERT_EQ(testing::RunAvdet("synth --out " + testing::Quote(data) +
+                                  " --scenes 2 --dynamic 0 --minutes 1 --vehicles-per-minute 8 --parked-vehicles 0"
+                                  " --test-fraction 1 --seed 3 --quiet",
+                              &output),
+            0)
+      << output;
+  models::InputOptions input;
+  input.audio_features = models::AudioFeatures::kGccPhat;
+  input.spectra_from_audio = true;
+  const models::PairSet all = models::LoadTestInputs(data, input);
+  const GroundTruthSet gt = ReadGroundTruth((fs::path(data) / "test" / "coco_gt.json").string());
+  std::vector<std::vector<Box>> boxes(all.size());
+  for (size_t i = 0; i < all.size(); ++i) {
+    const std::optional<size_t> at = gt.FindByKey(all.keys[i]);
+    ASSERT_TRUE(at) << all.keys[i];
+    for (const Detection& d : gt.BoxesOf(*at)) boxes[i].push_back(d.box);
+  }
+  // The first two thirds of each recording train, the last third is held
+  // out: frames 0.2 s apart sound alike, so alternate frames would let a
+  // student learn any fixed audio-to-box mapping, another recording's too.
+  std::map<std::string, size_t> frames_of;
+  for (const std::string& key : all.keys) ++frames_of[SceneOfKey(key)];
+  std::vector<size_t> train_rows, held_rows;
+  std::map<std::string, size_t> seen;
+  for (size_t i = 0; i < all.size(); ++i) {
+    const std::string scene = SceneOfKey(all.keys[i]);
+    (3 * seen[scene]++ < 2 * frames_of[scene] ? train_rows : held_rows).push_back(i);
+  }
+  std::vector<std::vector<Box>> train_boxes;
+  for (const size_t i : train_rows) train_boxes.push_back(boxes[i]);
+  const models::PairSet train = RowsOf(all, train_rows), held = RowsOf(all, held_rows);
+  models::TrainOptions options;
+  // 1,500 steps, as the main job's students take (2,400 frames in batches
+  // of 32, 20 epochs); 300 steps leave every student at the boxes' prior.
+  options.epochs = 60;
+  options.batch_size = 16;
+  options.threads = 1;
+  // The share of held-out frames with one vehicle whose best box lies on
+  // the vehicle's half of the image.
+  const auto on_its_side = [&](const models::PairSet& train_set, const models::PairSet& held_set) {
+    models::Student student(train_set.input, {}, 1);
+    student.Train(train_set, train_boxes, options);
+    models::StudentPredictOptions predict;
+    predict.min_score = 0;
+    const std::vector<std::vector<Detection>> found = student.Predict(held_set, predict, 1);
+    double right = 0, frames = 0;
+    for (size_t j = 0; j < held_rows.size(); ++j) {
+      const std::vector<Box>& want = boxes[held_rows[j]];
+      if (want.size() != 1 || found[j].empty()) continue;
+      const double half = held_set.widths[j] / 2.0;
+      frames += 1;
+      right += (found[j][0].box.CenterX() < half) == (want[0].CenterX() < half);
+    }
+    return frames > 0 ? right / frames : 0.0;
+  };
+  const double audio = on_its_side(train, held);
+  const double constant = on_its_side(models::ConstantAudio(train), models::ConstantAudio(held));
+  const double other = on_its_side(models::OtherRecordingsAudio(train), models::OtherRecordingsAudio(held));
+  std::printf("on its side: audio %.3f, constant %.3f, another recording's %.3f\n", audio, constant, other);
+  EXPECT_GT(audio, 0.85);
+  EXPECT_GT(audio, constant + 0.2);
+  EXPECT_GT(audio, other + 0.08);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 
 #include "avdet/core/error.h"
 #include "avdet/models/student_net.h"
+#include "avdet/models/torch_util.h"
 #include "test_util.h"
 
 namespace avdet::models {
@@ -145,6 +146,39 @@ TEST(Student, LearnsWhereTheBoxesAreAndASavedModelPredictsTheSame) {
     EXPECT_NE(std::string(e.what()).find("a teacher model, where a student model was expected"), std::string::npos)
         << e.what();
   }
+}
+
+TEST(F1Threshold, IsTheMiddleOfTheGapBelowTheBestCut) {
+  // Cuts: {3} F1 2/3, {3,2} 1/2, {3,2,1} 4/5, all 2/3: the third, between 1 and 0.
+  EXPECT_DOUBLE_EQ(F1Threshold({3, 2, 1, 0}, {1, 0, 1, 0}), 0.5);
+  // Two more positives that no logit found: the same cut, lower F1.
+  EXPECT_DOUBLE_EQ(F1Threshold({3, 2, 1, 0}, {1, 0, 1, 0}, 4), 0.5);
+  // Ties are one cut; every logit positive: the next taken 1 below the lowest.
+  EXPECT_DOUBLE_EQ(F1Threshold({2, 2, 1}, {1, 1, 1}), 0.5);
+  EXPECT_DOUBLE_EQ(F1Threshold({}, {}), 0.0);
+  EXPECT_DOUBLE_EQ(F1Threshold({1, 2}, {0, 0}), 0.0);
+  EXPECT_THROW(F1Threshold({1}, {1, 0}), std::invalid_argument);
+  EXPECT_THROW(F1Threshold({std::nan("")}, {1}), std::invalid_argument);
+}
+
+// The image student's spatial head: the same grid, per-cell weights shared;
+// a file without "spatial_head" (written before it) holds the flat head.
+TEST(Student, TheImageInputGetsTheSpatialHeadAndOldFilesTheFlatOne) {
+  StudentNet spatial(3, 4, 12, true);
+  EXPECT_EQ(spatial->forward(torch::randn({2, 3, 50, 150})).sizes(), torch::IntArrayRef({2, 4, 12, 5}));
+  EXPECT_EQ(spatial->ObjectnessBias().numel(), 1);
+  StudentNet flat(3, 4, 12);
+  EXPECT_EQ(flat->ObjectnessBias().numel(), 48);
+  const PairSet frames = Frames(2);
+  StudentOptions image;
+  image.input = StudentInput::kImage;
+  EXPECT_EQ(Student(frames.input, image, 1).options().head, StudentHead::kSpatial);
+  EXPECT_EQ(Student(frames.input, StudentOptions{}, 1).options().head, StudentHead::kFlat);
+  testing::ScratchDir dir;
+  const std::string old = (dir.path() / "old.pt").string();
+  SaveModel(old, *flat, "student",
+            InputJson(frames.input, {{"image_input", 1}, {"grid_rows", 4}, {"grid_cols", 12}}), "{}");
+  EXPECT_EQ(Student::Load(old).options().head, StudentHead::kFlat);
 }
 
 TEST(Student, InputsMustMatch) {

@@ -9,6 +9,7 @@
 
 #include "avdet/core/error.h"
 #include "avdet/models/teacher_net.h"
+#include "avdet/models/torch_util.h"
 #include "test_util.h"
 
 namespace avdet::models {
@@ -155,6 +156,62 @@ TEST(Teacher, TrainingIsSeededAndASavedModelPredictsTheSameHeatmaps) {
   Teacher c(pairs.input, 8, train.seed);
   c.Train(pairs, train);
   EXPECT_GT(cv::norm(ha[0], c.Heatmaps(pairs, 1)[0], cv::NORM_INF), 0.0);
+}
+
+// The image encoder pads by repeating the edge (teacher_net.h): a uniform
+// image gives the same features in every cell, the border's too; with
+// zeros the top row and the left column differ. A file written before the
+// padding was recorded ("image_padding" absent) was trained with zeros and
+// is read with them.
+TEST(TeacherNet, ReplicatePaddingLeavesNoBorderCueAndAnOldFileReadsWithZeros) {
+  torch::manual_seed(3);
+  TeacherNet replicate(2, 8), zeros(2, 8, false);
+  const torch::Tensor uniform = torch::full({1, 3, 50, 150}, 0.7);
+  const torch::Tensor f = replicate->ImageFeatures(uniform);
+  EXPECT_LT((f - f.index({0, torch::indexing::Slice(), 3, 9}).view({1, 8, 1, 1})).abs().max().item<double>(), 1e-5);
+  const torch::Tensor g = zeros->ImageFeatures(uniform);
+  EXPECT_GT((g[0].select(1, 0).select(1, 0) - g[0].select(1, 3).select(1, 9)).abs().max().item<double>(), 1e-3);
+
+  const PairSet pairs = TinyPairs(4);
+  testing::ScratchDir dir;
+  const std::string old = (dir.path() / "old.pt").string();
+  torch::manual_seed(4);
+  TeacherNet net(static_cast<int>(pairs.input.channels.size()), 8, false);
+  SaveModel(old, *net, "teacher", InputJson(pairs.input, {{"embedding", 8}}), "{}");
+  const Teacher loaded = Teacher::Load(old);
+  const std::vector<cv::Mat> maps = loaded.Heatmaps(pairs, 1);
+  torch::NoGradGuard no_grad;
+  net->eval();
+  const torch::Tensor images = torch::from_blob(const_cast<float*>(pairs.images.data()),
+                                                {4, 3, pairs.input.image_height, pairs.input.image_width});
+  const torch::Tensor spectra =
+      torch::from_blob(const_cast<float*>(pairs.spectra.data()),
+                       {4, static_cast<int64_t>(pairs.input.channels.size()), pairs.input.spec_bins, pairs.input.spec_frames});
+  const torch::Tensor p = torch::sigmoid(net->Logits(images, spectra));
+  EXPECT_NEAR(maps[2].at<float>(1, 3), p[2][1][3].item<float>(), 1e-6);
+  // A value other than 0 or 1 is refused naming the file.
+  const std::string odd = (dir.path() / "odd.pt").string();
+  SaveModel(odd, *net, "teacher", InputJson(pairs.input, {{"embedding", 8}, {"image_padding", 7}}), "{}");
+  try {
+    Teacher::Load(odd);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("odd.pt"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("image_padding"), std::string::npos) << e.what();
+  }
+}
+
+// Same-recording cross Negatives: seeded like the batch's, and another
+// training than theirs.
+TEST(Teacher, CrossNegativesFromTheOwnRecordingAreSeededAndDifferFromTheBatchs) {
+  PairSet pairs = TinyPairs(12);
+  for (size_t i = 0; i < pairs.size(); ++i) pairs.keys[i] = (i < 6 ? "a/" : "b/") + std::to_string(i);
+  TrainOptions train = TinyTraining();
+  Teacher a(pairs.input, 8, 1), b(pairs.input, 8, 1), c(pairs.input, 8, 1);
+  const double la = a.Train(pairs, train), lb = b.Train(pairs, train);
+  EXPECT_EQ(la, lb);
+  train.same_recording_negatives = false;
+  EXPECT_NE(c.Train(pairs, train), la);
 }
 
 TEST(Calibration, TheThresholdSitsInTheMiddleOfTheBestGap) {

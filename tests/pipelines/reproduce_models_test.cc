@@ -45,7 +45,7 @@ TEST(ReproduceModels, FillEveryRowTheSameWithOneOrTwoThreads) {
   const ModelStageResult one =
       RunReproduceModels(TinyRequest((dir.path() / "one").string(), 1), [&](const std::string& l) { lines.push_back(l); });
   const ModelStageResult two = RunReproduceModels(TinyRequest((dir.path() / "two").string(), 2));
-  // Table I's five rows as heatmap folders, Table II's five as results, Fig. 4's three SNRs and the clean point.
+  // Table I's five rows as heatmap folders, Table II's eleven as results, Fig. 4's three SNRs and the clean point.
   ASSERT_EQ(one.teachers.size(), std::size(kAvDetRows));
   for (size_t i = 0; i < one.teachers.size(); ++i) EXPECT_EQ(one.teachers[i].first, kAvDetRows[i]);
   ASSERT_EQ(one.students.size(), std::size(kStudentRows));
@@ -53,8 +53,8 @@ TEST(ReproduceModels, FillEveryRowTheSameWithOneOrTwoThreads) {
   ASSERT_EQ(one.snr.size(), 4u);
   EXPECT_EQ(one.snr[1].first, 40.0);
   EXPECT_FALSE(one.snr[3].first.has_value());
-  EXPECT_EQ(one.models.size(), 13u);  // 8 teachers, 5 students
-  EXPECT_GE(lines.size(), 26u);       // started and finished
+  EXPECT_EQ(one.models.size(), 19u);  // 8 teachers, 11 students (3 of them controls)
+  EXPECT_GE(lines.size(), 38u);       // started and finished
   const GroundTruthSet gt =
       ReadGroundTruth((fs::path(testing::SharedSyntheticDataset()) / "test" / "coco_gt.json").string());
   for (const auto& [row, folder] : one.teachers) {
@@ -94,8 +94,9 @@ TEST(ReproduceModels, EverySeedTrainsEveryRowAndTheFirstIsTheOneSeedRun) {
   EXPECT_EQ(two.other_seeds[0].seed, 7u);
   ASSERT_EQ(two.other_seeds[0].teachers.size(), 1u);
   EXPECT_EQ(two.other_seeds[0].teachers[0], (std::pair<std::string, std::string>{"AV-Det 6-channel", "heatmaps/teacher-6ch-seed7"}));
-  ASSERT_EQ(two.other_seeds[0].students.size(), 1u);
+  ASSERT_EQ(two.other_seeds[0].students.size(), 2u);  // the 6-channel students on spectrograms and on GCC-PHAT
   EXPECT_EQ(two.other_seeds[0].students[0].second, "student-6ch-seed7.results.json");
+  EXPECT_EQ(two.other_seeds[0].students[1].second, "student-6ch-gcc-seed7.results.json");
   EXPECT_TRUE(fs::exists(dir.path() / "two" / "teacher-6ch-seed7.train_boxes.json"));
   const auto a = Files(dir.path() / "one"), b = Files(dir.path() / "two");
   for (const auto& [name, bytes] : a) {
@@ -114,8 +115,9 @@ TEST(ReproduceModels, QuickTrainsTheSixChannelPairAndAStopEndsTheJob) {
   const ModelStageResult quick = RunReproduceModels(r);
   ASSERT_EQ(quick.teachers.size(), 1u);
   EXPECT_EQ(quick.teachers[0].first, "AV-Det 6-channel");
-  ASSERT_EQ(quick.students.size(), 1u);
+  ASSERT_EQ(quick.students.size(), 2u);
   EXPECT_EQ(quick.students[0].first, "Student 6-channel");
+  EXPECT_EQ(quick.students[1].first, "Student 6-channel (GCC-PHAT)");
   ASSERT_EQ(quick.snr.size(), 1u);
   EXPECT_FALSE(quick.snr[0].first.has_value());
   // A job asked to stop (the main job failed elsewhere) throws at its first epoch.

@@ -250,6 +250,10 @@ void AddModelCommands(CLI::App& app) {
     AddTrainOptions(cmd, &o.train);
     cmd->add_option("--grid-rows", o.student.grid_rows, "cells over the image's height")->capture_default_str();
     cmd->add_option("--grid-cols", o.student.grid_cols, "cells over its width")->capture_default_str();
+    cmd->add_option("--min-teacher-score", o.min_teacher_score,
+                    "the least score a teacher box needs to be a target (0.5: every box of the teacher's post-processing)")
+        ->check(CLI::Range(0.0, 1.0))
+        ->capture_default_str();
     cmd->add_option("--head", args->head,
                     "the network's head: flat (the audio's), spatial (per cell, the image's) or auto (by --input)")
         ->check(CLI::IsMember({"auto", "flat", "spatial"}))

@@ -305,6 +305,50 @@ PairSet SelectChannels(const PairSet& set, const std::vector<int>& channels) {
   return out;
 }
 
+PairSet ConstantAudio(const PairSet& set) {
+  PairSet out = set;
+  if (set.size() == 0 || set.spectra.empty()) return out;
+  const size_t plane = static_cast<size_t>(set.input.spec_bins) * set.input.spec_frames;
+  const size_t planes = set.spectra.size() / (set.size() * plane);
+  for (size_t c = 0; c < planes; ++c) {
+    double sum = 0;
+    for (size_t i = 0; i < set.size(); ++i) {
+      const float* v = &set.spectra[(i * planes + c) * plane];
+      for (size_t k = 0; k < plane; ++k) sum += v[k];
+    }
+    const float mean = static_cast<float>(sum / static_cast<double>(set.size() * plane));
+    for (size_t i = 0; i < set.size(); ++i) {
+      std::fill_n(out.spectra.begin() + static_cast<std::ptrdiff_t>((i * planes + c) * plane), plane, mean);
+    }
+  }
+  return out;
+}
+
+PairSet OtherRecordingsAudio(const PairSet& set) {
+  // The inputs of each recording, in order, recordings by first appearance.
+  std::vector<std::string> names;
+  std::map<std::string, std::vector<size_t>> rows;
+  for (size_t i = 0; i < set.size(); ++i) {
+    const size_t slash = set.keys[i].rfind('/');
+    const std::string rec = slash == std::string::npos ? std::string() : set.keys[i].substr(0, slash);
+    if (!rows.count(rec)) names.push_back(rec);
+    rows[rec].push_back(i);
+  }
+  if (names.size() < 2) throw std::invalid_argument("another recording's audio needs at least two recordings");
+  PairSet out = set;
+  if (set.spectra.empty()) return out;
+  const size_t per = set.spectra.size() / set.size();
+  for (size_t r = 0; r < names.size(); ++r) {
+    const std::vector<size_t>& mine = rows[names[r]];
+    const std::vector<size_t>& other = rows[names[(r + 1) % names.size()]];
+    for (size_t j = 0; j < mine.size(); ++j) {
+      const auto from = set.spectra.begin() + static_cast<std::ptrdiff_t>(other[j % other.size()] * per);
+      std::copy(from, from + static_cast<std::ptrdiff_t>(per), out.spectra.begin() + static_cast<std::ptrdiff_t>(mine[j] * per));
+    }
+  }
+  return out;
+}
+
 std::vector<int> ChannelsForCount(int count) {
   switch (count) {
     case 1: return {0};

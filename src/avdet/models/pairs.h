@@ -133,6 +133,22 @@ PairSet LoadTestInputs(const std::string& dataset, const InputOptions& input, co
 // Throws std::invalid_argument when a channel is not in the set.
 PairSet SelectChannels(const PairSet& set, const std::vector<int>& channels);
 
+// The controls of an audio student (Table II: does the student use the
+// audio?), inputs that carry no information on where the vehicle is:
+//   - ConstantAudio: every audio plane of every input set to that plane's
+//     mean over the whole set (one value per plane: what the student can
+//     learn is the teacher's boxes' prior alone);
+//   - OtherRecordingsAudio: the audio of each input replaced by that of
+//     another recording at the same place in its sequence: the inputs of
+//     recording r (in the set's key order, recordings taken in order of
+//     first appearance) take those of recording (r + 1) mod R, the j-th
+//     input of r the (j mod n)-th of the n inputs of that recording. The
+//     audio is real (loud, quiet, the array's channels) but heard elsewhere.
+// Keys, images, labels and sizes are kept. OtherRecordingsAudio throws
+// std::invalid_argument for a set of fewer than two recordings.
+PairSet ConstantAudio(const PairSet& set);
+PairSet OtherRecordingsAudio(const PairSet& set);
+
 // The channel lists the paper's 1-, 2-, 4- and 6-channel variants use
 // (docs/models.md): {0}, {0, 3}, {0, 1, 3, 4}, {0, ..., 5}; others: none.
 std::vector<int> ChannelsForCount(int count);

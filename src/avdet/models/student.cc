@@ -49,16 +49,17 @@ torch::Tensor StudentNetImpl::ObjectnessBias() {
   return out->bias.view({grid_rows * grid_cols, 5}).index({Slice(), 0});
 }
 
-double F1Threshold(const std::vector<double>& logits, const std::vector<int>& labels) {
+double F1Threshold(const std::vector<double>& logits, const std::vector<int>& labels, double positives) {
   if (logits.size() != labels.size()) throw std::invalid_argument("F1Threshold: one label per logit");
   std::vector<std::pair<double, int>> z;
-  double positives = 0;
+  double labelled = 0;
   for (size_t i = 0; i < logits.size(); ++i) {
     if (!std::isfinite(logits[i])) throw std::invalid_argument("F1Threshold: logits must be finite");
     z.emplace_back(logits[i], labels[i] == 1 ? 1 : 0);
-    positives += labels[i] == 1;
+    labelled += labels[i] == 1;
   }
-  if (positives == 0 || positives == static_cast<double>(z.size())) return 0;
+  if (positives < 0) positives = labelled;
+  if (positives <= 0 || z.empty()) return 0;
   std::sort(z.begin(), z.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
   // Cut j calls the j highest logits positive; only cuts between distinct
   // values are thresholds.
@@ -78,6 +79,18 @@ double F1Threshold(const std::vector<double>& logits, const std::vector<int>& la
   const double low = best_cut == z.size() ? high - 1 : z[best_cut].first;
   return (low + high) / 2;
 }
+
+namespace {
+
+double BoxIou(const Box& a, const Box& b) {
+  const double w = std::min(a.x + a.w, b.x + b.w) - std::max(a.x, b.x);
+  const double h = std::min(a.y + a.h, b.y + b.h) - std::max(a.y, b.y);
+  if (w <= 0 || h <= 0) return 0;
+  const double inter = w * h;
+  return inter / (a.w * a.h + b.w * b.h - inter);
+}
+
+}  // namespace
 
 torch::Tensor FocalLoss(const torch::Tensor& logits, const torch::Tensor& targets, double gamma, double alpha) {
   const torch::Tensor p = torch::sigmoid(logits);
@@ -244,21 +257,34 @@ double Student::Train(const PairSet& frames, const std::vector<std::vector<Box>>
   net->eval();
   impl_->calibration_shift = 0;
   if (options.calibrate) {
-    torch::NoGradGuard no_grad;
+    // Every training frame's boxes, matched to its teacher boxes (student.h).
+    StudentPredictOptions every;
+    every.min_score = 0;
+    const std::vector<std::vector<Detection>> found = Predict(frames, every, options.threads);
     std::vector<double> logits;
     std::vector<int> labels;
-    constexpr size_t kBatch = 64;
-    for (size_t from = 0; from < frames.size(); from += kBatch) {
-      std::vector<size_t> rows;
-      for (size_t i = from; i < std::min(frames.size(), from + kBatch); ++i) rows.push_back(i);
-      const torch::Tensor z =
-          net->forward(impl_->Inputs(frames, rows)).index({"...", 0}).to(torch::kFloat64).contiguous();
-      logits.insert(logits.end(), z.data_ptr<double>(), z.data_ptr<double>() + z.numel());
-      for (const size_t i : rows) {
-        for (size_t c = 0; c < cells; ++c) labels.push_back(objectness[i * cells + c] > 0.5f ? 1 : 0);
+    double targets = 0;
+    for (size_t i = 0; i < frames.size(); ++i) {
+      std::vector<bool> taken(boxes[i].size(), false);
+      for (const Box& b : boxes[i]) targets += b.w > 0 && b.h > 0;
+      for (const Detection& d : found[i]) {  // in score order (NMSBoxes)
+        int match = -1;
+        double best = 0.1;
+        for (size_t k = 0; k < boxes[i].size(); ++k) {
+          const double iou = taken[k] || !(boxes[i][k].w > 0 && boxes[i][k].h > 0) ? 0 : BoxIou(d.box, boxes[i][k]);
+          if (iou >= best) {
+            best = iou;
+            match = static_cast<int>(k);
+          }
+        }
+        if (match >= 0) taken[static_cast<size_t>(match)] = true;
+        const double p = std::clamp(static_cast<double>(d.score), 1e-7, 1 - 1e-7);
+        logits.push_back(std::log(p / (1 - p)));
+        labels.push_back(match >= 0 ? 1 : 0);
       }
     }
-    impl_->calibration_shift = F1Threshold(logits, labels);
+    torch::NoGradGuard no_grad;
+    impl_->calibration_shift = F1Threshold(logits, labels, targets);
     net->ObjectnessBias().sub_(impl_->calibration_shift);
   }
   return last;

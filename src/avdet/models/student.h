@@ -44,18 +44,28 @@ struct StudentOptions {
 };
 
 // Calibration (TrainOptions::calibrate, after the last epoch): the
-// objectness logits of every cell of every training frame, against the
-// cells that hold a teacher box's centre, give the threshold with the
-// largest F1 (2 TP / (2 TP + FP + FN), a cut between distinct logits, at
-// the middle of the gap below the highest-F1 cut; the first such cut);
-// it is subtracted from the objectness offsets, so that a score of 0.5,
-// where CD counts a box, is the training's best-F1 operating point. The
-// focal loss alone leaves an audio student's scores under 0.5 (its
-// alpha of 0.25 and a position the audio cannot pin to one cell), so that
-// CD rested on 1 to 3 test images. 0 when no cell or every cell is
-// positive. Scores keep their order, so AP changes only through
+// student predicts every training frame (every cell, min score 0, NMS at
+// IoU 0.5, at most 100 boxes per frame, as `Predict` does), each frame's
+// boxes in score order are matched to its teacher boxes at IoU >= 0.1
+// (the loosest of the tables' thresholds; each teacher box matched once),
+// and the score threshold with the largest F1 (2 TP / (2 TP + FP + FN),
+// over all frames) becomes the objectness logits' zero: its logit is
+// subtracted from the objectness offsets, so that a score of 0.5, where
+// CD counts a box, is the operating point of best F1 on the training
+// frames. The focal loss alone leaves an audio student's scores under 0.5
+// (its alpha of 0.25, and a position the audio cannot pin to one cell),
+// so that CD rested on 1 to 3 test images. No shift when the frames hold
+// no teacher box. Scores keep their order, so AP changes only through
 // `min_score` and NMS.
-double F1Threshold(const std::vector<double>& logits, const std::vector<int>& labels);
+//
+// F1Threshold: the cut of `logits` (label 1 a true positive, 0 a false
+// one) with the largest F1 = 2 TP / (cut size + positives), `positives`
+// the number of actual positives (< 0: the count of labels 1), at the
+// middle of the gap between the last logit in the cut and the next (1
+// below the lowest when the cut holds every logit); only cuts between
+// distinct logits; the first (highest) such cut. 0 when there is no
+// positive or no logit.
+double F1Threshold(const std::vector<double>& logits, const std::vector<int>& labels, double positives = -1);
 
 struct StudentPredictOptions {
   double min_score = 0.05;  // [0, 1]

@@ -143,6 +143,7 @@ std::string StudentMetadata(const TrainStudentOptions& options, const models::Pa
   meta["dataset"] = fs::absolute(options.dataset).lexically_normal().string();
   meta["recordings"] = frames.recordings;
   meta["teacher_boxes"] = fs::absolute(options.teacher_boxes).lexically_normal().string();
+  meta["min_teacher_score"] = options.min_teacher_score;
   meta["frames"] = result.frames;
   meta["frames_with_boxes"] = result.frames_with_boxes;
   meta["boxes"] = result.boxes;
@@ -246,6 +247,9 @@ bool TrainStudentOptions::IsValid(std::string* error) const {
   if (dataset.empty()) return Invalid(error, "a dataset is required (--dataset)");
   if (teacher_boxes.empty()) return Invalid(error, "the teacher's boxes on the training frames are required (--teacher-boxes)");
   if (out.empty()) return Invalid(error, "a model file to write is required (--out)");
+  if (!(min_teacher_score >= 0 && min_teacher_score <= 1)) {
+    return Invalid(error, "min teacher score: expected a number in [0, 1]");
+  }
   if (student.input == models::StudentInput::kImage && input.audio_features != models::AudioFeatures::kSpectrogram) {
     return Invalid(error, "audio features gcc-phat: the image student reads no audio (--input image)");
   }
@@ -273,12 +277,15 @@ TrainStudentResult TrainStudent(const TrainStudentOptions& options,
   std::vector<std::vector<Box>> boxes(frames.size());
   TrainStudentResult result;
   for (size_t i = 0; i < frames.size(); ++i) {
-    for (const Detection& d : teacher.BoxesOf(i)) boxes[i].push_back(d.box);
+    for (const Detection& d : teacher.BoxesOf(i)) {
+      if (d.score >= options.min_teacher_score) boxes[i].push_back(d.box);
+    }
     result.boxes += boxes[i].size();
     result.frames_with_boxes += boxes[i].empty() ? 0 : 1;
   }
   if (result.boxes == 0) {
-    throw InputError(options.teacher_boxes, "", "holds no box for the training frames of " + options.dataset +
+    throw InputError(options.teacher_boxes, "", "holds no box scored at least " + std::to_string(options.min_teacher_score).substr(0, 4) +
+                                                    " for the training frames of " + options.dataset +
                                                     " (expected `avdet predict teacher --train-frames --boxes`)");
   }
   models::Student student(options.input, options.student, options.train.seed);

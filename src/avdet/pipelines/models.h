@@ -77,12 +77,25 @@ struct PredictTeacherResult {
 
 PredictTeacherResult PredictTeacher(const PredictTeacherOptions& options);
 
+// The default least score of a teacher box that a student learns
+// (TrainStudentOptions::min_teacher_score; the main job's students too).
+inline constexpr double kMinTeacherScore = 0.9;
+
 struct TrainStudentOptions {
   std::string dataset;        // a dataset root or train directory
   models::InputOptions input; // microphones and sizes (the image's with the image input)
   models::StudentOptions student;
   models::TrainOptions train{.epochs = 60, .batch_size = 32};  // (cross_negatives unused)
   std::string teacher_boxes;  // COCO results for the training frames (PredictTeacher with train_frames)
+  // The least score a teacher box needs to be a target, [0, 1]. The
+  // teacher's boxes are its heatmap regions scored by their peaks; on the
+  // default synthetic dataset a region peaking at 0.9 or more is a vehicle
+  // 86% of the time, one peaking in [0.5, 0.9) 1% of the time (it lights
+  // dusk scenes' building tops when the audio is loud), so the students
+  // learn the confident boxes only, as self-training keeps its confident
+  // pseudo-labels (docs/models.md, "Students that learn their teacher").
+  // 0.5: every box the teacher's post-processing gives (the paper).
+  double min_teacher_score = kMinTeacherScore;
   FrameTimeOptions times;
   std::string out;            // the model file
 

@@ -318,7 +318,10 @@ ReproduceResult RunReproduce(const ReproduceOptions& options, const std::functio
     row.name = name;
     // The rows beyond the paper have no published figure (as SRP-PHAT's).
     const auto same = [&](const char* n) { return std::string(n) == name; };
-    if (std::none_of(std::begin(kGccStudentRows), std::end(kGccStudentRows), same)) row.published = name;
+    if (std::none_of(std::begin(kGccStudentRows), std::end(kGccStudentRows), same) &&
+        std::none_of(std::begin(kStudentControlRows), std::end(kStudentControlRows), same)) {
+      row.published = name;
+    }
     row.group = group;
     const auto files_of = [&](const ModelStageResult::SeedFiles& f) { return teachers ? f.teachers : f.students; };
     for (const auto& [row_name, file] : teachers ? trained.teachers : trained.students) {
@@ -381,7 +384,11 @@ ReproduceResult RunReproduce(const ReproduceOptions& options, const std::functio
   }
   TablesJobOptions t2 = t;
   t2.table.pairs = {{"Student 6-channel", "Student 1-channel"},
-                    {"Student 6-channel (GCC-PHAT)", "Student 6-channel"}};
+                    {"Student 6-channel (GCC-PHAT)", "Student 6-channel"},
+                    {"Student 6-channel", "Student 6-channel (constant input)"},
+                    {"Student 6-channel", "Student 6-channel (other recording's audio)"},
+                    {"Student 6-channel (GCC-PHAT)", "Student 6-channel (constant input)"},
+                    {"Student 6-channel (GCC-PHAT)", "Student 6-channel (GCC-PHAT, other recording's audio)"}};
   OutputFolder students_folder((out / "table2").string(), "reproduce");
   result.students = WriteTableFiles(students, t2, students_folder.work());
   students_folder.Commit();

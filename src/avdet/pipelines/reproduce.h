@@ -41,18 +41,29 @@ inline constexpr const char* kAvDetRows[] = {"AV-Det 6-channel Oracle", "AV-Det 
                                              "AV-Det 4-channel", "AV-Det 6-channel"};
 
 // Table II's student rows, in order: the paper's spectrogram students, the
-// students on spectrograms and GCC-PHAT maps (beyond the paper:
-// kGccStudentRows, no published figure; docs/models.md), the RGB student.
+// 6-channel student's controls (kStudentControlRows), the students on
+// spectrograms and GCC-PHAT maps (kGccStudentRows) and the GCC-PHAT
+// student's control, the RGB student. Beyond the paper (no published
+// figure; docs/models.md): the GCC-PHAT rows and the controls.
 inline constexpr const char* kStudentRows[] = {"Student 1-channel",
                                                "Student 2-channel",
                                                "Student 4-channel",
                                                "Student 6-channel",
+                                               "Student 6-channel (constant input)",
+                                               "Student 6-channel (other recording's audio)",
                                                "Student 2-channel (GCC-PHAT)",
                                                "Student 4-channel (GCC-PHAT)",
                                                "Student 6-channel (GCC-PHAT)",
+                                               "Student 6-channel (GCC-PHAT, other recording's audio)",
                                                "Student RGB Image"};
 inline constexpr const char* kGccStudentRows[] = {"Student 2-channel (GCC-PHAT)", "Student 4-channel (GCC-PHAT)",
                                                   "Student 6-channel (GCC-PHAT)"};
+// The controls (models/pairs.h ConstantAudio, OtherRecordingsAudio): the
+// 6-channel students fed an input that says nothing of where the vehicle
+// is, trained and scored as the others; not with `quick`.
+inline constexpr const char* kStudentControlRows[] = {"Student 6-channel (constant input)",
+                                                      "Student 6-channel (other recording's audio)",
+                                                      "Student 6-channel (GCC-PHAT, other recording's audio)"};
 // Table II's classical audio-only row, after the students (beyond the
 // paper: no published figure): the srp-phat baseline (docs/baselines.md).
 inline constexpr const char* kSrpPhatRow = "SRP-PHAT (audio only)";

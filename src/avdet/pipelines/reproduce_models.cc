@@ -112,9 +112,12 @@ const std::pair<const char*, const char*> kStudentIds[] = {{"Student 1-channel",
                                                            {"Student 2-channel", "student-2ch"},
                                                            {"Student 4-channel", "student-4ch"},
                                                            {"Student 6-channel", "student-6ch"},
+                                                           {"Student 6-channel (constant input)", "student-6ch-constant"},
+                                                           {"Student 6-channel (other recording's audio)", "student-6ch-other"},
                                                            {"Student 2-channel (GCC-PHAT)", "student-2ch-gcc"},
                                                            {"Student 4-channel (GCC-PHAT)", "student-4ch-gcc"},
                                                            {"Student 6-channel (GCC-PHAT)", "student-6ch-gcc"},
+                                                           {"Student 6-channel (GCC-PHAT, other recording's audio)", "student-6ch-gcc-other"},
                                                            {"Student RGB Image", "student-rgb"}};
 
 // The models of seeds[i] end in "-seed<S>", those of the first seed in nothing.
@@ -275,6 +278,25 @@ ModelStageResult RunReproduceModels(const ModelStageRequest& request,
                         request.quick ? request.epochs.quick_student : request.epochs.student);
         });
       }
+      if (!request.quick) {
+        // The controls: the 6-channel students on inputs that say nothing of
+        // where the vehicle is (models/pairs.h).
+        const int epochs = request.epochs.student;
+        jobs.push_back([&, targets, seed, suffix, targets_file, epochs] {
+          train_student("student-6ch-gcc-other" + suffix, seed, *targets, targets_file,
+                        models::OtherRecordingsAudio(gcc_frames.Get()), models::OtherRecordingsAudio(gcc_test.Get()),
+                        models::StudentInput::kAudio, epochs);
+        });
+        jobs.push_back([&, targets, seed, suffix, targets_file, epochs] {
+          train_student("student-6ch-other" + suffix, seed, *targets, targets_file,
+                        models::OtherRecordingsAudio(frames.Get()), models::OtherRecordingsAudio(test.Get()),
+                        models::StudentInput::kAudio, epochs);
+        });
+        jobs.push_back([&, targets, seed, suffix, targets_file, epochs] {
+          train_student("student-6ch-constant" + suffix, seed, *targets, targets_file, models::ConstantAudio(frames.Get()),
+                        models::ConstantAudio(test.Get()), models::StudentInput::kAudio, epochs);
+        });
+      }
       for (const int k : counts) {
         jobs.push_back([&, targets, k, seed, suffix, targets_file] {
           const std::vector<int> channels = models::ChannelsForCount(k);
@@ -294,10 +316,13 @@ ModelStageResult RunReproduceModels(const ModelStageRequest& request,
       const std::vector<std::vector<Detection>> boxes = HeatmapBoxesOf(maps, f, {});
       WriteResultsFile((out / targets_file).string(), f, boxes);
       targets->boxes.assign(boxes.size(), {});
+      // The students' targets: the confident boxes (TrainStudentOptions::min_teacher_score).
       for (size_t i = 0; i < boxes.size(); ++i) {
-        for (const Detection& d : boxes[i]) targets->boxes[i].push_back(d.box);
-        targets->counts.boxes += boxes[i].size();
-        targets->counts.frames_with_boxes += boxes[i].empty() ? 0 : 1;
+        for (const Detection& d : boxes[i]) {
+          if (d.score >= kMinTeacherScore) targets->boxes[i].push_back(d.box);
+        }
+        targets->counts.boxes += targets->boxes[i].size();
+        targets->counts.frames_with_boxes += targets->boxes[i].empty() ? 0 : 1;
       }
       targets->counts.frames = f.size();
       queue_students();
