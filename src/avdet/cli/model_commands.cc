@@ -187,6 +187,8 @@ void AddModelCommands(CLI::App& app) {
     cmd->add_option("--threads", o.train.threads, "libtorch threads (0: one per core)")->capture_default_str();
     cmd->add_flag("!--no-cross-negatives", o.train.cross_negatives,
                   "eq. (2) on the dataset's pairs only (no Positive audio over Negative images)");
+    cmd->add_flag("!--batch-negatives", o.train.same_recording_negatives,
+                  "the cross Negatives' images from the batch (default: a Negative image of the Positive's own recording)");
     cmd->add_option("--shift", o.train.shift, "shift each training image by up to this many input pixels (0: off)")
         ->capture_default_str();
     cmd->add_option("--unshifted-epochs", o.train.unshifted_epochs, "epochs trained before --shift starts")->capture_default_str();

@@ -123,6 +123,7 @@ std::string TeacherMetadata(const TrainTeacherOptions& options, const models::Pa
                    {"seed", options.train.seed},
                    {"threads", models::ResolveThreads(options.train.threads)},
                    {"cross_negatives", options.train.cross_negatives},
+                   {"same_recording_negatives", options.train.same_recording_negatives},
                    {"calibrate", options.train.calibrate},
                    {"shift", options.train.shift},
                    {"unshifted_epochs", options.train.unshifted_epochs},
