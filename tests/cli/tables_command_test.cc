@@ -46,17 +46,23 @@ TEST(ReproduceCommand, WritesTheWholeMainJobIntoOneFolder) {
   ASSERT_EQ(t1["rows"].size(), 12u);  // 5 baselines, background subtraction with and without camera motion, 5 AV-Det rows
   EXPECT_EQ(t1["rows"][0]["splits"]["full"]["AP@0.1"]["published"].get<double>(), 0.3921);
   const auto t2 = read("table2/table.json");
-  ASSERT_EQ(t2["rows"].size(), 9u);  // 4 + 3 GCC-PHAT + RGB students, SRP-PHAT (audio only)
-  EXPECT_EQ(t2["rows"][6]["name"], "Student 6-channel (GCC-PHAT)");
-  EXPECT_EQ(t2["rows"][6]["published_row"], "");  // beyond the paper: no published figure
-  EXPECT_EQ(t2["rows"][8]["name"], "SRP-PHAT (audio only)");
-  EXPECT_TRUE(t2["rows"][8]["provided"].get<bool>());
+  // 4 spectrogram students, 2 controls, 3 GCC-PHAT students and 1 control, RGB, SRP-PHAT (audio only).
+  ASSERT_EQ(t2["rows"].size(), 12u);
+  EXPECT_EQ(t2["rows"][4]["name"], "Student 6-channel (constant input)");
+  EXPECT_EQ(t2["rows"][4]["published_row"], "");  // beyond the paper: no published figure
+  EXPECT_EQ(t2["rows"][5]["name"], "Student 6-channel (other recording's audio)");
+  EXPECT_EQ(t2["rows"][8]["name"], "Student 6-channel (GCC-PHAT)");
+  EXPECT_EQ(t2["rows"][8]["published_row"], "");
+  EXPECT_EQ(t2["rows"][9]["name"], "Student 6-channel (GCC-PHAT, other recording's audio)");
+  EXPECT_EQ(t2["rows"][10]["published_row"], "Student RGB Image");
+  EXPECT_EQ(t2["rows"][11]["name"], "SRP-PHAT (audio only)");
+  EXPECT_TRUE(t2["rows"][11]["provided"].get<bool>());
   EXPECT_TRUE(fs::exists(fs::path(out) / "predictions" / "srp-phat.json"));
   const auto sweep = read("snr/snr_sweep.json");
   std::string index = testing::ReadFileBytes((fs::path(out) / "index.md").string());
   if (AVDET_WITH_MODELS) {
     for (size_t r = 7; r < 12; ++r) EXPECT_TRUE(t1["rows"][r]["provided"].get<bool>()) << t1["rows"][r]["name"];
-    for (size_t r = 0; r < 8; ++r) EXPECT_TRUE(t2["rows"][r]["provided"].get<bool>()) << t2["rows"][r]["name"];
+    for (size_t r = 0; r < 11; ++r) EXPECT_TRUE(t2["rows"][r]["provided"].get<bool>()) << t2["rows"][r]["name"];
     EXPECT_TRUE(fs::exists(fs::path(out) / "models" / "teacher-6ch.pt"));
     EXPECT_TRUE(fs::exists(fs::path(out) / "models" / "heatmaps" / "teacher-6ch-oracle"));
     EXPECT_THAT(index, HasSubstr("## The reference models"));
