@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -86,9 +87,9 @@ TEST(ReproduceCommand, WritesTheWholeMainJobIntoOneFolder) {
   EXPECT_THAT(latex, HasSubstr("snr/snr_curve.tex compiles"));
 }
 
-// --seeds 2 with --quick: the 6-channel teacher and student trained with
-// seeds 1 and 2, each reported with the spread over both; the others' rows
-// stay single (not provided).
+// --seeds 2 with --quick: the 6-channel teacher and students (spectrograms,
+// GCC-PHAT) trained with seeds 1 and 2, each reported with the spread over
+// both; the others' rows stay single (not provided).
 TEST(ReproduceCommand, SeedsReportEveryModelRowOverItsSeeds) {
   if (!AVDET_WITH_MODELS) GTEST_SKIP() << "the reference models are not built here";
   testing::ScratchDir dir;
@@ -103,11 +104,16 @@ TEST(ReproduceCommand, SeedsReportEveryModelRowOverItsSeeds) {
     std::ifstream in(fs::path(out) / file);
     return nlohmann::json::parse(in);
   };
+  const std::vector<std::string> seeded = {"AV-Det 6-channel", "Student 6-channel", "Student 6-channel (GCC-PHAT)"};
   for (const auto& [table, row] : {std::pair<const char*, const char*>{"table1/table.json", "AV-Det 6-channel"},
-                                   {"table2/table.json", "Student 6-channel"}}) {
+                                   {"table2/table.json", "Student 6-channel"},
+                                   {"table2/table.json", "Student 6-channel (GCC-PHAT)"}}) {
     bool found = false;
     const nlohmann::json t = read(table);  // held: a temporary in the loop's range would not live through it
     for (const auto& r : t["rows"]) {
+      if (r["name"] != row && std::find(seeded.begin(), seeded.end(), r["name"].get<std::string>()) != seeded.end()) {
+        continue;  // the other seeded row of the table, checked in its own pass
+      }
       if (r["name"] == row) {
         found = true;
         for (const auto& [split, cells] : r["splits"].items()) {
