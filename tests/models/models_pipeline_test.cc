@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <filesystem>
@@ -235,7 +236,17 @@ TEST(TeacherJobs, ATinyTeacherLightsTheMovingVehicles) {
   student.out = (dir.path() / "student.pt").string();
   const TrainStudentResult s = TrainStudent(student);
   EXPECT_GT(s.frames, 200u);
-  EXPECT_EQ(s.boxes, boxes.boxes);
+  // The targets: the teacher's boxes scored at least min_teacher_score (0.9).
+  size_t confident = 0;
+  const nlohmann::json written = nlohmann::json::parse(testing::ReadFileBytes(on_train.boxes));
+  for (const auto& b : written) confident += b["score"].get<double>() >= student.min_teacher_score;
+  EXPECT_GT(confident, 0u);
+  EXPECT_LT(confident, boxes.boxes);
+  EXPECT_EQ(s.boxes, confident);
+  // 0.5, the teacher's own clip: every box.
+  student.min_teacher_score = 0.5;
+  EXPECT_EQ(TrainStudent(student).boxes, boxes.boxes);
+  student.min_teacher_score = kMinTeacherScore;
   PredictStudentOptions run;
   run.model = student.out;
   run.dataset = student.dataset;

@@ -22,6 +22,8 @@ ModelStageRequest TinyRequest(const std::string& out, int threads) {
   r.out = out;
   r.threads = threads;
   r.epochs = {.teacher = 2, .oracle = 1, .student = 2, .image_student = 1};
+  // A teacher of 2 epochs is sure of no box: the students learn every box it gives.
+  r.min_teacher_score = 0.5;
   return r;
 }
 

@@ -100,6 +100,9 @@ struct ModelStageRequest {
   // "-seed<S>" (teacher-6ch-seed2.pt, ...). The Fig. 4 teachers train with
   // the first seed only.
   std::vector<uint64_t> seeds = {1};
+  // The least score of a teacher box the students learn
+  // (TrainStudentOptions::min_teacher_score in pipelines/models.h).
+  double min_teacher_score = 0.9;
   ModelEpochs epochs;
   std::vector<double> snr_db = {0.0, 40.0, 80.0};  // Fig. 4's SNRs, a teacher trained at each (not with quick)
   const std::atomic<bool>* stop = nullptr;  // when set: stop at the next epoch (the job failed elsewhere)

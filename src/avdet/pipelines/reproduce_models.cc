@@ -142,6 +142,9 @@ ModelStageResult RunReproduceModels(const ModelStageRequest& request,
   if (request.threads < 1 || request.threads > 64) throw std::invalid_argument("threads: expected 1 to 64");
   if (request.seeds.empty()) throw std::invalid_argument("at least one seed is required");
   if (std::string error; !request.epochs.IsValid(&error)) throw std::invalid_argument(error);
+  if (!(request.min_teacher_score >= 0 && request.min_teacher_score <= 1)) {
+    throw std::invalid_argument("min teacher score: expected a number in [0, 1]");
+  }
   const fs::path out(request.out);
   std::mutex report_mutex;
   ModelStageResult result;
@@ -239,6 +242,7 @@ ModelStageResult RunReproduceModels(const ModelStageRequest& request,
     meta.train.seed = seed;
     meta.train.threads = 1;
     meta.teacher_boxes = (out / targets_file).string();
+    meta.min_teacher_score = request.min_teacher_score;
     meta.out = (out / (id + ".pt")).string();
     models::Student student(set.input, meta.student, meta.train.seed);
     TrainStudentResult r = targets.counts;
@@ -319,7 +323,7 @@ ModelStageResult RunReproduceModels(const ModelStageRequest& request,
       // The students' targets: the confident boxes (TrainStudentOptions::min_teacher_score).
       for (size_t i = 0; i < boxes.size(); ++i) {
         for (const Detection& d : boxes[i]) {
-          if (d.score >= kMinTeacherScore) targets->boxes[i].push_back(d.box);
+          if (d.score >= request.min_teacher_score) targets->boxes[i].push_back(d.box);
         }
         targets->counts.boxes += targets->boxes[i].size();
         targets->counts.frames_with_boxes += targets->boxes[i].empty() ? 0 : 1;
