@@ -4,7 +4,7 @@
 # models beside every baseline, scores them into Tables I and II with
 # bootstrap intervals beside the paper's figures, runs the volume heuristic
 # and the SNR sweep with the models' AP@0.1, and links it all from
-# out/reproduce/index.md (7.5 minutes on 2 cores).
+# out/reproduce/index.md (10 minutes on 2 cores).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/build-env.sh
