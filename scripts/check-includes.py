@@ -26,7 +26,7 @@ RULES = {
     "report": ({"core", "io", "metrics", "report", "pipelines"}, {"nlohmann"}, {"plplot"} | POSIX),
     "pipelines": ({"core", "io", "metrics", "report", "pipelines", "audio", "baselines", "synth", "models"},
                   set(), {"nlohmann"}),
-    "models": ({"core", "io", "audio", "baselines", "models"}, {"opencv2"}, {"nlohmann"}),
+    "models": ({"core", "io", "metrics", "audio", "baselines", "models"}, {"opencv2"}, {"nlohmann"}),
     "cli": ({"core", "io", "metrics", "report", "pipelines", "audio", "baselines", "synth", "models", "cli"},
             {"CLI"}, POSIX),
 }

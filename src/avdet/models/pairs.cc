@@ -13,6 +13,7 @@
 #include "avdet/audio/noise.h"
 #include "avdet/audio/snippets.h"
 #include "avdet/baselines/frame_source.h"
+#include "avdet/core/dataset.h"
 #include "avdet/core/error.h"
 #include "avdet/core/random.h"
 #include "avdet/io/image_decode.h"
@@ -329,8 +330,7 @@ PairSet OtherRecordingsAudio(const PairSet& set) {
   std::vector<std::string> names;
   std::map<std::string, std::vector<size_t>> rows;
   for (size_t i = 0; i < set.size(); ++i) {
-    const size_t slash = set.keys[i].rfind('/');
-    const std::string rec = slash == std::string::npos ? std::string() : set.keys[i].substr(0, slash);
+    const std::string rec = SceneOfKey(set.keys[i]);
     if (!rows.count(rec)) names.push_back(rec);
     rows[rec].push_back(i);
   }

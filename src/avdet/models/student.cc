@@ -10,6 +10,7 @@
 
 #include "avdet/core/error.h"
 #include "avdet/core/random.h"
+#include "avdet/metrics/iou.h"
 #include "avdet/models/student_net.h"
 #include "avdet/models/torch_util.h"
 
@@ -79,18 +80,6 @@ double F1Threshold(const std::vector<double>& logits, const std::vector<int>& la
   const double low = best_cut == z.size() ? high - 1 : z[best_cut].first;
   return (low + high) / 2;
 }
-
-namespace {
-
-double BoxIou(const Box& a, const Box& b) {
-  const double w = std::min(a.x + a.w, b.x + b.w) - std::max(a.x, b.x);
-  const double h = std::min(a.y + a.h, b.y + b.h) - std::max(a.y, b.y);
-  if (w <= 0 || h <= 0) return 0;
-  const double inter = w * h;
-  return inter / (a.w * a.h + b.w * b.h - inter);
-}
-
-}  // namespace
 
 torch::Tensor FocalLoss(const torch::Tensor& logits, const torch::Tensor& targets, double gamma, double alpha) {
   const torch::Tensor p = torch::sigmoid(logits);
@@ -271,7 +260,7 @@ double Student::Train(const PairSet& frames, const std::vector<std::vector<Box>>
         int match = -1;
         double best = 0.1;
         for (size_t k = 0; k < boxes[i].size(); ++k) {
-          const double iou = taken[k] || !(boxes[i][k].w > 0 && boxes[i][k].h > 0) ? 0 : BoxIou(d.box, boxes[i][k]);
+          const double iou = taken[k] || !(boxes[i][k].w > 0 && boxes[i][k].h > 0) ? 0 : Iou(d.box, boxes[i][k], IouConvention::kContinuous);
           if (iou >= best) {
             best = iou;
             match = static_cast<int>(k);

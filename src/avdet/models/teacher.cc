@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "avdet/core/dataset.h"
 #include "avdet/core/error.h"
 #include "avdet/core/output_error.h"
 #include "avdet/core/random.h"
@@ -103,12 +104,6 @@ void ForEachInputBatch(const PairSet& set, Visit&& visit) {
   }
 }
 
-// The recording of a pair's key "<scene>/<stem>": the part before the last '/'.
-std::string RecordingOfKey(const std::string& key) {
-  const size_t slash = key.rfind('/');
-  return slash == std::string::npos ? std::string() : key.substr(0, slash);
-}
-
 // Each image of N x 3 x H x W moved by (dx, dy) whole pixels, |dx|, |dy| <=
 // `most`, its edge rows and columns repeated into what it uncovers.
 torch::Tensor ShiftImages(const torch::Tensor& images, int most, UniformRandom* random) {
@@ -185,12 +180,16 @@ Teacher::~Teacher() = default;
 Teacher::Teacher(Teacher&&) noexcept = default;
 Teacher& Teacher::operator=(Teacher&&) noexcept = default;
 
-Teacher::Teacher(const InputOptions& input, int embedding, uint64_t seed) : impl_(std::make_unique<Impl>()) {
+Teacher::Teacher(const InputOptions& input, int embedding, uint64_t seed) : Teacher(input, embedding, seed, true) {}
+
+Teacher::Teacher(const InputOptions& input, int embedding, uint64_t seed, bool replicate_padding)
+    : impl_(std::make_unique<Impl>()) {
   if (std::string error; !input.IsValid(&error)) throw std::invalid_argument(error);
   if (embedding < 1 || embedding > 1024) throw std::invalid_argument("embedding: expected 1 to 1024");
   if (input.audio_features != AudioFeatures::kSpectrogram) throw std::invalid_argument(kTeacherReadsSpectrograms);
   impl_->input = input;
   impl_->embedding = embedding;
+  impl_->replicate_padding = replicate_padding;
   torch::manual_seed(seed);
   impl_->net = TeacherNet(static_cast<int>(input.channels.size()), embedding, impl_->replicate_padding);
 }
@@ -221,7 +220,7 @@ double Teacher::TrainAttempt(const PairSet& pairs, const TrainOptions& options, 
   std::vector<size_t> all_negatives;
   for (size_t i = 0; i < pairs.size(); ++i) {
     if (pairs.labels[i] == 1) continue;
-    negatives_of[RecordingOfKey(pairs.keys[i])].push_back(i);
+    negatives_of[SceneOfKey(pairs.keys[i])].push_back(i);
     all_negatives.push_back(i);
   }
   double last = 0;
@@ -250,7 +249,7 @@ double Teacher::TrainAttempt(const PairSet& pairs, const TrainOptions& options, 
         // Positive audio over a Negative image of its own recording.
         std::vector<size_t> image_rows(positive.size());
         for (size_t i = 0; i < positive.size(); ++i) {
-          const auto it = negatives_of.find(RecordingOfKey(pairs.keys[rows[static_cast<size_t>(positive[i])]]));
+          const auto it = negatives_of.find(SceneOfKey(pairs.keys[rows[static_cast<size_t>(positive[i])]]));
           const std::vector<size_t>& from = it != negatives_of.end() ? it->second : all_negatives;
           image_rows[i] = from[static_cast<size_t>(order_random.Int(0, static_cast<int>(from.size()) - 1))];
         }
@@ -386,11 +385,7 @@ Teacher Teacher::Load(const std::string& path) {
     throw InputError(path, "avdet.input", "image_padding: expected 0 (zeros) or 1 (replicate)");
   }
   if (in.audio_features != AudioFeatures::kSpectrogram) throw InputError(path, "avdet.input", kTeacherReadsSpectrograms);
-  Teacher t(in, embedding, 0);
-  if (extra["image_padding"] == 0) {
-    t.impl_->replicate_padding = false;
-    t.impl_->net = TeacherNet(static_cast<int>(in.channels.size()), embedding, false);
-  }
+  Teacher t(in, embedding, 0, extra["image_padding"] == 1);
   RestoreModel(file, *t.impl_->net, path);
   t.impl_->metadata = file.metadata;
   t.impl_->source = path;

@@ -155,6 +155,9 @@ class Teacher {
  private:
   struct Impl;
   explicit Teacher(std::unique_ptr<Impl> impl);
+  // The public constructor with the image encoder's padding chosen
+  // (teacher_net.h; false: zeros, as model files before it were trained).
+  Teacher(const InputOptions& input, int embedding, uint64_t seed, bool replicate_padding);
   // One training of the weights held, from the batch order of `attempt`;
   // returns its last epoch's mean loss.
   double TrainAttempt(const PairSet& pairs, const TrainOptions& options, int attempt,
