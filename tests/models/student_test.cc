@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <thread>
+#include <vector>
 
 #include "avdet/core/error.h"
 #include "avdet/models/student_net.h"
@@ -33,6 +35,32 @@ TEST(StudentNet, EveryWeightGetsAGradient) {
   for (const auto& p : net->named_parameters()) {
     ASSERT_TRUE(p.value().grad().defined()) << p.key();
     EXPECT_GT(p.value().grad().abs().sum().item<double>(), 0.0) << p.key();
+  }
+}
+
+// The sum of every weight: equal for two nets drawn from one seed.
+double WeightSum(StudentNet& net) {
+  double sum = 0;
+  for (const torch::Tensor& p : net->parameters()) sum += p.to(torch::kFloat64).sum().item<double>();
+  return sum;
+}
+
+TEST(Seeded, NetsBuiltOnManyThreadsAtOnceDrawTheirOwnSeedsWeights) {
+  StudentNet five = Seeded(5, [] { return StudentNet(6, 4, 12); });
+  StudentNet six = Seeded(6, [] { return StudentNet(6, 4, 12); });
+  const double alone[2] = {WeightSum(five), WeightSum(six)};
+  ASSERT_NE(alone[0], alone[1]);
+  for (int round = 0; round < 5; ++round) {
+    std::vector<double> sums(8);
+    std::vector<std::thread> threads;
+    for (size_t i = 0; i < sums.size(); ++i) {
+      threads.emplace_back([&sums, i] {
+        StudentNet net = Seeded(5 + i % 2, [] { return StudentNet(6, 4, 12); });
+        sums[i] = WeightSum(net);
+      });
+    }
+    for (std::thread& t : threads) t.join();
+    for (size_t i = 0; i < sums.size(); ++i) EXPECT_EQ(sums[i], alone[i % 2]) << "round " << round << ", thread " << i;
   }
 }
 

@@ -170,9 +170,10 @@ Student::Student(const InputOptions& input, const StudentOptions& options, uint6
   if (options.head == StudentHead::kAuto) {
     impl_->options.head = options.input == StudentInput::kImage ? StudentHead::kSpatial : StudentHead::kFlat;
   }
-  torch::manual_seed(seed);
-  impl_->net = StudentNet(impl_->in_channels(), options.grid_rows, options.grid_cols,
-                          impl_->options.head == StudentHead::kSpatial);
+  impl_->net = Seeded(seed, [&] {
+    return StudentNet(impl_->in_channels(), options.grid_rows, options.grid_cols,
+                      impl_->options.head == StudentHead::kSpatial);
+  });
 }
 
 double Student::calibration_shift() const { return impl_->calibration_shift; }
@@ -210,7 +211,6 @@ double Student::Train(const PairSet& frames, const std::vector<std::vector<Box>>
     }
   }
   const TorchThreads threads(ResolveThreads(options.threads));
-  torch::manual_seed(options.seed);
   StudentNet& net = impl_->net;
   net->train();
   torch::optim::Adam optimizer(net->parameters(), torch::optim::AdamOptions(options.learning_rate));

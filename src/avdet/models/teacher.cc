@@ -190,8 +190,7 @@ Teacher::Teacher(const InputOptions& input, int embedding, uint64_t seed, bool r
   impl_->input = input;
   impl_->embedding = embedding;
   impl_->replicate_padding = replicate_padding;
-  torch::manual_seed(seed);
-  impl_->net = TeacherNet(static_cast<int>(input.channels.size()), embedding, impl_->replicate_padding);
+  impl_->net = Seeded(seed, [&] { return TeacherNet(static_cast<int>(input.channels.size()), embedding, replicate_padding); });
 }
 
 const InputOptions& Teacher::input() const { return impl_->input; }
@@ -306,11 +305,9 @@ double Teacher::Train(const PairSet& pairs, const TrainOptions& options,
   for (int attempt = 0; attempt <= options.restarts; ++attempt) {
     // Attempt 0 trains the weights the teacher holds; a restart draws new
     // ones and a new batch order from the seed.
-    if (attempt == 0) {
-      torch::manual_seed(options.seed);
-    } else {
-      torch::manual_seed(DeriveSeed(options.seed, 1000 + static_cast<uint64_t>(attempt)));
-      impl_->net = TeacherNet(static_cast<int>(k), impl_->embedding, impl_->replicate_padding);
+    if (attempt > 0) {
+      impl_->net = Seeded(DeriveSeed(options.seed, 1000 + static_cast<uint64_t>(attempt)),
+                          [&] { return TeacherNet(static_cast<int>(k), impl_->embedding, impl_->replicate_padding); });
     }
     const double loss = TrainAttempt(pairs, options, attempt, progress);
     impl_->attempt_losses.push_back(loss);

@@ -146,6 +146,11 @@ std::string ReadModelFile(const std::string& path, const std::string& not_one) {
 TorchThreads::TorchThreads(int threads) : before_(torch::get_num_threads()) { torch::set_num_threads(threads); }
 TorchThreads::~TorchThreads() { torch::set_num_threads(before_); }
 
+std::mutex& DefaultGeneratorMutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
 torch::Tensor Rows(const std::vector<float>& data, size_t per, const std::vector<size_t>& rows,
                    std::vector<int64_t> shape) {
   torch::Tensor t = torch::empty(shape, torch::kFloat32);

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <map>
+#include <mutex>
 #include <set>
 #include <string>
 #include <vector>
@@ -28,6 +29,19 @@ class TorchThreads {
  private:
   int before_;
 };
+
+// `make()` called with libtorch's default generator seeded by `seed`, under
+// one process-wide lock: modules built on several threads at once (the main
+// job trains its models side by side) each draw their initial weights from
+// their own seed, never from a generator another thread has reseeded or
+// drawn from. Nothing else in the models draws from that generator.
+std::mutex& DefaultGeneratorMutex();
+template <class Make>
+auto Seeded(uint64_t seed, Make&& make) {
+  const std::lock_guard<std::mutex> lock(DefaultGeneratorMutex());
+  torch::manual_seed(seed);
+  return make();
+}
 
 // The rows `rows` of a block of `per` floats each, as a tensor of `shape`
 // (shape[0] == rows.size()).
