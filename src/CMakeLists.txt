@@ -45,6 +45,7 @@ add_library(avdet
   avdet/metrics/center_distance.cc
   avdet/metrics/center_distance_matrix.cc
   avdet/metrics/coco_summary.cc
+  avdet/metrics/errors.cc
   avdet/metrics/evaluation.cc
   avdet/metrics/iou.cc
   avdet/metrics/matching.cc

@@ -28,6 +28,7 @@ struct ScoreArgs {
   bool no_curves = false;
   bool full_curves = false;
   bool timing = false;
+  std::optional<double> errors_iou, background_iou;
 };
 
 // Prints the wall time of each phase to stderr when enabled.
@@ -80,11 +81,14 @@ void RunScoreCommand(ScoreArgs& args) {
   // voc, the points where recall changes (read from the curve).
   options.evaluation.keep_curves = !args.no_curves && format == ReportFormat::kJson &&
                                    (args.full_curves || options.evaluation.protocol == Protocol::kVoc);
+  options.errors_iou = args.errors_iou;
+  options.background_iou = args.background_iou;
+  options.errors = options.errors || args.errors_iou || args.background_iou || !options.static_path.empty();
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument(error);
   const std::vector<std::string> inputs = {options.gt_path, options.pred_path, options.splits_path,
                                            options.gt_read.yolo_names, options.gt_read.images_dir,
-                                           options.pred_categories};
+                                           options.pred_categories, options.static_path};
   for (const std::string* out : {&args.out, &args.per_image}) {
     if (!out->empty()) {
       RefuseOutputOverInput(*out, inputs, {{options.gt_path, {".xml", ".txt"}}, {options.pred_path, {".txt"}}});
@@ -161,6 +165,18 @@ void AddScoreCommand(CLI::App& app) {
   cmd->add_flag("--coco-summary", o.coco_summary,
                 "also the twelve figures of COCOeval.summarize() (AP, AP50, AP75, APs/m/l, AR1/10/100, "
                 "ARs/m/l)");
+  cmd->add_flag("--errors", o.errors,
+                "the error breakdown per split (TIDE's types: classification, localisation, both, duplicate, "
+                "background, missed, and all false positives or negatives fixed), each as dAP, the AP gained "
+                "when that error alone is fixed (docs/metrics.md)");
+  cmd->add_option("--errors-iou", args->errors_iou,
+                  "the breakdown's foreground IoU (implies --errors; default: the first --iou)");
+  cmd->add_option("--background-iou", args->background_iou,
+                  "the breakdown's background IoU (implies --errors; default: the lower of 0.1 and half the "
+                  "foreground IoU)");
+  cmd->add_option("--static", o.static_path,
+                  "static vehicles (COCO JSON, VOC or YOLO, keyed as the ground truth): never matched nor missed; a "
+                  "false positive on one is the breakdown's \"static\" error (implies --errors)");
   cmd->add_option("--splits", o.splits_path, "splits file (JSON); default: one split \"full\"");
   cmd->add_option("--format", args->format, "output format: table, json, csv or markdown")
       ->check(CLI::IsMember({"table", "json", "csv", "markdown"}))

@@ -18,10 +18,11 @@
 //     ground truth of another class, IoU_u with ground truth of its class
 //     that some prediction matched, IoU_a with any ground truth, IoU_s with
 //     a static box:
+//       static          IoU_s >= t_b and IoU_s >= IoU_a (IoU_a = 0 in an
+//                       image without ground truth; only with static boxes:
+//                       the paper's error of a moving-vehicle detector that
+//                       fires on a parked one);
 //       background      the image has no ground truth (ignored boxes aside);
-//       static          IoU_s >= t_b and IoU_s >= IoU_a (only with static
-//                       boxes: the paper's error of a moving-vehicle detector
-//                       that fires on a parked one);
 //       localisation    t_b <= IoU_c <= t_f;
 //       classification  IoU_o >= t_f;
 //       duplicate       IoU_u >= t_f;
@@ -104,6 +105,8 @@ struct ErrorOptions {
   // Empty vectors: every label is class 0 (one class, class-agnostic).
   std::vector<int32_t> gt_class, pred_class;
   int32_t unlabelled_class = 0;
+  // Threads for the per-image stage; the figures never depend on the count.
+  int num_threads = 1;
 
   bool IsValid(std::string* error) const;
 };
@@ -133,10 +136,15 @@ struct ErrorBreakdown {
   ErrorSummary mean;                  // over classes with ground truth or predictions (TIDE's figure)
   std::vector<int32_t> class_ids;     // the classes that took part, ascending
   std::vector<ErrorSummary> classes;  // parallel to class_ids
-  // Per prediction of the set (its flat index, PredictionSet order: image
-  // after image, file order within each) and per ground-truth box (flat
-  // index, GroundTruthSet order): its type. Boxes of images outside the
-  // split, or left out by class, are kNone.
+};
+
+// What each box is, whatever the split (an image's types depend on it
+// alone): per prediction of the set (its flat index, PredictionSet order:
+// image after image, file order within each) and per ground-truth box
+// (flat, GroundTruthSet order). Boxes of images in no list, left out by
+// class, true positives, ignored predictions and matched ground truth are
+// kNone.
+struct ErrorTypes {
   std::vector<ErrorType> prediction_types;
   std::vector<ErrorType> gt_types;
   // Per static box (flat, StaticBoxes order): whether a static error points at it.
@@ -156,15 +164,26 @@ struct StaticBoxes {
   }
 };
 
-// The breakdown over the images `images` (indices into gt.images(), any
-// order; the figures follow gt.images() order). Requires options.IsValid().
+// The breakdown over each list of images (indices into gt.images(), any
+// order; the figures follow gt.images() order), each image evaluated once
+// however many lists hold it; *types (when not null) filled for every
+// image of any list. Requires options.IsValid() (std::invalid_argument
+// otherwise) and the sets built against `gt`.
+std::vector<ErrorBreakdown> BreakDownErrors(const PredictionSet& preds, const GroundTruthSet& gt,
+                                            std::span<const std::vector<uint32_t>> image_lists,
+                                            const ErrorOptions& options, const StaticBoxes& statics = {},
+                                            ErrorTypes* types = nullptr);
+// One list.
 ErrorBreakdown BreakDownErrors(const PredictionSet& preds, const GroundTruthSet& gt, std::span<const uint32_t> images,
-                               const ErrorOptions& options, const StaticBoxes& statics = {});
+                               const ErrorOptions& options, const StaticBoxes& statics = {},
+                               ErrorTypes* types = nullptr);
 
 // Per image of `images`: the AP (the breakdown's mean) gained when that
 // image's errors alone are fixed (its false positives removed, its
-// unmatched ground truth removed); the images whose errors cost the most,
-// for drawing failure cases. Same requirements as BreakDownErrors.
+// unmatched ground truth removed), the images whose errors cost the most,
+// for drawing failure cases; 0 for an image without errors. One pass over
+// the split's predictions per image with errors. Same requirements as
+// BreakDownErrors.
 std::vector<double> ApLostPerImage(const PredictionSet& preds, const GroundTruthSet& gt,
                                    std::span<const uint32_t> images, const ErrorOptions& options,
                                    const StaticBoxes& statics = {});

@@ -144,6 +144,14 @@ EvaluationResult MeanOverClasses(const std::vector<ClassScore>& classes, const E
   return mean;
 }
 
+// The foreground and background IoU of the breakdown (ScoreOptions::errors_iou).
+std::pair<double, double> ErrorIous(const ScoreOptions& options) {
+  const double fg = options.errors_iou ? *options.errors_iou
+                    : options.evaluation.iou_thresholds.empty() ? 0.1
+                                                                : options.evaluation.iou_thresholds.front();
+  return {fg, options.background_iou ? *options.background_iou : std::min(0.1, fg / 2)};
+}
+
 }  // namespace
 
 std::vector<double> ParseIouThresholds(std::string_view text) {
@@ -217,6 +225,16 @@ bool ScoreOptions::IsValid(std::string* error) const {
       }
     }
   }
+  if (errors_iou && !(*errors_iou > 0 && *errors_iou <= 1)) return fail("--errors-iou: expected a number in (0, 1]");
+  if (background_iou && !(*background_iou >= 0 && *background_iou <= 1)) {
+    return fail("--background-iou: expected a number in [0, 1]");
+  }
+  if (errors) {
+    const ScoreOptions& self = *this;
+    const auto [fg, bg] = ErrorIous(self);
+    if (bg > fg) return fail("--background-iou: expected at most the foreground IoU of the breakdown");
+  }
+  if ((!static_path.empty() || static_boxes) && !errors) return fail("--static needs --errors");
   if (coco_summary && evaluation.protocol != Protocol::kCoco) {
     return fail("--coco-summary needs --protocol coco");
   }
@@ -226,6 +244,48 @@ bool ScoreOptions::IsValid(std::string* error) const {
 namespace {
 
 // Seconds since `start`, and `start` moved to now.
+// The breakdown of every split into out->errors: classes by `selections`
+// (empty: every box one class), each selection a class, or all pooled.
+void AddErrors(const GroundTruthSet& gt, const PredictionSet& preds, const ScoreOptions& options,
+               const std::vector<std::pair<std::string, LabelSelection>>& selections, bool per_class, ScoreResult* out) {
+  ErrorOptions o;
+  std::tie(o.foreground_iou, o.background_iou) = ErrorIous(options);
+  o.max_dets = options.evaluation.protocol == Protocol::kCoco ? options.evaluation.max_dets : 0;
+  o.num_threads = options.evaluation.ResolvedThreads();
+  if (!selections.empty()) {
+    o.gt_class.assign(gt.class_names.size(), -1);
+    o.pred_class.assign(preds.class_names.size(), -1);
+    o.unlabelled_class = -1;
+    for (size_t c = 0; c < selections.size(); ++c) {
+      const int32_t id = per_class ? static_cast<int32_t>(c) : 0;
+      for (int32_t l : selections[c].second.gt_labels) {
+        if (l >= 0 && static_cast<size_t>(l) < o.gt_class.size()) o.gt_class[static_cast<size_t>(l)] = id;
+      }
+      for (int32_t l : selections[c].second.pred_labels) {
+        if (l >= 0 && static_cast<size_t>(l) < o.pred_class.size()) o.pred_class[static_cast<size_t>(l)] = id;
+      }
+      if (per_class) out->error_classes.push_back(selections[c].first);
+    }
+    if (!per_class) out->error_classes.push_back(selections.front().first);
+  } else {
+    out->error_classes.push_back("all");
+  }
+  std::vector<std::vector<uint32_t>> lists;
+  for (const Split& split : out->splits) {
+    std::vector<uint32_t> images;
+    for (uint32_t i = 0; i < gt.NumImages(); ++i) {
+      if (split.Contains(gt.images()[i])) images.push_back(i);
+    }
+    lists.push_back(std::move(images));
+  }
+  const StaticBoxes statics = options.static_boxes ? *options.static_boxes : StaticBoxes{};
+  if (!statics.empty() && statics.offsets.size() != gt.NumImages() + 1) {
+    throw std::invalid_argument("static boxes: expected one list per ground-truth image");
+  }
+  out->errors = BreakDownErrors(preds, gt, lists, o, statics, &out->error_types);
+  out->static_boxes = statics;
+}
+
 double Lap(std::chrono::steady_clock::time_point* start) {
   const auto now = std::chrono::steady_clock::now();
   const double s = std::chrono::duration<double>(now - *start).count();
@@ -247,6 +307,28 @@ void AddStage(ScoreResult* out, const char* name, double seconds, bool beside = 
 }
 
 }  // namespace
+
+StaticBoxes ReadStaticBoxes(const std::string& path, const GroundTruthSet& gt) {
+  const GroundTruthSet statics = ReadGroundTruth(path);
+  std::vector<std::vector<Box>> per_image(gt.NumImages());
+  for (size_t i = 0; i < statics.NumImages(); ++i) {
+    const ImageInfo& image = statics.images()[i];
+    const std::optional<size_t> at = gt.FindByKey(image.key);
+    if (!at) {
+      if (statics.BoxesOf(i).empty()) continue;  // an image the scored ground truth lacks, with nothing on it
+      throw InputError(path, "image \"" + PrintableText(image.key) + "\"",
+                       "an image of the ground truth (" + gt.path + "); static vehicles are keyed as the ground truth's images");
+    }
+    for (const Detection& d : statics.BoxesOf(i)) per_image[*at].push_back(d.box);
+  }
+  StaticBoxes out;
+  out.offsets.push_back(0);
+  for (const std::vector<Box>& boxes : per_image) {
+    out.boxes.insert(out.boxes.end(), boxes.begin(), boxes.end());
+    out.offsets.push_back(static_cast<uint32_t>(out.boxes.size()));
+  }
+  return out;
+}
 
 ScoreResult RunScore(const ScoreOptions& options) {
   std::string error;
@@ -362,7 +444,15 @@ ScoreResult RunScore(const ScoreOptions& options) {
   std::vector<Split> splits = options.splits                ? *options.splits
                               : options.splits_path.empty() ? std::vector<Split>{FullSplit()}
                                                             : ReadSplits(options.splits_path);
-  ScoreResult scored = ScoreSets(std::move(gt_set), preds, std::move(splits), options,
+  const ScoreOptions* scoring = &options;
+  ScoreOptions with_statics;
+  if (!options.static_path.empty() && !options.static_boxes) {
+    with_statics = options;
+    with_statics.static_boxes = ReadStaticBoxes(options.static_path, gt);
+    scoring = &with_statics;
+    AddStage(&out, "read static vehicles", Lap(&clock));
+  }
+  ScoreResult scored = ScoreSets(std::move(gt_set), preds, std::move(splits), *scoring,
                                  names ? names->description : std::string("nothing"));
   scored.num_predictions_read = out.num_predictions_read;
   scored.num_predictions_dropped = out.num_predictions_dropped;
@@ -394,6 +484,7 @@ ScoreResult ScoreSets(std::shared_ptr<const GroundTruthSet> gt_set, const Predic
   }
   const bool select = !options.classes.empty() || options.per_class;
   EvaluationOptions evaluation = options.evaluation;
+  std::optional<std::pair<std::string, LabelSelection>> pooled_selection;
   if (!select) {
     if (preds.num_category_ids > 1) {
       out.warnings.push_back("the predictions carry " + std::to_string(preds.num_category_ids) +
@@ -491,9 +582,15 @@ ScoreResult ScoreSets(std::shared_ptr<const GroundTruthSet> gt_set, const Predic
           out.coco_summary.push_back(SummarizeCoco(all));
         }
       }
+      if (options.errors) {
+        auto clock = std::chrono::steady_clock::now();
+        AddErrors(gt, preds, options, selections, true, &out);
+        AddStage(&out, "error breakdown", Lap(&clock));
+      }
       return out;
     }
     evaluation.labels = selections.front().second;
+    pooled_selection = selections.front();
   }
   // Pooled: every box (no class option), or the selected classes as one.
   auto clock = std::chrono::steady_clock::now();
@@ -509,6 +606,12 @@ ScoreResult ScoreSets(std::shared_ptr<const GroundTruthSet> gt_set, const Predic
     out.coco_summary =
         SummaryPerSplit(AccumulateCoco(preds, gt, out.splits, evaluation.labels, evaluation.num_threads));
     AddStage(&out, "COCO summary", Lap(&clock));
+  }
+  if (options.errors) {
+    std::vector<std::pair<std::string, LabelSelection>> selections;
+    if (pooled_selection) selections.push_back(*pooled_selection);
+    AddErrors(gt, preds, options, selections, false, &out);
+    AddStage(&out, "error breakdown", Lap(&clock));
   }
   return out;
 }

@@ -32,6 +32,7 @@
 #include "avdet/core/split.h"
 #include "avdet/io/ground_truth_reader.h"
 #include "avdet/metrics/coco_summary.h"
+#include "avdet/metrics/errors.h"
 #include "avdet/metrics/evaluation.h"
 
 namespace avdet {
@@ -64,6 +65,21 @@ struct ScoreOptions {
   bool drop_unknown = false;
   // Protocol, thresholds, maxDets, CD.
   EvaluationOptions evaluation;
+  // The error breakdown per split (metrics/errors.h): TIDE's error types at
+  // the foreground IoU `errors_iou` (unset: the first IoU threshold) and the
+  // background IoU `background_iou` (unset: the lower of 0.1 and half the
+  // foreground IoU), each prediction kept per image as maxDets says (coco;
+  // voc keeps all); one class when classes are pooled, every selected class
+  // with per_class (classification errors between them, and their mean).
+  bool errors = false;
+  std::optional<double> errors_iou, background_iou;
+  // Static vehicles for the breakdown's static type: ground truth in any
+  // form ReadGroundTruth reads, its images named by the scored ground
+  // truth's keys, never matched nor missed. Empty: none.
+  std::string static_path;
+  // The same in memory (the Python module), parallel to the ground truth's
+  // images; when set, static_path is unused.
+  std::optional<StaticBoxes> static_boxes;
 
   // False, with a reason in *error (when not null), if an option is invalid.
   bool IsValid(std::string* error) const;
@@ -103,6 +119,12 @@ struct ScoreResult {
   std::vector<std::vector<std::string>> without_gt;
   // Per split, with coco_summary.
   std::vector<CocoSummary> coco_summary;
+  // Per split, with errors: the breakdown (its class ids index
+  // error_classes), what each box is, the foreground and background IoU.
+  std::vector<ErrorBreakdown> errors;
+  std::vector<std::string> error_classes;
+  ErrorTypes error_types;
+  StaticBoxes static_boxes;
   // The ground truth scored (shared with the caller of ScoreSets, never
   // copied); IncrementalScore: the images only.
   std::shared_ptr<const GroundTruthSet> gt;
@@ -116,6 +138,11 @@ struct ScoreResult {
   // Each stage in the order run (ScoreStage).
   std::vector<ScoreStage> stages;
 };
+
+// Static vehicles (ScoreOptions::static_path) read as ground truth and laid
+// out along gt's images by key; an image gt lacks is an InputError naming
+// `path` unless it has no box.
+StaticBoxes ReadStaticBoxes(const std::string& path, const GroundTruthSet& gt);
 
 // Throws InputError for bad input, std::invalid_argument for bad options.
 ScoreResult RunScore(const ScoreOptions& options);

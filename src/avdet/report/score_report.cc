@@ -11,6 +11,7 @@
 #include "avdet/core/error.h"
 #include "avdet/io/json_text.h"
 #include "avdet/metrics/coco_summary.h"
+#include "avdet/metrics/errors.h"
 #include "avdet/report/csv.h"
 #include "avdet/report/markup.h"
 
@@ -264,6 +265,43 @@ std::string Table(const EvaluationResult& result, const ScoreInputs& inputs, boo
                        "small/medium/large; n/a where pycocotools gives -1):\n")
         << Grid(summary_header, summary_rows, run->per_class ? 2 : 1, markdown);
   }
+  if (run && !run->errors.empty()) {
+    const bool statics = !run->static_boxes.empty();
+    const ErrorOptions& eo = run->errors.front().options;
+    std::vector<std::string> error_header = {"split"};
+    if (run->per_class) error_header.push_back("class");
+    error_header.push_back("AP");
+    const std::array<const char*, 9> short_names = {"cls", "loc", "both", "dupe", "bkg", "miss", "static", "FP", "FN"};
+    for (size_t k = 0; k < short_names.size(); ++k) {
+      if (k != 6 || statics) error_header.emplace_back(short_names[k]);
+    }
+    std::vector<std::vector<std::string>> error_rows;
+    for (size_t k = 0; k < run->errors.size(); ++k) {
+      const ErrorBreakdown& b = run->errors[k];
+      auto add = [&](const std::string& class_name, const ErrorSummary& e) {
+        std::vector<std::string> row = {Cell(result.splits[k].name, markdown)};
+        if (run->per_class) row.push_back(Cell(class_name, markdown));
+        const auto figure = [&](double v) { return e.defined ? Fixed(std::optional<double>(v), 4) : Fixed(std::nullopt, 4); };
+        row.push_back(figure(e.ap));
+        for (size_t s = 0; s < e.dap.size(); ++s) {
+          if (s != 6 || statics) row.push_back(figure(e.dap[s]) + " (" + std::to_string(e.counts[s]) + ")");
+        }
+        error_rows.push_back(std::move(row));
+      };
+      add("mean", b.mean);
+      if (run->per_class) {
+        for (size_t c = 0; c < b.class_ids.size(); ++c) {
+          const size_t id = static_cast<size_t>(b.class_ids[c]);
+          add(id < run->error_classes.size() ? run->error_classes[id] : std::to_string(id), b.classes[c]);
+        }
+      }
+    }
+    const std::string title = "error breakdown (TIDE) at IoU " + FormatThreshold(eo.foreground_iou) + ", background " +
+                              FormatThreshold(eo.background_iou) +
+                              ": dAP, the AP gained when that error alone is fixed (count):";
+    out << "\n" << (markdown ? "E" + title.substr(1) + "\n\n" : title + "\n")
+        << Grid(error_header, error_rows, run->per_class ? 2 : 1, markdown);
+  }
   return out.str();
 }
 
@@ -377,6 +415,46 @@ Json SplitJson(const SplitResult& s, const EvaluationOptions& o, const ScoreRepo
 
 }  // namespace
 
+// One breakdown summary: AP, dAP and counts by type (ErrorSummary's slots).
+Json ErrorSummaryJson(const ErrorSummary& e, bool statics) {
+  Json dap = Json::object(), counts = Json::object();
+  for (size_t k = 0; k < kErrorSlotNames.size(); ++k) {
+    if (!statics && k == 6) continue;  // static: only with static vehicles
+    dap[kErrorSlotNames[k]] = e.defined ? Json(e.dap[k]) : Json(nullptr);
+    counts[kErrorSlotNames[k]] = e.counts[k];
+  }
+  counts["true_positives"] = e.true_positives;
+  counts["ground_truths"] = e.ground_truths;
+  counts["predictions"] = e.predictions;
+  Json j;
+  j["ap"] = e.defined ? Json(e.ap) : Json(nullptr);
+  if (!e.defined) j["reason"] = "no ground truth and no prediction in the split";
+  j["dAP"] = dap;
+  j["counts"] = counts;
+  return j;
+}
+
+Json ErrorsJson(const ErrorBreakdown& b, const ScoreResult& run) {
+  const bool statics = !run.static_boxes.empty();
+  Json j;
+  j["definition"] = "TIDE (tidecv) error types; dAP: the AP gained when that error alone is fixed by TIDE's oracle";
+  j["foreground_iou"] = b.options.foreground_iou;
+  j["background_iou"] = b.options.background_iou;
+  Json summary = ErrorSummaryJson(b.mean, statics);
+  for (auto it = summary.begin(); it != summary.end(); ++it) j[it.key()] = it.value();
+  if (run.per_class) {
+    j["mean_over"] = "classes with ground truth or predictions in the split (TIDE's)";
+    Json classes = Json::object();
+    for (size_t c = 0; c < b.class_ids.size(); ++c) {
+      const size_t id = static_cast<size_t>(b.class_ids[c]);
+      classes[id < run.error_classes.size() ? run.error_classes[id] : std::to_string(id)] =
+          ErrorSummaryJson(b.classes[c], statics);
+    }
+    j["classes"] = classes;
+  }
+  return j;
+}
+
 Json ScoreReportJson(const EvaluationResult& result, const ScoreInputs& inputs,
                      const ScoreReportOptions& report, const ScoreResult* run) {
   Json j;
@@ -412,6 +490,7 @@ Json ScoreReportJson(const EvaluationResult& result, const ScoreInputs& inputs,
       }
       split["classes"] = classes;
     }
+    if (run && k < run->errors.size()) split["errors"] = ErrorsJson(run->errors[k], *run);
     splits[s.name] = split;
   }
   j["splits"] = splits;
