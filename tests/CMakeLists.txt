@@ -99,7 +99,8 @@ avdet_add_test(metrics_test LABEL unit SOURCES
   metrics/bootstrap_test.cc
   metrics/evaluation_test.cc
   metrics/conformance_test.cc
-  metrics/multiclass_conformance_test.cc)
+  metrics/multiclass_conformance_test.cc
+  metrics/errors_test.cc)
 avdet_add_test(pipelines_test LABEL unit SOURCES
   pipelines/score_test.cc)
 avdet_add_test(report_test LABEL unit SOURCES
