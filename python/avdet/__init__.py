@@ -213,6 +213,10 @@ def _options(
     pred_categories=None,
     gt_name="gt",
     pred_name="predictions",
+    errors=False,
+    errors_iou=None,
+    background_iou=None,
+    static=None,
 ):
     if isinstance(iou, str):
         thresholds = _avdet.parse_iou_thresholds(iou)
@@ -242,6 +246,11 @@ def _options(
         "splits_path": "",
         "splits_json": "",
         "splits_name": "splits",
+        # The error breakdown: given IoUs or static vehicles ask for it, as on the CLI.
+        "errors": bool(errors) or errors_iou is not None or background_iou is not None or static is not None,
+        "errors_iou": None if errors_iou is None else float(errors_iou),
+        "background_iou": None if background_iou is None else float(background_iou),
+        "static_path": "" if static is None else _check_readable(static, "static vehicles"),
     }
     if splits is None:
         pass
@@ -563,6 +572,10 @@ def evaluate(
     curves=True,
     full_curves=False,
     threads=0,
+    errors=False,
+    errors_iou=None,
+    background_iou=None,
+    static=None,
 ):
     """Score predictions against ground truth held in memory; returns a :class:`Result`.
 
@@ -589,12 +602,20 @@ def evaluate(
     curves, full_curves: keep precision/recall curves (at the protocol's
         points, or every point).
     threads: threads of the per-image stage (0: one per hardware thread).
+    errors: the error breakdown per split (TIDE's types, under
+        ``result["splits"][split]["errors"]``: "ap", "dAP" and "counts" by
+        type); errors_iou: its foreground IoU (default: the first of `iou`);
+        background_iou: its background IoU (default: the lower of 0.1 and
+        half the foreground IoU); static: a ground-truth file of static
+        vehicles, keyed as `gt`, for the "static" type. Any of the three asks
+        for the breakdown.
 
     Runs without the GIL. Raises ValueError for bad input or options.
     """
     options = _options(
         iou, protocol, classes, per_class, cd_min_score, splits, max_dets, coco_summary, curves, full_curves,
-        threads, class_names, drop_unknown=drop_unknown,
+        threads, class_names, drop_unknown=drop_unknown, errors=errors, errors_iou=errors_iou,
+        background_iou=background_iou, static=static,
     )
     gt_set, pred_set = _sets(gt, predictions, images, class_names, drop_unknown)
     return Result(_avdet.evaluate_sets(gt_set, pred_set, options))
@@ -629,6 +650,10 @@ def score(
     curves=True,
     full_curves=False,
     threads=0,
+    errors=False,
+    errors_iou=None,
+    background_iou=None,
+    static=None,
 ):
     """Score a predictions file against a ground-truth file, as ``avdet score`` does.
 
@@ -649,7 +674,7 @@ def score(
     options = _options(
         iou, protocol, classes, per_class, cd_min_score, splits, max_dets, coco_summary, curves, full_curves,
         threads, None, drop_unknown=drop_unknown, pred_categories=pred_categories, gt_name=gt_path,
-        pred_name=pred_path,
+        pred_name=pred_path, errors=errors, errors_iou=errors_iou, background_iou=background_iou, static=static,
     )
     if options["splits_path"]:
         _check_readable(options["splits_path"], "splits")

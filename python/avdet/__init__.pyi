@@ -71,6 +71,10 @@ def evaluate(
     curves: bool = ...,
     full_curves: bool = ...,
     threads: int = ...,
+    errors: bool = ...,
+    errors_iou: Optional[float] = ...,
+    background_iou: Optional[float] = ...,
+    static: Optional[_Path] = ...,
 ) -> Result: ...
 def score(
     gt_path: _Path,
@@ -91,6 +95,10 @@ def score(
     curves: bool = ...,
     full_curves: bool = ...,
     threads: int = ...,
+    errors: bool = ...,
+    errors_iou: Optional[float] = ...,
+    background_iou: Optional[float] = ...,
+    static: Optional[_Path] = ...,
 ) -> Result: ...
 def read_ground_truth(
     path: _Path, *, yolo_names: Optional[_Path] = ..., images_dir: Optional[_Path] = ...

@@ -148,6 +148,10 @@ EvaluateOptions ParseOptions(const py::dict& d) {
   o.score.per_class = d["per_class"].cast<bool>();
   o.score.coco_summary = d["coco_summary"].cast<bool>();
   o.score.drop_unknown = d["drop_unknown"].cast<bool>();
+  o.score.errors = d["errors"].cast<bool>();
+  if (!d["errors_iou"].is_none()) o.score.errors_iou = d["errors_iou"].cast<double>();
+  if (!d["background_iou"].is_none()) o.score.background_iou = d["background_iou"].cast<double>();
+  o.score.static_path = d["static_path"].cast<std::string>();
   o.score.pred_categories = d["pred_categories"].cast<std::string>();
   o.score.gt_path = d["gt_name"].cast<std::string>();
   o.score.pred_path = d["pred_name"].cast<std::string>();
@@ -473,8 +477,9 @@ std::vector<Split> SplitsOf(const EvaluateOptions& o) {
 }
 
 Scored EvaluateSets(const std::shared_ptr<GroundTruthSet>& gt, const Predictions& preds, const py::dict& options) {
-  const EvaluateOptions o = ParseOptions(options);
+  EvaluateOptions o = ParseOptions(options);
   preds.RequireResolvedAgainst(*gt);
+  if (!o.score.static_path.empty()) o.score.static_boxes = ReadStaticBoxes(o.score.static_path, *gt);
   if (!preds.unnamed_because.empty() && (o.score.per_class || !o.score.classes.empty())) {
     throw std::invalid_argument(preds.unnamed_because);  // the CLI's verdict with --classes or --per-class
   }

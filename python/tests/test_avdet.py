@@ -639,3 +639,40 @@ def test_flat_image_index_is_bounded_before_anything_is_made():
         avdet.evaluate(g, p)
     with pytest.raises(ValueError, match="images by index"):
         avdet.evaluate(np.zeros((0, 5)), p, images=10**9)
+
+
+@pytest.mark.parametrize("case", ["synth_framediff", "fake100"])
+def test_error_breakdown_equals_the_cli_from_files_and_from_sets(case):
+    d = os.path.join(DATA, "tide", case)
+    gt, pred = os.path.join(d, "gt.json"), os.path.join(d, "pred.json")
+    extra = ["--per-class"] if case == "fake100" else []
+    cli = cli_json(["--gt", gt, "--pred", pred, "--errors-iou", "0.5", "--background-iou", "0.1", *extra])
+    per_class = case == "fake100"
+    files = avdet.score(gt, pred, per_class=per_class, errors_iou=0.5, background_iou=0.1)
+    assert files["full"]["errors"] == cli["splits"]["full"]["errors"]
+    gt_set = avdet.read_ground_truth(gt)
+    sets = avdet.evaluate(gt_set, avdet.read_predictions(pred, gt_set), per_class=per_class, errors=True,
+                          errors_iou=0.5, background_iou=0.1)
+    assert sets["full"]["errors"] == cli["splits"]["full"]["errors"]
+    expected = json.load(open(os.path.join(d, "expected.json")))
+    assert abs(cli["splits"]["full"]["errors"]["dAP"]["missed"] * 100 - expected["main"]["Miss"]) < 0.05
+
+
+def test_error_breakdown_static_vehicles_and_bad_options(tmp_path):
+    d = os.path.join(DATA, "tide", "synth_framediff")
+    gt, pred = os.path.join(d, "gt.json"), os.path.join(d, "pred.json")
+    plain = avdet.score(gt, pred, errors=True)["full"]["errors"]
+    assert "static" not in plain["dAP"]
+    # A parked vehicle beside every moving one.
+    doc = json.load(open(gt))
+    for a in doc["annotations"]:
+        a["bbox"][0] += 2 * a["bbox"][2]
+    statics = tmp_path / "static.json"
+    statics.write_text(json.dumps(doc))
+    with_static = avdet.score(gt, pred, static=str(statics))["full"]["errors"]
+    assert with_static["counts"]["static"] > 0
+    assert with_static["ap"] == plain["ap"]
+    with pytest.raises(ValueError, match="background IoU|--background-iou"):
+        avdet.score(gt, pred, errors_iou=0.1, background_iou=0.2)
+    with pytest.raises(FileNotFoundError):
+        avdet.score(gt, pred, static=str(tmp_path / "missing.json"))

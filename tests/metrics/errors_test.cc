@@ -166,6 +166,26 @@ TEST(ErrorBreakdown, AFalsePositiveOnAStaticVehicleIsStaticAndItsFixRemovesIt) {
   EXPECT_DOUBLE_EQ(plain.mean.ap, b.mean.ap);  // AP itself never changes
 }
 
+// A static box where a moving vehicle is: the moving vehicle is still found
+// and a badly placed box on it is still a localisation error.
+TEST(ErrorBreakdown, AStaticBoxOverAMovingVehicleLeavesItsTypes) {
+  const GroundTruthSet gt = OneImage({Box4(0, 0, 100, 100)});
+  const PredictionSet preds = testing::Predictions({{Box4(0, 0, 100, 100, 0.9), Box4(50, 0, 100, 100, 0.5)}});
+  StaticBoxes statics;
+  statics.boxes = {Box{0, 0, 100, 100}};
+  statics.offsets = {0, 1};
+  ErrorOptions o;
+  o.foreground_iou = 0.5;
+  o.background_iou = 0.1;
+  ErrorTypes types;
+  const std::vector<uint32_t> all = {0};
+  const ErrorBreakdown b = BreakDownErrors(preds, gt, all, o, statics, &types);
+  EXPECT_EQ(types.prediction_types[0], ErrorType::kNone);
+  EXPECT_EQ(types.prediction_types[1], ErrorType::kLocalisation);
+  EXPECT_EQ(b.mean.true_positives, 1);
+  EXPECT_EQ(b.mean.counts[6], 0);
+}
+
 TEST(ErrorBreakdown, NothingInTheSplitIsUndefinedAndNoPredictionsMissesEverything) {
   const GroundTruthSet gt = OneImage({Box4(0, 0, 10, 10)}, 2);
   const PredictionSet none = testing::Predictions({{}, {}});

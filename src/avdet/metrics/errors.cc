@@ -202,7 +202,7 @@ void EvaluateImage(std::span<const Detection> preds, std::span<const uint32_t> f
       }
       const double any_iou = ArgMax(m, [&](size_t j) { return iou[i * m + j]; }).second;
       int32_t gt_of_error = -1;
-      if (!statics.empty() && static_iou >= tb && static_iou > 0.0 && static_iou >= (m ? any_iou : 0.0)) {
+      if (!statics.empty() && static_iou >= tb && static_iou > 0.0 && static_iou > (m ? any_iou : 0.0)) {
         rec.type = ErrorType::kStatic;
         if (static_hit) (*static_hit)[static_base + static_at] = 1;
       } else if (m == 0) {

@@ -18,8 +18,9 @@
 //     ground truth of another class, IoU_u with ground truth of its class
 //     that some prediction matched, IoU_a with any ground truth, IoU_s with
 //     a static box:
-//       static          IoU_s >= t_b and IoU_s >= IoU_a (IoU_a = 0 in an
-//                       image without ground truth; only with static boxes:
+//       static          IoU_s >= t_b, IoU_s > 0 and IoU_s > IoU_a (IoU_a = 0
+//                       in an image without ground truth; a tie goes to the
+//                       moving vehicle's types below; only with static boxes:
 //                       the paper's error of a moving-vehicle detector that
 //                       fires on a parked one);
 //       background      the image has no ground truth (ignored boxes aside);
