@@ -140,6 +140,12 @@ void BM_ScoreProcessThreads(benchmark::State& state) {
   RunScoreProcess(state, CachedLargeCase(static_cast<int>(state.range(0))), {"--threads", std::to_string(state.range(1))});
 }
 
+// The error breakdown (--errors) beside the plain table: TIDE's fixes
+// re-rank the per-image records, they never re-match.
+void BM_ScoreProcessErrors(benchmark::State& state) {
+  RunScoreProcess(state, CachedLargeCase(static_cast<int>(state.range(0))), {"--errors"});
+}
+
 // Four classes: every box pooled (no class option), the four selected and
 // pooled, and each of the four on its own (--per-class).
 void BM_ScoreProcessFourClassesPooled(benchmark::State& state) {
@@ -155,6 +161,7 @@ void BM_ScoreProcessFourClassesPerClass(benchmark::State& state) {
 BENCHMARK(BM_ScoreProcess)->Arg(5000)->Arg(50000)->ArgName("images")->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ScoreProcessThreads)->Args({50000, 1})->Args({50000, 2})->ArgNames({"images", "threads"})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ScoreProcessStages)->Args({50000, 1})->Args({50000, 2})->ArgNames({"images", "threads"})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ScoreProcessErrors)->Arg(5000)->Arg(50000)->ArgName("images")->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ScoreProcessJson)->Arg(5000)->Arg(50000)->ArgName("images")->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ScoreProcessFourClassesPooled)->Arg(5000)->Arg(50000)->ArgName("images")->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ScoreProcessFourClassesSelected)->Arg(5000)->Arg(50000)->ArgName("images")->Unit(benchmark::kMillisecond)->UseRealTime();

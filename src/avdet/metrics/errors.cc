@@ -115,15 +115,32 @@ std::pair<size_t, double> ArgMax(size_t n, Value&& value) {
   return {best, v};
 }
 
+struct ImageScratch {
+  std::vector<uint32_t> gt_index, ignore_index, order;
+  std::vector<int32_t> gt_cls, ignore_cls, sorted_cls, cls_of, best_error;
+  std::vector<double> iou;
+  std::vector<uint8_t> used, usable;
+  std::vector<int8_t> pred_state;
+};
+
 // The matching and error types of one image (the header's definition).
 void EvaluateImage(std::span<const Detection> preds, std::span<const uint32_t> file_order, uint32_t pred_base,
                    std::span<const Detection> gts, uint32_t gt_base, std::span<const Box> statics,
                    const ErrorOptions& o, ImageRecords* out, std::vector<ErrorType>* pred_types,
                    std::vector<ErrorType>* gt_types, std::vector<uint8_t>* static_hit, uint32_t static_base) {
   const double tf = o.foreground_iou, tb = o.background_iou;
+  // Buffers kept per thread: an image costs no allocation but its records'.
+  thread_local ImageScratch scratch;
+  ImageScratch& w = scratch;
   // The ground truth: non-ignored boxes of a selected class, and ignore regions.
-  std::vector<uint32_t> gt_index, ignore_index;
-  std::vector<int32_t> gt_cls, ignore_cls;
+  std::vector<uint32_t>& gt_index = w.gt_index;
+  std::vector<uint32_t>& ignore_index = w.ignore_index;
+  std::vector<int32_t>& gt_cls = w.gt_cls;
+  std::vector<int32_t>& ignore_cls = w.ignore_cls;
+  gt_index.clear();
+  ignore_index.clear();
+  gt_cls.clear();
+  ignore_cls.clear();
   for (uint32_t j = 0; j < gts.size(); ++j) {
     const int32_t c = ClassOf(o.gt_class, gts[j].label, o.unlabelled_class);
     if (c < 0) continue;
@@ -135,12 +152,20 @@ void EvaluateImage(std::span<const Detection> preds, std::span<const uint32_t> f
       gt_cls.push_back(c);
     }
   }
-  std::map<int32_t, int32_t> positives;
-  for (int32_t c : gt_cls) ++positives[c];
-  out->positives.assign(positives.begin(), positives.end());
+  w.sorted_cls.assign(gt_cls.begin(), gt_cls.end());
+  std::sort(w.sorted_cls.begin(), w.sorted_cls.end());
+  out->positives.clear();
+  for (size_t k = 0; k < w.sorted_cls.size();) {
+    size_t e = k;
+    while (e < w.sorted_cls.size() && w.sorted_cls[e] == w.sorted_cls[k]) ++e;
+    out->positives.emplace_back(w.sorted_cls[k], static_cast<int32_t>(e - k));
+    k = e;
+  }
   // The predictions of a selected class, highest score first, ties in file order.
-  std::vector<uint32_t> order;
-  std::vector<int32_t> cls_of(preds.size(), -1);
+  std::vector<uint32_t>& order = w.order;
+  std::vector<int32_t>& cls_of = w.cls_of;
+  order.clear();
+  cls_of.assign(preds.size(), -1);
   for (uint32_t i = 0; i < preds.size(); ++i) {
     cls_of[i] = ClassOf(o.pred_class, preds[i].label, o.unlabelled_class);
     if (cls_of[i] >= 0) order.push_back(i);
@@ -151,13 +176,16 @@ void EvaluateImage(std::span<const Detection> preds, std::span<const uint32_t> f
   });
   if (o.max_dets > 0 && order.size() > static_cast<size_t>(o.max_dets)) order.resize(static_cast<size_t>(o.max_dets));
   const size_t n = order.size(), m = gt_index.size();
-  std::vector<double> iou(n * m);
+  std::vector<double>& iou = w.iou;
+  iou.resize(n * m);
   for (size_t i = 0; i < n; ++i) {
     for (size_t j = 0; j < m; ++j) iou[i * m + j] = Iou(preds[order[i]].box, gts[gt_index[j]].box, IouConvention::kContinuous);
   }
   // Greedy matching, per class.
-  std::vector<uint8_t> used(m, 0);
-  std::vector<int8_t> pred_state(n, 0);  // 1 matched, -1 ignored, 0 unmatched
+  std::vector<uint8_t>& used = w.used;
+  used.assign(m, 0);
+  std::vector<int8_t>& pred_state = w.pred_state;  // 1 matched, -1 ignored, 0 unmatched
+  pred_state.assign(n, 0);
   for (size_t i = 0; i < n; ++i) {
     const int32_t c = cls_of[order[i]];
     const auto [j, v] = ArgMax(m, [&](size_t j) { return !used[j] && gt_cls[j] == c ? iou[i * m + j] : 0.0; });
@@ -179,8 +207,10 @@ void EvaluateImage(std::span<const Detection> preds, std::span<const uint32_t> f
   // The errors, in score order; a localisation or classification error
   // takes its ground truth when that is unmatched and no higher-scored
   // error took it.
-  std::vector<int32_t> best_error(m, -1);  // per ground truth: the record index fixing it
-  std::vector<uint8_t> usable(m, 0);
+  std::vector<int32_t>& best_error = w.best_error;  // per ground truth: the record index fixing it
+  best_error.assign(m, -1);
+  std::vector<uint8_t>& usable = w.usable;
+  usable.assign(m, 0);
   for (size_t i = 0; i < n; ++i) {
     if (pred_state[i] < 0) continue;
     const uint32_t p = order[i];
@@ -263,19 +293,30 @@ double TideAp(const std::vector<uint8_t>& tp, int64_t positives, std::vector<dou
   return sum / 101.0;
 }
 
+// A prediction record in one of the split's rankings, its classes as
+// indices into the split's class table.
+struct Ranked {
+  uint32_t image = 0;      // index into SplitRecords::images
+  uint32_t cls = 0;        // class index
+  int32_t fix_cls = -1;    // class index of PredRecord::fix_class, -1 none
+  ErrorType type = ErrorType::kNone;
+  bool tp = false;
+};
+
 // The records of a split and the class table, with the two rankings.
 struct SplitRecords {
   std::vector<const ImageRecords*> images;  // gt.images() order
   std::vector<int32_t> class_ids;           // ascending
   std::vector<int64_t> positives;           // per class index
   std::vector<int64_t> missed, unmatched;   // per class index
-  // Every prediction record: (image, index in image), in the two orders.
-  std::vector<std::pair<uint32_t, uint32_t>> base_order, fix_order;
+  // tidecv's rankings, stable sorts by descending score: `base` of the
+  // records as pushed (image order, score order within each), `fix` (after
+  // a fix) of the errors first, then the true positives.
+  std::vector<Ranked> base, fix;
 
   size_t ClassIndex(int32_t c) const {
     return static_cast<size_t>(std::lower_bound(class_ids.begin(), class_ids.end(), c) - class_ids.begin());
   }
-  const PredRecord& At(const std::pair<uint32_t, uint32_t>& r) const { return images[r.first]->preds[r.second]; }
 };
 
 SplitRecords Collect(const std::vector<ImageRecords>& records, std::span<const uint32_t> images) {
@@ -297,6 +338,8 @@ SplitRecords Collect(const std::vector<ImageRecords>& records, std::span<const u
   s.positives.assign(nc, 0);
   s.missed.assign(nc, 0);
   s.unmatched.assign(nc, 0);
+  std::vector<Ranked> pushed;
+  std::vector<double> scores;
   for (uint32_t i = 0; i < s.images.size(); ++i) {
     const ImageRecords& im = *s.images[i];
     for (const auto& [c, k] : im.positives) s.positives[s.ClassIndex(c)] += k;
@@ -304,18 +347,34 @@ SplitRecords Collect(const std::vector<ImageRecords>& records, std::span<const u
       ++s.unmatched[s.ClassIndex(g.cls)];
       s.missed[s.ClassIndex(g.cls)] += g.missed;
     }
-    for (uint32_t k = 0; k < im.preds.size(); ++k) s.base_order.emplace_back(i, k);
+    for (const PredRecord& p : im.preds) {
+      Ranked r;
+      r.image = i;
+      r.cls = static_cast<uint32_t>(s.ClassIndex(p.cls));
+      r.fix_cls = p.fix_class >= 0 ? static_cast<int32_t>(s.ClassIndex(p.fix_class)) : -1;
+      r.type = p.type;
+      r.tp = p.tp;
+      pushed.push_back(r);
+      scores.push_back(p.score);
+    }
   }
-  // tidecv's rankings, stable sorts by descending score: the records as
-  // pushed (image order, score order), and after a fix the errors first,
-  // then the true positives.
-  s.fix_order = s.base_order;
-  const auto score = [&](const std::pair<uint32_t, uint32_t>& r) { return s.At(r).score; };
-  std::stable_sort(s.base_order.begin(), s.base_order.end(),
-                   [&](const auto& a, const auto& b) { return score(a) > score(b); });
-  std::stable_partition(s.fix_order.begin(), s.fix_order.end(), [&](const auto& r) { return !s.At(r).tp; });
-  std::stable_sort(s.fix_order.begin(), s.fix_order.end(),
-                   [&](const auto& a, const auto& b) { return score(a) > score(b); });
+  // A stable sort by descending score is a sort by (score descending, position).
+  struct Key {
+    double score;
+    uint32_t at;
+  };
+  const auto rank = [&](bool errors_first, std::vector<Ranked>* out) {
+    std::vector<Key> keys(pushed.size());
+    const uint32_t n = static_cast<uint32_t>(pushed.size());
+    for (uint32_t k = 0; k < n; ++k) keys[k] = {scores[k], k + (errors_first && pushed[k].tp ? n : 0)};
+    std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
+      return a.score != b.score ? a.score > b.score : a.at < b.at;
+    });
+    out->resize(n);
+    for (uint32_t k = 0; k < n; ++k) (*out)[k] = pushed[keys[k].at >= n ? keys[k].at - n : keys[k].at];
+  };
+  rank(false, &s.base);
+  rank(true, &s.fix);
   return s;
 }
 
@@ -360,24 +419,21 @@ Pass FixPass(const SplitRecords& s, ErrorType type, Special special) {
   }
   if (special == Special::kFalsePositives) {
     // Every true positive scored 1, every false positive 0.
-    for (const auto& r : s.fix_order) {
-      const PredRecord& p = s.At(r);
-      if (p.tp) pass.tp[s.ClassIndex(p.cls)].push_back(1);
+    for (const Ranked& p : s.fix) {
+      if (p.tp) pass.tp[p.cls].push_back(1);
     }
-    for (const auto& r : s.fix_order) {
-      const PredRecord& p = s.At(r);
-      if (!p.tp) pass.tp[s.ClassIndex(p.cls)].push_back(0);
+    for (const Ranked& p : s.fix) {
+      if (!p.tp) pass.tp[p.cls].push_back(0);
     }
     return pass;
   }
-  for (const auto& r : s.fix_order) {
-    const PredRecord& p = s.At(r);
+  for (const Ranked& p : s.fix) {
     if (p.tp) {
-      pass.tp[s.ClassIndex(p.cls)].push_back(1);
+      pass.tp[p.cls].push_back(1);
     } else if (p.type != type || type == ErrorType::kNone) {
-      pass.tp[s.ClassIndex(p.cls)].push_back(0);
-    } else if (p.fix_class >= 0) {
-      pass.tp[s.ClassIndex(p.fix_class)].push_back(1);
+      pass.tp[p.cls].push_back(0);
+    } else if (p.fix_cls >= 0) {
+      pass.tp[static_cast<size_t>(p.fix_cls)].push_back(1);
     }
   }
   return pass;
@@ -387,10 +443,7 @@ Pass BasePass(const SplitRecords& s) {
   Pass pass;
   pass.tp.assign(s.class_ids.size(), {});
   pass.positives = s.positives;
-  for (const auto& r : s.base_order) {
-    const PredRecord& p = s.At(r);
-    pass.tp[s.ClassIndex(p.cls)].push_back(p.tp ? 1 : 0);
-  }
+  for (const Ranked& p : s.base) pass.tp[p.cls].push_back(p.tp ? 1 : 0);
   return pass;
 }
 
@@ -500,9 +553,8 @@ ErrorBreakdown Summarise(const std::vector<ImageRecords>& records, std::span<con
   record(kSlotFalseNegatives, FixPass(s, ErrorType::kNone, Special::kFalseNegatives), false);
   // Counts.
   for (size_t c = 0; c < nc; ++c) out.classes[c].ground_truths = s.positives[c];
-  for (const auto& r : s.base_order) {
-    const PredRecord& p = s.At(r);
-    ErrorSummary& cs = out.classes[s.ClassIndex(p.cls)];
+  for (const Ranked& p : s.base) {
+    ErrorSummary& cs = out.classes[p.cls];
     ++cs.predictions;
     if (p.tp) {
       ++cs.true_positives;
@@ -555,10 +607,9 @@ std::vector<double> ApLostPerImage(const PredictionSet& preds, const GroundTruth
     pass.tp.assign(s.class_ids.size(), {});
     pass.positives = s.positives;
     for (const GtRecord& g : im.unmatched) --pass.positives[s.ClassIndex(g.cls)];
-    for (const auto& r : s.base_order) {
-      const PredRecord& p = s.At(r);
-      if (r.first == at && !p.tp) continue;
-      pass.tp[s.ClassIndex(p.cls)].push_back(p.tp ? 1 : 0);
+    for (const Ranked& p : s.base) {
+      if (p.image == at && !p.tp) continue;
+      pass.tp[p.cls].push_back(p.tp ? 1 : 0);
     }
     double mean = 0.0;
     bool d = false;
