@@ -358,23 +358,27 @@ SplitRecords Collect(const std::vector<ImageRecords>& records, std::span<const u
       scores.push_back(p.score);
     }
   }
-  // A stable sort by descending score is a sort by (score descending, position).
+  // A stable sort by descending score is a sort by (score descending,
+  // position); the fix ranking differs only within runs of equal scores,
+  // where the errors go first (a stable partition of each run).
   struct Key {
     double score;
     uint32_t at;
   };
-  const auto rank = [&](bool errors_first, std::vector<Ranked>* out) {
-    std::vector<Key> keys(pushed.size());
-    const uint32_t n = static_cast<uint32_t>(pushed.size());
-    for (uint32_t k = 0; k < n; ++k) keys[k] = {scores[k], k + (errors_first && pushed[k].tp ? n : 0)};
-    std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
-      return a.score != b.score ? a.score > b.score : a.at < b.at;
-    });
-    out->resize(n);
-    for (uint32_t k = 0; k < n; ++k) (*out)[k] = pushed[keys[k].at >= n ? keys[k].at - n : keys[k].at];
-  };
-  rank(false, &s.base);
-  rank(true, &s.fix);
+  const uint32_t n = static_cast<uint32_t>(pushed.size());
+  std::vector<Key> keys(n);
+  for (uint32_t k = 0; k < n; ++k) keys[k] = {scores[k], k};
+  std::sort(keys.begin(), keys.end(),
+            [](const Key& a, const Key& b) { return a.score != b.score ? a.score > b.score : a.at < b.at; });
+  s.base.resize(n);
+  for (uint32_t k = 0; k < n; ++k) s.base[k] = pushed[keys[k].at];
+  s.fix = s.base;
+  for (uint32_t k = 0; k < n;) {
+    uint32_t e = k + 1;
+    while (e < n && keys[e].score == keys[k].score) ++e;
+    if (e - k > 1) std::stable_partition(s.fix.begin() + k, s.fix.begin() + e, [](const Ranked& r) { return !r.tp; });
+    k = e;
+  }
   return s;
 }
 
