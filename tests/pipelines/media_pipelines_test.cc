@@ -3,6 +3,7 @@
 // library steps they are made of.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
@@ -17,6 +18,7 @@
 #include "avdet/pipelines/snr_sweep.h"
 #include "avdet/pipelines/tables.h"
 #include "avdet/core/error.h"
+#include "avdet/pipelines/score.h"
 #include "test_util.h"
 
 namespace avdet {
@@ -160,6 +162,50 @@ TEST(TablesJob, BaselineRowsRunWithTheirPresets) {
     EXPECT_THAT(e.what(), HasSubstr("rows[0].baseline"));
   }
   EXPECT_FALSE(fs::exists(t.out));
+}
+
+// With errors, every row's breakdown per split (errors.json, errors.md), the
+// figures of `avdet score --errors` on the row's own predictions; real
+// footage (CDnet highway) through framediff.
+TEST(TablesJob, ErrorsBreakEveryRowDownAsScoreDoes) {
+  const std::string data = testing::DataPath("realdata/cdnet_highway_300");
+  testing::ScratchDir dir;
+  const std::string manifest = dir.Write("m.json", R"({"ground_truth": ")" + data + R"(/gt_coco.json",
+      "rows": [{"name": "framediff", "group": "baseline", "baseline": "framediff"}],
+      "frames": {"frames": ")" + data + R"(/frames"}})");
+  TablesJobOptions t;
+  t.manifest = manifest;
+  t.out = (dir.path() / "tables").string();
+  t.curves = false;
+  t.table.bootstrap.resamples = 10;
+  t.errors = true;
+  RunTablesJob(t);
+  std::ifstream in(fs::path(t.out) / "errors.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  const nlohmann::json& e = j["rows"]["framediff"]["full"];
+  ScoreOptions so;
+  so.gt_path = data + "/gt_coco.json";
+  so.pred_path = (fs::path(t.out) / "framediff.baseline.json").string();
+  so.errors = true;
+  so.drop_unknown = true;
+  const ScoreResult run = RunScore(so);
+  ASSERT_EQ(run.errors.size(), 1u);
+  EXPECT_DOUBLE_EQ(e["ap"].get<double>(), run.errors[0].mean.ap);
+  EXPECT_DOUBLE_EQ(e["dAP"]["missed"].get<double>(), run.errors[0].mean.dap[5]);
+  EXPECT_EQ(e["foreground_iou"].get<double>(), 0.1);
+  EXPECT_EQ(e["background_iou"].get<double>(), 0.05);
+  EXPECT_GT(e["counts"]["false_positives"].get<int>() + e["counts"]["missed"].get<int>(), 0);
+  std::ifstream md(fs::path(t.out) / "errors.md");
+  std::stringstream text;
+  text << md.rdbuf();
+  char row[64];
+  std::snprintf(row, sizeof row, "| framediff | full  | %.4f |", run.errors[0].mean.ap);
+  EXPECT_THAT(text.str(), HasSubstr(row));
+  // Static vehicles without the breakdown are refused.
+  t.errors = false;
+  t.static_path = so.gt_path;
+  std::string error;
+  EXPECT_FALSE(t.IsValid(&error));
 }
 
 // Names that differ only in what a file name drops (a space and '_', two

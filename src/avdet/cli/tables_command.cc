@@ -33,10 +33,11 @@ void RunTables(const TablesArgs& a) {
     if (comma == std::string::npos) throw std::invalid_argument("--compare expects A,B, got " + p);
     options.table.pairs.emplace_back(p.substr(0, comma), p.substr(comma + 1));
   }
+  options.errors = options.errors || !options.static_path.empty();
   const PaperTable table = RunTablesJob(options);
   std::cout << RenderPaperTableMarkdown(table);
-  std::printf("wrote %s (table.md, table.tex, table.csv, table.json%s)\n", options.out.c_str(),
-              options.curves ? ", pr_*.png/svg/tex/csv" : "");
+  std::printf("wrote %s (table.md, table.tex, table.csv, table.json%s%s)\n", options.out.c_str(),
+              options.curves ? ", pr_*.png/svg/tex/csv" : "", options.errors ? ", errors.json, errors.md" : "");
 }
 
 ModelStageFn model_stage = nullptr;  // set by the program where the models are built
@@ -112,6 +113,9 @@ void AddTablesCommands(CLI::App& app) {
                     "table.tex: each interval below its value (fits a two-column table*), beside it, or none")
         ->check(CLI::IsMember({"below", "beside", "none"}))
         ->capture_default_str();
+    cmd->add_flag("--errors", o.errors, "also each row's error breakdown per split (errors.json, errors.md; docs/metrics.md)");
+    cmd->add_option("--static", o.static_path,
+                    "static vehicles for the breakdown's static type (ground truth keyed as the manifest's; implies --errors)");
     cmd->add_option("--curve-rows", o.curve_rows, "rows drawn in the PR curves, comma separated (default: all)")->delimiter(',');
     cmd->add_option("--threads", o.threads, "worker threads of the manifest's baseline rows")
         ->check(CLI::Range(1, 1024))

@@ -87,9 +87,21 @@ std::string IndexMarkdown(const ReproduceOptions& options, const ReproduceResult
         << "Also as [LaTeX](table1/table.tex), [CSV](table1/table.csv), [JSON](table1/table.json). "
         << "`--row NAME=FILE` replaces a row with predictions on `dataset/test`.\n\n";
   curves(result.table, "table1");
+  // Why each row's AP is what it is: the error breakdown the tables job wrote.
+  const auto errors = [&](const std::string& dir, const char* what) {
+    std::ifstream in(fs::path(options.out) / dir / "errors.md");
+    std::stringstream text;
+    text << in.rdbuf();
+    if (!in || text.str().empty()) return;
+    index << "### Why " << what << " miss: the error breakdown\n\n" << text.str()
+          << "\nStatic: false positives on parked vehicles (`dataset/test/static_vehicles.json`); the definitions in "
+             "docs/metrics.md. Also as [JSON](" << dir << "/errors.json).\n\n";
+  };
+  errors("table1", "Table I's rows");
   index << "## Table II: the students\n\n" << RenderPaperTableMarkdown(result.students) << "\n"
         << "Also as [LaTeX](table2/table.tex), [CSV](table2/table.csv), [JSON](table2/table.json).\n\n";
   curves(result.students, "table2");
+  errors("table2", "the students");
   index << "## The volume heuristic\n\n[heuristic/heuristic.json](heuristic/heuristic.json), per-recording "
         << "volume plots in `heuristic/` (Fig. 3).\n\n## Fig. 4: the SNR sweep\n\n"
         << "![SNR curve](snr/snr_curve.png)\n\n[CSV](snr/snr_sweep.csv), [JSON](snr/snr_sweep.json), "
@@ -356,6 +368,9 @@ ReproduceResult RunReproduce(const ReproduceOptions& options, const std::functio
     manifest.rows.push_back(model_row(name, std::string(name).find("Oracle") != std::string::npos ? "oracle" : "self-supervised", true));
   }
   TablesJobOptions t;
+  // Every row's error breakdown, with the synthetic dataset's parked vehicles as static ones.
+  t.errors = true;
+  if (const std::string statics = d.out_dir + "/test/static_vehicles.json"; fs::exists(statics)) t.static_path = statics;
   t.table.compare_published = true;
   t.table.bootstrap.resamples = options.resamples;
   t.table.bootstrap.seed = options.seed;

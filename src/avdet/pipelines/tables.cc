@@ -16,6 +16,7 @@
 #include "avdet/io/json_text.h"
 #include "avdet/io/output_files.h"
 #include "avdet/pipelines/baseline.h"
+#include "avdet/pipelines/score.h"
 #include "avdet/report/csv.h"
 #include "avdet/report/plot.h"
 #include "avdet/report/score_report.h"
@@ -183,6 +184,7 @@ bool TablesJobOptions::IsValid(std::string* error) const {
   if (manifest.empty()) return Invalid(error, "a manifest is required");
   if (out.empty()) return Invalid(error, "an output folder is required");
   if (threads < 1 || threads > 1024) return Invalid(error, "threads: expected 1 to 1024");
+  if (!static_path.empty() && !errors) return Invalid(error, "static vehicles need the error breakdown (errors)");
   return table.IsValid(error);
 }
 
@@ -202,6 +204,54 @@ std::vector<std::string> ManifestInputs(const Manifest& manifest) {
   }
   return inputs;
 }
+
+namespace {
+
+// errors.json and errors.md: the breakdown of every row whose predictions
+// cover every split ("*"), in the manifest's order.
+void WriteErrorFiles(const Manifest& manifest, const PaperTable& table_figures, const TablesJobOptions& options,
+                     const std::string& dir) {
+  std::vector<std::pair<std::string, ScoreResult>> runs;
+  for (const ManifestRow& row : manifest.rows) {
+    const auto it = row.predictions.find("*");
+    if (it == row.predictions.end()) continue;
+    ScoreOptions so;
+    so.gt_path = manifest.ground_truth;
+    so.pred_path = it->second;
+    so.splits_path = manifest.splits_file;
+    so.drop_unknown = true;  // as the table reads its rows (frames beyond the ground truth's)
+    so.evaluation = options.table.evaluation;
+    so.evaluation.center_distance_enabled = false;
+    so.evaluation.keep_curves = false;
+    so.errors = true;
+    // At the table's first AP threshold (the paper's 0.1).
+    for (const std::string& m : table_figures.metrics) {
+      if (m.rfind("AP@", 0) == 0) {
+        so.errors_iou = std::stod(m.substr(3));
+        break;
+      }
+    }
+    so.static_path = options.static_path;
+    runs.emplace_back(row.name, RunScore(so));
+  }
+  nlohmann::ordered_json j;
+  j["definition"] = "the error breakdown of each row (docs/metrics.md), per split";
+  j["static_vehicles"] = options.static_path.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(options.static_path);
+  nlohmann::ordered_json rows = nlohmann::ordered_json::object();
+  std::vector<std::pair<std::string, const ScoreResult*>> table;
+  for (const auto& [name, run] : runs) {
+    nlohmann::ordered_json splits = nlohmann::ordered_json::object();
+    for (size_t k = 0; k < run.errors.size(); ++k) splits[run.result.splits[k].name] = ErrorBreakdownJson(run.errors[k], run);
+    rows[name] = splits;
+    table.emplace_back(name, &run);
+  }
+  j["rows"] = rows;
+  const fs::path out(dir);
+  WriteFileAtomically((out / "errors.json").string(), JsonText(j, 1) + "\n");
+  WriteFileAtomically((out / "errors.md").string(), table.empty() ? std::string() : ErrorBlock(table, true));
+}
+
+}  // namespace
 
 PaperTable WriteTableFiles(Manifest manifest, const TablesJobOptions& options, const std::string& dir) {
   // The file stems of the rows that write files (baselines, heatmaps),
@@ -237,6 +287,7 @@ PaperTable WriteTableFiles(Manifest manifest, const TablesJobOptions& options, c
                       });
     WriteCurves(table, dir, options.curve_rows, split_stems);
   }
+  if (options.errors) WriteErrorFiles(manifest, table, options, dir);
   return table;
 }
 
@@ -244,7 +295,9 @@ PaperTable RunTablesJob(const TablesJobOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument(error);
   const Manifest manifest = ReadManifest(options.manifest);
-  RefuseOutputOverInput(options.out, ManifestInputs(manifest));
+  std::vector<std::string> inputs = ManifestInputs(manifest);
+  if (!options.static_path.empty()) inputs.push_back(options.static_path);
+  RefuseOutputOverInput(options.out, inputs);
   // Every file goes into a temporary folder that replaces `out` at the end.
   OutputFolder folder(options.out, "tables");
   const PaperTable table = WriteTableFiles(manifest, options, folder.work());

@@ -32,6 +32,12 @@ struct TablesJobOptions {
   std::vector<std::string> curve_rows;  // the rows drawn; empty: every row with predictions
   int threads = 1;       // worker threads of the baseline rows, 1..1024
   IntervalPlacement latex_intervals = IntervalPlacement::kBelow;  // table.tex's intervals
+  // Also the error breakdown of every row with predictions for every split
+  // (metrics/errors.h at the first IoU threshold), as errors.json (by row,
+  // then split: splits.<split>.errors of `avdet score --errors`) and
+  // errors.md; with static vehicles from `static_path` where given.
+  bool errors = false;
+  std::string static_path;
 
   bool IsValid(std::string* error) const;
 };

@@ -158,6 +158,57 @@ std::string Grid(const std::vector<std::string>& header, const std::vector<std::
   return out;
 }
 
+std::string ErrorBlockText(const std::vector<std::pair<std::string, const ScoreResult*>>& rows, bool markdown) {
+  if (rows.empty() || !rows.front().second || rows.front().second->errors.empty()) return "";
+  const ScoreResult& first = *rows.front().second;
+  const bool named = !rows.front().first.empty();
+  bool statics = false, per_class = false;
+  for (const auto& [name, run] : rows) {
+    statics = statics || !run->static_boxes.empty();
+    per_class = per_class || run->per_class;
+  }
+  const ErrorOptions& eo = first.errors.front().options;
+  std::vector<std::string> header;
+  if (named) header.push_back("row");
+  header.push_back("split");
+  if (per_class) header.push_back("class");
+  header.push_back("AP");
+  const std::array<const char*, 9> short_names = {"cls", "loc", "both", "dupe", "bkg", "miss", "static", "FP", "FN"};
+  for (size_t k = 0; k < short_names.size(); ++k) {
+    if (k != 6 || statics) header.emplace_back(short_names[k]);
+  }
+  std::vector<std::vector<std::string>> table;
+  for (const auto& [row_name, run] : rows) {
+    for (size_t k = 0; k < run->errors.size() && k < run->result.splits.size(); ++k) {
+      const ErrorBreakdown& b = run->errors[k];
+      auto add = [&](const std::string& class_name, const ErrorSummary& e) {
+        std::vector<std::string> row;
+        if (named) row.push_back(Cell(row_name, markdown));
+        row.push_back(Cell(run->result.splits[k].name, markdown));
+        if (per_class) row.push_back(Cell(class_name, markdown));
+        const auto figure = [&](double v) { return e.defined ? Fixed(std::optional<double>(v), 4) : Fixed(std::nullopt, 4); };
+        row.push_back(figure(e.ap));
+        for (size_t s = 0; s < e.dap.size(); ++s) {
+          if (s != 6 || statics) row.push_back(figure(e.dap[s]) + " (" + std::to_string(e.counts[s]) + ")");
+        }
+        table.push_back(std::move(row));
+      };
+      add("mean", b.mean);
+      if (run->per_class) {
+        for (size_t c = 0; c < b.class_ids.size(); ++c) {
+          const size_t id = static_cast<size_t>(b.class_ids[c]);
+          add(id < run->error_classes.size() ? run->error_classes[id] : std::to_string(id), b.classes[c]);
+        }
+      }
+    }
+  }
+  const std::string title = "rror breakdown (TIDE) at IoU " + FormatThreshold(eo.foreground_iou) + ", background " +
+                            FormatThreshold(eo.background_iou) +
+                            ": dAP, the AP gained when that error alone is fixed (count)";
+  const size_t left = (named ? 1 : 0) + 1 + (per_class ? 1 : 0);
+  return (markdown ? "E" + title + ":\n\n" : "e" + title + ":\n") + Grid(header, table, left, markdown);
+}
+
 std::string Table(const EvaluationResult& result, const ScoreInputs& inputs, bool markdown,
                   const ScoreResult* run) {
   const EvaluationOptions& o = result.options;
@@ -265,43 +316,7 @@ std::string Table(const EvaluationResult& result, const ScoreInputs& inputs, boo
                        "small/medium/large; n/a where pycocotools gives -1):\n")
         << Grid(summary_header, summary_rows, run->per_class ? 2 : 1, markdown);
   }
-  if (run && !run->errors.empty()) {
-    const bool statics = !run->static_boxes.empty();
-    const ErrorOptions& eo = run->errors.front().options;
-    std::vector<std::string> error_header = {"split"};
-    if (run->per_class) error_header.push_back("class");
-    error_header.push_back("AP");
-    const std::array<const char*, 9> short_names = {"cls", "loc", "both", "dupe", "bkg", "miss", "static", "FP", "FN"};
-    for (size_t k = 0; k < short_names.size(); ++k) {
-      if (k != 6 || statics) error_header.emplace_back(short_names[k]);
-    }
-    std::vector<std::vector<std::string>> error_rows;
-    for (size_t k = 0; k < run->errors.size(); ++k) {
-      const ErrorBreakdown& b = run->errors[k];
-      auto add = [&](const std::string& class_name, const ErrorSummary& e) {
-        std::vector<std::string> row = {Cell(result.splits[k].name, markdown)};
-        if (run->per_class) row.push_back(Cell(class_name, markdown));
-        const auto figure = [&](double v) { return e.defined ? Fixed(std::optional<double>(v), 4) : Fixed(std::nullopt, 4); };
-        row.push_back(figure(e.ap));
-        for (size_t s = 0; s < e.dap.size(); ++s) {
-          if (s != 6 || statics) row.push_back(figure(e.dap[s]) + " (" + std::to_string(e.counts[s]) + ")");
-        }
-        error_rows.push_back(std::move(row));
-      };
-      add("mean", b.mean);
-      if (run->per_class) {
-        for (size_t c = 0; c < b.class_ids.size(); ++c) {
-          const size_t id = static_cast<size_t>(b.class_ids[c]);
-          add(id < run->error_classes.size() ? run->error_classes[id] : std::to_string(id), b.classes[c]);
-        }
-      }
-    }
-    const std::string title = "error breakdown (TIDE) at IoU " + FormatThreshold(eo.foreground_iou) + ", background " +
-                              FormatThreshold(eo.background_iou) +
-                              ": dAP, the AP gained when that error alone is fixed (count):";
-    out << "\n" << (markdown ? "E" + title.substr(1) + "\n\n" : title + "\n")
-        << Grid(error_header, error_rows, run->per_class ? 2 : 1, markdown);
-  }
+  if (run && !run->errors.empty()) out << "\n" << ErrorBlockText({{std::string(), run}}, markdown);
   return out.str();
 }
 
@@ -415,6 +430,8 @@ Json SplitJson(const SplitResult& s, const EvaluationOptions& o, const ScoreRepo
 
 }  // namespace
 
+namespace {
+
 // One breakdown summary: AP, dAP and counts by type (ErrorSummary's slots).
 Json ErrorSummaryJson(const ErrorSummary& e, bool statics) {
   Json dap = Json::object(), counts = Json::object();
@@ -434,7 +451,13 @@ Json ErrorSummaryJson(const ErrorSummary& e, bool statics) {
   return j;
 }
 
-Json ErrorsJson(const ErrorBreakdown& b, const ScoreResult& run) {
+}  // namespace
+
+std::string ErrorBlock(const std::vector<std::pair<std::string, const ScoreResult*>>& rows, bool markdown) {
+  return ErrorBlockText(rows, markdown);
+}
+
+Json ErrorBreakdownJson(const ErrorBreakdown& b, const ScoreResult& run) {
   const bool statics = !run.static_boxes.empty();
   Json j;
   j["definition"] = "TIDE (tidecv) error types; dAP: the AP gained when that error alone is fixed by TIDE's oracle";
@@ -490,7 +513,7 @@ Json ScoreReportJson(const EvaluationResult& result, const ScoreInputs& inputs,
       }
       split["classes"] = classes;
     }
-    if (run && k < run->errors.size()) split["errors"] = ErrorsJson(run->errors[k], *run);
+    if (run && k < run->errors.size()) split["errors"] = ErrorBreakdownJson(run->errors[k], *run);
     splits[s.name] = split;
   }
   j["splits"] = splits;

@@ -68,6 +68,15 @@ std::string ApKey(double threshold);
 // The threshold as %g writes it: "0.9" for 0.8999999999999999.
 std::string ThresholdKey(double threshold);
 
+// The error breakdown of one split of `run` (ScoreOptions::errors), as
+// splits.<split>.errors: foreground and background IoU, ap, dAP and counts
+// by type, per class in a per-class run.
+nlohmann::ordered_json ErrorBreakdownJson(const ErrorBreakdown& breakdown, const ScoreResult& run);
+// The breakdowns of several runs (rows named by the first of each pair;
+// one unnamed run: no row column) as one table block with its title line:
+// AP, then each dAP with its count.
+std::string ErrorBlock(const std::vector<std::pair<std::string, const ScoreResult*>>& rows, bool markdown);
+
 // `run`, when given, adds its classes and COCO summary.
 nlohmann::ordered_json ScoreReportJson(const EvaluationResult& result, const ScoreInputs& inputs,
                                        const ScoreReportOptions& report = {},
