@@ -53,6 +53,7 @@ add_library(avdet
   avdet/pipelines/score.cc
   avdet/report/paper_tables.cc
   avdet/report/score_report.cc
+  avdet/report/html_report.cc
 )
 add_library(avdet::avdet ALIAS avdet)
 target_compile_features(avdet PUBLIC cxx_std_20)
