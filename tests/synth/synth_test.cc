@@ -11,8 +11,10 @@
 
 #include "avdet/io/audio_file.h"
 #include "avdet/io/coco_reader.h"
+#include "avdet/io/ground_truth_reader.h"
 #include "avdet/io/voc_reader.h"
 #include "avdet/metrics/evaluation.h"
+#include "avdet/metrics/iou.h"
 #include "avdet/synth/audio_synth.h"
 #include "avdet/synth/camera.h"
 #include "avdet/synth/dataset_writer.h"
@@ -376,6 +378,45 @@ TEST(SynthDataset, ParkedVehiclesChangeNothingElse) {
     for (size_t i = 0; i < scene.trees.size(); ++i) EXPECT_EQ(scene.trees[i].x, drawn.trees[i].x);
     EXPECT_EQ(scene.render_seed, drawn.render_seed);
   }
+}
+
+// test/static_vehicles.json: the parked vehicles' boxes of every test image,
+// as ParkedVehiclesInFrame projects them, with coco_gt.json's images; none is
+// a moving vehicle's box.
+TEST(SynthDataset, StaticVehiclesAreTheParkedOnesOfEveryTestImage) {
+  testing::ScratchDir dir;
+  DatasetOptions o = Tiny((dir.path() / "ds").string());
+  o.minutes = 0.1;
+  o.parked_vehicles = 3;
+  WriteSyntheticDataset(o);
+  const GroundTruthSet moving = ReadGroundTruth(o.out_dir + "/test/coco_gt.json");
+  const GroundTruthSet statics = ReadGroundTruth(o.out_dir + "/test/static_vehicles.json");
+  ASSERT_EQ(statics.NumImages(), moving.NumImages());
+  ASSERT_GT(statics.NumImages(), 0u);
+  size_t expected_boxes = 0;
+  for (int k = 0; k < o.scenes; ++k) {
+    const Scene scene = GenerateScene(SceneOptionsFor(o, k));
+    for (int n = 0; n < scene.NumFrames(); ++n) {
+      const std::string key = scene.options.name + "/" + scene.FrameName(n);
+      const auto at = statics.FindByKey(key);
+      if (!at) continue;  // not a test image
+      ASSERT_EQ(statics.images()[*at].id, moving.images()[*at].id) << key;
+      ASSERT_EQ(statics.images()[*at].key, moving.images()[*at].key) << key;
+      const std::vector<Box> parked = ParkedVehiclesInFrame(scene, n);
+      const auto boxes = statics.BoxesOf(*at);
+      ASSERT_EQ(boxes.size(), parked.size()) << key;
+      expected_boxes += parked.size();
+      for (size_t i = 0; i < parked.size(); ++i) {
+        EXPECT_EQ(boxes[i].box.x, std::round(parked[i].x)) << key;
+        EXPECT_EQ(boxes[i].box.Right(), std::round(parked[i].Right())) << key;
+        EXPECT_EQ(boxes[i].box.y, std::round(parked[i].y)) << key;
+        EXPECT_EQ(boxes[i].box.Bottom(), std::round(parked[i].Bottom())) << key;
+        for (const Detection& m : moving.BoxesOf(*at)) EXPECT_LT(Iou(boxes[i].box, m.box, IouConvention::kContinuous), 0.9) << key;
+      }
+    }
+  }
+  EXPECT_EQ(statics.NumBoxes(), expected_boxes);
+  EXPECT_GT(expected_boxes, 0u);
 }
 
 // The traffic follows vehicles_per_minute; the default is the scenes' own

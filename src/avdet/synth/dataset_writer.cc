@@ -58,6 +58,7 @@ struct SceneOutput {
   SceneSummary summary;
   Json coco_images = Json::array();
   Json coco_annotations = Json::array();  // image ids local to the scene, fixed up later
+  Json static_annotations = Json::array(); // the parked vehicles' boxes, the same image ids
   std::vector<CocoResult> detections;     // every visible vehicle, moving or parked
 };
 
@@ -127,12 +128,23 @@ SceneOutput WriteScene(const DatasetOptions& options, const Scene& scene,
                                       {"vehicle_id", o.vehicle_id}});
       ++out.summary.test_boxes;
     }
+    // The parked vehicles in view: projected and kept by the rule the moving
+    // ones are (ParkedVehiclesInFrame: the same share in view and least
+    // size; a vehicle in front hides none of either), the same integer corners.
+    const std::vector<Box> parked = ParkedVehiclesInFrame(scene, n);
+    for (const Box& b : parked) {
+      const double x0 = std::round(b.x), y0 = std::round(b.y);
+      const double x1 = std::round(b.Right()), y1 = std::round(b.Bottom());
+      out.static_annotations.push_back({{"image_id", image_id}, {"category_id", 1},
+                                        {"bbox", {x0, y0, x1 - x0, y1 - y0}},
+                                        {"area", (x1 - x0) * (y1 - y0)}, {"iscrowd", 0}});
+    }
     WriteVocFile((test_dir / (stem + ".xml")).string(), voc);
     // What an ideal pre-trained detector reports: every vehicle in view,
     // moving or parked, with scores that do not tell them apart.
     std::vector<Box> seen;
     for (const FrameObject& o : objects) seen.push_back(o.box);
-    for (const Box& b : ParkedVehiclesInFrame(scene, n)) seen.push_back(b);
+    for (const Box& b : parked) seen.push_back(b);
     for (const Box& b : seen) {
       const double score = 0.6 + 0.35 * static_cast<double>(scores() >> 11) * 0x1.0p-53;
       out.detections.push_back({name + "/" + stem, 3, b, score});  // 3: COCO's "car"
@@ -230,28 +242,38 @@ std::vector<SceneSummary> WriteDatasetInto(const DatasetOptions& options,
     all_detections.insert(all_detections.end(), o.detections.begin(), o.detections.end());
   }
   WriteCocoResultsFile((fs::path(options.out_dir) / "test" / "vehicle_detections.json").string(), all_detections);
-  // COCO ground truth of the test split: ids numbered across scenes.
-  Json images = Json::array(), annotations = Json::array();
-  int64_t base = 1, annotation_id = 1;
+  // COCO ground truth of the test split: ids numbered across scenes; the
+  // static vehicles' file holds the same images and ids.
+  Json images = Json::array(), annotations = Json::array(), static_annotations = Json::array();
+  int64_t base = 1, annotation_id = 1, static_id = 1;
+  auto renumber = [&](Json& a, int64_t* id) {
+    a["image_id"] = a["image_id"].get<int64_t>() + base;
+    Json ordered = {{"id", (*id)++}};
+    for (auto& [key, value] : a.items()) ordered[key] = value;
+    return ordered;
+  };
   for (SceneOutput& o : outputs) {
     for (Json& image : o.coco_images) {
       image["id"] = image["id"].get<int64_t>() + base;
       images.push_back(image);
     }
-    for (Json& a : o.coco_annotations) {
-      a["image_id"] = a["image_id"].get<int64_t>() + base;
-      Json ordered = {{"id", annotation_id++}};
-      for (auto& [key, value] : a.items()) ordered[key] = value;
-      annotations.push_back(ordered);
-    }
+    for (Json& a : o.coco_annotations) annotations.push_back(renumber(a, &annotation_id));
+    for (Json& a : o.static_annotations) static_annotations.push_back(renumber(a, &static_id));
     base += static_cast<int64_t>(o.coco_images.size());
   }
+  const Json categories = Json::array({{{"id", 1}, {"name", "vehicle"}, {"supercategory", "vehicle"}}});
   Json coco = {{"info", {{"description", "avdet synthetic audio-visual vehicles, test split"},
                          {"seed", options.seed}}},
                {"images", images},
                {"annotations", annotations},
-               {"categories", Json::array({{{"id", 1}, {"name", "vehicle"}, {"supercategory", "vehicle"}}})}};
+               {"categories", categories}};
   WriteFileAtomically((fs::path(options.out_dir) / "test" / "coco_gt.json").string(), JsonText(coco) + "\n");
+  Json statics = {{"info", {{"description", "avdet synthetic audio-visual vehicles, test split: parked (static) vehicles"},
+                            {"seed", options.seed}}},
+                  {"images", images},
+                  {"annotations", static_annotations},
+                  {"categories", categories}};
+  WriteFileAtomically((fs::path(options.out_dir) / "test" / "static_vehicles.json").string(), JsonText(statics) + "\n");
 
   Json summary = Json::array();
   std::vector<SceneSummary> result;
@@ -275,6 +297,7 @@ std::vector<SceneSummary> WriteDatasetInto(const DatasetOptions& options,
                   {"labels", "train/<scene>/eval/labels.txt: 'start end' per run, 0-based, inclusive"},
                   {"timestamp", "milliseconds; frame n at origin + 200 n"},
                   {"test", "test/<scene>/img_<number>_<timestamp>.{jpg,xml} (Pascal VOC); test/coco_gt.json"},
+                  {"static", "test/static_vehicles.json: the parked vehicles' boxes of the test images, COCO ground truth with coco_gt.json's images (avdet score --static)"},
                   {"detections", "test/vehicle_detections.json: an ideal detector's output, every vehicle in view (moving or parked), COCO results"},
                   {"truth", "train/<scene>/scene.json"}}},
       {"scenes", summary}};

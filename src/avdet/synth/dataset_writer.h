@@ -7,6 +7,7 @@
 //   OUT/train/<scene>/scene.json                what the generator knew
 //   OUT/test/<scene>/img_<n>_<t>.{jpg,xml}      the annotated test split (VOC)
 //   OUT/test/coco_gt.json                       the same boxes as COCO
+//   OUT/test/static_vehicles.json               the parked vehicles' boxes, COCO, the same images
 //   OUT/dataset.json                            options, scenes, layout notes
 //   OUT/contact_sheet.png                       a few frames with boxes drawn
 //
