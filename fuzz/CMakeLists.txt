@@ -39,7 +39,8 @@ target_sources(cli_options_fuzzer PRIVATE
   ${PROJECT_SOURCE_DIR}/src/avdet/cli/synth_command.cc
   ${PROJECT_SOURCE_DIR}/src/avdet/cli/audio_commands.cc
   ${PROJECT_SOURCE_DIR}/src/avdet/cli/baseline_command.cc
-  ${PROJECT_SOURCE_DIR}/src/avdet/cli/tables_command.cc)
+  ${PROJECT_SOURCE_DIR}/src/avdet/cli/tables_command.cc
+  ${PROJECT_SOURCE_DIR}/src/avdet/cli/draw_command.cc)
 foreach(target manifest_paths_fuzzer cli_options_fuzzer)
   target_compile_definitions(${target} PRIVATE AVDET_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/tests/data/samples"
                              AVDET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -136,6 +136,7 @@ void AddCommands(CLI::App& app) {
   avdet::cli::AddAudioCommands(app);
   avdet::cli::AddBaselineCommands(app);
   avdet::cli::AddTablesCommands(app);
+  avdet::cli::AddDrawCommand(app);
   Cap<double>(app, "synth", "--minutes", 0.01);
   Cap<int64_t>(app, "synth", "--scenes", 1);
   Cap<int64_t>(app, "synth", "--threads", 2);

@@ -84,6 +84,7 @@ add_library(avdet_media
   avdet/io/audio_file.cc
   avdet/io/image_decode.cc
   avdet/pipelines/baseline.cc
+  avdet/pipelines/draw.cc
   avdet/pipelines/heuristic.cc
   avdet/pipelines/spectrograms.cc
   avdet/pipelines/reproduce.cc
@@ -124,11 +125,13 @@ target_link_libraries(avdet_cli PRIVATE avdet::avdet CLI11::CLI11 Threads::Threa
 target_precompile_headers(avdet_cli PRIVATE <CLI/CLI.hpp>)
 set_source_files_properties(avdet/cli/main.cc avdet/cli/score_command.cc avdet/cli/audio_commands.cc
                             avdet/cli/baseline_command.cc avdet/cli/tables_command.cc avdet/cli/synth_command.cc
+                            avdet/cli/draw_command.cc
                             PROPERTIES COMPILE_OPTIONS -O1)
 
 add_library(avdet_media_commands MODULE
   avdet/cli/audio_commands.cc
   avdet/cli/baseline_command.cc
+  avdet/cli/draw_command.cc
   avdet/cli/tables_command.cc
   avdet/cli/synth_command.cc
 )

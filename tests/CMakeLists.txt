@@ -143,6 +143,9 @@ target_link_libraries(audio_test PRIVATE avdet::media)
 avdet_add_test(media_pipelines_test LABEL end-to-end DATASET SOURCES
   pipelines/media_pipelines_test.cc)
 target_link_libraries(media_pipelines_test PRIVATE avdet::media)
+avdet_add_test(draw_test LABEL end-to-end DATASET SOURCES
+  pipelines/draw_test.cc)
+target_link_libraries(draw_test PRIVATE avdet::media pugixml::pugixml)
 avdet_add_test(media_io_test LABEL unit SOURCES
   io/image_decode_test.cc
   report/plot_test.cc)

@@ -36,6 +36,7 @@ void AddSynthCommand(CLI::App& app);
 void AddAudioCommands(CLI::App& app);     // heuristic, noise, snr-sweep, spectrograms
 void AddBaselineCommands(CLI::App& app);  // baseline, tune
 void AddTablesCommands(CLI::App& app);    // tables, reproduce
+void AddDrawCommand(CLI::App& app);       // draw
 
 // In the models module (libtorch), loaded only for its commands.
 void AddModelCommands(CLI::App& app);     // train, predict
@@ -93,7 +94,7 @@ inline void AddFrameTimeOptions(CLI::App* cmd, FrameTimeOptions* times, std::str
 
 // The media module's commands, by name.
 inline constexpr const char* kMediaCommands[] = {"synth",    "heuristic", "noise",  "snr-sweep", "spectrograms",
-                                                 "baseline", "tune",      "tables", "reproduce"};
+                                                 "baseline", "tune",      "tables", "reproduce", "draw"};
 // The models module's commands, by name.
 inline constexpr const char* kModelCommands[] = {"train", "predict"};
 

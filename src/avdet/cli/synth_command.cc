@@ -99,4 +99,5 @@ extern "C" __attribute__((visibility("default"))) void avdet_add_media_commands(
   avdet::cli::AddAudioCommands(*app);
   avdet::cli::AddBaselineCommands(*app);
   avdet::cli::AddTablesCommands(*app);
+  avdet::cli::AddDrawCommand(*app);
 }
