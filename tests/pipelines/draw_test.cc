@@ -253,10 +253,14 @@ TEST(Draw, RefusesBadInputsWithNothingWritten) {
   dir.Write("outside.jpg", "not read");
   ExpectRefused(o, dir, "../outside");
 
-  // A static file naming an image the ground truth lacks.
+  // A static file with a box on an image the ground truth lacks.
   o = f.Options(dir);
-  o.static_path = gt;
-  ExpectRefused(o, dir, "not in the ground truth");
+  o.static_path = dir.Write(
+      "static.json",
+      R"({"images": [{"id": 1, "file_name": "elsewhere/img_1.jpg", "width": 64, "height": 64}],
+          "annotations": [{"id": 1, "image_id": 1, "category_id": 1, "bbox": [1, 1, 10, 10], "area": 100, "iscrowd": 0}],
+          "categories": [{"id": 1, "name": "vehicle"}]})");
+  ExpectRefused(o, dir, "static.json: image \"elsewhere/img_1\"");
 }
 
 }  // namespace

@@ -20,6 +20,7 @@
 #include "avdet/io/output_files.h"
 #include "avdet/io/splits_reader.h"
 #include "avdet/io/yolo_predictions.h"
+#include "avdet/pipelines/score.h"
 
 namespace avdet {
 
@@ -50,29 +51,6 @@ std::string FindKeyImage(const std::string& dir, const std::string& key, const s
     if (fs::is_regular_file(base + ext, ec)) return base + ext;
   }
   throw InputError(base, "", "no image (.jpg, .jpeg, .png, .bmp, .tif) for this key in --images " + dir);
-}
-
-// Static boxes parallel to gt's images, matched by key.
-StaticBoxes ReadStatics(const std::string& path, const GroundTruthSet& gt) {
-  StaticBoxes out;
-  if (path.empty()) return out;
-  const GroundTruthSet statics = ReadGroundTruth(path);
-  std::vector<std::vector<Box>> per_image(gt.NumImages());
-  for (size_t i = 0; i < statics.NumImages(); ++i) {
-    const ImageInfo& image = statics.images()[i];
-    const auto at = gt.FindByKey(image.key);
-    if (!at) {
-      throw InputError(path, "image \"" + PrintableText(image.key) + "\"",
-                       "not in the ground truth " + gt.path + " (static boxes name the ground truth's images)");
-    }
-    for (const Detection& d : statics.BoxesOf(i)) per_image[*at].push_back(d.box);
-  }
-  out.offsets.push_back(0);
-  for (const std::vector<Box>& boxes : per_image) {
-    out.boxes.insert(out.boxes.end(), boxes.begin(), boxes.end());
-    out.offsets.push_back(static_cast<uint32_t>(out.boxes.size()));
-  }
-  return out;
 }
 
 // The images drawn, in figure order, and their AP lost (worst only).
@@ -390,14 +368,15 @@ DrawResult RunDraw(const DrawOptions& o) {
   std::error_code ec;
   const PredictionSet preds = fs::is_directory(o.pred_path, ec) ? ReadYoloPredictions(o.pred_path, gt)
                                                                  : ReadCocoResults(o.pred_path, gt);
-  const StaticBoxes statics = ReadStatics(o.static_path, gt);
+  const StaticBoxes statics = o.static_path.empty() ? StaticBoxes{} : ReadStaticBoxes(o.static_path, gt);
   ErrorOptions eo;
   eo.foreground_iou = o.foreground_iou;
   eo.background_iou = o.background_iou;
   eo.max_dets = o.max_dets;
   std::vector<double> lost;
   const std::vector<uint32_t> chosen = ChooseImages(o, gt, preds, eo, statics, &lost);
-  const ErrorBreakdown breakdown = BreakDownErrors(preds, gt, chosen, eo, statics);
+  ErrorTypes types;
+  BreakDownErrors(preds, gt, chosen, eo, statics, &types);
   const std::vector<size_t> pred_at = FlatOffsets(preds, gt.NumImages());
   const std::vector<size_t> gt_at = FlatOffsets(gt, gt.NumImages());
 
@@ -446,7 +425,7 @@ DrawResult RunDraw(const DrawOptions& o) {
     for (const Box& b : statics.Of(image)) cell.boxes.push_back({DrawnKind::kStatic, place(b), 1.0, ErrorType::kNone, ""});
     const auto gts = gt.BoxesOf(image);
     for (size_t k = 0; k < gts.size(); ++k) {
-      const ErrorType type = breakdown.gt_types.empty() ? ErrorType::kNone : breakdown.gt_types[gt_at[image] + k];
+      const ErrorType type = types.gt_types.empty() ? ErrorType::kNone : types.gt_types[gt_at[image] + k];
       cell.boxes.push_back({DrawnKind::kGroundTruth, place(gts[k].box), 1.0, type, GtLabel(type)});
     }
     // The predictions the breakdown takes: the highest max_dets (ties in
@@ -462,8 +441,8 @@ DrawResult RunDraw(const DrawOptions& o) {
     std::reverse(order.begin(), order.end());  // the highest drawn last, on top
     for (size_t k : order) {
       if (!(ps[k].score >= o.min_score)) continue;
-      const ErrorType type = breakdown.prediction_types.empty() ? ErrorType::kNone
-                                                                : breakdown.prediction_types[pred_at[image] + k];
+      const ErrorType type = types.prediction_types.empty() ? ErrorType::kNone
+                                                            : types.prediction_types[pred_at[image] + k];
       std::string label = ScoreText(ps[k].score);
       if (type != ErrorType::kNone) label += std::string(" ") + ErrorTypeName(type);
       cell.boxes.push_back({DrawnKind::kPrediction, place(ps[k].box), ps[k].score, type, label});
