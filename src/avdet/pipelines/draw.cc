@@ -35,7 +35,8 @@ constexpr const char* kDrawImageExtensions[] = {".jpg", ".jpeg", ".png", ".JPG",
 // Colours, BGR: the paper's green predictions and blue ground truth.
 const cv::Scalar kPredColour(0, 210, 0);
 const cv::Scalar kGtColour(255, 60, 0);
-const cv::Scalar kStaticColour(150, 150, 150);
+const cv::Scalar kStaticColour(255, 190, 110);  // light blue, dashed
+const cv::Scalar kGtTextColour(255, 160, 60);
 
 std::string DrawExtension(const std::string& path) {
   std::string ext = fs::path(path).extension().string();
@@ -172,18 +173,50 @@ void DrawBoxes(cv::Mat& img, const DrawnCell& cell, const DrawStyle& style) {
                     b.kind == DrawnKind::kPrediction ? kPredColour : kGtColour, style.thickness, cv::LINE_8);
     }
   }
-  // Labels after every box, so that no box covers one: predictions' above
-  // the top-left corner, ground truth's below the bottom-left one.
+  // Labels after every box, so that no box covers one.
   for (const DrawnBox& b : cell.boxes) {
     if (b.label.empty()) continue;
+    OutlinedText(img, b.label, At(b.label_x - cell.x, b.label_y - cell.y), style.text_scale,
+                 b.kind == DrawnKind::kPrediction ? kPredColour : kGtTextColour, style.text_thickness);
+  }
+}
+
+// Places the cell's labels (figure pixels): each where it overlaps no label
+// placed before it, the highest-scored predictions first, then the ground
+// truth; candidates above the box, below it, inside its top, then stacked
+// upwards; all kept inside the cell's image.
+void PlaceLabels(DrawnCell* cell, const DrawStyle& style) {
+  std::vector<size_t> order;
+  for (size_t k = cell->boxes.size(); k-- > 0;) {
+    if (!cell->boxes[k].label.empty() && cell->boxes[k].kind == DrawnKind::kPrediction) order.push_back(k);
+  }
+  for (size_t k = 0; k < cell->boxes.size(); ++k) {
+    if (!cell->boxes[k].label.empty() && cell->boxes[k].kind != DrawnKind::kPrediction) order.push_back(k);
+  }
+  std::vector<cv::Rect2d> placed;
+  for (size_t k : order) {
+    DrawnBox& b = cell->boxes[k];
     int baseline = 0;
     const cv::Size size = cv::getTextSize(b.label, cv::FONT_HERSHEY_SIMPLEX, style.text_scale, style.text_thickness, &baseline);
-    const double x = std::clamp(b.box.x - cell.x, 0.0, std::max(0.0, static_cast<double>(img.cols - size.width)));
-    double y = b.kind == DrawnKind::kPrediction ? b.box.y - cell.y - style.thickness - 2
-                                               : b.box.Bottom() - cell.y + size.height + style.thickness + 2;
-    y = std::clamp(y, static_cast<double>(size.height + 1), static_cast<double>(img.rows - baseline - 1));
-    OutlinedText(img, b.label, At(x, y), style.text_scale,
-                 b.kind == DrawnKind::kPrediction ? kPredColour : cv::Scalar(255, 160, 60), style.text_thickness);
+    const double w = size.width + 2, h = size.height + baseline + 2, pad = style.thickness + 1;
+    // Top-left corners of the text's rectangle.
+    const double above = b.box.y - pad - h, below = b.box.Bottom() + pad, inside = b.box.y + pad;
+    std::vector<double> tops = b.kind == DrawnKind::kPrediction ? std::vector<double>{above, below, inside}
+                                                                : std::vector<double>{below, above};
+    for (int up = 1; up <= 4; ++up) tops.push_back(above - up * h);
+    const double x = std::clamp(b.box.x, static_cast<double>(cell->x), std::max<double>(cell->x, cell->x + cell->width - w));
+    auto fit = [&](double top) { return std::clamp(top, static_cast<double>(cell->y), std::max<double>(cell->y, cell->y + cell->height - h)); };
+    cv::Rect2d chosen(x, fit(tops[0]), w, h);
+    for (double top : tops) {
+      const cv::Rect2d r(x, fit(top), w, h);
+      if (std::none_of(placed.begin(), placed.end(), [&](const cv::Rect2d& p) { return (p & r).area() > 0; })) {
+        chosen = r;
+        break;
+      }
+    }
+    placed.push_back(chosen);
+    b.label_x = chosen.x + 1;
+    b.label_y = chosen.y + size.height + 1;
   }
 }
 
@@ -297,11 +330,9 @@ std::string SvgFigure(const DrawResult& r, const std::vector<std::string>& cell_
     for (const DrawnBox& b : cell.boxes) {
       if (b.label.empty()) continue;
       const bool pred = b.kind == DrawnKind::kPrediction;
-      const double y = pred ? std::max<double>(cell.y + style.text_scale * 26, b.box.y - style.thickness - 2)
-                            : std::min<double>(cell.y + cell.height - 2, b.box.Bottom() + style.text_scale * 26 + 2);
-      s += "<text x=\"" + Number(std::max<double>(cell.x, b.box.x)) + "\" y=\"" + Number(y) + "\" " + font +
-           " fill=\"" + SvgColour(pred ? kPredColour : cv::Scalar(255, 160, 60)) +
-           "\" stroke=\"#000000\" stroke-width=\"0.6\" paint-order=\"stroke\">" + XmlText(b.label) + "</text>\n";
+      s += "<text x=\"" + Number(b.label_x) + "\" y=\"" + Number(b.label_y) + "\" " + font + " fill=\"" +
+           SvgColour(pred ? kPredColour : kGtTextColour) + "\" stroke=\"#000000\" stroke-width=\"0.6\" paint-order=\"stroke\">" +
+           XmlText(b.label) + "</text>\n";
     }
     s += "<text x=\"" + std::to_string(cell.x + 4) + "\" y=\"" +
          std::to_string(cell.y + cell.height + style.caption_height * 3 / 4) + "\" " + font + " fill=\"#000000\">" +
@@ -447,6 +478,7 @@ DrawResult RunDraw(const DrawOptions& o) {
       if (type != ErrorType::kNone) label += std::string(" ") + ErrorTypeName(type);
       cell.boxes.push_back({DrawnKind::kPrediction, place(ps[k].box), ps[k].score, type, label});
     }
+    PlaceLabels(&cell, style);
   }
 
   // The raster figure, and each cell's image for the SVG.

@@ -9,14 +9,17 @@
 //     the image, colour-coded (JET, values clamped to [0, 1]) and blended
 //     over it with `heatmap_alpha`;
 //   - static vehicles (the `static_path` ground truth: never scored) dashed
-//     grey;
+//     light blue;
 //   - the ground truth in blue; each box that no prediction matched
-//     labelled "missed" (or "false_negative" when a localisation or
+//     labelled "missed" (or "unmatched" when a localisation or
 //     classification error points at it, metrics/errors.h);
 //   - the predictions with score >= `min_score` in green, the score beside,
 //     each false positive also labelled with its error type
 //     ("background", "localisation", "duplicate", "static", ...);
 //   - the key as a caption below the image.
+// Labels are placed where they overlap no earlier label of the cell (the
+// highest-scored predictions first, then the ground truth): above the box,
+// below it, inside its top, else stacked above.
 // The types are the error breakdown's (metrics/errors.h, class-agnostic: one
 // class, IoU thresholds `foreground_iou` and `background_iou`), computed over
 // the drawn images (each image's types depend on that image alone).
@@ -91,6 +94,7 @@ struct DrawnBox {
   double score = 1.0;          // predictions
   ErrorType type = ErrorType::kNone;
   std::string label;           // the text beside it ("" for none)
+  double label_x = 0, label_y = 0;  // where it starts: left end of its baseline, figure pixels
 };
 
 struct DrawnCell {
