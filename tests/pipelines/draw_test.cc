@@ -76,6 +76,7 @@ TEST(Draw, FigureIsGreenOnPredictionsAndBlueOnGroundTruth) {
   const DrawResult r = RunDraw(o);
   ASSERT_EQ(r.cells.size(), 3u);
   ASSERT_EQ(r.written.size(), 2u);
+  for (size_t c = 0; c < 3; ++c) EXPECT_EQ(r.cells[c].key, f.keys[c]);
   const cv::Mat png = DecodeImage(o.out[0], ImageDecodeMode::kColor, kMaxImagePixels);
   ASSERT_EQ(png.cols, r.width);
   ASSERT_EQ(png.rows, r.height);
@@ -180,6 +181,20 @@ TEST(Draw, HeatmapIsBlendedOverTheImage) {
   const cv::Vec3b right_b = PixelAt(b, cell.x + cell.width - 10, cell.y + cell.height - 10);
   EXPECT_GT(left_b[2] - left_b[0], left_a[2] - left_a[0]);
   EXPECT_GT(right_b[0] - right_b[2], right_a[0] - right_a[2]);
+}
+
+// A key is found as a results file's string key: with its extension, or a
+// stem only one image has.
+TEST(Draw, KeysAreFoundAsResultsFilesFindThem) {
+  testing::ScratchDir dir;
+  const DrawFixture f(dir);
+  DrawOptions o = f.Options(dir);
+  o.keys = {f.keys[0] + ".jpg", std::string(fs::path(f.keys[1]).filename())};
+  o.out = {(dir.path() / "keys.png").string()};
+  const DrawResult r = RunDraw(o);
+  ASSERT_EQ(r.cells.size(), 2u);
+  EXPECT_EQ(r.cells[0].key, f.keys[0]);
+  EXPECT_EQ(r.cells[1].key, f.keys[1]);
 }
 
 TEST(Draw, WorstImagesComeFirst) {

@@ -59,8 +59,10 @@ std::vector<uint32_t> ChooseImages(const DrawOptions& o, const GroundTruthSet& g
                                    const ErrorOptions& eo, const StaticBoxes& statics, std::vector<double>* lost) {
   std::vector<uint32_t> chosen;
   if (!o.keys.empty()) {
+    const ImageKeyResolver resolver(gt);
     for (const std::string& key : o.keys) {
-      const auto at = gt.FindByKey(key);
+      // The rule of a results file's string keys: the key, without its extension, or a stem one image has.
+      const auto at = resolver.ByKey(key, o.gt_path, "--keys");
       if (!at) {
         throw InputError(o.gt_path, "--keys \"" + PrintableText(key) + "\"", "no image with this key in the ground truth");
       }

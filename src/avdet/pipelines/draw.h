@@ -24,7 +24,9 @@
 // class, IoU thresholds `foreground_iou` and `background_iou`), computed over
 // the drawn images (each image's types depend on that image alone).
 //
-// Which images: `keys` in the order given, or the `worst` images of split
+// Which images: `keys` in the order given (each found as a results file's
+// string key finds its image: exact, without its extension, or a stem only
+// one image has; io/image_keys.h), or the `worst` images of split
 // `split` (of `splits_path`, or "full" without one) that lose the most AP
 // (ApLostPerImage; ties by image order), most first. The grid has `cols`
 // columns, row after row.
