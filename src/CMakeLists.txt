@@ -87,6 +87,7 @@ add_library(avdet_media
   avdet/io/image_decode.cc
   avdet/pipelines/baseline.cc
   avdet/pipelines/draw.cc
+  avdet/pipelines/report_page.cc
   avdet/pipelines/heuristic.cc
   avdet/pipelines/spectrograms.cc
   avdet/pipelines/reproduce.cc

@@ -147,6 +147,9 @@ target_link_libraries(media_pipelines_test PRIVATE avdet::media)
 avdet_add_test(draw_test LABEL end-to-end DATASET SOURCES
   pipelines/draw_test.cc)
 target_link_libraries(draw_test PRIVATE avdet::media pugixml::pugixml)
+avdet_add_test(report_page_test LABEL end-to-end DATASET SOURCES
+  pipelines/report_page_test.cc)
+target_link_libraries(report_page_test PRIVATE avdet::media)
 avdet_add_test(media_io_test LABEL unit SOURCES
   io/image_decode_test.cc
   report/plot_test.cc)

@@ -37,6 +37,7 @@ void AddAudioCommands(CLI::App& app);     // heuristic, noise, snr-sweep, spectr
 void AddBaselineCommands(CLI::App& app);  // baseline, tune
 void AddTablesCommands(CLI::App& app);    // tables, reproduce
 void AddDrawCommand(CLI::App& app);       // draw
+void AddReportCommand(CLI::App& app);     // report
 
 // In the models module (libtorch), loaded only for its commands.
 void AddModelCommands(CLI::App& app);     // train, predict
@@ -94,7 +95,8 @@ inline void AddFrameTimeOptions(CLI::App* cmd, FrameTimeOptions* times, std::str
 
 // The media module's commands, by name.
 inline constexpr const char* kMediaCommands[] = {"synth",    "heuristic", "noise",  "snr-sweep", "spectrograms",
-                                                 "baseline", "tune",      "tables", "reproduce", "draw"};
+                                                 "baseline", "tune",      "tables", "reproduce", "draw",
+                                                 "report"};
 // The models module's commands, by name.
 inline constexpr const char* kModelCommands[] = {"train", "predict"};
 

@@ -3,9 +3,11 @@
 // each error's type. The job is pipelines/draw.h.
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 #include "avdet/cli/commands.h"
 #include "avdet/pipelines/draw.h"
+#include "avdet/pipelines/report_page.h"
 
 namespace avdet::cli {
 namespace {
@@ -18,7 +20,55 @@ void RunDrawCommand(const DrawOptions& options) {
   }
 }
 
+struct ReportArgs {
+  ReportPageOptions options;
+  std::string iou = "0.1,0.2,0.3";
+  std::optional<double> errors_iou, background_iou;
+};
+
+void RunReportCommand(ReportArgs& args) {
+  ReportPageOptions& o = args.options;
+  o.score.evaluation.iou_thresholds = ParseIouThresholds(args.iou);
+  o.score.errors_iou = args.errors_iou;
+  o.score.background_iou = args.background_iou;
+  const ReportPageResult result = RunReportPage(o);
+  for (const std::string& warning : result.run.warnings) std::fprintf(stderr, "avdet: warning: %s\n", warning.c_str());
+  std::printf("wrote %s: %zu splits, %zu pictures\n", result.path.c_str(), result.run.result.splits.size(), result.images);
+}
+
 }  // namespace
+
+void AddReportCommand(CLI::App& app) {
+  auto a = std::make_shared<ReportArgs>();
+  ReportPageOptions& o = a->options;
+  CLI::App* cmd = app.add_subcommand(
+      "report", "one self-contained HTML page of a score run: summary, PR curves, error breakdown, calibration, "
+                "the images that lose the most AP");
+  cmd->add_option("--gt", o.score.gt_path, "ground truth: COCO JSON, VOC XML directory or YOLO labels directory")
+      ->required();
+  cmd->add_option("--yolo-names", o.score.gt_read.yolo_names, "YOLO ground truth: data.yaml or classes.txt");
+  cmd->add_option("--yolo-images", o.score.gt_read.images_dir, "YOLO ground truth: the images directory");
+  cmd->add_option("--pred", o.score.pred_path, "predictions: COCO results JSON or a directory of YOLO prediction files")
+      ->required();
+  cmd->add_option("--pred-categories", o.score.pred_categories, "names of the predictions' category_id, as avdet score's");
+  cmd->add_option("--splits", o.score.splits_path, "splits file (JSON); default: one split \"full\"");
+  cmd->add_option("--iou", a->iou, "IoU thresholds, as avdet score's")->capture_default_str();
+  cmd->add_option("--errors-iou", a->errors_iou, "the breakdown's foreground IoU (default: the first --iou)");
+  cmd->add_option("--background-iou", a->background_iou,
+                  "the breakdown's background IoU (default: the lower of 0.1 and half the foreground IoU)");
+  cmd->add_option("--static", o.score.static_path, "static vehicles (ground truth keyed as --gt's): the static error type");
+  cmd->add_option("--cd-min-score", o.score.evaluation.center_distance.min_score, "CD uses predictions with score >= this")
+      ->capture_default_str();
+  cmd->add_flag("--drop-unknown", o.score.drop_unknown, "drop predictions for images not in the ground truth");
+  cmd->add_option("--images", o.images_dir, "the folder the image keys name files in: pictures of the worst images");
+  cmd->add_option("--heatmaps", o.heatmaps_dir, "heatmaps folder, blended over the pictures");
+  cmd->add_option("--worst", o.worst, "pictures of the N images that lose the most AP")->capture_default_str();
+  cmd->add_option("--worst-split", o.worst_split, "the split they come from (default: the first)");
+  cmd->add_option("--title", o.title, "the page's title")->capture_default_str();
+  cmd->add_option("--threads", o.score.evaluation.num_threads, "threads (0: one per core)")->capture_default_str();
+  cmd->add_option("--out", o.out, "the page: FILE.html (written atomically)")->required();
+  cmd->callback([a] { RunReportCommand(*a); });
+}
 
 void AddDrawCommand(CLI::App& app) {
   auto o = std::make_shared<DrawOptions>();

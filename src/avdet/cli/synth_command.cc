@@ -100,4 +100,5 @@ extern "C" __attribute__((visibility("default"))) void avdet_add_media_commands(
   avdet::cli::AddBaselineCommands(*app);
   avdet::cli::AddTablesCommands(*app);
   avdet::cli::AddDrawCommand(*app);
+  avdet::cli::AddReportCommand(*app);
 }

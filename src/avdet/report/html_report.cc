@@ -83,7 +83,8 @@ std::vector<std::pair<double, double>> Thin(const std::vector<std::pair<double, 
 // A plot over [0, 1] x [0, 1] as inline SVG: axes, ticks, the series, a
 // vertical marker at `marker_x` (when in [0, 1]) and a legend.
 std::string Plot(const std::string& title, const std::string& x_label, const std::string& y_label,
-                 const std::vector<Series>& series, double marker_x = -1, const std::string& marker_label = "") {
+                 const std::vector<Series>& series, double marker_x = -1, const std::string& marker_label = "",
+                 bool legend_below = false) {
   constexpr double W = 440, H = 320, L = 52, R = 16, T = 30, B = 44;
   const auto px = [&](double x) { return L + std::clamp(x, 0.0, 1.0) * (W - L - R); };
   const auto py = [&](double y) { return H - B - std::clamp(y, 0.0, 1.0) * (H - T - B); };
@@ -106,7 +107,8 @@ std::string Plot(const std::string& title, const std::string& x_label, const std
     << HtmlEscape(y_label) << "</text>\n";
   if (marker_x >= 0 && marker_x <= 1) {
     s << "<line x1=\"" << px(marker_x) << "\" y1=\"" << T << "\" x2=\"" << px(marker_x) << "\" y2=\"" << H - B
-      << "\" stroke=\"#444\" stroke-dasharray=\"3 3\"/><text x=\"" << px(marker_x) + 4 << "\" y=\"" << T + 14
+      << "\" stroke=\"#444\" stroke-dasharray=\"3 3\"/><text x=\"" << (marker_x > 0.6 ? px(marker_x) - 4 : px(marker_x) + 4)
+      << "\" text-anchor=\"" << (marker_x > 0.6 ? "end" : "start") << "\" y=\"" << H - B - 8
       << "\">" << HtmlEscape(marker_label) << "</text>\n";
   }
   for (const Series& line : series) {
@@ -122,11 +124,11 @@ std::string Plot(const std::string& title, const std::string& x_label, const std
       s << "\n";
     }
   }
-  double ly = T + 14;
+  double ly = legend_below ? H - B - 10 - 16 * static_cast<double>(series.size() - 1) : T + 14;
   for (const Series& line : series) {
-    s << "<line x1=\"" << W - R - 130 << "\" y1=\"" << ly - 4 << "\" x2=\"" << W - R - 112 << "\" y2=\"" << ly - 4
+    s << "<line x1=\"" << L + 8 << "\" y1=\"" << ly - 4 << "\" x2=\"" << L + 26 << "\" y2=\"" << ly - 4
       << "\" stroke=\"" << line.colour << "\" stroke-width=\"2\"" << (line.dashed ? " stroke-dasharray=\"6 4\"" : "")
-      << "/><text x=\"" << W - R - 108 << "\" y=\"" << ly << "\">" << HtmlEscape(line.name) << "</text>\n";
+      << "/><text x=\"" << L + 30 << "\" y=\"" << ly << "\">" << HtmlEscape(line.name) << "</text>\n";
     ly += 16;
   }
   s << "</svg>\n";
@@ -174,7 +176,7 @@ std::string Calibration(const ApResult& ap, const std::string& split) {
   for (size_t k = 0; k < c.score.size(); ++k) precision.points.emplace_back(unit(c.score[k]), c.precision[k]);
   std::reverse(precision.points.begin(), precision.points.end());  // ascending score
   // Deciles of the predictions by score: mean score against the fraction of true positives.
-  Series reliability{"TP fraction per score decile", kColours[1], {}, false, true};
+  Series reliability{"true positives per score decile", kColours[1], {}, false, true};
   const size_t n = c.score.size();
   for (size_t d = 0; d < 10; ++d) {
     const size_t b = n * d / 10, e = n * (d + 1) / 10;
@@ -218,7 +220,7 @@ std::string PrCurves(const SplitResult& s, Protocol protocol) {
     }
     series.push_back(std::move(line));
   }
-  return Plot(s.name + ": precision-recall", "recall", "precision", series);
+  return Plot(s.name + ": precision-recall", "recall", "precision", series, -1, "", true);
 }
 
 constexpr const char* kStyle = R"(
@@ -233,7 +235,7 @@ svg .title { font-size: 12px; font-weight: bold; } .note { color: #555; } .bad {
 .lightbox { display: none; position: fixed; inset: 0; background: rgba(0,0,0,0.85); z-index: 10; align-items: center;
             justify-content: center; flex-direction: column; }
 .lightbox:target { display: flex; } .lightbox img { max-width: 96vw; max-height: 88vh; } .lightbox a { color: #fff; }
-code { background: #f3f3f3; padding: 0 3px; }
+code { background: #f3f3f3; padding: 0 3px; } .lightbox p { color: #fff; }
 )";
 
 constexpr const char* kScript = R"(
