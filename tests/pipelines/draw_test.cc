@@ -253,6 +253,14 @@ TEST(Draw, RefusesBadInputsWithNothingWritten) {
   o.out = {f.images + "/" + f.keys[0] + ".png"};  // inside the images folder
   ExpectRefused(o, dir, f.keys[0]);
 
+  // A figure past 64 megapixels: twelve cells of 4096 x 1365.
+  o = f.Options(dir);
+  o.keys.clear();
+  o.worst = 12;
+  o.split = "full";
+  o.cell_width = 4096;
+  ExpectRefused(o, dir, "a figure may have at most 64 megapixels");
+
   // A ground-truth key that climbs out of the images folder.
   const std::string gt = dir.Write(
       "escape.json",

@@ -408,8 +408,12 @@ DrawResult RunDraw(const DrawOptions& o) {
   eo.max_dets = o.max_dets;
   std::vector<double> lost;
   const std::vector<uint32_t> chosen = ChooseImages(o, gt, preds, eo, statics, &lost);
+  // The types over the drawn images, each once (a key may be drawn twice).
+  std::vector<uint32_t> distinct = chosen;
+  std::sort(distinct.begin(), distinct.end());
+  distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
   ErrorTypes types;
-  BreakDownErrors(preds, gt, chosen, eo, statics, &types);
+  BreakDownErrors(preds, gt, distinct, eo, statics, &types);
   const std::vector<size_t> pred_at = FlatOffsets(preds, gt.NumImages());
   const std::vector<size_t> gt_at = FlatOffsets(gt, gt.NumImages());
 
@@ -417,6 +421,7 @@ DrawResult RunDraw(const DrawOptions& o) {
   const DrawStyle style = StyleFor(o.cell_width);
   DrawResult result;
   std::vector<cv::Mat> images;
+  int64_t cell_pixels = 0;
   const int cols = std::min<int>(o.cols, static_cast<int>(chosen.size()));
   std::vector<int> row_height((chosen.size() + static_cast<size_t>(cols) - 1) / static_cast<size_t>(cols), 0);
   for (size_t c = 0; c < chosen.size(); ++c) {
@@ -428,6 +433,12 @@ DrawResult RunDraw(const DrawOptions& o) {
     images.push_back(CellImage(image_path, heatmap_path, o.cell_width, o.heatmap_alpha, &cell.scale));
     cell.width = images.back().cols;
     cell.height = images.back().rows;
+    // The figure holds every cell: their pixels so far bound it before the next is read.
+    cell_pixels += static_cast<int64_t>(cell.width) * cell.height;
+    if (cell_pixels > kMaxImagePixels) {
+      throw InputError(image_path, "", "the figure's images up to this one have " + std::to_string(cell_pixels) +
+                                           " pixels; a figure may have at most 64 megapixels (fewer images or a smaller --cell-width)");
+    }
     cell.ap_lost = lost.empty() ? 0.0 : lost[c];
     int& row = row_height[c / static_cast<size_t>(cols)];
     row = std::max(row, cell.height + style.caption_height);
