@@ -40,8 +40,8 @@ ONLY_IN = {
     ("io", "simdjson.h"): {"io/json_input.h", "io/json_input.cc", "io/mapped_file.h", "io/mapped_file.cc",
                            "io/coco_reader.cc", "io/yolo_predictions.cc"},
     ("report", "plplot"): {"report/plot.cc"},
-    # The qualitative figure reads images and draws with OpenCV.
-    ("pipelines", "opencv2"): {"pipelines/draw.cc"},
+    # The qualitative figure reads images and draws with OpenCV; the report page cuts its cells out.
+    ("pipelines", "opencv2"): {"pipelines/draw.cc", "pipelines/report_page.cc"},
     # libtorch: the networks' internal header and the models' own .cc files.
     ("models", "torch"): {"models/teacher_net.h", "models/teacher.cc", "models/student_net.h", "models/student.cc",
                           "models/torch_util.h", "models/torch_util.cc"},

@@ -9,12 +9,14 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <set>
 #include <sstream>
 
 #include "avdet/io/ground_truth_reader.h"
@@ -123,7 +125,7 @@ TEST(ReportPage, OpensInABrowserWithEveryImageDecodedAndNothingFromTheNetwork) {
   ASSERT_TRUE(std::regex_search(dom, m, std::regex("data-decoded=\"(\\d+)/(\\d+)\""))) << "the page's load script did not run";
   EXPECT_EQ(m[1].str(), m[2].str()) << "images the browser could not decode";
   EXPECT_EQ(std::stoi(m[2].str()), 6);  // three thumbnails, three full-size pictures
-  EXPECT_THAT(dom, Not(HasSubstr("could not be decoded")));
+  EXPECT_THAT(dom, Not(HasSubstr("<p class=\"bad\">")));
   const std::string console = testing::ReadFileBytes(log);
   EXPECT_THAT(console, Not(HasSubstr("Uncaught")));
   EXPECT_THAT(console, Not(::testing::ContainsRegex("CONSOLE.*(Error|error)")));
