@@ -21,6 +21,7 @@
 #include "avdet/io/splits_reader.h"
 #include "avdet/io/yolo_predictions.h"
 #include "avdet/pipelines/score.h"
+#include "avdet/report/html_report.h"
 
 namespace avdet {
 
@@ -252,43 +253,10 @@ std::string EncodePng(const cv::Mat& img, const std::string& named) {
   return std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size());
 }
 
-std::string Base64(std::string_view bytes) {
-  static constexpr char kDigits[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  out.reserve((bytes.size() + 2) / 3 * 4);
-  size_t i = 0;
-  for (; i + 2 < bytes.size(); i += 3) {
-    const uint32_t v = (static_cast<uint8_t>(bytes[i]) << 16) | (static_cast<uint8_t>(bytes[i + 1]) << 8) |
-                       static_cast<uint8_t>(bytes[i + 2]);
-    out += {kDigits[v >> 18], kDigits[(v >> 12) & 63], kDigits[(v >> 6) & 63], kDigits[v & 63]};
-  }
-  if (i + 1 == bytes.size()) {
-    const uint32_t v = static_cast<uint8_t>(bytes[i]) << 16;
-    out += {kDigits[v >> 18], kDigits[(v >> 12) & 63], '=', '='};
-  } else if (i + 2 == bytes.size()) {
-    const uint32_t v = (static_cast<uint8_t>(bytes[i]) << 16) | (static_cast<uint8_t>(bytes[i + 1]) << 8);
-    out += {kDigits[v >> 18], kDigits[(v >> 12) & 63], kDigits[(v >> 6) & 63], '='};
-  }
-  return out;
-}
-
 // Text as XML character data or an attribute value: the five special
 // characters escaped, bytes that are not printable ASCII as PrintableText
 // writes them (so every name parses whatever its bytes).
-std::string XmlText(std::string_view text) {
-  std::string out;
-  for (char c : PrintableText(text)) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
+std::string XmlText(std::string_view text) { return HtmlEscape(PrintableText(text)); }
 
 std::string Number(double v) {
   char buffer[32];
