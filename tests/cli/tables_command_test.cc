@@ -59,8 +59,16 @@ TEST(ReproduceCommand, WritesTheWholeMainJobIntoOneFolder) {
   EXPECT_EQ(t2["rows"][11]["name"], "SRP-PHAT (audio only)");
   EXPECT_TRUE(t2["rows"][11]["provided"].get<bool>());
   EXPECT_TRUE(fs::exists(fs::path(out) / "predictions" / "srp-phat.json"));
+  // Every Table I row's error breakdown, the parked vehicles as static ones: the
+  // pre-trained detector's false positives on them show as the static type.
+  const auto errors = read("table1/errors.json");
+  ASSERT_EQ(errors["rows"].size(), t1["rows"].size() - (AVDET_WITH_MODELS ? 0 : 5));
+  EXPECT_TRUE(errors["static_vehicles"].is_string());
+  const auto& detector = errors["rows"]["Pre-trained Detector"]["full"];
+  EXPECT_TRUE(detector["dAP"].contains("static"));
   const auto sweep = read("snr/snr_sweep.json");
   std::string index = testing::ReadFileBytes((fs::path(out) / "index.md").string());
+  EXPECT_THAT(index, HasSubstr("the error breakdown"));
   if (AVDET_WITH_MODELS) {
     for (size_t r = 7; r < 12; ++r) EXPECT_TRUE(t1["rows"][r]["provided"].get<bool>()) << t1["rows"][r]["name"];
     for (size_t r = 0; r < 11; ++r) EXPECT_TRUE(t2["rows"][r]["provided"].get<bool>()) << t2["rows"][r]["name"];
@@ -68,6 +76,12 @@ TEST(ReproduceCommand, WritesTheWholeMainJobIntoOneFolder) {
     EXPECT_TRUE(fs::exists(fs::path(out) / "models" / "heatmaps" / "teacher-6ch-oracle"));
     EXPECT_THAT(index, HasSubstr("## The reference models"));
     EXPECT_THAT(index, HasSubstr("student-rgb.pt"));
+    // Fig. 5 and the report page of the 6-channel teacher.
+    for (const char* f : {"figures/teacher-6ch.png", "figures/teacher-6ch.svg", "figures/teacher-6ch-worst.png", "index.html"}) {
+      EXPECT_TRUE(fs::exists(fs::path(out) / f)) << f;
+    }
+    EXPECT_THAT(index, HasSubstr("figures/teacher-6ch.png"));
+    EXPECT_THAT(testing::ReadFileBytes((fs::path(out) / "index.html").string()), HasSubstr("Why: the error breakdown"));
     int with_ap = 0;  // 0, 40, 80 dB and clean
     for (const auto& p : sweep["points"]) with_ap += p["ap_at_0.1"].is_number();
     EXPECT_EQ(with_ap, 4);

@@ -18,6 +18,8 @@
 #include "avdet/io/splits_reader.h"
 #include "avdet/metrics/bootstrap.h"
 #include "avdet/pipelines/baseline.h"
+#include "avdet/pipelines/draw.h"
+#include "avdet/pipelines/report_page.h"
 #include "avdet/pipelines/tables.h"
 #include "avdet/report/markup.h"
 #include "avdet/report/published_results.h"
@@ -98,6 +100,13 @@ std::string IndexMarkdown(const ReproduceOptions& options, const ReproduceResult
              "docs/metrics.md. Also as [JSON](" << dir << "/errors.json).\n\n";
   };
   errors("table1", "Table I's rows");
+  if (!result.figures.empty()) {
+    index << "### Fig. 5: what the 6-channel teacher sees\n\n![the 6-channel teacher](figures/teacher-6ch.png)\n\n"
+          << "Images where it finds every vehicle, then its worst (heatmap colour-coded, its boxes green with the score, "
+             "the ground truth blue, parked vehicles dashed, each error labelled). The six images that lose the most AP: "
+             "[PNG](figures/teacher-6ch-worst.png), [SVG](figures/teacher-6ch-worst.svg). The whole report on one page: "
+             "[index.html](index.html).\n\n";
+  }
   index << "## Table II: the students\n\n" << RenderPaperTableMarkdown(result.students) << "\n"
         << "Also as [LaTeX](table2/table.tex), [CSV](table2/table.csv), [JSON](table2/table.json).\n\n";
   curves(result.students, "table2");
@@ -383,6 +392,17 @@ ReproduceResult RunReproduce(const ReproduceOptions& options, const std::functio
   OutputFolder table_folder((out / "table1").string(), "reproduce");
   result.table = WriteTableFiles(manifest, t, table_folder.work());
   table_folder.Commit();
+  // The 6-channel teacher's boxes (its heatmaps' or the user's row) as the tables job left them.
+  std::string teacher_boxes, teacher_heatmaps;
+  for (const PaperTable::Row& row : result.table.rows) {
+    if (row.name != "AV-Det 6-channel" || row.predictions.empty()) continue;
+    const fs::path file(row.predictions);
+    const fs::path inside = file.lexically_relative(table_folder.work());
+    teacher_boxes = !inside.empty() && *inside.begin() != ".." ? (fs::path(table_folder.path()) / inside).string() : row.predictions;
+  }
+  for (const ManifestRow& row : manifest.rows) {
+    if (row.name == "AV-Det 6-channel") teacher_heatmaps = row.heatmaps;
+  }
   // 5. Table II: the students.
   step("Table II with bootstrap intervals");
   Manifest students = manifest;
@@ -421,7 +441,71 @@ ReproduceResult RunReproduce(const ReproduceOptions& options, const std::functio
   s.gt = manifest.ground_truth;
   s.out = (out / "snr").string();
   result.sweep = RunSnrSweepJob(s);
-  // 7. The index.
+  // 7. Fig. 5 and the report page of the 6-channel teacher.
+  if (!teacher_boxes.empty()) {
+    step("the 6-channel teacher's figure (Fig. 5) and report page");
+    const std::string gt = (fs::path(manifest.ground_truth) / "coco_gt.json").string();
+    const std::string statics = fs::exists(t.static_path) ? t.static_path : std::string();
+    OutputFolder figures((out / "figures").string(), "reproduce");
+    DrawOptions draw;
+    draw.gt_path = gt;
+    draw.pred_path = teacher_boxes;
+    draw.heatmaps_dir = teacher_heatmaps;
+    draw.static_path = statics;
+    draw.images_dir = manifest.ground_truth;
+    draw.splits_path = splits;
+    draw.worst = 6;
+    draw.split = "full";
+    draw.cols = 2;
+    draw.cell_width = 640;
+    draw.out = {(fs::path(figures.work()) / "teacher-6ch-worst.png").string(),
+                (fs::path(figures.work()) / "teacher-6ch-worst.svg").string()};
+    const DrawResult worst = RunDraw(draw);
+    // Images where it finds every vehicle (the dynamic split's first), beside three failure cases.
+    ScoreOptions so;
+    so.gt_path = gt;
+    so.pred_path = teacher_boxes;
+    so.splits_path = splits;
+    so.errors = true;
+    so.evaluation.center_distance_enabled = false;
+    const ScoreResult scored = RunScore(so);
+    std::vector<std::string> found;
+    const GroundTruthSet& set = *scored.gt;
+    size_t flat = 0;
+    std::vector<std::pair<bool, std::string>> candidates;  // (static camera, key)
+    for (size_t i = 0; i < set.NumImages(); ++i) {
+      const size_t n = set.BoxesOf(i).size();
+      bool all = n > 0;
+      for (size_t k = 0; k < n; ++k) all = all && scored.error_types.gt_types[flat + k] == ErrorType::kNone;
+      flat += n;
+      if (all) candidates.emplace_back(set.images()[i].scene.find("handheld") == std::string::npos, set.images()[i].key);
+    }
+    std::stable_sort(candidates.begin(), candidates.end());  // handheld scenes first
+    for (size_t k = 0; k < candidates.size() && found.size() < 3; ++k) found.push_back(candidates[k].second);
+    draw.worst = 0;
+    draw.split.clear();
+    draw.keys = found;
+    for (size_t k = 0; k < worst.cells.size() && k < 3; ++k) draw.keys.push_back(worst.cells[k].key);
+    draw.out = {(fs::path(figures.work()) / "teacher-6ch.png").string(), (fs::path(figures.work()) / "teacher-6ch.svg").string()};
+    if (!draw.keys.empty()) RunDraw(draw);
+    figures.Commit();
+    for (const char* name : {"teacher-6ch.png", "teacher-6ch.svg", "teacher-6ch-worst.png", "teacher-6ch-worst.svg"}) {
+      if (fs::exists(out / "figures" / name)) result.figures.push_back((out / "figures" / name).string());
+    }
+    ReportPageOptions page;
+    page.score = so;
+    page.score.static_path = statics;
+    page.score.evaluation.center_distance_enabled = true;
+    page.images_dir = manifest.ground_truth;
+    page.heatmaps_dir = teacher_heatmaps;
+    page.title = "avdet reproduce: the AV-Det 6-channel teacher";
+    page.links = {{"index (Markdown)", "index.md"}, {"Table I", "table1/table.md"}, {"Table II", "table2/table.md"},
+                  {"Table I's error breakdown", "table1/errors.md"}, {"Fig. 5", "figures/teacher-6ch.png"},
+                  {"Fig. 4", "snr/snr_curve.png"}};
+    page.out = (out / "index.html").string();
+    result.page = RunReportPage(page).path;
+  }
+  // 8. The index.
   result.index = (out / "index.md").string();
   WriteFileAtomically(result.index, IndexMarkdown(options, result, static_cast<bool>(models)));
   step("done: " + result.index);

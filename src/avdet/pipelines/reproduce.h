@@ -15,7 +15,16 @@
 //   snr/          the SNR sweep on dataset/train, 3 seeds (1 with quick), and
 //                 the 6-channel teacher's AP@0.1 at 0, 40, 80 dB and clean
 //                 (pipelines/snr_sweep.h)
+//   table1/errors.{json,md}, table2/errors.{json,md}
+//                 every row's error breakdown per split (metrics/errors.h),
+//                 the parked vehicles as static ones
+//   figures/      the 6-channel teacher's qualitative figure (Fig. 5:
+//                 teacher-6ch.png/.svg, images it finds every vehicle in and
+//                 its worst ones; teacher-6ch-worst.png/.svg, the six images
+//                 that lose the most AP), pipelines/draw.h
 //   index.md      links to all of it, and the tables in Markdown
+//   index.html    the report page of the 6-channel teacher (pipelines/report_page.h),
+//                 linking the rest
 // `out` must be new, empty or an earlier avdet output (never anything
 // else); each part is replaced whole as it is done. A row given in `rows`
 // replaces the model's.
@@ -157,6 +166,8 @@ struct ReproduceResult {
   HeuristicJobResult heuristic;
   SnrSweepJobResult sweep;
   std::string index;            // the path of index.md
+  std::string page;             // the path of index.html ("" without the 6-channel teacher's boxes)
+  std::vector<std::string> figures;  // the figures written
   std::vector<std::pair<std::string, std::string>> predictions;  // (baseline label, file under out)
 };
 

@@ -134,7 +134,8 @@ PaperTable BuildPaperTable(const Manifest& manifest, const TableOptions& options
   };
   for (size_t r = 0; r < manifest.rows.size(); ++r) {
     const ManifestRow& mrow = manifest.rows[r];
-    PaperTable::Row row{mrow.name, mrow.group, mrow.published, false, {}, {}};
+    PaperTable::Row row{mrow.name, mrow.group, mrow.published, false, {}, {}, {}};
+    if (const auto it = mrow.predictions.find("*"); it != mrow.predictions.end()) row.predictions = it->second;
     // The row's runs: its own predictions, then its other seeds'.
     std::vector<const std::map<std::string, std::string>*> runs = {&mrow.predictions};
     for (const ManifestSeedRun& s : mrow.seeds) runs.push_back(&s.predictions);

@@ -60,6 +60,10 @@ struct PaperTable {
     bool provided = false;
     std::map<std::string, Cell> cells;  // "<split>/<metric>"
     std::map<std::string, EvaluationResult> evaluation;  // per split, with curves (with seeds: the first's)
+    // The predictions file of every split ("*"), where the row has one (a
+    // heatmap row's boxes, a baseline row's output: in the folder the
+    // tables job writes); empty otherwise.
+    std::string predictions;
   };
   std::vector<Row> rows;
   std::vector<PairedComparison> comparisons;
