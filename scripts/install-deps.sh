@@ -17,4 +17,5 @@ DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recomme
   python3-dev pybind11-dev python3-numpy python3-yaml python3-pytest python3-pip python3-setuptools python3-wheel python3-venv \
   clang libclang-rt-14-dev \
   libtorch-dev libopenblas0-pthread \
-  texlive-latex-recommended texlive-pictures poppler-utils
+  texlive-latex-recommended texlive-pictures poppler-utils \
+  chromium fonts-dejavu-core
