@@ -113,21 +113,27 @@ TEST(BaselineJob, SrpPhatBoxesTheVehiclesFromTheAudio) {
   EXPECT_DOUBLE_EQ(tuned.points[0].ap, ap);  // the default threshold is 0.1
 }
 
+// A tables job over the CDnet highway clip (real footage) with the rows
+// `rows_json` of baselines run on its frames, no curves, 10 resamples.
+TablesJobOptions CdnetTables(const testing::ScratchDir& dir, const std::string& rows_json) {
+  const std::string data = testing::DataPath("realdata/cdnet_highway_300");
+  TablesJobOptions t;
+  t.manifest = dir.Write("m.json", R"({"ground_truth": ")" + data + R"(/gt_coco.json", "rows": )" + rows_json +
+                                       R"(, "frames": {"frames": ")" + data + R"(/frames"}})");
+  t.out = (dir.path() / "tables").string();
+  t.curves = false;
+  t.table.bootstrap.resamples = 10;
+  return t;
+}
+
 // A manifest's baseline rows run the baseline on its frames with the row's
 // preset: the table's figure equals the baseline job's output scored alone.
 TEST(TablesJob, BaselineRowsRunWithTheirPresets) {
   const std::string data = testing::DataPath("realdata/cdnet_highway_300");
   testing::ScratchDir dir;
   dir.Write("fd.json", R"({"avdet_preset": 1, "baseline": "framediff", "parameters": {"threshold": 35, "close": 15}})");
-  const std::string manifest = dir.Write("m.json", R"({"ground_truth": ")" + data + R"(/gt_coco.json",
-      "rows": [{"name": "framediff", "group": "baseline", "baseline": "framediff"},
-               {"name": "framediff tuned", "group": "baseline", "baseline": "framediff", "preset": "fd.json"}],
-      "frames": {"frames": ")" + data + R"(/frames"}})");
-  TablesJobOptions t;
-  t.manifest = manifest;
-  t.out = (dir.path() / "tables").string();
-  t.curves = false;
-  t.table.bootstrap.resamples = 10;
+  TablesJobOptions t = CdnetTables(dir, R"([{"name": "framediff", "group": "baseline", "baseline": "framediff"},
+               {"name": "framediff tuned", "group": "baseline", "baseline": "framediff", "preset": "fd.json"}])");
   t.table.evaluation.iou_thresholds = {0.1};
   const PaperTable table = RunTablesJob(t);
   ASSERT_EQ(table.rows.size(), 2u);
@@ -170,14 +176,7 @@ TEST(TablesJob, BaselineRowsRunWithTheirPresets) {
 TEST(TablesJob, ErrorsBreakEveryRowDownAsScoreDoes) {
   const std::string data = testing::DataPath("realdata/cdnet_highway_300");
   testing::ScratchDir dir;
-  const std::string manifest = dir.Write("m.json", R"({"ground_truth": ")" + data + R"(/gt_coco.json",
-      "rows": [{"name": "framediff", "group": "baseline", "baseline": "framediff"}],
-      "frames": {"frames": ")" + data + R"(/frames"}})");
-  TablesJobOptions t;
-  t.manifest = manifest;
-  t.out = (dir.path() / "tables").string();
-  t.curves = false;
-  t.table.bootstrap.resamples = 10;
+  TablesJobOptions t = CdnetTables(dir, R"([{"name": "framediff", "group": "baseline", "baseline": "framediff"}])");
   t.errors = true;
   RunTablesJob(t);
   std::ifstream in(fs::path(t.out) / "errors.json");
