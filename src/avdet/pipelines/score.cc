@@ -626,6 +626,9 @@ IncrementalScore::IncrementalScore(const ScoreOptions& options, std::vector<Spli
   if (options_.coco_summary) {
     throw std::invalid_argument("COCO's summary needs every prediction at once; score the whole set instead");
   }
+  if (options_.errors) {
+    throw std::invalid_argument("the error breakdown needs every prediction at once; score the whole set instead");
+  }
   if (splits_.empty()) splits_.push_back(FullSplit());
   options_.evaluation.num_threads = 1;
   pooled_.images.matches = MatchTable(options_.evaluation.iou_thresholds.size());

@@ -165,8 +165,8 @@ ScoreResult ScoreSets(std::shared_ptr<const GroundTruthSet> gt, const Prediction
 // Add names its own labels. Per-class runs list the classes as ScoreSets
 // does for sets whose class_names follow `class_order` (Result's
 // argument; names it lacks follow in text order): the ground truth's names,
-// then the names only predictions have. COCO's summary
-// needs every prediction at once and is refused here (use ScoreSets).
+// then the names only predictions have. COCO's summary and the error
+// breakdown need every prediction at once and are refused here (use ScoreSets).
 class IncrementalScore {
  public:
   // Throws std::invalid_argument for invalid options or coco_summary.
