@@ -178,7 +178,9 @@ std::string ErrorBlockText(const std::vector<std::pair<std::string, const ScoreR
     if (k != 6 || statics) header.emplace_back(short_names[k]);
   }
   std::vector<std::vector<std::string>> table;
-  for (const auto& [row_name, run] : rows) {
+  for (const auto& entry : rows) {
+    const std::string& row_name = entry.first;
+    const ScoreResult* run = entry.second;
     for (size_t k = 0; k < run->errors.size() && k < run->result.splits.size(); ++k) {
       const ErrorBreakdown& b = run->errors[k];
       auto add = [&](const std::string& class_name, const ErrorSummary& e) {
