@@ -80,6 +80,7 @@ add_library(avdet_media
   avdet/baselines/detector.cc
   avdet/baselines/flow.cc
   avdet/baselines/frame_source.cc
+  avdet/baselines/camera_motion.cc
   avdet/baselines/framediff.cc
   avdet/baselines/heatmap.cc
   avdet/baselines/srp_phat.cc

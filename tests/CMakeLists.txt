@@ -158,6 +158,7 @@ avdet_add_test(baselines_test LABEL end-to-end SOURCES
   baselines/ap_of_run.cc
   baselines/baseline_test.cc
   baselines/bgsub_test.cc
+  baselines/camera_motion_test.cc
   baselines/real_footage_test.cc)
 target_link_libraries(baselines_test PRIVATE avdet::media)
 # Figures on five renderings of one sequence (about a minute of baselines);

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "avdet/baselines/camera_motion.h"
 #include "avdet/baselines/components.h"
 
 namespace avdet::baselines {
@@ -72,7 +73,16 @@ std::vector<Detection> FrameDiffBoxesPrepared(const FrameDiffFrame& previous, co
   const FrameUnits& u = current.units;
   const double s = u.work;
   cv::Mat diff, mask;
-  cv::absdiff(previous.gray, current.gray, diff);
+  cv::Mat covered;
+  if (const FrameMotion motion = options.compensate_camera ? EstimateFrameMotion(previous.gray, current.gray) : FrameMotion();
+      motion.moving) {
+    cv::Mat warped;
+    WarpOntoCurrent(previous.gray, motion, std::max(1, u.Kernel(options.close) / 2), &warped, &covered);
+    cv::absdiff(warped, current.gray, diff);
+    diff.setTo(0, covered == 0);
+  } else {
+    cv::absdiff(previous.gray, current.gray, diff);
+  }
   cv::threshold(diff, mask, options.threshold, 255, cv::THRESH_BINARY);
   if (const int close = u.Kernel(options.close); close > 0) {
     cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(close, close)));

@@ -49,6 +49,12 @@ struct FrameDiffOptions {
   // Fused neighbours (components.h SplitAlongValleys): cores at this share
   // of a component's deepest point seed the parts it is cut into; 0: off.
   double split = 0;
+  // Camera motion (camera_motion.h): the previous frame warped onto the
+  // current one by the homography its tracked corners fit (at the working
+  // scale), the difference taken only where both frames see the scene,
+  // `close` working pixels in from the edge of the overlap. A pair the
+  // estimate finds still is differenced as without it.
+  bool compensate_camera = false;
 
   // Every numeric field above, for --set and `avdet tune` (core/parameters.h).
   static std::span<const Parameter<FrameDiffOptions>> ParameterTable();

@@ -84,7 +84,8 @@ BaselineOptions Options(const BaselineArgs& a) {
   const auto backend = FlowBackendFromName(a.flow_backend);
   if (!backend) throw std::invalid_argument("unknown flow backend " + a.flow_backend);
   o.flow.backend = *backend;
-  o.bgsub.compensate_camera = o.flow.compensate_camera;  // --camera-motion serves both
+  o.bgsub.compensate_camera = o.flow.compensate_camera;  // --camera-motion serves all three
+  o.framediff.compensate_camera = o.flow.compensate_camera;
   if (!a.preset.empty()) {
     std::string problem;
     if (!o.ApplyPreset(ReadBaselinePreset(a.preset), &problem)) throw std::invalid_argument("--preset " + problem);
