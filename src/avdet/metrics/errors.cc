@@ -117,9 +117,9 @@ std::pair<size_t, double> ArgMax(size_t n, Value&& value) {
 
 struct ImageScratch {
   std::vector<uint32_t> gt_index, ignore_index, order;
-  std::vector<int32_t> gt_cls, ignore_cls, sorted_cls, cls_of, best_error;
+  std::vector<int32_t> gt_cls, ignore_cls, sorted_cls, cls_of;
   std::vector<double> iou;
-  std::vector<uint8_t> used, usable;
+  std::vector<uint8_t> used, usable, fixed_by_one;
   std::vector<int8_t> pred_state;
 };
 
@@ -207,8 +207,8 @@ void EvaluateImage(std::span<const Detection> preds, std::span<const uint32_t> f
   // The errors, in score order; a localisation or classification error
   // takes its ground truth when that is unmatched and no higher-scored
   // error took it.
-  std::vector<int32_t>& best_error = w.best_error;  // per ground truth: the record index fixing it
-  best_error.assign(m, -1);
+  std::vector<uint8_t>& fixed_by_one = w.fixed_by_one;  // per ground truth: an error's fix already takes it
+  fixed_by_one.assign(m, 0);
   std::vector<uint8_t>& usable = w.usable;
   usable.assign(m, 0);
   for (size_t i = 0; i < n; ++i) {
@@ -254,8 +254,8 @@ void EvaluateImage(std::span<const Detection> preds, std::span<const uint32_t> f
       if (gt_of_error >= 0 && !used[static_cast<size_t>(gt_of_error)]) {
         const size_t j = static_cast<size_t>(gt_of_error);
         usable[j] = 1;
-        if (best_error[j] < 0) {
-          best_error[j] = static_cast<int32_t>(out->preds.size());
+        if (!fixed_by_one[j]) {
+          fixed_by_one[j] = 1;
           rec.fix_class = rec.type == ErrorType::kClassification ? gt_cls[j] : rec.cls;
         }
       }

@@ -230,8 +230,7 @@ bool ScoreOptions::IsValid(std::string* error) const {
     return fail("--background-iou: expected a number in [0, 1]");
   }
   if (errors) {
-    const ScoreOptions& self = *this;
-    const auto [fg, bg] = ErrorIous(self);
+    const auto [fg, bg] = ErrorIous(*this);
     if (bg > fg) return fail("--background-iou: expected at most the foreground IoU of the breakdown");
   }
   if ((!static_path.empty() || static_boxes) && !errors) return fail("--static needs --errors");
@@ -243,7 +242,6 @@ bool ScoreOptions::IsValid(std::string* error) const {
 
 namespace {
 
-// Seconds since `start`, and `start` moved to now.
 // The breakdown of every split into out->errors: classes by `selections`
 // (empty: every box one class), each selection a class, or all pooled.
 void AddErrors(const GroundTruthSet& gt, const PredictionSet& preds, const ScoreOptions& options,
@@ -286,6 +284,7 @@ void AddErrors(const GroundTruthSet& gt, const PredictionSet& preds, const Score
   out->static_boxes = statics;
 }
 
+// Seconds since `start`, and `start` moved to now.
 double Lap(std::chrono::steady_clock::time_point* start) {
   const auto now = std::chrono::steady_clock::now();
   const double s = std::chrono::duration<double>(now - *start).count();
