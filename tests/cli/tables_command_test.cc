@@ -33,7 +33,7 @@ TEST(ReproduceCommand, WritesTheWholeMainJobIntoOneFolder) {
   for (const char* f : {"index.md", "table1/table.md", "table1/table.tex", "table1/table.json", "table1/pr_full_iou0.1.png",
                         "table2/table.md", "table2/table.tex", "table2/table.json",
                         "heuristic/heuristic.json", "snr/snr_curve.png", "snr/snr_curve.tex", "snr/snr_sweep.json",
-                        "predictions/framediff.json", "predictions/bgsub.json", "predictions/bgsub+camera-motion.json",
+                        "predictions/framediff.json", "predictions/framediff+camera-motion.json", "predictions/bgsub.json", "predictions/bgsub+camera-motion.json",
                         "dataset/contact_sheet.png"}) {
     EXPECT_TRUE(fs::exists(fs::path(out) / f)) << f;
   }

@@ -77,7 +77,7 @@ TEST(Manifest, PathsAreRelativeToTheManifestAndMetricsAreChecked) {
       "frames": {"frames": "seq", "fps": 30}})"));
   EXPECT_EQ(b.rows[0].baseline, "framediff");
   EXPECT_EQ(b.rows[0].preset, (dir.path() / "fd.json").string());
-  EXPECT_TRUE(b.rows[0].camera_motion);
+  EXPECT_EQ(b.rows[0].camera_motion, "on");
   EXPECT_EQ(b.frames.frames, (dir.path() / "seq").string());
   EXPECT_EQ(b.frames.fps, 30);
   EXPECT_EQ(m.metrics, (std::vector<std::string>{"AP@0.25", "CD"}));

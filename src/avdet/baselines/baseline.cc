@@ -1,5 +1,6 @@
 #include "avdet/baselines/baseline.h"
 
+#include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
 #include <algorithm>
@@ -306,53 +307,125 @@ std::pair<double*, double*> SizeFields(BaselineOptions& o) {
   return {nullptr, nullptr};
 }
 
-// Options per sequence (the plan's scenes, in order of first appearance)
-// with the sizes of the footage (components.h MovingBlobs) when the kind's
-// blob > 0; empty when it is 0. Pairs whose frames differ in size are left
-// out of the measurement (the run itself names them).
+cv::Mat GrayFrame(const cv::Mat& frame) {
+  cv::Mat gray;
+  if (frame.channels() == 3) {
+    cv::cvtColor(frame, gray, cv::COLOR_BGR2GRAY);
+  } else if (frame.channels() == 4) {
+    cv::cvtColor(frame, gray, cv::COLOR_BGRA2GRAY);
+  } else {
+    gray = frame;
+  }
+  if (gray.depth() != CV_8U) gray.convertTo(gray, CV_8U);
+  return gray;
+}
+
+void SetCompensation(BaselineOptions* o, bool on) {
+  o->framediff.compensate_camera = on;
+  o->flow.compensate_camera = on;
+  o->bgsub.compensate_camera = on;
+}
+
+// Options per sequence (the plan's scenes, in order of first appearance):
+// the camera motion of each (its mode, or under `auto` what the sampled
+// pairs show: CameraMotionMeter), and the sizes of the footage
+// (components.h MovingBlobs) when the kind's blob > 0. Both are measured on
+// the same sampled pairs, read once. Pairs whose frames differ in size are
+// left out of the measurement (the run itself names them).
 std::vector<BaselineOptions> SequenceOptions(const FramePlan& plan, const BaselineOptions& options, bool flow_hint,
                                              std::map<std::string, size_t>* sequence_of,
-                                             std::vector<SequenceSizes>* sizes) {
-  BaselineOptions probe = options;
-  const auto [blob, ref_height] = SizeFields(probe);
-  // flow measures for its hint (FlowFusionHint, when there is `warn` to
-  // give it to) even when its sizes do not follow.
-  // Under --camera-motion the frames' raw differences measure the camera's
-  // motion, not the vehicles': the sizes then follow the frame height.
-  const bool compensated = options.kind == BaselineKind::kBgSub ? options.bgsub.compensate_camera
-                                                                : options.flow.compensate_camera;
-  const bool follow = blob != nullptr && *blob > 0 && !compensated;
-  if (!follow && !(flow_hint && options.kind == BaselineKind::kFlow && !compensated)) return {};
+                                             std::vector<SequenceSizes>* sizes, std::vector<SequenceMotion>* motion) {
   std::vector<std::vector<size_t>> members;
   for (size_t i = 0; i < plan.pairs.size(); ++i) {
     const auto [it, added] = sequence_of->emplace(plan.pairs[i].scene, members.size());
     if (added) members.emplace_back();
     members[it->second].push_back(i);
   }
-  FrameCache cache(plan.video);
   std::vector<BaselineOptions> out(members.size(), options);
-  sizes->resize(members.size());
-  for (const auto& [scene, index] : *sequence_of) (*sizes)[index].scene = scene;
+  const bool compares = ComparesFrames(options.kind);
+  const bool measure_motion = compares && options.camera_motion == CameraMotionMode::kAuto;
+  if (compares) {
+    motion->resize(members.size());
+    for (const auto& [scene, index] : *sequence_of) (*motion)[index].scene = scene;
+  }
+  BaselineOptions probe = options;
+  const auto [blob, ref_height] = SizeFields(probe);
+  // flow measures for its hint (FlowFusionHint, when there is `warn` to
+  // give it to) even when its sizes do not follow. Where the camera is
+  // compensated, the frames' raw differences measure the camera's motion,
+  // not the vehicles': the blobs are measured once it is taken out.
+  const bool wants_sizes = blob != nullptr && (*blob > 0 || (flow_hint && options.kind == BaselineKind::kFlow));
+  std::vector<SequenceSizes> measured(members.size());
+  for (const auto& [scene, index] : *sequence_of) measured[index].scene = scene;
+  FrameCache cache(plan.video);
+  bool any_sizes = false;
   for (size_t s = 0; s < members.size(); ++s) {
+    // One read of each sampled pair feeds both measurements.
+    CameraMotionMeter motion_meter;
     MovingBlobMeter meter;
     int rows = 0;
-    for (const size_t k : BlobSampleIndices(members[s].size())) {
-      const FramePair& pair = plan.pairs[members[s][k]];
-      if (pair.previous_ref.empty()) continue;
-      const cv::Mat previous = cache.Get(pair.previous_ref);
-      const cv::Mat current = cache.Get(pair.current_ref);
-      if (previous.size() != current.size() || current.empty()) continue;
-      rows = current.rows;
-      meter.Add(previous, current);
+    const bool fixed = compares && options.camera_motion == CameraMotionMode::kOn;
+    if (measure_motion || (wants_sizes && !fixed)) {
+      const std::vector<size_t> sampled = BlobSampleIndices(members[s].size());
+      for (size_t j = 0; j < sampled.size(); ++j) {
+        // The motion from every other sampled pair (kMotionSamplePairs).
+        const bool for_motion = measure_motion && j % 2 == 0;
+        if (!for_motion && !wants_sizes) continue;
+        const FramePair& pair = plan.pairs[members[s][sampled[j]]];
+        if (pair.previous_ref.empty()) continue;
+        const cv::Mat previous = cache.Get(pair.previous_ref);
+        const cv::Mat current = cache.Get(pair.current_ref);
+        if (previous.size() != current.size() || current.empty()) continue;
+        if (for_motion) motion_meter.Add(previous, current);
+        if (wants_sizes) {
+          rows = current.rows;
+          meter.Add(previous, current);
+        }
+      }
     }
-    SequenceSizes& record = (*sizes)[s];
+    bool compensated = false;
+    if (compares) {
+      SequenceMotion& m = (*motion)[s];
+      if (measure_motion) m.decision = motion_meter.Result();
+      compensated = m.compensated = fixed || (measure_motion && m.decision.moving);
+      SetCompensation(&out[s], compensated);
+    }
+    if (!wants_sizes) continue;
+    if (compensated) {
+      // The blobs of the frames with the camera's motion taken out (the
+      // previous frame warped onto the current one; what neither frame
+      // covers does not differ), as the compensated baseline sees them.
+      meter = MovingBlobMeter();
+      rows = 0;
+      for (const size_t k : BlobSampleIndices(members[s].size())) {
+        const FramePair& pair = plan.pairs[members[s][k]];
+        if (pair.previous_ref.empty()) continue;
+        const cv::Mat previous = cache.Get(pair.previous_ref);
+        const cv::Mat current = cache.Get(pair.current_ref);
+        if (previous.size() != current.size() || current.empty()) continue;
+        rows = current.rows;
+        cv::Mat previous_gray = GrayFrame(previous), current_gray = GrayFrame(current);
+        if (const FrameMotion fm = EstimateFrameMotion(previous_gray, current_gray); fm.moving) {
+          cv::Mat warped, covered;
+          WarpOntoCurrent(previous_gray, fm, 2, &warped, &covered);
+          current_gray.copyTo(warped, covered == 0);
+          previous_gray = warped;
+        }
+        meter.Add(previous_gray, current_gray);
+      }
+    }
+    SequenceSizes& record = measured[s];
     record.blobs = meter.Result();
     const auto [b, r] = SizeFields(out[s]);
-    record.ref_height = *r = FootageRefHeight(rows, record.blobs, *b, *r);
+    const bool follow = *b > 0;
+    const double followed_height = FootageRefHeight(rows, record.blobs, *b, *r);
+    record.ref_height = followed_height;
+    if (follow) *r = followed_height;
     record.followed = follow && record.blobs.height > 0;
     record.rows = rows;
+    any_sizes = true;
   }
-  if (!follow) return {};
+  if (any_sizes) *sizes = std::move(measured);
   return out;
 }
 
@@ -365,6 +438,7 @@ std::vector<BaselineOptions> SequenceOptions(const FramePlan& plan, const Baseli
 constexpr double kFlowFusionRatio = 2.2;
 constexpr double kDenseBlobsPerPair = 60;
 std::string FlowFusionHint(const FramePlan& plan, const BaselineRun& run, const std::map<std::string, size_t>& sequence_of) {
+  if (run.sizes.size() != sequence_of.size()) return "";  // nothing measured (every sequence compensated)
   std::vector<std::vector<double>> sides(run.sizes.size());
   for (size_t i = 0; i < run.keys.size(); ++i) {
     const auto it = sequence_of.find(plan.pairs[i].scene);
@@ -413,6 +487,30 @@ std::string FlowFusionHint(const FramePlan& plan, const BaselineRun& run, const 
 
 }  // namespace
 
+bool ComparesFrames(BaselineKind kind) {
+  return kind == BaselineKind::kFrameDiff || kind == BaselineKind::kFlow || kind == BaselineKind::kDetectorFlow ||
+         kind == BaselineKind::kBgSub;
+}
+
+std::string DescribeMotion(const std::vector<SequenceMotion>& motion, CameraMotionMode mode) {
+  if (motion.empty() || mode != CameraMotionMode::kAuto) return "";
+  if (motion.size() == 1) {
+    return "camera motion: " + motion.front().decision.Describe() +
+           (motion.front().compensated ? "; compensated (--camera-motion off keeps the frames as they are)"
+                                       : "; frames kept as they are");
+  }
+  std::vector<std::string> moved;
+  for (const SequenceMotion& m : motion) {
+    if (m.compensated) moved.push_back(m.scene);
+  }
+  if (moved.empty()) return "camera motion: still in every one of " + std::to_string(motion.size()) + " sequences";
+  std::string line = "camera motion: compensated in " + std::to_string(moved.size()) + " of " +
+                     std::to_string(motion.size()) + " sequences (";
+  for (size_t i = 0; i < moved.size() && i < 4; ++i) line += (i ? ", " : "") + moved[i];
+  if (moved.size() > 4) line += ", ...";
+  return line + "; --camera-motion off keeps the frames as they are)";
+}
+
 bool NeedsPreviousFrame(BaselineKind kind) {
   return kind != BaselineKind::kDetector && kind != BaselineKind::kHeatmap && kind != BaselineKind::kSrpPhat;
 }
@@ -441,10 +539,9 @@ BaselineRun RunBaseline(const FramePlan& plan, const BaselineOptions& options,
     exported = ReadExportedDetections(options.detector, keys, warn);
   }
   std::map<std::string, size_t> sequence_of;
-  const std::vector<BaselineOptions> per_sequence = SequenceOptions(plan, options, static_cast<bool>(warn), &sequence_of, &run.sizes);
-  auto options_for = [&](const std::string& scene) -> const BaselineOptions& {
-    return per_sequence.empty() ? options : per_sequence[sequence_of.at(scene)];
-  };
+  const std::vector<BaselineOptions> per_sequence =
+      SequenceOptions(plan, options, static_cast<bool>(warn), &sequence_of, &run.sizes, &run.motion);
+  auto options_for = [&](const std::string& scene) -> const BaselineOptions& { return per_sequence[sequence_of.at(scene)]; };
   if (options.kind == BaselineKind::kBgSub) {
     RunBackgroundSubtraction(plan, options_for, &run, progress);
     run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -506,7 +603,7 @@ BaselineRun RunBaseline(const FramePlan& plan, const BaselineOptions& options,
   work(0, n / threads);
   for (std::thread& t : pool) t.join();
   if (failure) std::rethrow_exception(failure);
-  // Under --camera-motion nothing was measured (SequenceOptions), so no hint.
+  // A compensated sequence was not measured (SequenceOptions): no hint for it.
   if (options.kind == BaselineKind::kFlow && warn) {
     if (const std::string hint = FlowFusionHint(plan, run, sequence_of); !hint.empty()) warn(hint);
   }

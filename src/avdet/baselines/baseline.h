@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "avdet/baselines/bgsub.h"
+#include "avdet/baselines/camera_motion.h"
 #include "avdet/baselines/detector.h"
 #include "avdet/baselines/flow.h"
 #include "avdet/baselines/frame_source.h"
@@ -41,6 +42,11 @@ struct BaselineOptions {
   // pixels at the flow's ref_height, like the flow's own sizes.
   double min_flow = 1.0;
   int threads = 1;  // worker threads, >= 1
+  // The camera's motion (camera_motion.h), for the kinds that compare
+  // frames (framediff, flow, detector+flow, bgsub): sets their
+  // compensate_camera per sequence; `auto` measures each sequence first.
+  // The kinds' own compensate_camera fields are overwritten by it.
+  CameraMotionMode camera_motion = CameraMotionMode::kAuto;
 
   // The parameters of this kind's baseline, bound to these options (the
   // tables of framediff.h, flow.h, detector.h, heatmap.h, bgsub.h; detector+flow has
@@ -68,6 +74,13 @@ struct SequenceSizes {
   int rows = 0;             // the sequence's frame height (0: no pair measured)
 };
 
+// One sequence's camera, as RunBaseline found it.
+struct SequenceMotion {
+  std::string scene;                // "" for a directory or video
+  CameraMotionDecision decision;    // measured under `auto` (else pairs == 0)
+  bool compensated = false;
+};
+
 struct BaselineRun {
   std::vector<std::string> keys;
   std::vector<std::vector<Detection>> boxes;  // parallel to keys
@@ -78,7 +91,17 @@ struct BaselineRun {
   // One per sequence when the sizes follow the footage (and for flow, whose
   // hint compares its boxes with the blobs); empty otherwise.
   std::vector<SequenceSizes> sizes;
+  // One per sequence for the kinds that compare frames; empty for the others.
+  std::vector<SequenceMotion> motion;
 };
+
+// The camera motion of a run in one line under `auto` ("" otherwise): for
+// one sequence its measurement and whether it was compensated; for several,
+// which were compensated.
+std::string DescribeMotion(const std::vector<SequenceMotion>& motion, CameraMotionMode mode);
+
+// Whether the kind compares frames and so has a camera motion to follow.
+bool ComparesFrames(BaselineKind kind);
 
 // The sizes of a run in one line ("" when they did not follow the footage):
 // the measured blob heights and the reference heights they gave, as one

@@ -6,24 +6,160 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 namespace avdet::baselines {
+
+std::string_view CameraMotionModeName(CameraMotionMode mode) {
+  switch (mode) {
+    case CameraMotionMode::kAuto: return "auto";
+    case CameraMotionMode::kOn: return "on";
+    case CameraMotionMode::kOff: return "off";
+  }
+  return "auto";
+}
+
+std::optional<CameraMotionMode> CameraMotionModeFromName(std::string_view name) {
+  for (const CameraMotionMode m : {CameraMotionMode::kAuto, CameraMotionMode::kOn, CameraMotionMode::kOff}) {
+    if (name == CameraMotionModeName(m)) return m;
+  }
+  return std::nullopt;
+}
+
+namespace {
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+cv::Mat WorkingGray(const cv::Mat& frame, double scale) {
+  cv::Mat gray;
+  if (frame.channels() == 3) {
+    cv::cvtColor(frame, gray, cv::COLOR_BGR2GRAY);
+  } else if (frame.channels() == 4) {
+    cv::cvtColor(frame, gray, cv::COLOR_BGRA2GRAY);
+  } else {
+    gray = frame;
+  }
+  if (gray.depth() != CV_8U) gray.convertTo(gray, CV_8U);
+  if (scale < 1) cv::resize(gray, gray, cv::Size(), scale, scale, cv::INTER_AREA);
+  return gray;
+}
+
+// Corners of `previous` spread over a kGrid x kGrid grid (so that a dense
+// stream of vehicles cannot hold them all), tracked into `current` by
+// pyramidal Lucas-Kanade and back; a track that does not return within a
+// pixel is dropped. Appends the pairs to *at_current, *at_previous.
+void TrackCorners(const cv::Mat& previous, const cv::Mat& current, int per_cell, int levels, int window_side,
+                  std::vector<cv::Point2f>* at_current, std::vector<cv::Point2f>* at_previous) {
+  constexpr int kGrid = 4;
+  const double diagonal = std::hypot(previous.cols, previous.rows);
+  std::vector<cv::Point2f> from;
+  for (int gy = 0; gy < kGrid; ++gy) {
+    for (int gx = 0; gx < kGrid; ++gx) {
+      const cv::Rect cell(gx * previous.cols / kGrid, gy * previous.rows / kGrid,
+                          (gx + 1) * previous.cols / kGrid - gx * previous.cols / kGrid,
+                          (gy + 1) * previous.rows / kGrid - gy * previous.rows / kGrid);
+      if (cell.width < 3 || cell.height < 3) continue;
+      std::vector<cv::Point2f> found;
+      cv::goodFeaturesToTrack(previous(cell), found, per_cell, 0.01, std::max(2.0, 0.01 * diagonal));
+      for (const cv::Point2f& p : found) from.emplace_back(p.x + cell.x, p.y + cell.y);
+    }
+  }
+  if (from.empty()) return;
+  std::vector<cv::Point2f> to, back;
+  std::vector<unsigned char> found, returned;
+  std::vector<float> error;
+  // Pyramids built once for both directions.
+  const cv::Size window(window_side, window_side);
+  std::vector<cv::Mat> previous_pyramid, current_pyramid;
+  cv::buildOpticalFlowPyramid(previous, previous_pyramid, window, levels);
+  cv::buildOpticalFlowPyramid(current, current_pyramid, window, levels);
+  cv::calcOpticalFlowPyrLK(previous_pyramid, current_pyramid, from, to, found, error, window, levels);
+  cv::calcOpticalFlowPyrLK(current_pyramid, previous_pyramid, to, back, returned, error, window, levels);
+  for (size_t i = 0; i < from.size(); ++i) {
+    if (!found[i] || !returned[i] || std::hypot(back[i].x - from[i].x, back[i].y - from[i].y) > 1.0) continue;
+    at_current->push_back(to[i]);
+    at_previous->push_back(from[i]);
+  }
+}
+
+}  // namespace
+
+void CameraMotionMeter::Add(const cv::Mat& previous_frame, const cv::Mat& current_frame) {
+  if (previous_frame.empty() || previous_frame.size() != current_frame.size()) return;
+  const double scale = std::min(1.0, static_cast<double>(kMotionWorkSide) / std::max(previous_frame.cols, previous_frame.rows));
+  const cv::Mat previous = WorkingGray(previous_frame, scale);
+  const cv::Mat current = WorkingGray(current_frame, scale);
+  if (previous.cols < 16 || previous.rows < 16) return;
+  const double diagonal = std::hypot(previous.cols, previous.rows);
+  // Three levels of a 15 x 15 window follow about 50 working pixels a frame.
+  std::vector<cv::Point2f> a, b;  // current, previous
+  TrackCorners(previous, current, 12, 3, 15, &a, &b);
+  int still = 0;
+  const double still_shift = std::max(0.5, options_.still_shift * diagonal);
+  for (size_t i = 0; i < a.size(); ++i) {
+    if (std::hypot(a[i].x - b[i].x, a[i].y - b[i].y) < still_shift) ++still;
+  }
+  if (static_cast<int>(a.size()) < options_.min_tracks) return;
+  Pair pair;
+  pair.still = static_cast<double>(still) / static_cast<double>(a.size());
+  std::vector<unsigned char> inlier;
+  const cv::Mat h = cv::findHomography(a, b, cv::RANSAC, std::max(1.0, options_.ransac_threshold * diagonal), inlier, 500, 0.995);
+  if (!h.empty()) {
+    std::vector<double> moved;
+    for (size_t i = 0; i < a.size(); ++i) {
+      if (inlier[i]) moved.push_back(std::hypot(a[i].x - b[i].x, a[i].y - b[i].y));
+    }
+    pair.inliers = static_cast<double>(moved.size()) / static_cast<double>(a.size());
+    pair.shift = Median(moved) / diagonal;
+  }
+  pairs_.push_back(pair);
+}
+
+CameraMotionDecision CameraMotionMeter::Result() const {
+  CameraMotionDecision out;
+  out.pairs = static_cast<int>(pairs_.size());
+  std::vector<double> still, shift;
+  for (const Pair& p : pairs_) {
+    still.push_back(p.still);
+    const bool moving = p.inliers >= options_.min_inlier_fraction && p.shift > options_.min_shift &&
+                        p.still < options_.max_still_share * p.inliers;
+    if (moving) {
+      ++out.moving_pairs;
+      shift.push_back(p.shift);
+    }
+  }
+  out.median_still = Median(still);
+  out.median_shift = Median(shift);
+  out.moving = out.pairs > 0 && out.moving_pairs >= std::max(1.0, options_.min_moving_pairs * out.pairs);
+  return out;
+}
+
+std::string CameraMotionDecision::Describe() const {
+  char text[200];
+  if (pairs == 0) {
+    std::snprintf(text, sizeof text, "camera motion not measured: no frame pair with enough texture to track");
+  } else if (moving) {
+    std::snprintf(text, sizeof text, "camera moves in %d of %d measured pairs (median shift %.1f%% of the frame's diagonal)",
+                  moving_pairs, pairs, 100 * median_shift);
+  } else {
+    std::snprintf(text, sizeof text, "camera still: %d of %d measured pairs move (median %.0f%% of tracked corners still)",
+                  moving_pairs, pairs, 100 * median_still);
+  }
+  return text;
+}
 
 FrameMotion EstimateFrameMotion(const cv::Mat& previous, const cv::Mat& current, const CameraMotionOptions& o) {
   FrameMotion out;
   if (previous.empty() || previous.size() != current.size()) return out;
   const double diagonal = std::hypot(previous.cols, previous.rows);
-  std::vector<cv::Point2f> from, to;
-  cv::goodFeaturesToTrack(previous, from, o.max_corners, o.corner_quality, std::max(1.0, o.min_corner_distance * diagonal));
-  if (static_cast<int>(from.size()) < o.min_tracks) return out;
-  std::vector<unsigned char> found;
-  std::vector<float> error;
-  cv::calcOpticalFlowPyrLK(previous, current, from, to, found, error, cv::Size(21, 21), o.pyramid_levels);
   std::vector<cv::Point2f> a, b;  // current, previous
-  for (size_t i = 0; i < from.size(); ++i) {
-    if (found[i]) a.push_back(to[i]), b.push_back(from[i]);
-  }
+  TrackCorners(previous, current, std::max(1, o.max_corners / 16), o.pyramid_levels, 21, &a, &b);
   out.tracks = static_cast<int>(a.size());
   if (out.tracks < o.min_tracks) return out;
   std::vector<unsigned char> inlier;

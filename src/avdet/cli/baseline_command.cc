@@ -25,6 +25,7 @@ struct BaselineArgs {
   std::string preset;             // a preset file, applied before the --set values
   BaselineOptions options;
   std::string flow_backend = "dis-medium";
+  std::string camera_motion = "auto";  // "" when given bare: on
   bool quiet = false;
 };
 
@@ -53,9 +54,13 @@ void AddBaselineOptions(CLI::App* cmd, BaselineArgs* a) {
   cmd->add_option("--flow-backend", a->flow_backend, "dis-ultrafast, dis-fast, dis-medium, farneback, tvl1 or flo")
       ->capture_default_str();
   cmd->add_option("--flo-dir", a->options.flow.flo_dir, "directory of precomputed <key>.flo files (flow backend flo)");
-  cmd->add_flag("--camera-motion", a->options.flow.compensate_camera,
-                "remove camera motion: flow, a RANSAC homography fitted to the flow, subtracted before "
-                "thresholding; bgsub, each frame warped onto the sequence's first by tracked corners");
+  cmd->add_option("--camera-motion", a->camera_motion,
+                  "auto (default): measure each sequence's camera motion and compensate where the camera moves; "
+                  "on (also the bare flag) or off force it. framediff: the previous frame warped onto the current "
+                  "one; flow: a RANSAC homography fitted to the flow, subtracted; bgsub: each frame warped onto the "
+                  "sequence's first (docs/baselines.md, \"Camera motion\")")
+      ->expected(0, 1)
+      ->check(CLI::IsMember({"auto", "on", "off"}));
   cmd->add_option("--model", a->options.detector.model, "detector: a YOLO ONNX model");
   cmd->add_option("--detections", a->options.detector.detections,
                   "detector: exported detections (COCO results JSON; image_id a frame key, its stem, or an "
@@ -84,8 +89,7 @@ BaselineOptions Options(const BaselineArgs& a) {
   const auto backend = FlowBackendFromName(a.flow_backend);
   if (!backend) throw std::invalid_argument("unknown flow backend " + a.flow_backend);
   o.flow.backend = *backend;
-  o.bgsub.compensate_camera = o.flow.compensate_camera;  // --camera-motion serves all three
-  o.framediff.compensate_camera = o.flow.compensate_camera;
+  o.camera_motion = a.camera_motion.empty() ? CameraMotionMode::kOn : *CameraMotionModeFromName(a.camera_motion);
   if (!a.preset.empty()) {
     std::string problem;
     if (!o.ApplyPreset(ReadBaselinePreset(a.preset), &problem)) throw std::invalid_argument("--preset " + problem);
@@ -146,6 +150,9 @@ void RunBaselineCommand(const BaselineCommandArgs& a) {
   std::printf("%s: %zu frames, %zu boxes in %.2f s (%.0f pairs/s), written to %s%s\n", a.baseline.name.c_str(),
               r.run.keys.size(), r.boxes, r.run.seconds, r.run.seconds > 0 ? r.run.keys.size() / r.run.seconds : 0.0,
               a.out.c_str(), none.c_str());
+  if (const std::string motion = baselines::DescribeMotion(r.run.motion, options.baseline.camera_motion); !motion.empty()) {
+    std::printf("%s: %s\n", a.baseline.name.c_str(), motion.c_str());
+  }
   if (const std::string sizes = baselines::DescribeSizes(r.run.sizes); !sizes.empty()) {
     std::printf("%s: %s\n", a.baseline.name.c_str(), sizes.c_str());
   }

@@ -113,13 +113,19 @@ Manifest ReadManifest(const std::string& path) {
     row.baseline = StringMember(r, "baseline", path, at);
     row.preset = Resolve(path, StringMember(r, "preset", path, at));
     if (r.contains("camera_motion")) {
-      if (!r["camera_motion"].is_boolean()) fail(at + ".camera_motion", "expected true or false");
-      row.camera_motion = r["camera_motion"].get<bool>();
+      const Json& m = r["camera_motion"];
+      if (m.is_boolean()) {
+        row.camera_motion = m.get<bool>() ? "on" : "off";
+      } else if (m.is_string() && (m == "auto" || m == "on" || m == "off")) {
+        row.camera_motion = m.get<std::string>();
+      } else {
+        fail(at + ".camera_motion", "expected \"auto\", \"on\", \"off\", true (on) or false (off)");
+      }
     }
     if (!row.baseline.empty() && (!row.predictions.empty() || !row.heatmaps.empty())) {
       fail(at, "expected a baseline row or predictions (heatmaps), not both");
     }
-    if (row.baseline.empty() && (!row.preset.empty() || row.camera_motion)) {
+    if (row.baseline.empty() && (!row.preset.empty() || !row.camera_motion.empty())) {
       fail(at + (row.preset.empty() ? ".camera_motion" : ".preset"), "belongs to a baseline row (\"baseline\": NAME)");
     }
     if (r.contains("seed")) row.seed = Seed(r["seed"], at + ".seed");

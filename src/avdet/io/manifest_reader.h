@@ -12,7 +12,7 @@
 //                         | {"full": "a.json", "dynamic": "b.json"},  or one per split
 //              "heatmaps": "heatmaps/"                        or AV-Det heatmaps,
 //              "baseline": "framediff", "preset": "fd.json",  or a baseline run here
-//              "camera_motion": true,                         (preset, camera_motion optional)
+//              "camera_motion": "auto",                       (preset, camera_motion optional: auto, on, off; true/false = on/off)
 //              "seed": 1, "seeds": [{"seed": 2, "predictions": "p2.json" | "heatmaps": "h2/"}, ...]}],
 //                                                             the same model trained with other seeds (optional)
 //    "frames": {"dataset": "DIR" | "frames": "DIR" | "video": "FILE",
@@ -56,7 +56,7 @@ struct ManifestRow {
   std::string heatmaps;                            // a directory, converted by the caller
   std::string baseline;                            // a baseline's name, run by the caller
   std::string preset;                              // its preset file (io/baseline_preset.h); "" none
-  bool camera_motion = false;                      // its --camera-motion
+  std::string camera_motion;                       // its --camera-motion: auto, on, off; "" not given (auto)
   std::optional<uint64_t> seed;                    // the seed of predictions/heatmaps, where "seeds" is given
   std::vector<ManifestSeedRun> seeds;              // the other seeds' outputs
 };

@@ -34,20 +34,27 @@ namespace fs = std::filesystem;
 struct BaselineRow {
   std::string name, label, published;
   baselines::BaselineKind kind;
-  bool camera_motion;
+  baselines::CameraMotionMode camera_motion;
 };
 
-// Table I's baseline group, and the camera-motion variant beside it.
+// Table I's baseline group as the paper ran it (frames as they are), and
+// beside each frame-comparing baseline the defaults a user gets: the camera
+// motion measured per scene and compensated in the handheld ones.
+constexpr auto kOff = baselines::CameraMotionMode::kOff;
+constexpr auto kAuto = baselines::CameraMotionMode::kAuto;
 const BaselineRow kBaselineRows[] = {
-    {"framediff", "Frame Differencing", "Frame Differencing", baselines::BaselineKind::kFrameDiff, false},
-    {"flow", "Optical Flow", "Optical Flow", baselines::BaselineKind::kFlow, false},
-    {"flow+camera-motion", "Optical Flow + camera motion", "", baselines::BaselineKind::kFlow, true},
-    {"detector", "Pre-trained Detector", "Pre-trained Detector", baselines::BaselineKind::kDetector, false},
+    {"framediff", "Frame Differencing", "Frame Differencing", baselines::BaselineKind::kFrameDiff, kOff},
+    {"framediff+camera-motion", "Frame Differencing + camera motion", "", baselines::BaselineKind::kFrameDiff, kAuto},
+    {"flow", "Optical Flow", "Optical Flow", baselines::BaselineKind::kFlow, kOff},
+    {"flow+camera-motion", "Optical Flow + camera motion", "", baselines::BaselineKind::kFlow, kAuto},
+    {"detector", "Pre-trained Detector", "Pre-trained Detector", baselines::BaselineKind::kDetector, kOff},
     {"detector+flow", "Pre-trained Detector + Flow", "Pre-trained Detector + Flow",
-     baselines::BaselineKind::kDetectorFlow, false},
+     baselines::BaselineKind::kDetectorFlow, kOff},
+    {"detector+flow+camera-motion", "Pre-trained Detector + Flow + camera motion", "",
+     baselines::BaselineKind::kDetectorFlow, kAuto},
     // Beyond the paper: the classical method a user would try next.
-    {"bgsub", "Background Subtraction (MOG2)", "", baselines::BaselineKind::kBgSub, false},
-    {"bgsub+camera-motion", "Background Subtraction (MOG2) + camera motion", "", baselines::BaselineKind::kBgSub, true},
+    {"bgsub", "Background Subtraction (MOG2)", "", baselines::BaselineKind::kBgSub, kOff},
+    {"bgsub+camera-motion", "Background Subtraction (MOG2) + camera motion", "", baselines::BaselineKind::kBgSub, kAuto},
 };
 
 std::string IndexMarkdown(const ReproduceOptions& options, const ReproduceResult& result, bool models_built) {
@@ -288,8 +295,7 @@ ReproduceResult RunReproduce(const ReproduceOptions& options, const std::functio
     baselines::BaselineOptions b;
     b.kind = r.kind;
     b.threads = threads;
-    b.flow.compensate_camera = r.camera_motion;
-    b.bgsub.compensate_camera = r.camera_motion;
+    b.camera_motion = r.camera_motion;
     b.detector.detections = d.out_dir + "/test/vehicle_detections.json";
     const std::string file = r.name + ".json";
     WriteFileAtomically((fs::path(prediction_folder.work()) / file).string(),

@@ -76,8 +76,7 @@ void RunBaselineRows(Manifest* manifest, const std::string& out, int threads, co
     baselines::BaselineOptions options;
     options.kind = *kind;
     options.threads = threads;
-    options.flow.compensate_camera = row.camera_motion;
-    options.bgsub.compensate_camera = row.camera_motion;
+    if (!row.camera_motion.empty()) options.camera_motion = *baselines::CameraMotionModeFromName(row.camera_motion);
     if (!row.preset.empty()) {
       std::string problem;
       if (!options.ApplyPreset(ReadBaselinePreset(row.preset), &problem)) {
