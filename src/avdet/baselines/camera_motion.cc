@@ -5,6 +5,7 @@
 #include <opencv2/video/tracking.hpp>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -112,9 +113,15 @@ void CameraMotionMeter::Add(const cv::Mat& previous_frame, const cv::Mat& curren
   const cv::Mat h = cv::findHomography(a, b, cv::RANSAC, std::max(1.0, options_.ransac_threshold * diagonal), inlier, 500, 0.995);
   if (!h.empty()) {
     std::vector<double> moved;
+    unsigned cells = 0;  // the 4 x 4 grid's cells holding an explained track
     for (size_t i = 0; i < a.size(); ++i) {
-      if (inlier[i]) moved.push_back(std::hypot(a[i].x - b[i].x, a[i].y - b[i].y));
+      if (!inlier[i]) continue;
+      moved.push_back(std::hypot(a[i].x - b[i].x, a[i].y - b[i].y));
+      const int gx = std::clamp(static_cast<int>(4 * b[i].x / previous.cols), 0, 3);
+      const int gy = std::clamp(static_cast<int>(4 * b[i].y / previous.rows), 0, 3);
+      cells |= 1u << (4 * gy + gx);
     }
+    pair.cells = std::popcount(cells);
     pair.inliers = static_cast<double>(moved.size()) / static_cast<double>(a.size());
     pair.shift = Median(moved) / diagonal;
   }
@@ -127,7 +134,7 @@ CameraMotionDecision CameraMotionMeter::Result() const {
   std::vector<double> still, shift;
   for (const Pair& p : pairs_) {
     still.push_back(p.still);
-    const bool moving = p.inliers >= options_.min_inlier_fraction && p.shift > options_.min_shift &&
+    const bool moving = p.inliers >= options_.min_inlier_fraction && p.cells >= options_.min_cells && p.shift > options_.min_shift &&
                         p.still < options_.max_still_share * p.inliers;
     if (moving) {
       ++out.moving_pairs;

@@ -61,7 +61,9 @@ struct FrameMotion {
 //   - a RANSAC homography (threshold `ransac_threshold` of the diagonal),
 //     the share of tracks it explains and their median move.
 // A pair is moving when the homography explains at least
-// `min_inlier_fraction` of the tracks, its tracks moved by more than
+// `min_inlier_fraction` of the tracks, spread over at least `min_cells` of
+// the grid's 16 cells (a camera moves the whole view; a row of vehicles on a
+// blank background is not a camera motion), its tracks moved by more than
 // `min_shift` of the diagonal (median) and the still tracks are fewer than
 // `max_still_share` of the ones it explains: on a fixed camera the identity
 // explains about as many tracks as any homography (the background), on a
@@ -87,6 +89,7 @@ struct CameraMotionMeterOptions {
   double min_inlier_fraction = 0.25;
   double min_shift = 0.002;          // share of the diagonal (median move of the explained tracks)
   double max_still_share = 0.5;      // of the explained tracks
+  int min_cells = 6;                 // of the 16 grid cells, holding an explained track
   double min_moving_pairs = 0.3;     // share of the measured pairs
   int min_tracks = 12;
 };
@@ -102,6 +105,7 @@ class CameraMotionMeter {
  private:
   struct Pair {
     double still = 0, inliers = 0, shift = 0;  // shares of the tracks; of the diagonal
+    int cells = 0;                             // grid cells holding an explained track
   };
   CameraMotionMeterOptions options_;
   std::vector<Pair> pairs_;
