@@ -16,6 +16,7 @@
 // option value out of range is (cli/option_repeats.h): exit status 1.
 #include <CLI/CLI.hpp>
 #include <dlfcn.h>
+#include <malloc.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -146,12 +147,24 @@ void IgnoreOpenMpEnvironment() {
   unsetenv("OMP_THREAD_LIMIT");
 }
 
+// glibc's malloc gives the top of its heap back to the system whenever
+// more than the trim threshold lies free there, and moves that threshold
+// with the size of the largest block freed. A run that differences frames
+// allocates and frees same-sized images each pair (OpenCV's buffers go
+// through malloc), and once some larger block has been freed (a measuring
+// pass before the run) every pair's images land on trimmed pages again:
+// framediff over 176 pairs of 640 x 480 measured 0.51 s without a pass
+// before it and 0.83 s with one; with 64 MiB kept at the top, 0.42 s and
+// 0.45 s. Untouched padding costs no memory.
+void KeepHeapTop() { mallopt(M_TOP_PAD, 64 << 20); }
+
 }  // namespace
 
 int main(int argc, char** argv) {
   // Temporaries are removed if the run is interrupted (before any thread starts).
   avdet::InstallInterruptCleanup();
   IgnoreOpenMpEnvironment();  // before any module (and libgomp) is loaded
+  KeepHeapTop();
   CLI::App app{"avdet: evaluate and benchmark moving-vehicle detectors"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "avdet 0.1.0");
