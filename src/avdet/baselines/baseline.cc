@@ -204,8 +204,10 @@ std::vector<Detection> RunPair(const BaselineOptions& o, const FramePair& pair, 
       const FrameDiffFrame a = prepared->Get(pair.previous_ref, previous, o.framediff);
       return FrameDiffBoxesPrepared(a, prepared->Get(pair.current_ref, current, o.framediff), o.framediff);
     }
-    case BaselineKind::kFlow:
-      return FlowBoxes(FlowMagnitude(PairFlow(o, pair, previous, current), o.flow), o.flow);
+    case BaselineKind::kFlow: {
+      const cv::Mat magnitude = FlowMagnitude(PairFlow(o, pair, previous, current), o.flow);
+      return FlowBoxes(o.flow.compensate_camera ? magnitude : GateByDifference(magnitude, previous, current, o.flow), o.flow);
+    }
     case BaselineKind::kDetector: return detector->Detect(current, pair.key);
     case BaselineKind::kDetectorFlow: {
       const cv::Mat magnitude = FlowMagnitude(PairFlow(o, pair, previous, current), o.flow);
@@ -354,7 +356,8 @@ std::vector<BaselineOptions> SequenceOptions(const FramePlan& plan, const Baseli
   // give it to) even when its sizes do not follow. Where the camera is
   // compensated, the frames' raw differences measure the camera's motion,
   // not the vehicles': the blobs are measured once it is taken out.
-  const bool wants_sizes = blob != nullptr && (*blob > 0 || (flow_hint && options.kind == BaselineKind::kFlow));
+  const bool flow_dense = options.kind == BaselineKind::kFlow && options.flow.dense_blobs > 0;
+  const bool wants_sizes = blob != nullptr && (*blob > 0 || flow_dense || (flow_hint && options.kind == BaselineKind::kFlow));
   std::vector<SequenceSizes> measured(members.size());
   for (const auto& [scene, index] : *sequence_of) measured[index].scene = scene;
   FrameCache cache(plan.video);
@@ -423,6 +426,14 @@ std::vector<BaselineOptions> SequenceOptions(const FramePlan& plan, const Baseli
     if (follow) *r = followed_height;
     record.followed = follow && record.blobs.height > 0;
     record.rows = rows;
+    if (flow_dense && !compensated && record.blobs.pairs > 0 &&
+        static_cast<double>(record.blobs.blobs) >= options.flow.dense_blobs * static_cast<double>(record.blobs.pairs)) {
+      record.dense = true;
+      FlowOptions& f = out[s].flow;
+      f.gate_by_difference = true;
+      f.close = f.dense_close;
+      f.box_scale = f.dense_box_scale;
+    }
     any_sizes = true;
   }
   if (any_sizes) *sizes = std::move(measured);
@@ -609,6 +620,23 @@ BaselineRun RunBaseline(const FramePlan& plan, const BaselineOptions& options,
   }
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return run;
+}
+
+std::string DescribeDense(const std::vector<SequenceSizes>& sizes) {
+  size_t dense = 0;
+  const SequenceSizes* first = nullptr;
+  for (const SequenceSizes& s : sizes) {
+    if (!s.dense) continue;
+    if (dense++ == 0) first = &s;
+  }
+  if (dense == 0) return "";
+  char text[240];
+  const double per_pair = static_cast<double>(first->blobs.blobs) / static_cast<double>(std::max<size_t>(1, first->blobs.pairs));
+  std::snprintf(text, sizeof text,
+                "dense traffic (%.0f moving blobs a pair%s%s): flow counted only where the frames differ, so that "
+                "neighbours stay apart (%zu of %zu sequences; --set dense_blobs=0 turns it off)",
+                per_pair, first->scene.empty() ? "" : " in ", first->scene.c_str(), dense, sizes.size());
+  return text;
 }
 
 std::string DescribeSizes(const std::vector<SequenceSizes>& sizes) {

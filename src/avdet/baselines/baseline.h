@@ -72,6 +72,7 @@ struct SequenceSizes {
   double ref_height = 0;    // the sizes' reference height used for it
   bool followed = false;    // ref_height came from the blobs (else measured for flow's hint only)
   int rows = 0;             // the sequence's frame height (0: no pair measured)
+  bool dense = false;       // flow: dense traffic (flow.h dense_blobs), gated by the frame difference
 };
 
 // One sequence's camera, as RunBaseline found it.
@@ -102,6 +103,9 @@ std::string DescribeMotion(const std::vector<SequenceMotion>& motion, CameraMoti
 
 // Whether the kind compares frames and so has a camera motion to follow.
 bool ComparesFrames(BaselineKind kind);
+
+// flow's dense-traffic sequences in one line ("" when there are none).
+std::string DescribeDense(const std::vector<SequenceSizes>& sizes);
 
 // The sizes of a run in one line ("" when they did not follow the footage):
 // the measured blob heights and the reference heights they gave, as one

@@ -50,6 +50,15 @@ constexpr FlowParameter kFlowParameters[] = {
       "the flow is computed at this share of ref_height (enlarged or reduced; none when ref_height is 0)"},
      &FlowOptions::flow_scale},
     {kSplitSpec, &FlowOptions::split},
+    {{"dense_blobs", T::kReal, 0, 1e6, false, "blobs per pair",
+      "a sequence with this many moving blobs per measured pair or more is dense traffic (0: never)"},
+     &FlowOptions::dense_blobs},
+    {{"difference", T::kReal, 0, 255, false, "grey levels",
+      "dense traffic: flow counts only where the frames differ by more than this (3 x 3 blurred grey)"},
+     &FlowOptions::difference},
+    {{"dense_close", T::kInteger, 0, kMaxKernelPixels, false, "ref. pixels", "dense traffic: the closing kernel"},
+     &FlowOptions::dense_close},
+    {{"dense_box_scale", T::kReal, 0, 1, true, "", "dense traffic: box_scale"}, &FlowOptions::dense_box_scale},
 };
 
 }  // namespace
@@ -199,6 +208,21 @@ cv::Mat FlowMagnitude(const cv::Mat& flow, const FlowOptions& options) {
   cv::split(f, parts);
   cv::magnitude(parts[0], parts[1], magnitude);
   return magnitude;
+}
+
+cv::Mat GateByDifference(const cv::Mat& magnitude, const cv::Mat& previous, const cv::Mat& current,
+                         const FlowOptions& options) {
+  if (!options.gate_by_difference || options.difference <= 0) return magnitude;
+  cv::Mat a, b, diff, mask;
+  cv::cvtColor(previous, a, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(current, b, cv::COLOR_BGR2GRAY);
+  cv::GaussianBlur(a, a, cv::Size(3, 3), 0);
+  cv::GaussianBlur(b, b, cv::Size(3, 3), 0);
+  cv::absdiff(a, b, diff);
+  cv::threshold(diff, mask, options.difference, 255, cv::THRESH_BINARY);
+  cv::Mat out = magnitude.clone();
+  out.setTo(0, mask == 0);
+  return out;
 }
 
 std::vector<Detection> FlowBoxes(const cv::Mat& magnitude, const FlowOptions& options) {

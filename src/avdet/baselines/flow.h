@@ -77,6 +77,20 @@ struct FlowOptions {
   // Fused neighbours (components.h SplitAlongValleys): cores at this share
   // of a component's deepest point seed the parts it is cut into; 0: off.
   double split = 0;
+  // Dense traffic. DIS fills its flow into the road between bumper-to-bumper
+  // vehicles and joins them. A sequence (of a run, RunBaseline) whose frames
+  // hold `dense_blobs` moving blobs per measured pair or more
+  // (components.h MovingBlobMeter, no labels; 0: never) is run with
+  // gate_by_difference set: the flow counts only where the frames differ by
+  // more than `difference` grey levels (3 x 3 blurred), with closing
+  // `dense_close` and box_scale `dense_box_scale`. Not where the camera is
+  // compensated. Chosen leaving one NGSIM sequence out
+  // (results/baselines/real-footage.md).
+  double dense_blobs = 60;
+  double difference = 30;
+  int dense_close = 3;
+  double dense_box_scale = 1;
+  bool gate_by_difference = false;  // set per sequence by RunBaseline (above)
 
   // The numeric fields, for --set and `avdet tune` (core/parameters.h).
   static std::span<const Parameter<FlowOptions>> ParameterTable();
@@ -98,5 +112,10 @@ cv::Mat RemoveCameraMotion(const cv::Mat& flow, double ransac_threshold);
 cv::Mat FlowMagnitude(const cv::Mat& flow, const FlowOptions& options);
 
 std::vector<Detection> FlowBoxes(const cv::Mat& magnitude, const FlowOptions& options);
+
+// `magnitude` (frame pixels) zero where the two frames (BGR) do not differ
+// by options.difference (above); itself unless gate_by_difference.
+cv::Mat GateByDifference(const cv::Mat& magnitude, const cv::Mat& previous, const cv::Mat& current,
+                         const FlowOptions& options);
 
 }  // namespace avdet::baselines

@@ -156,6 +156,9 @@ void RunBaselineCommand(const BaselineCommandArgs& a) {
   if (const std::string sizes = baselines::DescribeSizes(r.run.sizes); !sizes.empty()) {
     std::printf("%s: %s\n", a.baseline.name.c_str(), sizes.c_str());
   }
+  if (const std::string dense = baselines::DescribeDense(r.run.sizes); !dense.empty()) {
+    std::printf("%s: %s\n", a.baseline.name.c_str(), dense.c_str());
+  }
 }
 
 struct TuneArgs {
