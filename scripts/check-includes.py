@@ -28,7 +28,7 @@ RULES = {
                   set(), {"nlohmann"}),
     "models": ({"core", "io", "metrics", "audio", "baselines", "models"}, {"opencv2"}, {"nlohmann"}),
     "cli": ({"core", "io", "metrics", "report", "pipelines", "audio", "baselines", "synth", "models", "cli"},
-            {"CLI"}, POSIX),
+            {"CLI"}, POSIX | {"malloc.h"}),
 }
 
 # Outside headers a layer allows in these files only (paths relative to

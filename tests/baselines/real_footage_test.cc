@@ -1,10 +1,9 @@
 // Every baseline with its defaults on slices of real footage
 // (tests/data/realdata/): at least the plain OpenCV script a user would
 // write, computed here on the same frames (ap_of_run.h): framediff and flow
-// at least plain absdiff, bgsub at least plain MOG2. Where flow cannot
-// (dense traffic at about 3 fps: its field fuses neighbours), the run says
-// so in a hint.
-#include <gmock/gmock.h>
+// at least plain absdiff, bgsub at least plain MOG2. Flow finds the dense
+// traffic (NGSIM at about 3 fps, where its field would fuse neighbours)
+// itself and gates its flow by the frame difference there.
 #include <gtest/gtest.h>
 
 #include <cctype>
@@ -21,11 +20,9 @@
 namespace avdet::baselines {
 namespace {
 
-using ::testing::HasSubstr;
-
 struct Footage {
   const char* dir;     // under tests/data/realdata
-  bool flow_can;       // flow reaches the plain absdiff script here
+  bool dense;          // flow finds dense traffic here
 };
 
 class RealFootage : public ::testing::TestWithParam<Footage> {};
@@ -50,11 +47,10 @@ TEST_P(RealFootage, EveryBaselineWithItsDefaultsAtLeastThePlainScript) {
     const double floor = kind == BaselineKind::kBgSub ? mog2 : absdiff;
     std::cout << GetParam().dir << ": " << BaselineName(kind) << " AP@0.1 " << ap << ", plain "
               << (kind == BaselineKind::kBgSub ? "MOG2 " : "absdiff ") << floor << "\n";
-    if (kind == BaselineKind::kFlow && !GetParam().flow_can) {
-      EXPECT_LT(ap, floor) << "flow reaches the script here now: make flow_can true";
-      ASSERT_EQ(warnings.size(), 1u) << "the dense-traffic hint";
-      EXPECT_THAT(warnings[0], HasSubstr("neighbouring vehicles fuse"));
-      continue;
+    if (kind == BaselineKind::kFlow) {
+      ASSERT_EQ(run.sizes.size(), 1u);
+      EXPECT_EQ(run.sizes[0].dense, GetParam().dense);
+      EXPECT_EQ(DescribeDense(run.sizes).empty(), !GetParam().dense);
     }
     EXPECT_GE(ap, floor - 1e-12) << BaselineName(kind);
     EXPECT_TRUE(warnings.empty()) << warnings.front();
@@ -62,8 +58,8 @@ TEST_P(RealFootage, EveryBaselineWithItsDefaultsAtLeastThePlainScript) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Slices, RealFootage,
-                         ::testing::Values(Footage{"cdnet_highway_300", true}, Footage{"ngsim_us101_1_40", false},
-                                           Footage{"ngsim_us101_2_40", false}),
+                         ::testing::Values(Footage{"cdnet_highway_300", false}, Footage{"ngsim_us101_1_40", true},
+                                           Footage{"ngsim_us101_2_40", true}),
                          [](const ::testing::TestParamInfo<Footage>& info) {
                            std::string name = info.param.dir;
                            for (char& c : name) c = std::isalnum(static_cast<unsigned char>(c)) ? c : '_';

@@ -206,7 +206,7 @@ std::vector<Detection> RunPair(const BaselineOptions& o, const FramePair& pair, 
     }
     case BaselineKind::kFlow: {
       const cv::Mat magnitude = FlowMagnitude(PairFlow(o, pair, previous, current), o.flow);
-      return FlowBoxes(o.flow.compensate_camera ? magnitude : GateByDifference(magnitude, previous, current, o.flow), o.flow);
+      return FlowBoxes(GateByDifference(magnitude, previous, current, o.flow), o.flow);
     }
     case BaselineKind::kDetector: return detector->Detect(current, pair.key);
     case BaselineKind::kDetectorFlow: {
@@ -426,7 +426,7 @@ std::vector<BaselineOptions> SequenceOptions(const FramePlan& plan, const Baseli
     if (follow) *r = followed_height;
     record.followed = follow && record.blobs.height > 0;
     record.rows = rows;
-    if (flow_dense && !compensated && record.blobs.pairs > 0 &&
+    if (flow_dense && record.blobs.pairs > 0 &&
         static_cast<double>(record.blobs.blobs) >= options.flow.dense_blobs * static_cast<double>(record.blobs.pairs)) {
       record.dense = true;
       FlowOptions& f = out[s].flow;

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "avdet/baselines/camera_motion.h"
 #include "avdet/baselines/components.h"
 #include "avdet/core/enum_names.h"
 #include "avdet/core/error.h"
@@ -216,10 +217,21 @@ cv::Mat GateByDifference(const cv::Mat& magnitude, const cv::Mat& previous, cons
   cv::Mat a, b, diff, mask;
   cv::cvtColor(previous, a, cv::COLOR_BGR2GRAY);
   cv::cvtColor(current, b, cv::COLOR_BGR2GRAY);
+  cv::Mat covered;
+  if (options.compensate_camera) {
+    // The previous frame seen from the current view: the difference of
+    // what moved against the background.
+    if (const FrameMotion motion = EstimateFrameMotion(a, b); motion.moving) {
+      cv::Mat warped;
+      WarpOntoCurrent(a, motion, 0, &warped, &covered);
+      a = warped;
+    }
+  }
   cv::GaussianBlur(a, a, cv::Size(3, 3), 0);
   cv::GaussianBlur(b, b, cv::Size(3, 3), 0);
   cv::absdiff(a, b, diff);
   cv::threshold(diff, mask, options.difference, 255, cv::THRESH_BINARY);
+  if (!covered.empty()) mask.setTo(0, covered == 0);
   cv::Mat out = magnitude.clone();
   out.setTo(0, mask == 0);
   return out;

@@ -83,8 +83,10 @@ struct FlowOptions {
   // (components.h MovingBlobMeter, no labels; 0: never) is run with
   // gate_by_difference set: the flow counts only where the frames differ by
   // more than `difference` grey levels (3 x 3 blurred), with closing
-  // `dense_close` and box_scale `dense_box_scale`. Not where the camera is
-  // compensated. Chosen leaving one NGSIM sequence out
+  // `dense_close` and box_scale `dense_box_scale`. Where the camera is
+  // compensated, the previous frame is warped onto the current one first
+  // (camera_motion.h) and the blobs are those of the compensated
+  // differences. Chosen leaving one NGSIM sequence out
   // (results/baselines/real-footage.md).
   double dense_blobs = 60;
   double difference = 30;
