@@ -4,6 +4,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <iostream>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -83,7 +84,9 @@ TEST(BgSub, CameraMotionCompensationKeepsTheBackgroundStill) {
     options.warmup = 0;
     BackgroundSubtraction model(options);
     for (int i = 0; i < 40; ++i) model.Learn(ShakenFrame(i, -1));
-    return model.Apply(ShakenFrame(40, 150));
+    const std::vector<Detection> boxes = model.Apply(ShakenFrame(40, 150));
+    EXPECT_EQ(model.Anchors(), 0) << "a shake about one view keeps its anchor";
+    return boxes;
   };
   const std::vector<Detection> shaken = boxes_after_shaking(false);
   const std::vector<Detection> compensated = boxes_after_shaking(true);
@@ -108,6 +111,39 @@ TEST(BgSub, CameraMotionCompensationKeepsTheBackgroundStill) {
   // Where the block is in this frame: scene x + 20 - dx.
   EXPECT_NEAR(compensated[0].box.x, 170 - ShakeX(40), 3);
   EXPECT_NEAR(compensated[0].box.y, 60 - ShakeY(40), 3);
+}
+
+// A camera that pans on along a wide textured scene, 8 px a frame: the
+// first view is left behind, the model starts afresh from a later one, and
+// a block that appears in the last frame is still the one box.
+TEST(BgSub, APanThatLeavesTheFirstViewStartsANewAnchor) {
+  cv::Mat scene(160, 900, CV_8UC3);
+  cv::RNG rng(9);
+  rng.fill(scene, cv::RNG::UNIFORM, 40, 200);
+  cv::GaussianBlur(scene, scene, cv::Size(7, 7), 2);
+  for (int k = 0; k < 60; ++k) {
+    cv::rectangle(scene, cv::Rect(rng.uniform(0, 880), rng.uniform(0, 140), 16, 16),
+                  cv::Scalar(rng.uniform(0, 255), rng.uniform(0, 255), rng.uniform(0, 255)), cv::FILLED);
+  }
+  auto view = [&](int i, bool block) {
+    cv::Mat s = scene.clone();
+    const int x = 8 * i;
+    if (block) cv::rectangle(s, cv::Rect(x + 150, 60, 60, 30), cv::Scalar(240, 240, 240), cv::FILLED);
+    return s(cv::Rect(x, 20, 320, 120)).clone();
+  };
+  BgSubOptions options;
+  options.compensate_camera = true;
+  BackgroundSubtraction model(options);
+  for (int i = 0; i < 60; ++i) model.Learn(view(i, false));
+  const std::vector<Detection> boxes = model.Apply(view(60, true));
+  EXPECT_GE(model.Anchors(), 2) << "480 px of pan over a 320 px view";
+  int blocks = 0;
+  for (const Detection& d : boxes) {
+    if (d.box.w * d.box.h > 40) ++blocks;
+  }
+  ASSERT_EQ(blocks, 1);
+  EXPECT_NEAR(boxes[0].box.x, 150, 4);
+  EXPECT_NEAR(boxes[0].box.y, 40, 4);
 }
 
 TEST(BgSub, ParametersAreCheckedAndAFrameOfAnotherSizeIsNamed) {

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -219,6 +220,53 @@ TEST(SynthImages, VehiclePixelsMoveBetweenFramesAndHandheldBackgroundShakes) {
   }
 }
 
+// --shake scales the handheld motion: the frame-to-frame image motion grows
+// with it (mean over the first 20 pairs of the sky's change, and the
+// largest rotation), a still rig (0) shakes as little as a fixed one, and
+// the traffic stays the same.
+TEST(SynthImages, ShakeScalesTheHandheldMotion) {
+  SceneOptions options;
+  options.duration_s = 6;
+  options.dynamic = true;
+  options.seed = 3;
+  auto largest_angle = [](const Scene& s) {
+    double largest = 0;
+    for (int n = 0; n < s.NumFrames(); ++n) {
+      const Pose p = s.PoseAt(s.FrameTime(n));
+      largest = std::max(largest, std::acos(std::clamp((cv::trace(p.rotation) - 1) / 2, -1.0, 1.0)));
+    }
+    return largest;
+  };
+  const Scene mild = GenerateScene(options);
+  options.shake = 3;
+  const Scene strong = GenerateScene(options);
+  options.shake = 0;
+  const Scene still = GenerateScene(options);
+  EXPECT_NEAR(largest_angle(strong), 3 * largest_angle(mild), 0.1 * largest_angle(mild));
+  EXPECT_EQ(largest_angle(still), 0);
+  ASSERT_EQ(strong.vehicles.size(), mild.vehicles.size());
+  for (size_t i = 0; i < mild.vehicles.size(); ++i) EXPECT_EQ(strong.vehicles[i].start_time, mild.vehicles[i].start_time);
+  auto sky_change = [](const Scene& s) {
+    const FrameRenderer r(s);
+    double sum = 0;
+    cv::Mat previous;
+    cv::cvtColor(r.Render(0), previous, cv::COLOR_BGR2GRAY);
+    for (int n = 1; n <= 20; ++n) {
+      cv::Mat current, d;
+      cv::cvtColor(r.Render(n), current, cv::COLOR_BGR2GRAY);
+      cv::absdiff(previous, current, d);
+      sum += cv::mean(d(cv::Rect(0, 0, 1200, 120)))[0];
+      previous = current;
+    }
+    return sum / 20;
+  };
+  EXPECT_GT(sky_change(strong), 1.5 * sky_change(mild));
+  EXPECT_LT(sky_change(still), 3.0);
+  options.shake = 10.5;
+  std::string error;
+  EXPECT_FALSE(options.IsValid(&error));
+}
+
 std::string ReadAll(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   std::ostringstream ss;
@@ -328,6 +376,11 @@ TEST(SynthDataset, RejectsBadOptions) {
   o.dynamic_scenes = o.scenes + 1;
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_NE(error.find("--dynamic"), std::string::npos);
+  o.dynamic_scenes = 1;
+  o.shake = -1;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("--shake"), std::string::npos);
+  o.shake = 1;
   o.dynamic_scenes = 1;
   o.minutes = 0;
   EXPECT_FALSE(o.IsValid(&error));

@@ -53,17 +53,20 @@ bool BgSubOptions::IsValid(std::string* error) const {
   return true;
 }
 
-BackgroundSubtraction::BackgroundSubtraction(const BgSubOptions& options) : options_(options) {
+namespace {
+
+cv::Ptr<cv::BackgroundSubtractor> MakeModel(const BgSubOptions& options) {
   if (options.knn) {
-    model_ = cv::createBackgroundSubtractorKNN(options.history,
-                                               options.model_threshold > 0 ? options.model_threshold : 400.0,
-                                               options.shadows);
-  } else {
-    model_ = cv::createBackgroundSubtractorMOG2(options.history,
-                                                options.model_threshold > 0 ? options.model_threshold : 16.0,
-                                                options.shadows);
+    return cv::createBackgroundSubtractorKNN(options.history, options.model_threshold > 0 ? options.model_threshold : 400.0,
+                                             options.shadows);
   }
+  return cv::createBackgroundSubtractorMOG2(options.history, options.model_threshold > 0 ? options.model_threshold : 16.0,
+                                            options.shadows);
 }
+
+}  // namespace
+
+BackgroundSubtraction::BackgroundSubtraction(const BgSubOptions& options) : options_(options), model_(MakeModel(options)) {}
 
 namespace {
 
@@ -98,6 +101,16 @@ cv::Matx33d CurrentToPrevious(const cv::Mat& previous, const cv::Mat& current) {
   return !std::isfinite(largest) || largest < 0.5 ? cv::Matx33d::eye() : m;
 }
 
+// Where the frame, warped by `to_anchor`, covers the anchor's view (255),
+// less a margin: interpolation and the replicated border are not the scene.
+cv::Mat Coverage(cv::Size size, const cv::Matx33d& to_anchor) {
+  cv::Mat coverage;
+  const cv::Mat ones(size, CV_8U, cv::Scalar(255));
+  cv::warpPerspective(ones, coverage, cv::Mat(to_anchor), size, cv::INTER_NEAREST, cv::BORDER_CONSTANT, cv::Scalar(0));
+  cv::erode(coverage, coverage, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(9, 9)));
+  return coverage;
+}
+
 }  // namespace
 
 cv::Mat BackgroundSubtraction::Prepare(const cv::Mat& frame, cv::Mat* coverage) {
@@ -112,14 +125,17 @@ cv::Mat BackgroundSubtraction::Prepare(const cv::Mat& frame, cv::Mat* coverage) 
   if (frames_ == 0) to_first_ = cv::Matx33d::eye();
   else to_first_ = to_first_ * CurrentToPrevious(previous_gray_, gray);
   previous_gray_ = gray;
+  *coverage = Coverage(small.size(), to_first_);
+  // A camera that pans on leaves the anchor's view: below kMinAnchorCover
+  // of the frame still in it, the model starts afresh from this view.
+  if (cv::countNonZero(*coverage) < kMinAnchorCover * static_cast<double>(small.total())) {
+    model_ = MakeModel(options_);
+    to_first_ = cv::Matx33d::eye();
+    *coverage = Coverage(small.size(), to_first_);
+    ++anchors_;
+  }
   cv::Mat warped;
   cv::warpPerspective(small, warped, cv::Mat(to_first_), small.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-  const cv::Mat ones(small.size(), CV_8U, cv::Scalar(255));
-  cv::warpPerspective(ones, *coverage, cv::Mat(to_first_), small.size(), cv::INTER_NEAREST, cv::BORDER_CONSTANT,
-                      cv::Scalar(0));
-  // A margin inside the covered part: interpolation and the replicated
-  // border are not the scene.
-  cv::erode(*coverage, *coverage, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(9, 9)));
   return warped;
 }
 
@@ -127,7 +143,9 @@ cv::Mat BackgroundSubtraction::Prepare(const cv::Mat& frame, cv::Mat* coverage) 
 // working scale), after it learnt from it.
 cv::Mat BackgroundSubtraction::Foreground(const cv::Mat& frame) {
   cv::Mat coverage, mask;
-  model_->apply(Prepare(frame, &coverage), mask, options_.learning_rate);
+  // Prepared first: it may start a fresh model (a new anchor).
+  const cv::Mat prepared = Prepare(frame, &coverage);
+  model_->apply(prepared, mask, options_.learning_rate);
   ++frames_;
   if (!options_.compensate_camera) return mask;
   mask.setTo(0, coverage == 0);

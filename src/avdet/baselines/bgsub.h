@@ -22,13 +22,13 @@
 // after ten, and footage that annotates every frame scores them).
 //
 // Camera motion (compensate_camera, `--camera-motion`): each frame is
-// warped onto the sequence's first frame by a homography, the product of
-// frame-to-frame homographies fitted by RANSAC to corners tracked with
-// pyramidal Lucas-Kanade (at the working scale); the model sees the
-// warped frames, and the foreground is warped back, cleared where the
-// frame did not cover the first one. Meant for a handheld camera that
-// shakes about one view; a camera that pans away leaves the first view and
-// its frames are then mostly uncovered.
+// warped onto an anchor frame (the sequence's first) by a homography, the
+// product of frame-to-frame homographies fitted by RANSAC to corners
+// tracked with pyramidal Lucas-Kanade (at the working scale); the model sees the warped
+// frames, and the foreground is warped back, cleared where the frame does
+// not cover the anchor. A camera that pans on leaves the anchor's view:
+// when less than kMinAnchorCover of a frame is still in it, that frame
+// becomes the anchor and the model starts afresh.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -82,6 +82,8 @@ struct BgSubOptions {
   bool IsValid(std::string* error) const;  // the table's ranges
 };
 
+inline constexpr double kMinAnchorCover = 0.4;  // chosen over 0.1-0.8 on the moving sequences (results/baselines/real-footage.md)
+
 // One sequence's background model.
 class BackgroundSubtraction {
  public:
@@ -92,6 +94,8 @@ class BackgroundSubtraction {
   // Feeds a frame without boxing it (frames between scored ones).
   void Learn(const cv::Mat& frame);
   int FramesSeen() const { return frames_; }
+  // Compensating: the times the model started afresh from a new view.
+  int Anchors() const { return anchors_; }
 
  private:
   // The frame at the working scale, warped onto the first when
@@ -105,6 +109,7 @@ class BackgroundSubtraction {
   cv::Matx33d to_first_ = cv::Matx33d::eye();  // compensating: last frame -> first frame
   cv::Ptr<cv::BackgroundSubtractor> model_;
   int frames_ = 0;
+  int anchors_ = 0;
 };
 
 }  // namespace avdet::baselines

@@ -75,8 +75,11 @@ void TrackCorners(const cv::Mat& previous, const cv::Mat& current, int per_cell,
   std::vector<cv::Point2f> to, back;
   std::vector<unsigned char> found, returned;
   std::vector<float> error;
-  // Pyramids built once for both directions.
+  // Pyramids built once for both directions, no level smaller than the
+  // window (LK on a few rows only adds wrong tracks).
   const cv::Size window(window_side, window_side);
+  const double coarsest = std::min(previous.cols, previous.rows) / static_cast<double>(window_side);
+  levels = std::clamp(static_cast<int>(std::floor(std::log2(std::max(1.0, coarsest)))), 0, levels);
   std::vector<cv::Mat> previous_pyramid, current_pyramid;
   cv::buildOpticalFlowPyramid(previous, previous_pyramid, window, levels);
   cv::buildOpticalFlowPyramid(current, current_pyramid, window, levels);

@@ -61,6 +61,10 @@ void AddSynthCommand(CLI::App& app) {
   cmd->add_option("--dynamic", args->options.dynamic_scenes,
                   "how many of the scenes are handheld (camera and array shake)")
       ->capture_default_str();
+  cmd->add_option("--shake", args->options.shake,
+                  "the handheld scenes' motion, a multiple of the mild default (3: a shaking mast, up to tens of "
+                  "pixels a frame), [0, 10]")
+      ->capture_default_str();
   cmd->add_option("--seed", args->options.seed, "random seed; same seed, same bytes")
       ->check(Seed())
       ->capture_default_str();

@@ -171,6 +171,7 @@ bool DatasetOptions::IsValid(std::string* error) const {
   if (out_dir.empty()) return fail("an output directory is required");
   if (scenes < 1 || scenes > kMaxScenes) return fail("--scenes must lie in [1, " + std::to_string(kMaxScenes) + "]");
   if (dynamic_scenes < 0 || dynamic_scenes > scenes) return fail("--dynamic must lie in [0, --scenes]");
+  if (!(shake >= 0 && shake <= kMaxShake)) return fail("--shake must lie in [0, 10]");
   if (!(vehicles_per_minute >= 0 && vehicles_per_minute <= 600)) return fail("--vehicles-per-minute must lie in [0, 600]");
   if (parked_vehicles < -1 || parked_vehicles > kMaxParkedVehicles) {
     return fail("--parked-vehicles must lie in [0, " + std::to_string(kMaxParkedVehicles) + "] (-1: 1 to 3 drawn per scene)");
@@ -196,6 +197,7 @@ SceneOptions SceneOptionsFor(const DatasetOptions& options, int k) {
   s.test_fraction = options.test_fraction;
   s.vehicle_rate = options.vehicles_per_minute / 60.0;
   s.parked_vehicles = options.parked_vehicles;
+  s.shake = options.shake;
   return s;
 }
 
@@ -301,6 +303,8 @@ std::vector<SceneSummary> WriteDatasetInto(const DatasetOptions& options,
                   {"detections", "test/vehicle_detections.json: an ideal detector's output, every vehicle in view (moving or parked), COCO results"},
                   {"truth", "train/<scene>/scene.json"}}},
       {"scenes", summary}};
+  // Only where it is not the default, so that a default dataset keeps its bytes.
+  if (options.shake != 1.0) dataset["options"]["shake"] = options.shake;
   WriteFileAtomically((fs::path(options.out_dir) / "dataset.json").string(), JsonText(dataset, 1) + "\n");
 
   // Contact sheet: six frames with vehicles, from the first scene and the first handheld one.

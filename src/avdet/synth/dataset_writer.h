@@ -35,6 +35,7 @@ struct DatasetOptions {
   // The paper's dataset: nine scenes, two of them handheld (Sec. IV).
   int scenes = 9;              // scenes in all, 1..kMaxScenes
   int dynamic_scenes = 2;      // of which handheld (named *_handheld)
+  double shake = 1.0;          // the handheld scenes' motion (SceneOptions::shake), [0, 10]
   double minutes = 1.0;        // per scene, kMinSceneMinutes..kMaxSceneMinutes
   // Mean vehicle arrivals per minute, both lanes together, before the quiet
   // stretches (SceneOptions::vehicle_rate), [0, 600].

@@ -103,6 +103,7 @@ bool SceneOptions::IsValid(std::string* error) const {
   if (parked_vehicles < -1 || parked_vehicles > kMaxParkedVehicles) {
     return Invalid(error, "the parked vehicles must number 0 to " + std::to_string(kMaxParkedVehicles) + " (-1: drawn)");
   }
+  if (!(shake >= 0 && shake <= kMaxShake)) return Invalid(error, "the shake must lie in [0, 10]");
   return true;
 }
 
@@ -240,6 +241,10 @@ Scene GenerateScene(const SceneOptions& options) {
         s.translation_phase[i][k] = rng.Uniform(0, 2 * std::numbers::pi);
         s.rotation_phase[i][k] = rng.Uniform(0, 2 * std::numbers::pi);
       }
+      for (int k = 0; k < 2; ++k) {
+        s.translation_amplitude[i][k] *= options.shake;
+        s.rotation_amplitude[i][k] *= options.shake;
+      }
     }
   }
   return scene;
@@ -254,6 +259,7 @@ std::string SceneJson(const Scene& scene) {
   j["seed"] = scene.options.seed;
   j["duration_s"] = scene.options.duration_s;
   j["dynamic"] = scene.options.dynamic;
+  if (scene.options.dynamic && scene.options.shake != 1.0) j["shake"] = scene.options.shake;
   j["lighting"] = LightingName(scene.lighting);
   j["clock"] = {{"frame_rate_hz", scene.options.frame_rate},
                 {"sample_rate_hz", scene.options.sample_rate},

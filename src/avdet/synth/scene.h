@@ -95,11 +95,17 @@ struct OffscreenSource {
 };
 
 inline constexpr int kMaxParkedVehicles = 50;
+inline constexpr double kMaxShake = 10;
 
 struct SceneOptions {
   std::string name = "scene";   // the scene's folder name: non-empty, no '/'
   double duration_s = 60.0;     // seconds, at least three frames, at most 10 hours
   bool dynamic = false;         // handheld: the rig shakes
+  // Handheld scenes: a multiple of the drawn sway and jitter (rotation and
+  // translation amplitudes), [0, kMaxShake]; 1 is the paper-like mild
+  // handheld motion, 3 a shaking mast, 0 a still rig. The draws are the
+  // same at any value, so a scene differs only in its motion.
+  double shake = 1.0;
   uint64_t seed = 1;
   double frame_rate = 5.0;      // Hz, (0, 1000]
   int sample_rate = 44100;      // Hz, 8000..768000
