@@ -186,8 +186,36 @@ struct Prepared {
 
 // The pair's flow: computed, or read from <flo_dir>/<key>.flo, which must
 // match the frame's size.
+cv::Mat GrayFrame(const cv::Mat& frame) {
+  cv::Mat gray;
+  if (frame.channels() == 3) {
+    cv::cvtColor(frame, gray, cv::COLOR_BGR2GRAY);
+  } else if (frame.channels() == 4) {
+    cv::cvtColor(frame, gray, cv::COLOR_BGRA2GRAY);
+  } else {
+    gray = frame;
+  }
+  if (gray.depth() != CV_8U) gray.convertTo(gray, CV_8U);
+  return gray;
+}
+
+// Under camera compensation the previous frame is first warped onto the
+// current one by the tracked corners' homography (camera_motion.h), so
+// that the flow is computed on what the camera's motion leaves; what the
+// warped frame does not cover has no flow.
 cv::Mat PairFlow(const BaselineOptions& o, const FramePair& pair, const cv::Mat& previous, const cv::Mat& current) {
-  if (o.flow.backend != FlowBackend::kFloFiles) return ComputeFlow(previous, current, o.flow);
+  if (o.flow.backend != FlowBackend::kFloFiles) {
+    if (o.flow.compensate_camera) {
+      if (const FrameMotion motion = EstimateFrameMotion(GrayFrame(previous), GrayFrame(current)); motion.moving) {
+        cv::Mat warped, covered;
+        WarpOntoCurrent(previous, motion, 8, &warped, &covered);
+        cv::Mat flow = ComputeFlow(warped, current, o.flow);
+        flow.setTo(cv::Scalar(0, 0), covered == 0);
+        return flow;
+      }
+    }
+    return ComputeFlow(previous, current, o.flow);
+  }
   const std::string path = PathInside(o.flow.flo_dir, pair.key, ".flo");
   const cv::Mat flow = ReadFloMat(path);
   if (flow.size() != current.size()) {
@@ -309,18 +337,6 @@ std::pair<double*, double*> SizeFields(BaselineOptions& o) {
   return {nullptr, nullptr};
 }
 
-cv::Mat GrayFrame(const cv::Mat& frame) {
-  cv::Mat gray;
-  if (frame.channels() == 3) {
-    cv::cvtColor(frame, gray, cv::COLOR_BGR2GRAY);
-  } else if (frame.channels() == 4) {
-    cv::cvtColor(frame, gray, cv::COLOR_BGRA2GRAY);
-  } else {
-    gray = frame;
-  }
-  if (gray.depth() != CV_8U) gray.convertTo(gray, CV_8U);
-  return gray;
-}
 
 void SetCompensation(BaselineOptions* o, bool on) {
   o->framediff.compensate_camera = on;
