@@ -33,6 +33,31 @@ TEST(BaselineCommand, WritesResultsThatScoreAndTuneSearchesAGrid) {
   EXPECT_THAT(text, HasSubstr("best: --set threshold="));
 }
 
+// --camera-motion: auto by default, says what it found in one line; on (also
+// bare) and off force it; any other value is refused naming the option.
+TEST(BaselineCommand, FindsTheHandheldSceneAndCompensatesItThere) {
+  testing::ScratchDir out;
+  std::string text;
+  const std::string dataset = "--dataset '" + testing::SharedSyntheticDataset() + "'";
+  const auto run = [&](const std::string& name, const std::string& mode) {
+    const std::string pred = (out.path() / (name + ".json")).string();
+    EXPECT_EQ(RunAvdet("baseline framediff " + dataset + " --out '" + pred + "' --quiet " + mode, &text), 0) << text;
+    return testing::ReadFileBytes(pred);
+  };
+  const std::string automatic = run("auto", "");
+  EXPECT_THAT(text, HasSubstr("camera motion: compensated in 1 of 2 sequences (street02_handheld"));
+  const std::string off = run("off", "--camera-motion off");
+  EXPECT_THAT(text, ::testing::Not(HasSubstr("camera motion")));
+  EXPECT_NE(automatic, off);
+  EXPECT_EQ(run("bare", "--camera-motion"), run("on", "--camera-motion on"));
+  EXPECT_NE(RunAvdet("baseline framediff " + dataset + " --out '" + (out.path() / "x.json").string() +
+                         "' --camera-motion sideways",
+                     &text),
+            0);
+  EXPECT_THAT(text, HasSubstr("--camera-motion"));
+  EXPECT_FALSE(fs::exists(out.path() / "x.json"));
+}
+
 // Real footage: tuned on the first half of the scored frames, reported on
 // the second, the chosen point written as a preset that `baseline
 // --preset` applies as the same --set values would.

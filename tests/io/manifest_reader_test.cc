@@ -29,6 +29,9 @@ TEST(Manifest, ErrorsNameTheField) {
                                     {R"({"ground_truth": "x", "rows": [{"name": "a", "baseline": "bgsub",
                                          "camera_motion": 1}], "frames": {"frames": "f"}})",
                                      "rows[0].camera_motion"},
+                                    {R"({"ground_truth": "x", "rows": [{"name": "a", "baseline": "bgsub",
+                                         "camera_motion": "sideways"}], "frames": {"frames": "f"}})",
+                                     "rows[0].camera_motion"},
                                     {R"({"ground_truth": "x", "rows": [], "frames": {"frames": "f", "video": "v"}})",
                                      "frames"},
                                     {R"({"ground_truth": "x", "rows": [], "frames": {"frames": "f", "fps": -3}})",
@@ -78,6 +81,11 @@ TEST(Manifest, PathsAreRelativeToTheManifestAndMetricsAreChecked) {
   EXPECT_EQ(b.rows[0].baseline, "framediff");
   EXPECT_EQ(b.rows[0].preset, (dir.path() / "fd.json").string());
   EXPECT_EQ(b.rows[0].camera_motion, "on");
+  const Manifest c = ReadManifest(dir.Write("c.json", R"({"ground_truth": "gt.json",
+      "rows": [{"name": "plain", "baseline": "flow", "camera_motion": "off"}, {"name": "default", "baseline": "flow"}],
+      "frames": {"frames": "seq"}})"));
+  EXPECT_EQ(c.rows[0].camera_motion, "off");
+  EXPECT_EQ(c.rows[1].camera_motion, "") << "left out: the baseline's default, auto";
   EXPECT_EQ(b.frames.frames, (dir.path() / "seq").string());
   EXPECT_EQ(b.frames.fps, 30);
   EXPECT_EQ(m.metrics, (std::vector<std::string>{"AP@0.25", "CD"}));
