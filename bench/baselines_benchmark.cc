@@ -212,6 +212,42 @@ BENCHMARK(BM_BaselineRunAtSize)
     ->ArgNames({"baseline", "width", "footage_sizes", "frames"})
     ->Unit(benchmark::kMillisecond);
 
+// What `--camera-motion auto` costs a run on still footage (the benchmark
+// sequence is a fixed camera): framediff and flow over 100 pairs at 640 x 480
+// and 1200 x 720 with the motion measured (auto) or not (off); and the meter
+// alone on the 12 pairs a run measures.
+void BM_CameraMotionAuto(benchmark::State& state) {
+  const int width = static_cast<int>(state.range(1));
+  const FramePlan plan = PlanDirectory(FramesAtSize(width, width == 640 ? 480 : 720, 100));
+  BaselineOptions o;
+  o.kind = static_cast<BaselineKind>(state.range(0));
+  o.camera_motion = state.range(2) == 1 ? CameraMotionMode::kAuto : CameraMotionMode::kOff;
+  for (auto _ : state) benchmark::DoNotOptimize(RunBaseline(plan, o));
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(plan.pairs.size()));
+  state.SetLabel(std::string(BaselineName(o.kind)) + (state.range(2) == 1 ? ", auto" : ", off"));
+}
+BENCHMARK(BM_CameraMotionAuto)
+    ->ArgsProduct({{static_cast<int>(BaselineKind::kFrameDiff), static_cast<int>(BaselineKind::kFlow)}, {640, 1200}, {0, 1}})
+    ->ArgNames({"baseline", "width", "auto"})
+    ->Unit(benchmark::kMillisecond);
+
+void BM_CameraMotionMeter(benchmark::State& state) {
+  const int width = static_cast<int>(state.range(0));
+  const FramePlan plan = PlanDirectory(FramesAtSize(width, width == 640 ? 480 : 720, 100));
+  std::vector<std::pair<cv::Mat, cv::Mat>> pairs;
+  for (size_t k = 0; k < 12; ++k) {
+    const FramePair& p = plan.pairs[k * (plan.pairs.size() - 1) / 11];
+    pairs.emplace_back(ReadFrame(p.previous_ref), ReadFrame(p.current_ref));
+  }
+  for (auto _ : state) {
+    CameraMotionMeter meter;
+    for (const auto& [a, b] : pairs) meter.Add(a, b);
+    benchmark::DoNotOptimize(meter.Result());
+  }
+  state.SetItemsProcessed(state.iterations() * 12);
+}
+BENCHMARK(BM_CameraMotionMeter)->Arg(640)->Arg(1200)->ArgName("width")->Unit(benchmark::kMillisecond);
+
 // The first n + 1 frames of the benchmark sequence, decoded.
 std::vector<cv::Mat> DecodedFrames(int n) {
   const FramePlan plan = FirstFrames(n);

@@ -186,18 +186,6 @@ struct Prepared {
 
 // The pair's flow: computed, or read from <flo_dir>/<key>.flo, which must
 // match the frame's size.
-cv::Mat GrayFrame(const cv::Mat& frame) {
-  cv::Mat gray;
-  if (frame.channels() == 3) {
-    cv::cvtColor(frame, gray, cv::COLOR_BGR2GRAY);
-  } else if (frame.channels() == 4) {
-    cv::cvtColor(frame, gray, cv::COLOR_BGRA2GRAY);
-  } else {
-    gray = frame;
-  }
-  if (gray.depth() != CV_8U) gray.convertTo(gray, CV_8U);
-  return gray;
-}
 
 // Under camera compensation the previous frame is first warped onto the
 // current one by the tracked corners' homography (camera_motion.h), so

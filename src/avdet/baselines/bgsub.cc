@@ -7,6 +7,7 @@
 
 #include <cmath>
 
+#include "avdet/baselines/camera_motion.h"
 #include "avdet/baselines/components.h"
 #include "avdet/core/error.h"
 
@@ -91,12 +92,7 @@ cv::Matx33d CurrentToPrevious(const cv::Mat& previous, const cv::Mat& current) {
   // none: products of such small errors would drift over a long sequence
   // from a camera that does not move.
   const cv::Matx33d m(h);
-  double largest = 0;
-  for (const cv::Point2d c : {cv::Point2d(0, 0), cv::Point2d(previous.cols, 0), cv::Point2d(0, previous.rows),
-                              cv::Point2d(previous.cols, previous.rows)}) {
-    const cv::Vec3d p = m * cv::Vec3d(c.x, c.y, 1);
-    largest = std::max(largest, std::hypot(p[0] / p[2] - c.x, p[1] / p[2] - c.y));
-  }
+  const double largest = LargestCornerShift(m, previous.size());
   // A degenerate fit (a corner sent to infinity) is no motion estimate.
   return !std::isfinite(largest) || largest < 0.5 ? cv::Matx33d::eye() : m;
 }

@@ -38,15 +38,7 @@ double Median(std::vector<double> v) {
 }
 
 cv::Mat WorkingGray(const cv::Mat& frame, double scale) {
-  cv::Mat gray;
-  if (frame.channels() == 3) {
-    cv::cvtColor(frame, gray, cv::COLOR_BGR2GRAY);
-  } else if (frame.channels() == 4) {
-    cv::cvtColor(frame, gray, cv::COLOR_BGRA2GRAY);
-  } else {
-    gray = frame;
-  }
-  if (gray.depth() != CV_8U) gray.convertTo(gray, CV_8U);
+  cv::Mat gray = GrayFrame(frame);
   if (scale < 1) cv::resize(gray, gray, cv::Size(), scale, scale, cv::INTER_AREA);
   return gray;
 }
@@ -93,6 +85,29 @@ void TrackCorners(const cv::Mat& previous, const cv::Mat& current, int per_cell,
 }
 
 }  // namespace
+
+cv::Mat GrayFrame(const cv::Mat& frame) {
+  cv::Mat gray;
+  if (frame.channels() == 3) {
+    cv::cvtColor(frame, gray, cv::COLOR_BGR2GRAY);
+  } else if (frame.channels() == 4) {
+    cv::cvtColor(frame, gray, cv::COLOR_BGRA2GRAY);
+  } else {
+    gray = frame;
+  }
+  if (gray.depth() != CV_8U) gray.convertTo(gray, CV_8U);
+  return gray;
+}
+
+double LargestCornerShift(const cv::Matx33d& m, cv::Size size) {
+  double largest = 0;
+  for (const cv::Point2d c : {cv::Point2d(0, 0), cv::Point2d(size.width, 0), cv::Point2d(0, size.height),
+                              cv::Point2d(size.width, size.height)}) {
+    const cv::Vec3d p = m * cv::Vec3d(c.x, c.y, 1);
+    largest = std::max(largest, std::hypot(p[0] / p[2] - c.x, p[1] / p[2] - c.y));
+  }
+  return largest;
+}
 
 void CameraMotionMeter::Add(const cv::Mat& previous_frame, const cv::Mat& current_frame) {
   if (previous_frame.empty() || previous_frame.size() != current_frame.size()) return;
@@ -177,12 +192,7 @@ FrameMotion EstimateFrameMotion(const cv::Mat& previous, const cv::Mat& current,
   if (h.empty()) return out;
   out.inliers = static_cast<int>(std::count(inlier.begin(), inlier.end(), 1));
   const cv::Matx33d m(h);
-  double largest = 0;
-  for (const cv::Point2d c : {cv::Point2d(0, 0), cv::Point2d(previous.cols, 0), cv::Point2d(0, previous.rows),
-                              cv::Point2d(previous.cols, previous.rows)}) {
-    const cv::Vec3d p = m * cv::Vec3d(c.x, c.y, 1);
-    largest = std::max(largest, std::hypot(p[0] / p[2] - c.x, p[1] / p[2] - c.y));
-  }
+  const double largest = LargestCornerShift(m, previous.size());
   if (!std::isfinite(largest)) return out;  // a degenerate fit: no estimate
   out.shift = largest;
   out.current_to_previous = m;

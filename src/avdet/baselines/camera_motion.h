@@ -36,7 +36,7 @@ struct CameraMotionOptions {
   double corner_quality = 0.01;      // goodFeaturesToTrack's qualityLevel
   double min_corner_distance = 0.01; // share of the frame's diagonal between corners
   int pyramid_levels = 4;            // Lucas-Kanade's maxLevel (21 x 21 window: about 160 pixels a frame)
-  double ransac_threshold = 0.004;   // share of the diagonal (>= 1 pixel)
+  double ransac_threshold = 0.001;   // share of the diagonal (>= 1 pixel); chosen leaving one sequence out
   int min_tracks = 12;
   double min_inlier_fraction = 0.2;  // dense traffic may hold most tracks
   double min_shift = 0.002;          // share of the diagonal a frame corner moves
@@ -110,6 +110,13 @@ class CameraMotionMeter {
   CameraMotionMeterOptions options_;
   std::vector<Pair> pairs_;
 };
+
+// An 8-bit grey frame of a grey, BGR or BGRA one (the same Mat when it is one).
+cv::Mat GrayFrame(const cv::Mat& frame);
+
+// The largest move the homography `m` gives a corner of a frame of `size`
+// (pixels; infinite or NaN for a degenerate fit).
+double LargestCornerShift(const cv::Matx33d& m, cv::Size size);
 
 // `previous` and `current`: 8-bit grey frames of one size.
 FrameMotion EstimateFrameMotion(const cv::Mat& previous, const cv::Mat& current,
