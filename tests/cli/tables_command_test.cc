@@ -44,8 +44,14 @@ TEST(ReproduceCommand, WritesTheWholeMainJobIntoOneFolder) {
     return nlohmann::json::parse(in);
   };
   const auto t1 = read("table1/table.json");
-  ASSERT_EQ(t1["rows"].size(), 12u);  // 5 baselines, background subtraction with and without camera motion, 5 AV-Det rows
+  // The paper's 4 baselines as it ran them (frames as they are), the
+  // detector; framediff, flow, detector+flow and background subtraction
+  // with their defaults (camera motion auto) beside them; 5 AV-Det rows.
+  ASSERT_EQ(t1["rows"].size(), 14u);
   EXPECT_EQ(t1["rows"][0]["splits"]["full"]["AP@0.1"]["published"].get<double>(), 0.3921);
+  EXPECT_EQ(t1["rows"][1]["name"], "Frame Differencing + camera motion");
+  EXPECT_EQ(t1["rows"][1]["published_row"], "");
+  EXPECT_EQ(t1["rows"][6]["name"], "Pre-trained Detector + Flow + camera motion");
   const auto t2 = read("table2/table.json");
   // 4 spectrogram students, 2 controls, 3 GCC-PHAT students and 1 control, RGB, SRP-PHAT (audio only).
   ASSERT_EQ(t2["rows"].size(), 12u);
@@ -70,7 +76,7 @@ TEST(ReproduceCommand, WritesTheWholeMainJobIntoOneFolder) {
   std::string index = testing::ReadFileBytes((fs::path(out) / "index.md").string());
   EXPECT_THAT(index, HasSubstr("the error breakdown"));
   if (AVDET_WITH_MODELS) {
-    for (size_t r = 7; r < 12; ++r) EXPECT_TRUE(t1["rows"][r]["provided"].get<bool>()) << t1["rows"][r]["name"];
+    for (size_t r = 9; r < 14; ++r) EXPECT_TRUE(t1["rows"][r]["provided"].get<bool>()) << t1["rows"][r]["name"];
     for (size_t r = 0; r < 11; ++r) EXPECT_TRUE(t2["rows"][r]["provided"].get<bool>()) << t2["rows"][r]["name"];
     EXPECT_TRUE(fs::exists(fs::path(out) / "models" / "teacher-6ch.pt"));
     EXPECT_TRUE(fs::exists(fs::path(out) / "models" / "heatmaps" / "teacher-6ch-oracle"));
