@@ -375,7 +375,7 @@ std::vector<BaselineOptions> SequenceOptions(const FramePlan& plan, const Baseli
     if (measure_motion || (wants_sizes && !fixed)) {
       const std::vector<size_t> sampled = BlobSampleIndices(members[s].size());
       for (size_t j = 0; j < sampled.size(); ++j) {
-        // The motion from every other sampled pair (kMotionSamplePairs).
+        // The motion from every other sampled pair: 12 of the 24.
         const bool for_motion = measure_motion && j % 2 == 0;
         if (!for_motion && !wants_sizes) continue;
         const FramePair& pair = plan.pairs[members[s][sampled[j]]];
