@@ -148,15 +148,26 @@ void IgnoreOpenMpEnvironment() {
 }
 
 // glibc's malloc gives the top of its heap back to the system whenever
-// more than the trim threshold lies free there, and moves that threshold
-// with the size of the largest block freed. A run that differences frames
+// more than the trim threshold lies free there, serves every block above
+// the mmap threshold with pages of its own that it unmaps when freed, and
+// moves both thresholds with the size of the largest block freed. Freed
+// pages are faulted in again when next used. A run that differences frames
 // allocates and frees same-sized images each pair (OpenCV's buffers go
-// through malloc), and once some larger block has been freed (a measuring
-// pass before the run) every pair's images land on trimmed pages again:
+// through malloc), and once some larger block had been freed (a measuring
+// pass before the run) every pair's images landed on trimmed pages again:
 // framediff over 176 pairs of 640 x 480 measured 0.51 s without a pass
 // before it and 0.83 s with one; with 64 MiB kept at the top, 0.42 s and
-// 0.45 s. Untouched padding costs no memory.
-void KeepHeapTop() { mallopt(M_TOP_PAD, 64 << 20); }
+// 0.45 s. Setting any of these options stops glibc moving the others, so
+// all three are set: with the top pad alone, the mmap threshold stayed at
+// 128 KiB and each of libtorch's activations (a teacher's batch: 5.8 MB)
+// was mapped and unmapped per step, 7 times slower (8 epochs of the main
+// job's teacher, one thread: 139 s against 19 s; docs/models.md, "Speed").
+// Untouched padding costs no memory.
+void TuneHeap() {
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's largest (64-bit)
+  mallopt(M_TRIM_THRESHOLD, 128 << 20);
+  mallopt(M_TOP_PAD, 64 << 20);
+}
 
 }  // namespace
 
@@ -164,7 +175,7 @@ int main(int argc, char** argv) {
   // Temporaries are removed if the run is interrupted (before any thread starts).
   avdet::InstallInterruptCleanup();
   IgnoreOpenMpEnvironment();  // before any module (and libgomp) is loaded
-  KeepHeapTop();
+  TuneHeap();
   CLI::App app{"avdet: evaluate and benchmark moving-vehicle detectors"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "avdet 0.1.0");
