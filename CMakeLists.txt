@@ -65,7 +65,6 @@ find_package(simdjson REQUIRED)
 find_package(CLI11 REQUIRED)
 find_path(DLIB_INCLUDE_DIR dlib/optimization/max_cost_assignment.h REQUIRED)
 find_package(Threads REQUIRED)
-find_package(yaml-cpp REQUIRED)
 find_package(JPEG REQUIRED)
 find_package(PNG REQUIRED)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)  # the media module links the static libraries

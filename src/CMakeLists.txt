@@ -18,6 +18,7 @@ add_library(avdet
   avdet/io/categories.cc
   avdet/io/coco_reader.cc
   avdet/io/coco_writer.cc
+  avdet/io/data_yaml.cc
   avdet/io/flo_file.cc
   avdet/io/ground_truth_reader.cc
   avdet/io/image_keys.cc
@@ -35,6 +36,7 @@ add_library(avdet
   avdet/io/output_files.cc
   avdet/io/published_results_reader.cc
   avdet/io/splits_reader.cc
+  avdet/io/text_file.cc
   avdet/io/voc_reader.cc
   avdet/io/voc_writer.cc
   avdet/io/yolo_predictions.cc
@@ -61,7 +63,7 @@ target_include_directories(avdet PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE
                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(avdet SYSTEM PRIVATE ${DLIB_INCLUDE_DIR})
 target_link_libraries(avdet PUBLIC nlohmann_json::nlohmann_json simdjson::simdjson
-                      PRIVATE pugixml::pugixml yaml-cpp JPEG::JPEG PNG::PNG PkgConfig::EXIF Threads::Threads)
+                      PRIVATE pugixml::pugixml PkgConfig::LIBYAML JPEG::JPEG PNG::PNG PkgConfig::EXIF Threads::Threads)
 
 # Audio, images and video: OpenCV and libsndfile, kept out of avdet::avdet so
 # that scoring never loads them.
