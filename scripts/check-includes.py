@@ -19,7 +19,7 @@ RULES = {
     "core": ({"core"}, set(), {"fnmatch.h"}),
     "metrics": ({"core", "metrics"}, set(), {"dlib"}),
     "io": ({"core", "io"}, {"nlohmann"},
-           {"pugixml.hpp", "yaml-cpp", "jpeglib.h", "jerror.h", "png.h", "libexif", "sndfile.h"} | POSIX),
+           {"pugixml.hpp", "yaml.h", "jpeglib.h", "jerror.h", "png.h", "libexif", "sndfile.h"} | POSIX),
     "audio": ({"core", "io", "audio"}, {"opencv2"}, set()),
     "baselines": ({"core", "io", "baselines"}, {"opencv2"}, {"nlohmann"}),
     "synth": ({"core", "io", "synth"}, {"opencv2"}, {"nlohmann"}),

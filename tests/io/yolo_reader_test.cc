@@ -571,49 +571,67 @@ TEST(YoloNamesTest, DataYamlPlainNamesAsPyYamlReadsThem) {
               ElementsAre("car", "bus", "big truck\n"));
 }
 
-// What yaml-cpp would read otherwise than PyYAML (or PyYAML refuses) is
-// refused with its place.
+// What PyYAML refuses, or libyaml's scanner would read otherwise than
+// PyYAML's, is refused with its place; the rest is read as PyYAML reads it.
 TEST(YoloNamesTest, DataYamlRefusedWherePyYamlReadsItOtherwise) {
+  // Each case as PyYAML 6.0's safe_load reads it (Debian's python3-yaml):
+  // read alike, or refused where PyYAML refuses it, or where libyaml's
+  // scanner and PyYAML's part (tabs, tags, ? in flow, block headers).
   ScratchDir dir;
   const auto refused = [&](const std::string& name, const std::string& text, const std::string& where,
                            const std::vector<std::string>& expected) {
     const std::string path = dir.Write(name, text);
     ExpectYoloError([&] { ReadYoloNames(path); }, path, where, expected);
   };
+  const auto read = [&](const std::string& name, const std::string& text) { return ReadYoloNames(dir.Write(name, text)); };
   refused("tab.yaml", "names:\n-\tcar\n", "line 2, column 2", {"a tab character"});
-  refused("nel.yaml", "names: [ca\xC2\x85r]\n", "line 1, column 11", {"U+0085"});
+  refused("tab_before_comment.yaml", "names: [car]\t# x\n", "line 1, column 13", {"a tab character"});
+  EXPECT_THAT(read("tab_quoted.yaml", "names: [\"a\tb\", 'c\td']\n"), ElementsAre("a\tb", "c\td"));
+  EXPECT_THAT(read("nel.yaml", "names: [ca\xC2\x85r]\n"), ElementsAre("ca r"));  // a YAML 1.1 line break
   refused("control.yaml", "names: [ca\x01r]\n", "line 1, column 11", {"control character"});
   refused("not_utf8.yaml", "names: [ca\xFFr]\n", "line 1, column 11", {"not UTF-8"});
-  refused("directive.yaml", "%YAML 1.1\n---\nnames: [car]\n", "line 1, column 1", {"directive"});
-  refused("two_documents.yaml", "names: [car]\n---\nnames: [bus]\n", "line 2", {"a second YAML document"});
-  refused("leading_comma.yaml", ",'names':\n- car\n", "line 1", {"a second YAML document"});
+  EXPECT_THAT(read("directive.yaml", "%YAML 1.1\n---\nnames: [car]\n"), ElementsAre("car"));
+  refused("two_documents.yaml", "names: [car]\n---\nnames: [bus]\n", "line 2, column 1", {"a second YAML document"});
+  refused("leading_comma.yaml", ",'names':\n- car\n", "line 1, column 1", {"malformed YAML"});
   refused("tag.yaml", "names: [!!float 1, bus]\n", "line 1, column 9", {"the tag"});
   refused("local_tag.yaml", "names: [car]\nx: !foo 1\n", "line 2, column 4", {"the tag \"!foo\""});
-  refused("non_specific.yaml", "names: [! yes, bus]\n", "line 1, column 9", {"non-specific tag"});
-  refused("non_specific_anchored.yaml", "names: [&a ! 'yes', bus]\n", "line 1, column 9", {"non-specific tag"});
-  refused("anchor.yaml", "names: [&a.b car, bus]\n", "line 1, column 9", {"the anchor \"a.b\""});
+  // `!` resolves its scalar as if plain, quoted or not, empty too.
+  EXPECT_THAT(read("non_specific.yaml", "names: [! yes, bus]\n"), ElementsAre("True", "bus"));
+  EXPECT_THAT(read("non_specific_anchored.yaml", "names: [&a ! 'yes', bus]\n"), ElementsAre("True", "bus"));
+  refused("non_specific_empty.yaml", "names:\n- car\n- !\n", "line 3", {"names[1] is empty", "None"});
+  refused("anchor.yaml", "names: [&a.b car, bus]\n", "line 1, column 11", {"malformed YAML", "anchor"});
   refused("anchor_twice.yaml", "names: [&a car, &a bus]\n", "line 1, column 17", {"\"a\" is given twice"});
+  refused("alias_unknown.yaml", "names: [car, *b]\n", "line 1, column 14", {"has no anchor"});
+  EXPECT_THAT(read("alias.yaml", "x: &c truck\nnames: [car, *c]\n"), ElementsAre("car", "truck"));
   refused("null_name.yaml", "names: [car, ~]\n", "line 1", {"names[1] is empty", "None"});
   refused("timestamp.yaml", "names: [car, 2001-12-14t21:59:43.10-05:00]\n", "line 1", {"names[1]", "date and time"});
   refused("bad_date.yaml", "names: [car]\nday: 2020-02-30\n", "line 2, column 6", {"as a date"});
   refused("value.yaml", "names: [car, =]\n", "line 1, column 14", {"plain ="});
   refused("merge.yaml", "base: &b {names: [car]}\n<<: *b\n", "line 2, column 1", {"plain <<"});
   refused("list_key.yaml", "names: [car]\n? [a]\n: b\n", "line 2, column 3", {"a list or a map as a key"});
-  refused("empty_key.yaml", "names: [car]\n: b\n", "line 2, column 1", {"an empty key"});
-  refused("no_colon.yaml", "names: [car]\nnc 1\n", "line 2, column 1", {"\"nc 1\" is a key without ':'"});
-  refused("indent.yaml", "names:\n[car]\n", "line 2, column 1", {"not indented past its key"});
-  refused("explicit_key.yaml", "?\nnames\n: [car]\n", "line 2, column 1", {"explicit key"});
-  refused("unclosed.yaml", "names: [car]\nx: \"bus\n", "line 2, column 4", {"never closed"});
-  refused("keep.yaml", "names:\n- |+\n  car\n\n", "line 2, column 3", {"names[0]", "keep (+)"});
-  refused("indicator.yaml", "names:\n - >1\n    car\n", "line 2, column 4", {"names[0]", "indentation"});
-  refused("escape.yaml", "names: [\"car\\N\"]\n", "line 1, column 9", {"names[0]", "\\N"});
-  refused("flow_colon.yaml", "names: [car, :30]\n", "line 1, column 14", {"a plain :... inside [] or {}"});
-  EXPECT_THAT(ReadYoloNames(dir.Write("block_colon.yaml", "names:\n- :30\n- ?x\n")), ElementsAre(":30", "?x"));
-  refused("tag_quote.yaml", "names:\n- !\"x a\n- bus\"\n", "line 2, column 3", {"a tag with a character"});
+  refused("empty_key.yaml", "names: [car]\n: b\n", "line 2, column 1", {"malformed YAML"});
+  EXPECT_THAT(read("null_key.yaml", "names: [car]\n~: b\n"), ElementsAre("car"));
+  refused("no_colon.yaml", "names: [car]\nnc 1\n", "line 3, column 1", {"malformed YAML", "':'"});
+  refused("indent.yaml", "names:\n[car]\n", "line 3, column 1", {"malformed YAML"});
+  refused("explicit_key.yaml", "?\nnames\n: [car]\n", "line 3, column 1", {"malformed YAML"});
+  refused("unclosed.yaml", "names: [car]\nx: \"bus\n", "line 3, column 1", {"malformed YAML", "quoted scalar"});
+  EXPECT_THAT(read("keep.yaml", "names:\n- |+\n  car\n\n"), ElementsAre("car\n\n"));
+  EXPECT_THAT(read("indicator.yaml", "names:\n - >1\n    car\n"), ElementsAre("  car\n"));
+  EXPECT_THAT(read("escape.yaml", "names: [\"car\\N\", \"a\\_b\"]\n"), ElementsAre("car\xC2\x85", "a\xC2\xA0" "b"));
+  refused("flow_colon.yaml", "names: [car, :30]\n", "line 1, column 14", {"malformed YAML"});
+  EXPECT_THAT(read("block_colon.yaml", "names:\n- :30\n- ?x\n"), ElementsAre(":30", "?x"));
+  refused("flow_question.yaml", "names: [car? x, bus]\n", "line 1, column 9", {"a ? inside a plain name"});
+  refused("tag_quote.yaml", "names:\n- !\"x a\n- bus\"\n", "line 2, column 4", {"malformed YAML"});
   refused("tag_comma.yaml", "names: [!,x, bus]\n", "line 1, column 9", {"a tag with a character"});
+  EXPECT_THAT(read("verbatim_tag.yaml", "names: [!<tag:yaml.org,2002:str> 1, bus]\n"), ElementsAre("1", "bus"));
   refused("block_header.yaml", "names:\n- |#c\n- bus\n", "line 2, column 3", {"block scalar header"});
-  refused("empty_entry.yaml", "names: [car, , bus]\n", "line 1, column 14", {"an empty entry"});
-  refused("float_key.yaml", "names:\n  0.0: car\n", "line 2", {"class indices", "\"0.0\""});
+  refused("empty_entry.yaml", "names: [car, , bus]\n", "line 1, column 14", {"malformed YAML"});
+  refused("bom_line.yaml", "names: [car]\n\xEF\xBB\xBFnc: 1\n", "line 2, column 1", {"byte-order mark"});
+  // Map keys as Python's int() takes them: 0.0 is 0, '1' is 1, yes is 1
+  // (an index twice is refused, as a repeated key).
+  EXPECT_THAT(read("float_key.yaml", "names:\n  0.0: car\n  '1': bus\n"), ElementsAre("car", "bus"));
+  refused("bool_key.yaml", "names:\n  0: car\n  '1': bus\n  yes: truck\n", "line 4", {"index 1 appears twice"});
+  refused("twice_top.yaml", "names: [car]\nnames: [bus]\n", "line 2", {"the key \"names\" appears twice"});
 }
 
 TEST(YoloNamesTest, ClassesTxt) {

@@ -21,10 +21,12 @@
 namespace avdet {
 namespace {
 
-std::string Quoted(std::string_view text, size_t limit = 60) {
+std::string YamlQuoted(std::string_view text, size_t limit = 60) {
   std::string out = "\"" + PrintableText(text.substr(0, limit));
   return out + (text.size() > limit ? "...\"" : "\"");
 }
+
+std::string LineOf(size_t line) { return "line " + std::to_string(line + 1); }
 
 std::string Where(size_t line, size_t column) {
   return "line " + std::to_string(line + 1) + ", column " + std::to_string(column + 1);
@@ -308,6 +310,10 @@ void CheckText(const std::string& path, std::string_view text, std::vector<Posit
   }
 }
 
+constexpr const char* kTabRefused =
+    "a tab character outside quotes; PyYAML (Ultralytics) refuses tabs in indentation and between tokens, so a "
+    "data.yaml is read without them (indent with spaces; write \\t inside double quotes)";
+
 // A node as PyYAML's composer builds it.
 struct Node {
   enum Kind { kScalar, kSequence, kMapping } kind = kScalar;
@@ -332,7 +338,10 @@ constexpr size_t kMaxNodes = 1'000'000;
 
 class Parser {
  public:
-  explicit Parser(const std::string& path) : path_(path) { yaml_parser_initialize(&parser_); }
+  // `tabs`: where the text's tabs are (a parse error at one says so).
+  Parser(const std::string& path, const std::vector<Position>& tabs) : path_(path), tabs_(tabs) {
+    yaml_parser_initialize(&parser_);
+  }
   ~Parser() { yaml_parser_delete(&parser_); }
   Parser(const Parser&) = delete;
   Parser& operator=(const Parser&) = delete;
@@ -347,8 +356,14 @@ class Parser {
       yaml_event_t event;
       if (!yaml_parser_parse(&parser_, &event)) {
         const yaml_mark_t& m = parser_.problem_mark;
+        if (std::find(tabs_.begin(), tabs_.end(), Position{m.line, m.column}) != tabs_.end()) {
+          throw InputError(path_, Where(m.line, m.column), kTabRefused);
+        }
         std::string what = "malformed YAML: ";
-        if (parser_.context) what += std::string(parser_.context) + ", ";
+        if (parser_.context) {
+          const yaml_mark_t& c = parser_.context_mark;
+          what += std::string(parser_.context) + " from " + Where(c.line, c.column) + ", ";
+        }
         what += parser_.problem ? parser_.problem : "a parse error";
         throw InputError(path_, Where(m.line, m.column), what);
       }
@@ -372,7 +387,7 @@ class Parser {
           const std::string name = reinterpret_cast<const char*>(event.data.alias.anchor);
           const auto it = anchors_.find(name);
           if (it == anchors_.end()) {
-            throw InputError(path_, Where(start.line, start.column), "the alias *" + Quoted(name) + " has no anchor");
+            throw InputError(path_, Where(start.line, start.column), "the alias *" + YamlQuoted(name) + " has no anchor");
           }
           Attach(open, it->second, start);
           break;
@@ -449,7 +464,7 @@ class Parser {
       const std::string name = reinterpret_cast<const char*>(anchor);
       if (!anchors_.emplace(name, id).second) {
         throw InputError(path_, Where(at.line, at.column),
-                         "the anchor &" + Quoted(name) + " is given twice; PyYAML refuses a repeated anchor");
+                         "the anchor &" + YamlQuoted(name) + " is given twice; PyYAML refuses a repeated anchor");
       }
     }
     return id;
@@ -464,6 +479,7 @@ class Parser {
   }
 
   const std::string& path_;
+  const std::vector<Position>& tabs_;
   yaml_parser_t parser_;
   std::vector<Node> nodes_;
   std::map<std::string, size_t> anchors_;
@@ -496,7 +512,7 @@ void CheckNodes(const std::string& path, const std::vector<Node>& nodes) {
         node.kind == Node::kScalar ? kStrTag : node.kind == Node::kSequence ? kSeqTag : kMapTag;
     if (!node.tag.empty() && node.tag != expected) {
       throw InputError(path, Where(node.start.line, node.start.column),
-                       "the tag " + Quoted(node.tag) + "; a data.yaml is read with no tag but !!str, !!seq and !!map");
+                       "the tag " + YamlQuoted(node.tag) + "; a data.yaml is read with no tag but !!str, !!seq and !!map");
     }
     if (node.kind == Node::kScalar && node.tag.empty() && node.resolve) {
       const Yaml11Value v = ResolveYaml11Plain(node.value);
@@ -670,7 +686,7 @@ std::vector<std::string> ReadDataYamlNames(const std::string& path) {
     throw InputError(path, Where(boms[0].line, boms[0].column),
                      "a byte-order mark (U+FEFF) starting a line, which libyaml skips and PyYAML reads; remove it");
   }
-  Parser parser(path);
+  Parser parser(path, tabs);
   parser.Compose(view);
   const std::vector<Node>& nodes = parser.nodes();
   // A tab is read alike only inside a quoted scalar.
@@ -679,19 +695,30 @@ std::vector<std::string> ReadDataYamlNames(const std::string& path) {
       return n.kind == Node::kScalar && n.quoted && n.start < tab && tab < n.end;
     });
     if (!quoted) {
-      throw InputError(path, Where(tab.line, tab.column),
-                       "a tab character outside quotes; PyYAML (Ultralytics) refuses tabs in indentation and between "
-                       "tokens, so a data.yaml is read without them (indent with spaces; write \\t inside double quotes)");
+      throw InputError(path, Where(tab.line, tab.column), kTabRefused);
     }
   }
   CheckScannerDifferences(path, view, line_starts, nodes);
   CheckNodes(path, nodes);
   if (!parser.root() || nodes[*parser.root()].kind != Node::kMapping) {
     const Position at = parser.root() ? nodes[*parser.root()].start : Position{};
-    throw InputError(path, parser.root() ? Where(at.line, at.column) : "", "expected a YAML mapping holding names:");
+    throw InputError(path, parser.root() ? LineOf(at.line) : "", "expected a YAML mapping holding names:");
   }
   const Node& root = nodes[*parser.root()];
   std::optional<size_t> names_id, nc_id;
+  // A key twice: PyYAML (Ultralytics) takes the last; refused, so that a
+  // data.yaml says what it means once.
+  for (size_t k = 0; k < root.children.size(); k += 2) {
+    const Value key = ValueOf(nodes[root.children[k]]);
+    for (size_t j = 0; j < k; j += 2) {
+      if (SameKey(ValueOf(nodes[root.children[j]]), key)) {
+        throw InputError(path, LineOf(nodes[root.children[k]].start.line),
+                         "the key " + YamlQuoted(nodes[root.children[k]].value) + " appears twice (first on line " +
+                             std::to_string(nodes[root.children[j]].start.line + 1) +
+                             "); PyYAML would take the last, so give it once");
+      }
+    }
+  }
   for (const auto& [key, value] : DictEntries(nodes, root)) {
     const Value k = ValueOf(nodes[key]);
     if (k.kind != Yaml11Kind::kStr) continue;
@@ -704,7 +731,7 @@ std::vector<std::string> ReadDataYamlNames(const std::string& path) {
   // A name: str() of a scalar's value.
   const auto name_of = [&](size_t id, const std::string& what) {
     const Node& node = nodes[id];
-    const std::string where = Where(node.start.line, node.start.column);
+    const std::string where = LineOf(node.start.line);
     if (node.kind != Node::kScalar) throw InputError(path, where, what + " must be a name (a YAML scalar)");
     Value v = ValueOf(node);
     if (v.kind == Yaml11Kind::kNull) {
@@ -712,7 +739,7 @@ std::vector<std::string> ReadDataYamlNames(const std::string& path) {
     }
     if (v.kind == Yaml11Kind::kTimestamp) {
       throw InputError(path, where,
-                       what + ": PyYAML reads " + Quoted(node.value) +
+                       what + ": PyYAML reads " + YamlQuoted(node.value) +
                            " as a date and time, which it writes otherwise; quote the name");
     }
     if (v.text.find('\0') != std::string::npos) throw InputError(path, where, what + ": a name cannot hold a NUL character");
@@ -729,17 +756,26 @@ std::vector<std::string> ReadDataYamlNames(const std::string& path) {
       out.push_back(name_of(names.children[k], "names[" + std::to_string(k) + "]"));
     }
   } else if (names.kind == Node::kMapping) {
-    const std::vector<std::pair<size_t, size_t>> entries = DictEntries(nodes, names);
-    count = entries.size();
-    std::map<long long, std::string> by_index;  // {int(k): str(v)}: a later equal index replaces
+    count = DictEntries(nodes, names).size();
+    std::vector<std::pair<size_t, size_t>> entries;  // every entry, a repeated key too (refused below)
+    for (size_t k = 0; k + 1 < names.children.size(); k += 2) entries.emplace_back(names.children[k], names.children[k + 1]);
+    std::map<long long, std::string> by_index;  // {int(k): str(v)}
+    std::map<long long, size_t> line_of;        // each index's first line, for a repeated one
     for (const auto& [key, value] : entries) {
       const Node& k = nodes[key];
       const std::optional<long long> index = PythonInt(ValueOf(k));
       if (!index || *index < 0 || *index >= kMaxYoloClasses) {
-        throw InputError(path, Where(k.start.line, k.start.column),
+        throw InputError(path, LineOf(k.start.line),
                          "names: a map's keys must be class indices 0.." + std::to_string(kMaxYoloClasses - 1) +
-                             ", found " + Quoted(k.value));
+                             ", found " + YamlQuoted(k.value));
       }
+      if (const auto it = line_of.find(*index); it != line_of.end()) {
+        // PyYAML would keep the last; refused, as a repeated key.
+        throw InputError(path, LineOf(k.start.line),
+                         "names: index " + std::to_string(*index) + " appears twice (first on line " +
+                             std::to_string(it->second + 1) + ")");
+      }
+      line_of[*index] = k.start.line;
       by_index[*index] = name_of(value, "names[" + std::to_string(*index) + "]");
     }
     const long long n = static_cast<long long>(by_index.size());
@@ -773,7 +809,7 @@ std::vector<std::string> ReadDataYamlNames(const std::string& path) {
     }
     if (!equal) {
       throw InputError(path, "line " + std::to_string(nc.start.line + 1),
-                       "nc: " + Quoted(nc.kind == Node::kScalar ? nc.value : "(a list or a map)") +
+                       "nc: " + YamlQuoted(nc.kind == Node::kScalar ? nc.value : "(a list or a map)") +
                            " does not match the " + std::to_string(count) + " names");
     }
   }

@@ -35,13 +35,13 @@
 // of each), a note says so; avdet keeps every row.
 //
 // Names (ReadYoloNames): by extension, .yaml or .yml (any case) is an
-// Ultralytics data.yaml read with yaml-cpp as PyYAML's safe_load (YAML 1.1,
-// which Ultralytics uses) reads it, or refused where the two would part
-// (docs/formats.md lists what): `names:` is a list (entry k = class k) or a
-// map {index: name} holding exactly the indices 0..n-1 (a gap, a duplicate
-// or a non-integer index is an error naming what is missing); a plain name
-// is Python's str() of its YAML 1.1 value (1.50 is "1.5", yes "True"); an
-// `nc:` must be a plain integer equal to the number of names. Any other file is a
+// Ultralytics data.yaml, read as PyYAML's safe_load reads it (libyaml's
+// parser and PyYAML's rules: io/data_yaml.h, which lists what it refuses):
+// `names:` is a list (entry k = class k) or a map {index: name} holding
+// exactly the indices 0..n-1 (a gap, a duplicate or a non-integer index is
+// an error naming what is missing); a plain name is Python's str() of its
+// YAML 1.1 value (1.50 is "1.5", yes "True"); an `nc:` must equal the
+// number of names. Any other file is a
 // classes.txt: line k = class k, a UTF-8 BOM, a CR before each LF and
 // whitespace around names dropped, trailing empty lines ignored; an empty
 // line before the last name is an error. No names at all is an error.
