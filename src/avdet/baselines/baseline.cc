@@ -12,6 +12,7 @@
 #include <mutex>
 #include <thread>
 
+#include "avdet/core/parallel.h"
 #include "avdet/core/enum_names.h"
 #include "avdet/core/error.h"
 #include "avdet/io/image_keys.h"
@@ -613,10 +614,8 @@ BaselineRun RunBaseline(const FramePlan& plan, const BaselineOptions& options,
       if (!failure) failure = std::current_exception();
     }
   };
-  std::vector<std::thread> pool;
-  for (size_t t = 1; t < threads; ++t) pool.emplace_back(work, n * t / threads, n * (t + 1) / threads);
-  work(0, n / threads);
-  for (std::thread& t : pool) t.join();
+  // Each thread a contiguous run of pairs (its previous frame carried along).
+  ParallelFor(threads, static_cast<int>(threads), [&](size_t t) { work(n * t / threads, n * (t + 1) / threads); });
   if (failure) std::rethrow_exception(failure);
   // A compensated sequence was not measured (SequenceOptions): no hint for it.
   if (options.kind == BaselineKind::kFlow && warn) {

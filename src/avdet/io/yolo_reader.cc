@@ -5,7 +5,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -13,20 +12,19 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <optional>
 #include <regex>
 #include <sstream>
 #include <string_view>
-#include <system_error>
 #include <thread>
 #include <unordered_map>
 #include <unordered_set>
 #include <utility>
 
 #include "avdet/core/error.h"
+#include "avdet/core/parallel.h"
 #include "avdet/io/data_yaml.h"
 #include "avdet/io/image_size.h"
 #include "avdet/io/input_file.h"
@@ -60,50 +58,21 @@ std::string Quoted(std::string_view text, size_t limit = 60) {
 
 std::string LineWhere(int line) { return "line " + std::to_string(line); }
 
-// Runs work(i, state) for i in [0, n) on a few threads, each with its own
-// `State` (reusable buffers). When some work throws, the exception of the
-// smallest failing i is rethrown, as a loop in order would throw it: blocks
-// are handed out in order and none past a known failure is started.
+// Runs work(i, state) for i in [0, n) on core/parallel's threads (up to 8),
+// in blocks of 32 files, each block with its own `State` (reusable
+// buffers). When some work throws, the exception of the smallest failing i
+// is rethrown, as a loop in order would throw it: a block stops at its
+// first failure, and ParallelFor rethrows the lowest block's.
 template <typename State, typename Work>
-void ParallelFor(size_t n, Work&& work) {
+void ForEachFile(size_t n, Work&& work) {
   constexpr size_t kBlock = 32;
-  const size_t threads = std::min<size_t>({std::max(1u, std::thread::hardware_concurrency()), 8,
-                                           (n + 4 * kBlock - 1) / (4 * kBlock)});
-  std::atomic<size_t> next{0};
-  std::atomic<size_t> first_failure{SIZE_MAX};
-  std::vector<std::exception_ptr> errors(std::max<size_t>(threads, 1));
-  std::vector<size_t> error_at(errors.size(), SIZE_MAX);
-  const auto run = [&](size_t t) {
+  const size_t blocks = (n + kBlock - 1) / kBlock;
+  const int threads = static_cast<int>(std::min<size_t>(
+      {std::max(1u, std::thread::hardware_concurrency()), 8, (n + 4 * kBlock - 1) / (4 * kBlock)}));
+  ParallelFor(blocks, std::max(threads, 1), [&](size_t block) {
     State state;
-    for (;;) {
-      const size_t begin = next.fetch_add(kBlock);
-      if (begin >= n || begin > first_failure.load()) return;
-      for (size_t i = begin; i < std::min(n, begin + kBlock); ++i) {
-        try {
-          work(i, state);
-        } catch (...) {
-          errors[t] = std::current_exception();
-          error_at[t] = i;
-          size_t seen = first_failure.load();
-          while (i < seen && !first_failure.compare_exchange_weak(seen, i)) {
-          }
-          return;
-        }
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (size_t t = 1; t < threads; ++t) {
-    try {
-      pool.emplace_back(run, t);
-    } catch (const std::system_error&) {
-      break;  // no more threads: the ones there share the work
-    }
-  }
-  run(0);
-  for (std::thread& thread : pool) thread.join();
-  const size_t worst = static_cast<size_t>(std::min_element(error_at.begin(), error_at.end()) - error_at.begin());
-  if (errors[worst]) std::rethrow_exception(errors[worst]);
+    for (size_t i = block * kBlock; i < std::min(n, (block + 1) * kBlock); ++i) work(i, state);
+  });
 }
 
 // Calls visit(line_number, line) for every line of `text`, a CR before the
@@ -447,7 +416,7 @@ GroundTruthSet ReadYoloLabels(const std::string& labels_dir, const YoloReadOptio
     std::string text;
   };
   std::vector<FileResult> results(files.size());
-  ParallelFor<Buffers>(files.size(), [&](size_t i, Buffers& buffers) {
+  ForEachFile<Buffers>(files.size(), [&](size_t i, Buffers& buffers) {
     const auto& [stem, label_path] = files[i];
     const auto found = index.by_stem.find(stem);
     if (found == index.by_stem.end()) {
@@ -529,7 +498,7 @@ std::vector<YoloPrediction> ReadYoloPredictionDirectory(const std::string& dir, 
     std::string text;
   };
   std::vector<std::vector<Row>> rows(files.size());
-  ParallelFor<Buffers>(files.size(), [&](size_t i, Buffers& buffers) {
+  ForEachFile<Buffers>(files.size(), [&](size_t i, Buffers& buffers) {
     ReadBoundedTextFile(files[i].second, "a YOLO prediction file", kMaxYoloTextFileBytes, &buffers.text);
     ParseRows(files[i].second, buffers.text, format, &rows[i]);
   });

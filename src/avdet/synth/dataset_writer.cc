@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "avdet/core/parallel.h"
 #include "avdet/core/output_error.h"
 #include "avdet/core/random.h"
 #include "avdet/io/atomic_file.h"
@@ -216,27 +217,12 @@ std::vector<SceneSummary> WriteDatasetInto(const DatasetOptions& options,
     std::lock_guard<std::mutex> lock(progress_mutex);
     progress(line);
   };
-  std::atomic<size_t> next{0};
-  std::exception_ptr failure;
-  std::mutex failure_mutex;
-  auto work = [&] {
-    for (size_t k; (k = next++) < scenes.size();) {
-      try {
-        outputs[k] = WriteScene(options, scenes[k], report);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(failure_mutex);
-        if (!failure) failure = std::current_exception();
-      }
-    }
-  };
   const size_t threads = std::min<size_t>(
       scenes.size(), options.threads > 0 ? static_cast<size_t>(options.threads)
                                          : std::max(1u, std::thread::hardware_concurrency()));
-  std::vector<std::thread> pool;
-  for (size_t i = 1; i < threads; ++i) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
-  if (failure) std::rethrow_exception(failure);
+  // Every scene is written; the first scene's failure is rethrown.
+  ParallelFor(scenes.size(), static_cast<int>(std::max<size_t>(threads, 1)),
+              [&](size_t k) { outputs[k] = WriteScene(options, scenes[k], report); });
 
   // The ideal detector's COCO results, scene by scene.
   std::vector<CocoResult> all_detections;
