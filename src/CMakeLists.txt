@@ -40,7 +40,10 @@ add_library(avdet
   avdet/io/voc_reader.cc
   avdet/io/voc_writer.cc
   avdet/io/yolo_predictions.cc
+  avdet/io/yolo_names.cc
+  avdet/io/yolo_prediction_files.cc
   avdet/io/yolo_reader.cc
+  avdet/io/yolo_text.cc
   avdet/metrics/assignment.cc
   avdet/metrics/average_precision.cc
   avdet/metrics/bootstrap.cc
