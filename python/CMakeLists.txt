@@ -12,7 +12,8 @@ pybind11_add_module(_avdet NO_EXTRAS src/avdet_module.cc)
 target_link_libraries(_avdet PRIVATE avdet::avdet avdet::media)
 set_target_properties(_avdet PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${AVDET_PYTHON_PACKAGE_DIR})
 
-set(AVDET_PYTHON_FILES avdet/__init__.py avdet/__init__.pyi avdet/py.typed)
+set(AVDET_PYTHON_FILES avdet/__init__.py avdet/__init__.pyi avdet/py.typed avdet/_evaluator.py avdet/_heatmap.py
+                       avdet/_heuristic.py avdet/_inputs.py avdet/_results.py)
 set(copied)
 foreach(file ${AVDET_PYTHON_FILES})
   add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/python/${file}
