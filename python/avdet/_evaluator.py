@@ -237,7 +237,7 @@ def read_predictions(path, gt, *, pred_categories=None, drop_unknown=False):
     the boxes as flat columns, image by image.
     """
     path = _check_readable(path, "predictions")
-    if not isinstance(gt, GroundTruthSet):
+    if not isinstance(gt, _avdet.GroundTruthSet):
         raise ValueError("gt: expected the GroundTruthSet of read_ground_truth")
     return _avdet.read_predictions(path, gt, "" if pred_categories is None else str(pred_categories), drop_unknown)
 

@@ -148,7 +148,7 @@ def _per_image_pred(value, what):
 
 
 def _ground_truth(gt, images, class_names):
-    if isinstance(gt, GroundTruthSet):
+    if isinstance(gt, _avdet.GroundTruthSet):
         return gt
     if isinstance(gt, _Mapping) and not _is_columns(gt, _GT_COLUMNS):
         keys = [str(k) for k in gt.keys()]
@@ -215,7 +215,7 @@ def _gt_set(keys, image, boxes, labels, crowd, ignore, area, class_names):
 
 
 def _predictions(predictions, gt, class_names, drop_unknown):
-    if isinstance(predictions, PredictionSet):
+    if isinstance(predictions, _avdet.PredictionSet):
         return predictions
     if isinstance(predictions, _Mapping) and not _is_columns(predictions, _PRED_COLUMNS):
         index = {k: i for i, k in enumerate(gt.keys)}
@@ -267,7 +267,7 @@ def _sets(gt, predictions, images, class_names, drop_unknown):
     built = _ground_truth(gt, images, class_names)
     if isinstance(built, tuple):  # flat: the images come from indices
         image, boxes, labels, crowd, ignore, area = built
-        if isinstance(predictions, PredictionSet):
+        if isinstance(predictions, _avdet.PredictionSet):
             raise ValueError("predictions: a PredictionSet belongs to the ground truth it was read against")
         pred_image = _flat_pred_images(predictions)
         largest = max(
