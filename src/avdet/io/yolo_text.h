@@ -11,8 +11,8 @@
 #include <utility>
 #include <vector>
 
+#include "avdet/core/error.h"
 #include "avdet/core/parallel.h"
-#include "avdet/io/json_text.h"
 
 namespace avdet::yolo_text {
 
