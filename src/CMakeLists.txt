@@ -120,8 +120,11 @@ add_executable(avdet_cli
   avdet/cli/score_command.cc
 )
 # Large blocks on transparent huge pages; left out under the sanitizers,
-# whose own operator new must see every allocation.
-if(NOT AVDET_SANITIZE AND NOT AVDET_FUZZ)
+# whose own operator new must see every allocation, and with
+# -DAVDET_HUGE_PAGE_NEW=OFF (to measure another allocator against it:
+# results/bench/README.md).
+option(AVDET_HUGE_PAGE_NEW "the program's operator new on huge pages (cli/huge_page_new.cc)" ON)
+if(AVDET_HUGE_PAGE_NEW AND NOT AVDET_SANITIZE AND NOT AVDET_FUZZ)
   target_sources(avdet_cli PRIVATE avdet/cli/huge_page_new.cc)
 endif()
 set_target_properties(avdet_cli PROPERTIES OUTPUT_NAME avdet RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
