@@ -13,7 +13,7 @@ DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recomme
   libplplot-dev plplot-driver-cairo \
   libopencv-video-dev libopencv-videoio-dev libopencv-dnn-dev libopencv-calib3d-dev libopencv-contrib-dev \
   libgtest-dev libgmock-dev libbenchmark-dev \
-  libyaml-dev libjpeg62-turbo-dev libpng-dev libexif-dev \
+  libyaml-dev libjemalloc-dev libjpeg62-turbo-dev libpng-dev libexif-dev \
   python3-dev pybind11-dev python3-numpy python3-yaml python3-pytest python3-pip python3-setuptools python3-wheel python3-venv \
   clang libclang-rt-14-dev \
   libtorch-dev libopenblas0-pthread \

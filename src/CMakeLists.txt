@@ -119,13 +119,16 @@ add_executable(avdet_cli
   avdet/cli/main.cc
   avdet/cli/score_command.cc
 )
-# Large blocks on transparent huge pages; left out under the sanitizers,
-# whose own operator new must see every allocation, and with
-# -DAVDET_HUGE_PAGE_NEW=OFF (to measure another allocator against it:
-# results/bench/README.md).
-option(AVDET_HUGE_PAGE_NEW "the program's operator new on huge pages (cli/huge_page_new.cc)" ON)
-if(AVDET_HUGE_PAGE_NEW AND NOT AVDET_SANITIZE AND NOT AVDET_FUZZ)
-  target_sources(avdet_cli PRIVATE avdet/cli/huge_page_new.cc)
+# The program's allocator: jemalloc (Debian's libjemalloc-dev) with its
+# arenas on transparent huge pages (cli/allocator.cc), measured against
+# glibc's malloc, mimalloc and a hand-written huge-page operator new in
+# results/bench/README.md. Left out under the sanitizers, whose own
+# allocator must see every allocation, and with -DAVDET_JEMALLOC=OFF.
+option(AVDET_JEMALLOC "link the program with jemalloc" ON)
+if(AVDET_JEMALLOC AND NOT AVDET_SANITIZE AND NOT AVDET_FUZZ)
+  pkg_check_modules(JEMALLOC REQUIRED IMPORTED_TARGET jemalloc)
+  target_sources(avdet_cli PRIVATE avdet/cli/allocator.cc)
+  target_link_libraries(avdet_cli PRIVATE PkgConfig::JEMALLOC)
 endif()
 set_target_properties(avdet_cli PROPERTIES OUTPUT_NAME avdet RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 # Where an installed program finds its media module, relative to itself.
@@ -133,7 +136,7 @@ target_compile_definitions(avdet_cli PRIVATE AVDET_INSTALLED_MODULE_DIR="../${CM
 target_link_libraries(avdet_cli PRIVATE avdet::avdet CLI11::CLI11 Threads::Threads ${CMAKE_DL_LIBS})
 # CLI11 is header-only: its headers are compiled once per target, and the
 # command-line code (parsing, no hot loop) at -O1, which halves its compile
-# time; huge_page_new.cc and the library keep the build type's optimization.
+# time; allocator.cc and the library keep the build type's optimization.
 target_precompile_headers(avdet_cli PRIVATE <CLI/CLI.hpp>)
 set_source_files_properties(avdet/cli/main.cc avdet/cli/score_command.cc avdet/cli/audio_commands.cc
                             avdet/cli/baseline_command.cc avdet/cli/tables_command.cc avdet/cli/synth_command.cc

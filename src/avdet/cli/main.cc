@@ -147,7 +147,9 @@ void IgnoreOpenMpEnvironment() {
   unsetenv("OMP_THREAD_LIMIT");
 }
 
-// glibc's malloc gives the top of its heap back to the system whenever
+// Where the program runs on glibc's malloc (under the sanitizers, and with
+// -DAVDET_JEMALLOC=OFF; otherwise jemalloc serves every allocation and
+// these settings change nothing): glibc's malloc gives the top of its heap back to the system whenever
 // more than the trim threshold lies free there, serves every block above
 // the mmap threshold with pages of its own that it unmaps when freed, and
 // moves both thresholds with the size of the largest block freed. Freed
