@@ -40,6 +40,8 @@ add_library(avdet
   avdet/io/voc_reader.cc
   avdet/io/voc_writer.cc
   avdet/io/yolo_predictions.cc
+  avdet/io/yaml11_resolver.cc
+  avdet/io/yaml_compose.cc
   avdet/io/yolo_names.cc
   avdet/io/yolo_prediction_files.cc
   avdet/io/yolo_reader.cc
