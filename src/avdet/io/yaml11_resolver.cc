@@ -10,6 +10,10 @@
 
 namespace avdet {
 
+// 128 bits, for integers past 64 bits before they are refused (GCC and
+// Clang; __extension__ keeps -Wpedantic quiet).
+__extension__ typedef unsigned __int128 Uint128;
+
 // Python's repr() of a float: the shortest digits that round-trip, in
 // positional notation for exponents -4..15, else d.ddde+XX.
 std::string PythonFloatRepr(double x) {
@@ -103,17 +107,17 @@ Yaml11Value ResolveYaml11Plain(const std::string& text) {
   const bool negative = !bare.empty() && bare[0] == '-';
   if (!bare.empty() && (bare[0] == '-' || bare[0] == '+')) bare.erase(0, 1);
   if (std::regex_match(text, kInt)) {
-    unsigned __int128 magnitude = 0;
+    Uint128 magnitude = 0;
     bool fits = true;
-    const auto add_digits = [&](std::string_view digits, unsigned base, unsigned __int128* out) {
+    const auto add_digits = [&](std::string_view digits, unsigned base, Uint128* out) {
       if (digits.empty()) return false;
-      unsigned __int128 v = 0;
+      Uint128 v = 0;
       for (char c : digits) {
         const unsigned d = c >= 'a' ? static_cast<unsigned>(c - 'a' + 10)
                            : c >= 'A' ? static_cast<unsigned>(c - 'A' + 10)
                                       : static_cast<unsigned>(c - '0');
         v = v * base + d;
-        if (v > (static_cast<unsigned __int128>(1) << 64)) fits = false;
+        if (v > (static_cast<Uint128>(1) << 64)) fits = false;
         if (!fits) return true;
       }
       *out = v;
@@ -133,11 +137,11 @@ Yaml11Value ResolveYaml11Plain(const std::string& text) {
       size_t from = 0;
       while (fits) {
         const size_t to = bare.find(':', from);
-        unsigned __int128 part = 0;
+        Uint128 part = 0;
         add_digits(std::string_view(bare).substr(from, to == std::string::npos ? std::string::npos : to - from), 10,
                    &part);
         magnitude = magnitude * 60 + part;
-        if (magnitude > (static_cast<unsigned __int128>(1) << 64)) fits = false;
+        if (magnitude > (static_cast<Uint128>(1) << 64)) fits = false;
         if (to == std::string::npos) break;
         from = to + 1;
       }
@@ -154,13 +158,13 @@ Yaml11Value ResolveYaml11Plain(const std::string& text) {
     if (!fits) return {Yaml11Kind::kRefused, "an integer too large to convert as PyYAML does", std::nullopt};
     char digits[48];
     char* p = digits + sizeof digits;
-    unsigned __int128 m = magnitude;
+    Uint128 m = magnitude;
     do {
       *--p = static_cast<char>('0' + static_cast<int>(m % 10));
       m /= 10;
     } while (m != 0);
     python = (negative && magnitude != 0 ? "-" : "") + std::string(p, digits + sizeof digits);
-    if (magnitude < (static_cast<unsigned __int128>(1) << 62)) {
+    if (magnitude < (static_cast<Uint128>(1) << 62)) {
       value.integer = static_cast<long long>(magnitude) * (negative ? -1 : 1);
     }
     return {Yaml11Kind::kInt, python, value.integer};
