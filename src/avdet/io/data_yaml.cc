@@ -9,6 +9,7 @@
 #include <optional>
 #include <regex>
 #include <string_view>
+#include <unordered_map>
 #include <utility>
 
 #include "avdet/core/error.h"
@@ -134,38 +135,41 @@ void CheckScannerDifferences(const std::string& path, std::string_view text, con
   }
 }
 
-// Python's == between two hashable scalar values (dict keys).
-bool SameKey(const Value& a, const Value& b) {
-  const auto numeric = [](const Value& v) {
-    return v.kind == Yaml11Kind::kInt || v.kind == Yaml11Kind::kBool || v.kind == Yaml11Kind::kFloat;
-  };
-  if (numeric(a) && numeric(b)) {
-    if (a.kind == Yaml11Kind::kFloat || b.kind == Yaml11Kind::kFloat) {
-      const auto as_double = [](const Value& v) {
-        return v.kind == Yaml11Kind::kFloat ? v.real : v.integer ? static_cast<double>(*v.integer) : std::nan("");
-      };
-      return as_double(a) == as_double(b);
-    }
-    if (a.integer && b.integer) return *a.integer == *b.integer;
-    return a.text == b.text;  // ints too large for long long: their decimal text
+// A text that two hashable scalar values share exactly when Python's ==
+// holds between them (dict keys): numbers by value (1, 1.0 and true
+// alike), strings by their text, None, dates and times by their text.
+std::string KeyOf(const Value& v) {
+  switch (v.kind) {
+    case Yaml11Kind::kInt:
+    case Yaml11Kind::kBool:
+      return v.integer ? "n" + std::to_string(*v.integer) : "n" + v.text;  // too large: its decimal text
+    case Yaml11Kind::kFloat:
+      if (std::isfinite(v.real) && v.real == std::trunc(v.real) && std::fabs(v.real) < 9e18) {
+        return "n" + std::to_string(static_cast<long long>(v.real));
+      }
+      if (std::isnan(v.real)) return "nan" + std::to_string(reinterpret_cast<uintptr_t>(&v));  // nan != nan
+      return "f" + v.text;
+    case Yaml11Kind::kStr:
+      return "s" + v.text;
+    case Yaml11Kind::kNull:
+      return "z";
+    default:
+      return "d" + v.text;
   }
-  if (a.kind != b.kind) return false;
-  return a.text == b.text;
 }
 
 // The entries of a mapping as a Python dict holds them: each distinct key
-// once, at its first place, with the value of its last entry.
+// once, at its first place, with the value of its last entry. Linear in
+// the entries (a hash of KeyOf).
 std::vector<std::pair<size_t, size_t>> DictEntries(const std::vector<Node>& nodes, const Node& map) {
   std::vector<std::pair<size_t, size_t>> out;
-  std::vector<Value> keys;
+  std::unordered_map<std::string, size_t> seen;  // KeyOf -> its place in out
   for (size_t k = 0; k + 1 < map.children.size(); k += 2) {
-    const Value key = ValueOf(nodes[map.children[k]]);
-    const auto it = std::find_if(keys.begin(), keys.end(), [&](const Value& seen) { return SameKey(seen, key); });
-    if (it != keys.end()) {
-      out[static_cast<size_t>(it - keys.begin())].second = map.children[k + 1];
-    } else {
-      keys.push_back(key);
+    const auto [it, inserted] = seen.try_emplace(KeyOf(ValueOf(nodes[map.children[k]])), out.size());
+    if (inserted) {
       out.emplace_back(map.children[k], map.children[k + 1]);
+    } else {
+      out[it->second].second = map.children[k + 1];
     }
   }
   return out;
@@ -230,14 +234,17 @@ std::vector<std::string> ReadDataYamlNames(const std::string& path) {
   }
   const Document document = Compose(path, view, tabs);
   const std::vector<Node>& nodes = document.nodes;
-  // A tab is read alike only inside a quoted scalar.
+  // A tab is read alike only inside a quoted scalar. The scalars come in
+  // the document's order, so each tab is looked up among their starts.
+  std::vector<std::pair<Position, Position>> quoted;
+  for (const Node& n : nodes) {
+    if (n.kind == Node::kScalar && n.quoted) quoted.emplace_back(n.start, n.end);
+  }
   for (const Position& tab : tabs) {
-    const bool quoted = std::any_of(nodes.begin(), nodes.end(), [&](const Node& n) {
-      return n.kind == Node::kScalar && n.quoted && n.start < tab && tab < n.end;
-    });
-    if (!quoted) {
-      throw InputError(path, Where(tab.line, tab.column), kTabRefused);
-    }
+    const auto after = std::upper_bound(quoted.begin(), quoted.end(), tab,
+                                        [](const Position& t, const auto& range) { return t < range.first; });
+    const bool inside = after != quoted.begin() && std::prev(after)->first < tab && tab < std::prev(after)->second;
+    if (!inside) throw InputError(path, Where(tab.line, tab.column), kTabRefused);
   }
   CheckScannerDifferences(path, view, line_starts, nodes);
   CheckNodes(path, nodes);
@@ -249,13 +256,14 @@ std::vector<std::string> ReadDataYamlNames(const std::string& path) {
   std::optional<size_t> names_id, nc_id;
   // A key twice: PyYAML (Ultralytics) takes the last; refused, so that a
   // data.yaml says what it means once.
-  for (size_t k = 0; k < root.children.size(); k += 2) {
-    const Value key = ValueOf(nodes[root.children[k]]);
-    for (size_t j = 0; j < k; j += 2) {
-      if (SameKey(ValueOf(nodes[root.children[j]]), key)) {
+  {
+    std::unordered_map<std::string, size_t> first;  // KeyOf -> the key's node
+    for (size_t k = 0; k < root.children.size(); k += 2) {
+      const auto [it, inserted] = first.try_emplace(KeyOf(ValueOf(nodes[root.children[k]])), root.children[k]);
+      if (!inserted) {
         throw InputError(path, LineOf(nodes[root.children[k]].start.line),
                          "the key " + YamlQuoted(nodes[root.children[k]].value) + " appears twice (first on line " +
-                             std::to_string(nodes[root.children[j]].start.line + 1) +
+                             std::to_string(nodes[it->second].start.line + 1) +
                              "); PyYAML would take the last, so give it once");
       }
     }
