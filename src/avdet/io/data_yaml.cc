@@ -73,23 +73,40 @@ void CheckNodes(const std::string& path, const std::vector<Node>& nodes) {
   }
 }
 
-// The byte offset of a position (line_starts: each line's first byte).
-size_t OffsetOf(std::string_view text, const std::vector<size_t>& line_starts, Position at) {
-  if (at.line >= line_starts.size()) return text.size();
-  size_t i = line_starts[at.line];
-  for (size_t c = 0; c < at.column && i < text.size(); ++c) {
-    uint32_t code = 0;
-    const int length = Utf8Sequence(text, i, &code);
-    i += length > 0 ? static_cast<size_t>(length) : 1;
+// The byte offsets of positions asked for in the document's order: a
+// cursor that walks forward (line_starts: each line's first byte), so that
+// the positions of a file's nodes cost one pass over it, long lines too.
+class Offsets {
+ public:
+  Offsets(std::string_view text, const std::vector<size_t>& line_starts) : text_(text), line_starts_(line_starts) {}
+  size_t Of(Position at) {
+    if (at.line >= line_starts_.size()) return text_.size();
+    if (at.line != at_.line || at.column < at_.column) {  // a new line (or, never expected, back): from its start
+      at_ = {at.line, 0};
+      offset_ = line_starts_[at.line];
+    }
+    while (at_.column < at.column && offset_ < text_.size()) {
+      uint32_t code = 0;
+      const int length = Utf8Sequence(text_, offset_, &code);
+      offset_ += length > 0 ? static_cast<size_t>(length) : 1;
+      ++at_.column;
+    }
+    return offset_;
   }
-  return i;
-}
+
+ private:
+  std::string_view text_;
+  const std::vector<size_t>& line_starts_;
+  Position at_;
+  size_t offset_ = 0;
+};
 
 // Where libyaml's scanner reads what PyYAML's refuses, or reads otherwise:
 // a plain scalar holding ? inside [] or {} (PyYAML ends it there), a block
 // scalar header (| or >) followed by a comment with no space before it.
 void CheckScannerDifferences(const std::string& path, std::string_view text, const std::vector<size_t>& line_starts,
                              const std::vector<Node>& nodes) {
+  Offsets offsets(text, line_starts);
   for (const Node& node : nodes) {
     const std::string where = Where(node.start.line, node.start.column);
     if (node.tagged) {
@@ -98,7 +115,7 @@ void CheckScannerDifferences(const std::string& path, std::string_view text, con
       // the other.
       static constexpr std::string_view kTagCharacters =
           "0123456789ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz-;/?:@&=+$_.!~*'()%<>#";
-      size_t at = OffsetOf(text, line_starts, node.start);
+      size_t at = offsets.Of(node.start);
       while (at < text.size() && (text[at] == '!' || text[at] == '&')) {
         const size_t end = std::min(text.find_first_of(" \t\r\n", at), text.size());
         const std::string_view tag = text.substr(at, end - at);
@@ -120,7 +137,7 @@ void CheckScannerDifferences(const std::string& path, std::string_view text, con
       throw InputError(path, where, "a ? inside a plain name or value in [] or {}; PyYAML ends it there (quote it)");
     }
     if (node.block) {
-      size_t at = OffsetOf(text, line_starts, node.start);
+      size_t at = offsets.Of(node.start);
       while (at < text.size() && (text[at] == '!' || text[at] == '&')) {  // the tag and anchor
         at = std::min(text.find_first_of(" \t\r\n", at), text.size());
         at = std::min(text.find_first_not_of(" \t\r\n", at), text.size());
@@ -137,8 +154,9 @@ void CheckScannerDifferences(const std::string& path, std::string_view text, con
 
 // A text that two hashable scalar values share exactly when Python's ==
 // holds between them (dict keys): numbers by value (1, 1.0 and true
-// alike), strings by their text, None, dates and times by their text.
-std::string KeyOf(const Value& v) {
+// alike), strings by their text, None, dates and times by their text;
+// a NaN by its node (`node`: Python keeps two NaN keys apart).
+std::string KeyOf(const Value& v, size_t node) {
   switch (v.kind) {
     case Yaml11Kind::kInt:
     case Yaml11Kind::kBool:
@@ -147,7 +165,7 @@ std::string KeyOf(const Value& v) {
       if (std::isfinite(v.real) && v.real == std::trunc(v.real) && std::fabs(v.real) < 9e18) {
         return "n" + std::to_string(static_cast<long long>(v.real));
       }
-      if (std::isnan(v.real)) return "nan" + std::to_string(reinterpret_cast<uintptr_t>(&v));  // nan != nan
+      if (std::isnan(v.real)) return "nan" + std::to_string(node);  // nan != nan, but an alias is the same object
       return "f" + v.text;
     case Yaml11Kind::kStr:
       return "s" + v.text;
@@ -165,7 +183,7 @@ std::vector<std::pair<size_t, size_t>> DictEntries(const std::vector<Node>& node
   std::vector<std::pair<size_t, size_t>> out;
   std::unordered_map<std::string, size_t> seen;  // KeyOf -> its place in out
   for (size_t k = 0; k + 1 < map.children.size(); k += 2) {
-    const auto [it, inserted] = seen.try_emplace(KeyOf(ValueOf(nodes[map.children[k]])), out.size());
+    const auto [it, inserted] = seen.try_emplace(KeyOf(ValueOf(nodes[map.children[k]]), map.children[k]), out.size());
     if (inserted) {
       out.emplace_back(map.children[k], map.children[k + 1]);
     } else {
@@ -259,7 +277,7 @@ std::vector<std::string> ReadDataYamlNames(const std::string& path) {
   {
     std::unordered_map<std::string, size_t> first;  // KeyOf -> the key's node
     for (size_t k = 0; k < root.children.size(); k += 2) {
-      const auto [it, inserted] = first.try_emplace(KeyOf(ValueOf(nodes[root.children[k]])), root.children[k]);
+      const auto [it, inserted] = first.try_emplace(KeyOf(ValueOf(nodes[root.children[k]]), root.children[k]), root.children[k]);
       if (!inserted) {
         throw InputError(path, LineOf(nodes[root.children[k]].start.line),
                          "the key " + YamlQuoted(nodes[root.children[k]].value) + " appears twice (first on line " +
