@@ -149,6 +149,9 @@ TEST(Noise, MeasuredSnrMatchesWithinATenthOfADecibel) {
   };
   EXPECT_EQ(bytes(a), bytes(b));
   EXPECT_NE(bytes(a), bytes(c));
+  // Nothing in the file depends on when it was written (libsndfile's PEAK
+  // chunk holds a timestamp).
+  EXPECT_EQ(bytes(a).find("PEAK"), std::string::npos);
 }
 
 TEST(Noise, IntegerFormatsClipAndCountAndTheInputIsNeverOverwritten) {

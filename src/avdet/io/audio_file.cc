@@ -51,6 +51,10 @@ AudioWriter::AudioWriter(std::string path, const AudioFormat& format, int64_t ex
   }
   // Float input in [-1, 1] maps to the full 16-bit range, clipped beyond.
   sf_command(impl_->file, SFC_SET_CLIPPING, nullptr, SF_TRUE);
+  // No PEAK chunk: libsndfile stamps it with the time of writing, so that
+  // the same samples written a second apart gave other bytes (a float WAV's
+  // seeded noise compared unequal once a run crossed a second).
+  sf_command(impl_->file, SFC_SET_ADD_PEAK_CHUNK, nullptr, SF_FALSE);
 }
 
 AudioWriter::~AudioWriter() {
