@@ -16,6 +16,8 @@ add_library(avdet
   avdet/io/atomic_file.cc
   avdet/io/baseline_preset.cc
   avdet/io/categories.cc
+  avdet/io/coco_ground_truth.cc
+  avdet/io/coco_json.cc
   avdet/io/coco_reader.cc
   avdet/io/coco_writer.cc
   avdet/io/data_yaml.cc

@@ -77,6 +77,7 @@ avdet_add_test(core_test LABEL unit SOURCES
 avdet_add_test(io_test LABEL unit SOURCES
   io/coco_reader_test.cc
   io/results_parse_test.cc
+  io/coco_ground_truth_parse_test.cc
   io/mapped_file_test.cc
   io/coco_writer_test.cc
   io/baseline_preset_test.cc

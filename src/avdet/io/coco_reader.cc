@@ -10,6 +10,7 @@
 #include <unordered_map>
 
 #include "avdet/core/error.h"
+#include "avdet/io/coco_json.h"
 #include "avdet/io/image_keys.h"
 #include "avdet/io/json_input.h"
 #include "avdet/io/mapped_file.h"
@@ -18,84 +19,9 @@ namespace avdet {
 namespace {
 
 namespace od = simdjson::ondemand;
-
-// An image's width or height: whole pixels, 0 (unknown) to kMaxImageSide.
-int ImageDimension(JsonInput& input, od::value v, const JsonPath& where) {
-  const int64_t value = input.Integer(v, where);
-  if (value < 0 || value > kMaxImageSide) {
-    input.Fail(where, "expected a size in pixels from 0 to " + std::to_string(kMaxImageSide) + ", found " +
-                          std::to_string(value));
-  }
-  return static_cast<int>(value);
-}
-
-std::string StripExtension(std::string_view name) {
-  const size_t dot = name.rfind('.');
-  const size_t slash = name.rfind('/');
-  if (dot == std::string_view::npos || (slash != std::string_view::npos && dot < slash)) {
-    return std::string(name);
-  }
-  return std::string(name.substr(0, dot));
-}
-
-// Calls visit(key, value, path) for every member of `object`.
-template <typename Visit>
-void ForEachMember(JsonInput& input, od::object object, const JsonPath& where, Visit&& visit) {
-  for (auto member : object) {
-    od::field field;
-    if (const auto error = std::move(member).get(field)) input.Fail(error, where, "an object member");
-    // The raw key, compared as written: readers only look for plain ASCII
-    // names, and keys written with escapes are skipped like unknown ones.
-    const char* raw = field.key().raw();
-    size_t length = 0;
-    while (raw[length] != '"') length += raw[length] == '\\' ? 2 : 1;
-    const std::string_view key(raw, length);
-    visit(key, field.value(), where.Field(key));
-  }
-}
-
-// Calls visit(value, path) for every element of `array`.
-template <typename Visit>
-void ForEachElement(JsonInput& input, od::array array, const JsonPath& where, Visit&& visit) {
-  int64_t index = 0;
-  for (auto element : array) {
-    od::value value;
-    const JsonPath at = where.Index(index++);
-    if (const auto error = std::move(element).get(value)) input.Fail(error, at, "a value");
-    visit(value, at);
-  }
-}
-
-struct RawAnnotation {
-  int64_t image_id;
-  int64_t category_id;  // meaningful when has_category
-  bool has_category;
-  Detection detection;
-};
-
-// A COCO [x, y, w, h] array of four finite numbers with w, h >= 0.
-Box ReadCocoBox(JsonInput& input, od::value value, const JsonPath& where) {
-  double v[4];
-  int n = 0;
-  ForEachElement(input, input.Array(value, where), where, [&](od::value x, const JsonPath& at) {
-    if (n == 4) input.Fail(where, "expected [x, y, width, height], found more than 4 elements");
-    v[n++] = input.Number(x, at);
-  });
-  if (n != 4) {
-    input.Fail(where, "expected [x, y, width, height] (4 numbers), found " + std::to_string(n) +
-                          " element(s)");
-  }
-  if (v[2] < 0) input.Fail(where.Index(2), "expected a width >= 0, found " + std::to_string(v[2]));
-  if (v[3] < 0) input.Fail(where.Index(3), "expected a height >= 0, found " + std::to_string(v[3]));
-  for (int i = 0; i < 4; ++i) {
-    if (std::fabs(v[i]) > kMaxCoordinate) {
-      char found[32];
-      std::snprintf(found, sizeof found, "%g", v[i]);
-      input.Fail(where.Index(i), std::string("expected a coordinate within +-1e9 pixels, found ") + found);
-    }
-  }
-  return Box{v[0], v[1], v[2], v[3]};
-}
+using coco_json::ForEachElement;
+using coco_json::ForEachMember;
+using coco_json::ReadCocoBox;
 
 // The distinct category ids of a results file, as far as it reads: for the
 // message of an unknown id, which names the sources that know them all.
@@ -118,194 +44,6 @@ std::vector<int64_t> ResultsCategoryIds(const std::string& path) {
 }
 
 }  // namespace
-
-GroundTruthSet ReadCocoGroundTruth(const std::string& path) {
-  // A parser of its own, whose index (four bytes per token of the file) goes
-  // when the reading ends, on any thread.
-  JsonInput input(path, JsonInput::kOwnParser);
-  const JsonPath root;
-  std::vector<ImageInfo> images;
-  std::vector<RawAnnotation> annotations;
-  std::vector<std::pair<int64_t, std::string>> categories;
-  bool has_images = false, has_annotations = false, has_categories = false;
-  int64_t zero_id_annotations = 0;
-
-  ForEachMember(input, input.RootObject(), root, [&](std::string_view key, od::value value,
-                                                     const JsonPath& at) {
-    if (key == "images") {
-      has_images = true;
-      od::array array = input.Array(value, at);
-      images.reserve(input.text_size() / 40 + 1);  // an upper bound: reserved, not touched (no counting pass)
-      ForEachElement(input, array, at, [&](od::value e, const JsonPath& where) {
-        ImageInfo info;
-        bool has_id = false;
-        ForEachMember(input, input.Object(e, where), where,
-                      [&](std::string_view k, od::value v, const JsonPath& w) {
-                        if (k == "id") {
-                          info.id = input.Integer(v, w);
-                          has_id = true;
-                        } else if (k == "file_name") {
-                          info.key = StripExtension(input.String(v, w));
-                        } else if (k == "width") {
-                          info.width = ImageDimension(input, v, w);
-                        } else if (k == "height") {
-                          info.height = ImageDimension(input, v, w);
-                        }
-                      });
-        if (!has_id) input.Fail(where, "missing required field \"id\"");
-        if (info.key.empty()) info.key = std::to_string(*info.id);
-        info.scene = SceneOfKey(info.key);
-        images.push_back(std::move(info));
-        if ((images.size() & 4095) == 0) input.ReleaseRead();
-      });
-    } else if (key == "annotations") {
-      has_annotations = true;
-      od::array array = input.Array(value, at);
-      annotations.reserve(input.text_size() / 40 + 1);
-      ForEachElement(input, array, at, [&](od::value e, const JsonPath& where) {
-        RawAnnotation a{0, 0, false, {}};
-        bool has_image_id = false, has_bbox = false;
-        ForEachMember(input, input.Object(e, where), where,
-                      [&](std::string_view k, od::value v, const JsonPath& w) {
-                        if (k == "image_id") {
-                          a.image_id = input.Integer(v, w);
-                          has_image_id = true;
-                        } else if (k == "bbox") {
-                          a.detection.box = ReadCocoBox(input, v, w);
-                          has_bbox = true;
-                        } else if (k == "iscrowd") {
-                          const int64_t crowd = input.Integer(v, w);
-                          if (crowd != 0 && crowd != 1) input.Fail(w, "expected 0 or 1");
-                          a.detection.crowd = a.detection.ignore = crowd == 1;
-                        } else if (k == "category_id") {
-                          a.category_id = input.Integer(v, w);
-                          a.has_category = true;
-                        } else if (k == "area") {
-                          const double area = input.Number(v, w);
-                          if (area < 0) input.Fail(w, "expected an area >= 0");
-                          a.detection.area = area;
-                        } else if (k == "id") {
-                          if (input.Integer(v, w) == 0) ++zero_id_annotations;
-                        }
-                      });
-        if (!has_image_id) input.Fail(where, "missing required field \"image_id\"");
-        if (!has_bbox) input.Fail(where, "missing required field \"bbox\"");
-        annotations.push_back(a);
-        if ((annotations.size() & 4095) == 0) input.ReleaseRead();
-      });
-    } else if (key == "categories") {
-      has_categories = true;
-      ForEachElement(input, input.Array(value, at), at, [&](od::value e, const JsonPath& where) {
-        std::optional<int64_t> id;
-        std::string name;
-        bool has_name = false;
-        ForEachMember(input, input.Object(e, where), where,
-                      [&](std::string_view k, od::value v, const JsonPath& w) {
-                        if (k == "id") id = input.Integer(v, w);
-                        if (k == "name") {
-                          name = input.String(v, w);
-                          has_name = true;
-                        }
-                      });
-        if (!id) input.Fail(where, "missing required field \"id\"");
-        if (!has_name) input.Fail(where, "missing required field \"name\"");
-        for (const auto& [other, other_name] : categories) {
-          if (other == *id) input.Fail(where.Field("id"), "duplicated category id " + std::to_string(*id));
-        }
-        categories.emplace_back(*id, std::move(name));
-      });
-    }
-  });
-  input.ExpectEnd();
-  if (!has_images) input.Fail(root, "missing required field \"images\"");
-  if (!has_annotations) input.Fail(root, "missing required field \"annotations\"");
-
-  // pycocotools evaluates images in ascending id order.
-  std::vector<size_t> order(images.size());
-  std::iota(order.begin(), order.end(), size_t{0});
-  std::stable_sort(order.begin(), order.end(),
-                   [&](size_t a, size_t b) { return *images[a].id < *images[b].id; });
-  for (size_t k = 1; k < order.size(); ++k) {
-    if (*images[order[k]].id == *images[order[k - 1]].id) {
-      const JsonPath images_path = root.Field("images");
-      input.Fail(images_path.Index(static_cast<int64_t>(std::max(order[k], order[k - 1]))).Field("id"),
-                 "duplicated image id " + std::to_string(*images[order[k]].id));
-    }
-  }
-  std::vector<ImageInfo> sorted;
-  if (std::is_sorted(order.begin(), order.end())) {
-    sorted = std::move(images);  // ids ascending in the file, as most writers write them
-  } else {
-    sorted.reserve(images.size());
-    for (size_t i : order) sorted.push_back(std::move(images[i]));
-  }
-
-  GroundTruthSet gt;
-  gt.source = GroundTruthSource::kCoco;
-  gt.path = path;
-  // Labels: one per category, in "categories" order, named by its name, or
-  // by its name and id where categories share a name (CocoClassNames: each
-  // id is its own class, as pycocotools scores it); a category without boxes
-  // is listed too. Without categories, the ids as text.
-  const std::vector<std::string> class_names = CocoClassNames(categories);
-  CategoryNames listed{"\"categories\"", "gt", {}};
-  std::unordered_map<std::string_view, size_t> class_of;  // class name -> first category
-  for (size_t k = 0; k < categories.size(); ++k) {
-    if (const auto [it, inserted] = class_of.emplace(class_names[k], k); !inserted) {
-      const size_t j = it->second;
-      input.Fail(root.Field("categories").Index(static_cast<int64_t>(k)).Field("name"),
-                 "categories " + std::to_string(categories[j].first) + " and " + std::to_string(categories[k].first) +
-                     " would both be the class \"" + PrintableText(class_names[k]) +
-                     "\" (a shared name is told apart by its id); give each category its own name");
-    }
-    listed.categories.emplace_back(categories[k].first, class_names[k]);
-  }
-  gt.coco_categories = std::move(categories);
-  CategoryLabels labels(&listed);
-  for (const std::string& name : class_names) labels.ForName(name);
-  if (zero_id_annotations > 0) {
-    gt.notes.push_back(path + ": " + std::to_string(zero_id_annotations) +
-                       " annotation(s) have id 0, which pycocotools never matches (it records matches "
-                       "by id and tests > 0); avdet matches them like any other, so its figures differ "
-                       "from pycocotools' on this file");
-  }
-  gt.Assign(std::move(sorted), {}, std::vector<uint32_t>(order.size() + 1, 0));
-  // Group annotations by image, keeping file order within each image.
-  std::vector<uint32_t> image_of;
-  image_of.reserve(annotations.size());
-  const JsonPath annotations_path = root.Field("annotations");
-  bool have_last_category = false;
-  int64_t last_category = 0;
-  int32_t last_label = kNoLabel;
-  for (size_t k = 0; k < annotations.size(); ++k) {
-    RawAnnotation& a = annotations[k];
-    const std::optional<size_t> image = gt.FindById(a.image_id);
-    if (!image) {
-      input.Fail(annotations_path.Index(static_cast<int64_t>(k)).Field("image_id"),
-                 "image id " + std::to_string(a.image_id) + " is not listed in \"images\"");
-    }
-    if (a.has_category && have_last_category && a.category_id == last_category) {
-      a.detection.label = last_label;  // runs of one class, as most files have them
-    } else if (a.has_category) {
-      if (const std::optional<int32_t> label = labels.ForId(a.category_id)) {
-        a.detection.label = *label;
-      } else if (has_categories) {
-        input.Fail(annotations_path.Index(static_cast<int64_t>(k)).Field("category_id"),
-                   "category id " + std::to_string(a.category_id) + " is not listed in \"categories\" (ids: " +
-                       listed.ListIds() + ")");
-      } else {
-        a.detection.label = labels.ForName(std::to_string(a.category_id));
-      }
-      have_last_category = true;
-      last_category = a.category_id;
-      last_label = a.detection.label;
-    }
-    image_of.push_back(static_cast<uint32_t>(*image));
-  }
-  gt.SetBoxesBy(image_of, [&](uint32_t k) { return annotations[k].detection; });
-  gt.class_names = std::move(labels.class_names());
-  return gt;
-}
 
 // One element of a results file as parsed, before its image and class are
 // known.
@@ -333,24 +71,6 @@ struct ResultsParse::Chunk {
 };
 
 namespace {
-
-bool JsonSpace(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
-
-// The first place in [from, limit) where "}" "," whitespace... "{" separates
-// two objects: the comma's offset; nullopt if none.
-std::optional<size_t> FindCut(std::string_view text, size_t from, size_t limit) {
-  limit = std::min(limit, text.size());
-  for (size_t p = std::max<size_t>(from, 1); p + 2 < limit; ++p) {
-    const void* hit = std::memchr(text.data() + p, ',', limit - 2 - p);
-    if (!hit) return std::nullopt;
-    p = static_cast<size_t>(static_cast<const char*>(hit) - text.data());
-    if (text[p - 1] != '}' || !JsonSpace(text[p + 1])) continue;
-    size_t q = p + 1;
-    while (q < text.size() && JsonSpace(text[q])) ++q;
-    if (q < text.size() && text[q] == '{') return p;
-  }
-  return std::nullopt;
-}
 
 // Walks the top-level array of `input` into `chunk`, each element read into
 // *element first. A fault throws, chunk->current (then `element`) holding
@@ -414,25 +134,8 @@ void ParseElements(JsonInput& input, ResultsParse::Chunk* chunk, ParsedPredictio
 ResultsParse::ResultsParse(std::string path, size_t chunk_bytes)
     : path_(std::move(path)), file_(std::make_unique<MappedFile>(path_)) {
   const std::string_view text = file_->view();
-  chunk_bytes = std::max<size_t>(chunk_bytes, 4096);
   // Cuts about chunk_bytes apart, each checked by the chunks' parses.
-  std::vector<size_t> cuts;
-  for (size_t target = chunk_bytes; target + chunk_bytes / 2 < text.size(); target += chunk_bytes) {
-    if (!cuts.empty() && target <= cuts.back() + 2) continue;
-    const std::optional<size_t> cut = FindCut(text, target, target + chunk_bytes / 2);
-    if (!cut) continue;
-    // The comma ends the chunk before as "]", the space after it starts the next as "[".
-    if (!file_->SetByte(*cut, ']')) break;
-    overwritten_.emplace_back(*cut, ',');
-    overwritten_.emplace_back(*cut + 1, text[*cut + 1]);
-    if (!file_->SetByte(*cut + 1, '[')) {
-      file_->SetByte(*cut, ',');
-      overwritten_.pop_back();
-      overwritten_.pop_back();
-      break;
-    }
-    cuts.push_back(*cut);
-  }
+  const std::vector<size_t> cuts = coco_json::CutArray(file_.get(), 0, text.size(), chunk_bytes, &overwritten_);
   size_t begin = 0;
   for (size_t k = 0; k <= cuts.size(); ++k) {
     auto chunk = std::make_unique<Chunk>();

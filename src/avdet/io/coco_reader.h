@@ -30,7 +30,9 @@
 #pragma once
 
 #include <atomic>
+#include <exception>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -43,6 +45,68 @@ namespace avdet {
 class MappedFile;  // io/mapped_file.h
 
 GroundTruthSet ReadCocoGroundTruth(const std::string& path);
+
+// The same in parts, on any number of threads:
+//
+//   CocoGroundTruthParse parse(path);  // maps the file, finds its parts
+//   while (parse.ParseNext()) {}       // on any number of threads
+//   GroundTruthSet gt = parse.Take();  // the set, or the reading's error
+//
+// The first `"annotations": [` of the text is taken for the root's member,
+// its array cut into chunks as a results file is (ResultsParse below), the
+// last chunk ending at the "]" that closes it; the members before it are
+// read as an object closed by a "}" written over the comma before the
+// member, those after it as an object opened by a "{" written over the
+// comma after the array (in the program's copy of the pages; the file is
+// never written). Each part is parsed on its own; the thread that finishes
+// the last one puts the set together. A guess that is wrong (the key
+// nested or inside a string, a cut that is not between two annotations,
+// a member repeated on both sides) leaves a part that does not parse or
+// is refused, and then the file is read in one pass as ReadCocoGroundTruth
+// reads it: the set and every error are the one pass's. A file under two
+// chunks, or without a cut, is read in one pass.
+class CocoGroundTruthParse {
+ public:
+  static constexpr size_t kChunkBytes = size_t{1} << 20;
+  // Throws InputError when the file cannot be opened.
+  explicit CocoGroundTruthParse(std::string path, size_t chunk_bytes = kChunkBytes);
+  ~CocoGroundTruthParse();
+  CocoGroundTruthParse(const CocoGroundTruthParse&) = delete;
+  CocoGroundTruthParse& operator=(const CocoGroundTruthParse&) = delete;
+
+  // Parts the reading has (1 when it reads in one pass).
+  size_t NumParts() const { return pieces_.size(); }
+  // Parses the next part no thread has taken; false when none is left.
+  // Safe on several threads at once; never throws (an error is kept).
+  bool ParseNext();
+  // Parses what is left, then returns the set or throws its error; call it
+  // once no other thread is inside ParseNext.
+  GroundTruthSet Take();
+  // True once the last part is parsed and the set put together (or its
+  // error kept).
+  bool Assembled() const { return assembled_.load(std::memory_order_acquire); }
+  // Once assembled: true when the parts were put together, false when the
+  // file was read in one pass (not cut, or a guess that proved wrong).
+  bool ReadInParts() const { return split_; }
+
+  struct Piece;  // one part as parsed (coco_ground_truth.cc)
+
+ private:
+  bool Split(size_t chunk_bytes);
+  void Run(Piece* piece);
+  void Assemble();
+
+  std::string path_;
+  std::unique_ptr<MappedFile> file_;
+  std::vector<std::unique_ptr<Piece>> pieces_;
+  std::vector<std::pair<size_t, char>> overwritten_;  // the changed bytes as in the file
+  bool split_ = false;
+  size_t max_chunk_ = 0;  // bytes of the longest chunk
+  std::atomic<size_t> next_{0}, done_{0};
+  std::atomic<bool> assembled_{false};
+  std::optional<GroundTruthSet> result_;
+  std::exception_ptr error_;
+};
 
 struct ResultsReadOptions {
   // Drop predictions whose image is not in the ground truth (counted in

@@ -31,20 +31,34 @@ bool IsYoloLabelDirectory(const std::string& path, const GroundTruthReadOptions&
   return true;
 }
 
-GroundTruthSet ReadGroundTruth(const std::string& path, const GroundTruthReadOptions& options) {
+namespace {
+
+// Throws for a path that is neither a directory nor a file to read as COCO.
+bool IsCocoFile(const std::string& path, const GroundTruthReadOptions& options) {
   if (path.empty()) throw std::invalid_argument("no ground-truth path given");
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    if (IsYoloLabelDirectory(path, options)) {
-      return ReadYoloLabels(path, YoloReadOptions{options.images_dir, options.yolo_names});
-    }
-    return ReadVocDirectory(path);
-  }
+  if (std::filesystem::is_directory(path, ec)) return false;
   if (!std::filesystem::exists(path, ec)) throw InputError(path, "", "no such file or directory");
   if (!options.yolo_names.empty() || !options.images_dir.empty()) {
     throw InputError(path, "", "--yolo-names and --images apply to a YOLO labels directory, not a file");
   }
-  return ReadCocoGroundTruth(path);
+  return true;
+}
+
+}  // namespace
+
+GroundTruthSet ReadGroundTruth(const std::string& path, const GroundTruthReadOptions& options) {
+  if (IsCocoFile(path, options)) return ReadCocoGroundTruth(path);
+  if (IsYoloLabelDirectory(path, options)) {
+    return ReadYoloLabels(path, YoloReadOptions{options.images_dir, options.yolo_names});
+  }
+  return ReadVocDirectory(path);
+}
+
+std::unique_ptr<CocoGroundTruthParse> StartCocoGroundTruthParse(const std::string& path,
+                                                                const GroundTruthReadOptions& options) {
+  if (!IsCocoFile(path, options)) return nullptr;
+  return std::make_unique<CocoGroundTruthParse>(path);
 }
 
 }  // namespace avdet

@@ -5,9 +5,11 @@
 //                otherwise a tree of Pascal VOC XML files (voc_reader.h).
 #pragma once
 
+#include <memory>
 #include <string>
 
 #include "avdet/core/dataset.h"
+#include "avdet/io/coco_reader.h"
 
 namespace avdet {
 
@@ -21,6 +23,12 @@ struct GroundTruthReadOptions {
 };
 
 GroundTruthSet ReadGroundTruth(const std::string& path, const GroundTruthReadOptions& options = {});
+
+// For a path ReadGroundTruth reads as a COCO file: its reading in parts
+// (CocoGroundTruthParse, coco_reader.h), for several threads; nullptr for a
+// directory. Throws ReadGroundTruth's error for a path it refuses.
+std::unique_ptr<CocoGroundTruthParse> StartCocoGroundTruthParse(const std::string& path,
+                                                                const GroundTruthReadOptions& options = {});
 
 // True when `path` is a directory that ReadGroundTruth reads as YOLO labels.
 bool IsYoloLabelDirectory(const std::string& path, const GroundTruthReadOptions& options = {});

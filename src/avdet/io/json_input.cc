@@ -71,6 +71,13 @@ JsonInput::JsonInput(std::string path, simdjson::padded_string_view text)
   Start(ThreadParser(), text);
 }
 
+JsonInput::JsonInput(std::string path, simdjson::padded_string_view text, OwnParser)
+    : path_(std::move(path)),
+      text_(text.data(), text.size()),
+      own_parser_(std::make_unique<simdjson::ondemand::parser>()) {
+  Start(*own_parser_, text);
+}
+
 void JsonInput::Start(simdjson::ondemand::parser& parser, simdjson::padded_string_view text) {
   if (text_.empty()) throw InputError(path_, "", "empty file, expected JSON");
   CheckJsonText(path_, text_);

@@ -58,6 +58,9 @@ class JsonInput {
   // SIMDJSON_PADDING readable bytes after it, walked with this thread's
   // parser; `path` names it in messages, positions count from its start.
   JsonInput(std::string path, simdjson::padded_string_view text);
+  // The same walked with a parser of its own (for a view that may be long:
+  // its index goes with the input).
+  JsonInput(std::string path, simdjson::padded_string_view text, OwnParser);
 
   const std::string& path() const { return path_; }
   size_t text_size() const { return text_.size(); }

@@ -9,11 +9,13 @@
 #include <cmath>
 #include <filesystem>
 #include <stdexcept>
+#include <thread>
 
 #include "avdet/core/error.h"
 #include "avdet/core/parallel.h"
 #include "avdet/io/categories.h"
 #include "avdet/io/coco_reader.h"
+#include "avdet/io/ground_truth_reader.h"
 #include "avdet/io/process_memory.h"
 #include "avdet/io/splits_reader.h"
 #include "avdet/io/yolo_predictions.h"
@@ -358,27 +360,60 @@ ScoreResult RunScore(const ScoreOptions& options) {
   const auto since_start = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   };
-  auto read_gt = [&] {
+  // A COCO ground-truth file is read in parts too (CocoGroundTruthParse):
+  // its annotations in chunks, which every thread takes before the
+  // predictions' so that the set is ready first; a directory in one piece.
+  std::unique_ptr<CocoGroundTruthParse> gt_parse;
+  auto open_gt = [&] {
     try {
-      gt_set = std::make_shared<const GroundTruthSet>(ReadGroundTruth(options.gt_path, options.gt_read));
+      gt_parse = StartCocoGroundTruthParse(options.gt_path, options.gt_read);
+      if (!gt_parse) gt_set = std::make_shared<const GroundTruthSet>(ReadGroundTruth(options.gt_path, options.gt_read));
     } catch (...) {
       gt_error = std::current_exception();
     }
-    gt_seconds = since_start();
+    if (!gt_parse) gt_seconds = since_start();
+  };
+  auto take_gt = [&] {
+    if (!gt_parse) return;
+    try {
+      gt_set = std::make_shared<const GroundTruthSet>(gt_parse->Take());
+    } catch (...) {
+      gt_error = std::current_exception();
+    }
+    gt_parse.reset();
   };
   if (parse && threads > 1) {
-    // Share 0 (the caller's, at once) reads the ground truth, then every
-    // share parses chunks until none is left; a helper that starts late
-    // finds the chunks the others have not taken.
+    // Share 0 (the caller's, at once) opens the ground truth while the
+    // others parse predictions; then every share takes the ground truth's
+    // parts, then the predictions' chunks, until none is left. The share
+    // that finishes the ground truth's last part puts the set together.
+    std::atomic<bool> opened{false};
+    std::atomic<double> gt_done{0};  // when the set was put together
     ParallelFor(static_cast<size_t>(threads), threads, [&](size_t share) {
-      if (share == 0) read_gt();
+      if (share == 0) {
+        open_gt();
+        opened.store(true, std::memory_order_release);
+      }
+      while (!opened.load(std::memory_order_acquire)) {
+        if (!parse->ParseNext()) std::this_thread::yield();
+      }
+      if (gt_parse) {
+        while (gt_parse->ParseNext()) {
+        }
+        double none = 0;
+        if (gt_parse->Assembled()) gt_done.compare_exchange_strong(none, since_start());
+      }
       while (parse->ParseNext()) {
       }
     });
-    AddStage(&out, "read ground truth", gt_seconds);
+    const bool in_parts = gt_parse != nullptr;
+    take_gt();
+    AddStage(&out, "read ground truth", in_parts ? gt_done.load() : gt_seconds);
     AddStage(&out, "parse predictions", since_start(), true);
   } else {
-    read_gt();
+    open_gt();
+    take_gt();
+    gt_seconds = since_start();
     AddStage(&out, "read ground truth", gt_seconds);
     if (parse) {
       while (parse->ParseNext()) {
