@@ -18,7 +18,6 @@
 #include <regex>
 #include <sstream>
 #include <string_view>
-#include <thread>
 #include <unordered_map>
 #include <unordered_set>
 #include <utility>
@@ -151,30 +150,17 @@ GroundTruthSet ReadYoloLabels(const std::string& labels_dir, const YoloReadOptio
     images_dir_error = std::current_exception();
   }
   ImageIndex index;
-  std::exception_ptr index_error;
-  std::thread indexer;
-  const auto index_images = [&] {
-    try {
-      index = IndexImages(images_dir, labels_dir);
-    } catch (...) {
-      index_error = std::current_exception();
-    }
-  };
-  if (!images_dir_error) {
-    try {
-      indexer = std::thread(index_images);
-    } catch (const std::system_error&) {
-      index_images();  // no thread to be had: one after the other
-    }
-  }
+  std::exception_ptr index_error, files_error;
   std::vector<std::pair<std::string, std::string>> files;
-  try {
-    files = ListTextFiles(labels_dir, "YOLO label files (<stem>.txt)");
-  } catch (...) {
-    if (indexer.joinable()) indexer.join();
-    throw;
-  }
-  if (indexer.joinable()) indexer.join();
+  ParallelFor(2, 2, [&](size_t share) {
+    try {
+      if (share == 0 && !images_dir_error) index = IndexImages(images_dir, labels_dir);
+      if (share == 1) files = ListTextFiles(labels_dir, "YOLO label files (<stem>.txt)");
+    } catch (...) {
+      (share == 0 ? index_error : files_error) = std::current_exception();
+    }
+  });
+  if (files_error) std::rethrow_exception(files_error);
   if (files.empty()) throw InputError(labels_dir, "", "no .txt label file found");
   if (images_dir_error) std::rethrow_exception(images_dir_error);
   if (index_error) std::rethrow_exception(index_error);
