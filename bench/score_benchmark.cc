@@ -32,6 +32,14 @@ void BM_ReadCocoGroundTruth(benchmark::State& state) {
   state.SetBytesProcessed(state.iterations() * std::filesystem::file_size(path));
 }
 
+// The reference reading in one pass, its parser's index the whole file's
+// (BM_ReadCocoGroundTruth reads in parts, one after the other).
+void BM_ReadCocoGroundTruthInOnePass(benchmark::State& state) {
+  const std::string path = CaseDir(static_cast<int>(state.range(0))) + "/gt.json";
+  for (auto _ : state) benchmark::DoNotOptimize(ReadCocoGroundTruthInOnePass(path));
+  state.SetBytesProcessed(state.iterations() * std::filesystem::file_size(path));
+}
+
 void BM_ReadCocoResults(benchmark::State& state) {
   const std::string dir = CaseDir(static_cast<int>(state.range(0)));
   const GroundTruthSet gt = ReadCocoGroundTruth(dir + "/gt.json");
@@ -67,6 +75,23 @@ void BM_StageParseResults(benchmark::State& state) {
       }
     });
     benchmark::DoNotOptimize(parse.NumChunks());
+  }
+  state.SetBytesProcessed(state.iterations() * std::filesystem::file_size(path));
+}
+
+// The ground truth read in parts (CocoGroundTruthParse: its annotations in
+// chunks, the members around them as objects) on `threads` threads, against
+// BM_ReadCocoGroundTruth's one pass.
+void BM_StageReadGroundTruth(benchmark::State& state) {
+  const std::string path = CaseDir(static_cast<int>(state.range(0))) + "/gt.json";
+  const int threads = static_cast<int>(state.range(1));
+  for (auto _ : state) {
+    CocoGroundTruthParse parse(path);
+    ParallelFor(static_cast<size_t>(threads), threads, [&](size_t) {
+      while (parse.ParseNext()) {
+      }
+    });
+    benchmark::DoNotOptimize(parse.Take());
   }
   state.SetBytesProcessed(state.iterations() * std::filesystem::file_size(path));
 }
@@ -122,6 +147,7 @@ void BM_StageCombine(benchmark::State& state) {
 
 #define AVDET_STAGE_ARGS ArgsProduct({{50000}, {1, 2}})->ArgNames({"images", "threads"})->Unit(benchmark::kMillisecond)->UseRealTime()
 BENCHMARK(BM_StageParseResults)->AVDET_STAGE_ARGS;
+BENCHMARK(BM_StageReadGroundTruth)->AVDET_STAGE_ARGS;
 BENCHMARK(BM_StageResolveResults)->Arg(50000)->ArgName("images")->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StageMatching)->AVDET_STAGE_ARGS;
 BENCHMARK(BM_StageCenterDistance)->AVDET_STAGE_ARGS;
@@ -179,6 +205,7 @@ BENCHMARK(BM_ParseNlohmannDom)->Arg(50000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ParseSimdjsonDom)->Arg(50000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ParseSimdjsonOnDemand)->Arg(50000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ReadCocoGroundTruth)->Arg(5000)->Arg(50000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ReadCocoGroundTruthInOnePass)->Arg(5000)->Arg(50000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ReadCocoResults)->Arg(5000)->Arg(50000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Evaluate)
     ->ArgsProduct({{5000, 50000},

@@ -1,5 +1,5 @@
 // CocoGroundTruthParse: a ground-truth file read in parts, on any number of
-// threads, reads exactly as ReadCocoGroundTruth reads it in one pass: the
+// threads, reads exactly as ReadCocoGroundTruthInOnePass reads it: the
 // same images, boxes, classes and notes, and the same error, whatever the
 // order of its members and wherever the cuts fall.
 #include <gmock/gmock.h>
@@ -118,7 +118,7 @@ TEST(CocoGroundTruthParse, EveryLayoutReadsAsOnePass) {
     for (bool traps : {false, true}) {
       const std::string path =
           dir.Write("gt" + std::to_string(l) + ".json", GtPartsText(300, 7 + l, layouts[l], traps));
-      const GroundTruthSet one_pass = ReadCocoGroundTruth(path);
+      const GroundTruthSet one_pass = ReadCocoGroundTruthInOnePass(path);
       ASSERT_FALSE(one_pass.notes.empty());  // the annotations with id 0
       for (int threads : {1, 2, 4}) {
         SCOPED_TRACE("layout " + std::to_string(l) + (traps ? ", traps" : "") + ", threads " + std::to_string(threads));
@@ -140,11 +140,11 @@ TEST(CocoGroundTruthParse, FilesItCannotCutReadInOnePass) {
   // No whitespace after the commas: nowhere to cut.
   const std::string compact = dir.Write("compact.json", GtPartsText(300, 3, {{"images", "annotations"}, ","}));
   size_t parts = 0;
-  ExpectSameGroundTruth(ReadInParts(compact, 2, &parts), ReadCocoGroundTruth(compact));
+  ExpectSameGroundTruth(ReadInParts(compact, 2, &parts), ReadCocoGroundTruthInOnePass(compact));
   EXPECT_EQ(parts, 1u);
   // Small files are read in one pass.
   const std::string small = dir.Write("small.json", GtPartsText(3, 3, {{"images", "annotations"}}));
-  ExpectSameGroundTruth(ReadInParts(small, 2, &parts), ReadCocoGroundTruth(small));
+  ExpectSameGroundTruth(ReadInParts(small, 2, &parts), ReadCocoGroundTruthInOnePass(small));
   EXPECT_EQ(parts, 1u);
 }
 
@@ -161,7 +161,7 @@ TEST(CocoGroundTruthParse, WrongGuessesReadAsOnePass) {
     std::string one_pass_error, parts_error;
     GroundTruthSet one_pass, in_parts;
     try {
-      one_pass = ReadCocoGroundTruth(path);
+      one_pass = ReadCocoGroundTruthInOnePass(path);
     } catch (const InputError& e) {
       one_pass_error = e.what();
     }
@@ -198,7 +198,7 @@ TEST(CocoGroundTruthParse, EveryErrorIsTheOnePassError) {
     const std::string path = dir.Write("bad.json", text);
     std::string one_pass_error, parts_error;
     try {
-      ReadCocoGroundTruth(path);
+      ReadCocoGroundTruthInOnePass(path);
     } catch (const InputError& e) {
       one_pass_error = e.what();
     }

@@ -301,7 +301,9 @@ std::optional<size_t> FindArrayEnd(std::string_view text, size_t from) {
 
 }  // namespace
 
-GroundTruthSet ReadCocoGroundTruth(const std::string& path) {
+GroundTruthSet ReadCocoGroundTruth(const std::string& path) { return CocoGroundTruthParse(path).Take(); }
+
+GroundTruthSet ReadCocoGroundTruthInOnePass(const std::string& path) {
   // A parser of its own, whose index (four bytes per token of the file) goes
   // when the reading ends, on any thread.
   JsonInput input(path, JsonInput::kOwnParser);
@@ -412,7 +414,7 @@ bool CocoGroundTruthParse::Split(size_t chunk_bytes) {
 void CocoGroundTruthParse::Run(Piece* piece) {
   if (piece->kind == Piece::kWhole) {
     try {
-      result_ = ReadCocoGroundTruth(path_);
+      result_ = ReadCocoGroundTruthInOnePass(path_);
     } catch (...) {
       error_ = std::current_exception();
     }
@@ -472,7 +474,7 @@ void CocoGroundTruthParse::Assemble() {
     if (!ok) {
       split_ = false;
       for (auto& piece : pieces_) *piece = Piece{};
-      result_ = ReadCocoGroundTruth(path_);
+      result_ = ReadCocoGroundTruthInOnePass(path_);
       return;
     }
     GtMembers m;

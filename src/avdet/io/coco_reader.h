@@ -44,7 +44,12 @@ namespace avdet {
 
 class MappedFile;  // io/mapped_file.h
 
+// Reads in parts (CocoGroundTruthParse below) on the calling thread.
 GroundTruthSet ReadCocoGroundTruth(const std::string& path);
+// The reference reading: the whole text in one pass, with a parser whose
+// index (four bytes per byte of the file) lives as long as the reading.
+// Every reading in parts gives its set and its errors.
+GroundTruthSet ReadCocoGroundTruthInOnePass(const std::string& path);
 
 // The same in parts, on any number of threads:
 //
@@ -62,8 +67,10 @@ GroundTruthSet ReadCocoGroundTruth(const std::string& path);
 // the last one puts the set together. A guess that is wrong (the key
 // nested or inside a string, a cut that is not between two annotations,
 // a member repeated on both sides) leaves a part that does not parse or
-// is refused, and then the file is read in one pass as ReadCocoGroundTruth
-// reads it: the set and every error are the one pass's. A file under two
+// is refused, and then the file is read in one pass
+// (ReadCocoGroundTruthInOnePass): the set and every error are the one
+// pass's. The chunks reuse the thread's parser, whose index holds a chunk,
+// not the file. A file under two
 // chunks, or without a cut, is read in one pass.
 class CocoGroundTruthParse {
  public:
