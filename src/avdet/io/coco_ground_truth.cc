@@ -323,7 +323,7 @@ struct CocoGroundTruthParse::Piece {
 
 CocoGroundTruthParse::CocoGroundTruthParse(std::string path, size_t chunk_bytes)
     : path_(std::move(path)), file_(std::make_unique<MappedFile>(path_)) {
-  chunk_bytes = std::max<size_t>(chunk_bytes, 4096);
+  chunk_bytes = std::max<size_t>(chunk_bytes, kMinChunkBytes);
   if (!Split(chunk_bytes)) {
     pieces_.clear();
     auto whole = std::make_unique<Piece>();

@@ -52,7 +52,7 @@ std::vector<size_t> CutArray(MappedFile* file, size_t begin, size_t limit, size_
                              std::vector<std::pair<size_t, char>>* overwritten) {
   const std::string_view text = file->view();
   limit = std::min(limit, text.size());
-  chunk_bytes = std::max<size_t>(chunk_bytes, 4096);
+  chunk_bytes = std::max<size_t>(chunk_bytes, 16);
   std::vector<size_t> cuts;
   for (size_t target = begin + chunk_bytes; target + chunk_bytes / 2 < limit; target += chunk_bytes) {
     if (!cuts.empty() && target <= cuts.back() + 2) continue;

@@ -62,7 +62,7 @@ std::optional<size_t> FindCut(std::string_view text, size_t from, size_t limit);
 // program's copy of the page (the bytes as the file has them appended to
 // *overwritten): the cut offsets, ascending. A chunk then runs from the byte
 // after one cut (or `begin`) through the next cut. Stops at a byte that
-// cannot be changed.
+// cannot be changed. chunk_bytes is at least 16.
 std::vector<size_t> CutArray(MappedFile* file, size_t begin, size_t limit, size_t chunk_bytes,
                              std::vector<std::pair<size_t, char>>* overwritten);
 

@@ -135,7 +135,8 @@ ResultsParse::ResultsParse(std::string path, size_t chunk_bytes)
     : path_(std::move(path)), file_(std::make_unique<MappedFile>(path_)) {
   const std::string_view text = file_->view();
   // Cuts about chunk_bytes apart, each checked by the chunks' parses.
-  const std::vector<size_t> cuts = coco_json::CutArray(file_.get(), 0, text.size(), chunk_bytes, &overwritten_);
+  const std::vector<size_t> cuts =
+      coco_json::CutArray(file_.get(), 0, text.size(), std::max<size_t>(chunk_bytes, 4096), &overwritten_);
   size_t begin = 0;
   for (size_t k = 0; k <= cuts.size(); ++k) {
     auto chunk = std::make_unique<Chunk>();

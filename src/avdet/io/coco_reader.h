@@ -75,6 +75,7 @@ GroundTruthSet ReadCocoGroundTruthInOnePass(const std::string& path);
 class CocoGroundTruthParse {
  public:
   static constexpr size_t kChunkBytes = size_t{1} << 20;
+  static constexpr size_t kMinChunkBytes = 64;  // smaller chunk_bytes are read as this (tests, fuzzing)
   // Throws InputError when the file cannot be opened.
   explicit CocoGroundTruthParse(std::string path, size_t chunk_bytes = kChunkBytes);
   ~CocoGroundTruthParse();
