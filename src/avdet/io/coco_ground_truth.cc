@@ -325,6 +325,12 @@ CocoGroundTruthParse::CocoGroundTruthParse(std::string path, size_t chunk_bytes)
     : path_(std::move(path)), file_(std::make_unique<MappedFile>(path_)) {
   chunk_bytes = std::max<size_t>(chunk_bytes, kMinChunkBytes);
   if (!Split(chunk_bytes)) {
+    // The bytes as the file has them again: the one pass may read this copy.
+    bool restored = true;
+    for (auto it = overwritten_.rbegin(); it != overwritten_.rend(); ++it) {
+      restored = file_->SetByte(it->first, it->second) && restored;
+    }
+    if (restored) overwritten_.clear();  // else the one pass maps the file afresh
     pieces_.clear();
     auto whole = std::make_unique<Piece>();
     whole->end = file_->size();
@@ -414,7 +420,24 @@ bool CocoGroundTruthParse::Split(size_t chunk_bytes) {
 void CocoGroundTruthParse::Run(Piece* piece) {
   if (piece->kind == Piece::kWhole) {
     try {
-      result_ = ReadCocoGroundTruthInOnePass(path_);
+      if (file_->size() > 2 * kChunkBytes || !overwritten_.empty()) {
+        result_ = ReadCocoGroundTruthInOnePass(path_);
+      } else {
+        // A small file with the thread's parser (its index is kept, as the
+        // chunks' is): a process that reads it again allocates nothing.
+        try {
+          JsonInput input(path_, file_->padded());
+          GtMembers m;
+          ReadGtObject(input, &m);
+          result_ = AssembleGt(path_, std::move(m), [&](const JsonPath& where, const std::string& what) {
+            input.Fail(where, what);
+          });
+          file_->CheckUnchanged();
+        } catch (const InputError&) {
+          file_->CheckUnchanged();  // zeros where the file shrank are no fault of its text
+          throw;
+        }
+      }
     } catch (...) {
       error_ = std::current_exception();
     }
