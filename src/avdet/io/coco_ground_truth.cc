@@ -303,13 +303,23 @@ std::optional<size_t> FindArrayEnd(std::string_view text, size_t from) {
 
 GroundTruthSet ReadCocoGroundTruth(const std::string& path) { return CocoGroundTruthParse(path).Take(); }
 
+namespace {
+
+// The whole text of `input` in one pass.
+GroundTruthSet ReadGtInOnePass(JsonInput& input) {
+  GtMembers m;
+  ReadGtObject(input, &m);
+  return AssembleGt(input.path(), std::move(m),
+                    [&](const JsonPath& where, const std::string& what) { input.Fail(where, what); });
+}
+
+}  // namespace
+
 GroundTruthSet ReadCocoGroundTruthInOnePass(const std::string& path) {
   // A parser of its own, whose index (four bytes per token of the file) goes
   // when the reading ends, on any thread.
   JsonInput input(path, JsonInput::kOwnParser);
-  GtMembers m;
-  ReadGtObject(input, &m);
-  return AssembleGt(path, std::move(m), [&](const JsonPath& where, const std::string& what) { input.Fail(where, what); });
+  return ReadGtInOnePass(input);
 }
 
 struct CocoGroundTruthParse::Piece {
@@ -427,11 +437,7 @@ void CocoGroundTruthParse::Run(Piece* piece) {
         // chunks' is): a process that reads it again allocates nothing.
         try {
           JsonInput input(path_, file_->padded());
-          GtMembers m;
-          ReadGtObject(input, &m);
-          result_ = AssembleGt(path_, std::move(m), [&](const JsonPath& where, const std::string& what) {
-            input.Fail(where, what);
-          });
+          result_ = ReadGtInOnePass(input);
           file_->CheckUnchanged();
         } catch (const InputError&) {
           file_->CheckUnchanged();  // zeros where the file shrank are no fault of its text
